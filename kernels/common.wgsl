@@ -1,0 +1,147 @@
+// common.wgsl: the sampling math every kernel shares, written once.
+//
+// Mirror: src/cpu/common.rs has the same constants and functions, with the same names, in the
+// same order, operation for operation. tests/common_math.rs runs both on the same inputs and
+// requires bit-identical answers. Change one, change the other.
+//
+// Why fixed point: the texel position u * n - 0.5 is a multiply followed by a subtract, and GPU
+// compilers may or may not fuse that into one fma (Vulkan allows either), so an f32 position would
+// round differently on different devices and on the CPU. Instead the period-reduced coordinate is
+// turned into an integer with 29 fraction bits (exact), and the position, the texel index and the
+// filter weight come from integer arithmetic, which every device computes the same way.
+
+// Wrap modes. Keep in sync with `Wrap` in src/sampler.rs (discriminants).
+const WRAP_REPEAT: u32 = 0u;
+const WRAP_MIRROR: u32 = 1u;
+const WRAP_CLAMP: u32 = 2u;
+const WRAP_BORDER: u32 = 3u;
+
+// Filters. Keep in sync with `Filter` in src/sampler.rs (discriminants).
+const FILTER_NEAREST: u32 = 0u;
+const FILTER_LINEAR: u32 = 1u;
+
+// Fixed point: a coordinate c in [-2, 2] becomes floor(c * 2^29), an i32.
+const FIX_SCALE: f32 = 536870912.0f; // 2^29
+// Half a texel in fixed point: the "- 0.5" of x = u * n - 0.5.
+const FIX_HALF: i32 = 268435456; // 2^28
+const FIX_MASK: i32 = 536870911; // 2^29 - 1
+// A filter weight keeps the top 24 of the 29 fraction bits, so it converts to f32 exactly.
+const WEIGHT_SCALE: f32 = 5.9604645e-8f; // 2^-24
+
+// 1/255 rounded to f32 (bits 0x3b808081), used to unpack 8-bit unorm channels.
+const INV_255: f32 = 0.003921569f;
+
+// True for NaN and +-Inf, read from the bit pattern: WGSL lets a compiler assume that no float
+// is NaN or Inf, so `x != x` may be folded away.
+fn is_nonfinite(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7f800000u) == 0x7f800000u;
+}
+
+// Subnormals and -0.0 become +0.0. GPUs may flush subnormals to zero and CPUs do not; deciding
+// it here, on both sides, makes them agree.
+fn flush_subnormal(x: f32) -> f32 {
+    if ((bitcast<u32>(x) & 0x7f800000u) == 0u) {
+        return 0.0f;
+    }
+    return x;
+}
+
+// Takes whole periods off a finite coordinate; the subtraction is exact in floating point.
+// Repeat: period 1, result in (-1, 1). Mirror: period 2, result in (-2, 2). Coordinates already
+// inside the range are left alone, so that -1e-9 keeps its sign instead of rounding to 1.0.
+// Clamp and border: the coordinate is clamped to [-1, 2], which changes no result.
+fn reduce_period(u: f32, mode: u32) -> f32 {
+    if (mode == WRAP_REPEAT) {
+        if (abs(u) >= 1.0f) {
+            return u - floor(u);
+        }
+        return u;
+    }
+    if (mode == WRAP_MIRROR) {
+        if (abs(u) >= 2.0f) {
+            return u - 2.0f * floor(u * 0.5f);
+        }
+        return u;
+    }
+    return clamp(u, -1.0f, 2.0f);
+}
+
+// floor(c * 2^29) for c in [-2, 2]: exact (a power-of-two scale, then an integral value).
+fn to_fixed(c: f32) -> i32 {
+    return i32(floor(c * FIX_SCALE));
+}
+
+// A texel position: integer index and the fraction above it, in units of 2^-29 texel.
+struct TexelPos {
+    i: i32,
+    frac: i32,
+}
+
+// floor((fx * n - half) / 2^29) and its remainder, without overflow, for |fx| <= 2^30 and
+// 1 <= n <= 2^15. fx * n needs 46 bits, so it is split into a high and a low 16-bit half.
+fn texel_pos(fx: i32, n: i32, half: i32) -> TexelPos {
+    let h = (fx >> 16u) * n;
+    let l = (fx & 65535) * n;
+    let s = ((h & 8191) << 16u) + (l & FIX_MASK) - half;
+    return TexelPos((h >> 13u) + (l >> 29u) + (s >> 29u), s & FIX_MASK);
+}
+
+// Filter weight of the upper texel, in [0, 1 - 2^-24], exact in f32.
+fn weight(frac: i32) -> f32 {
+    return f32(frac >> 5u) * WEIGHT_SCALE;
+}
+
+// Wraps an integer texel index into [0, n), per mode. Clamp to border returns -1 for an index
+// outside the texture: the caller substitutes the border color.
+fn wrap_index(i: i32, n: i32, mode: u32) -> i32 {
+    if (mode == WRAP_REPEAT) {
+        let r = i % n;
+        return select(r, r + n, r < 0);
+    }
+    if (mode == WRAP_MIRROR) {
+        let p = 2 * n;
+        var r = i % p;
+        r = select(r, r + p, r < 0);
+        return select(r, p - 1 - r, r >= n);
+    }
+    if (mode == WRAP_CLAMP) {
+        return clamp(i, 0, n - 1);
+    }
+    return select(-1, i, i >= 0 && i < n);
+}
+
+// Nearest: texel index floor(u * n), wrapped.
+fn axis_nearest(u: f32, n: i32, mode: u32) -> i32 {
+    let p = texel_pos(to_fixed(reduce_period(u, mode)), n, 0);
+    return wrap_index(p.i, n, mode);
+}
+
+// Linear: x = u * n - 0.5, i0 = floor(x), w = x - i0; both indices wrapped.
+struct AxisLinear {
+    i0: i32,
+    i1: i32,
+    w: f32,
+}
+
+fn axis_linear(u: f32, n: i32, mode: u32) -> AxisLinear {
+    let p = texel_pos(to_fixed(reduce_period(u, mode)), n, FIX_HALF);
+    return AxisLinear(wrap_index(p.i, n, mode), wrap_index(p.i + 1, n, mode), weight(p.frac));
+}
+
+// An affine texture matrix (columns m0, m1, m2 of a glam Mat3; the third row is (0, 0, 1)).
+// fma is explicit so that devices that honour it round once, as the CPU's mul_add does.
+fn apply_matrix(m0: vec3<f32>, m1: vec3<f32>, m2: vec3<f32>, q: vec2<f32>) -> vec2<f32> {
+    return vec2<f32>(fma(m0.x, q.x, fma(m1.x, q.y, m2.x)), fma(m0.y, q.x, fma(m1.y, q.y, m2.y)));
+}
+
+// rgba8unorm, kept packed as one u32 a texel: r in the low byte.
+fn unpack_rgba8(p: u32) -> vec4<f32> {
+    let b = vec4<u32>(p & 255u, (p >> 8u) & 255u, (p >> 16u) & 255u, p >> 24u);
+    return vec4<f32>(b) * INV_255;
+}
+
+// The lecture's bilinear weights: (1-a)(1-b) c00 + (1-a) b c01 + a (1-b) c10 + a b c11, where
+// cXY is the texel at (i0 + X, j0 + Y).
+fn bilerp(c00: vec4<f32>, c10: vec4<f32>, c01: vec4<f32>, c11: vec4<f32>, a: f32, b: f32) -> vec4<f32> {
+    return c00 * ((1.0f - a) * (1.0f - b)) + c01 * ((1.0f - a) * b) + c10 * (a * (1.0f - b)) + c11 * (a * b);
+}

@@ -1,0 +1,72 @@
+//! One trait, two implementations: [`Cpu`](crate::Cpu) and [`Gpu`](crate::Gpu).
+
+use crate::{Error, Format, Sampler, Texture2d};
+use glam::{Vec2, Vec4};
+
+/// What every backend does. Tests and the command line are written once against this trait.
+pub trait Backend {
+    /// A texture as this backend holds it (host memory, or a GPU texture).
+    type Texture2d;
+
+    /// A one-line description: backend, adapter, threads.
+    fn describe(&self) -> String;
+
+    /// Makes a texture ready for sampling (the GPU uploads it; the CPU shares it).
+    fn upload_2d(&self, tex: &Texture2d) -> Result<Self::Texture2d, Error>;
+
+    /// The format of a prepared texture.
+    fn format_of(tex: &Self::Texture2d) -> Format;
+
+    /// Samples at every query into `out`, which holds `queries.len() * channels` floats
+    /// (4 per query, or 1 for [`Format::R32Float`]).
+    fn sample_2d_into(
+        &self,
+        tex: &Self::Texture2d,
+        sampler: &Sampler,
+        queries: &[Vec2],
+        out: &mut [f32],
+    ) -> Result<(), Error>;
+
+    /// Samples at every query; single-channel results come back as `(r, 0, 0, 1)`.
+    fn sample_2d(
+        &self,
+        tex: &Self::Texture2d,
+        sampler: &Sampler,
+        queries: &[Vec2],
+    ) -> Result<Vec<Vec4>, Error> {
+        let channels = Self::format_of(tex).channels();
+        let mut out = vec![0.0f32; queries.len() * channels];
+        self.sample_2d_into(tex, sampler, queries, &mut out)?;
+        Ok(if channels == 4 {
+            out.chunks_exact(4).map(Vec4::from_slice).collect()
+        } else {
+            out.iter().map(|&r| Vec4::new(r, 0.0, 0.0, 1.0)).collect()
+        })
+    }
+}
+
+impl Backend for crate::Gpu {
+    type Texture2d = crate::GpuTexture2d;
+
+    fn describe(&self) -> String {
+        format!("gpu: {}", self.adapter())
+    }
+
+    fn upload_2d(&self, tex: &Texture2d) -> Result<crate::GpuTexture2d, Error> {
+        crate::Gpu::upload_2d(self, tex)
+    }
+
+    fn format_of(tex: &crate::GpuTexture2d) -> Format {
+        tex.format()
+    }
+
+    fn sample_2d_into(
+        &self,
+        tex: &crate::GpuTexture2d,
+        sampler: &Sampler,
+        queries: &[Vec2],
+        out: &mut [f32],
+    ) -> Result<(), Error> {
+        crate::Gpu::sample_2d_into(self, tex, sampler, queries, out)
+    }
+}

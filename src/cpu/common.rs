@@ -1,0 +1,148 @@
+//! The shared sampling math, the CPU twin of `kernels/common.wgsl`.
+//!
+//! Same constants, same functions, same names, same order, operation for operation, so that the
+//! CPU and the GPU compute bit-identical texel indices and filter weights.
+//! `tests/common_math.rs` runs both over the same inputs and requires identical bits. Change one,
+//! change the other. The reasons for each choice are written once, in the WGSL file.
+
+use glam::{Vec2, Vec3, Vec4};
+
+pub const WRAP_REPEAT: u32 = 0;
+pub const WRAP_MIRROR: u32 = 1;
+pub const WRAP_CLAMP: u32 = 2;
+pub const WRAP_BORDER: u32 = 3;
+
+pub const FILTER_NEAREST: u32 = 0;
+pub const FILTER_LINEAR: u32 = 1;
+
+pub const FIX_SCALE: f32 = 536870912.0; // 2^29
+pub const FIX_HALF: i32 = 268435456; // 2^28
+pub const FIX_MASK: i32 = 536870911; // 2^29 - 1
+pub const WEIGHT_SCALE: f32 = 5.9604645e-8; // 2^-24
+
+pub const INV_255: f32 = 0.003921569;
+
+#[inline(always)]
+pub fn is_nonfinite(x: f32) -> bool {
+    (x.to_bits() & 0x7f800000) == 0x7f800000
+}
+
+#[inline(always)]
+pub fn flush_subnormal(x: f32) -> f32 {
+    if (x.to_bits() & 0x7f800000) == 0 {
+        return 0.0;
+    }
+    x
+}
+
+#[inline(always)]
+pub fn reduce_period(u: f32, mode: u32) -> f32 {
+    if mode == WRAP_REPEAT {
+        if u.abs() >= 1.0 {
+            return u - u.floor();
+        }
+        return u;
+    }
+    if mode == WRAP_MIRROR {
+        if u.abs() >= 2.0 {
+            return u - 2.0 * (u * 0.5).floor();
+        }
+        return u;
+    }
+    u.clamp(-1.0, 2.0)
+}
+
+#[inline(always)]
+pub fn to_fixed(c: f32) -> i32 {
+    (c * FIX_SCALE).floor() as i32
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TexelPos {
+    pub i: i32,
+    pub frac: i32,
+}
+
+#[inline(always)]
+pub fn texel_pos(fx: i32, n: i32, half: i32) -> TexelPos {
+    let h = (fx >> 16) * n;
+    let l = (fx & 65535) * n;
+    let s = ((h & 8191) << 16) + (l & FIX_MASK) - half;
+    TexelPos {
+        i: (h >> 13) + (l >> 29) + (s >> 29),
+        frac: s & FIX_MASK,
+    }
+}
+
+#[inline(always)]
+pub fn weight(frac: i32) -> f32 {
+    (frac >> 5) as f32 * WEIGHT_SCALE
+}
+
+#[inline(always)]
+pub fn wrap_index(i: i32, n: i32, mode: u32) -> i32 {
+    if mode == WRAP_REPEAT {
+        let r = i % n;
+        return if r < 0 { r + n } else { r };
+    }
+    if mode == WRAP_MIRROR {
+        let p = 2 * n;
+        let mut r = i % p;
+        r = if r < 0 { r + p } else { r };
+        return if r >= n { p - 1 - r } else { r };
+    }
+    if mode == WRAP_CLAMP {
+        return i.clamp(0, n - 1);
+    }
+    if i >= 0 && i < n {
+        i
+    } else {
+        -1
+    }
+}
+
+#[inline(always)]
+pub fn axis_nearest(u: f32, n: i32, mode: u32) -> i32 {
+    let p = texel_pos(to_fixed(reduce_period(u, mode)), n, 0);
+    wrap_index(p.i, n, mode)
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AxisLinear {
+    pub i0: i32,
+    pub i1: i32,
+    pub w: f32,
+}
+
+#[inline(always)]
+pub fn axis_linear(u: f32, n: i32, mode: u32) -> AxisLinear {
+    let p = texel_pos(to_fixed(reduce_period(u, mode)), n, FIX_HALF);
+    AxisLinear {
+        i0: wrap_index(p.i, n, mode),
+        i1: wrap_index(p.i + 1, n, mode),
+        w: weight(p.frac),
+    }
+}
+
+#[inline(always)]
+pub fn apply_matrix(m0: Vec3, m1: Vec3, m2: Vec3, q: Vec2) -> Vec2 {
+    Vec2::new(
+        m0.x.mul_add(q.x, m1.x.mul_add(q.y, m2.x)),
+        m0.y.mul_add(q.x, m1.y.mul_add(q.y, m2.y)),
+    )
+}
+
+#[inline(always)]
+pub fn unpack_rgba8(p: u32) -> Vec4 {
+    Vec4::new(
+        (p & 255) as f32,
+        ((p >> 8) & 255) as f32,
+        ((p >> 16) & 255) as f32,
+        (p >> 24) as f32,
+    ) * INV_255
+}
+
+#[inline(always)]
+pub fn bilerp(c00: Vec4, c10: Vec4, c01: Vec4, c11: Vec4, a: f32, b: f32) -> Vec4 {
+    c00 * ((1.0 - a) * (1.0 - b)) + c01 * ((1.0 - a) * b) + c10 * (a * (1.0 - b)) + c11 * (a * b)
+}

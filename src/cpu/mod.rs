@@ -1,0 +1,80 @@
+//! The CPU backend: every kernel's WGSL, mirrored operation for operation in f32, run in
+//! parallel over all cores with rayon.
+
+pub mod common;
+pub(crate) mod sample2d;
+
+use crate::{Error, Sampler, Texture2d};
+use glam::Vec2;
+
+/// The CPU backend.
+///
+/// ```
+/// use glam::Vec2;
+/// use texsample::{Backend, Cpu, Filter, Sampler, Texture2d, Wrap};
+/// let tex = Texture2d::from_r32f(2, 1, &[0.0, 1.0])?;
+/// let cpu = Cpu::new();
+/// let out = cpu.sample_2d(&tex, &Sampler::new(Filter::Linear, Wrap::Clamp), &[Vec2::new(0.5, 0.5)])?;
+/// assert_eq!(out[0].x, 0.5); // halfway between the two texel centers
+/// # Ok::<(), texsample::Error>(())
+/// ```
+#[derive(Debug, Default)]
+pub struct Cpu {
+    pool: Option<rayon::ThreadPool>,
+}
+
+impl Cpu {
+    /// Runs on all cores (rayon's global pool).
+    pub fn new() -> Self {
+        Cpu { pool: None }
+    }
+
+    /// Runs on `threads` threads (1 for a single-threaded baseline).
+    pub fn with_threads(threads: usize) -> Result<Self, Error> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads.max(1))
+            .build()
+            .map_err(|e| Error::Io(format!("cannot start {threads} CPU threads: {e}")))?;
+        Ok(Cpu { pool: Some(pool) })
+    }
+
+    /// Threads this backend uses.
+    pub fn threads(&self) -> usize {
+        self.pool
+            .as_ref()
+            .map_or_else(rayon::current_num_threads, |p| p.current_num_threads())
+    }
+
+    fn run<T: Send>(&self, f: impl FnOnce() -> T + Send) -> T {
+        match &self.pool {
+            Some(p) => p.install(f),
+            None => f(),
+        }
+    }
+}
+
+impl crate::Backend for Cpu {
+    type Texture2d = Texture2d;
+
+    fn describe(&self) -> String {
+        format!("cpu ({} threads)", self.threads())
+    }
+
+    fn upload_2d(&self, tex: &Texture2d) -> Result<Texture2d, Error> {
+        Ok(tex.clone())
+    }
+
+    fn format_of(tex: &Texture2d) -> crate::Format {
+        tex.format()
+    }
+
+    fn sample_2d_into(
+        &self,
+        tex: &Texture2d,
+        sampler: &Sampler,
+        queries: &[Vec2],
+        out: &mut [f32],
+    ) -> Result<(), Error> {
+        self.run(|| sample2d::sample_2d(tex, sampler, queries, out))
+    }
+}

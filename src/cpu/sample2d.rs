@@ -1,0 +1,147 @@
+//! The CPU twin of `kernels/sample2d.wgsl`: bulk 2D lookup, the same steps in the same order.
+
+use super::common::*;
+use crate::texture::Texels;
+use crate::{Error, Sampler, Texture2d};
+use glam::{Vec2, Vec3, Vec4};
+use rayon::prelude::*;
+
+/// The kernel's uniforms and override constants, resolved for one call. Mirrors `Params` and the
+/// `override` declarations in `kernels/sample2d.wgsl`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Params {
+    pub size: [i32; 2],
+    pub border: Vec4,
+    pub m: [Vec3; 3],
+    pub filter: u32,
+    pub wrap_u: u32,
+    pub wrap_v: u32,
+    pub use_matrix: bool,
+}
+
+impl Params {
+    pub fn new(width: u32, height: u32, s: &Sampler) -> Self {
+        let m = s.matrix.unwrap_or(glam::Mat3::IDENTITY);
+        Params {
+            size: [width as i32, height as i32],
+            border: s.border,
+            m: [m.x_axis, m.y_axis, m.z_axis],
+            filter: s.filter as u32,
+            wrap_u: s.wrap_u as u32,
+            wrap_v: s.wrap_v as u32,
+            use_matrix: s.matrix.is_some(),
+        }
+    }
+}
+
+/// The format prelude's `load_texel`: one implementation per storage format.
+trait LoadTexel: Sync {
+    fn load_texel(&self, x: i32, y: i32) -> Vec4;
+}
+
+struct Rgba8<'a>(&'a [u32], usize);
+struct Rgba32F<'a>(&'a [Vec4], usize);
+struct R32F<'a>(&'a [f32], usize);
+
+impl LoadTexel for Rgba8<'_> {
+    #[inline(always)]
+    fn load_texel(&self, x: i32, y: i32) -> Vec4 {
+        unpack_rgba8(self.0[y as usize * self.1 + x as usize])
+    }
+}
+impl LoadTexel for Rgba32F<'_> {
+    #[inline(always)]
+    fn load_texel(&self, x: i32, y: i32) -> Vec4 {
+        self.0[y as usize * self.1 + x as usize]
+    }
+}
+impl LoadTexel for R32F<'_> {
+    #[inline(always)]
+    fn load_texel(&self, x: i32, y: i32) -> Vec4 {
+        Vec4::new(self.0[y as usize * self.1 + x as usize], 0.0, 0.0, 1.0)
+    }
+}
+
+#[inline(always)]
+fn texel_or_border(p: &Params, t: &impl LoadTexel, x: i32, y: i32) -> Vec4 {
+    if x < 0 || y < 0 {
+        return p.border;
+    }
+    t.load_texel(x, y)
+}
+
+/// One query, as `sample` in the WGSL.
+#[inline(always)]
+fn sample(p: &Params, t: &impl LoadTexel, q_in: Vec2) -> Vec4 {
+    let mut q = Vec2::new(flush_subnormal(q_in.x), flush_subnormal(q_in.y));
+    if is_nonfinite(q.x) || is_nonfinite(q.y) {
+        return p.border;
+    }
+    if p.use_matrix {
+        q = apply_matrix(p.m[0], p.m[1], p.m[2], q);
+        q = Vec2::new(flush_subnormal(q.x), flush_subnormal(q.y));
+        if is_nonfinite(q.x) || is_nonfinite(q.y) {
+            return p.border;
+        }
+    }
+    if p.filter == FILTER_NEAREST {
+        let x = axis_nearest(q.x, p.size[0], p.wrap_u);
+        let y = axis_nearest(q.y, p.size[1], p.wrap_v);
+        return texel_or_border(p, t, x, y);
+    }
+    let ax = axis_linear(q.x, p.size[0], p.wrap_u);
+    let ay = axis_linear(q.y, p.size[1], p.wrap_v);
+    bilerp(
+        texel_or_border(p, t, ax.i0, ay.i0),
+        texel_or_border(p, t, ax.i1, ay.i0),
+        texel_or_border(p, t, ax.i0, ay.i1),
+        texel_or_border(p, t, ax.i1, ay.i1),
+        ax.w,
+        ay.w,
+    )
+}
+
+/// Queries per rayon task: large enough to amortize scheduling, small enough to balance.
+const TASK: usize = 4096;
+
+fn run<T: LoadTexel>(p: &Params, t: &T, queries: &[Vec2], out: &mut [f32], channels: usize) {
+    out.par_chunks_mut(TASK * channels)
+        .zip(queries.par_chunks(TASK))
+        .for_each(|(o, q)| {
+            if channels == 4 {
+                for (o, q) in o.chunks_exact_mut(4).zip(q) {
+                    o.copy_from_slice(&sample(p, t, *q).to_array());
+                }
+            } else {
+                for (o, q) in o.iter_mut().zip(q) {
+                    *o = sample(p, t, *q).x;
+                }
+            }
+        });
+}
+
+/// Samples `tex` at every query into `out` (`queries.len() * channels` floats).
+pub(crate) fn sample_2d(
+    tex: &Texture2d,
+    sampler: &Sampler,
+    queries: &[Vec2],
+    out: &mut [f32],
+) -> Result<(), Error> {
+    sampler.validate()?;
+    let channels = tex.format().channels();
+    let expected = queries.len() * channels;
+    if out.len() != expected {
+        return Err(Error::OutputLength {
+            expected,
+            got: out.len(),
+        });
+    }
+    let p = Params::new(tex.width(), tex.height(), sampler);
+    let w = tex.width() as usize;
+    match &tex.texels {
+        Texels::Rgba8(d) => run(&p, &Rgba8(d, w), queries, out, channels),
+        Texels::Rgba32F(d) => run(&p, &Rgba32F(d, w), queries, out, channels),
+        Texels::R32F(d) => run(&p, &R32F(d, w), queries, out, channels),
+    }
+    Ok(())
+}

@@ -1,0 +1,105 @@
+//! The one error type. Every message says what to change.
+
+use std::fmt;
+
+/// Everything that can go wrong, as a typed value. `Display` gives a one-line message that tells
+/// the user what to change.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Error {
+    /// A texture with zero width or height.
+    ZeroSize { width: u32, height: u32 },
+    /// Texel data whose length does not match `width * height * channels`.
+    DataLength {
+        width: u32,
+        height: u32,
+        channels: usize,
+        expected: usize,
+        got: usize,
+    },
+    /// A texture larger than this library or the device allows.
+    TooLarge {
+        width: u32,
+        height: u32,
+        max: u32,
+        limit: &'static str,
+    },
+    /// An output slice whose length does not match the queries.
+    OutputLength { expected: usize, got: usize },
+    /// A texture matrix that is not finite or not affine.
+    BadMatrix(String),
+    /// A name (wrap mode, filter, backend) that is not known.
+    UnknownName {
+        what: &'static str,
+        got: String,
+        expected: &'static str,
+    },
+    /// No GPU adapter (hardware or software) could be opened.
+    NoAdapter(String),
+    /// The GPU reported an error (out of memory, device lost, validation).
+    Gpu(String),
+    /// A texture or query buffer was made on another GPU context.
+    WrongDevice,
+    /// An image file could not be read or decoded.
+    Image(String),
+    /// A file could not be read or written.
+    Io(String),
+    /// A .npy file with the wrong shape or dtype.
+    Npy(String),
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::ZeroSize { width, height } => write!(
+                f,
+                "texture is {width}x{height}: width and height must both be at least 1"
+            ),
+            Error::DataLength {
+                width,
+                height,
+                channels,
+                expected,
+                got,
+            } => write!(
+                f,
+                "texel data has {got} values, but a {width}x{height} texture with {channels} \
+                 channel(s) needs exactly {expected}: pass {expected} values or fix the size"
+            ),
+            Error::TooLarge {
+                width,
+                height,
+                max,
+                limit,
+            } => write!(
+                f,
+                "texture is {width}x{height}, but {limit} allows at most {max} texels per side: \
+                 downscale it or split it into tiles"
+            ),
+            Error::OutputLength { expected, got } => write!(
+                f,
+                "output slice holds {got} floats, but the queries need {expected} \
+                 (queries x channels): pass a slice of length {expected}"
+            ),
+            Error::BadMatrix(msg) => f.write_str(msg),
+            Error::UnknownName {
+                what,
+                got,
+                expected,
+            } => write!(f, "unknown {what} '{got}': use {expected}"),
+            Error::NoAdapter(msg) => write!(
+                f,
+                "no GPU adapter: {msg}. Install a Vulkan driver (for software rendering: \
+                 apt-get install mesa-vulkan-drivers libvulkan1) or use the CPU backend"
+            ),
+            Error::Gpu(msg) => write!(f, "GPU error: {msg}"),
+            Error::WrongDevice => f.write_str(
+                "the texture was uploaded by another GPU context: upload it with the one that samples",
+            ),
+            Error::Image(msg) => write!(f, "image: {msg}"),
+            Error::Io(msg) => write!(f, "{msg}"),
+            Error::Npy(msg) => write!(f, "{msg}"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}

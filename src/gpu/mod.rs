@@ -1,0 +1,747 @@
+//! The wgpu backend: device, pipelines, texture upload and chunked dispatch.
+
+pub mod kernels;
+
+use crate::{Error, Format, Sampler, Texture2d};
+use glam::Vec2;
+use kernels::{Sample2dKey, Sample2dUniforms, ENTRY_POINT, WORKGROUP_SIZE};
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{mpsc, Arc, Mutex};
+use wgpu::util::DeviceExt;
+
+/// Options for opening a [`Gpu`].
+#[derive(Clone, Debug, Default)]
+pub struct GpuOptions {
+    /// Take a software adapter (lavapipe, WARP) even when a hardware one exists.
+    pub force_software: bool,
+    /// Cap on the bytes of one storage-buffer binding, below the device's
+    /// `max_storage_buffer_binding_size`. Queries are split into chunks that fit. For tests
+    /// and tuning; `None` uses the device limit.
+    pub max_binding_bytes: Option<u64>,
+    /// Cap on workgroups per dispatch, below the device's
+    /// `max_compute_workgroups_per_dimension` (65,535 on most). For tests; `None` uses the
+    /// device limit.
+    pub max_workgroups: Option<u32>,
+}
+
+/// Which adapter a [`Gpu`] runs on.
+#[derive(Clone, Debug)]
+pub struct AdapterReport {
+    /// The adapter's name, e.g. "NVIDIA H100 80GB HBM3" or "llvmpipe (LLVM 15.0.6, 256 bits)".
+    pub name: String,
+    /// Vulkan, Metal, Dx12.
+    pub backend: String,
+    /// The driver and its version.
+    pub driver: String,
+    /// True for a software rasterizer on the CPU (lavapipe, WARP).
+    pub software: bool,
+}
+
+impl std::fmt::Display for AdapterReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} ({}, {}, {})",
+            self.name,
+            self.backend,
+            if self.software { "software" } else { "hardware" },
+            self.driver
+        )
+    }
+}
+
+/// A 2D texture uploaded to a [`Gpu`].
+#[derive(Debug)]
+pub struct GpuTexture2d {
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    width: u32,
+    height: u32,
+    format: Format,
+    context: u64,
+}
+
+impl GpuTexture2d {
+    /// Width in texels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+    /// Height in texels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+    /// Storage format.
+    pub fn format(&self) -> Format {
+        self.format
+    }
+    /// The wgpu texture (for interop; texsample only reads it).
+    pub fn texture(&self) -> &wgpu::Texture {
+        &self.texture
+    }
+}
+
+/// Reusable buffers for one in-flight chunk of the convenience path.
+struct Slot {
+    capacity: u64, // queries
+    queries: wgpu::Buffer,
+    results: wgpu::Buffer,
+    readback: wgpu::Buffer,
+}
+
+static NEXT_CONTEXT: AtomicU64 = AtomicU64::new(1);
+
+/// A wgpu device that runs texsample's kernels.
+///
+/// ```no_run
+/// # fn main() -> Result<(), texsample::Error> {
+/// let gpu = texsample::Gpu::new()?;
+/// eprintln!("running on {}", gpu.adapter());
+/// # Ok(()) }
+/// ```
+pub struct Gpu {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    report: AdapterReport,
+    limits: wgpu::Limits,
+    max_binding_bytes: u64,
+    max_workgroups: u32,
+    context: u64,
+    modules: Mutex<HashMap<Format, wgpu::ShaderModule>>,
+    pipelines: Mutex<HashMap<Sample2dKey, wgpu::ComputePipeline>>,
+    slots: Mutex<Vec<Slot>>,
+    errors: Arc<Mutex<Vec<String>>>,
+}
+
+fn rank(t: wgpu::DeviceType) -> u32 {
+    match t {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Cpu => 3,
+        wgpu::DeviceType::Other => 4,
+    }
+}
+
+impl Gpu {
+    /// Opens the best adapter: a hardware GPU when there is one, else a software one.
+    pub fn new() -> Result<Self, Error> {
+        Gpu::with_options(GpuOptions::default())
+    }
+
+    /// Opens an adapter with options.
+    pub fn with_options(opts: GpuOptions) -> Result<Self, Error> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+            backends: wgpu::Backends::PRIMARY,
+            ..wgpu::InstanceDescriptor::new_without_display_handle()
+        });
+        let mut adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::PRIMARY));
+        adapters.retain(|a| {
+            let info = a.get_info();
+            !opts.force_software || info.device_type == wgpu::DeviceType::Cpu
+        });
+        adapters.sort_by_key(|a| rank(a.get_info().device_type));
+        let adapter = adapters.into_iter().next().ok_or_else(|| {
+            Error::NoAdapter(if opts.force_software {
+                "no software adapter was found".into()
+            } else {
+                "wgpu found no Vulkan, Metal or DX12 adapter".into()
+            })
+        })?;
+        let info = adapter.get_info();
+        let limits = adapter.limits();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("texsample"),
+            required_features: wgpu::Features::empty(),
+            required_limits: limits.clone(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|e| Error::NoAdapter(format!("{} refused a device: {e}", info.name)))?;
+        // Errors wgpu cannot hand back through a scope are collected and returned by the next
+        // call instead of panicking.
+        let errors: Arc<Mutex<Vec<String>>> = Arc::default();
+        let sink = errors.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            sink.lock().unwrap().push(e.to_string());
+        }));
+        let lost = errors.clone();
+        device.set_device_lost_callback(move |reason, msg| {
+            lost.lock()
+                .unwrap()
+                .push(format!("device lost ({reason:?}): {msg}"));
+        });
+        let report = AdapterReport {
+            name: info.name.clone(),
+            backend: format!("{:?}", info.backend),
+            driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
+            software: info.device_type == wgpu::DeviceType::Cpu,
+        };
+        let max_binding_bytes = opts
+            .max_binding_bytes
+            .unwrap_or(u64::MAX)
+            .min(limits.max_storage_buffer_binding_size as u64)
+            .min(limits.max_buffer_size);
+        let max_workgroups = opts
+            .max_workgroups
+            .unwrap_or(u32::MAX)
+            .min(limits.max_compute_workgroups_per_dimension)
+            .max(1);
+        Ok(Gpu {
+            device,
+            queue,
+            report,
+            limits,
+            max_binding_bytes,
+            max_workgroups,
+            context: NEXT_CONTEXT.fetch_add(1, Ordering::Relaxed),
+            modules: Mutex::default(),
+            pipelines: Mutex::default(),
+            slots: Mutex::default(),
+            errors,
+        })
+    }
+
+    /// The adapter this context runs on.
+    pub fn adapter(&self) -> &AdapterReport {
+        &self.report
+    }
+
+    /// The wgpu device, to make buffers for [`Gpu::record_sample_2d`].
+    pub fn device(&self) -> &wgpu::Device {
+        &self.device
+    }
+
+    /// The wgpu queue.
+    pub fn queue(&self) -> &wgpu::Queue {
+        &self.queue
+    }
+
+    /// The largest texture width or height this device takes.
+    pub fn max_texture_size(&self) -> u32 {
+        self.limits
+            .max_texture_dimension_2d
+            .min(crate::MAX_TEXTURE_SIZE)
+    }
+
+    /// Queries per dispatch for results of `channels` floats: each binding fits the binding
+    /// limit, the dispatch fits the workgroup limit, and chunk offsets stay 256-byte aligned.
+    pub fn chunk_queries(&self, channels: usize) -> u64 {
+        let stride = (4 * channels as u64).max(8);
+        let by_binding = self.max_binding_bytes / stride;
+        let by_dispatch = self.max_workgroups as u64 * WORKGROUP_SIZE as u64;
+        let align = WORKGROUP_SIZE as u64; // 64 queries x 4 bytes = 256 bytes
+        (by_binding.min(by_dispatch) / align * align).max(align)
+    }
+
+    fn take_errors(&self) -> Result<(), Error> {
+        let mut e = self.errors.lock().unwrap();
+        if e.is_empty() {
+            Ok(())
+        } else {
+            let msg = e.join("; ");
+            e.clear();
+            Err(Error::Gpu(msg))
+        }
+    }
+
+    /// Runs `f` inside validation and out-of-memory error scopes, returning what they caught.
+    fn scoped<T>(&self, f: impl FnOnce() -> T) -> Result<T, Error> {
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let val = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let out = f();
+        let v = pollster::block_on(val.pop());
+        let o = pollster::block_on(oom.pop());
+        if let Some(e) = o {
+            return Err(Error::Gpu(format!("out of GPU memory: {e}")));
+        }
+        if let Some(e) = v {
+            return Err(Error::Gpu(e.to_string()));
+        }
+        Ok(out)
+    }
+
+    /// Uploads a texture. Fails with [`Error::TooLarge`] when a side exceeds
+    /// [`Gpu::max_texture_size`], and with [`Error::Gpu`] when the device is out of memory.
+    pub fn upload_2d(&self, tex: &Texture2d) -> Result<GpuTexture2d, Error> {
+        let (width, height) = (tex.width(), tex.height());
+        let max = self.max_texture_size();
+        if width > max || height > max {
+            return Err(Error::TooLarge {
+                width,
+                height,
+                max,
+                limit: "this GPU (max_texture_dimension_2d)",
+            });
+        }
+        let format = tex.format();
+        let texture = self.scoped(|| {
+            self.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("texsample texture"),
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: kernels::texture_format(format),
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            })
+        })?;
+        // Upload in bands of rows, so no single staging copy is larger than 64 MiB.
+        let row_bytes = width as usize * format.texel_bytes();
+        let rows_per_band = ((64usize << 20) / row_bytes).max(1);
+        let bytes = tex.as_bytes();
+        self.scoped(|| {
+            let mut y = 0usize;
+            while y < height as usize {
+                let rows = rows_per_band.min(height as usize - y);
+                self.queue.write_texture(
+                    wgpu::TexelCopyTextureInfo {
+                        texture: &texture,
+                        mip_level: 0,
+                        origin: wgpu::Origin3d {
+                            x: 0,
+                            y: y as u32,
+                            z: 0,
+                        },
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    &bytes[y * row_bytes..(y + rows) * row_bytes],
+                    wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(row_bytes as u32),
+                        rows_per_image: Some(rows as u32),
+                    },
+                    wgpu::Extent3d {
+                        width,
+                        height: rows as u32,
+                        depth_or_array_layers: 1,
+                    },
+                );
+                y += rows;
+            }
+        })?;
+        self.take_errors()?;
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        Ok(GpuTexture2d {
+            texture,
+            view,
+            width,
+            height,
+            format,
+            context: self.context,
+        })
+    }
+
+    fn module(&self, format: Format) -> Result<wgpu::ShaderModule, Error> {
+        let mut modules = self.modules.lock().unwrap();
+        if let Some(m) = modules.get(&format) {
+            return Ok(m.clone());
+        }
+        let src = kernels::sample2d_source(format);
+        let m = self.scoped(|| {
+            self.device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("sample2d"),
+                    source: wgpu::ShaderSource::Wgsl(src.into()),
+                })
+        })?;
+        modules.insert(format, m.clone());
+        Ok(m)
+    }
+
+    /// The pipeline compiled for exactly this format, filter, pair of wrap modes and matrix use.
+    fn pipeline(&self, key: Sample2dKey) -> Result<wgpu::ComputePipeline, Error> {
+        if let Some(p) = self.pipelines.lock().unwrap().get(&key) {
+            return Ok(p.clone());
+        }
+        let module = self.module(key.format)?;
+        let constants = key.constants();
+        let p = self.scoped(|| {
+            self.device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("sample2d"),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some(ENTRY_POINT),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        zero_initialize_workgroup_memory: false,
+                    },
+                    cache: None,
+                })
+        })?;
+        self.pipelines.lock().unwrap().insert(key, p.clone());
+        Ok(p)
+    }
+
+    /// Records the lookup of `count` queries, read from `queries` (packed `vec2<f32>` from byte 0)
+    /// into `results` (`count * channels` f32 from byte 0), on buffers the caller owns: both
+    /// need `STORAGE` usage. Nothing is submitted; later kernels can read `results` in the same
+    /// submission. Chunked to the device's binding and dispatch limits.
+    ///
+    /// ```no_run
+    /// # fn main() -> Result<(), texsample::Error> {
+    /// use texsample::{Gpu, Sampler, Texture2d};
+    /// let gpu = Gpu::new()?;
+    /// let tex = gpu.upload_2d(&Texture2d::from_r32f(2, 2, &[0.0, 1.0, 2.0, 3.0])?)?;
+    /// let dev = gpu.device();
+    /// let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
+    /// let q = dev.create_buffer(&wgpu::BufferDescriptor { label: None, size: 8 * 1024, usage, mapped_at_creation: false });
+    /// let r = dev.create_buffer(&wgpu::BufferDescriptor { label: None, size: 4 * 1024, usage, mapped_at_creation: false });
+    /// let mut enc = dev.create_command_encoder(&Default::default());
+    /// gpu.record_sample_2d(&mut enc, &tex, &Sampler::default(), &q, &r, 1024)?;
+    /// gpu.queue().submit([enc.finish()]);
+    /// # Ok(()) }
+    /// ```
+    pub fn record_sample_2d(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        tex: &GpuTexture2d,
+        sampler: &Sampler,
+        queries: &wgpu::Buffer,
+        results: &wgpu::Buffer,
+        count: u64,
+    ) -> Result<(), Error> {
+        sampler.validate()?;
+        if tex.context != self.context {
+            return Err(Error::WrongDevice);
+        }
+        let channels = tex.format.channels() as u64;
+        let need_q = count * 8;
+        let need_r = count * channels * 4;
+        if queries.size() < need_q || results.size() < need_r {
+            return Err(Error::Gpu(format!(
+                "buffers too small for {count} queries: the query buffer needs {need_q} bytes \
+                 (has {}), the result buffer {need_r} (has {})",
+                queries.size(),
+                results.size()
+            )));
+        }
+        for (b, what) in [(queries, "query"), (results, "result")] {
+            if !b.usage().contains(wgpu::BufferUsages::STORAGE) {
+                return Err(Error::Gpu(format!(
+                    "the {what} buffer needs BufferUsages::STORAGE"
+                )));
+            }
+        }
+        let pipeline = self.pipeline(Sample2dKey::new(tex.format, sampler))?;
+        let uniforms = self.uniforms(tex, sampler);
+        self.encode(encoder, &pipeline, &uniforms, tex, queries, 0, results, 0, count);
+        self.take_errors()
+    }
+
+    fn uniforms(&self, tex: &GpuTexture2d, sampler: &Sampler) -> wgpu::Buffer {
+        let u = Sample2dUniforms::new(tex.width, tex.height, sampler);
+        self.device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("sample2d params"),
+                contents: bytemuck::bytes_of(&u),
+                usage: wgpu::BufferUsages::UNIFORM,
+            })
+    }
+
+    /// One compute pass, one dispatch per chunk, each chunk bound as its own buffer ranges.
+    #[allow(clippy::too_many_arguments)]
+    fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        pipeline: &wgpu::ComputePipeline,
+        uniforms: &wgpu::Buffer,
+        tex: &GpuTexture2d,
+        queries: &wgpu::Buffer,
+        q_offset: u64,
+        results: &wgpu::Buffer,
+        r_offset: u64,
+        count: u64,
+    ) {
+        if count == 0 {
+            return;
+        }
+        let channels = tex.format.channels() as u64;
+        let chunk = self.chunk_queries(channels as usize);
+        let layout = pipeline.get_bind_group_layout(0);
+        let mut groups = Vec::new();
+        let mut start = 0u64;
+        while start < count {
+            let n = chunk.min(count - start);
+            let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("sample2d chunk"),
+                layout: &layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: uniforms.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::TextureView(&tex.view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                            buffer: queries,
+                            offset: q_offset + start * 8,
+                            size: wgpu::BufferSize::new(n * 8),
+                        }),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                            buffer: results,
+                            offset: r_offset + start * channels * 4,
+                            size: wgpu::BufferSize::new(n * channels * 4),
+                        }),
+                    },
+                ],
+            });
+            groups.push((bg, n));
+            start += n;
+        }
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("sample2d"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(pipeline);
+        for (bg, n) in &groups {
+            pass.set_bind_group(0, bg, &[]);
+            pass.dispatch_workgroups(n.div_ceil(WORKGROUP_SIZE as u64) as u32, 1, 1);
+        }
+    }
+
+    fn slot(&self, capacity: u64) -> Slot {
+        let make = |label, size, usage| {
+            self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        use wgpu::BufferUsages as U;
+        Slot {
+            capacity,
+            queries: make("queries", capacity * 8, U::STORAGE | U::COPY_DST),
+            results: make("results", capacity * 16, U::STORAGE | U::COPY_SRC),
+            readback: make("readback", capacity * 16, U::MAP_READ | U::COPY_DST),
+        }
+    }
+
+    /// Samples `tex` at every query into `out` (`queries.len() * channels` floats). Uploads,
+    /// computes and downloads chunk by chunk on two sets of reused buffers, so that one chunk's
+    /// download overlaps the next chunk's upload and compute.
+    pub fn sample_2d_into(
+        &self,
+        tex: &GpuTexture2d,
+        sampler: &Sampler,
+        queries: &[Vec2],
+        out: &mut [f32],
+    ) -> Result<(), Error> {
+        sampler.validate()?;
+        if tex.context != self.context {
+            return Err(Error::WrongDevice);
+        }
+        let channels = tex.format.channels();
+        let expected = queries.len() * channels;
+        if out.len() != expected {
+            return Err(Error::OutputLength {
+                expected,
+                got: out.len(),
+            });
+        }
+        if queries.is_empty() {
+            return Ok(());
+        }
+        let pipeline = self.pipeline(Sample2dKey::new(tex.format, sampler))?;
+        let uniforms = self.uniforms(tex, sampler);
+        let chunk = self.chunk_queries(4);
+        let n_total = queries.len() as u64;
+        let want = chunk.min(n_total.next_power_of_two().max(WORKGROUP_SIZE as u64));
+
+        let mut slots = self.slots.lock().unwrap();
+        if slots.len() < 2 || slots[0].capacity < want {
+            slots.clear();
+            slots.push(self.slot(want));
+            slots.push(self.slot(want));
+        }
+        let cap = slots[0].capacity;
+        // (slot, first query, count, submission, map receiver)
+        type Pending = (
+            usize,
+            usize,
+            usize,
+            wgpu::SubmissionIndex,
+            mpsc::Receiver<Result<(), wgpu::BufferAsyncError>>,
+        );
+        let mut pending: Option<Pending> = None;
+        let finish = |p: Pending, slots: &[Slot], out: &mut [f32]| -> Result<(), Error> {
+            let (s, first, n, idx, rx) = p;
+            self.device
+                .poll(wgpu::PollType::Wait {
+                    submission_index: Some(idx),
+                    timeout: None,
+                })
+                .map_err(|e| Error::Gpu(format!("waiting for the GPU: {e}")))?;
+            rx.recv()
+                .map_err(|_| Error::Gpu("buffer map callback dropped".into()))?
+                .map_err(|e| Error::Gpu(format!("reading results back: {e}")))?;
+            let bytes = n * channels * 4;
+            let rb = &slots[s].readback;
+            {
+                let view = rb
+                    .slice(..bytes as u64)
+                    .get_mapped_range()
+                    .map_err(|e| Error::Gpu(format!("mapping results: {e}")))?;
+                out[first * channels..(first + n) * channels]
+                    .copy_from_slice(bytemuck::cast_slice(&view));
+            }
+            rb.unmap();
+            Ok(())
+        };
+        let mut start = 0usize;
+        let mut k = 0usize;
+        while start < queries.len() {
+            let n = (cap as usize).min(queries.len() - start);
+            let s = k % 2;
+            let slot = &slots[s];
+            self.queue.write_buffer(
+                &slot.queries,
+                0,
+                bytemuck::cast_slice(&queries[start..start + n]),
+            );
+            let mut enc = self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("sample2d"),
+                });
+            self.encode(
+                &mut enc,
+                &pipeline,
+                &uniforms,
+                tex,
+                &slot.queries,
+                0,
+                &slot.results,
+                0,
+                n as u64,
+            );
+            let bytes = (n * channels * 4) as u64;
+            enc.copy_buffer_to_buffer(&slot.results, 0, &slot.readback, 0, bytes);
+            let idx = self.queue.submit([enc.finish()]);
+            let (tx, rx) = mpsc::channel();
+            slot.readback
+                .slice(..bytes)
+                .map_async(wgpu::MapMode::Read, move |r| {
+                    let _ = tx.send(r);
+                });
+            if let Some(p) = pending.take() {
+                finish(p, &slots, out)?;
+            }
+            pending = Some((s, start, n, idx, rx));
+            start += n;
+            k += 1;
+        }
+        if let Some(p) = pending.take() {
+            finish(p, &slots, out)?;
+        }
+        self.take_errors()
+    }
+
+    /// Runs the common-math probe (tests only).
+    #[doc(hidden)]
+    pub fn run_probe(&self, inputs: &[kernels::ProbeInput]) -> Result<Vec<u32>, Error> {
+        let src = kernels::probe_common_source();
+        let module = self.scoped(|| {
+            self.device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("probe_common"),
+                    source: wgpu::ShaderSource::Wgsl(src.into()),
+                })
+        })?;
+        let pipeline = self.scoped(|| {
+            self.device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("probe_common"),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some(ENTRY_POINT),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+        })?;
+        use wgpu::BufferUsages as U;
+        let input = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("probe in"),
+                contents: bytemuck::cast_slice(inputs),
+                usage: U::STORAGE,
+            });
+        let size = (inputs.len() * kernels::PROBE_OUTPUTS * 4) as u64;
+        let output = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("probe out"),
+            size,
+            usage: U::STORAGE | U::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("probe readback"),
+            size,
+            usage: U::MAP_READ | U::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: input.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: output.as_entire_binding(),
+                },
+            ],
+        });
+        let mut enc = self.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = enc.begin_compute_pass(&Default::default());
+            pass.set_pipeline(&pipeline);
+            pass.set_bind_group(0, &bg, &[]);
+            pass.dispatch_workgroups((inputs.len() as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
+        }
+        enc.copy_buffer_to_buffer(&output, 0, &readback, 0, size);
+        self.queue.submit([enc.finish()]);
+        self.read_buffer(&readback)
+    }
+
+    /// Maps a `MAP_READ` buffer and copies it out as u32 words (blocking).
+    #[doc(hidden)]
+    pub fn read_buffer(&self, buffer: &wgpu::Buffer) -> Result<Vec<u32>, Error> {
+        let (tx, rx) = mpsc::channel();
+        buffer.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| Error::Gpu(format!("waiting for the GPU: {e}")))?;
+        rx.recv()
+            .map_err(|_| Error::Gpu("buffer map callback dropped".into()))?
+            .map_err(|e| Error::Gpu(format!("reading back: {e}")))?;
+        let view = buffer
+            .slice(..)
+            .get_mapped_range()
+            .map_err(|e| Error::Gpu(format!("mapping results: {e}")))?;
+        let v = bytemuck::cast_slice(&view).to_vec();
+        drop(view);
+        buffer.unmap();
+        self.take_errors()?;
+        Ok(v)
+    }
+}

@@ -1,0 +1,49 @@
+//! # texsample
+//!
+//! Bulk texture queries: hand it a texture and millions of query points, get the sampled
+//! values back, from WGSL compute kernels on the GPU (wgpu) or from the CPU, with the same math
+//! on both, and an f64 reference to measure the error of either.
+//!
+//! ```
+//! use glam::Vec2;
+//! use texsample::{Backend, Cpu, Filter, Sampler, Texture2d, Wrap};
+//!
+//! // A 2x2 single-channel texture: row v = 0 is (0, 1), row v = 1 is (2, 3).
+//! let tex = Texture2d::from_r32f(2, 2, &[0.0, 1.0, 2.0, 3.0])?;
+//! let sampler = Sampler::new(Filter::Linear, Wrap::Clamp);
+//! let queries = [Vec2::new(0.25, 0.25), Vec2::new(0.5, 0.5), Vec2::new(f32::NAN, 0.0)];
+//!
+//! let cpu = Cpu::new();
+//! let out = cpu.sample_2d(&cpu.upload_2d(&tex)?, &sampler, &queries)?;
+//! assert_eq!(out[0].x, 0.0); // the first texel's center
+//! assert_eq!(out[1].x, 1.5); // the middle: the average of all four
+//! assert_eq!(out[2].x, 0.0); // NaN queries get the border color (transparent black here)
+//!
+//! // The same on the GPU, when there is one:
+//! if let Ok(gpu) = texsample::Gpu::new() {
+//!     let out_gpu = gpu.sample_2d(&gpu.upload_2d(&tex)?, &sampler, &queries)?;
+//!     assert!((out_gpu[1].x - 1.5).abs() < 1e-6);
+//! }
+//! # Ok::<(), texsample::Error>(())
+//! ```
+//!
+//! Conventions (one choice each, identical on GPU and CPU): texel `i` spans `[i, i+1) / n`;
+//! nearest reads `floor(u * n)`; linear uses `x = u * n - 0.5`; wrap modes act on integer
+//! indices; see [`Sampler`] for the handling of NaN, Inf, subnormal and large coordinates.
+
+mod backend;
+pub mod cpu;
+mod error;
+pub mod gpu;
+#[doc(hidden)]
+pub mod npy;
+pub mod reference;
+mod sampler;
+mod texture;
+
+pub use backend::Backend;
+pub use cpu::Cpu;
+pub use error::Error;
+pub use gpu::{AdapterReport, Gpu, GpuOptions, GpuTexture2d};
+pub use sampler::{Filter, Sampler, Wrap};
+pub use texture::{Format, Texture2d, MAX_TEXTURE_SIZE};

@@ -1,0 +1,101 @@
+//! The f64 reference: the plain formulas of the conventions, in f64, sharing no code with the
+//! f32 path. Slow and obvious on purpose: it is the yardstick for error.
+//!
+//! For an f32 query, `u * n - 0.5` is exact in f64 (24 + 15 significant bits), so the reference
+//! texel indices and weights are exact; only the final blend rounds, at f64 precision.
+
+use crate::texture::Texels;
+use crate::{Filter, Sampler, Texture2d, Wrap};
+use glam::{DVec2, DVec4, Vec2};
+
+/// Wraps integer texel index `i` for a texture `n` texels wide; `None` means "outside"
+/// (clamp to border). Written from the Vulkan specification's formulas.
+pub fn wrap(i: i64, n: i64, mode: Wrap) -> Option<i64> {
+    match mode {
+        Wrap::Repeat => Some(i.rem_euclid(n)),
+        Wrap::Mirror => {
+            // Vulkan: (n - 1) - mirror((i mod 2n) - n), mirror(a) = a >= 0 ? a : -(1 + a).
+            let t = i.rem_euclid(2 * n) - n;
+            let m = if t >= 0 { t } else { -(1 + t) };
+            Some(n - 1 - m)
+        }
+        Wrap::Clamp => Some(i.clamp(0, n - 1)),
+        Wrap::Border => (0..n).contains(&i).then_some(i),
+    }
+}
+
+fn texel(tex: &Texture2d, x: i64, y: i64) -> DVec4 {
+    let i = y as usize * tex.width() as usize + x as usize;
+    match &tex.texels {
+        Texels::Rgba8(t) => {
+            let b = t[i].to_le_bytes();
+            DVec4::new(b[0] as f64, b[1] as f64, b[2] as f64, b[3] as f64) / 255.0
+        }
+        Texels::Rgba32F(t) => t[i].as_dvec4(),
+        Texels::R32F(t) => DVec4::new(t[i] as f64, 0.0, 0.0, 1.0),
+    }
+}
+
+/// The exact texel position of coordinate `u` on an axis of `n` texels (no wrapping):
+/// `u * n` for nearest, `u * n - 0.5` for linear.
+pub fn position(u: f64, n: u32, filter: Filter) -> f64 {
+    match filter {
+        Filter::Nearest => u * n as f64,
+        Filter::Linear => u * n as f64 - 0.5,
+    }
+}
+
+/// Takes whole periods (1 for repeat, 2 for mirror) off a large coordinate, exactly, only so that
+/// the integer texel index stays inside i64; a period shifts every index by a multiple of the
+/// wrap period, which changes no result.
+fn periods_off(u: f64, mode: Wrap) -> f64 {
+    match mode {
+        Wrap::Repeat if u.abs() >= 1.0 => u - u.floor(),
+        Wrap::Mirror if u.abs() >= 2.0 => u - 2.0 * (u / 2.0).floor(),
+        _ => u,
+    }
+}
+
+/// One query, in f64. Non-finite coordinates (before or after the matrix) give the border color.
+pub fn sample_2d(tex: &Texture2d, s: &Sampler, q: Vec2) -> DVec4 {
+    let border = s.border.as_dvec4();
+    if !q.is_finite() {
+        return border;
+    }
+    let mut p = q.as_dvec2();
+    if let Some(m) = s.matrix {
+        let m = m.as_dmat3();
+        p = DVec2::new(
+            m.x_axis.x * p.x + m.y_axis.x * p.y + m.z_axis.x,
+            m.x_axis.y * p.x + m.y_axis.y * p.y + m.z_axis.y,
+        );
+        if !p.is_finite() {
+            return border;
+        }
+    }
+    let (w, h) = (tex.width() as i64, tex.height() as i64);
+    let fetch = |x: i64, y: i64| match (wrap(x, w, s.wrap_u), wrap(y, h, s.wrap_v)) {
+        (Some(x), Some(y)) => texel(tex, x, y),
+        _ => border,
+    };
+    let x = position(periods_off(p.x, s.wrap_u), tex.width(), s.filter);
+    let y = position(periods_off(p.y, s.wrap_v), tex.height(), s.filter);
+    match s.filter {
+        Filter::Nearest => fetch(x.floor() as i64, y.floor() as i64),
+        Filter::Linear => {
+            let (i0, j0) = (x.floor(), y.floor());
+            let (a, b) = (x - i0, y - j0);
+            let (i0, j0) = (i0 as i64, j0 as i64);
+            fetch(i0, j0) * ((1.0 - a) * (1.0 - b))
+                + fetch(i0, j0 + 1) * ((1.0 - a) * b)
+                + fetch(i0 + 1, j0) * (a * (1.0 - b))
+                + fetch(i0 + 1, j0 + 1) * (a * b)
+        }
+    }
+}
+
+/// Every query, in f64.
+pub fn sample_2d_all(tex: &Texture2d, s: &Sampler, queries: &[Vec2]) -> Vec<DVec4> {
+    use rayon::prelude::*;
+    queries.par_iter().map(|&q| sample_2d(tex, s, q)).collect()
+}

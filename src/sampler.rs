@@ -1,0 +1,187 @@
+//! How a texture is read: filter, wrap mode per axis, border color, texture matrix.
+
+use crate::cpu::common;
+use crate::Error;
+use glam::{Mat3, Vec4};
+
+/// Texel filter.
+///
+/// Conventions (Vulkan's): texel `i` spans `[i, i + 1) / n`, its center is `(i + 0.5) / n`.
+/// Nearest reads texel `floor(u * n)`; linear blends texels `floor(x)` and `floor(x) + 1` with
+/// `x = u * n - 0.5`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[repr(u32)]
+pub enum Filter {
+    /// The texel that contains the query point.
+    Nearest = common::FILTER_NEAREST,
+    /// Bilinear blend of the 2x2 texels around the query point (the lecture's weights).
+    #[default]
+    Linear = common::FILTER_LINEAR,
+}
+
+/// What happens to a texel index outside `[0, n)`. Applied to integer indices after the floor,
+/// never to the coordinate, so repeat can never produce index `n`, whatever rounding did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[repr(u32)]
+pub enum Wrap {
+    /// `i mod n`.
+    #[default]
+    Repeat = common::WRAP_REPEAT,
+    /// Mirrored repeat: `0, 1, .., n-1, n-1, .., 1, 0, 0, 1, ..` (period `2n`).
+    Mirror = common::WRAP_MIRROR,
+    /// Clamp to edge: `clamp(i, 0, n - 1)`.
+    Clamp = common::WRAP_CLAMP,
+    /// Clamp to border: indices outside the texture read the sampler's border color.
+    Border = common::WRAP_BORDER,
+}
+
+impl Wrap {
+    /// All wrap modes, in discriminant order.
+    pub const ALL: [Wrap; 4] = [Wrap::Repeat, Wrap::Mirror, Wrap::Clamp, Wrap::Border];
+
+    /// The name used on the command line: `repeat`, `mirror`, `clamp`, `border`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Wrap::Repeat => "repeat",
+            Wrap::Mirror => "mirror",
+            Wrap::Clamp => "clamp",
+            Wrap::Border => "border",
+        }
+    }
+}
+
+impl Filter {
+    /// Both filters.
+    pub const ALL: [Filter; 2] = [Filter::Nearest, Filter::Linear];
+
+    /// The name used on the command line: `nearest`, `linear`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Filter::Nearest => "nearest",
+            Filter::Linear => "linear",
+        }
+    }
+}
+
+impl std::str::FromStr for Wrap {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self, Error> {
+        Wrap::ALL
+            .into_iter()
+            .find(|w| w.name() == s)
+            .ok_or_else(|| Error::UnknownName {
+                what: "wrap mode",
+                got: s.to_string(),
+                expected: "repeat, mirror, clamp or border",
+            })
+    }
+}
+
+impl std::str::FromStr for Filter {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self, Error> {
+        Filter::ALL
+            .into_iter()
+            .find(|f| f.name() == s)
+            .ok_or_else(|| Error::UnknownName {
+                what: "filter",
+                got: s.to_string(),
+                expected: "nearest or linear",
+            })
+    }
+}
+
+/// How queries read a texture.
+///
+/// Every query `q` is handled the same way on both backends:
+/// 1. Subnormal coordinates and `-0.0` are read as `+0.0`.
+/// 2. If a [`matrix`](Sampler::matrix) is set, `q` becomes `M * (q, 1)` (then step 1 again).
+/// 3. A coordinate that is NaN or ±Inf (before or after the matrix) makes the result the
+///    [`border`](Sampler::border) color, in every wrap mode. Set the border to NaN to have NaN
+///    queries come back as NaN.
+/// 4. Whole periods are taken off for repeat (period 1) and mirror (period 2), exactly; then
+///    the texel position is computed in fixed point with 29 fraction bits, and the integer
+///    indices are wrapped.
+///
+/// ```
+/// use texsample::{Filter, Sampler, Wrap};
+/// let s = Sampler::new(Filter::Linear, Wrap::Clamp).with_wrap_v(Wrap::Repeat);
+/// assert_eq!(s.wrap_u, Wrap::Clamp);
+/// assert_eq!(s.wrap_v, Wrap::Repeat);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sampler {
+    /// Nearest or linear.
+    pub filter: Filter,
+    /// Wrap mode across the width (u).
+    pub wrap_u: Wrap,
+    /// Wrap mode across the height (v).
+    pub wrap_v: Wrap,
+    /// The color of texels outside the texture under [`Wrap::Border`], and the result of a
+    /// non-finite query. Not quantized, whatever the texture's format.
+    pub border: Vec4,
+    /// Optional affine texture matrix applied to every query first. Its bottom row must be
+    /// `(0, 0, 1)` and its entries finite.
+    pub matrix: Option<Mat3>,
+}
+
+impl Default for Sampler {
+    fn default() -> Self {
+        Sampler::new(Filter::Linear, Wrap::Repeat)
+    }
+}
+
+impl Sampler {
+    /// A sampler with one wrap mode on both axes, transparent black border, no matrix.
+    pub fn new(filter: Filter, wrap: Wrap) -> Self {
+        Sampler {
+            filter,
+            wrap_u: wrap,
+            wrap_v: wrap,
+            border: Vec4::ZERO,
+            matrix: None,
+        }
+    }
+
+    /// Sets the wrap mode across the width.
+    pub fn with_wrap_u(mut self, wrap: Wrap) -> Self {
+        self.wrap_u = wrap;
+        self
+    }
+
+    /// Sets the wrap mode across the height.
+    pub fn with_wrap_v(mut self, wrap: Wrap) -> Self {
+        self.wrap_v = wrap;
+        self
+    }
+
+    /// Sets the border color.
+    pub fn with_border(mut self, border: Vec4) -> Self {
+        self.border = border;
+        self
+    }
+
+    /// Sets the affine texture matrix (checked when sampling).
+    pub fn with_matrix(mut self, matrix: Mat3) -> Self {
+        self.matrix = Some(matrix);
+        self
+    }
+
+    /// Checks the matrix: finite entries and an affine bottom row.
+    pub fn validate(&self) -> Result<(), Error> {
+        if let Some(m) = self.matrix {
+            if !m.is_finite() {
+                return Err(Error::BadMatrix(
+                    "the texture matrix has a NaN or infinite entry; give finite entries".into(),
+                ));
+            }
+            let row = m.row(2);
+            if row != glam::Vec3::new(0.0, 0.0, 1.0) {
+                return Err(Error::BadMatrix(format!(
+                    "the texture matrix must be affine: its bottom row is {row}, it must be (0, 0, 1)"
+                )));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,108 @@
+//! Helpers shared by the integration tests: the GPU context, seeded data, difference reports.
+#![allow(dead_code)]
+
+use glam::{Vec2, Vec4};
+use std::sync::OnceLock;
+use texsample::{Format, Gpu, GpuOptions, Texture2d};
+
+/// The shared GPU context, or `None` after a loud skip notice. With `TEXSAMPLE_REQUIRE_GPU=1`
+/// (as CI sets it) a missing adapter fails the test instead.
+pub fn gpu() -> Option<&'static Gpu> {
+    static GPU: OnceLock<Result<Gpu, String>> = OnceLock::new();
+    let g = GPU.get_or_init(|| {
+        let g = Gpu::with_options(GpuOptions::default()).map_err(|e| e.to_string());
+        if let Ok(g) = &g {
+            eprintln!("GPU adapter: {}", g.adapter());
+        }
+        g
+    });
+    match g {
+        Ok(g) => Some(g),
+        Err(e) => {
+            if std::env::var("TEXSAMPLE_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("TEXSAMPLE_REQUIRE_GPU=1 but no GPU adapter: {e}");
+            }
+            eprintln!("\n*** SKIPPED GPU TEST: no GPU adapter ({e}) ***\n");
+            None
+        }
+    }
+}
+
+/// A GPU context of its own, with options (for the chunking tests).
+pub fn gpu_with(opts: GpuOptions) -> Option<Gpu> {
+    gpu()?;
+    Some(Gpu::with_options(opts).expect("second GPU context"))
+}
+
+/// A seeded texture with values in [0, 1].
+pub fn random_texture(format: Format, w: u32, h: u32, seed: u64) -> Texture2d {
+    let mut rng = fastrand::Rng::with_seed(seed);
+    let n = (w * h) as usize;
+    match format {
+        Format::Rgba8Unorm => {
+            let bytes: Vec<u8> = (0..n * 4).map(|_| rng.u8(..)).collect();
+            Texture2d::from_rgba8(w, h, &bytes).unwrap()
+        }
+        Format::Rgba32Float => {
+            let v: Vec<f32> = (0..n * 4).map(|_| rng.f32()).collect();
+            Texture2d::from_rgba32f_flat(w, h, &v).unwrap()
+        }
+        Format::R32Float => {
+            let v: Vec<f32> = (0..n).map(|_| rng.f32()).collect();
+            Texture2d::from_r32f(w, h, &v).unwrap()
+        }
+    }
+}
+
+/// Uniform random queries in [lo, hi]^2.
+pub fn random_queries(n: usize, lo: f32, hi: f32, seed: u64) -> Vec<Vec2> {
+    let mut rng = fastrand::Rng::with_seed(seed);
+    (0..n)
+        .map(|_| Vec2::new(lo + (hi - lo) * rng.f32(), lo + (hi - lo) * rng.f32()))
+        .collect()
+}
+
+/// Structured queries in [lo, hi]^2: a grid through texel centers, texel edges and the points
+/// between, for a texture of w x h texels (the places where rounding decides a texel).
+pub fn structured_queries(w: u32, h: u32, lo: f32, hi: f32, per_texel: u32) -> Vec<Vec2> {
+    let mut xs = Vec::new();
+    let steps = ((hi - lo) * w as f32 * per_texel as f32) as i64;
+    for k in 0..=steps {
+        xs.push(lo + k as f32 / (w * per_texel) as f32);
+    }
+    let mut ys = Vec::new();
+    let steps = ((hi - lo) * h as f32 * per_texel as f32) as i64;
+    for k in 0..=steps {
+        ys.push(lo + k as f32 / (h * per_texel) as f32);
+    }
+    let mut q = Vec::with_capacity(xs.len() * ys.len());
+    for &y in &ys {
+        for &x in &xs {
+            q.push(Vec2::new(x, y));
+        }
+    }
+    q
+}
+
+/// Largest absolute difference, elementwise; NaN on one side only counts as infinite.
+pub fn max_abs_diff(a: &[f32], b: &[f32]) -> (f32, usize) {
+    assert_eq!(a.len(), b.len());
+    let mut worst = (0.0f32, 0usize);
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        let d = if x.is_nan() && y.is_nan() {
+            0.0
+        } else if x.is_nan() || y.is_nan() {
+            f32::INFINITY
+        } else {
+            (x - y).abs()
+        };
+        if d > worst.0 {
+            worst = (d, i);
+        }
+    }
+    worst
+}
+
+pub fn flat(v: &[Vec4]) -> Vec<f32> {
+    v.iter().flat_map(|c| c.to_array()).collect()
+}
