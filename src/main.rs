@@ -1,1 +1,353 @@
-fn main(){}
+//! The `texsample` command line: `texsample sample ...` samples a texture at a file of queries;
+//! `texsample demo` (also what plain `cargo run --release` runs) shows both backends at work.
+
+use clap::{Parser, Subcommand};
+use glam::{Vec2, Vec4};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+use texsample::{npy, Backend, Cpu, Error, Filter, Gpu, Sampler, Texture2d, Wrap};
+
+#[derive(Parser)]
+#[command(
+    name = "texsample",
+    version,
+    about = "Bulk texture queries on the GPU (wgpu) or the CPU, with the same math on both.",
+    after_help = "With no command, runs `texsample demo`."
+)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Option<Cmd>,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Sample a 2D texture at (u, v) queries.
+    ///
+    /// IMG: png, jpg, hdr or exr file, or a .npy (H, W, C) float32/uint8 array with C in {1, 4}.
+    /// Q.npy: (N, 2) float32 (u, v). OUT.npy: (N, 4) float32, or (N, 1) for one channel.
+    Sample {
+        /// Texture: image file (png, jpg, hdr, exr) or .npy (H, W, C).
+        #[arg(long, value_name = "IMG")]
+        texture: PathBuf,
+        /// Queries: .npy (N, 2) float32.
+        #[arg(long, value_name = "Q.npy")]
+        queries: PathBuf,
+        /// Output: .npy (N, 4) or (N, 1) float32.
+        #[arg(long, value_name = "OUT.npy")]
+        out: PathBuf,
+        /// nearest or linear.
+        #[arg(long, default_value = "linear")]
+        filter: String,
+        /// Wrap mode on both axes: repeat, mirror, clamp or border.
+        #[arg(long, value_name = "MODE", conflicts_with_all = ["wrap_u", "wrap_v"])]
+        wrap: Option<String>,
+        /// Wrap mode across the width.
+        #[arg(long, value_name = "MODE")]
+        wrap_u: Option<String>,
+        /// Wrap mode across the height.
+        #[arg(long, value_name = "MODE")]
+        wrap_v: Option<String>,
+        /// Border color R,G,B,A (clamp to border, and non-finite queries).
+        #[arg(long, value_name = "R,G,B,A", default_value = "0,0,0,0")]
+        border: String,
+        /// cpu, gpu, or auto (a hardware GPU if there is one, else the CPU).
+        #[arg(long, default_value = "auto")]
+        backend: String,
+    },
+    /// Make a texture and queries in memory, sample on both backends, write a PNG of the
+    /// result, print each backend's throughput and their largest difference.
+    Demo {
+        /// Where to write the PNG.
+        #[arg(long, default_value = "texsample-demo.png")]
+        out: PathBuf,
+        /// Side of the square query grid (side x side queries).
+        #[arg(long, default_value_t = 1024)]
+        side: u32,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    let result = match cli.cmd {
+        None => demo(Path::new("texsample-demo.png"), 1024),
+        Some(Cmd::Demo { out, side }) => demo(&out, side),
+        Some(Cmd::Sample {
+            texture,
+            queries,
+            out,
+            filter,
+            wrap,
+            wrap_u,
+            wrap_v,
+            border,
+            backend,
+        }) => sample(SampleArgs {
+            texture,
+            queries,
+            out,
+            filter,
+            wrap,
+            wrap_u,
+            wrap_v,
+            border,
+            backend,
+        }),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("texsample: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+struct SampleArgs {
+    texture: PathBuf,
+    queries: PathBuf,
+    out: PathBuf,
+    filter: String,
+    wrap: Option<String>,
+    wrap_u: Option<String>,
+    wrap_v: Option<String>,
+    border: String,
+    backend: String,
+}
+
+fn parse_border(s: &str) -> Result<Vec4, Error> {
+    let bad = || Error::UnknownName {
+        what: "border color",
+        got: s.to_string(),
+        expected: "four comma-separated numbers R,G,B,A, e.g. 0,0,0,1",
+    };
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| bad())?;
+    if v.len() != 4 {
+        return Err(bad());
+    }
+    Ok(Vec4::from_slice(&v))
+}
+
+fn load_texture(path: &Path) -> Result<Texture2d, Error> {
+    let is_npy = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("npy"));
+    if is_npy {
+        npy::read_texture(path)
+    } else {
+        Texture2d::open(path)
+    }
+}
+
+enum Chosen {
+    Cpu(Cpu),
+    Gpu(Box<Gpu>),
+}
+
+fn choose_backend(name: &str) -> Result<Chosen, Error> {
+    match name {
+        "cpu" => Ok(Chosen::Cpu(Cpu::new())),
+        "gpu" => Ok(Chosen::Gpu(Box::new(Gpu::new()?))),
+        "auto" => match Gpu::new() {
+            Ok(g) if !g.adapter().software => Ok(Chosen::Gpu(Box::new(g))),
+            Ok(g) => {
+                eprintln!(
+                    "auto: only a software GPU ({}) is present; the CPU backend is faster, using it",
+                    g.adapter().name
+                );
+                Ok(Chosen::Cpu(Cpu::new()))
+            }
+            Err(_) => Ok(Chosen::Cpu(Cpu::new())),
+        },
+        other => Err(Error::UnknownName {
+            what: "backend",
+            got: other.to_string(),
+            expected: "cpu, gpu or auto",
+        }),
+    }
+}
+
+/// Uploads and samples; returns (results, seconds spent sampling incl. upload).
+fn run_backend<B: Backend>(
+    b: &B,
+    tex: &Texture2d,
+    s: &Sampler,
+    q: &[Vec2],
+) -> Result<(Vec<f32>, f64), Error> {
+    let t = Instant::now();
+    let prepared = b.upload_2d(tex)?;
+    let mut out = vec![0.0f32; q.len() * tex.format().channels()];
+    b.sample_2d_into(&prepared, s, q, &mut out)?;
+    Ok((out, t.elapsed().as_secs_f64()))
+}
+
+fn sample(a: SampleArgs) -> Result<(), Error> {
+    let t0 = Instant::now();
+    // Check every argument before touching a file.
+    let filter: Filter = a.filter.parse()?;
+    let (wu, wv) = match (&a.wrap, &a.wrap_u, &a.wrap_v) {
+        (Some(w), _, _) => (w.parse::<Wrap>()?, w.parse::<Wrap>()?),
+        (None, u, v) => (
+            u.as_deref().unwrap_or("repeat").parse::<Wrap>()?,
+            v.as_deref().unwrap_or("repeat").parse::<Wrap>()?,
+        ),
+    };
+    let border = parse_border(&a.border)?;
+    if !matches!(a.backend.as_str(), "cpu" | "gpu" | "auto") {
+        return Err(Error::UnknownName {
+            what: "backend",
+            got: a.backend.clone(),
+            expected: "cpu, gpu or auto",
+        });
+    }
+    let sampler = Sampler::new(filter, wu)
+        .with_wrap_v(wv)
+        .with_border(border);
+    let tex = load_texture(&a.texture)?;
+    let queries = npy::read_queries_2d(&a.queries)?;
+    let backend = choose_backend(&a.backend)?;
+    let (out, secs, name) = match &backend {
+        Chosen::Cpu(c) => {
+            let (o, s) = run_backend(c, &tex, &sampler, &queries)?;
+            (o, s, c.describe())
+        }
+        Chosen::Gpu(g) => {
+            let (o, s) = run_backend(g.as_ref(), &tex, &sampler, &queries)?;
+            (o, s, g.describe())
+        }
+    };
+    npy::write_f32(&a.out, &out, tex.format().channels())?;
+    eprintln!("backend: {name}");
+    eprintln!(
+        "texture: {}x{} {}; queries: N = {}",
+        tex.width(),
+        tex.height(),
+        tex.format().name(),
+        queries.len()
+    );
+    eprintln!(
+        "sampling: {secs:.6} s ({:.1} M queries/s, texture upload included); total: {:.6} s",
+        queries.len() as f64 / secs / 1e6,
+        t0.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// A 1024x1024 texture: a smooth color field with a fine checker on top.
+fn demo_texture() -> Result<Texture2d, Error> {
+    let n = 1024u32;
+    let mut bytes = Vec::with_capacity((n * n * 4) as usize);
+    for y in 0..n {
+        for x in 0..n {
+            let (u, v) = (x as f32 / n as f32, y as f32 / n as f32);
+            let check = if ((x / 32) + (y / 32)) % 2 == 0 { 1.0 } else { 0.75 };
+            let r = (0.5 + 0.5 * (6.283 * u).sin()) * check;
+            let g = (0.5 + 0.5 * (6.283 * v * 2.0).cos()) * check;
+            let b = (u * v) * check;
+            for c in [r, g, b, 1.0] {
+                bytes.push((c * 255.0).round().clamp(0.0, 255.0) as u8);
+            }
+        }
+    }
+    Texture2d::from_rgba8(n, n, &bytes)
+}
+
+/// A rotated, scaled raster grid, as a render produces.
+fn demo_queries(side: u32) -> Vec<Vec2> {
+    let (s, c) = (0.5f32.sin(), 0.5f32.cos());
+    let mut q = Vec::with_capacity((side * side) as usize);
+    for y in 0..side {
+        for x in 0..side {
+            let p = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) / side as f32 - 0.5;
+            let r = Vec2::new(c * p.x - s * p.y, s * p.x + c * p.y) * 1.6 + 0.5;
+            q.push(r);
+        }
+    }
+    q
+}
+
+fn time_backend<B: Backend>(
+    b: &B,
+    tex: &Texture2d,
+    s: &Sampler,
+    q: &[Vec2],
+) -> Result<(Vec<f32>, f64), Error> {
+    let prepared = b.upload_2d(tex)?;
+    let mut out = vec![0.0f32; q.len() * 4];
+    b.sample_2d_into(&prepared, s, q, &mut out)?; // warm-up: pipeline compile, buffers
+    let mut best = f64::INFINITY;
+    for _ in 0..3 {
+        let t = Instant::now();
+        b.sample_2d_into(&prepared, s, q, &mut out)?;
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    Ok((out, best))
+}
+
+fn demo(out_path: &Path, side: u32) -> Result<(), Error> {
+    let side = side.clamp(1, 8192);
+    let tex = demo_texture()?;
+    let queries = demo_queries(side);
+    let sampler = Sampler::new(Filter::Linear, Wrap::Mirror);
+    println!(
+        "texsample demo: {}x{} rgba8unorm texture, {} queries (rotated grid), linear filter, mirror wrap",
+        tex.width(),
+        tex.height(),
+        queries.len()
+    );
+    let cpu = Cpu::new();
+    let (cpu_out, cpu_s) = time_backend(&cpu, &tex, &sampler, &queries)?;
+    let mq = |s: f64| queries.len() as f64 / s / 1e6;
+    println!(
+        "  {:<60} {:>8.1} M queries/s  (best of 3: {:.4} s)",
+        cpu.describe(),
+        mq(cpu_s),
+        cpu_s
+    );
+    match Gpu::new() {
+        Ok(gpu) => {
+            let (gpu_out, gpu_s) = time_backend(&gpu, &tex, &sampler, &queries)?;
+            println!(
+                "  {:<60} {:>8.1} M queries/s  (best of 3: {:.4} s, upload + compute + download)",
+                gpu.describe(),
+                mq(gpu_s),
+                gpu_s
+            );
+            let diff = cpu_out
+                .iter()
+                .zip(&gpu_out)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f32, f32::max);
+            println!("  largest |gpu - cpu| over all channels: {diff:e}");
+        }
+        Err(e) => println!("  gpu: not run ({e})"),
+    }
+    let img = image::RgbaImage::from_fn(side, side, |x, y| {
+        let i = ((y * side + x) * 4) as usize;
+        let px = |c: f32| (c * 255.0).round().clamp(0.0, 255.0) as u8;
+        image::Rgba([
+            px(cpu_out[i]),
+            px(cpu_out[i + 1]),
+            px(cpu_out[i + 2]),
+            px(cpu_out[i + 3]),
+        ])
+    });
+    img.save(out_path)
+        .map_err(|e| Error::Io(format!("cannot write '{}': {e}", out_path.display())))?;
+    println!("  wrote {}", out_path.display());
+    Ok(())
+}
