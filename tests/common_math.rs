@@ -1,0 +1,178 @@
+//! Holds kernels/common.wgsl and src/cpu/common.rs together: the GPU probe kernel runs every
+//! shared function on the same inputs as the Rust mirror, and the answers must be identical
+//! bit for bit (integer arithmetic and single correctly-rounded f32 operations: no tolerance),
+//! except `apply_matrix`, whose fma Vulkan allows a device to split into a multiply and an add
+//! (lavapipe does split it).
+
+mod common;
+
+use texsample::cpu::common::*;
+use texsample::gpu::kernels::{ProbeInput, PROBE_OUTPUTS};
+
+/// `apply_matrix`: two nested fmas, 2 roundings; a device that splits them rounds 4 times. Each
+/// rounding errs by at most 2^-24 of the magnitude of the terms, S = |m u| + |u / 4| + 1e-3,
+/// so the two answers differ by at most 6 * 2^-24 * S. Bound: EPSILON (8 * 2^-24) times S.
+/// In ulps of the result this can be large (the terms can cancel), so the bound is absolute.
+const MATRIX_TOL_PER_MAGNITUDE: f32 = f32::EPSILON;
+
+/// The CPU side of probe_common.wgsl, line for line.
+fn cpu_probe(a: &ProbeInput) -> [u32; PROBE_OUTPUTS] {
+    let mut o = [0u32; PROBE_OUTPUTS];
+    o[0] = is_nonfinite(a.u) as u32;
+    o[1] = flush_subnormal(a.u).to_bits();
+    let tp0 = texel_pos(a.fx, a.n, 0);
+    let tp1 = texel_pos(a.fx, a.n, FIX_HALF);
+    o[2] = tp0.i as u32;
+    o[3] = tp0.frac as u32;
+    o[4] = tp1.i as u32;
+    o[5] = tp1.frac as u32;
+    o[6] = weight(tp1.frac).to_bits();
+    o[7] = wrap_index(a.i, a.n, a.mode) as u32;
+    let c = unpack_rgba8(a.packed);
+    o[8] = c.x.to_bits();
+    o[9] = c.y.to_bits();
+    o[10] = c.z.to_bits();
+    o[11] = c.w.to_bits();
+    o[12] = INV_255.to_bits();
+    let u = flush_subnormal(a.u);
+    if !is_nonfinite(u) {
+        let r = reduce_period(u, a.mode);
+        o[13] = r.to_bits();
+        o[14] = to_fixed(r) as u32;
+        o[15] = axis_nearest(u, a.n, a.mode) as u32;
+        let al = axis_linear(u, a.n, a.mode);
+        o[16] = al.i0 as u32;
+        o[17] = al.i1 as u32;
+        o[18] = al.w.to_bits();
+        let q = apply_matrix(
+            glam::Vec3::new(a.m, 0.25, 0.0),
+            glam::Vec3::new(0.25, a.m, 0.0),
+            glam::Vec3::new(1e-3, -1e-3, 1.0),
+            glam::Vec2::new(u, u),
+        );
+        o[19] = q.x.to_bits();
+    }
+    o
+}
+
+/// Inputs that reach every branch: coordinates near 0, +-1, +-2, period edges, large values,
+/// subnormals, -0.0, NaN, Inf; sizes 1 to 2^15; every mode; fixed-point values up to +-2^30.
+fn inputs() -> Vec<ProbeInput> {
+    let mut rng = fastrand::Rng::with_seed(7);
+    let special: Vec<f32> = vec![
+        0.0, -0.0, 1e-45, -1e-45, 1e-39, -1e-39, 1.17e-38, -1e-9, 1e-9, 0.5, -0.5,
+        1.0 - f32::EPSILON / 2.0, 1.0, -1.0, -1.0 + f32::EPSILON / 2.0, 1.0 + f32::EPSILON,
+        2.0, -2.0, 1.999_999_9, -1.999_999_9, 3.0, -3.0, 1e4 + 0.37, -1e4 - 0.37, 1e6 + 0.8125,
+        -1e6 - 0.8125, 8388607.5, -8388607.5, 1e7, -1e7, 3e38, -3e38, f32::MAX, f32::MIN,
+        f32::INFINITY, f32::NEG_INFINITY, f32::NAN, -f32::NAN,
+    ];
+    let sizes = [1, 2, 3, 7, 64, 1000, 1024, 4099, 16384, 32768];
+    let mut v = Vec::new();
+    for k in 0..200_000usize {
+        let u = if k < special.len() * 40 {
+            special[k % special.len()]
+        } else {
+            match k % 4 {
+                0 => rng.f32() * 8.0 - 4.0,
+                1 => f32::from_bits(rng.u32(..)), // any bit pattern
+                2 => (rng.f32() - 0.5) * 2e7,
+                _ => (rng.i32(-64..64) as f32) / 64.0 + rng.f32() * 1e-6,
+            }
+        };
+        let n = sizes[k % sizes.len()];
+        v.push(ProbeInput {
+            u,
+            n,
+            mode: (k / sizes.len() % 4) as u32,
+            fx: rng.i32(-(1 << 30)..=(1 << 30)),
+            i: rng.i32(-2 * n - 2..2 * n + 2),
+            packed: rng.u32(..),
+            m: rng.f32() * 4.0 - 2.0,
+            pad: 0,
+        });
+    }
+    v
+}
+
+#[test]
+fn wgsl_common_functions_equal_rust_mirror_bit_for_bit() {
+    let Some(gpu) = common::gpu() else { return };
+    let inputs = inputs();
+    let gpu_out = gpu.run_probe(&inputs).expect("probe kernel");
+    let names = [
+        "is_nonfinite", "flush_subnormal", "texel_pos.i", "texel_pos.frac", "texel_pos(half).i",
+        "texel_pos(half).frac", "weight", "wrap_index", "unpack.r", "unpack.g", "unpack.b",
+        "unpack.a", "INV_255", "reduce_period", "to_fixed", "axis_nearest", "axis_linear.i0",
+        "axis_linear.i1", "axis_linear.w", "apply_matrix",
+    ];
+    let mut mismatches = [0usize; PROBE_OUTPUTS];
+    let mut worst_matrix = 0f32; // difference as a fraction of the tolerance
+    for (k, a) in inputs.iter().enumerate() {
+        let cpu = cpu_probe(a);
+        let g = &gpu_out[k * PROBE_OUTPUTS..(k + 1) * PROBE_OUTPUTS];
+        for j in 0..PROBE_OUTPUTS {
+            if j == 19 {
+                let (c, gg) = (f32::from_bits(cpu[j]), f32::from_bits(g[j]));
+                let u = flush_subnormal(a.u);
+                let mag = (a.m * u).abs() + (0.25 * u).abs() + 1e-3;
+                let ok = if !c.is_finite() || !gg.is_finite() || !mag.is_finite() {
+                    // Overflowing inputs: both sides must overflow alike.
+                    !mag.is_finite() || c.to_bits() == gg.to_bits()
+                } else {
+                    let r = (c - gg).abs() / (MATRIX_TOL_PER_MAGNITUDE * mag);
+                    worst_matrix = worst_matrix.max(r);
+                    r <= 1.0
+                };
+                if !ok {
+                    mismatches[j] += 1;
+                }
+            } else if cpu[j] != g[j] {
+                if mismatches[j] < 5 {
+                    eprintln!("{}: input {a:?}: cpu {:#x} gpu {:#x}", names[j], cpu[j], g[j]);
+                }
+                mismatches[j] += 1;
+            }
+        }
+    }
+    println!(
+        "{} inputs; apply_matrix largest difference {worst_matrix:.3} of its tolerance \
+         (EPSILON x |terms|)",
+        inputs.len()
+    );
+    for (j, n) in mismatches.iter().enumerate() {
+        println!("  {:<22} mismatches: {n}", names[j]);
+    }
+    assert!(mismatches.iter().all(|&n| n == 0), "WGSL and Rust disagree: {mismatches:?}");
+}
+
+/// The same functions against their definitions, on the CPU alone (no adapter needed).
+#[test]
+fn common_functions_meet_their_definitions() {
+    let mut rng = fastrand::Rng::with_seed(11);
+    for _ in 0..1_000_000 {
+        let n = rng.i32(1..=32768);
+        let fx = rng.i32(-(1 << 30)..=(1 << 30));
+        for half in [0, FIX_HALF] {
+            let p = texel_pos(fx, n, half);
+            let exact = fx as i64 * n as i64 - half as i64;
+            assert_eq!(p.i as i64, exact.div_euclid(1 << 29), "fx {fx} n {n}");
+            assert_eq!(p.frac as i64, exact.rem_euclid(1 << 29), "fx {fx} n {n}");
+        }
+        let i = rng.i32(-3 * n..3 * n);
+        for mode in [WRAP_REPEAT, WRAP_MIRROR, WRAP_CLAMP, WRAP_BORDER] {
+            let w = wrap_index(i, n, mode);
+            let wrap = [texsample::Wrap::Repeat, texsample::Wrap::Mirror, texsample::Wrap::Clamp, texsample::Wrap::Border][mode as usize];
+            let r = texsample::reference::wrap(i as i64, n as i64, wrap);
+            assert_eq!(w as i64, r.unwrap_or(-1), "i {i} n {n} mode {mode}");
+        }
+        // Period reduction is exact: u - r is a whole number of periods.
+        let u = (rng.f32() - 0.5) * 1e7;
+        let u = if rng.bool() { u } else { u / 1e7 };
+        for (mode, period) in [(WRAP_REPEAT, 1.0f64), (WRAP_MIRROR, 2.0)] {
+            let r = reduce_period(u, mode) as f64;
+            let k = (u as f64 - r) / period;
+            assert_eq!(k, k.round(), "u {u} mode {mode}");
+            assert!(r > -period && r < period, "u {u} -> {r}");
+        }
+    }
+}

@@ -1,0 +1,143 @@
+//! Every WGSL module the crate builds parses and validates with naga (no adapter needed), and
+//! the values the WGSL and the Rust side must share are pinned to each other here.
+
+use texsample::cpu::common;
+use texsample::gpu::kernels::{self, ProbeInput, Sample2dUniforms};
+use texsample::{Filter, Format, Wrap};
+
+fn parse(name: &str, src: &str) -> naga::Module {
+    let module = naga::front::wgsl::parse_str(src).unwrap_or_else(|e| {
+        panic!("{name}: {}", e.emit_to_string_with_path(src, name));
+    });
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default(),
+    )
+    .validate(&module)
+    .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string_with_path(src, name)));
+    module
+}
+
+#[test]
+fn every_kernel_validates() {
+    let sources = kernels::all_sources();
+    assert_eq!(sources.len(), Format::ALL.len() + 1);
+    for (name, src) in &sources {
+        let m = parse(name, src);
+        let entry: Vec<_> = m.entry_points.iter().map(|e| e.name.as_str()).collect();
+        assert_eq!(entry, [kernels::ENTRY_POINT], "{name}: one entry point, `main`");
+        assert_eq!(
+            m.entry_points[0].workgroup_size,
+            [kernels::WORKGROUP_SIZE, 1, 1],
+            "{name}: workgroup size must match kernels::WORKGROUP_SIZE"
+        );
+        println!("{name}: valid ({} lines)", src.lines().count());
+    }
+}
+
+/// The integer value of a named `const` in the module.
+fn const_value(m: &naga::Module, name: &str) -> f64 {
+    let (_, c) = m
+        .constants
+        .iter()
+        .find(|(_, c)| c.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("no const {name} in common.wgsl"));
+    match m.global_expressions[c.init] {
+        naga::Expression::Literal(naga::Literal::U32(v)) => v as f64,
+        naga::Expression::Literal(naga::Literal::I32(v)) => v as f64,
+        naga::Expression::Literal(naga::Literal::F32(v)) => v as f64,
+        ref e => panic!("const {name} is not a literal: {e:?}"),
+    }
+}
+
+#[test]
+fn wgsl_constants_equal_rust_constants() {
+    let m = parse("sample2d/rgba8unorm", &kernels::sample2d_source(Format::Rgba8Unorm));
+    let pairs: [(&str, f64); 11] = [
+        ("WRAP_REPEAT", Wrap::Repeat as u32 as f64),
+        ("WRAP_MIRROR", Wrap::Mirror as u32 as f64),
+        ("WRAP_CLAMP", Wrap::Clamp as u32 as f64),
+        ("WRAP_BORDER", Wrap::Border as u32 as f64),
+        ("FILTER_NEAREST", Filter::Nearest as u32 as f64),
+        ("FILTER_LINEAR", Filter::Linear as u32 as f64),
+        ("FIX_SCALE", common::FIX_SCALE as f64),
+        ("FIX_HALF", common::FIX_HALF as f64),
+        ("FIX_MASK", common::FIX_MASK as f64),
+        ("WEIGHT_SCALE", common::WEIGHT_SCALE as f64),
+        ("INV_255", common::INV_255 as f64),
+    ];
+    for (name, rust) in &pairs {
+        let wgsl = const_value(&m, name);
+        println!("{name}: wgsl {wgsl} rust {rust}");
+        assert_eq!(wgsl, *rust, "{name} differs between common.wgsl and Rust");
+    }
+    assert_eq!(common::FIX_SCALE, 2f32.powi(29));
+    assert_eq!(common::FIX_HALF, 1 << 28);
+    assert_eq!(common::FIX_MASK, (1 << 29) - 1);
+    assert_eq!(common::WEIGHT_SCALE, 2f32.powi(-24));
+    assert_eq!(common::INV_255, 1.0f32 / 255.0);
+    assert_eq!(common::INV_255.to_bits(), 0x3b808081);
+    let p = parse("probe_common", &kernels::probe_common_source());
+    assert_eq!(
+        const_value(&p, "PROBE_OUTPUTS"),
+        kernels::PROBE_OUTPUTS as f64
+    );
+}
+
+/// Member names and byte offsets of a WGSL struct.
+fn struct_layout(m: &naga::Module, name: &str) -> (Vec<(String, u32)>, u32) {
+    for (_, ty) in m.types.iter() {
+        if ty.name.as_deref() == Some(name) {
+            if let naga::TypeInner::Struct { members, span } = &ty.inner {
+                return (
+                    members
+                        .iter()
+                        .map(|mm| (mm.name.clone().unwrap(), mm.offset))
+                        .collect(),
+                    *span,
+                );
+            }
+        }
+    }
+    panic!("no struct {name}");
+}
+
+fn check_layout(m: &naga::Module, wgsl: &str, rust: &[(&str, usize)], rust_size: usize) {
+    let (members, span) = struct_layout(m, wgsl);
+    let rust: Vec<(String, u32)> = rust.iter().map(|(n, o)| (n.to_string(), *o as u32)).collect();
+    println!("{wgsl}: wgsl {members:?} size {span}; rust {rust:?} size {rust_size}");
+    assert_eq!(members, rust, "{wgsl}: member names/offsets differ from Rust");
+    assert_eq!(span as usize, rust_size, "{wgsl}: size differs from Rust");
+}
+
+#[test]
+fn uniform_structs_match_rust() {
+    for f in Format::ALL {
+        let m = parse(f.name(), &kernels::sample2d_source(f));
+        check_layout(
+            &m,
+            "Params",
+            &Sample2dUniforms::layout(),
+            std::mem::size_of::<Sample2dUniforms>(),
+        );
+    }
+    let p = parse("probe_common", &kernels::probe_common_source());
+    check_layout(
+        &p,
+        "ProbeInput",
+        &ProbeInput::layout(),
+        std::mem::size_of::<ProbeInput>(),
+    );
+}
+
+#[test]
+fn override_names_match_pipeline_key() {
+    let m = parse("sample2d", &kernels::sample2d_source(Format::Rgba32Float));
+    let mut wgsl: Vec<String> = m.overrides.iter().filter_map(|(_, o)| o.name.clone()).collect();
+    let key = kernels::Sample2dKey::new(Format::Rgba32Float, &Default::default());
+    let mut rust: Vec<String> = key.constants().iter().map(|(n, _)| n.to_string()).collect();
+    wgsl.sort();
+    rust.sort();
+    println!("overrides: wgsl {wgsl:?}, rust {rust:?}");
+    assert_eq!(wgsl, rust);
+}
