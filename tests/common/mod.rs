@@ -106,3 +106,66 @@ pub fn max_abs_diff(a: &[f32], b: &[f32]) -> (f32, usize) {
 pub fn flat(v: &[Vec4]) -> Vec<f32> {
     v.iter().flat_map(|c| c.to_array()).collect()
 }
+
+/// GPU vs CPU over one texture, sampler and query set.
+pub struct Comparison {
+    /// Largest |gpu - cpu| over all channels.
+    pub max_diff: f32,
+    /// Where it was (query index).
+    pub at: usize,
+    /// Queries whose results differ at all.
+    pub differing: usize,
+    /// Of those, queries farther than `boundary_tol` texels from every texel boundary.
+    pub differing_off_boundary: usize,
+}
+
+/// Distance in texels from texel position `u * n` (nearest) or `u * n - 0.5` (linear) to the
+/// closest integer, i.e. to the closest place where rounding can change a texel.
+pub fn boundary_distance(u: f32, n: u32, filter: texsample::Filter) -> f64 {
+    let p = texsample::reference::position(u as f64, n, filter);
+    (p - p.round()).abs()
+}
+
+pub fn compare_backends(
+    gpu: &Gpu,
+    tex: &Texture2d,
+    s: &texsample::Sampler,
+    q: &[Vec2],
+    boundary_tol: f64,
+) -> Comparison {
+    use texsample::Backend;
+    let ch = tex.format().channels();
+    let mut a = vec![0.0f32; q.len() * ch];
+    let mut b = a.clone();
+    texsample::Cpu::new()
+        .sample_2d_into(tex, s, q, &mut a)
+        .expect("cpu sample");
+    let gt = gpu.upload_2d(tex).expect("upload");
+    gpu.sample_2d_into(&gt, s, q, &mut b).expect("gpu sample");
+    // A comparison of constant outputs would prove nothing.
+    assert!(
+        a.iter().any(|&x| x.to_bits() != a[0].to_bits()),
+        "all CPU results are equal: the comparison would be vacuous"
+    );
+    let (max_diff, at) = max_abs_diff(&a, &b);
+    let mut differing = 0;
+    let mut off = 0;
+    for (i, qq) in q.iter().enumerate() {
+        let (x, y) = (&a[i * ch..(i + 1) * ch], &b[i * ch..(i + 1) * ch]);
+        if x.iter().zip(y).any(|(p, r)| p.to_bits() != r.to_bits()) {
+            differing += 1;
+            let p = s.matrix.map_or(*qq, |m| m.transform_point2(*qq));
+            let du = boundary_distance(p.x, tex.width(), s.filter);
+            let dv = boundary_distance(p.y, tex.height(), s.filter);
+            if du.min(dv) > boundary_tol {
+                off += 1;
+            }
+        }
+    }
+    Comparison {
+        max_diff,
+        at: at / ch,
+        differing,
+        differing_off_boundary: off,
+    }
+}
