@@ -169,3 +169,30 @@ pub fn compare_backends(
         differing_off_boundary: off,
     }
 }
+
+/// Instantiates a test body, generic over the backend, for the CPU and for the GPU.
+/// The body is `fn name<B: Backend>(b: &B)`.
+#[macro_export]
+macro_rules! on_both_backends {
+    ($($name:ident),* $(,)?) => {
+        mod cpu_backend {
+            $(#[test] fn $name() { super::$name(&texsample::Cpu::new()); })*
+        }
+        mod gpu_backend {
+            $(#[test] fn $name() {
+                if let Some(g) = $crate::common::gpu() { super::$name(g); }
+            })*
+        }
+    };
+}
+
+/// Samples through any backend (upload included).
+pub fn sample_with<B: texsample::Backend>(
+    b: &B,
+    tex: &Texture2d,
+    s: &texsample::Sampler,
+    q: &[Vec2],
+) -> Vec<Vec4> {
+    let t = b.upload_2d(tex).expect("upload");
+    b.sample_2d(&t, s, q).expect("sample")
+}
