@@ -47,3 +47,8 @@ pub use error::Error;
 pub use gpu::{AdapterReport, Gpu, GpuOptions, GpuTexture2d};
 pub use sampler::{Filter, Sampler, Wrap};
 pub use texture::{Format, Texture2d, MAX_TEXTURE_SIZE};
+
+/// README.md's Rust examples run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

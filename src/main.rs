@@ -214,9 +214,7 @@ fn sample(a: SampleArgs) -> Result<(), Error> {
             expected: "cpu, gpu or auto",
         });
     }
-    let sampler = Sampler::new(filter, wu)
-        .with_wrap_v(wv)
-        .with_border(border);
+    let sampler = Sampler::new(filter, wu).with_wrap_v(wv).with_border(border);
     let tex = load_texture(&a.texture)?;
     let queries = npy::read_queries_2d(&a.queries)?;
     let backend = choose_backend(&a.backend)?;
@@ -254,9 +252,13 @@ fn demo_texture() -> Result<Texture2d, Error> {
     for y in 0..n {
         for x in 0..n {
             let (u, v) = (x as f32 / n as f32, y as f32 / n as f32);
-            let check = if ((x / 32) + (y / 32)) % 2 == 0 { 1.0 } else { 0.75 };
-            let r = (0.5 + 0.5 * (6.283 * u).sin()) * check;
-            let g = (0.5 + 0.5 * (6.283 * v * 2.0).cos()) * check;
+            let check = if ((x / 32) + (y / 32)) % 2 == 0 {
+                1.0
+            } else {
+                0.75
+            };
+            let r = (0.5 + 0.5 * (std::f32::consts::TAU * u).sin()) * check;
+            let g = (0.5 + 0.5 * (std::f32::consts::TAU * v * 2.0).cos()) * check;
             let b = (u * v) * check;
             for c in [r, g, b, 1.0] {
                 bytes.push((c * 255.0).round().clamp(0.0, 255.0) as u8);

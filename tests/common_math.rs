@@ -60,11 +60,44 @@ fn cpu_probe(a: &ProbeInput) -> [u32; PROBE_OUTPUTS] {
 fn inputs() -> Vec<ProbeInput> {
     let mut rng = fastrand::Rng::with_seed(7);
     let special: Vec<f32> = vec![
-        0.0, -0.0, 1e-45, -1e-45, 1e-39, -1e-39, 1.17e-38, -1e-9, 1e-9, 0.5, -0.5,
-        1.0 - f32::EPSILON / 2.0, 1.0, -1.0, -1.0 + f32::EPSILON / 2.0, 1.0 + f32::EPSILON,
-        2.0, -2.0, 1.999_999_9, -1.999_999_9, 3.0, -3.0, 1e4 + 0.37, -1e4 - 0.37, 1e6 + 0.8125,
-        -1e6 - 0.8125, 8388607.5, -8388607.5, 1e7, -1e7, 3e38, -3e38, f32::MAX, f32::MIN,
-        f32::INFINITY, f32::NEG_INFINITY, f32::NAN, -f32::NAN,
+        0.0,
+        -0.0,
+        1e-45,
+        -1e-45,
+        1e-39,
+        -1e-39,
+        1.17e-38,
+        -1e-9,
+        1e-9,
+        0.5,
+        -0.5,
+        1.0 - f32::EPSILON / 2.0,
+        1.0,
+        -1.0,
+        -1.0 + f32::EPSILON / 2.0,
+        1.0 + f32::EPSILON,
+        2.0,
+        -2.0,
+        1.999_999_9,
+        -1.999_999_9,
+        3.0,
+        -3.0,
+        1e4 + 0.37,
+        -1e4 - 0.37,
+        1e6 + 0.8125,
+        -1e6 - 0.8125,
+        8388607.5,
+        -8388607.5,
+        1e7,
+        -1e7,
+        3e38,
+        -3e38,
+        f32::MAX,
+        f32::MIN,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::NAN,
+        -f32::NAN,
     ];
     let sizes = [1, 2, 3, 7, 64, 1000, 1024, 4099, 16384, 32768];
     let mut v = Vec::new();
@@ -100,10 +133,26 @@ fn wgsl_common_functions_equal_rust_mirror_bit_for_bit() {
     let inputs = inputs();
     let gpu_out = gpu.run_probe(&inputs).expect("probe kernel");
     let names = [
-        "is_nonfinite", "flush_subnormal", "texel_pos.i", "texel_pos.frac", "texel_pos(half).i",
-        "texel_pos(half).frac", "weight", "wrap_index", "unpack.r", "unpack.g", "unpack.b",
-        "unpack.a", "INV_255", "reduce_period", "to_fixed", "axis_nearest", "axis_linear.i0",
-        "axis_linear.i1", "axis_linear.w", "apply_matrix",
+        "is_nonfinite",
+        "flush_subnormal",
+        "texel_pos.i",
+        "texel_pos.frac",
+        "texel_pos(half).i",
+        "texel_pos(half).frac",
+        "weight",
+        "wrap_index",
+        "unpack.r",
+        "unpack.g",
+        "unpack.b",
+        "unpack.a",
+        "INV_255",
+        "reduce_period",
+        "to_fixed",
+        "axis_nearest",
+        "axis_linear.i0",
+        "axis_linear.i1",
+        "axis_linear.w",
+        "apply_matrix",
     ];
     let mut mismatches = [0usize; PROBE_OUTPUTS];
     let mut worst_matrix = 0f32; // difference as a fraction of the tolerance
@@ -128,7 +177,10 @@ fn wgsl_common_functions_equal_rust_mirror_bit_for_bit() {
                 }
             } else if cpu[j] != g[j] {
                 if mismatches[j] < 5 {
-                    eprintln!("{}: input {a:?}: cpu {:#x} gpu {:#x}", names[j], cpu[j], g[j]);
+                    eprintln!(
+                        "{}: input {a:?}: cpu {:#x} gpu {:#x}",
+                        names[j], cpu[j], g[j]
+                    );
                 }
                 mismatches[j] += 1;
             }
@@ -142,7 +194,10 @@ fn wgsl_common_functions_equal_rust_mirror_bit_for_bit() {
     for (j, n) in mismatches.iter().enumerate() {
         println!("  {:<22} mismatches: {n}", names[j]);
     }
-    assert!(mismatches.iter().all(|&n| n == 0), "WGSL and Rust disagree: {mismatches:?}");
+    assert!(
+        mismatches.iter().all(|&n| n == 0),
+        "WGSL and Rust disagree: {mismatches:?}"
+    );
 }
 
 /// The same functions against their definitions, on the CPU alone (no adapter needed).
@@ -161,7 +216,12 @@ fn common_functions_meet_their_definitions() {
         let i = rng.i32(-3 * n..3 * n);
         for mode in [WRAP_REPEAT, WRAP_MIRROR, WRAP_CLAMP, WRAP_BORDER] {
             let w = wrap_index(i, n, mode);
-            let wrap = [texsample::Wrap::Repeat, texsample::Wrap::Mirror, texsample::Wrap::Clamp, texsample::Wrap::Border][mode as usize];
+            let wrap = [
+                texsample::Wrap::Repeat,
+                texsample::Wrap::Mirror,
+                texsample::Wrap::Clamp,
+                texsample::Wrap::Border,
+            ][mode as usize];
             let r = texsample::reference::wrap(i as i64, n as i64, wrap);
             assert_eq!(w as i64, r.unwrap_or(-1), "i {i} n {n} mode {mode}");
         }

@@ -18,10 +18,18 @@ fn cpu_flat(tex: &Texture2d, s: &Sampler, q: &[Vec2]) -> Vec<f32> {
 #[test]
 fn chunking_at_lowered_limits() {
     for opts in [
-        GpuOptions { max_binding_bytes: Some(4096), ..Default::default() },
-        GpuOptions { max_workgroups: Some(3), ..Default::default() },
+        GpuOptions {
+            max_binding_bytes: Some(4096),
+            ..Default::default()
+        },
+        GpuOptions {
+            max_workgroups: Some(3),
+            ..Default::default()
+        },
     ] {
-        let Some(gpu) = gpu_with(opts.clone()) else { return };
+        let Some(gpu) = gpu_with(opts.clone()) else {
+            return;
+        };
         for format in [Format::Rgba32Float, Format::R32Float] {
             let chunk = gpu.chunk_queries(format.channels());
             let tex = random_texture(format, 33, 17, 4);
@@ -33,11 +41,18 @@ fn chunking_at_lowered_limits() {
             for _ in 0..2 {
                 gpu.sample_2d_into(&t, &s, &q, &mut out).unwrap();
                 let (d, _) = max_abs_diff(&out, &cpu_flat(&tex, &s, &q));
-                println!("{opts:?} {}: chunk {chunk} queries, {} chunks, max diff {d:e}", format.name(), q.len().div_ceil(chunk as usize));
+                println!(
+                    "{opts:?} {}: chunk {chunk} queries, {} chunks, max diff {d:e}",
+                    format.name(),
+                    q.len().div_ceil(chunk as usize)
+                );
                 assert!(d <= 2e-6);
             }
             // 4096-byte bindings hold 512 queries (8 bytes each); 3 workgroups run 192.
-            assert!(chunk <= 512, "the lowered limit was not applied: chunk {chunk}");
+            assert!(
+                chunk <= 512,
+                "the lowered limit was not applied: chunk {chunk}"
+            );
         }
     }
 }
@@ -46,7 +61,12 @@ fn chunking_at_lowered_limits() {
 /// submitted once; each result equals the CPU's.
 #[test]
 fn record_into_caller_encoder() {
-    let Some(gpu) = gpu_with(GpuOptions { max_workgroups: Some(5), ..Default::default() }) else { return };
+    let Some(gpu) = gpu_with(GpuOptions {
+        max_workgroups: Some(5),
+        ..Default::default()
+    }) else {
+        return;
+    };
     let dev = gpu.device();
     let q = random_queries(5_000, -1.0, 2.0, 6);
     let a = random_texture(Format::Rgba8Unorm, 20, 30, 7);
@@ -59,14 +79,30 @@ fn record_into_caller_encoder() {
         contents: bytemuck::cast_slice(&q),
         usage: U::STORAGE,
     });
-    let mk = |size: u64, usage| dev.create_buffer(&wgpu::BufferDescriptor { label: None, size, usage, mapped_at_creation: false });
-    let (ra, rb) = (mk(q.len() as u64 * 16, U::STORAGE | U::COPY_SRC), mk(q.len() as u64 * 4, U::STORAGE | U::COPY_SRC));
-    let (ma, mb) = (mk(q.len() as u64 * 16, U::MAP_READ | U::COPY_DST), mk(q.len() as u64 * 4, U::MAP_READ | U::COPY_DST));
+    let mk = |size: u64, usage| {
+        dev.create_buffer(&wgpu::BufferDescriptor {
+            label: None,
+            size,
+            usage,
+            mapped_at_creation: false,
+        })
+    };
+    let (ra, rb) = (
+        mk(q.len() as u64 * 16, U::STORAGE | U::COPY_SRC),
+        mk(q.len() as u64 * 4, U::STORAGE | U::COPY_SRC),
+    );
+    let (ma, mb) = (
+        mk(q.len() as u64 * 16, U::MAP_READ | U::COPY_DST),
+        mk(q.len() as u64 * 4, U::MAP_READ | U::COPY_DST),
+    );
     let sa = Sampler::new(Filter::Linear, Wrap::Repeat);
-    let sb = Sampler::new(Filter::Nearest, Wrap::Border).with_matrix(Mat3::from_scale(Vec2::splat(1.5)));
+    let sb =
+        Sampler::new(Filter::Nearest, Wrap::Border).with_matrix(Mat3::from_scale(Vec2::splat(1.5)));
     let mut enc = dev.create_command_encoder(&Default::default());
-    gpu.record_sample_2d(&mut enc, &ta, &sa, &qbuf, &ra, q.len() as u64).unwrap();
-    gpu.record_sample_2d(&mut enc, &tb, &sb, &qbuf, &rb, q.len() as u64).unwrap();
+    gpu.record_sample_2d(&mut enc, &ta, &sa, &qbuf, &ra, q.len() as u64)
+        .unwrap();
+    gpu.record_sample_2d(&mut enc, &tb, &sb, &qbuf, &rb, q.len() as u64)
+        .unwrap();
     enc.copy_buffer_to_buffer(&ra, 0, &ma, 0, None);
     enc.copy_buffer_to_buffer(&rb, 0, &mb, 0, None);
     gpu.queue().submit([enc.finish()]);
@@ -82,9 +118,15 @@ fn record_into_caller_encoder() {
     // Misuse is an error, not a panic.
     let mut enc = dev.create_command_encoder(&Default::default());
     let small = mk(64, U::STORAGE);
-    assert!(matches!(gpu.record_sample_2d(&mut enc, &ta, &sa, &qbuf, &small, 100), Err(Error::Gpu(_))));
+    assert!(matches!(
+        gpu.record_sample_2d(&mut enc, &ta, &sa, &qbuf, &small, 100),
+        Err(Error::Gpu(_))
+    ));
     let nostorage = mk(1 << 16, U::COPY_DST);
-    assert!(matches!(gpu.record_sample_2d(&mut enc, &ta, &sa, &qbuf, &nostorage, 100), Err(Error::Gpu(_))));
+    assert!(matches!(
+        gpu.record_sample_2d(&mut enc, &ta, &sa, &qbuf, &nostorage, 100),
+        Err(Error::Gpu(_))
+    ));
 }
 
 /// A texture larger than max_storage_buffer_binding_size (128 MiB on lavapipe): 4096 x 2560
@@ -94,7 +136,7 @@ fn texture_over_the_storage_binding_limit() {
     let Some(gpu) = gpu() else { return };
     let (w, h) = (4096u32, 2560u32);
     let bytes = (w * h) as u64 * 16;
-    let limit = gpu.device().limits().max_storage_buffer_binding_size as u64;
+    let limit = gpu.device().limits().max_storage_buffer_binding_size;
     println!("texture {bytes} bytes, storage binding limit {limit} bytes");
     let tex = random_texture(Format::Rgba32Float, w, h, 10);
     let q = random_queries(1 << 20, -0.5, 1.5, 11);
@@ -117,9 +159,16 @@ fn largest_texture_the_adapter_allows() {
     let q = random_queries(1 << 16, -1.0, 2.0, 12);
     for (w, h) in [(max, 1), (1, max), (max, 64)] {
         let tex = random_texture(Format::Rgba8Unorm, w, h, 13);
-        for s in [Sampler::new(Filter::Linear, Wrap::Repeat), Sampler::new(Filter::Nearest, Wrap::Mirror)] {
+        for s in [
+            Sampler::new(Filter::Linear, Wrap::Repeat),
+            Sampler::new(Filter::Nearest, Wrap::Mirror),
+        ] {
             let c = compare_backends(gpu, &tex, &s, &q, 1e-5);
-            println!("{w}x{h} {}: max |gpu-cpu| {:e}", s.filter.name(), c.max_diff);
+            println!(
+                "{w}x{h} {}: max |gpu-cpu| {:e}",
+                s.filter.name(),
+                c.max_diff
+            );
             assert!(c.max_diff <= 2e-6);
         }
     }
@@ -139,11 +188,20 @@ fn largest_texture_the_adapter_allows() {
 fn errors_are_typed_values_on_both_backends() {
     let tex = random_texture(Format::Rgba32Float, 4, 4, 1);
     let q = [Vec2::ZERO; 3];
-    let bad_matrix = Sampler::default().with_matrix(Mat3::from_cols_array(&[1., 0., 0.5, 0., 1., 0., 0., 0., 1.]));
+    let bad_matrix = Sampler::default().with_matrix(Mat3::from_cols_array(&[
+        1., 0., 0.5, 0., 1., 0., 0., 0., 1.,
+    ]));
     let nan_matrix = Sampler::default().with_matrix(Mat3::from_scale(Vec2::splat(f32::NAN)));
-    let check = |b: &dyn Fn(&Sampler, &mut [f32]) -> Result<(), Error>| {
+    type SampleFn<'a> = &'a dyn Fn(&Sampler, &mut [f32]) -> Result<(), Error>;
+    let check = |b: SampleFn| {
         let mut short = vec![0.0; 11];
-        assert!(matches!(b(&Sampler::default(), &mut short), Err(Error::OutputLength { expected: 12, got: 11 })));
+        assert!(matches!(
+            b(&Sampler::default(), &mut short),
+            Err(Error::OutputLength {
+                expected: 12,
+                got: 11
+            })
+        ));
         let mut out = vec![0.0; 12];
         let e = b(&bad_matrix, &mut out).unwrap_err();
         assert!(e.to_string().contains("bottom row"), "{e}");
@@ -157,25 +215,49 @@ fn errors_are_typed_values_on_both_backends() {
         // A texture from another context.
         let other = gpu_with(GpuOptions::default()).unwrap();
         let mut out = vec![0.0; 12];
-        assert_eq!(other.sample_2d_into(&t, &Sampler::default(), &q, &mut out), Err(Error::WrongDevice));
+        assert_eq!(
+            other.sample_2d_into(&t, &Sampler::default(), &q, &mut out),
+            Err(Error::WrongDevice)
+        );
         // Zero queries: nothing to do, no error.
-        gpu.sample_2d_into(&t, &Sampler::default(), &[], &mut []).unwrap();
+        gpu.sample_2d_into(&t, &Sampler::default(), &[], &mut [])
+            .unwrap();
     }
 }
 
 #[test]
 fn bad_textures_are_typed_errors() {
     let e = Texture2d::from_r32f(0, 5, &[]).unwrap_err();
-    assert_eq!(e, Error::ZeroSize { width: 0, height: 5 });
+    assert_eq!(
+        e,
+        Error::ZeroSize {
+            width: 0,
+            height: 5
+        }
+    );
     println!("{e}");
     let e = Texture2d::from_rgba8(2, 2, &[0; 15]).unwrap_err();
-    assert!(matches!(e, Error::DataLength { expected: 16, got: 15, .. }));
+    assert!(matches!(
+        e,
+        Error::DataLength {
+            expected: 16,
+            got: 15,
+            ..
+        }
+    ));
     assert!(e.to_string().contains("needs exactly 16"), "{e}");
     let e = Texture2d::from_rgba32f_flat(texsample::MAX_TEXTURE_SIZE + 1, 1, &[]).unwrap_err();
     assert!(matches!(e, Error::TooLarge { .. }), "{e}");
     assert!(Texture2d::from_r32f(texsample::MAX_TEXTURE_SIZE, 1, &vec![0.0; 1 << 15]).is_ok());
     let e = Texture2d::open("/nonexistent.png").unwrap_err();
     assert!(matches!(e, Error::Image(_)), "{e}");
-    assert!("sideways".parse::<Wrap>().unwrap_err().to_string().contains("repeat, mirror, clamp or border"));
-    assert!(Texture2d::from_r32f(1, 1, &[1.0]).unwrap().texel(1, 0).is_none());
+    assert!("sideways"
+        .parse::<Wrap>()
+        .unwrap_err()
+        .to_string()
+        .contains("repeat, mirror, clamp or border"));
+    assert!(Texture2d::from_r32f(1, 1, &[1.0])
+        .unwrap()
+        .texel(1, 0)
+        .is_none());
 }

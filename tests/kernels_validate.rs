@@ -25,7 +25,11 @@ fn every_kernel_validates() {
     for (name, src) in &sources {
         let m = parse(name, src);
         let entry: Vec<_> = m.entry_points.iter().map(|e| e.name.as_str()).collect();
-        assert_eq!(entry, [kernels::ENTRY_POINT], "{name}: one entry point, `main`");
+        assert_eq!(
+            entry,
+            [kernels::ENTRY_POINT],
+            "{name}: one entry point, `main`"
+        );
         assert_eq!(
             m.entry_points[0].workgroup_size,
             [kernels::WORKGROUP_SIZE, 1, 1],
@@ -52,7 +56,10 @@ fn const_value(m: &naga::Module, name: &str) -> f64 {
 
 #[test]
 fn wgsl_constants_equal_rust_constants() {
-    let m = parse("sample2d/rgba8unorm", &kernels::sample2d_source(Format::Rgba8Unorm));
+    let m = parse(
+        "sample2d/rgba8unorm",
+        &kernels::sample2d_source(Format::Rgba8Unorm),
+    );
     let pairs: [(&str, f64); 11] = [
         ("WRAP_REPEAT", Wrap::Repeat as u32 as f64),
         ("WRAP_MIRROR", Wrap::Mirror as u32 as f64),
@@ -104,9 +111,15 @@ fn struct_layout(m: &naga::Module, name: &str) -> (Vec<(String, u32)>, u32) {
 
 fn check_layout(m: &naga::Module, wgsl: &str, rust: &[(&str, usize)], rust_size: usize) {
     let (members, span) = struct_layout(m, wgsl);
-    let rust: Vec<(String, u32)> = rust.iter().map(|(n, o)| (n.to_string(), *o as u32)).collect();
+    let rust: Vec<(String, u32)> = rust
+        .iter()
+        .map(|(n, o)| (n.to_string(), *o as u32))
+        .collect();
     println!("{wgsl}: wgsl {members:?} size {span}; rust {rust:?} size {rust_size}");
-    assert_eq!(members, rust, "{wgsl}: member names/offsets differ from Rust");
+    assert_eq!(
+        members, rust,
+        "{wgsl}: member names/offsets differ from Rust"
+    );
     assert_eq!(span as usize, rust_size, "{wgsl}: size differs from Rust");
 }
 
@@ -133,7 +146,11 @@ fn uniform_structs_match_rust() {
 #[test]
 fn override_names_match_pipeline_key() {
     let m = parse("sample2d", &kernels::sample2d_source(Format::Rgba32Float));
-    let mut wgsl: Vec<String> = m.overrides.iter().filter_map(|(_, o)| o.name.clone()).collect();
+    let mut wgsl: Vec<String> = m
+        .overrides
+        .iter()
+        .filter_map(|(_, o)| o.name.clone())
+        .collect();
     let key = kernels::Sample2dKey::new(Format::Rgba32Float, &Default::default());
     let mut rust: Vec<String> = key.constants().iter().map(|(n, _)| n.to_string()).collect();
     wgsl.sort();

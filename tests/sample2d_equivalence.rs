@@ -34,7 +34,10 @@ fn check(name: &str, c: &Comparison, filter: Filter, n: usize) {
             c.max_diff
         ),
         Filter::Nearest => {
-            assert_eq!(c.differing_off_boundary, 0, "{name}: nearest differs off a boundary");
+            assert_eq!(
+                c.differing_off_boundary, 0,
+                "{name}: nearest differs off a boundary"
+            );
             assert!(
                 c.differing as f64 <= NEAREST_MAX_DIFFERING * n as f64,
                 "{name}: {} nearest results differ",
@@ -55,7 +58,12 @@ fn every_combination(format: Format) {
         for wrap in Wrap::ALL {
             let s = Sampler::new(filter, wrap).with_border(glam::Vec4::new(0.2, 0.4, 0.6, 0.8));
             for (pattern, q) in [("random", &random), ("structured", &structured)] {
-                let name = format!("{} {} {} {pattern}", format.name(), filter.name(), wrap.name());
+                let name = format!(
+                    "{} {} {} {pattern}",
+                    format.name(),
+                    filter.name(),
+                    wrap.name()
+                );
                 let c = compare_backends(gpu, &tex, &s, q, NEAREST_BOUNDARY_TOL);
                 check(&name, &c, filter, q.len());
             }
@@ -107,7 +115,7 @@ fn texture_matrix() {
     let (w, h) = (61u32, 37u32);
     let tex = random_texture(Format::Rgba32Float, w, h, 4);
     let q = random_queries(N, -1.0, 2.0, 5);
-    let m = Mat3::from_scale_angle_translation(Vec2::new(1.7, 0.6), 0.7, Vec2::new(-0.3, 2.25));
+    let m = Mat3::from_scale_angle_translation(Vec2::new(1.7, 0.6), 0.7, Vec2::new(-0.3, 0.25));
     // |terms| of each output coordinate: |m00 u| + |m01 v| + |m02| with |u|, |v| <= 2.
     let terms = m.x_axis.abs().max(m.y_axis.abs()) * 4.0 + m.z_axis.abs();
     let du = f32::EPSILON * terms.x.max(terms.y);

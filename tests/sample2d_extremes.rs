@@ -51,7 +51,12 @@ fn negative_zero_and_subnormals_read_as_zero<B: Backend>(b: &B) {
 fn minus_1e9<B: Backend>(b: &B) {
     let tex = ramp(1000);
     let q = [Vec2::new(-1e-9, 0.5)];
-    let want = [(Wrap::Repeat, 999.0), (Wrap::Mirror, 0.0), (Wrap::Clamp, 0.0), (Wrap::Border, 0.25)];
+    let want = [
+        (Wrap::Repeat, 999.0),
+        (Wrap::Mirror, 0.0),
+        (Wrap::Clamp, 0.0),
+        (Wrap::Border, 0.25),
+    ];
     for (wrap, w) in want {
         let s = Sampler::new(Filter::Nearest, wrap).with_border(BORDER);
         assert_eq!(sample_with(b, &tex, &s, &q)[0].x, w, "{}", wrap.name());
@@ -59,7 +64,10 @@ fn minus_1e9<B: Backend>(b: &B) {
     let s = Sampler::new(Filter::Linear, Wrap::Repeat);
     let got = sample_with(b, &tex, &s, &q)[0].x;
     let exact = reference::sample_2d(&tex, &s, q[0]).x;
-    println!("{}: linear repeat at -1e-9: {got} (f64 reference {exact})", b.describe());
+    println!(
+        "{}: linear repeat at -1e-9: {got} (f64 reference {exact})",
+        b.describe()
+    );
     assert!((got as f64 - exact).abs() <= 1e-3, "{got} vs {exact}");
     assert!((got - 499.5).abs() < 0.01);
 }
@@ -86,7 +94,10 @@ fn one_minus_ulp_integers_and_boundaries<B: Backend>(b: &B) {
         (Wrap::Repeat, [0.0; 9]),
         (Wrap::Mirror, [7., 0., 7., 0., 7., 0., 7., 0., 0.]),
         (Wrap::Clamp, [0., 0., 0., 0., 7., 7., 7., 7., 0.]),
-        (Wrap::Border, [0.25, 0.25, 0.25, 0., 0.25, 0.25, 0.25, 0.25, 0.25]),
+        (
+            Wrap::Border,
+            [0.25, 0.25, 0.25, 0., 0.25, 0.25, 0.25, 0.25, 0.25],
+        ),
     ];
     for (wrap, w) in want {
         let s = Sampler::new(Filter::Nearest, wrap).with_border(BORDER);
@@ -119,14 +130,25 @@ fn large_coordinates<B: Backend>(b: &B) {
                 Filter::Linear => assert!((g.x as f64 - e).abs() <= 1e-4, "{p}: {} vs {e}", g.x),
             }
         }
-        println!("{} large |u| {} {}: max err {worst:e}", b.describe(), s.filter.name(), s.wrap_u.name());
+        println!(
+            "{} large |u| {} {}: max err {worst:e}",
+            b.describe(),
+            s.filter.name(),
+            s.wrap_u.name()
+        );
     }
 }
 
 /// NaN and +-Inf, in either coordinate or produced by the matrix: the border color, exactly,
 /// in every mode, never a texel index outside the texture.
 fn non_finite_gives_border<B: Backend>(b: &B) {
-    let bad = [f32::NAN, -f32::NAN, f32::INFINITY, f32::NEG_INFINITY, f32::from_bits(0x7f800001)];
+    let bad = [
+        f32::NAN,
+        -f32::NAN,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::from_bits(0x7f800001),
+    ];
     let mut q = Vec::new();
     for &x in &bad {
         q.push(Vec2::new(x, 0.5));
@@ -137,11 +159,20 @@ fn non_finite_gives_border<B: Backend>(b: &B) {
         let tex = random_texture(format, 5, 3, 2);
         for s in all_samplers() {
             let got = sample_with(b, &tex, &s, &q);
-            let want = if format.channels() == 4 { BORDER } else { Vec4::new(BORDER.x, 0.0, 0.0, 1.0) };
+            let want = if format.channels() == 4 {
+                BORDER
+            } else {
+                Vec4::new(BORDER.x, 0.0, 0.0, 1.0)
+            };
             assert!(got.iter().all(|c| *c == want), "{format:?} {s:?}: {got:?}");
             // Overflow inside the matrix (1e38 * 10 = Inf) also gives the border.
             let m = Mat3::from_scale(Vec2::new(1e38, 1.0));
-            let got = sample_with(b, &tex, &s.with_matrix(m), &[Vec2::new(10.0, 0.5), Vec2::new(0.0, 0.5)]);
+            let got = sample_with(
+                b,
+                &tex,
+                &s.with_matrix(m),
+                &[Vec2::new(10.0, 0.5), Vec2::new(0.0, 0.5)],
+            );
             assert_eq!(got[0], want);
             assert_ne!(got[1], want);
         }
@@ -163,9 +194,13 @@ fn thin_and_odd_sizes<B: Backend>(b: &B) {
             for (g, p) in got.iter().zip(&q) {
                 let e = reference::sample_2d(&tex, &s, *p);
                 let err = (g.as_dvec4() - e).abs().max_element();
-                let near = boundary_distance(p.x, w, s.filter).min(boundary_distance(p.y, h, s.filter))
+                let near = boundary_distance(p.x, w, s.filter)
+                    .min(boundary_distance(p.y, h, s.filter))
                     <= (w.max(h) as f64) * 2f64.powi(-29);
-                assert!(err <= bound || (s.filter == Filter::Nearest && near), "{w}x{h} {s:?} at {p}: {err}");
+                assert!(
+                    err <= bound || (s.filter == Filter::Nearest && near),
+                    "{w}x{h} {s:?} at {p}: {err}"
+                );
             }
         }
     }

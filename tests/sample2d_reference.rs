@@ -51,8 +51,11 @@ fn check_against_reference(tex: &Texture2d, s: &Sampler, q: &[glam::Vec2], name:
                 } else {
                     mismatches += 1;
                     let p = s.matrix.map_or(q[i], |m| m.transform_point2(q[i]));
-                    let d = boundary_distance(p.x, tex.width(), s.filter)
-                        .min(boundary_distance(p.y, tex.height(), s.filter));
+                    let d = boundary_distance(p.x, tex.width(), s.filter).min(boundary_distance(
+                        p.y,
+                        tex.height(),
+                        s.filter,
+                    ));
                     assert!(
                         d <= nearest_slack,
                         "{name}: query {:?} picks another texel {d} texel from a boundary",
@@ -67,8 +70,14 @@ fn check_against_reference(tex: &Texture2d, s: &Sampler, q: &[glam::Vec2], name:
         "{name:<40} max err {max_err:.3e}, rms {:.3e} (bound {bound:.3e}); nearest mismatches {mismatches}",
         (sum_sq / q.len() as f64).sqrt()
     );
-    assert!(max_err <= bound, "{name}: error {max_err} above the bound {bound}");
-    assert!(mismatches as f64 <= 1e-4 * q.len() as f64, "{name}: {mismatches} mismatches");
+    assert!(
+        max_err <= bound,
+        "{name}: error {max_err} above the bound {bound}"
+    );
+    assert!(
+        mismatches as f64 <= 1e-4 * q.len() as f64,
+        "{name}: {mismatches} mismatches"
+    );
 }
 
 #[test]
@@ -80,7 +89,12 @@ fn cpu_matches_f64_reference_within_the_derived_bound() {
             for filter in Filter::ALL {
                 for wrap in Wrap::ALL {
                     let s = Sampler::new(filter, wrap).with_border(glam::Vec4::splat(0.5));
-                    let name = format!("{} {w}x{h} {} {}", format.name(), filter.name(), wrap.name());
+                    let name = format!(
+                        "{} {w}x{h} {} {}",
+                        format.name(),
+                        filter.name(),
+                        wrap.name()
+                    );
                     check_against_reference(&tex, &s, &q, &name);
                 }
             }
@@ -104,7 +118,12 @@ fn large_coordinates_keep_full_precision() {
         for filter in Filter::ALL {
             for wrap in [Wrap::Repeat, Wrap::Mirror] {
                 let s = Sampler::new(filter, wrap);
-                check_against_reference(&tex, &s, &q, &format!("|u| ~ {mag:e} {} {}", filter.name(), wrap.name()));
+                check_against_reference(
+                    &tex,
+                    &s,
+                    &q,
+                    &format!("|u| ~ {mag:e} {} {}", filter.name(), wrap.name()),
+                );
             }
         }
     }
@@ -129,7 +148,13 @@ fn naive_f32_picks_wrong_texels_where_we_do_not() {
         naive_wrong += (naive != truth) as usize;
         ours_wrong += (ours[i].x != truth) as usize;
     }
-    println!("of {} queries near u = 1e6: naive f32 wrong {naive_wrong}, texsample wrong {ours_wrong}", q.len());
-    assert!(naive_wrong > 1000, "the naive formula should visibly fail here");
+    println!(
+        "of {} queries near u = 1e6: naive f32 wrong {naive_wrong}, texsample wrong {ours_wrong}",
+        q.len()
+    );
+    assert!(
+        naive_wrong > 1000,
+        "the naive formula should visibly fail here"
+    );
     assert_eq!(ours_wrong, 0);
 }

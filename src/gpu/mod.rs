@@ -45,7 +45,11 @@ impl std::fmt::Display for AdapterReport {
             "{} ({}, {}, {})",
             self.name,
             self.backend,
-            if self.software { "software" } else { "hardware" },
+            if self.software {
+                "software"
+            } else {
+                "hardware"
+            },
             self.driver
         )
     }
@@ -93,11 +97,11 @@ static NEXT_CONTEXT: AtomicU64 = AtomicU64::new(1);
 
 /// A wgpu device that runs texsample's kernels.
 ///
-/// ```no_run
-/// # fn main() -> Result<(), texsample::Error> {
-/// let gpu = texsample::Gpu::new()?;
-/// eprintln!("running on {}", gpu.adapter());
-/// # Ok(()) }
+/// ```
+/// match texsample::Gpu::new() {
+///     Ok(gpu) => eprintln!("running on {}", gpu.adapter()),
+///     Err(e) => eprintln!("no GPU: {e}"), // a typed error that says what to install
+/// }
 /// ```
 pub struct Gpu {
     device: wgpu::Device,
@@ -175,7 +179,9 @@ impl Gpu {
         let report = AdapterReport {
             name: info.name.clone(),
             backend: format!("{:?}", info.backend),
-            driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
+            driver: format!("{} {}", info.driver, info.driver_info)
+                .trim()
+                .to_string(),
             software: info.device_type == wgpu::DeviceType::Cpu,
         };
         let max_binding_bytes = opts
@@ -385,10 +391,10 @@ impl Gpu {
     /// need `STORAGE` usage. Nothing is submitted; later kernels can read `results` in the same
     /// submission. Chunked to the device's binding and dispatch limits.
     ///
-    /// ```no_run
+    /// ```
     /// # fn main() -> Result<(), texsample::Error> {
     /// use texsample::{Gpu, Sampler, Texture2d};
-    /// let gpu = Gpu::new()?;
+    /// let Ok(gpu) = Gpu::new() else { return Ok(()) };
     /// let tex = gpu.upload_2d(&Texture2d::from_r32f(2, 2, &[0.0, 1.0, 2.0, 3.0])?)?;
     /// let dev = gpu.device();
     /// let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
@@ -432,7 +438,9 @@ impl Gpu {
         }
         let pipeline = self.pipeline(Sample2dKey::new(tex.format, sampler))?;
         let uniforms = self.uniforms(tex, sampler);
-        self.encode(encoder, &pipeline, &uniforms, tex, queries, 0, results, 0, count);
+        self.encode(
+            encoder, &pipeline, &uniforms, tex, queries, 0, results, 0, count,
+        );
         self.take_errors()
     }
 

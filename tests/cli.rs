@@ -1,0 +1,276 @@
+//! The `texsample` command line, run as a user would.
+
+mod common;
+
+use npyz::WriterBuilder;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("texsample-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write_npy<T: npyz::Serialize + npyz::AutoSerialize + Copy>(
+    path: &Path,
+    shape: &[u64],
+    data: &[T],
+) {
+    let f = std::fs::File::create(path).unwrap();
+    let mut w = npyz::WriteOptions::new()
+        .default_dtype()
+        .shape(shape)
+        .writer(f)
+        .begin_nd()
+        .unwrap();
+    w.extend(data.iter().copied()).unwrap();
+    w.finish().unwrap();
+}
+
+fn read_npy(path: &Path) -> (Vec<u64>, Vec<f32>) {
+    let bytes = std::fs::read(path).unwrap();
+    let npy = npyz::NpyFile::new(&bytes[..]).unwrap();
+    let shape = npy.shape().to_vec();
+    (shape, npy.into_vec().unwrap())
+}
+
+fn texsample(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_texsample"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn queries(d: &Path, n: usize) -> (PathBuf, Vec<f32>) {
+    let q: Vec<f32> = common::random_queries(n, -1.0, 2.0, 3)
+        .iter()
+        .flat_map(|p| p.to_array())
+        .collect();
+    let path = d.join("q.npy");
+    write_npy(&path, &[n as u64, 2], &q);
+    (path, q)
+}
+
+#[test]
+fn sample_npy_texture_matches_the_library() {
+    let d = dir("npy");
+    let (h, w) = (5u64, 7u64);
+    let tex: Vec<f32> = (0..h * w * 4).map(|i| (i as f32 * 0.37).sin()).collect();
+    write_npy(&d.join("tex.npy"), &[h, w, 4], &tex);
+    let (qp, q) = queries(&d, 1000);
+    let out = d.join("out.npy");
+    let (ok, _, err) = texsample(&[
+        "sample",
+        "--texture",
+        d.join("tex.npy").to_str().unwrap(),
+        "--queries",
+        qp.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--filter",
+        "linear",
+        "--wrap-u",
+        "mirror",
+        "--wrap-v",
+        "border",
+        "--border",
+        "0.5,0,0,1",
+        "--backend",
+        "cpu",
+    ]);
+    println!("{err}");
+    assert!(ok, "{err}");
+    assert!(
+        err.contains("backend: cpu")
+            && err.contains("N = 1000")
+            && err.contains("sampling:")
+            && err.contains("total:"),
+        "{err}"
+    );
+    let (shape, got) = read_npy(&out);
+    assert_eq!(shape, [1000, 4]);
+    use texsample::Backend;
+    let t = texsample::Texture2d::from_rgba32f_flat(w as u32, h as u32, &tex).unwrap();
+    let s = texsample::Sampler::new(texsample::Filter::Linear, texsample::Wrap::Mirror)
+        .with_wrap_v(texsample::Wrap::Border)
+        .with_border(glam::Vec4::new(0.5, 0.0, 0.0, 1.0));
+    let qv: Vec<glam::Vec2> = q.chunks(2).map(glam::Vec2::from_slice).collect();
+    let want = common::flat(&texsample::Cpu::new().sample_2d(&t, &s, &qv).unwrap());
+    assert_eq!(got, want);
+}
+
+#[test]
+fn sample_png_and_single_channel() {
+    let d = dir("png");
+    let img = image::RgbaImage::from_fn(4, 3, |x, y| {
+        image::Rgba([x as u8 * 60, y as u8 * 80, 7, 255])
+    });
+    img.save(d.join("t.png")).unwrap();
+    let (qp, _) = queries(&d, 64);
+    let out = d.join("o.npy");
+    let (ok, _, err) = texsample(&[
+        "sample",
+        "--texture",
+        d.join("t.png").to_str().unwrap(),
+        "--queries",
+        qp.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--filter",
+        "nearest",
+        "--wrap",
+        "clamp",
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(read_npy(&out).0, [64, 4]);
+    // (H, W, 1) uint8 -> one channel out.
+    write_npy(&d.join("g.npy"), &[3, 2, 1], &[0u8, 51, 102, 153, 204, 255]);
+    let (ok, _, err) = texsample(&[
+        "sample",
+        "--texture",
+        d.join("g.npy").to_str().unwrap(),
+        "--queries",
+        qp.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let (shape, v) = read_npy(&out);
+    assert_eq!(shape, [64, 1]);
+    assert!(v.iter().all(|x| (0.0..=1.0).contains(x)));
+}
+
+#[test]
+fn bad_input_is_one_line_nonzero_exit_and_no_output() {
+    let d = dir("bad");
+    write_npy(&d.join("tex.npy"), &[2, 2, 4], &[0.5f32; 16]);
+    write_npy(&d.join("q3.npy"), &[4, 3], &[0.5f32; 12]);
+    write_npy(&d.join("q64.npy"), &[4, 2], &[0.5f64; 8]);
+    write_npy(&d.join("tex3.npy"), &[2, 2, 3], &[0.5f32; 12]);
+    std::fs::write(d.join("junk.png"), b"not a png").unwrap();
+    let (qp, _) = queries(&d, 4);
+    let tex = d.join("tex.npy");
+    let out = d.join("out.npy");
+    let (t, q, o) = (
+        tex.to_str().unwrap(),
+        qp.to_str().unwrap(),
+        out.to_str().unwrap(),
+    );
+    let p = |n: &str| d.join(n).to_str().unwrap().to_string();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec!["--wrap".into(), "sideways".into()],
+            "unknown wrap mode 'sideways'",
+        ),
+        (
+            vec!["--filter".into(), "cubic".into()],
+            "unknown filter 'cubic'",
+        ),
+        (vec!["--border".into(), "1,2".into()], "border color"),
+        (vec!["--backend".into(), "tpu".into()], "unknown backend"),
+    ];
+    for (extra, msg) in cases {
+        let mut args = vec!["sample", "--texture", t, "--queries", q, "--out", o];
+        args.extend(extra.iter().map(|s| s.as_str()));
+        let (ok, _, err) = texsample(&args);
+        println!("{err}");
+        assert!(
+            !ok && err.contains(msg) && err.trim().lines().count() == 1,
+            "{err}"
+        );
+        assert!(!out.exists());
+    }
+    for (texture, queries, msg) in [
+        (p("tex.npy"), p("q3.npy"), "shape [4, 3]"),
+        (p("tex.npy"), p("q64.npy"), "float32"),
+        (p("tex3.npy"), q.to_string(), "3 channels"),
+        (p("junk.png"), q.to_string(), "cannot read"),
+        (p("missing.npy"), q.to_string(), "cannot open"),
+    ] {
+        let (ok, _, err) = texsample(&[
+            "sample",
+            "--texture",
+            &texture,
+            "--queries",
+            &queries,
+            "--out",
+            o,
+        ]);
+        println!("{err}");
+        assert!(
+            !ok && err.contains(msg) && err.trim().lines().count() == 1,
+            "{err}"
+        );
+        assert!(!out.exists());
+    }
+    // Unwritable output: an error, and no stray temporary file.
+    let (ok, _, err) = texsample(&[
+        "sample",
+        "--texture",
+        t,
+        "--queries",
+        q,
+        "--out",
+        "/nonexistent-dir/out.npy",
+        "--backend",
+        "cpu",
+    ]);
+    assert!(!ok && err.contains("cannot write"), "{err}");
+}
+
+#[test]
+fn gpu_backend_from_the_command_line() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let d = dir("gpu");
+    write_npy(
+        &d.join("tex.npy"),
+        &[3, 3, 1],
+        &[0.1f32, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9],
+    );
+    let (qp, _) = queries(&d, 5000);
+    let (oc, og) = (d.join("c.npy"), d.join("g.npy"));
+    for (backend, out) in [("cpu", &oc), ("gpu", &og)] {
+        let (ok, _, err) = texsample(&[
+            "sample",
+            "--texture",
+            d.join("tex.npy").to_str().unwrap(),
+            "--queries",
+            qp.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--backend",
+            backend,
+        ]);
+        println!("{err}");
+        assert!(ok && err.contains(&format!("backend: {backend}")), "{err}");
+    }
+    let (c, g) = (read_npy(&oc).1, read_npy(&og).1);
+    assert!(common::max_abs_diff(&c, &g).0 <= 2e-6);
+}
+
+#[test]
+fn demo_runs_and_writes_a_png() {
+    let d = dir("demo");
+    let png = d.join("demo.png");
+    let (ok, stdout, err) = texsample(&["demo", "--side", "128", "--out", png.to_str().unwrap()]);
+    println!("{stdout}{err}");
+    assert!(ok, "{err}");
+    assert!(
+        stdout.contains("M queries/s") && stdout.contains("cpu"),
+        "{stdout}"
+    );
+    if common::gpu().is_some() {
+        assert!(stdout.contains("largest |gpu - cpu|"), "{stdout}");
+    }
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (128, 128));
+}
