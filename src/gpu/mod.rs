@@ -611,53 +611,61 @@ impl Gpu {
             rb.unmap();
             Ok(())
         };
-        let mut start = 0usize;
-        let mut k = 0usize;
-        while start < queries.len() {
-            let n = (cap as usize).min(queries.len() - start);
-            let s = k % 2;
-            let slot = &slots[s];
-            self.queue.write_buffer(
-                &slot.queries,
-                0,
-                bytemuck::cast_slice(&queries[start..start + n]),
-            );
-            let mut enc = self
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("sample2d"),
-                });
-            self.encode(
-                &mut enc,
-                &pipeline,
-                &uniforms,
-                tex,
-                &slot.queries,
-                0,
-                &slot.results,
-                0,
-                n as u64,
-            );
-            let bytes = (n * channels * 4) as u64;
-            enc.copy_buffer_to_buffer(&slot.results, 0, &slot.readback, 0, bytes);
-            let idx = self.queue.submit([enc.finish()]);
-            let (tx, rx) = mpsc::channel();
-            slot.readback
-                .slice(..bytes)
-                .map_async(wgpu::MapMode::Read, move |r| {
-                    let _ = tx.send(r);
-                });
+        let mut run = || -> Result<(), Error> {
+            let mut start = 0usize;
+            let mut k = 0usize;
+            while start < queries.len() {
+                let n = (cap as usize).min(queries.len() - start);
+                let s = k % 2;
+                let slot = &slots[s];
+                self.queue.write_buffer(
+                    &slot.queries,
+                    0,
+                    bytemuck::cast_slice(&queries[start..start + n]),
+                );
+                let mut enc = self
+                    .device
+                    .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                        label: Some("sample2d"),
+                    });
+                self.encode(
+                    &mut enc,
+                    &pipeline,
+                    &uniforms,
+                    tex,
+                    &slot.queries,
+                    0,
+                    &slot.results,
+                    0,
+                    n as u64,
+                );
+                let bytes = (n * channels * 4) as u64;
+                enc.copy_buffer_to_buffer(&slot.results, 0, &slot.readback, 0, bytes);
+                let idx = self.queue.submit([enc.finish()]);
+                let (tx, rx) = mpsc::channel();
+                slot.readback
+                    .slice(..bytes)
+                    .map_async(wgpu::MapMode::Read, move |r| {
+                        let _ = tx.send(r);
+                    });
+                if let Some(p) = pending.take() {
+                    finish(p, &slots, out)?;
+                }
+                pending = Some((s, start, n, idx, rx));
+                start += n;
+                k += 1;
+            }
             if let Some(p) = pending.take() {
                 finish(p, &slots, out)?;
             }
-            pending = Some((s, start, n, idx, rx));
-            start += n;
-            k += 1;
+            Ok(())
+        };
+        let result = run().and_then(|()| self.take_errors());
+        if result.is_err() {
+            // A failed chunk may leave a buffer mapped or in use: start afresh next call.
+            slots.clear();
         }
-        if let Some(p) = pending.take() {
-            finish(p, &slots, out)?;
-        }
-        self.take_errors()
+        result
     }
 
     /// Runs the common-math probe (tests only).
