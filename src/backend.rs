@@ -3,6 +3,15 @@
 use crate::{Error, Format, Sampler, Texture2d};
 use glam::{Vec2, Vec4};
 
+/// Checks that an output slice holds `queries * channels` floats.
+pub(crate) fn check_output(format: Format, queries: usize, got: usize) -> Result<(), Error> {
+    let expected = queries * format.channels();
+    if got != expected {
+        return Err(Error::OutputLength { expected, got });
+    }
+    Ok(())
+}
+
 /// What every backend does. Tests and the command line are written once against this trait.
 pub trait Backend {
     /// A texture as this backend holds it (host memory, or a GPU texture).

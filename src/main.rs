@@ -20,41 +20,44 @@ struct Cli {
     cmd: Option<Cmd>,
 }
 
+#[derive(clap::Args)]
+struct SampleArgs {
+    /// Texture: image file (png, jpg, hdr, exr) or .npy (H, W, C).
+    #[arg(long, value_name = "IMG")]
+    texture: PathBuf,
+    /// Queries: .npy (N, 2) float32.
+    #[arg(long, value_name = "Q.npy")]
+    queries: PathBuf,
+    /// Output: .npy (N, 4) or (N, 1) float32.
+    #[arg(long, value_name = "OUT.npy")]
+    out: PathBuf,
+    /// nearest or linear.
+    #[arg(long, default_value = "linear")]
+    filter: String,
+    /// Wrap mode on both axes: repeat, mirror, clamp or border.
+    #[arg(long, value_name = "MODE", conflicts_with_all = ["wrap_u", "wrap_v"])]
+    wrap: Option<String>,
+    /// Wrap mode across the width.
+    #[arg(long, value_name = "MODE")]
+    wrap_u: Option<String>,
+    /// Wrap mode across the height.
+    #[arg(long, value_name = "MODE")]
+    wrap_v: Option<String>,
+    /// Border color R,G,B,A (clamp to border, and non-finite queries).
+    #[arg(long, value_name = "R,G,B,A", default_value = "0,0,0,0")]
+    border: String,
+    /// cpu, gpu, or auto (a hardware GPU if there is one, else the CPU).
+    #[arg(long, default_value = "auto")]
+    backend: String,
+}
+
 #[derive(Subcommand)]
 enum Cmd {
     /// Sample a 2D texture at (u, v) queries.
     ///
     /// IMG: png, jpg, hdr or exr file, or a .npy (H, W, C) float32/uint8 array with C in {1, 4}.
     /// Q.npy: (N, 2) float32 (u, v). OUT.npy: (N, 4) float32, or (N, 1) for one channel.
-    Sample {
-        /// Texture: image file (png, jpg, hdr, exr) or .npy (H, W, C).
-        #[arg(long, value_name = "IMG")]
-        texture: PathBuf,
-        /// Queries: .npy (N, 2) float32.
-        #[arg(long, value_name = "Q.npy")]
-        queries: PathBuf,
-        /// Output: .npy (N, 4) or (N, 1) float32.
-        #[arg(long, value_name = "OUT.npy")]
-        out: PathBuf,
-        /// nearest or linear.
-        #[arg(long, default_value = "linear")]
-        filter: String,
-        /// Wrap mode on both axes: repeat, mirror, clamp or border.
-        #[arg(long, value_name = "MODE", conflicts_with_all = ["wrap_u", "wrap_v"])]
-        wrap: Option<String>,
-        /// Wrap mode across the width.
-        #[arg(long, value_name = "MODE")]
-        wrap_u: Option<String>,
-        /// Wrap mode across the height.
-        #[arg(long, value_name = "MODE")]
-        wrap_v: Option<String>,
-        /// Border color R,G,B,A (clamp to border, and non-finite queries).
-        #[arg(long, value_name = "R,G,B,A", default_value = "0,0,0,0")]
-        border: String,
-        /// cpu, gpu, or auto (a hardware GPU if there is one, else the CPU).
-        #[arg(long, default_value = "auto")]
-        backend: String,
-    },
+    Sample(SampleArgs),
     /// Make a texture and queries in memory, sample on both backends, write a PNG of the
     /// result, print each backend's throughput and their largest difference.
     Demo {
@@ -82,27 +85,7 @@ fn main() -> ExitCode {
     let result = match cli.cmd {
         None => demo(Path::new("texsample-demo.png"), 1024),
         Some(Cmd::Demo { out, side }) => demo(&out, side),
-        Some(Cmd::Sample {
-            texture,
-            queries,
-            out,
-            filter,
-            wrap,
-            wrap_u,
-            wrap_v,
-            border,
-            backend,
-        }) => sample(SampleArgs {
-            texture,
-            queries,
-            out,
-            filter,
-            wrap,
-            wrap_u,
-            wrap_v,
-            border,
-            backend,
-        }),
+        Some(Cmd::Sample(args)) => sample(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -111,18 +94,6 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
-}
-
-struct SampleArgs {
-    texture: PathBuf,
-    queries: PathBuf,
-    out: PathBuf,
-    filter: String,
-    wrap: Option<String>,
-    wrap_u: Option<String>,
-    wrap_v: Option<String>,
-    border: String,
-    backend: String,
 }
 
 fn parse_border(s: &str) -> Result<Vec4, Error> {

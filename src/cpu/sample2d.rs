@@ -129,13 +129,7 @@ pub(crate) fn sample_2d(
 ) -> Result<(), Error> {
     sampler.validate()?;
     let channels = tex.format().channels();
-    let expected = queries.len() * channels;
-    if out.len() != expected {
-        return Err(Error::OutputLength {
-            expected,
-            got: out.len(),
-        });
-    }
+    crate::backend::check_output(tex.format(), queries.len(), out.len())?;
     let p = Params::new(tex.width(), tex.height(), sampler);
     let w = tex.width() as usize;
     match &tex.texels {

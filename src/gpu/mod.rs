@@ -349,16 +349,43 @@ impl Gpu {
         if let Some(m) = modules.get(&format) {
             return Ok(m.clone());
         }
-        let src = kernels::sample2d_source(format);
-        let m = self.scoped(|| {
-            self.device
-                .create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some("sample2d"),
-                    source: wgpu::ShaderSource::Wgsl(src.into()),
-                })
-        })?;
+        let m = self.compile_module("sample2d", kernels::sample2d_source(format))?;
         modules.insert(format, m.clone());
         Ok(m)
+    }
+
+    /// Compiles WGSL, returning validation errors as values.
+    fn compile_module(&self, label: &str, src: String) -> Result<wgpu::ShaderModule, Error> {
+        self.scoped(|| {
+            self.device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(label),
+                    source: wgpu::ShaderSource::Wgsl(src.into()),
+                })
+        })
+    }
+
+    /// Builds a compute pipeline for `main` with the given override constants.
+    fn compile_pipeline(
+        &self,
+        label: &str,
+        module: &wgpu::ShaderModule,
+        constants: &[(&str, f64)],
+    ) -> Result<wgpu::ComputePipeline, Error> {
+        self.scoped(|| {
+            self.device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(label),
+                    layout: None,
+                    module,
+                    entry_point: Some(ENTRY_POINT),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants,
+                        zero_initialize_workgroup_memory: false,
+                    },
+                    cache: None,
+                })
+        })
     }
 
     /// The pipeline compiled for exactly this format, filter, pair of wrap modes and matrix use.
@@ -367,21 +394,7 @@ impl Gpu {
             return Ok(p.clone());
         }
         let module = self.module(key.format)?;
-        let constants = key.constants();
-        let p = self.scoped(|| {
-            self.device
-                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some("sample2d"),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some(ENTRY_POINT),
-                    compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &constants,
-                        zero_initialize_workgroup_memory: false,
-                    },
-                    cache: None,
-                })
-        })?;
+        let p = self.compile_pipeline("sample2d", &module, &key.constants())?;
         self.pipelines.lock().unwrap().insert(key, p.clone());
         Ok(p)
     }
@@ -555,13 +568,7 @@ impl Gpu {
             return Err(Error::WrongDevice);
         }
         let channels = tex.format.channels();
-        let expected = queries.len() * channels;
-        if out.len() != expected {
-            return Err(Error::OutputLength {
-                expected,
-                got: out.len(),
-            });
-        }
+        crate::backend::check_output(tex.format, queries.len(), out.len())?;
         if queries.is_empty() {
             return Ok(());
         }
@@ -671,25 +678,8 @@ impl Gpu {
     /// Runs the common-math probe (tests only).
     #[doc(hidden)]
     pub fn run_probe(&self, inputs: &[kernels::ProbeInput]) -> Result<Vec<u32>, Error> {
-        let src = kernels::probe_common_source();
-        let module = self.scoped(|| {
-            self.device
-                .create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some("probe_common"),
-                    source: wgpu::ShaderSource::Wgsl(src.into()),
-                })
-        })?;
-        let pipeline = self.scoped(|| {
-            self.device
-                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some("probe_common"),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some(ENTRY_POINT),
-                    compilation_options: Default::default(),
-                    cache: None,
-                })
-        })?;
+        let module = self.compile_module("probe_common", kernels::probe_common_source())?;
+        let pipeline = self.compile_pipeline("probe_common", &module, &[])?;
         use wgpu::BufferUsages as U;
         let input = self
             .device
