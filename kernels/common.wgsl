@@ -92,16 +92,21 @@ fn weight(frac: i32) -> f32 {
 }
 
 // Wraps an integer texel index into [0, n), per mode. Clamp to border returns -1 for an index
-// outside the texture: the caller substitutes the border color.
+// outside the texture: the caller substitutes the border color. Repeat and mirror fold with
+// compares instead of a division: `axis_*` pass indices in [-2n - 1, 2n] (the reduced
+// coordinate is within one period of 0), and the folds below are exact for repeat on
+// [-2n, 2n) and for mirror on [-4n, 4n).
 fn wrap_index(i: i32, n: i32, mode: u32) -> i32 {
     if (mode == WRAP_REPEAT) {
-        let r = i % n;
-        return select(r, r + n, r < 0);
+        var r = i + select(0, n, i < 0);
+        r = r + select(0, n, r < 0);
+        return r - select(0, n, r >= n);
     }
     if (mode == WRAP_MIRROR) {
         let p = 2 * n;
-        var r = i % p;
-        r = select(r, r + p, r < 0);
+        var r = i + select(0, p, i < 0);
+        r = r + select(0, p, r < 0);
+        r = r - select(0, p, r >= p);
         return select(r, p - 1 - r, r >= n);
     }
     if (mode == WRAP_CLAMP) {

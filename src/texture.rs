@@ -76,6 +76,43 @@ pub struct Texture2d {
     pub(crate) texels: Texels,
 }
 
+/// Texel storage: an `Arc<[T]>` filled from `src`. On Linux, storage of 2 MiB or more is
+/// marked for transparent huge pages before it is first written, so that lookups all over a
+/// large texture do not miss the TLB on every query (4 KiB pages: a 16 MiB texture spans 4096 of
+/// them). It changes nothing but speed.
+fn texel_storage<T: Copy>(src: impl ExactSizeIterator<Item = T>) -> Arc<[T]> {
+    let mut arc: Arc<[std::mem::MaybeUninit<T>]> = Arc::new_uninit_slice(src.len());
+    let slots = Arc::get_mut(&mut arc).expect("fresh Arc is unique");
+    #[cfg(target_os = "linux")]
+    {
+        let bytes = std::mem::size_of_val(slots);
+        if bytes >= 2 << 20 {
+            let start = slots.as_mut_ptr() as usize;
+            let aligned = (start + (2 << 20) - 1) & !((2 << 20) - 1);
+            let end = (start + bytes) & !((2 << 20) - 1);
+            if end > aligned {
+                // SAFETY: the range lies inside our own allocation; MADV_HUGEPAGE is advice
+                // only and never changes the memory's contents or validity.
+                unsafe {
+                    libc::madvise(
+                        aligned as *mut libc::c_void,
+                        end - aligned,
+                        libc::MADV_HUGEPAGE,
+                    );
+                }
+            }
+        }
+    }
+    let mut n = 0;
+    for (slot, v) in slots.iter_mut().zip(src) {
+        slot.write(v);
+        n += 1;
+    }
+    assert_eq!(n, slots.len(), "iterator shorter than its reported length");
+    // SAFETY: every element was written above.
+    unsafe { arc.assume_init() }
+}
+
 fn check_size(width: u32, height: u32, channels: usize, got: usize) -> Result<(), Error> {
     if width == 0 || height == 0 {
         return Err(Error::ZeroSize { width, height });
@@ -105,14 +142,15 @@ impl Texture2d {
     /// From 8-bit RGBA bytes, 4 per texel, row-major.
     pub fn from_rgba8(width: u32, height: u32, bytes: &[u8]) -> Result<Self, Error> {
         check_size(width, height, 4, bytes.len())?;
-        let texels: Vec<u32> = bytes
-            .chunks_exact(4)
-            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-            .collect();
+        let texels = texel_storage(
+            bytes
+                .chunks_exact(4)
+                .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+        );
         Ok(Texture2d {
             width,
             height,
-            texels: Texels::Rgba8(texels.into()),
+            texels: Texels::Rgba8(texels),
         })
     }
 
@@ -122,7 +160,7 @@ impl Texture2d {
         Ok(Texture2d {
             width,
             height,
-            texels: Texels::Rgba8(texels.into()),
+            texels: Texels::Rgba8(texel_storage(texels.into_iter())),
         })
     }
 
@@ -132,18 +170,18 @@ impl Texture2d {
         Ok(Texture2d {
             width,
             height,
-            texels: Texels::Rgba32F(texels.into()),
+            texels: Texels::Rgba32F(texel_storage(texels.iter().copied())),
         })
     }
 
     /// From interleaved RGBA f32 values, 4 per texel, row-major.
     pub fn from_rgba32f_flat(width: u32, height: u32, values: &[f32]) -> Result<Self, Error> {
         check_size(width, height, 4, values.len())?;
-        let texels: Vec<Vec4> = values.chunks_exact(4).map(Vec4::from_slice).collect();
+        let texels = texel_storage(values.chunks_exact(4).map(Vec4::from_slice));
         Ok(Texture2d {
             width,
             height,
-            texels: Texels::Rgba32F(texels.into()),
+            texels: Texels::Rgba32F(texels),
         })
     }
 
@@ -153,7 +191,7 @@ impl Texture2d {
         Ok(Texture2d {
             width,
             height,
-            texels: Texels::R32F(texels.into()),
+            texels: Texels::R32F(texel_storage(texels.iter().copied())),
         })
     }
 

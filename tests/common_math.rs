@@ -118,7 +118,7 @@ fn inputs() -> Vec<ProbeInput> {
             n,
             mode: (k / sizes.len() % 4) as u32,
             fx: rng.i32(-(1 << 30)..=(1 << 30)),
-            i: rng.i32(-2 * n - 2..2 * n + 2),
+            i: rng.i32(-2 * n..2 * n), // wrap_index's precondition for repeat
             packed: rng.u32(..),
             m: rng.f32() * 4.0 - 2.0,
             pad: 0,
@@ -213,7 +213,7 @@ fn common_functions_meet_their_definitions() {
             assert_eq!(p.i as i64, exact.div_euclid(1 << 29), "fx {fx} n {n}");
             assert_eq!(p.frac as i64, exact.rem_euclid(1 << 29), "fx {fx} n {n}");
         }
-        let i = rng.i32(-3 * n..3 * n);
+        let i = rng.i32(-2 * n..2 * n); // wrap_index's precondition for repeat
         for mode in [WRAP_REPEAT, WRAP_MIRROR, WRAP_CLAMP, WRAP_BORDER] {
             let w = wrap_index(i, n, mode);
             let wrap = [
@@ -224,6 +224,21 @@ fn common_functions_meet_their_definitions() {
             ][mode as usize];
             let r = texsample::reference::wrap(i as i64, n as i64, wrap);
             assert_eq!(w as i64, r.unwrap_or(-1), "i {i} n {n} mode {mode}");
+        }
+        // The indices axis_* hand to wrap_index stay inside its precondition.
+        let uu = f32::from_bits(rng.u32(..));
+        if uu.is_finite() {
+            let uu = flush_subnormal(uu);
+            for (mode, lo, hi) in [(WRAP_REPEAT, -2 * n, 2 * n), (WRAP_MIRROR, -4 * n, 4 * n)] {
+                for half in [0, FIX_HALF] {
+                    let p = texel_pos(to_fixed(reduce_period(uu, mode)), n, half);
+                    assert!(
+                        p.i >= lo && p.i + 1 < hi,
+                        "u {uu} n {n} mode {mode}: {}",
+                        p.i
+                    );
+                }
+            }
         }
         // Period reduction is exact: u - r is a whole number of periods.
         let u = (rng.f32() - 0.5) * 1e7;

@@ -79,16 +79,19 @@ pub fn weight(frac: i32) -> f32 {
     (frac >> 5) as f32 * WEIGHT_SCALE
 }
 
+/// Precondition (as in the WGSL): repeat `i` in [-2n, 2n), mirror `i` in [-4n, 4n).
 #[inline(always)]
 pub fn wrap_index(i: i32, n: i32, mode: u32) -> i32 {
     if mode == WRAP_REPEAT {
-        let r = i % n;
-        return if r < 0 { r + n } else { r };
+        let mut r = i + if i < 0 { n } else { 0 };
+        r += if r < 0 { n } else { 0 };
+        return r - if r >= n { n } else { 0 };
     }
     if mode == WRAP_MIRROR {
         let p = 2 * n;
-        let mut r = i % p;
-        r = if r < 0 { r + p } else { r };
+        let mut r = i + if i < 0 { p } else { 0 };
+        r += if r < 0 { p } else { 0 };
+        r -= if r >= p { p } else { 0 };
         return if r >= n { p - 1 - r } else { r };
     }
     if mode == WRAP_CLAMP {

@@ -45,7 +45,8 @@ impl Cpu {
             .map_or_else(rayon::current_num_threads, |p| p.current_num_threads())
     }
 
-    fn run<T: Send>(&self, f: impl FnOnce() -> T + Send) -> T {
+    /// Runs `f` on this backend's threads (for baselines measured under the same conditions).
+    pub fn install<T: Send>(&self, f: impl FnOnce() -> T + Send) -> T {
         match &self.pool {
             Some(p) => p.install(f),
             None => f(),
@@ -75,6 +76,6 @@ impl crate::Backend for Cpu {
         queries: &[Vec2],
         out: &mut [f32],
     ) -> Result<(), Error> {
-        self.run(|| sample2d::sample_2d(tex, sampler, queries, out))
+        self.install(|| sample2d::sample_2d(tex, sampler, queries, out))
     }
 }

@@ -70,9 +70,15 @@ fn texel_or_border(p: &Params, t: &impl LoadTexel, x: i32, y: i32) -> Vec4 {
     t.load_texel(x, y)
 }
 
-/// One query, as `sample` in the WGSL.
+/// One query, as `sample` in the WGSL. The filter and wrap modes are const parameters, as they
+/// are override constants on the GPU: each combination is compiled on its own, with no per-query
+/// branch on a mode the scene fixed.
 #[inline(always)]
-fn sample(p: &Params, t: &impl LoadTexel, q_in: Vec2) -> Vec4 {
+fn sample<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
+    p: &Params,
+    t: &impl LoadTexel,
+    q_in: Vec2,
+) -> Vec4 {
     let mut q = Vec2::new(flush_subnormal(q_in.x), flush_subnormal(q_in.y));
     if is_nonfinite(q.x) || is_nonfinite(q.y) {
         return p.border;
@@ -84,13 +90,13 @@ fn sample(p: &Params, t: &impl LoadTexel, q_in: Vec2) -> Vec4 {
             return p.border;
         }
     }
-    if p.filter == FILTER_NEAREST {
-        let x = axis_nearest(q.x, p.size[0], p.wrap_u);
-        let y = axis_nearest(q.y, p.size[1], p.wrap_v);
+    if FILTER == FILTER_NEAREST {
+        let x = axis_nearest(q.x, p.size[0], WRAP_U);
+        let y = axis_nearest(q.y, p.size[1], WRAP_V);
         return texel_or_border(p, t, x, y);
     }
-    let ax = axis_linear(q.x, p.size[0], p.wrap_u);
-    let ay = axis_linear(q.y, p.size[1], p.wrap_v);
+    let ax = axis_linear(q.x, p.size[0], WRAP_U);
+    let ay = axis_linear(q.y, p.size[1], WRAP_V);
     bilerp(
         texel_or_border(p, t, ax.i0, ay.i0),
         texel_or_border(p, t, ax.i1, ay.i0),
@@ -104,20 +110,55 @@ fn sample(p: &Params, t: &impl LoadTexel, q_in: Vec2) -> Vec4 {
 /// Queries per rayon task: large enough to amortize scheduling, small enough to balance.
 const TASK: usize = 4096;
 
-fn run<T: LoadTexel>(p: &Params, t: &T, queries: &[Vec2], out: &mut [f32], channels: usize) {
+fn run<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
+    p: &Params,
+    t: &T,
+    queries: &[Vec2],
+    out: &mut [f32],
+    channels: usize,
+) {
     out.par_chunks_mut(TASK * channels)
         .zip(queries.par_chunks(TASK))
         .for_each(|(o, q)| {
             if channels == 4 {
                 for (o, q) in o.chunks_exact_mut(4).zip(q) {
-                    o.copy_from_slice(&sample(p, t, *q).to_array());
+                    o.copy_from_slice(&sample::<FILTER, WRAP_U, WRAP_V>(p, t, *q).to_array());
                 }
             } else {
                 for (o, q) in o.iter_mut().zip(q) {
-                    *o = sample(p, t, *q).x;
+                    *o = sample::<FILTER, WRAP_U, WRAP_V>(p, t, *q).x;
                 }
             }
         });
+}
+
+/// Picks the compiled loop for the sampler's filter and wrap modes.
+fn dispatch<T: LoadTexel>(p: &Params, t: &T, q: &[Vec2], out: &mut [f32], ch: usize) {
+    macro_rules! wrap_v {
+        ($f:ident, $u:ident) => {
+            match p.wrap_v {
+                WRAP_REPEAT => run::<$f, $u, WRAP_REPEAT, T>(p, t, q, out, ch),
+                WRAP_MIRROR => run::<$f, $u, WRAP_MIRROR, T>(p, t, q, out, ch),
+                WRAP_CLAMP => run::<$f, $u, WRAP_CLAMP, T>(p, t, q, out, ch),
+                _ => run::<$f, $u, WRAP_BORDER, T>(p, t, q, out, ch),
+            }
+        };
+    }
+    macro_rules! wrap_u {
+        ($f:ident) => {
+            match p.wrap_u {
+                WRAP_REPEAT => wrap_v!($f, WRAP_REPEAT),
+                WRAP_MIRROR => wrap_v!($f, WRAP_MIRROR),
+                WRAP_CLAMP => wrap_v!($f, WRAP_CLAMP),
+                _ => wrap_v!($f, WRAP_BORDER),
+            }
+        };
+    }
+    if p.filter == FILTER_NEAREST {
+        wrap_u!(FILTER_NEAREST)
+    } else {
+        wrap_u!(FILTER_LINEAR)
+    }
 }
 
 /// Samples `tex` at every query into `out` (`queries.len() * channels` floats).
@@ -133,9 +174,9 @@ pub(crate) fn sample_2d(
     let p = Params::new(tex.width(), tex.height(), sampler);
     let w = tex.width() as usize;
     match &tex.texels {
-        Texels::Rgba8(d) => run(&p, &Rgba8(d, w), queries, out, channels),
-        Texels::Rgba32F(d) => run(&p, &Rgba32F(d, w), queries, out, channels),
-        Texels::R32F(d) => run(&p, &R32F(d, w), queries, out, channels),
+        Texels::Rgba8(d) => dispatch(&p, &Rgba8(d, w), queries, out, channels),
+        Texels::Rgba32F(d) => dispatch(&p, &Rgba32F(d, w), queries, out, channels),
+        Texels::R32F(d) => dispatch(&p, &R32F(d, w), queries, out, channels),
     }
     Ok(())
 }
