@@ -25,8 +25,8 @@ const FIX_SCALE: f32 = 536870912.0f; // 2^29
 // Half a texel in fixed point: the "- 0.5" of x = u * n - 0.5.
 const FIX_HALF: i32 = 268435456; // 2^28
 const FIX_MASK: i32 = 536870911; // 2^29 - 1
-// A filter weight keeps the top 24 of the 29 fraction bits, so it converts to f32 exactly.
-const WEIGHT_SCALE: f32 = 5.9604645e-8f; // 2^-24
+// A filter weight keeps at most 24 of the 29 fraction bits, so it converts to f32 exactly.
+const WEIGHT_BITS_MAX: u32 = 24u;
 
 // 1/255 rounded to f32 (bits 0x3b808081), used to unpack 8-bit unorm channels.
 const INV_255: f32 = 0.003921569f;
@@ -86,9 +86,12 @@ fn texel_pos(fx: i32, n: i32, half: i32) -> TexelPos {
     return TexelPos((h >> 13u) + (l >> 29u) + (s >> 29u), s & FIX_MASK);
 }
 
-// Filter weight of the upper texel, in [0, 1 - 2^-24], exact in f32.
-fn weight(frac: i32) -> f32 {
-    return f32(frac >> 5u) * WEIGHT_SCALE;
+// Filter weight of the upper texel: the fraction rounded to `bits` bits (1 to 24; 24 is f32's
+// full precision, 8 is what hardware texture units keep), in [0, 1], exact in f32.
+fn weight(frac: i32, bits: u32) -> f32 {
+    let shift = 29u - bits;
+    let q = (frac + (1 << (shift - 1u))) >> shift;
+    return f32(q) * bitcast<f32>((127u - bits) << 23u);
 }
 
 // Wraps an integer texel index into [0, n), per mode. Clamp to border returns -1 for an index
@@ -128,9 +131,9 @@ struct AxisLinear {
     w: f32,
 }
 
-fn axis_linear(u: f32, n: i32, mode: u32) -> AxisLinear {
+fn axis_linear(u: f32, n: i32, mode: u32, bits: u32) -> AxisLinear {
     let p = texel_pos(to_fixed(reduce_period(u, mode)), n, FIX_HALF);
-    return AxisLinear(wrap_index(p.i, n, mode), wrap_index(p.i + 1, n, mode), weight(p.frac));
+    return AxisLinear(wrap_index(p.i, n, mode), wrap_index(p.i + 1, n, mode), weight(p.frac, bits));
 }
 
 // An affine texture matrix (columns m0, m1, m2 of a glam Mat3; the third row is (0, 0, 1)).

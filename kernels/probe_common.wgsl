@@ -11,7 +11,7 @@ struct ProbeInput {
     i: i32,
     packed: u32,
     m: f32,
-    pad: u32,
+    bits: u32,
 }
 
 // Keep in sync with `PROBE_OUTPUTS` in src/gpu/kernels.rs.
@@ -36,7 +36,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     outputs[o + 3u] = bitcast<u32>(tp0.frac);
     outputs[o + 4u] = bitcast<u32>(tp1.i);
     outputs[o + 5u] = bitcast<u32>(tp1.frac);
-    outputs[o + 6u] = bitcast<u32>(weight(tp1.frac));
+    outputs[o + 6u] = bitcast<u32>(weight(tp1.frac, a.bits));
     outputs[o + 7u] = bitcast<u32>(wrap_index(a.i, a.n, a.mode));
     let c = unpack_rgba8(a.packed);
     outputs[o + 8u] = bitcast<u32>(c.x);
@@ -51,7 +51,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         outputs[o + 13u] = bitcast<u32>(r);
         outputs[o + 14u] = bitcast<u32>(to_fixed(r));
         outputs[o + 15u] = bitcast<u32>(axis_nearest(u, a.n, a.mode));
-        let al = axis_linear(u, a.n, a.mode);
+        let al = axis_linear(u, a.n, a.mode, a.bits);
         outputs[o + 16u] = bitcast<u32>(al.i0);
         outputs[o + 17u] = bitcast<u32>(al.i1);
         outputs[o + 18u] = bitcast<u32>(al.w);

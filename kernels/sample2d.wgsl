@@ -15,6 +15,7 @@ override FILTER: u32 = FILTER_LINEAR;
 override WRAP_U: u32 = WRAP_REPEAT;
 override WRAP_V: u32 = WRAP_REPEAT;
 override USE_MATRIX: bool = false;
+override WEIGHT_BITS: u32 = WEIGHT_BITS_MAX;
 
 // Keep in sync with `Sample2dUniforms` in src/gpu/kernels.rs (tests/kernels_validate.rs checks
 // the offsets).
@@ -55,8 +56,8 @@ fn sample(q_in: vec2<f32>) -> vec4<f32> {
         let y = axis_nearest(q.y, params.size.y, WRAP_V);
         return texel_or_border(x, y);
     }
-    let ax = axis_linear(q.x, params.size.x, WRAP_U);
-    let ay = axis_linear(q.y, params.size.y, WRAP_V);
+    let ax = axis_linear(q.x, params.size.x, WRAP_U, WEIGHT_BITS);
+    let ay = axis_linear(q.y, params.size.y, WRAP_V, WEIGHT_BITS);
     return bilerp(
         texel_or_border(ax.i0, ay.i0),
         texel_or_border(ax.i1, ay.i0),

@@ -27,6 +27,8 @@ pub enum Error {
     OutputLength { expected: usize, got: usize },
     /// A texture matrix that is not finite or not affine.
     BadMatrix(String),
+    /// A sampler setting out of range.
+    BadSampler(String),
     /// A name (wrap mode, filter, backend) that is not known.
     UnknownName {
         what: &'static str,
@@ -80,7 +82,7 @@ impl fmt::Display for Error {
                 "output slice holds {got} floats, but the queries need {expected} \
                  (queries x channels): pass a slice of length {expected}"
             ),
-            Error::BadMatrix(msg) => f.write_str(msg),
+            Error::BadMatrix(msg) | Error::BadSampler(msg) => f.write_str(msg),
             Error::UnknownName {
                 what,
                 got,

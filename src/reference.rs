@@ -84,7 +84,14 @@ pub fn sample_2d(tex: &Texture2d, s: &Sampler, q: Vec2) -> DVec4 {
         Filter::Nearest => fetch(x.floor() as i64, y.floor() as i64),
         Filter::Linear => {
             let (i0, j0) = (x.floor(), y.floor());
-            let (a, b) = (x - i0, y - j0);
+            let (mut a, mut b) = (x - i0, y - j0);
+            if s.weight_bits < 24 {
+                // Weights rounded to `weight_bits` fraction bits are part of the operation asked
+                // for; 24 bits means "as exact as f32 allows", which the reference takes as exact.
+                let q = 2f64.powi(s.weight_bits as i32);
+                a = (a * q + 0.5).floor() / q;
+                b = (b * q + 0.5).floor() / q;
+            }
             let (i0, j0) = (i0 as i64, j0 as i64);
             fetch(i0, j0) * ((1.0 - a) * (1.0 - b))
                 + fetch(i0, j0 + 1) * ((1.0 - a) * b)

@@ -123,6 +123,10 @@ pub struct Sampler {
     /// Optional affine texture matrix applied to every query first. Its bottom row must be
     /// `(0, 0, 1)` and its entries finite.
     pub matrix: Option<Mat3>,
+    /// Fraction bits kept in linear-filter weights, 1 to 24 (default 24: f32's full precision).
+    /// 8 emulates hardware texture units (NVIDIA documents 8 fraction bits; D3D requires at
+    /// least 8). The weight is rounded to the nearest multiple of 2^-bits.
+    pub weight_bits: u32,
 }
 
 impl Default for Sampler {
@@ -140,6 +144,7 @@ impl Sampler {
             wrap_v: wrap,
             border: Vec4::ZERO,
             matrix: None,
+            weight_bits: common::WEIGHT_BITS_MAX,
         }
     }
 
@@ -167,8 +172,20 @@ impl Sampler {
         self
     }
 
-    /// Checks the matrix: finite entries and an affine bottom row.
+    /// Sets the fraction bits of linear-filter weights (1 to 24; checked when sampling).
+    pub fn with_weight_bits(mut self, bits: u32) -> Self {
+        self.weight_bits = bits;
+        self
+    }
+
+    /// Checks the matrix (finite entries, affine bottom row) and the weight bits (1 to 24).
     pub fn validate(&self) -> Result<(), Error> {
+        if !(1..=common::WEIGHT_BITS_MAX).contains(&self.weight_bits) {
+            return Err(Error::BadSampler(format!(
+                "weight_bits is {}: give 1 to 24 (24 is full f32 precision, 8 what hardware keeps)",
+                self.weight_bits
+            )));
+        }
         if let Some(m) = self.matrix {
             if !m.is_finite() {
                 return Err(Error::BadMatrix(

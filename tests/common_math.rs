@@ -26,7 +26,7 @@ fn cpu_probe(a: &ProbeInput) -> [u32; PROBE_OUTPUTS] {
     o[3] = tp0.frac as u32;
     o[4] = tp1.i as u32;
     o[5] = tp1.frac as u32;
-    o[6] = weight(tp1.frac).to_bits();
+    o[6] = weight(tp1.frac, a.bits).to_bits();
     o[7] = wrap_index(a.i, a.n, a.mode) as u32;
     let c = unpack_rgba8(a.packed);
     o[8] = c.x.to_bits();
@@ -40,7 +40,7 @@ fn cpu_probe(a: &ProbeInput) -> [u32; PROBE_OUTPUTS] {
         o[13] = r.to_bits();
         o[14] = to_fixed(r) as u32;
         o[15] = axis_nearest(u, a.n, a.mode) as u32;
-        let al = axis_linear(u, a.n, a.mode);
+        let al = axis_linear(u, a.n, a.mode, a.bits);
         o[16] = al.i0 as u32;
         o[17] = al.i1 as u32;
         o[18] = al.w.to_bits();
@@ -121,7 +121,7 @@ fn inputs() -> Vec<ProbeInput> {
             i: rng.i32(-2 * n..2 * n), // wrap_index's precondition for repeat
             packed: rng.u32(..),
             m: rng.f32() * 4.0 - 2.0,
-            pad: 0,
+            bits: [24, 8, 1, 12, 23][k % 5],
         });
     }
     v
@@ -212,6 +212,12 @@ fn common_functions_meet_their_definitions() {
             let exact = fx as i64 * n as i64 - half as i64;
             assert_eq!(p.i as i64, exact.div_euclid(1 << 29), "fx {fx} n {n}");
             assert_eq!(p.frac as i64, exact.rem_euclid(1 << 29), "fx {fx} n {n}");
+        }
+        let frac = rng.i32(0..1 << 29);
+        for bits in [1, 8, 12, 24] {
+            let q = 2f64.powi(bits);
+            let want = ((frac as f64 / 2f64.powi(29)) * q + 0.5).floor() / q;
+            assert_eq!(weight(frac, bits as u32) as f64, want, "frac {frac} bits {bits}");
         }
         let i = rng.i32(-2 * n..2 * n); // wrap_index's precondition for repeat
         for mode in [WRAP_REPEAT, WRAP_MIRROR, WRAP_CLAMP, WRAP_BORDER] {

@@ -70,7 +70,7 @@ fn wgsl_constants_equal_rust_constants() {
         ("FIX_SCALE", common::FIX_SCALE as f64),
         ("FIX_HALF", common::FIX_HALF as f64),
         ("FIX_MASK", common::FIX_MASK as f64),
-        ("WEIGHT_SCALE", common::WEIGHT_SCALE as f64),
+        ("WEIGHT_BITS_MAX", common::WEIGHT_BITS_MAX as f64),
         ("INV_255", common::INV_255 as f64),
     ];
     for (name, rust) in &pairs {
@@ -81,7 +81,7 @@ fn wgsl_constants_equal_rust_constants() {
     assert_eq!(common::FIX_SCALE, 2f32.powi(29));
     assert_eq!(common::FIX_HALF, 1 << 28);
     assert_eq!(common::FIX_MASK, (1 << 29) - 1);
-    assert_eq!(common::WEIGHT_SCALE, 2f32.powi(-24));
+    assert_eq!(common::WEIGHT_BITS_MAX, 24);
     assert_eq!(common::INV_255, 1.0f32 / 255.0);
     assert_eq!(common::INV_255.to_bits(), 0x3b808081);
     let p = parse("probe_common", &kernels::probe_common_source());

@@ -139,3 +139,20 @@ fn texture_matrix() {
         }
     }
 }
+
+/// Weights rounded to 8 fraction bits, as hardware texture units keep them: the same integer
+/// math on both sides, so the same bound as full-precision weights.
+#[test]
+fn eight_bit_weights() {
+    let Some(gpu) = gpu() else { return };
+    for format in [Format::Rgba8Unorm, Format::Rgba32Float] {
+        let tex = random_texture(format, 61, 37, 12);
+        let q = random_queries(N, -3.0, 4.0, 13);
+        for wrap in Wrap::ALL {
+            let s = Sampler::new(Filter::Linear, wrap).with_weight_bits(8);
+            let name = format!("{} linear {} 8-bit weights", format.name(), wrap.name());
+            let c = compare_backends(gpu, &tex, &s, &q, NEAREST_BOUNDARY_TOL);
+            check(&name, &c, Filter::Linear, q.len());
+        }
+    }
+}

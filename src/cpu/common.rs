@@ -18,7 +18,7 @@ pub const FILTER_LINEAR: u32 = 1;
 pub const FIX_SCALE: f32 = 536870912.0; // 2^29
 pub const FIX_HALF: i32 = 268435456; // 2^28
 pub const FIX_MASK: i32 = 536870911; // 2^29 - 1
-pub const WEIGHT_SCALE: f32 = 5.9604645e-8; // 2^-24
+pub const WEIGHT_BITS_MAX: u32 = 24;
 
 pub const INV_255: f32 = 0.003921569;
 
@@ -75,8 +75,10 @@ pub fn texel_pos(fx: i32, n: i32, half: i32) -> TexelPos {
 }
 
 #[inline(always)]
-pub fn weight(frac: i32) -> f32 {
-    (frac >> 5) as f32 * WEIGHT_SCALE
+pub fn weight(frac: i32, bits: u32) -> f32 {
+    let shift = 29 - bits;
+    let q = (frac + (1 << (shift - 1))) >> shift;
+    q as f32 * f32::from_bits((127 - bits) << 23)
 }
 
 /// Precondition (as in the WGSL): repeat `i` in [-2n, 2n), mirror `i` in [-4n, 4n).
@@ -118,12 +120,12 @@ pub struct AxisLinear {
 }
 
 #[inline(always)]
-pub fn axis_linear(u: f32, n: i32, mode: u32) -> AxisLinear {
+pub fn axis_linear(u: f32, n: i32, mode: u32, bits: u32) -> AxisLinear {
     let p = texel_pos(to_fixed(reduce_period(u, mode)), n, FIX_HALF);
     AxisLinear {
         i0: wrap_index(p.i, n, mode),
         i1: wrap_index(p.i + 1, n, mode),
-        w: weight(p.frac),
+        w: weight(p.frac, bits),
     }
 }
 

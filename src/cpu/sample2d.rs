@@ -17,6 +17,7 @@ pub(crate) struct Params {
     pub wrap_u: u32,
     pub wrap_v: u32,
     pub use_matrix: bool,
+    pub weight_bits: u32,
 }
 
 impl Params {
@@ -30,6 +31,7 @@ impl Params {
             wrap_u: s.wrap_u as u32,
             wrap_v: s.wrap_v as u32,
             use_matrix: s.matrix.is_some(),
+            weight_bits: s.weight_bits,
         }
     }
 }
@@ -95,8 +97,8 @@ fn sample<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
         let y = axis_nearest(q.y, p.size[1], WRAP_V);
         return texel_or_border(p, t, x, y);
     }
-    let ax = axis_linear(q.x, p.size[0], WRAP_U);
-    let ay = axis_linear(q.y, p.size[1], WRAP_V);
+    let ax = axis_linear(q.x, p.size[0], WRAP_U, p.weight_bits);
+    let ay = axis_linear(q.y, p.size[1], WRAP_V, p.weight_bits);
     bilerp(
         texel_or_border(p, t, ax.i0, ay.i0),
         texel_or_border(p, t, ax.i1, ay.i0),

@@ -85,6 +85,7 @@ pub struct Sample2dKey {
     pub wrap_u: crate::Wrap,
     pub wrap_v: crate::Wrap,
     pub use_matrix: bool,
+    pub weight_bits: u32,
 }
 
 impl Sample2dKey {
@@ -95,12 +96,14 @@ impl Sample2dKey {
             wrap_u: s.wrap_u,
             wrap_v: s.wrap_v,
             use_matrix: s.matrix.is_some(),
+            weight_bits: s.weight_bits,
         }
     }
 
     /// Values for the `override` declarations of `sample2d.wgsl`.
-    pub fn constants(&self) -> [(&'static str, f64); 4] {
+    pub fn constants(&self) -> [(&'static str, f64); 5] {
         [
+            ("WEIGHT_BITS", self.weight_bits as f64),
             ("FILTER", self.filter as u32 as f64),
             ("WRAP_U", self.wrap_u as u32 as f64),
             ("WRAP_V", self.wrap_v as u32 as f64),
@@ -159,7 +162,7 @@ pub struct ProbeInput {
     pub i: i32,
     pub packed: u32,
     pub m: f32,
-    pub pad: u32,
+    pub bits: u32,
 }
 
 impl ProbeInput {
@@ -174,7 +177,7 @@ impl ProbeInput {
             ("i", offset_of!(Self, i)),
             ("packed", offset_of!(Self, packed)),
             ("m", offset_of!(Self, m)),
-            ("pad", offset_of!(Self, pad)),
+            ("bits", offset_of!(Self, bits)),
         ]
     }
 }

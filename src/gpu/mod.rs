@@ -156,7 +156,10 @@ impl Gpu {
         let limits = adapter.limits();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("texsample"),
-            required_features: wgpu::Features::empty(),
+            // Harmless when unused; the benchmark needs them: GPU timestamps for kernel time, and
+            // a filterable rgba32float for the hardware-sampler comparison.
+            required_features: adapter.features()
+                & (wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::FLOAT32_FILTERABLE),
             required_limits: limits.clone(),
             experimental_features: wgpu::ExperimentalFeatures::disabled(),
             memory_hints: wgpu::MemoryHints::Performance,
@@ -427,6 +430,23 @@ impl Gpu {
         results: &wgpu::Buffer,
         count: u64,
     ) -> Result<(), Error> {
+        self.record_sample_2d_timed(encoder, tex, sampler, queries, results, count, None)
+    }
+
+    /// [`Gpu::record_sample_2d`], with GPU timestamps written at the start and end of the
+    /// compute pass (needs `Features::TIMESTAMP_QUERY`; for the benchmark).
+    #[doc(hidden)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn record_sample_2d_timed(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        tex: &GpuTexture2d,
+        sampler: &Sampler,
+        queries: &wgpu::Buffer,
+        results: &wgpu::Buffer,
+        count: u64,
+        timestamps: Option<wgpu::ComputePassTimestampWrites<'_>>,
+    ) -> Result<(), Error> {
         sampler.validate()?;
         if tex.context != self.context {
             return Err(Error::WrongDevice);
@@ -452,7 +472,7 @@ impl Gpu {
         let pipeline = self.pipeline(Sample2dKey::new(tex.format, sampler))?;
         let uniforms = self.uniforms(tex, sampler);
         self.encode(
-            encoder, &pipeline, &uniforms, tex, queries, 0, results, 0, count,
+            encoder, &pipeline, &uniforms, tex, queries, 0, results, 0, count, timestamps,
         );
         self.take_errors()
     }
@@ -480,6 +500,7 @@ impl Gpu {
         results: &wgpu::Buffer,
         r_offset: u64,
         count: u64,
+        timestamps: Option<wgpu::ComputePassTimestampWrites<'_>>,
     ) {
         if count == 0 {
             return;
@@ -526,7 +547,7 @@ impl Gpu {
         }
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("sample2d"),
-            timestamp_writes: None,
+            timestamp_writes: timestamps,
         });
         pass.set_pipeline(pipeline);
         for (bg, n) in &groups {
@@ -645,6 +666,7 @@ impl Gpu {
                     &slot.results,
                     0,
                     n as u64,
+                    None,
                 );
                 let bytes = (n * channels * 4) as u64;
                 enc.copy_buffer_to_buffer(&slot.results, 0, &slot.readback, 0, bytes);
