@@ -1,22 +1,44 @@
-//! Speed vs accuracy of 2D lookups. See README.md ("Benchmark") for what each column means.
-//! `TEXSAMPLE_BENCH_QUICK=1 cargo bench` for the quick mode.
+//! Speed vs accuracy of 2D lookups: every row has its throughput and its error side by side.
+//!
+//! `cargo bench --bench sample2d` runs the full benchmark (N = 2^22 queries per row);
+//! `TEXSAMPLE_BENCH_QUICK=1 cargo bench --bench sample2d` a quick one (N = 2^18, under 2 minutes
+//! on 2 cores). Results: a markdown table on stdout and in `bench-results/sample2d.md` (full
+//! mode; quick mode writes under `target/bench-quick/`), the same as JSON, and an SVG of error
+//! against throughput with the Pareto front marked.
+//!
+//! Clocks: CPU rows, host wall time of the whole call. "gpu kernel" rows, GPU timestamps
+//! around the compute pass where the adapter supports them, else host wall time of
+//! submit-and-wait (the table says which). "gpu end-to-end" rows, host wall time of upload,
+//! compute and download. Throughput: median of `RUNS` runs after a warm-up, with min and max.
+//!
+//! Bounds, measured in the same run, alternating with each row's runs so both see the same
+//! machine: the streaming bound (read the queries, write results of the same size) and the
+//! gather bound (read each query's 2x2 texel footprint and sum it), on the same backend, threads
+//! and texture storage. "% gather" = the row's throughput / the bound's, as a median of the
+//! per-run ratios.
 
-use glam::{Vec2, Vec4};
+use glam::{DVec4, Vec2, Vec4};
 use rayon::prelude::*;
+use std::fmt::Write as _;
 use std::time::Instant;
-use texsample::{Backend, Cpu, Filter, Format, Sampler, Texture2d, Wrap};
+use texsample::{
+    reference, Backend, Cpu, Filter, Format, Gpu, GpuTexture2d, Sampler, Texture2d, Wrap,
+};
 
 const SIDE: u32 = 1024;
+const RUNS: usize = 5;
 
+// ---------------------------------------------------------------- workloads
+
+/// 1024x1024 RGBA in [0, 1]: a smooth field plus seeded high-frequency detail.
 fn texture_field(seed: u64) -> Vec<Vec4> {
-    // A smooth field plus high-frequency detail, in [0, 1].
     let mut rng = fastrand::Rng::with_seed(seed);
     let n = SIDE as usize;
+    let t = std::f32::consts::TAU;
     let mut v = Vec::with_capacity(n * n);
     for y in 0..n {
         for x in 0..n {
             let (u, w) = (x as f32 / n as f32, y as f32 / n as f32);
-            let t = std::f32::consts::TAU;
             let smooth = Vec4::new(
                 (t * (u * 2.0 + w)).sin(),
                 (t * (w * 3.0 - u)).cos(),
@@ -31,17 +53,18 @@ fn texture_field(seed: u64) -> Vec<Vec4> {
     v
 }
 
+/// A raster grid rotated by 30 degrees and scaled so that it spans [-0.5, 1.5]^2: neighbouring
+/// queries are about one texel apart at N = 2^22 (2048 x 2048 queries over 2 texture widths).
 fn coherent_queries(n: usize) -> Vec<Vec2> {
     let side = (n as f64).sqrt() as usize;
-    let (s, c) = (0.5236f32.sin(), 0.5236f32.cos()); // 30 degrees
-    let mut q = Vec::with_capacity(n);
-    for i in 0..n {
-        let (x, y) = (i % side, i / side);
-        let p = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) / side as f32 - 0.5;
-        let r = Vec2::new(c * p.x - s * p.y, s * p.x + c * p.y) * 2.0 / 1.3660 + 0.5;
-        q.push(r);
-    }
-    q
+    let (s, c) = (30f32.to_radians().sin(), 30f32.to_radians().cos());
+    let scale = 2.0 / (c + s); // the rotated unit square's bounding box is (c + s) wide
+    (0..n)
+        .map(|i| {
+            let p = Vec2::new((i % side) as f32 + 0.5, (i / side) as f32 + 0.5) / side as f32 - 0.5;
+            Vec2::new(c * p.x - s * p.y, s * p.x + c * p.y) * scale + 0.5
+        })
+        .collect()
 }
 
 fn random_queries(n: usize, seed: u64) -> Vec<Vec2> {
@@ -51,31 +74,67 @@ fn random_queries(n: usize, seed: u64) -> Vec<Vec2> {
         .collect()
 }
 
-struct Timing {
+// ---------------------------------------------------------------- timing
+
+#[derive(Clone, Copy, Default)]
+struct Stats {
     median: f64,
     min: f64,
     max: f64,
 }
 
-fn time(runs: usize, mut f: impl FnMut()) -> Timing {
-    f(); // warm-up
-    let mut t: Vec<f64> = (0..runs)
-        .map(|_| {
-            let s = Instant::now();
-            f();
-            s.elapsed().as_secs_f64()
-        })
-        .collect();
-    t.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    Timing {
-        median: t[t.len() / 2],
-        min: t[0],
-        max: t[t.len() - 1],
+fn stats(mut v: Vec<f64>) -> Stats {
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    Stats {
+        median: v[v.len() / 2],
+        min: v[0],
+        max: v[v.len() - 1],
     }
 }
 
-/// The streaming bound: read each query, write a result of the same size as ours.
-fn stream_bound(q: &[Vec2], out: &mut [f32]) {
+struct Measured {
+    /// Seconds per run.
+    secs: Stats,
+    /// Median over runs of (bound time / row time): the row's throughput as a fraction of each bound.
+    frac_stream: f64,
+    frac_gather: f64,
+}
+
+/// Runs the row and both bounds alternately, after one warm-up of each.
+fn measure(
+    mut row: impl FnMut() -> f64,
+    mut stream: impl FnMut() -> f64,
+    mut gather: impl FnMut() -> f64,
+) -> Measured {
+    row();
+    stream();
+    gather();
+    let (mut t, mut fs, mut fg) = (vec![], vec![], vec![]);
+    for _ in 0..RUNS {
+        let s = stream();
+        let g = gather();
+        let r = row();
+        t.push(r);
+        fs.push(s / r);
+        fg.push(g / r);
+    }
+    Measured {
+        secs: stats(t),
+        frac_stream: stats(fs).median,
+        frac_gather: stats(fg).median,
+    }
+}
+
+fn wall(f: impl FnOnce()) -> f64 {
+    let t = Instant::now();
+    f();
+    t.elapsed().as_secs_f64()
+}
+
+// ---------------------------------------------------------------- CPU bounds
+
+/// Streaming bound: read each query, write 16 bytes.
+fn cpu_stream(q: &[Vec2], out: &mut [f32]) {
     out.par_chunks_mut(4 * 4096)
         .zip(q.par_chunks(4096))
         .for_each(|(o, q)| {
@@ -85,45 +144,549 @@ fn stream_bound(q: &[Vec2], out: &mut [f32]) {
         });
 }
 
-/// The gather bound: read the 2x2 texel footprint of every query and sum it; no wrap, no
-/// weights, indices clamped to the texture.
-fn gather_bound_f32(t: &[Vec4], q: &[Vec2], out: &mut [f32]) {
+/// Gather bound: the 2x2 footprint of each query, summed, from the texture's own storage.
+fn cpu_gather<T: Copy + Send + Sync>(
+    texels: &[T],
+    q: &[Vec2],
+    out: &mut [f32],
+    sum: impl Fn([T; 4]) -> Vec4 + Sync,
+) {
     let n = SIDE as i32;
+    let w = SIDE as usize;
     out.par_chunks_mut(4 * 4096)
         .zip(q.par_chunks(4096))
         .for_each(|(o, q)| {
             for (o, q) in o.chunks_exact_mut(4).zip(q) {
                 let x = ((q.x * n as f32 - 0.5).floor() as i32).clamp(0, n - 2) as usize;
                 let y = ((q.y * n as f32 - 0.5).floor() as i32).clamp(0, n - 2) as usize;
-                let i = y * SIDE as usize + x;
-                let s = t[i] + t[i + 1] + t[i + SIDE as usize] + t[i + SIDE as usize + 1];
+                let i = y * w + x;
+                let s = sum([texels[i], texels[i + 1], texels[i + w], texels[i + w + 1]]);
                 o.copy_from_slice(&s.to_array());
             }
         });
 }
 
-fn gather_bound_u8(t: &[u32], q: &[Vec2], out: &mut [f32]) {
-    let n = SIDE as i32;
-    out.par_chunks_mut(4 * 4096)
-        .zip(q.par_chunks(4096))
-        .for_each(|(o, q)| {
-            for (o, q) in o.chunks_exact_mut(4).zip(q) {
-                let x = ((q.x * n as f32 - 0.5).floor() as i32).clamp(0, n - 2) as usize;
-                let y = ((q.y * n as f32 - 0.5).floor() as i32).clamp(0, n - 2) as usize;
-                let i = y * SIDE as usize + x;
-                let s = t[i]
-                    .wrapping_add(t[i + 1])
-                    .wrapping_add(t[i + SIDE as usize])
-                    .wrapping_add(t[i + SIDE as usize + 1]);
-                o.copy_from_slice(&[s as f32, 0.0, 0.0, 0.0]);
-            }
-        });
+fn cpu_gather_tex(tex: &Texture2d, q: &[Vec2], out: &mut [f32]) {
+    match tex.format() {
+        Format::Rgba32Float => cpu_gather(
+            bytemuck::cast_slice::<u8, Vec4>(tex.as_bytes()),
+            q,
+            out,
+            |t| t[0] + t[1] + t[2] + t[3],
+        ),
+        _ => cpu_gather(
+            bytemuck::cast_slice::<u8, u32>(tex.as_bytes()),
+            q,
+            out,
+            |t| {
+                Vec4::splat(
+                    t[0].wrapping_add(t[1])
+                        .wrapping_add(t[2])
+                        .wrapping_add(t[3]) as f32,
+                )
+            },
+        ),
+    }
 }
 
+// ---------------------------------------------------------------- GPU side
+
+struct GpuBench<'a> {
+    gpu: &'a Gpu,
+    timestamps: bool,
+    query_set: Option<wgpu::QuerySet>,
+    resolve: Option<wgpu::Buffer>,
+    resolve_read: Option<wgpu::Buffer>,
+    queries: wgpu::Buffer,
+    results: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    n: u64,
+    bounds_module: [wgpu::ShaderModule; 2], // [u32 texel, f32 texel]
+    hw_module: wgpu::ShaderModule,
+}
+
+impl<'a> GpuBench<'a> {
+    fn new(gpu: &'a Gpu, n: usize) -> Self {
+        let dev = gpu.device();
+        let timestamps = dev.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        use wgpu::BufferUsages as U;
+        let mk = |size: u64, usage| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: None,
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let n = n as u64;
+        let src = include_str!("kernels/bounds.wgsl");
+        let module = |texel: &str| {
+            dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("bounds"),
+                source: wgpu::ShaderSource::Wgsl(src.replace("TEXEL", texel).into()),
+            })
+        };
+        GpuBench {
+            gpu,
+            timestamps,
+            query_set: timestamps.then(|| {
+                dev.create_query_set(&wgpu::QuerySetDescriptor {
+                    label: None,
+                    ty: wgpu::QueryType::Timestamp,
+                    count: 2,
+                })
+            }),
+            resolve: timestamps.then(|| mk(16, U::QUERY_RESOLVE | U::COPY_SRC)),
+            resolve_read: timestamps.then(|| mk(16, U::MAP_READ | U::COPY_DST)),
+            queries: mk(n * 8, U::STORAGE | U::COPY_DST),
+            results: mk(n * 16, U::STORAGE | U::COPY_SRC),
+            readback: mk(n * 16, U::MAP_READ | U::COPY_DST),
+            n,
+            bounds_module: [module("u32"), module("f32")],
+            hw_module: dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("hw_sample2d"),
+                source: wgpu::ShaderSource::Wgsl(include_str!("kernels/hw_sample2d.wgsl").into()),
+            }),
+        }
+    }
+
+    fn clock(&self) -> &'static str {
+        if self.timestamps {
+            "gpu timestamps"
+        } else {
+            "submit+wait wall"
+        }
+    }
+
+    fn set_queries(&self, q: &[Vec2]) {
+        self.gpu
+            .queue()
+            .write_buffer(&self.queries, 0, bytemuck::cast_slice(q));
+        self.gpu
+            .device()
+            .poll(wgpu::PollType::wait_indefinitely())
+            .unwrap();
+    }
+
+    /// Seconds of one recorded pass: GPU timestamps around it, or submit-and-wait wall time.
+    fn time(
+        &self,
+        record: &dyn Fn(&mut wgpu::CommandEncoder, Option<wgpu::ComputePassTimestampWrites>),
+    ) -> f64 {
+        let dev = self.gpu.device();
+        let mut enc = dev.create_command_encoder(&Default::default());
+        let tw = self
+            .query_set
+            .as_ref()
+            .map(|qs| wgpu::ComputePassTimestampWrites {
+                query_set: qs,
+                beginning_of_pass_write_index: Some(0),
+                end_of_pass_write_index: Some(1),
+            });
+        record(&mut enc, tw);
+        if let (Some(qs), Some(r), Some(rr)) = (&self.query_set, &self.resolve, &self.resolve_read)
+        {
+            enc.resolve_query_set(qs, 0..2, r, 0);
+            enc.copy_buffer_to_buffer(r, 0, rr, 0, 16);
+        }
+        let t = Instant::now();
+        self.gpu.queue().submit([enc.finish()]);
+        dev.poll(wgpu::PollType::wait_indefinitely()).unwrap();
+        let wall = t.elapsed().as_secs_f64();
+        match &self.resolve_read {
+            Some(rr) => {
+                let ticks: Vec<u32> = self.gpu.read_buffer(rr).unwrap();
+                let t0 = ticks[0] as u64 | (ticks[1] as u64) << 32;
+                let t1 = ticks[2] as u64 | (ticks[3] as u64) << 32;
+                t1.saturating_sub(t0) as f64 * self.gpu.queue().get_timestamp_period() as f64 * 1e-9
+            }
+            None => wall,
+        }
+    }
+
+    fn read_results(&self, channels: usize) -> Vec<f32> {
+        let dev = self.gpu.device();
+        let mut enc = dev.create_command_encoder(&Default::default());
+        let bytes = self.n * channels as u64 * 4;
+        enc.copy_buffer_to_buffer(&self.results, 0, &self.readback, 0, bytes);
+        self.gpu.queue().submit([enc.finish()]);
+        let v: Vec<u32> = self.gpu.read_buffer(&self.readback).unwrap();
+        bytemuck::cast_slice(&v[..(bytes / 4) as usize]).to_vec()
+    }
+
+    fn ours(&self, tex: &GpuTexture2d, s: &Sampler) -> f64 {
+        self.time(&|enc, tw| {
+            self.gpu
+                .record_sample_2d_timed(enc, tex, s, &self.queries, &self.results, self.n, tw)
+                .unwrap();
+        })
+    }
+
+    fn bind(
+        &self,
+        pipeline: &wgpu::ComputePipeline,
+        entries: &[wgpu::BindGroupEntry],
+    ) -> wgpu::BindGroup {
+        self.gpu
+            .device()
+            .create_bind_group(&wgpu::BindGroupDescriptor {
+                label: None,
+                layout: &pipeline.get_bind_group_layout(0),
+                entries,
+            })
+    }
+
+    fn pipeline(&self, module: &wgpu::ShaderModule, entry: &str) -> wgpu::ComputePipeline {
+        self.gpu
+            .device()
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: None,
+                module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+    }
+
+    /// Dispatches over all queries in one pass, splitting at the workgroup-count limit.
+    fn dispatch(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        tw: Option<wgpu::ComputePassTimestampWrites>,
+        p: &wgpu::ComputePipeline,
+        bg: &wgpu::BindGroup,
+    ) {
+        let groups = self.n.div_ceil(64);
+        let max = self
+            .gpu
+            .device()
+            .limits()
+            .max_compute_workgroups_per_dimension as u64;
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: None,
+            timestamp_writes: tw,
+        });
+        pass.set_pipeline(p);
+        pass.set_bind_group(0, bg, &[]);
+        // Wider than one dimension: a 2D grid whose extra threads return at the length check.
+        let (x, y) = if groups <= max {
+            (groups, 1)
+        } else {
+            (max, groups.div_ceil(max))
+        };
+        assert!(
+            y == 1,
+            "the bench kernels index with gid.x only: keep N <= 64 * 65535"
+        );
+        pass.dispatch_workgroups(x as u32, y as u32, 1);
+    }
+
+    fn queries_results(&self) -> [wgpu::BindGroupEntry<'_>; 2] {
+        [
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: self.queries.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: self.results.as_entire_binding(),
+            },
+        ]
+    }
+
+    fn bounds(&self, tex: &GpuTexture2d) -> (impl Fn() -> f64 + '_, impl Fn() -> f64 + '_) {
+        let m = &self.bounds_module[(tex.format() != Format::Rgba8Unorm) as usize];
+        let ps = self.pipeline(m, "stream");
+        let pg = self.pipeline(m, "gather");
+        let bs = self.bind(&ps, &self.queries_results());
+        let view = tex.texture().create_view(&Default::default());
+        let [q, r] = self.queries_results();
+        let bg = self.bind(
+            &pg,
+            &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&view),
+                },
+                q,
+                r,
+            ],
+        );
+        (
+            move || self.time(&|enc, tw| self.dispatch(enc, tw, &ps, &bs)),
+            move || self.time(&|enc, tw| self.dispatch(enc, tw, &pg, &bg)),
+        )
+    }
+
+    /// The GPU's own sampler over a filterable copy of the texture, or None when the adapter
+    /// cannot filter that format.
+    fn hardware(&self, tex: &Texture2d, s: &Sampler) -> Option<impl Fn() -> f64 + '_> {
+        let dev = self.gpu.device();
+        let format = match tex.format() {
+            Format::Rgba8Unorm => wgpu::TextureFormat::Rgba8Unorm,
+            Format::Rgba32Float if dev.features().contains(wgpu::Features::FLOAT32_FILTERABLE) => {
+                wgpu::TextureFormat::Rgba32Float
+            }
+            _ => return None,
+        };
+        let size = wgpu::Extent3d {
+            width: tex.width(),
+            height: tex.height(),
+            depth_or_array_layers: 1,
+        };
+        let t = dev.create_texture(&wgpu::TextureDescriptor {
+            label: None,
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        self.gpu.queue().write_texture(
+            t.as_image_copy(),
+            tex.as_bytes(),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(tex.width() * tex.format().texel_bytes() as u32),
+                rows_per_image: None,
+            },
+            size,
+        );
+        let mode = |w: Wrap| match w {
+            Wrap::Repeat => wgpu::AddressMode::Repeat,
+            Wrap::Mirror => wgpu::AddressMode::MirrorRepeat,
+            Wrap::Clamp => wgpu::AddressMode::ClampToEdge,
+            Wrap::Border => wgpu::AddressMode::ClampToBorder,
+        };
+        let filter = match s.filter {
+            Filter::Nearest => wgpu::FilterMode::Nearest,
+            Filter::Linear => wgpu::FilterMode::Linear,
+        };
+        let sampler = dev.create_sampler(&wgpu::SamplerDescriptor {
+            address_mode_u: mode(s.wrap_u),
+            address_mode_v: mode(s.wrap_v),
+            mag_filter: filter,
+            min_filter: filter,
+            ..Default::default()
+        });
+        let p = self.pipeline(&self.hw_module, "main");
+        let view = t.create_view(&Default::default());
+        let [q, r] = self.queries_results();
+        let bg = self.bind(
+            &p,
+            &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(&sampler),
+                },
+                q,
+                r,
+            ],
+        );
+        Some(move || self.time(&|enc, tw| self.dispatch(enc, tw, &p, &bg)))
+    }
+}
+
+// ---------------------------------------------------------------- errors
+
+#[derive(Clone, Copy, Default)]
+struct Errors {
+    /// Against the ideal: f64 bilinear over the float texels, same wrap.
+    max: f64,
+    rms: f64,
+    /// Against the f64 reference of the row's own filter, weights and storage.
+    own_max: f64,
+}
+
+fn errors(got: &[f32], ideal: &[DVec4], own: &[DVec4]) -> Errors {
+    let (mut max, mut sq, mut own_max) = (0.0f64, 0.0f64, 0.0f64);
+    for (i, (e, o)) in ideal.iter().zip(own).enumerate() {
+        let g = DVec4::new(
+            got[4 * i] as f64,
+            got[4 * i + 1] as f64,
+            got[4 * i + 2] as f64,
+            got[4 * i + 3] as f64,
+        );
+        let d = (g - *e).abs();
+        max = max.max(d.max_element());
+        sq += d.length_squared() / 4.0;
+        own_max = own_max.max((g - *o).abs().max_element());
+    }
+    Errors {
+        max,
+        rms: (sq / ideal.len() as f64).sqrt(),
+        own_max,
+    }
+}
+
+// ---------------------------------------------------------------- rows and output
+
+struct Row {
+    workload: &'static str,
+    wrap: &'static str,
+    filter: &'static str,
+    storage: &'static str,
+    variant: String,
+    clock: &'static str,
+    mqps: Stats,
+    frac_stream: f64,
+    frac_gather: f64,
+    err: Errors,
+}
+
+fn mq(n: usize, secs: f64) -> f64 {
+    n as f64 / secs / 1e6
+}
+
+fn table(rows: &[Row], header: &str) -> String {
+    let mut s = String::new();
+    writeln!(s, "{header}\n").unwrap();
+    writeln!(s, "| workload | wrap | filter | storage | variant | clock | Mq/s median | min | max | % stream bound | % gather bound | max err | RMS err | max err vs own f64 |").unwrap();
+    writeln!(
+        s,
+        "|---|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"
+    )
+    .unwrap();
+    for r in rows {
+        writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {:.1}% | {:.0}% | {:.2e} | {:.2e} | {:.1e} |",
+            r.workload, r.wrap, r.filter, r.storage, r.variant, r.clock, r.mqps.median, r.mqps.min, r.mqps.max,
+            100.0 * r.frac_stream, 100.0 * r.frac_gather, r.err.max, r.err.rms, r.err.own_max
+        )
+        .unwrap();
+    }
+    s
+}
+
+fn json(rows: &[Row], meta: &[(&str, String)]) -> String {
+    let num = |x: f64| {
+        if x.is_finite() {
+            format!("{x:e}")
+        } else {
+            "null".into()
+        }
+    };
+    let mut s = String::from("{\n");
+    for (k, v) in meta {
+        writeln!(s, "  \"{k}\": \"{}\",", v.replace('"', "'")).unwrap();
+    }
+    s.push_str("  \"rows\": [\n");
+    for (i, r) in rows.iter().enumerate() {
+        write!(
+            s,
+            "    {{\"workload\": \"{}\", \"wrap\": \"{}\", \"filter\": \"{}\", \"storage\": \"{}\", \"variant\": \"{}\", \"clock\": \"{}\", \
+             \"mqps_median\": {}, \"mqps_min\": {}, \"mqps_max\": {}, \"frac_stream_bound\": {}, \"frac_gather_bound\": {}, \
+             \"max_err\": {}, \"rms_err\": {}, \"max_err_vs_own_reference\": {}}}",
+            r.workload, r.wrap, r.filter, r.storage, r.variant, r.clock, num(r.mqps.median), num(r.mqps.min), num(r.mqps.max),
+            num(r.frac_stream), num(r.frac_gather), num(r.err.max), num(r.err.rms), num(r.err.own_max)
+        )
+        .unwrap();
+        s.push_str(if i + 1 < rows.len() { ",\n" } else { "\n" });
+    }
+    s.push_str("  ]\n}\n");
+    s
+}
+
+/// Error (RMS against the ideal) against throughput for one workload, Pareto front marked.
+fn plot(rows: &[&Row], path: &std::path::Path, title: &str) {
+    use plotters::prelude::*;
+    let pts: Vec<(f64, f64, &Row)> = rows
+        .iter()
+        .map(|r| (r.mqps.median, r.err.rms.max(1e-9), *r))
+        .collect();
+    // Pareto front: no other row is both faster and more accurate.
+    let mut front: Vec<(f64, f64)> = pts
+        .iter()
+        .filter(|(t, e, _)| {
+            !pts.iter()
+                .any(|(t2, e2, _)| (t2 >= t && e2 < e) || (t2 > t && e2 <= e))
+        })
+        .map(|(t, e, _)| (*t, *e))
+        .collect();
+    front.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
+    let (tmin, tmax) = pts
+        .iter()
+        .fold((f64::MAX, 0.0f64), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let (emin, emax) = pts
+        .iter()
+        .fold((f64::MAX, 0.0f64), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let root = SVGBackend::new(path, (1000, 700)).into_drawing_area();
+    root.fill(&WHITE).unwrap();
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(
+            (tmin * 0.7..tmax * 1.4).log_scale(),
+            (emin * 0.5..emax * 2.0).log_scale(),
+        )
+        .unwrap();
+    chart
+        .configure_mesh()
+        .x_desc("throughput, million queries per second (log)")
+        .y_desc("RMS error vs f64 bilinear on float texels (log)")
+        .draw()
+        .unwrap();
+    chart
+        .draw_series(LineSeries::new(front.clone(), RED.stroke_width(2)))
+        .unwrap()
+        .label("Pareto front")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
+    let color = |r: &Row| {
+        if r.variant.starts_with("cpu") {
+            BLUE
+        } else if r.variant.contains("hardware") {
+            MAGENTA
+        } else {
+            GREEN
+        }
+    };
+    for (t, e, r) in &pts {
+        let c = color(r);
+        let style = if r.filter == "nearest" {
+            c.stroke_width(2)
+        } else {
+            c.filled()
+        };
+        chart
+            .draw_series(std::iter::once(Circle::new((*t, *e), 4, style)))
+            .unwrap();
+        let on_front = front.iter().any(|(ft, fe)| ft == t && fe == e);
+        if on_front {
+            let label = format!("{} {} {} {}", r.filter, r.storage, r.wrap, r.variant);
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    label,
+                    (*t, *e * 1.15),
+                    ("sans-serif", 11).into_font(),
+                )))
+                .unwrap();
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .unwrap();
+    root.present().unwrap();
+}
+
+// ---------------------------------------------------------------- main
+
 fn main() {
-    let quick = std::env::var("TEXSAMPLE_BENCH_QUICK").is_ok_and(|v| v != "0");
+    let quick = std::env::var("TEXSAMPLE_BENCH_QUICK").is_ok_and(|v| !v.is_empty() && v != "0");
     let n = if quick { 1 << 18 } else { 1 << 22 };
-    let runs = 5;
+    let started = Instant::now();
     let field = texture_field(1);
     let tex32 = Texture2d::from_rgba32f(SIDE, SIDE, &field).unwrap();
     let bytes: Vec<u8> = field
@@ -131,49 +694,173 @@ fn main() {
         .flat_map(|c| c.to_array().map(|x| (x * 255.0).round() as u8))
         .collect();
     let tex8 = Texture2d::from_rgba8(SIDE, SIDE, &bytes).unwrap();
-    let packed: Vec<u32> = bytes
-        .chunks(4)
-        .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-        .collect();
     let cpu1 = Cpu::with_threads(1).unwrap();
     let cpun = Cpu::new();
-    for (wname, q) in [
+    let gpu = match Gpu::new() {
+        Ok(g) => Some(g),
+        Err(e) => {
+            eprintln!("no GPU rows: {e}");
+            None
+        }
+    };
+    let gb = gpu.as_ref().map(|g| GpuBench::new(g, n));
+    let gtex = gpu
+        .as_ref()
+        .map(|g| (g.upload_2d(&tex32).unwrap(), g.upload_2d(&tex8).unwrap()));
+    let mut rows = Vec::new();
+    let mut out = vec![0.0f32; n * 4];
+    for (workload, q) in [
         ("coherent", coherent_queries(n)),
         ("random", random_queries(n, 2)),
     ] {
-        let mut out = vec![0.0f32; n * 4];
-        let mq = |t: &Timing| n as f64 / t.median / 1e6;
-        for (cname, cpu) in [("cpu-1", &cpu1), ("cpu-all", &cpun)] {
-            let sb = time(runs, || cpu.install(|| stream_bound(&q, &mut out)));
-            let gb32 = time(runs, || {
-                cpu.install(|| gather_bound_f32(&field, &q, &mut out))
-            });
-            let gb8 = time(runs, || {
-                cpu.install(|| gather_bound_u8(&packed, &q, &mut out))
-            });
-            println!(
-                "{wname} {cname}: stream {:.1} Mq/s, gather f32 {:.1}, gather u8 {:.1}",
-                mq(&sb),
-                mq(&gb32),
-                mq(&gb8)
-            );
-            for (fname, tex) in [("rgba32float", &tex32), ("rgba8unorm", &tex8)] {
-                for filter in Filter::ALL {
-                    for wrap in [Wrap::Clamp, Wrap::Repeat] {
-                        let s = Sampler::new(filter, wrap);
-                        let t = time(runs, || cpu.sample_2d_into(tex, &s, &q, &mut out).unwrap());
-                        let gb = if fname == "rgba32float" { &gb32 } else { &gb8 };
-                        println!(
-                            "  {fname} {} {}: {:.1} Mq/s ({:.0}% of gather)",
-                            filter.name(),
-                            wrap.name(),
-                            mq(&t),
-                            100.0 * gb.median / t.median
+        if let Some(b) = &gb {
+            b.set_queries(&q);
+        }
+        for wrap in [Wrap::Clamp, Wrap::Repeat] {
+            let ideal = reference::sample_2d_all(&tex32, &Sampler::new(Filter::Linear, wrap), &q);
+            for filter in Filter::ALL {
+                for (storage, tex) in [("rgba32float", &tex32), ("rgba8unorm", &tex8)] {
+                    let mut push = |variant: String,
+                                    clock: &'static str,
+                                    m: &Measured,
+                                    got: &[f32],
+                                    own: &[DVec4]| {
+                        let r = Row {
+                            workload,
+                            wrap: wrap.name(),
+                            filter: filter.name(),
+                            storage,
+                            variant,
+                            clock,
+                            mqps: Stats {
+                                median: mq(n, m.secs.median),
+                                min: mq(n, m.secs.max),
+                                max: mq(n, m.secs.min),
+                            },
+                            frac_stream: m.frac_stream,
+                            frac_gather: m.frac_gather,
+                            err: errors(got, &ideal, own),
+                        };
+                        eprintln!(
+                            "{:>6.0}s {workload} {} {} {storage} {:<28} {:>8.1} Mq/s  {:>5.0}% gather  max err {:.2e}  own {:.1e}",
+                            started.elapsed().as_secs_f64(), r.wrap, r.filter, r.variant, r.mqps.median, 100.0 * r.frac_gather, r.err.max, r.err.own_max
                         );
+                        rows.push(r);
+                    };
+                    let mut weights = vec![24];
+                    if filter == Filter::Linear {
+                        weights.push(8);
+                    }
+                    for bits in weights {
+                        let s = Sampler::new(filter, wrap).with_weight_bits(bits);
+                        let own = reference::sample_2d_all(tex, &s, &q);
+                        let tag = if bits == 24 {
+                            String::new()
+                        } else {
+                            format!(", {bits}-bit weights")
+                        };
+                        let cpus: Vec<(&Cpu, usize)> = if bits == 24 {
+                            vec![(&cpu1, 1), (&cpun, cpun.threads())]
+                        } else {
+                            vec![(&cpun, cpun.threads())]
+                        };
+                        for (cpu, threads) in cpus {
+                            let mut o2 = vec![0.0f32; n * 4];
+                            let mut o3 = vec![0.0f32; n * 4];
+                            let m = measure(
+                                || wall(|| cpu.sample_2d_into(tex, &s, &q, &mut out).unwrap()),
+                                || wall(|| cpu.install(|| cpu_stream(&q, &mut o2))),
+                                || wall(|| cpu.install(|| cpu_gather_tex(tex, &q, &mut o3))),
+                            );
+                            push(
+                                format!(
+                                    "cpu, {threads} thread{}{tag}",
+                                    if threads > 1 { "s" } else { "" }
+                                ),
+                                "host wall",
+                                &m,
+                                &out,
+                                &own,
+                            );
+                        }
+                        if let (Some(b), Some((g32, g8))) = (&gb, &gtex) {
+                            let gt = if storage == "rgba32float" { g32 } else { g8 };
+                            let (stream, gather) = b.bounds(gt);
+                            let m = measure(|| b.ours(gt, &s), &stream, &gather);
+                            let got = b.read_results(4);
+                            push(format!("gpu kernel{tag}"), b.clock(), &m, &got, &own);
+                            if bits == 24 {
+                                let g = gpu.as_ref().unwrap();
+                                let m = measure(
+                                    || wall(|| g.sample_2d_into(gt, &s, &q, &mut out).unwrap()),
+                                    &stream,
+                                    &gather,
+                                );
+                                push("gpu end-to-end".into(), "host wall", &m, &out, &own);
+                                if let Some(hw) = b.hardware(tex, &s) {
+                                    let m = measure(&hw, &stream, &gather);
+                                    let got = b.read_results(4);
+                                    push("gpu hardware sampler".into(), b.clock(), &m, &got, &own);
+                                }
+                            }
+                        }
                     }
                 }
             }
         }
     }
-    let _ = Format::ALL;
+    let cpu_name = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let date = std::process::Command::new("date")
+        .arg("-u")
+        .arg("+%Y-%m-%d")
+        .output()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_default();
+    let adapter = gpu
+        .as_ref()
+        .map_or("none".to_string(), |g| g.adapter().to_string());
+    let header = format!(
+        "texsample 2D lookup benchmark, {date}: N = {n} queries per row, {SIDE}x{SIDE} texture, {RUNS} runs after a warm-up.\n\
+         CPU: {cpu_name}, {} threads. GPU adapter: {adapter}.\n\
+         Errors are against the f64 bilinear reconstruction of the float texture (same wrap), so nearest and 8-bit rows \
+         show what their shortcut costs; the last column is each row against the f64 reference of its own filter, weights and storage.",
+        cpun.threads()
+    );
+    let md = table(&rows, &header);
+    println!("{md}");
+    let dir = if quick {
+        std::path::PathBuf::from("target/bench-quick")
+    } else {
+        std::path::PathBuf::from("bench-results")
+    };
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("sample2d.md"), &md).unwrap();
+    let meta = [
+        ("date", date.clone()),
+        ("n", n.to_string()),
+        ("cpu", cpu_name),
+        ("threads", cpun.threads().to_string()),
+        ("adapter", adapter),
+    ];
+    std::fs::write(dir.join("sample2d.json"), json(&rows, &meta)).unwrap();
+    for workload in ["coherent", "random"] {
+        let sel: Vec<&Row> = rows.iter().filter(|r| r.workload == workload).collect();
+        plot(
+            &sel,
+            &dir.join(format!("sample2d-{workload}.svg")),
+            &format!("2D lookup, {workload} queries: error vs throughput"),
+        );
+    }
+    eprintln!(
+        "wrote {}/sample2d.{{md,json}} and sample2d-{{coherent,random}}.svg in {:.0} s",
+        dir.display(),
+        started.elapsed().as_secs_f64()
+    );
 }

@@ -217,7 +217,11 @@ fn common_functions_meet_their_definitions() {
         for bits in [1, 8, 12, 24] {
             let q = 2f64.powi(bits);
             let want = ((frac as f64 / 2f64.powi(29)) * q + 0.5).floor() / q;
-            assert_eq!(weight(frac, bits as u32) as f64, want, "frac {frac} bits {bits}");
+            assert_eq!(
+                weight(frac, bits as u32) as f64,
+                want,
+                "frac {frac} bits {bits}"
+            );
         }
         let i = rng.i32(-2 * n..2 * n); // wrap_index's precondition for repeat
         for mode in [WRAP_REPEAT, WRAP_MIRROR, WRAP_CLAMP, WRAP_BORDER] {
