@@ -144,48 +144,97 @@ fn cpu_stream(q: &[Vec2], out: &mut [f32]) {
         });
 }
 
-/// Gather bound: the 2x2 footprint of each query, summed, from the texture's own storage.
-fn cpu_gather<T: Copy + Send + Sync>(
+/// Gather bound: the 2x2 footprint of each query, summed, from the texture's own storage, with
+/// the cheapest addressing that reads the same texels as the row: clamped indices for clamp rows,
+/// `& (n - 1)` for repeat rows (the texture is a power of two wide).
+#[inline(always)]
+fn gather_chunk<T: Copy, const REPEAT: bool>(
+    texels: &[T],
+    q: &[Vec2],
+    o: &mut [f32],
+    sum: &impl Fn([T; 4]) -> Vec4,
+) {
+    let n = SIDE as i32;
+    let w = SIDE as usize;
+    for (o, q) in o.chunks_exact_mut(4).zip(q) {
+        let fx = (q.x * n as f32 - 0.5).floor() as i32;
+        let fy = (q.y * n as f32 - 0.5).floor() as i32;
+        let (x0, x1, y0, y1) = if REPEAT {
+            (
+                fx & (n - 1),
+                (fx + 1) & (n - 1),
+                fy & (n - 1),
+                (fy + 1) & (n - 1),
+            )
+        } else {
+            (
+                fx.clamp(0, n - 1),
+                (fx + 1).clamp(0, n - 1),
+                fy.clamp(0, n - 1),
+                (fy + 1).clamp(0, n - 1),
+            )
+        };
+        let (x0, x1, y0, y1) = (x0 as usize, x1 as usize, y0 as usize * w, y1 as usize * w);
+        let s = sum([
+            texels[y0 + x0],
+            texels[y0 + x1],
+            texels[y1 + x0],
+            texels[y1 + x1],
+        ]);
+        o.copy_from_slice(&s.to_array());
+    }
+}
+
+/// The bound is compiled with the same target features as texsample's own loop (AVX2 and FMA
+/// when the CPU has them), so neither side gets a better compiler.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt,sse4.1,sse4.2")]
+unsafe fn gather_chunk_avx2<T: Copy, const REPEAT: bool>(
+    texels: &[T],
+    q: &[Vec2],
+    o: &mut [f32],
+    sum: &impl Fn([T; 4]) -> Vec4,
+) {
+    gather_chunk::<T, REPEAT>(texels, q, o, sum)
+}
+
+fn cpu_gather<T: Copy + Send + Sync, const REPEAT: bool>(
     texels: &[T],
     q: &[Vec2],
     out: &mut [f32],
     sum: impl Fn([T; 4]) -> Vec4 + Sync,
 ) {
-    let n = SIDE as i32;
-    let w = SIDE as usize;
+    #[cfg(target_arch = "x86_64")]
+    let avx2 = std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
     out.par_chunks_mut(4 * 4096)
         .zip(q.par_chunks(4096))
         .for_each(|(o, q)| {
-            for (o, q) in o.chunks_exact_mut(4).zip(q) {
-                let x = ((q.x * n as f32 - 0.5).floor() as i32).clamp(0, n - 2) as usize;
-                let y = ((q.y * n as f32 - 0.5).floor() as i32).clamp(0, n - 2) as usize;
-                let i = y * w + x;
-                let s = sum([texels[i], texels[i + 1], texels[i + w], texels[i + w + 1]]);
-                o.copy_from_slice(&s.to_array());
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: AVX2 and FMA were detected above.
+                unsafe { gather_chunk_avx2::<T, REPEAT>(texels, q, o, &sum) };
+                return;
             }
+            gather_chunk::<T, REPEAT>(texels, q, o, &sum)
         });
 }
 
-fn cpu_gather_tex(tex: &Texture2d, q: &[Vec2], out: &mut [f32]) {
-    match tex.format() {
-        Format::Rgba32Float => cpu_gather(
-            bytemuck::cast_slice::<u8, Vec4>(tex.as_bytes()),
-            q,
-            out,
-            |t| t[0] + t[1] + t[2] + t[3],
-        ),
-        _ => cpu_gather(
-            bytemuck::cast_slice::<u8, u32>(tex.as_bytes()),
-            q,
-            out,
-            |t| {
-                Vec4::splat(
-                    t[0].wrapping_add(t[1])
-                        .wrapping_add(t[2])
-                        .wrapping_add(t[3]) as f32,
-                )
-            },
-        ),
+fn cpu_gather_tex(tex: &Texture2d, wrap: Wrap, q: &[Vec2], out: &mut [f32]) {
+    let f32s = bytemuck::cast_slice::<u8, Vec4>(tex.as_bytes());
+    let u8s = bytemuck::cast_slice::<u8, u32>(tex.as_bytes());
+    let sum_f = |t: [Vec4; 4]| t[0] + t[1] + t[2] + t[3];
+    let sum_u = |t: [u32; 4]| {
+        Vec4::splat(
+            t[0].wrapping_add(t[1])
+                .wrapping_add(t[2])
+                .wrapping_add(t[3]) as f32,
+        )
+    };
+    match (tex.format(), wrap == Wrap::Repeat) {
+        (Format::Rgba32Float, false) => cpu_gather::<_, false>(f32s, q, out, sum_f),
+        (Format::Rgba32Float, true) => cpu_gather::<_, true>(f32s, q, out, sum_f),
+        (_, false) => cpu_gather::<_, false>(u8s, q, out, sum_u),
+        (_, true) => cpu_gather::<_, true>(u8s, q, out, sum_u),
     }
 }
 
@@ -336,7 +385,12 @@ impl<'a> GpuBench<'a> {
             })
     }
 
-    fn pipeline(&self, module: &wgpu::ShaderModule, entry: &str) -> wgpu::ComputePipeline {
+    fn pipeline(
+        &self,
+        module: &wgpu::ShaderModule,
+        entry: &str,
+        constants: &[(&str, f64)],
+    ) -> wgpu::ComputePipeline {
         self.gpu
             .device()
             .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -344,7 +398,10 @@ impl<'a> GpuBench<'a> {
                 layout: None,
                 module,
                 entry_point: Some(entry),
-                compilation_options: Default::default(),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants,
+                    zero_initialize_workgroup_memory: false,
+                },
                 cache: None,
             })
     }
@@ -395,10 +452,15 @@ impl<'a> GpuBench<'a> {
         ]
     }
 
-    fn bounds(&self, tex: &GpuTexture2d) -> (impl Fn() -> f64 + '_, impl Fn() -> f64 + '_) {
+    fn bounds(
+        &self,
+        tex: &GpuTexture2d,
+        wrap: Wrap,
+    ) -> (impl Fn() -> f64 + '_, impl Fn() -> f64 + '_) {
         let m = &self.bounds_module[(tex.format() != Format::Rgba8Unorm) as usize];
-        let ps = self.pipeline(m, "stream");
-        let pg = self.pipeline(m, "gather");
+        let ps = self.pipeline(m, "stream", &[]);
+        let repeat = if wrap == Wrap::Repeat { 1.0 } else { 0.0 };
+        let pg = self.pipeline(m, "gather", &[("REPEAT", repeat)]);
         let bs = self.bind(&ps, &self.queries_results());
         let view = tex.texture().create_view(&Default::default());
         let [q, r] = self.queries_results();
@@ -472,7 +534,7 @@ impl<'a> GpuBench<'a> {
             min_filter: filter,
             ..Default::default()
         });
-        let p = self.pipeline(&self.hw_module, "main");
+        let p = self.pipeline(&self.hw_module, "main", &[]);
         let view = t.create_view(&Default::default());
         let [q, r] = self.queries_results();
         let bg = self.bind(
@@ -770,7 +832,7 @@ fn main() {
                             let m = measure(
                                 || wall(|| cpu.sample_2d_into(tex, &s, &q, &mut out).unwrap()),
                                 || wall(|| cpu.install(|| cpu_stream(&q, &mut o2))),
-                                || wall(|| cpu.install(|| cpu_gather_tex(tex, &q, &mut o3))),
+                                || wall(|| cpu.install(|| cpu_gather_tex(tex, wrap, &q, &mut o3))),
                             );
                             push(
                                 format!(
@@ -785,7 +847,7 @@ fn main() {
                         }
                         if let (Some(b), Some((g32, g8))) = (&gb, &gtex) {
                             let gt = if storage == "rgba32float" { g32 } else { g8 };
-                            let (stream, gather) = b.bounds(gt);
+                            let (stream, gather) = b.bounds(gt, wrap);
                             let m = measure(|| b.ours(gt, &s), &stream, &gather);
                             let got = b.read_results(4);
                             push(format!("gpu kernel{tag}"), b.clock(), &m, &got, &own);

@@ -3,6 +3,7 @@
 
 pub mod common;
 pub(crate) mod sample2d;
+mod simd;
 
 use crate::{Error, Sampler, Texture2d};
 use glam::Vec2;
@@ -18,15 +19,25 @@ use glam::Vec2;
 /// assert_eq!(out[0].x, 0.5); // halfway between the two texel centers
 /// # Ok::<(), texsample::Error>(())
 /// ```
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct Cpu {
     pool: Option<rayon::ThreadPool>,
+    simd: bool,
+}
+
+impl Default for Cpu {
+    fn default() -> Self {
+        Cpu::new()
+    }
 }
 
 impl Cpu {
     /// Runs on all cores (rayon's global pool).
     pub fn new() -> Self {
-        Cpu { pool: None }
+        Cpu {
+            pool: None,
+            simd: true,
+        }
     }
 
     /// Runs on `threads` threads (1 for a single-threaded baseline).
@@ -35,7 +46,18 @@ impl Cpu {
             .num_threads(threads.max(1))
             .build()
             .map_err(|e| Error::Io(format!("cannot start {threads} CPU threads: {e}")))?;
-        Ok(Cpu { pool: Some(pool) })
+        Ok(Cpu {
+            pool: Some(pool),
+            simd: true,
+        })
+    }
+
+    /// The same backend with the AVX2 lanes switched off: one query at a time. Results are
+    /// bit-identical either way; this exists to test exactly that.
+    #[doc(hidden)]
+    pub fn without_simd(mut self) -> Self {
+        self.simd = false;
+        self
     }
 
     /// Threads this backend uses.
@@ -76,6 +98,6 @@ impl crate::Backend for Cpu {
         queries: &[Vec2],
         out: &mut [f32],
     ) -> Result<(), Error> {
-        self.install(|| sample2d::sample_2d(tex, sampler, queries, out))
+        self.install(|| sample2d::sample_2d(tex, sampler, queries, out, self.simd))
     }
 }

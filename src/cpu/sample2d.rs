@@ -18,6 +18,8 @@ pub(crate) struct Params {
     pub wrap_v: u32,
     pub use_matrix: bool,
     pub weight_bits: u32,
+    /// Use the AVX2 lanes when the CPU has them (off only to test them against the scalar path).
+    pub simd: bool,
 }
 
 impl Params {
@@ -32,12 +34,13 @@ impl Params {
             wrap_v: s.wrap_v as u32,
             use_matrix: s.matrix.is_some(),
             weight_bits: s.weight_bits,
+            simd: true,
         }
     }
 }
 
 /// The format prelude's `load_texel`: one implementation per storage format.
-trait LoadTexel: Sync {
+pub(crate) trait LoadTexel: Sync {
     fn load_texel(&self, x: i32, y: i32) -> Vec4;
 }
 
@@ -95,10 +98,27 @@ fn sample<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
     if FILTER == FILTER_NEAREST {
         let x = axis_nearest(q.x, p.size[0], WRAP_U);
         let y = axis_nearest(q.y, p.size[1], WRAP_V);
-        return texel_or_border(p, t, x, y);
+        return finish_nearest(p, t, x, y);
     }
     let ax = axis_linear(q.x, p.size[0], WRAP_U, p.weight_bits);
     let ay = axis_linear(q.y, p.size[1], WRAP_V, p.weight_bits);
+    finish_linear(p, t, ax, ay)
+}
+
+/// The texel (or the border) at wrapped indices: the end of a nearest lookup.
+#[inline(always)]
+pub(crate) fn finish_nearest(p: &Params, t: &impl LoadTexel, x: i32, y: i32) -> Vec4 {
+    texel_or_border(p, t, x, y)
+}
+
+/// The blend of the 2x2 footprint: the end of a linear lookup.
+#[inline(always)]
+pub(crate) fn finish_linear(
+    p: &Params,
+    t: &impl LoadTexel,
+    ax: AxisLinear,
+    ay: AxisLinear,
+) -> Vec4 {
     bilerp(
         texel_or_border(p, t, ax.i0, ay.i0),
         texel_or_border(p, t, ax.i1, ay.i0),
@@ -112,6 +132,38 @@ fn sample<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
 /// Queries per rayon task: large enough to amortize scheduling, small enough to balance.
 const TASK: usize = 4096;
 
+/// One task's queries, one at a time (the baseline path, and the tail of the AVX2 path in
+/// `simd.rs`, which computes the same bits eight queries at a time).
+#[inline(always)]
+pub(crate) fn chunk<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
+    p: &Params,
+    t: &T,
+    q: &[Vec2],
+    o: &mut [f32],
+    channels: usize,
+) {
+    if channels == 4 {
+        for (o, q) in o.chunks_exact_mut(4).zip(q) {
+            o.copy_from_slice(&sample::<FILTER, WRAP_U, WRAP_V>(p, t, *q).to_array());
+        }
+    } else {
+        for (o, q) in o.iter_mut().zip(q) {
+            *o = sample::<FILTER, WRAP_U, WRAP_V>(p, t, *q).x;
+        }
+    }
+}
+
+fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 fn run<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
     p: &Params,
     t: &T,
@@ -119,18 +171,20 @@ fn run<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
     out: &mut [f32],
     channels: usize,
 ) {
+    let avx2 = p.simd && has_avx2();
     out.par_chunks_mut(TASK * channels)
         .zip(queries.par_chunks(TASK))
         .for_each(|(o, q)| {
-            if channels == 4 {
-                for (o, q) in o.chunks_exact_mut(4).zip(q) {
-                    o.copy_from_slice(&sample::<FILTER, WRAP_U, WRAP_V>(p, t, *q).to_array());
-                }
-            } else {
-                for (o, q) in o.iter_mut().zip(q) {
-                    *o = sample::<FILTER, WRAP_U, WRAP_V>(p, t, *q).x;
-                }
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: the CPU has AVX2 and FMA (checked above).
+                unsafe {
+                    super::simd::chunk_avx2::<FILTER, WRAP_U, WRAP_V, T>(p, t, q, o, channels)
+                };
+                return;
             }
+            let _ = avx2;
+            chunk::<FILTER, WRAP_U, WRAP_V, T>(p, t, q, o, channels)
         });
 }
 
@@ -169,11 +223,13 @@ pub(crate) fn sample_2d(
     sampler: &Sampler,
     queries: &[Vec2],
     out: &mut [f32],
+    simd: bool,
 ) -> Result<(), Error> {
     sampler.validate()?;
     let channels = tex.format().channels();
     crate::backend::check_output(tex.format(), queries.len(), out.len())?;
-    let p = Params::new(tex.width(), tex.height(), sampler);
+    let mut p = Params::new(tex.width(), tex.height(), sampler);
+    p.simd = simd;
     let w = tex.width() as usize;
     match &tex.texels {
         Texels::Rgba8(d) => dispatch(&p, &Rgba8(d, w), queries, out, channels),

@@ -1,0 +1,264 @@
+//! AVX2 lanes for the coordinate math of the 2D lookup: eight queries at a time go through the
+//! same steps as `sample` in `sample2d.rs` (flush, non-finite test, matrix, period reduction,
+//! fixed point, texel position, weight, wrap), each step the same IEEE or integer operation as
+//! its scalar twin in `common.rs`, so the indices and weights are bit-identical (tested in
+//! `tests/cpu_simd.rs`). The texel loads and the blend then run per query through the very
+//! functions the scalar path uses.
+
+#![cfg(target_arch = "x86_64")]
+
+use super::common::*;
+use super::sample2d::{finish_linear, finish_nearest, LoadTexel, Params};
+use glam::{Vec2, Vec4};
+use std::arch::x86_64::*;
+
+#[inline(always)]
+unsafe fn splat_i(x: i32) -> __m256i {
+    _mm256_set1_epi32(x)
+}
+
+#[inline(always)]
+unsafe fn splat_f(x: f32) -> __m256 {
+    _mm256_set1_ps(x)
+}
+
+/// `flush_subnormal`: exponent field 0 (subnormal, +-0) becomes +0.0.
+#[inline(always)]
+unsafe fn flush_subnormal8(x: __m256) -> __m256 {
+    let e = _mm256_and_si256(_mm256_castps_si256(x), splat_i(0x7f800000));
+    let zero = _mm256_cmpeq_epi32(e, _mm256_setzero_si256());
+    _mm256_andnot_ps(_mm256_castsi256_ps(zero), x)
+}
+
+/// `is_nonfinite`, as an all-ones lane mask.
+#[inline(always)]
+unsafe fn nonfinite8(x: __m256) -> __m256i {
+    let e = _mm256_and_si256(_mm256_castps_si256(x), splat_i(0x7f800000));
+    _mm256_cmpeq_epi32(e, splat_i(0x7f800000))
+}
+
+#[inline(always)]
+unsafe fn reduce_period8(u: __m256, mode: u32) -> __m256 {
+    let abs = _mm256_and_ps(u, _mm256_castsi256_ps(splat_i(0x7fffffff)));
+    if mode == WRAP_REPEAT {
+        let big = _mm256_cmp_ps::<_CMP_GE_OQ>(abs, splat_f(1.0));
+        let r = _mm256_sub_ps(u, _mm256_floor_ps(u));
+        return _mm256_blendv_ps(u, r, big);
+    }
+    if mode == WRAP_MIRROR {
+        let big = _mm256_cmp_ps::<_CMP_GE_OQ>(abs, splat_f(2.0));
+        let r = _mm256_sub_ps(
+            u,
+            _mm256_mul_ps(
+                splat_f(2.0),
+                _mm256_floor_ps(_mm256_mul_ps(u, splat_f(0.5))),
+            ),
+        );
+        return _mm256_blendv_ps(u, r, big);
+    }
+    _mm256_min_ps(_mm256_max_ps(u, splat_f(-1.0)), splat_f(2.0))
+}
+
+#[inline(always)]
+unsafe fn to_fixed8(c: __m256) -> __m256i {
+    _mm256_cvttps_epi32(_mm256_floor_ps(_mm256_mul_ps(c, splat_f(FIX_SCALE))))
+}
+
+/// `texel_pos`: (index, frac).
+#[inline(always)]
+unsafe fn texel_pos8(fx: __m256i, n: __m256i, half: i32) -> (__m256i, __m256i) {
+    let h = _mm256_mullo_epi32(_mm256_srai_epi32::<16>(fx), n);
+    let l = _mm256_mullo_epi32(_mm256_and_si256(fx, splat_i(65535)), n);
+    let s = _mm256_sub_epi32(
+        _mm256_add_epi32(
+            _mm256_slli_epi32::<16>(_mm256_and_si256(h, splat_i(8191))),
+            _mm256_and_si256(l, splat_i(FIX_MASK)),
+        ),
+        splat_i(half),
+    );
+    let i = _mm256_add_epi32(
+        _mm256_add_epi32(_mm256_srai_epi32::<13>(h), _mm256_srai_epi32::<29>(l)),
+        _mm256_srai_epi32::<29>(s),
+    );
+    (i, _mm256_and_si256(s, splat_i(FIX_MASK)))
+}
+
+#[inline(always)]
+unsafe fn weight8(frac: __m256i, bits: u32) -> __m256 {
+    let shift = 29 - bits;
+    let q = _mm256_sra_epi32(
+        _mm256_add_epi32(frac, splat_i(1 << (shift - 1))),
+        _mm_cvtsi32_si128(shift as i32),
+    );
+    _mm256_mul_ps(
+        _mm256_cvtepi32_ps(q),
+        splat_f(f32::from_bits((127 - bits) << 23)),
+    )
+}
+
+#[inline(always)]
+unsafe fn wrap_index8(i: __m256i, n: i32, mode: u32) -> __m256i {
+    let zero = _mm256_setzero_si256();
+    let nn = splat_i(n);
+    if mode == WRAP_REPEAT {
+        let mut r = _mm256_add_epi32(i, _mm256_and_si256(nn, _mm256_cmpgt_epi32(zero, i)));
+        r = _mm256_add_epi32(r, _mm256_and_si256(nn, _mm256_cmpgt_epi32(zero, r)));
+        let ge = _mm256_cmpgt_epi32(r, splat_i(n - 1));
+        return _mm256_sub_epi32(r, _mm256_and_si256(nn, ge));
+    }
+    if mode == WRAP_MIRROR {
+        let p = splat_i(2 * n);
+        let mut r = _mm256_add_epi32(i, _mm256_and_si256(p, _mm256_cmpgt_epi32(zero, i)));
+        r = _mm256_add_epi32(r, _mm256_and_si256(p, _mm256_cmpgt_epi32(zero, r)));
+        let ge_p = _mm256_cmpgt_epi32(r, splat_i(2 * n - 1));
+        r = _mm256_sub_epi32(r, _mm256_and_si256(p, ge_p));
+        let ge_n = _mm256_cmpgt_epi32(r, splat_i(n - 1));
+        let folded = _mm256_sub_epi32(splat_i(2 * n - 1), r);
+        return _mm256_blendv_epi8(r, folded, ge_n);
+    }
+    if mode == WRAP_CLAMP {
+        return _mm256_min_epi32(_mm256_max_epi32(i, zero), splat_i(n - 1));
+    }
+    let inside = _mm256_andnot_si256(_mm256_cmpgt_epi32(zero, i), _mm256_cmpgt_epi32(nn, i));
+    _mm256_blendv_epi8(splat_i(-1), i, inside)
+}
+
+/// Eight queries' (x, y) from interleaved Vec2s.
+#[inline(always)]
+unsafe fn load_xy(q: &[Vec2]) -> (__m256, __m256) {
+    let p = q.as_ptr() as *const f32;
+    let a = _mm256_loadu_ps(p); // x0 y0 x1 y1 | x2 y2 x3 y3
+    let b = _mm256_loadu_ps(p.add(8)); // x4 y4 x5 y5 | x6 y6 x7 y7
+    let xs = _mm256_shuffle_ps::<0b10_00_10_00>(a, b); // x0 x1 x4 x5 | x2 x3 x6 x7
+    let ys = _mm256_shuffle_ps::<0b11_01_11_01>(a, b);
+    let fix =
+        |v: __m256| _mm256_castpd_ps(_mm256_permute4x64_pd::<0b11_01_10_00>(_mm256_castps_pd(v)));
+    (fix(xs), fix(ys))
+}
+
+/// Eight queries, as `sample::<FILTER, WRAP_U, WRAP_V>` would compute them one by one.
+#[inline(always)]
+unsafe fn sample8<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
+    p: &Params,
+    t: &T,
+    q: &[Vec2],
+    out: &mut [Vec4; 8],
+) {
+    let (x, y) = load_xy(q);
+    let mut x = flush_subnormal8(x);
+    let mut y = flush_subnormal8(y);
+    let mut bad = _mm256_or_si256(nonfinite8(x), nonfinite8(y));
+    if p.use_matrix {
+        let m = &p.m;
+        let nx = _mm256_fmadd_ps(
+            splat_f(m[0].x),
+            x,
+            _mm256_fmadd_ps(splat_f(m[1].x), y, splat_f(m[2].x)),
+        );
+        let ny = _mm256_fmadd_ps(
+            splat_f(m[0].y),
+            x,
+            _mm256_fmadd_ps(splat_f(m[1].y), y, splat_f(m[2].y)),
+        );
+        x = flush_subnormal8(nx);
+        y = flush_subnormal8(ny);
+        bad = _mm256_or_si256(bad, _mm256_or_si256(nonfinite8(x), nonfinite8(y)));
+    }
+    // Lanes with a non-finite coordinate compute on 0.0 and are replaced by the border below.
+    let badf = _mm256_castsi256_ps(bad);
+    x = _mm256_andnot_ps(badf, x);
+    y = _mm256_andnot_ps(badf, y);
+    let bad_bits = _mm256_movemask_ps(badf);
+    let (nx, ny) = (splat_i(p.size[0]), splat_i(p.size[1]));
+    let fx = to_fixed8(reduce_period8(x, WRAP_U));
+    let fy = to_fixed8(reduce_period8(y, WRAP_V));
+    if FILTER == FILTER_NEAREST {
+        let xi = wrap_index8(texel_pos8(fx, nx, 0).0, p.size[0], WRAP_U);
+        let yi = wrap_index8(texel_pos8(fy, ny, 0).0, p.size[1], WRAP_V);
+        let (mut xs, mut ys) = ([0i32; 8], [0i32; 8]);
+        _mm256_storeu_si256(xs.as_mut_ptr() as *mut __m256i, xi);
+        _mm256_storeu_si256(ys.as_mut_ptr() as *mut __m256i, yi);
+        for k in 0..8 {
+            out[k] = if bad_bits & (1 << k) != 0 {
+                p.border
+            } else {
+                finish_nearest(p, t, xs[k], ys[k])
+            };
+        }
+        return;
+    }
+    let (px, fracx) = texel_pos8(fx, nx, FIX_HALF);
+    let (py, fracy) = texel_pos8(fy, ny, FIX_HALF);
+    let one = splat_i(1);
+    let lanes = [
+        wrap_index8(px, p.size[0], WRAP_U),
+        wrap_index8(_mm256_add_epi32(px, one), p.size[0], WRAP_U),
+        wrap_index8(py, p.size[1], WRAP_V),
+        wrap_index8(_mm256_add_epi32(py, one), p.size[1], WRAP_V),
+    ];
+    let mut idx = [[0i32; 8]; 4];
+    for (dst, v) in idx.iter_mut().zip(lanes) {
+        _mm256_storeu_si256(dst.as_mut_ptr() as *mut __m256i, v);
+    }
+    let (mut wx, mut wy) = ([0f32; 8], [0f32; 8]);
+    _mm256_storeu_ps(wx.as_mut_ptr(), weight8(fracx, p.weight_bits));
+    _mm256_storeu_ps(wy.as_mut_ptr(), weight8(fracy, p.weight_bits));
+    for k in 0..8 {
+        out[k] = if bad_bits & (1 << k) != 0 {
+            p.border
+        } else {
+            let ax = AxisLinear {
+                i0: idx[0][k],
+                i1: idx[1][k],
+                w: wx[k],
+            };
+            let ay = AxisLinear {
+                i0: idx[2][k],
+                i1: idx[3][k],
+                w: wy[k],
+            };
+            finish_linear(p, t, ax, ay)
+        };
+    }
+}
+
+/// One task's queries: eight at a time, the remainder through the scalar path.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt,sse4.1,sse4.2")]
+pub(crate) unsafe fn chunk_avx2<
+    const FILTER: u32,
+    const WRAP_U: u32,
+    const WRAP_V: u32,
+    T: LoadTexel,
+>(
+    p: &Params,
+    t: &T,
+    q: &[Vec2],
+    o: &mut [f32],
+    channels: usize,
+) {
+    let whole = q.len() / 8 * 8;
+    let mut res = [Vec4::ZERO; 8];
+    for (k, q8) in q[..whole].chunks_exact(8).enumerate() {
+        sample8::<FILTER, WRAP_U, WRAP_V, T>(p, t, q8, &mut res);
+        if channels == 4 {
+            let o = &mut o[k * 32..k * 32 + 32];
+            for (o, r) in o.chunks_exact_mut(4).zip(&res) {
+                o.copy_from_slice(&r.to_array());
+            }
+        } else {
+            for (o, r) in o[k * 8..k * 8 + 8].iter_mut().zip(&res) {
+                *o = r.x;
+            }
+        }
+    }
+    super::sample2d::chunk::<FILTER, WRAP_U, WRAP_V, T>(
+        p,
+        t,
+        &q[whole..],
+        &mut o[whole * channels..],
+        channels,
+    );
+}

@@ -1,0 +1,108 @@
+//! The CPU's AVX2 lanes (src/cpu/simd.rs) against its one-query-at-a-time path: bit-identical
+//! results for every format, filter, wrap pair, matrix and weight precision, on inputs that
+//! include every special value. (On a CPU without AVX2 both sides run the scalar path and the
+//! test says so.)
+
+mod common;
+
+use common::*;
+use glam::{Mat3, Vec2, Vec4};
+use texsample::{Backend, Cpu, Filter, Format, Sampler, Wrap};
+
+fn queries() -> Vec<Vec2> {
+    let specials = [
+        0.0,
+        -0.0,
+        1e-40,
+        -1e-40,
+        -1e-9,
+        1e-9,
+        0.5,
+        1.0,
+        -1.0,
+        1.0 - f32::EPSILON / 2.0,
+        2.0,
+        -2.0,
+        1e4 + 0.37,
+        -1e6 - 0.8125,
+        8388607.5,
+        1e30,
+        -3e38,
+        f32::NAN,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+    ];
+    let mut q = random_queries(100_003, -3.0, 4.0, 21); // not a multiple of 8
+    let mut rng = fastrand::Rng::with_seed(22);
+    for _ in 0..20_000 {
+        let a = specials[rng.usize(..specials.len())];
+        let b = if rng.bool() {
+            specials[rng.usize(..specials.len())]
+        } else {
+            rng.f32()
+        };
+        q.push(if rng.bool() {
+            Vec2::new(a, b)
+        } else {
+            Vec2::new(b, a)
+        });
+    }
+    q
+}
+
+#[test]
+fn avx2_lanes_equal_the_scalar_path_bit_for_bit() {
+    let avx2 = cfg!(target_arch = "x86_64") && {
+        #[cfg(target_arch = "x86_64")]
+        {
+            std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
+        }
+    };
+    println!("AVX2 + FMA on this CPU: {avx2}");
+    let q = queries();
+    let (lanes, scalar) = (Cpu::new(), Cpu::new().without_simd());
+    let matrix = Mat3::from_scale_angle_translation(Vec2::new(1.3, 0.7), 0.4, Vec2::new(0.1, -0.2));
+    let mut cases = 0;
+    for format in Format::ALL {
+        for (w, h) in [(61, 37), (1, 1), (1024, 3)] {
+            let tex = random_texture(format, w, h, 5);
+            for filter in Filter::ALL {
+                for wu in Wrap::ALL {
+                    for wv in Wrap::ALL {
+                        for (m, bits) in [(None, 24), (Some(matrix), 24), (None, 8)] {
+                            let mut s = Sampler::new(filter, wu)
+                                .with_wrap_v(wv)
+                                .with_weight_bits(bits);
+                            s.border = Vec4::new(0.1, 0.2, 0.3, 0.4);
+                            s.matrix = m;
+                            let a = lanes.sample_2d(&tex, &s, &q).unwrap();
+                            let b = scalar.sample_2d(&tex, &s, &q).unwrap();
+                            let diff = a
+                                .iter()
+                                .zip(&b)
+                                .filter(|(x, y)| {
+                                    x.to_array().map(f32::to_bits) != y.to_array().map(f32::to_bits)
+                                })
+                                .count();
+                            assert_eq!(
+                                diff,
+                                0,
+                                "{} {w}x{h} {s:?}: {diff} queries differ",
+                                format.name()
+                            );
+                            cases += 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    println!(
+        "{cases} sampler/texture cases x {} queries: identical",
+        q.len()
+    );
+}
