@@ -426,16 +426,13 @@ impl<'a> GpuBench<'a> {
         });
         pass.set_pipeline(p);
         pass.set_bind_group(0, bg, &[]);
-        // Wider than one dimension: a 2D grid whose extra threads return at the length check.
+        // More than one dimension holds: a 2D grid (the kernels index gid.x + gid.y * width) whose
+        // extra threads return at the length check.
         let (x, y) = if groups <= max {
             (groups, 1)
         } else {
             (max, groups.div_ceil(max))
         };
-        assert!(
-            y == 1,
-            "the bench kernels index with gid.x only: keep N <= 64 * 65535"
-        );
         pass.dispatch_workgroups(x as u32, y as u32, 1);
     }
 

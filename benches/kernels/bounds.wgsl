@@ -11,8 +11,8 @@ override REPEAT: bool = false;
 @group(0) @binding(3) var<storage, read_write> results: array<vec4<f32>>;
 
 @compute @workgroup_size(64)
-fn stream(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn stream(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = gid.x + gid.y * nwg.x * 64u;
     if (i >= arrayLength(&queries)) {
         return;
     }
@@ -21,8 +21,8 @@ fn stream(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 @compute @workgroup_size(64)
-fn gather(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn gather(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = gid.x + gid.y * nwg.x * 64u;
     if (i >= arrayLength(&queries)) {
         return;
     }
