@@ -746,6 +746,12 @@ fn main() {
     let quick = std::env::var("TEXSAMPLE_BENCH_QUICK").is_ok_and(|v| !v.is_empty() && v != "0");
     let n = if quick { 1 << 18 } else { 1 << 22 };
     let started = Instant::now();
+    // For working on one part: TEXSAMPLE_BENCH_ONLY="random repeat linear" keeps the rows whose
+    // "workload wrap filter storage" contains it; TEXSAMPLE_BENCH_CPU_ONLY=1 drops the GPU rows.
+    let only = std::env::var("TEXSAMPLE_BENCH_ONLY")
+        .ok()
+        .filter(|s| !s.is_empty());
+    let cpu_only = std::env::var("TEXSAMPLE_BENCH_CPU_ONLY").is_ok_and(|v| v == "1");
     let field = texture_field(1);
     let tex32 = Texture2d::from_rgba32f(SIDE, SIDE, &field).unwrap();
     let bytes: Vec<u8> = field
@@ -806,6 +812,10 @@ fn main() {
                         );
                         rows.push(r);
                     };
+                    let config = format!("{workload} {} {} {storage}", wrap.name(), filter.name());
+                    if only.as_ref().is_some_and(|o| !config.contains(o.as_str())) {
+                        continue;
+                    }
                     let mut weights = vec![24];
                     if filter == Filter::Linear {
                         weights.push(8);
@@ -842,7 +852,7 @@ fn main() {
                                 &own,
                             );
                         }
-                        if let (Some(b), Some((g32, g8))) = (&gb, &gtex) {
+                        if let (Some(b), Some((g32, g8)), false) = (&gb, &gtex, cpu_only) {
                             let gt = if storage == "rgba32float" { g32 } else { g8 };
                             let (stream, gather) = b.bounds(gt, wrap);
                             let m = measure(|| b.ours(gt, &s), &stream, &gather);

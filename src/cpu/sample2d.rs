@@ -42,6 +42,16 @@ impl Params {
 /// The format prelude's `load_texel`: one implementation per storage format.
 pub(crate) trait LoadTexel: Sync {
     fn load_texel(&self, x: i32, y: i32) -> Vec4;
+    /// Where texel (x, y) is stored (for prefetching; never dereferenced through this).
+    fn texel_addr(&self, x: i32, y: i32) -> *const u8;
+    /// `load_texel` with SSE4.1 where that is faster; the same bits.
+    ///
+    /// # Safety
+    /// Call only where the CPU has SSE4.1 (the AVX2 path).
+    #[inline(always)]
+    unsafe fn load_texel_sse41(&self, x: i32, y: i32) -> Vec4 {
+        self.load_texel(x, y)
+    }
 }
 
 struct Rgba8<'a>(&'a [u32], usize);
@@ -53,17 +63,45 @@ impl LoadTexel for Rgba8<'_> {
     fn load_texel(&self, x: i32, y: i32) -> Vec4 {
         unpack_rgba8(self.0[y as usize * self.1 + x as usize])
     }
+    #[inline(always)]
+    fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
+        self.0
+            .as_ptr()
+            .wrapping_add(y as usize * self.1 + x as usize) as *const u8
+    }
+    /// `unpack_rgba8` as one zero-extension, one conversion and one multiply of four lanes:
+    /// exact conversions of 0..255, then the same f32 multiply by INV_255.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn load_texel_sse41(&self, x: i32, y: i32) -> Vec4 {
+        use std::arch::x86_64::*;
+        let p = self.0[y as usize * self.1 + x as usize];
+        let v = _mm_cvtepu8_epi32(_mm_cvtsi32_si128(p as i32));
+        Vec4::from(_mm_mul_ps(_mm_cvtepi32_ps(v), _mm_set1_ps(INV_255)))
+    }
 }
 impl LoadTexel for Rgba32F<'_> {
     #[inline(always)]
     fn load_texel(&self, x: i32, y: i32) -> Vec4 {
         self.0[y as usize * self.1 + x as usize]
     }
+    #[inline(always)]
+    fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
+        self.0
+            .as_ptr()
+            .wrapping_add(y as usize * self.1 + x as usize) as *const u8
+    }
 }
 impl LoadTexel for R32F<'_> {
     #[inline(always)]
     fn load_texel(&self, x: i32, y: i32) -> Vec4 {
         Vec4::new(self.0[y as usize * self.1 + x as usize], 0.0, 0.0, 1.0)
+    }
+    #[inline(always)]
+    fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
+        self.0
+            .as_ptr()
+            .wrapping_add(y as usize * self.1 + x as usize) as *const u8
     }
 }
 

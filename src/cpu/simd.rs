@@ -136,13 +136,38 @@ unsafe fn load_xy(q: &[Vec2]) -> (__m256, __m256) {
     (fix(xs), fix(ys))
 }
 
-/// Eight queries, as `sample::<FILTER, WRAP_U, WRAP_V>` would compute them one by one.
+/// The texel loads of the AVX2 path: the format's SSE4.1 loader where it has one. Built only
+/// inside `chunk_avx2`, so the CPU has SSE4.1.
+struct Sse41<'a, T>(&'a T);
+
+impl<T: LoadTexel> LoadTexel for Sse41<'_, T> {
+    #[inline(always)]
+    fn load_texel(&self, x: i32, y: i32) -> Vec4 {
+        // SAFETY: Sse41 exists only on the AVX2 path (see chunk_avx2).
+        unsafe { self.0.load_texel_sse41(x, y) }
+    }
+    #[inline(always)]
+    fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
+        self.0.texel_addr(x, y)
+    }
+}
+
+/// Eight queries' coordinate math, as `sample::<FILTER, WRAP_U, WRAP_V>` does it one by one:
+/// wrapped indices (x0, x1, y0, y1; nearest uses x0, y0), weights, and the lanes that get the
+/// border because a coordinate was not finite.
+#[derive(Default)]
+struct Batch {
+    bad: i32,
+    idx: [[i32; 8]; 4],
+    wx: [f32; 8],
+    wy: [f32; 8],
+}
+
 #[inline(always)]
-unsafe fn sample8<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
+unsafe fn coords8<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
     p: &Params,
-    t: &T,
     q: &[Vec2],
-    out: &mut [Vec4; 8],
+    b: &mut Batch,
 ) {
     let (x, y) = load_xy(q);
     let mut x = flush_subnormal8(x);
@@ -164,58 +189,74 @@ unsafe fn sample8<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: Lo
         y = flush_subnormal8(ny);
         bad = _mm256_or_si256(bad, _mm256_or_si256(nonfinite8(x), nonfinite8(y)));
     }
-    // Lanes with a non-finite coordinate compute on 0.0 and are replaced by the border below.
+    // Lanes with a non-finite coordinate compute on 0.0 and get the border in `finish8`.
     let badf = _mm256_castsi256_ps(bad);
     x = _mm256_andnot_ps(badf, x);
     y = _mm256_andnot_ps(badf, y);
-    let bad_bits = _mm256_movemask_ps(badf);
+    b.bad = _mm256_movemask_ps(badf);
     let (nx, ny) = (splat_i(p.size[0]), splat_i(p.size[1]));
     let fx = to_fixed8(reduce_period8(x, WRAP_U));
     let fy = to_fixed8(reduce_period8(y, WRAP_V));
+    let store =
+        |dst: &mut [i32; 8], v: __m256i| _mm256_storeu_si256(dst.as_mut_ptr() as *mut __m256i, v);
     if FILTER == FILTER_NEAREST {
-        let xi = wrap_index8(texel_pos8(fx, nx, 0).0, p.size[0], WRAP_U);
-        let yi = wrap_index8(texel_pos8(fy, ny, 0).0, p.size[1], WRAP_V);
-        let (mut xs, mut ys) = ([0i32; 8], [0i32; 8]);
-        _mm256_storeu_si256(xs.as_mut_ptr() as *mut __m256i, xi);
-        _mm256_storeu_si256(ys.as_mut_ptr() as *mut __m256i, yi);
-        for k in 0..8 {
-            out[k] = if bad_bits & (1 << k) != 0 {
-                p.border
-            } else {
-                finish_nearest(p, t, xs[k], ys[k])
-            };
-        }
+        store(
+            &mut b.idx[0],
+            wrap_index8(texel_pos8(fx, nx, 0).0, p.size[0], WRAP_U),
+        );
+        store(
+            &mut b.idx[2],
+            wrap_index8(texel_pos8(fy, ny, 0).0, p.size[1], WRAP_V),
+        );
         return;
     }
     let (px, fracx) = texel_pos8(fx, nx, FIX_HALF);
     let (py, fracy) = texel_pos8(fy, ny, FIX_HALF);
     let one = splat_i(1);
-    let lanes = [
-        wrap_index8(px, p.size[0], WRAP_U),
+    store(&mut b.idx[0], wrap_index8(px, p.size[0], WRAP_U));
+    store(
+        &mut b.idx[1],
         wrap_index8(_mm256_add_epi32(px, one), p.size[0], WRAP_U),
-        wrap_index8(py, p.size[1], WRAP_V),
+    );
+    store(&mut b.idx[2], wrap_index8(py, p.size[1], WRAP_V));
+    store(
+        &mut b.idx[3],
         wrap_index8(_mm256_add_epi32(py, one), p.size[1], WRAP_V),
-    ];
-    let mut idx = [[0i32; 8]; 4];
-    for (dst, v) in idx.iter_mut().zip(lanes) {
-        _mm256_storeu_si256(dst.as_mut_ptr() as *mut __m256i, v);
-    }
-    let (mut wx, mut wy) = ([0f32; 8], [0f32; 8]);
-    _mm256_storeu_ps(wx.as_mut_ptr(), weight8(fracx, p.weight_bits));
-    _mm256_storeu_ps(wy.as_mut_ptr(), weight8(fracy, p.weight_bits));
+    );
+    _mm256_storeu_ps(b.wx.as_mut_ptr(), weight8(fracx, p.weight_bits));
+    _mm256_storeu_ps(b.wy.as_mut_ptr(), weight8(fracy, p.weight_bits));
+}
+
+/// Asks for the cache lines of a batch's footprint (rows y0 and y1 at x0) ahead of use.
+#[inline(always)]
+unsafe fn prefetch8<T: LoadTexel>(t: &T, b: &Batch, linear: bool) {
     for k in 0..8 {
-        out[k] = if bad_bits & (1 << k) != 0 {
+        let (x, y0) = (b.idx[0][k].max(0), b.idx[2][k].max(0));
+        _mm_prefetch::<_MM_HINT_T0>(t.texel_addr(x, y0) as *const i8);
+        if linear {
+            _mm_prefetch::<_MM_HINT_T0>(t.texel_addr(x, b.idx[3][k].max(0)) as *const i8);
+        }
+    }
+}
+
+/// The texel loads and the blend of a batch, per query, through the scalar path's functions.
+#[inline(always)]
+fn finish8<const FILTER: u32>(p: &Params, t: &impl LoadTexel, b: &Batch, out: &mut [Vec4; 8]) {
+    for k in 0..8 {
+        out[k] = if b.bad & (1 << k) != 0 {
             p.border
+        } else if FILTER == FILTER_NEAREST {
+            finish_nearest(p, t, b.idx[0][k], b.idx[2][k])
         } else {
             let ax = AxisLinear {
-                i0: idx[0][k],
-                i1: idx[1][k],
-                w: wx[k],
+                i0: b.idx[0][k],
+                i1: b.idx[1][k],
+                w: b.wx[k],
             };
             let ay = AxisLinear {
-                i0: idx[2][k],
-                i1: idx[3][k],
-                w: wy[k],
+                i0: b.idx[2][k],
+                i1: b.idx[3][k],
+                w: b.wy[k],
             };
             finish_linear(p, t, ax, ay)
         };
@@ -239,22 +280,39 @@ pub(crate) unsafe fn chunk_avx2<
     o: &mut [f32],
     channels: usize,
 ) {
+    let t = &Sse41(t);
     let whole = q.len() / 8 * 8;
     let mut res = [Vec4::ZERO; 8];
-    for (k, q8) in q[..whole].chunks_exact(8).enumerate() {
-        sample8::<FILTER, WRAP_U, WRAP_V, T>(p, t, q8, &mut res);
+    let write = |k: usize, res: &[Vec4; 8], o: &mut [f32]| {
         if channels == 4 {
-            let o = &mut o[k * 32..k * 32 + 32];
-            for (o, r) in o.chunks_exact_mut(4).zip(&res) {
+            for (o, r) in o[k * 32..k * 32 + 32].chunks_exact_mut(4).zip(res) {
                 o.copy_from_slice(&r.to_array());
             }
         } else {
-            for (o, r) in o[k * 8..k * 8 + 8].iter_mut().zip(&res) {
+            for (o, r) in o[k * 8..k * 8 + 8].iter_mut().zip(res) {
                 *o = r.x;
             }
         }
+    };
+    // Software pipeline: the coordinates of batch k + 1 are computed, and its texels
+    // prefetched, before batch k's texels are loaded and blended.
+    let batches = whole / 8;
+    let (mut cur, mut next) = (Batch::default(), Batch::default());
+    if batches > 0 {
+        coords8::<FILTER, WRAP_U, WRAP_V>(p, &q[..8], &mut cur);
     }
-    super::sample2d::chunk::<FILTER, WRAP_U, WRAP_V, T>(
+    for k in 0..batches {
+        if k + 1 < batches {
+            // The query stream too: random texel misses can crowd out the hardware prefetcher.
+            _mm_prefetch::<_MM_HINT_T0>(q.as_ptr().wrapping_add((k + 32) * 8) as *const i8);
+            coords8::<FILTER, WRAP_U, WRAP_V>(p, &q[(k + 1) * 8..(k + 2) * 8], &mut next);
+            prefetch8(t, &next, FILTER == FILTER_LINEAR);
+        }
+        finish8::<FILTER>(p, t, &cur, &mut res);
+        write(k, &res, o);
+        std::mem::swap(&mut cur, &mut next);
+    }
+    super::sample2d::chunk::<FILTER, WRAP_U, WRAP_V, _>(
         p,
         t,
         &q[whole..],
