@@ -241,6 +241,10 @@ unsafe fn prefetch8<T: LoadTexel>(t: &T, b: &Batch, linear: bool) {
 
 /// The texel loads and the blend of a batch, per query, through the scalar path's functions.
 #[inline(always)]
+#[expect(
+    clippy::needless_range_loop,
+    reason = "lane k of every array in the batch, as the scalar path does query k"
+)]
 fn finish8<const FILTER: u32>(p: &Params, t: &impl LoadTexel, b: &Batch, out: &mut [Vec4; 8]) {
     for k in 0..8 {
         out[k] = if b.bad & (1 << k) != 0 {
