@@ -685,13 +685,15 @@ fn plot(rows: &[&Row], path: &std::path::Path, title: &str) {
         .x_label_area_size(45)
         .y_label_area_size(70)
         .build_cartesian_2d(
-            (tmin * 0.7..tmax * 1.4).log_scale(),
+            (tmin * 0.7..tmax * 4.0).log_scale(),
             (emin * 0.5..emax * 2.0).log_scale(),
         )
         .unwrap();
     chart
         .configure_mesh()
         .x_desc("throughput, million queries per second (log)")
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0e}"))
         .y_desc("RMS error vs f64 bilinear on float texels (log)")
         .draw()
         .unwrap();
@@ -700,6 +702,13 @@ fn plot(rows: &[&Row], path: &std::path::Path, title: &str) {
         .unwrap()
         .label("Pareto front")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
+    for (name, c) in [("CPU", BLUE), ("GPU, texsample kernel", GREEN), ("GPU, hardware sampler", MAGENTA)] {
+        chart
+            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+            .unwrap()
+            .label(format!("{name} (filled: linear, open: nearest)"))
+            .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
+    }
     let color = |r: &Row| {
         if r.variant.starts_with("cpu") {
             BLUE
@@ -721,7 +730,7 @@ fn plot(rows: &[&Row], path: &std::path::Path, title: &str) {
             .unwrap();
         let on_front = front.iter().any(|(ft, fe)| ft == t && fe == e);
         if on_front {
-            let label = format!("{} {} {} {}", r.filter, r.storage, r.wrap, r.variant);
+            let label = format!("{} {} {}, {}", r.filter, r.storage, r.wrap, r.variant);
             chart
                 .draw_series(std::iter::once(Text::new(
                     label,
