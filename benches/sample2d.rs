@@ -702,7 +702,11 @@ fn plot(rows: &[&Row], path: &std::path::Path, title: &str) {
         .unwrap()
         .label("Pareto front")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
-    for (name, c) in [("CPU", BLUE), ("GPU, texsample kernel", GREEN), ("GPU, hardware sampler", MAGENTA)] {
+    for (name, c) in [
+        ("CPU", BLUE),
+        ("GPU, texsample kernel", GREEN),
+        ("GPU, hardware sampler", MAGENTA),
+    ] {
         chart
             .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
             .unwrap()

@@ -129,11 +129,35 @@ enum Chosen {
     Gpu(Box<Gpu>),
 }
 
-fn choose_backend(name: &str) -> Result<Chosen, Error> {
-    match name {
-        "cpu" => Ok(Chosen::Cpu(Cpu::new())),
-        "gpu" => Ok(Chosen::Gpu(Box::new(Gpu::new()?))),
-        "auto" => match Gpu::new() {
+/// `--backend`, parsed before any file is touched.
+#[derive(Clone, Copy)]
+enum BackendChoice {
+    Cpu,
+    Gpu,
+    Auto,
+}
+
+impl std::str::FromStr for BackendChoice {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self, Error> {
+        match s {
+            "cpu" => Ok(BackendChoice::Cpu),
+            "gpu" => Ok(BackendChoice::Gpu),
+            "auto" => Ok(BackendChoice::Auto),
+            other => Err(Error::UnknownName {
+                what: "backend",
+                got: other.to_string(),
+                expected: "cpu, gpu or auto",
+            }),
+        }
+    }
+}
+
+fn choose_backend(choice: BackendChoice) -> Result<Chosen, Error> {
+    match choice {
+        BackendChoice::Cpu => Ok(Chosen::Cpu(Cpu::new())),
+        BackendChoice::Gpu => Ok(Chosen::Gpu(Box::new(Gpu::new()?))),
+        BackendChoice::Auto => match Gpu::new() {
             Ok(g) if !g.adapter().software => Ok(Chosen::Gpu(Box::new(g))),
             Ok(g) => {
                 eprintln!(
@@ -144,11 +168,6 @@ fn choose_backend(name: &str) -> Result<Chosen, Error> {
             }
             Err(_) => Ok(Chosen::Cpu(Cpu::new())),
         },
-        other => Err(Error::UnknownName {
-            what: "backend",
-            got: other.to_string(),
-            expected: "cpu, gpu or auto",
-        }),
     }
 }
 
@@ -178,17 +197,11 @@ fn sample(a: SampleArgs) -> Result<(), Error> {
         ),
     };
     let border = parse_border(&a.border)?;
-    if !matches!(a.backend.as_str(), "cpu" | "gpu" | "auto") {
-        return Err(Error::UnknownName {
-            what: "backend",
-            got: a.backend.clone(),
-            expected: "cpu, gpu or auto",
-        });
-    }
+    let choice: BackendChoice = a.backend.parse()?;
     let sampler = Sampler::new(filter, wu).with_wrap_v(wv).with_border(border);
     let tex = load_texture(&a.texture)?;
     let queries = npy::read_queries_2d(&a.queries)?;
-    let backend = choose_backend(&a.backend)?;
+    let backend = choose_backend(choice)?;
     let (out, secs, name) = match &backend {
         Chosen::Cpu(c) => {
             let (o, s) = run_backend(c, &tex, &sampler, &queries)?;
