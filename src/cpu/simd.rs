@@ -298,23 +298,26 @@ pub(crate) unsafe fn chunk_avx2<
             }
         }
     };
-    // Software pipeline: the coordinates of batch k + 1 are computed, and its texels
+    // Software pipeline: the coordinates of batch k + AHEAD are computed, and its texels
     // prefetched, before batch k's texels are loaded and blended.
+    const AHEAD: usize = 2;
     let batches = whole / 8;
-    let (mut cur, mut next) = (Batch::default(), Batch::default());
-    if batches > 0 {
-        coords8::<FILTER, WRAP_U, WRAP_V>(p, &q[..8], &mut cur);
+    let mut ring: [Batch; AHEAD + 1] = Default::default();
+    for k in 0..batches.min(AHEAD) {
+        coords8::<FILTER, WRAP_U, WRAP_V>(p, &q[k * 8..k * 8 + 8], &mut ring[k]);
+        prefetch8(t, &ring[k], FILTER == FILTER_LINEAR);
     }
     for k in 0..batches {
-        if k + 1 < batches {
+        let ahead = k + AHEAD;
+        if ahead < batches {
             // The query stream too: random texel misses can crowd out the hardware prefetcher.
             _mm_prefetch::<_MM_HINT_T0>(q.as_ptr().wrapping_add((k + 32) * 8) as *const i8);
-            coords8::<FILTER, WRAP_U, WRAP_V>(p, &q[(k + 1) * 8..(k + 2) * 8], &mut next);
-            prefetch8(t, &next, FILTER == FILTER_LINEAR);
+            let b = &mut ring[ahead % (AHEAD + 1)];
+            coords8::<FILTER, WRAP_U, WRAP_V>(p, &q[ahead * 8..ahead * 8 + 8], b);
+            prefetch8(t, b, FILTER == FILTER_LINEAR);
         }
-        finish8::<FILTER>(p, t, &cur, &mut res);
+        finish8::<FILTER>(p, t, &ring[k % (AHEAD + 1)], &mut res);
         write(k, &res, o);
-        std::mem::swap(&mut cur, &mut next);
     }
     super::sample2d::chunk::<FILTER, WRAP_U, WRAP_V, _>(
         p,
