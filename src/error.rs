@@ -7,32 +7,54 @@ use std::fmt;
 #[derive(Debug, Clone, PartialEq)]
 pub enum Error {
     /// A texture with zero width or height.
-    ZeroSize { width: u32, height: u32 },
+    ZeroSize {
+        /// The width given.
+        width: u32,
+        /// The height given.
+        height: u32,
+    },
     /// Texel data whose length does not match `width * height * channels`.
     DataLength {
+        /// The width given.
         width: u32,
+        /// The height given.
         height: u32,
+        /// Values per texel the constructor expects.
         channels: usize,
+        /// `width * height * channels`.
         expected: usize,
+        /// The length given.
         got: usize,
     },
     /// A texture larger than this library or the device allows.
     TooLarge {
+        /// The width given.
         width: u32,
+        /// The height given.
         height: u32,
+        /// The largest side allowed.
         max: u32,
+        /// Who sets the limit: texsample, or the GPU.
         limit: &'static str,
     },
     /// An output slice whose length does not match the queries.
-    OutputLength { expected: usize, got: usize },
+    OutputLength {
+        /// `queries * channels`.
+        expected: usize,
+        /// The length given.
+        got: usize,
+    },
     /// A texture matrix that is not finite or not affine.
     BadMatrix(String),
     /// A sampler setting out of range.
     BadSampler(String),
     /// A name (wrap mode, filter, backend) that is not known.
     UnknownName {
+        /// What was being named (wrap mode, filter, backend, border color).
         what: &'static str,
+        /// The name given.
         got: String,
+        /// The names that are known.
         expected: &'static str,
     },
     /// No GPU adapter (hardware or software) could be opened.

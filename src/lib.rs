@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! # texsample
 //!
 //! Bulk texture queries: hand it a texture and millions of query points, get the sampled

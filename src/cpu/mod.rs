@@ -1,6 +1,7 @@
 //! The CPU backend: every kernel's WGSL, mirrored operation for operation in f32, run in
 //! parallel over all cores with rayon.
 
+#[doc(hidden)]
 pub mod common;
 pub(crate) mod sample2d;
 mod simd;

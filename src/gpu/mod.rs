@@ -1,5 +1,6 @@
 //! The wgpu backend: device, pipelines, texture upload and chunked dispatch.
 
+#[doc(hidden)]
 pub mod kernels;
 
 use crate::{Error, Format, Sampler, Texture2d};
