@@ -604,20 +604,34 @@ fn mq(n: usize, secs: f64) -> f64 {
     n as f64 / secs / 1e6
 }
 
+/// Bytes one query moves if nothing is reused from a cache: its 8-byte query, its 16-byte
+/// result, and its texel footprint (1 texel for nearest, 4 for linear). Throughput times this,
+/// set against a card's memory bandwidth, says how close a kernel runs to the memory system.
+fn bytes_per_query(r: &Row) -> f64 {
+    let texel = if r.storage == "rgba32float" {
+        16.0
+    } else {
+        4.0
+    };
+    let texels = if r.filter == "nearest" { 1.0 } else { 4.0 };
+    8.0 + 16.0 + texel * texels
+}
+
 fn table(rows: &[Row], header: &str) -> String {
     let mut s = String::new();
     writeln!(s, "{header}\n").unwrap();
-    writeln!(s, "| workload | wrap | filter | storage | variant | clock | Mq/s median | min | max | % stream bound | % gather bound | max err | RMS err | max err vs own f64 |").unwrap();
+    writeln!(s, "| workload | wrap | filter | storage | variant | clock | Mq/s median | min | max | GB/s (uncached bytes) | % stream bound | % gather bound | max err | RMS err | max err vs own f64 |").unwrap();
     writeln!(
         s,
-        "|---|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"
+        "|---|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
     )
     .unwrap();
     for r in rows {
         writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {:.1}% | {:.0}% | {:.2e} | {:.2e} | {:.1e} |",
+            "| {} | {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1}% | {:.0}% | {:.2e} | {:.2e} | {:.1e} |",
             r.workload, r.wrap, r.filter, r.storage, r.variant, r.clock, r.mqps.median, r.mqps.min, r.mqps.max,
+            r.mqps.median * bytes_per_query(r) / 1e3,
             100.0 * r.frac_stream, 100.0 * r.frac_gather, r.err.max, r.err.rms, r.err.own_max
         )
         .unwrap();
@@ -642,10 +656,10 @@ fn json(rows: &[Row], meta: &[(&str, String)]) -> String {
         write!(
             s,
             "    {{\"workload\": \"{}\", \"wrap\": \"{}\", \"filter\": \"{}\", \"storage\": \"{}\", \"variant\": \"{}\", \"clock\": \"{}\", \
-             \"mqps_median\": {}, \"mqps_min\": {}, \"mqps_max\": {}, \"frac_stream_bound\": {}, \"frac_gather_bound\": {}, \
+             \"mqps_median\": {}, \"mqps_min\": {}, \"mqps_max\": {}, \"bytes_per_query\": {}, \"frac_stream_bound\": {}, \"frac_gather_bound\": {}, \
              \"max_err\": {}, \"rms_err\": {}, \"max_err_vs_own_reference\": {}}}",
             r.workload, r.wrap, r.filter, r.storage, r.variant, r.clock, num(r.mqps.median), num(r.mqps.min), num(r.mqps.max),
-            num(r.frac_stream), num(r.frac_gather), num(r.err.max), num(r.err.rms), num(r.err.own_max)
+            num(bytes_per_query(r)), num(r.frac_stream), num(r.frac_gather), num(r.err.max), num(r.err.rms), num(r.err.own_max)
         )
         .unwrap();
         s.push_str(if i + 1 < rows.len() { ",\n" } else { "\n" });
