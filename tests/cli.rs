@@ -48,6 +48,21 @@ fn texsample(args: &[&str]) -> (bool, String, String) {
     )
 }
 
+/// `texsample sample --texture T --queries Q --out O EXTRA...`
+fn sample(texture: &str, queries: &str, out: &str, extra: &[&str]) -> (bool, String, String) {
+    let mut args = vec![
+        "sample",
+        "--texture",
+        texture,
+        "--queries",
+        queries,
+        "--out",
+        out,
+    ];
+    args.extend_from_slice(extra);
+    texsample(&args)
+}
+
 fn queries(d: &Path, n: usize) -> (PathBuf, Vec<f32>) {
     let q: Vec<f32> = common::random_queries(n, -1.0, 2.0, 3)
         .iter()
@@ -66,25 +81,23 @@ fn sample_npy_texture_matches_the_library() {
     write_npy(&d.join("tex.npy"), &[h, w, 4], &tex);
     let (qp, q) = queries(&d, 1000);
     let out = d.join("out.npy");
-    let (ok, _, err) = texsample(&[
-        "sample",
-        "--texture",
+    let (ok, _, err) = sample(
         d.join("tex.npy").to_str().unwrap(),
-        "--queries",
         qp.to_str().unwrap(),
-        "--out",
         out.to_str().unwrap(),
-        "--filter",
-        "linear",
-        "--wrap-u",
-        "mirror",
-        "--wrap-v",
-        "border",
-        "--border",
-        "0.5,0,0,1",
-        "--backend",
-        "cpu",
-    ]);
+        &[
+            "--filter",
+            "linear",
+            "--wrap-u",
+            "mirror",
+            "--wrap-v",
+            "border",
+            "--border",
+            "0.5,0,0,1",
+            "--backend",
+            "cpu",
+        ],
+    );
     println!("{err}");
     assert!(ok, "{err}");
     assert!(
@@ -115,32 +128,22 @@ fn sample_png_and_single_channel() {
     img.save(d.join("t.png")).unwrap();
     let (qp, _) = queries(&d, 64);
     let out = d.join("o.npy");
-    let (ok, _, err) = texsample(&[
-        "sample",
-        "--texture",
+    let (ok, _, err) = sample(
         d.join("t.png").to_str().unwrap(),
-        "--queries",
         qp.to_str().unwrap(),
-        "--out",
         out.to_str().unwrap(),
-        "--filter",
-        "nearest",
-        "--wrap",
-        "clamp",
-    ]);
+        &["--filter", "nearest", "--wrap", "clamp"],
+    );
     assert!(ok, "{err}");
     assert_eq!(read_npy(&out).0, [64, 4]);
     // (H, W, 1) uint8 -> one channel out.
     write_npy(&d.join("g.npy"), &[3, 2, 1], &[0u8, 51, 102, 153, 204, 255]);
-    let (ok, _, err) = texsample(&[
-        "sample",
-        "--texture",
+    let (ok, _, err) = sample(
         d.join("g.npy").to_str().unwrap(),
-        "--queries",
         qp.to_str().unwrap(),
-        "--out",
         out.to_str().unwrap(),
-    ]);
+        &[],
+    );
     assert!(ok, "{err}");
     let (shape, v) = read_npy(&out);
     assert_eq!(shape, [64, 1]);
@@ -164,22 +167,14 @@ fn bad_input_is_one_line_nonzero_exit_and_no_output() {
         out.to_str().unwrap(),
     );
     let p = |n: &str| d.join(n).to_str().unwrap().to_string();
-    let cases: Vec<(Vec<String>, &str)> = vec![
-        (
-            vec!["--wrap".into(), "sideways".into()],
-            "unknown wrap mode 'sideways'",
-        ),
-        (
-            vec!["--filter".into(), "cubic".into()],
-            "unknown filter 'cubic'",
-        ),
-        (vec!["--border".into(), "1,2".into()], "border color"),
-        (vec!["--backend".into(), "tpu".into()], "unknown backend"),
+    let cases: [([&str; 2], &str); 4] = [
+        (["--wrap", "sideways"], "unknown wrap mode 'sideways'"),
+        (["--filter", "cubic"], "unknown filter 'cubic'"),
+        (["--border", "1,2"], "border color"),
+        (["--backend", "tpu"], "unknown backend"),
     ];
     for (extra, msg) in cases {
-        let mut args = vec!["sample", "--texture", t, "--queries", q, "--out", o];
-        args.extend(extra.iter().map(|s| s.as_str()));
-        let (ok, _, err) = texsample(&args);
+        let (ok, _, err) = sample(t, q, o, &extra);
         println!("{err}");
         assert!(
             !ok && err.contains(msg) && err.trim().lines().count() == 1,
@@ -194,15 +189,7 @@ fn bad_input_is_one_line_nonzero_exit_and_no_output() {
         (p("junk.png"), q.to_string(), "cannot read"),
         (p("missing.npy"), q.to_string(), "cannot open"),
     ] {
-        let (ok, _, err) = texsample(&[
-            "sample",
-            "--texture",
-            &texture,
-            "--queries",
-            &queries,
-            "--out",
-            o,
-        ]);
+        let (ok, _, err) = sample(&texture, &queries, o, &[]);
         println!("{err}");
         assert!(
             !ok && err.contains(msg) && err.trim().lines().count() == 1,
@@ -211,17 +198,7 @@ fn bad_input_is_one_line_nonzero_exit_and_no_output() {
         assert!(!out.exists());
     }
     // Unwritable output: an error, and no stray temporary file.
-    let (ok, _, err) = texsample(&[
-        "sample",
-        "--texture",
-        t,
-        "--queries",
-        q,
-        "--out",
-        "/nonexistent-dir/out.npy",
-        "--backend",
-        "cpu",
-    ]);
+    let (ok, _, err) = sample(t, q, "/nonexistent-dir/out.npy", &["--backend", "cpu"]);
     assert!(!ok && err.contains("cannot write"), "{err}");
 }
 
@@ -239,17 +216,12 @@ fn gpu_backend_from_the_command_line() {
     let (qp, _) = queries(&d, 5000);
     let (oc, og) = (d.join("c.npy"), d.join("g.npy"));
     for (backend, out) in [("cpu", &oc), ("gpu", &og)] {
-        let (ok, _, err) = texsample(&[
-            "sample",
-            "--texture",
+        let (ok, _, err) = sample(
             d.join("tex.npy").to_str().unwrap(),
-            "--queries",
             qp.to_str().unwrap(),
-            "--out",
             out.to_str().unwrap(),
-            "--backend",
-            backend,
-        ]);
+            &["--backend", backend],
+        );
         println!("{err}");
         assert!(ok && err.contains(&format!("backend: {backend}")), "{err}");
     }
