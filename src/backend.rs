@@ -26,6 +26,15 @@ pub trait Backend {
     /// The format of a prepared texture.
     fn format_of(tex: &Self::Texture2d) -> Format;
 
+    /// Barycentrics and interpolated uv for every query (see [`crate::barycentric`]).
+    fn barycentric(
+        &self,
+        tris: &[crate::Triangle],
+        viewport: crate::Viewport,
+        queries: &[crate::BaryQuery],
+        interp: crate::Interpolation,
+    ) -> Result<Vec<crate::BaryResult>, Error>;
+
     /// Samples at every query into `out`, which holds `queries.len() * channels` floats
     /// (4 per query, or 1 for [`Format::R32Float`]).
     fn sample_2d_into(
@@ -67,6 +76,16 @@ impl Backend for crate::Gpu {
 
     fn format_of(tex: &crate::GpuTexture2d) -> Format {
         tex.format()
+    }
+
+    fn barycentric(
+        &self,
+        tris: &[crate::Triangle],
+        viewport: crate::Viewport,
+        queries: &[crate::BaryQuery],
+        interp: crate::Interpolation,
+    ) -> Result<Vec<crate::BaryResult>, Error> {
+        crate::Gpu::barycentric(self, tris, viewport, queries, interp)
     }
 
     fn sample_2d_into(

@@ -33,6 +33,7 @@
 //! indices; see [`Sampler`] for the handling of NaN, Inf, subnormal and large coordinates.
 
 mod backend;
+pub mod barycentric;
 pub mod cpu;
 mod error;
 pub mod gpu;
@@ -43,6 +44,9 @@ mod sampler;
 mod texture;
 
 pub use backend::Backend;
+pub use barycentric::{
+    BaryQuery, BaryResult, BaryStatus, Interpolation, Triangle, Vertex, Viewport,
+};
 pub use cpu::Cpu;
 pub use error::Error;
 pub use gpu::{AdapterReport, Gpu, GpuOptions, GpuTexture2d};

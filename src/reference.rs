@@ -106,3 +106,62 @@ pub fn sample_2d_all(tex: &Texture2d, s: &Sampler, queries: &[Vec2]) -> Vec<DVec
     use rayon::prelude::*;
     queries.par_iter().map(|&q| sample_2d(tex, s, q)).collect()
 }
+
+/// Barycentrics in f64: the plain formula (screen-space edge functions, then `l_i / w_i`
+/// normalized), with the same status rules as the kernels. Returns (b, uv, status).
+pub fn barycentric(
+    tris: &[crate::Triangle],
+    vp: crate::Viewport,
+    q: crate::BaryQuery,
+    interp: crate::Interpolation,
+) -> (glam::DVec3, DVec2, crate::BaryStatus) {
+    use crate::BaryStatus as S;
+    use glam::DVec3;
+    let zero = (DVec3::ZERO, DVec2::ZERO);
+    let Some(t) = tris.get(q.tri as usize) else {
+        return (zero.0, zero.1, S::NoTriangle);
+    };
+    if !q.p.is_finite() || t.iter().any(|v| !v.clip.is_finite()) {
+        return (zero.0, zero.1, S::NonFinite);
+    }
+    if t.iter().any(|v| v.clip.w <= 0.0) {
+        return (zero.0, zero.1, S::Behind);
+    }
+    let (w, h) = (vp.width as f64, vp.height as f64);
+    let s: Vec<DVec2> = t
+        .iter()
+        .map(|v| {
+            let c = v.clip.as_dvec4();
+            DVec2::new((c.x / c.w + 1.0) / 2.0 * w, (1.0 - c.y / c.w) / 2.0 * h)
+        })
+        .collect();
+    let p = q.p.as_dvec2();
+    let cross = |a: DVec2, b: DVec2, c: DVec2| (b - a).perp_dot(c - a);
+    let area = cross(s[0], s[1], s[2]);
+    if area == 0.0 {
+        return (zero.0, zero.1, S::Degenerate);
+    }
+    let l = DVec3::new(
+        cross(s[1], s[2], p),
+        cross(s[2], s[0], p),
+        cross(s[0], s[1], p),
+    ) / area;
+    let b = match interp {
+        crate::Interpolation::Affine => l,
+        crate::Interpolation::Perspective => {
+            let r = l / DVec3::new(t[0].clip.w as f64, t[1].clip.w as f64, t[2].clip.w as f64);
+            let sum = r.x + r.y + r.z;
+            if sum <= 0.0 {
+                return (zero.0, zero.1, S::Behind);
+            }
+            r / sum
+        }
+    };
+    let uv = t[0].uv.as_dvec2() * b.x + t[1].uv.as_dvec2() * b.y + t[2].uv.as_dvec2() * b.z;
+    let status = if l.min_element() >= 0.0 {
+        S::Inside
+    } else {
+        S::Outside
+    };
+    (b, uv, status)
+}

@@ -21,7 +21,7 @@ fn parse(name: &str, src: &str) -> naga::Module {
 #[test]
 fn every_kernel_validates() {
     let sources = kernels::all_sources();
-    assert_eq!(sources.len(), Format::ALL.len() + 1);
+    assert_eq!(sources.len(), Format::ALL.len() + 2); // + probe_common, barycentric
     for (name, src) in &sources {
         let m = parse(name, src);
         let entry: Vec<_> = m.entry_points.iter().map(|e| e.name.as_str()).collect();
@@ -133,6 +133,43 @@ fn uniform_structs_match_rust() {
             &Sample2dUniforms::layout(),
             std::mem::size_of::<Sample2dUniforms>(),
         );
+    }
+    let b = parse("barycentric", &kernels::barycentric_source());
+    check_layout(
+        &b,
+        "Vertex",
+        &kernels::GpuVertex::layout(),
+        std::mem::size_of::<kernels::GpuVertex>(),
+    );
+    check_layout(
+        &b,
+        "Query",
+        &kernels::GpuBaryQuery::layout(),
+        std::mem::size_of::<kernels::GpuBaryQuery>(),
+    );
+    check_layout(
+        &b,
+        "Result",
+        &kernels::GpuBaryResult::layout(),
+        std::mem::size_of::<kernels::GpuBaryResult>(),
+    );
+    check_layout(
+        &b,
+        "BaryParams",
+        &kernels::BaryUniforms::layout(),
+        std::mem::size_of::<kernels::BaryUniforms>(),
+    );
+    use texsample::BaryStatus as S;
+    for (name, st) in [
+        ("BARY_INSIDE", S::Inside),
+        ("BARY_OUTSIDE", S::Outside),
+        ("BARY_DEGENERATE", S::Degenerate),
+        ("BARY_BEHIND", S::Behind),
+        ("BARY_NONFINITE", S::NonFinite),
+        ("BARY_NO_TRIANGLE", S::NoTriangle),
+    ] {
+        assert_eq!(const_value(&b, name), st as u32 as f64, "{name}");
+        assert_eq!(S::from_code(st as u32), st);
     }
     let p = parse("probe_common", &kernels::probe_common_source());
     check_layout(

@@ -1,6 +1,7 @@
 //! The CPU backend: every kernel's WGSL, mirrored operation for operation in f32, run in
 //! parallel over all cores with rayon.
 
+pub(crate) mod barycentric;
 #[doc(hidden)]
 pub mod common;
 pub(crate) mod sample2d;
@@ -90,6 +91,17 @@ impl crate::Backend for Cpu {
 
     fn format_of(tex: &Texture2d) -> crate::Format {
         tex.format()
+    }
+
+    fn barycentric(
+        &self,
+        tris: &[crate::Triangle],
+        viewport: crate::Viewport,
+        queries: &[crate::BaryQuery],
+        interp: crate::Interpolation,
+    ) -> Result<Vec<crate::BaryResult>, Error> {
+        crate::barycentric::check_viewport(viewport)?;
+        Ok(self.install(|| barycentric::barycentric_all(tris, viewport, queries, interp)))
     }
 
     fn sample_2d_into(

@@ -9,6 +9,8 @@ use bytemuck::{Pod, Zeroable};
 pub const COMMON_WGSL: &str = include_str!("../../kernels/common.wgsl");
 /// Bulk 2D lookup.
 pub const SAMPLE2D_WGSL: &str = include_str!("../../kernels/sample2d.wgsl");
+/// Barycentrics and interpolated uv.
+pub const BARYCENTRIC_WGSL: &str = include_str!("../../kernels/barycentric.wgsl");
 /// Test probe of every function in `common.wgsl`.
 pub const PROBE_COMMON_WGSL: &str = include_str!("../../kernels/probe_common.wgsl");
 
@@ -67,6 +69,11 @@ pub fn probe_common_source() -> String {
     format!("{COMMON_WGSL}\n{PROBE_COMMON_WGSL}")
 }
 
+/// The full WGSL of the barycentric kernel.
+pub fn barycentric_source() -> String {
+    format!("{COMMON_WGSL}\n{BARYCENTRIC_WGSL}")
+}
+
 /// Every module this crate builds, by name, for validation without an adapter.
 pub fn all_sources() -> Vec<(String, String)> {
     let mut v: Vec<(String, String)> = Format::ALL
@@ -74,6 +81,7 @@ pub fn all_sources() -> Vec<(String, String)> {
         .map(|f| (format!("sample2d/{}", f.name()), sample2d_source(*f)))
         .collect();
     v.push(("probe_common".into(), probe_common_source()));
+    v.push(("barycentric".into(), barycentric_source()));
     v
 }
 
@@ -184,3 +192,55 @@ impl ProbeInput {
 
 /// u32 outputs per probe input (`PROBE_OUTPUTS` in the WGSL).
 pub const PROBE_OUTPUTS: usize = 20;
+
+/// `Vertex` of `barycentric.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, Default)]
+pub struct GpuVertex {
+    pub clip: [f32; 4],
+    pub uv: [f32; 2],
+    pub pad: [f32; 2],
+}
+
+/// `Query` of `barycentric.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, Default)]
+pub struct GpuBaryQuery {
+    pub p: [f32; 2],
+    pub tri: u32,
+    pub pad: u32,
+}
+
+/// `Result` of `barycentric.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, Default)]
+pub struct GpuBaryResult {
+    pub b: [f32; 3],
+    pub status: u32,
+    pub uv: [f32; 2],
+    pub pad: [f32; 2],
+}
+
+/// `BaryParams` of `barycentric.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, Default)]
+pub struct BaryUniforms {
+    pub viewport: [f32; 2],
+    pub triangles: u32,
+    pub pad: u32,
+}
+
+macro_rules! layout_of {
+    ($t:ty, $($f:ident),*) => {
+        impl $t {
+            /// Field names and byte offsets, in declaration order, to compare with the WGSL struct.
+            pub fn layout() -> Vec<(&'static str, usize)> {
+                vec![$((stringify!($f), std::mem::offset_of!($t, $f))),*]
+            }
+        }
+    };
+}
+layout_of!(GpuVertex, clip, uv, pad);
+layout_of!(GpuBaryQuery, p, tri, pad);
+layout_of!(GpuBaryResult, b, status, uv, pad);
+layout_of!(BaryUniforms, viewport, triangles, pad);

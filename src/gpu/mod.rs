@@ -114,6 +114,7 @@ pub struct Gpu {
     context: u64,
     modules: Mutex<HashMap<Format, wgpu::ShaderModule>>,
     pipelines: Mutex<HashMap<Sample2dKey, wgpu::ComputePipeline>>,
+    bary_pipelines: Mutex<HashMap<crate::Interpolation, wgpu::ComputePipeline>>,
     slots: Mutex<Vec<Slot>>,
     errors: Arc<Mutex<Vec<String>>>,
 }
@@ -208,6 +209,7 @@ impl Gpu {
             context: NEXT_CONTEXT.fetch_add(1, Ordering::Relaxed),
             modules: Mutex::default(),
             pipelines: Mutex::default(),
+            bary_pipelines: Mutex::default(),
             slots: Mutex::default(),
             errors,
         })
@@ -698,6 +700,217 @@ impl Gpu {
         result
     }
 
+    fn bary_pipeline(&self, interp: crate::Interpolation) -> Result<wgpu::ComputePipeline, Error> {
+        if let Some(p) = self.bary_pipelines.lock().unwrap().get(&interp) {
+            return Ok(p.clone());
+        }
+        let module = self.compile_module("barycentric", kernels::barycentric_source())?;
+        let persp = if interp == crate::Interpolation::Perspective {
+            1.0
+        } else {
+            0.0
+        };
+        let p = self.compile_pipeline("barycentric", &module, &[("PERSPECTIVE", persp)])?;
+        self.bary_pipelines
+            .lock()
+            .unwrap()
+            .insert(interp, p.clone());
+        Ok(p)
+    }
+
+    /// Records barycentrics for `count` queries on caller-owned buffers: `vertices` holds
+    /// `triangles * 3` [`kernels::GpuVertex`], `queries` `count` [`kernels::GpuBaryQuery`];
+    /// `results` receives `count` [`kernels::GpuBaryResult`] and `uvs` the interpolated uv packed
+    /// as `vec2<f32>`, the layout [`Gpu::record_sample_2d`] reads as queries, so a lookup can
+    /// follow in the same submission. All four need `STORAGE` usage.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record_barycentric(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        vertices: &wgpu::Buffer,
+        triangles: u32,
+        viewport: crate::Viewport,
+        interp: crate::Interpolation,
+        queries: &wgpu::Buffer,
+        results: &wgpu::Buffer,
+        uvs: &wgpu::Buffer,
+        count: u64,
+    ) -> Result<(), Error> {
+        crate::barycentric::check_viewport(viewport)?;
+        let vbytes = triangles.max(1) as u64 * 3 * std::mem::size_of::<kernels::GpuVertex>() as u64;
+        if vbytes > self.max_binding_bytes || vertices.size() < vbytes {
+            return Err(Error::Gpu(format!(
+                "{triangles} triangles need a vertex buffer of {vbytes} bytes, at most {} (the binding limit); the buffer has {}",
+                self.max_binding_bytes,
+                vertices.size()
+            )));
+        }
+        let sizes = [
+            (queries, 16u64, "query"),
+            (results, 32, "result"),
+            (uvs, 8, "uv"),
+        ];
+        for (b, stride, what) in sizes {
+            if b.size() < count * stride || !b.usage().contains(wgpu::BufferUsages::STORAGE) {
+                return Err(Error::Gpu(format!(
+                    "the {what} buffer needs STORAGE usage and {} bytes for {count} queries (has {})",
+                    count * stride,
+                    b.size()
+                )));
+            }
+        }
+        if count == 0 {
+            return Ok(());
+        }
+        let pipeline = self.bary_pipeline(interp)?;
+        let u = kernels::BaryUniforms {
+            viewport: [viewport.width, viewport.height],
+            triangles,
+            pad: 0,
+        };
+        let uniforms = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("barycentric params"),
+                contents: bytemuck::bytes_of(&u),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+        let chunk = {
+            let by_binding = self.max_binding_bytes / 32;
+            let by_dispatch = self.max_workgroups as u64 * WORKGROUP_SIZE as u64;
+            (by_binding.min(by_dispatch) / 64 * 64).max(64)
+        };
+        let layout = pipeline.get_bind_group_layout(0);
+        let mut groups = Vec::new();
+        let mut start = 0u64;
+        while start < count {
+            let n = chunk.min(count - start);
+            groups.push((
+                self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("barycentric chunk"),
+                    layout: &layout,
+                    entries: &[
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: uniforms.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: range(vertices, 0, vbytes),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 2,
+                            resource: range(queries, start * 16, n * 16),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 3,
+                            resource: range(results, start * 32, n * 32),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 4,
+                            resource: range(uvs, start * 8, n * 8),
+                        },
+                    ],
+                }),
+                n,
+            ));
+            start += n;
+        }
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("barycentric"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(&pipeline);
+        for (bg, n) in &groups {
+            pass.set_bind_group(0, bg, &[]);
+            pass.dispatch_workgroups(n.div_ceil(WORKGROUP_SIZE as u64) as u32, 1, 1);
+        }
+        drop(pass);
+        self.take_errors()
+    }
+
+    /// Uploads triangles and queries, records [`Gpu::record_barycentric`], reads the results.
+    pub fn barycentric(
+        &self,
+        tris: &[crate::Triangle],
+        viewport: crate::Viewport,
+        queries: &[crate::BaryQuery],
+        interp: crate::Interpolation,
+    ) -> Result<Vec<crate::BaryResult>, Error> {
+        crate::barycentric::check_viewport(viewport)?;
+        if queries.is_empty() {
+            return Ok(Vec::new());
+        }
+        let verts: Vec<kernels::GpuVertex> = tris
+            .iter()
+            .flatten()
+            .map(|v| kernels::GpuVertex {
+                clip: v.clip.to_array(),
+                uv: v.uv.to_array(),
+                pad: [0.0; 2],
+            })
+            .chain(std::iter::repeat_n(
+                kernels::GpuVertex::default(),
+                if tris.is_empty() { 3 } else { 0 },
+            ))
+            .collect();
+        let qs: Vec<kernels::GpuBaryQuery> = queries
+            .iter()
+            .map(|q| kernels::GpuBaryQuery {
+                p: q.p.to_array(),
+                tri: q.tri,
+                pad: 0,
+            })
+            .collect();
+        use wgpu::BufferUsages as U;
+        let init = |label, contents: &[u8]| {
+            self.device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(label),
+                    contents,
+                    usage: U::STORAGE,
+                })
+        };
+        let vb = init("vertices", bytemuck::cast_slice(&verts));
+        let qb = init("bary queries", bytemuck::cast_slice(&qs));
+        let n = queries.len() as u64;
+        let mk = |label, size, usage| {
+            self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let rb = mk("bary results", n * 32, U::STORAGE | U::COPY_SRC);
+        let ub = mk("bary uvs", n * 8, U::STORAGE);
+        let read = mk("bary readback", n * 32, U::MAP_READ | U::COPY_DST);
+        let mut enc = self.device.create_command_encoder(&Default::default());
+        self.record_barycentric(
+            &mut enc,
+            &vb,
+            tris.len() as u32,
+            viewport,
+            interp,
+            &qb,
+            &rb,
+            &ub,
+            n,
+        )?;
+        enc.copy_buffer_to_buffer(&rb, 0, &read, 0, n * 32);
+        self.queue.submit([enc.finish()]);
+        let words = self.read_buffer(&read)?;
+        let raw: &[kernels::GpuBaryResult] = bytemuck::cast_slice(&words);
+        Ok(raw
+            .iter()
+            .map(|r| crate::BaryResult {
+                b: glam::Vec3::from_array(r.b),
+                uv: glam::Vec2::from_array(r.uv),
+                status: crate::BaryStatus::from_code(r.status),
+            })
+            .collect())
+    }
+
     /// Runs the common-math probe (tests only).
     #[doc(hidden)]
     pub fn run_probe(&self, inputs: &[kernels::ProbeInput]) -> Result<Vec<u32>, Error> {
@@ -773,4 +986,13 @@ impl Gpu {
         self.take_errors()?;
         Ok(v)
     }
+}
+
+/// A byte range of a buffer, as a binding.
+fn range(b: &wgpu::Buffer, offset: u64, size: u64) -> wgpu::BindingResource<'_> {
+    wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+        buffer: b,
+        offset,
+        size: wgpu::BufferSize::new(size),
+    })
 }
