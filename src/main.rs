@@ -51,6 +51,28 @@ struct SampleArgs {
     backend: String,
 }
 
+#[derive(clap::Args)]
+struct BaryArgs {
+    /// Triangles: .npy (M, 3, 6) float32.
+    #[arg(long, value_name = "T.npy")]
+    triangles: PathBuf,
+    /// Queries: .npy (N, 3) float32 (pixel x, pixel y, triangle index).
+    #[arg(long, value_name = "Q.npy")]
+    queries: PathBuf,
+    /// Framebuffer size in pixels.
+    #[arg(long, value_name = "W,H")]
+    viewport: String,
+    /// Output: .npy (N, 7) float32.
+    #[arg(long, value_name = "OUT.npy")]
+    out: PathBuf,
+    /// Screen-linear interpolation instead of perspective-correct.
+    #[arg(long)]
+    affine: bool,
+    /// cpu, gpu, or auto (a hardware GPU if there is one, else the CPU).
+    #[arg(long, default_value = "auto")]
+    backend: String,
+}
+
 #[derive(Subcommand)]
 enum Cmd {
     /// Sample a 2D texture at (u, v) queries.
@@ -58,6 +80,15 @@ enum Cmd {
     /// IMG: png, jpg, hdr or exr file, or a .npy (H, W, C) float32/uint8 array with C in {1, 4}.
     /// Q.npy: (N, 2) float32 (u, v). OUT.npy: (N, 4) float32, or (N, 1) for one channel.
     Sample(SampleArgs),
+    /// Perspective-correct (or affine) barycentrics and interpolated uv for pixels.
+    ///
+    /// T.npy: (M, 3, 6) float32, per vertex clip-space x, y, z, w, then u, v.
+    /// Q.npy: (N, 3) float32: pixel x, pixel y (y down), triangle index (a whole number).
+    /// Clip space maps to pixels as WebGPU does: px = (x/w + 1)/2 W, py = (1 - y/w)/2 H.
+    /// OUT.npy: (N, 7) float32: b0, b1, b2, u, v, valid (1 inside, 0 not), reason
+    /// (0 inside, 1 outside: extrapolated values, 2 degenerate triangle, 3 behind the eye,
+    /// 4 NaN/Inf input, 5 no such triangle; 2 to 5 come with zeros).
+    Barycentric(BaryArgs),
     /// Make a texture and queries in memory, sample on both backends, write a PNG of the
     /// result, print each backend's throughput and their largest difference.
     Demo {
@@ -86,6 +117,7 @@ fn main() -> ExitCode {
         None => demo(Path::new("texsample-demo.png"), 1024),
         Some(Cmd::Demo { out, side }) => demo(&out, side),
         Some(Cmd::Sample(args)) => sample(args),
+        Some(Cmd::Barycentric(args)) => barycentric(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -335,5 +367,117 @@ fn demo(out_path: &Path, side: u32) -> Result<(), Error> {
     img.save(out_path)
         .map_err(|e| Error::Io(format!("cannot write '{}': {e}", out_path.display())))?;
     println!("  wrote {}", out_path.display());
+    Ok(())
+}
+
+fn parse_viewport(s: &str) -> Result<texsample::Viewport, Error> {
+    let bad = || Error::UnknownName {
+        what: "viewport",
+        got: s.to_string(),
+        expected: "W,H in pixels, e.g. 1920,1080",
+    };
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| bad())?;
+    match v[..] {
+        [w, h] if w.is_finite() && h.is_finite() && w > 0.0 && h > 0.0 => Ok(texsample::Viewport {
+            width: w,
+            height: h,
+        }),
+        _ => Err(bad()),
+    }
+}
+
+fn barycentric(a: BaryArgs) -> Result<(), Error> {
+    use texsample::{BaryQuery, Interpolation, Vertex};
+    let t0 = Instant::now();
+    let viewport = parse_viewport(&a.viewport)?;
+    let choice: BackendChoice = a.backend.parse()?;
+    let interp = if a.affine {
+        Interpolation::Affine
+    } else {
+        Interpolation::Perspective
+    };
+    let (_, t) = npy::read_f32(
+        &a.triangles,
+        "triangles",
+        |s| s.len() == 3 && s[1] == 3 && s[2] == 6,
+        "an (M, 3, 6) float32 array: per vertex x, y, z, w, u, v",
+    )?;
+    let (_, q) = npy::read_f32(
+        &a.queries,
+        "queries",
+        |s| s.len() == 2 && s[1] == 3,
+        "an (N, 3) float32 array: pixel x, pixel y, triangle index",
+    )?;
+    let tris: Vec<texsample::Triangle> = t
+        .chunks_exact(18)
+        .map(|c| {
+            [0, 1, 2].map(|k| {
+                let v = &c[k * 6..k * 6 + 6];
+                Vertex {
+                    clip: Vec4::from_slice(&v[..4]),
+                    uv: Vec2::new(v[4], v[5]),
+                }
+            })
+        })
+        .collect();
+    // A triangle index that is not a whole number in range reads as "no such triangle".
+    let queries: Vec<BaryQuery> = q
+        .chunks_exact(3)
+        .map(|c| {
+            let i = c[2];
+            let tri = if i >= 0.0 && i.fract() == 0.0 && i < u32::MAX as f32 {
+                i as u32
+            } else {
+                u32::MAX
+            };
+            BaryQuery {
+                p: Vec2::new(c[0], c[1]),
+                tri,
+            }
+        })
+        .collect();
+    let backend = choose_backend(choice)?;
+    let t1 = Instant::now();
+    let (res, name) = match backend {
+        Chosen::Cpu(c) => (
+            c.barycentric(&tris, viewport, &queries, interp)?,
+            c.describe(),
+        ),
+        Chosen::Gpu(g) => (
+            g.barycentric(&tris, viewport, &queries, interp)?,
+            g.describe(),
+        ),
+    };
+    let secs = t1.elapsed().as_secs_f64();
+    let out: Vec<f32> = res
+        .iter()
+        .flat_map(|r| {
+            [
+                r.b.x,
+                r.b.y,
+                r.b.z,
+                r.uv.x,
+                r.uv.y,
+                r.valid() as u32 as f32,
+                r.status as u32 as f32,
+            ]
+        })
+        .collect();
+    npy::write_f32(&a.out, &out, 7)?;
+    eprintln!("backend: {name}");
+    eprintln!(
+        "triangles: M = {}; queries: N = {}; {interp:?}",
+        tris.len(),
+        queries.len()
+    );
+    eprintln!(
+        "computing: {secs:.6} s ({:.1} M queries/s); total: {:.6} s",
+        queries.len() as f64 / secs / 1e6,
+        t0.elapsed().as_secs_f64()
+    );
     Ok(())
 }

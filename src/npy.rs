@@ -131,3 +131,36 @@ pub fn write_f32(path: &Path, data: &[f32], cols: usize) -> Result<(), Error> {
         Error::Io(format!("cannot write '{}': {e}", path.display()))
     })
 }
+
+/// Reads a C-ordered float32 array whose shape passes `shape_ok`; `expected` names the shape in
+/// the error message.
+pub fn read_f32(
+    path: &Path,
+    what: &str,
+    shape_ok: impl Fn(&[u64]) -> bool,
+    expected: &str,
+) -> Result<(Vec<u64>, Vec<f32>), Error> {
+    let npy = open(path)?;
+    let shape = npy.shape().to_vec();
+    if !shape_ok(&shape) {
+        return Err(Error::Npy(format!(
+            "{what} '{}' have shape {shape:?}: give {expected}",
+            path.display()
+        )));
+    }
+    if !is_dtype(&npy, "f4") {
+        return Err(Error::Npy(format!(
+            "{what} '{}' have dtype {}: give float32 (np.float32)",
+            path.display(),
+            dtype_name(&npy)
+        )));
+    }
+    if npy.order() != npyz::Order::C {
+        return Err(Error::Npy(format!(
+            "{what} '{}' are in Fortran order: save them C-contiguous",
+            path.display()
+        )));
+    }
+    let v: Vec<f32> = npy.into_vec().map_err(|e| read_err(path, e))?;
+    Ok((shape, v))
+}

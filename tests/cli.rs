@@ -246,3 +246,69 @@ fn demo_runs_and_writes_a_png() {
     let img = image::open(&png).unwrap();
     assert_eq!((img.width(), img.height()), (128, 128));
 }
+
+#[test]
+fn barycentric_from_the_command_line() {
+    let d = dir("bary");
+    // One triangle in clip space (w = 1, 2, 4) and one that is behind the eye.
+    #[rustfmt::skip]
+    let t: Vec<f32> = vec![
+        -0.5, -0.5, 0.5, 1.0, 0.0, 0.0,   1.0, -1.0, 1.0, 2.0, 1.0, 0.0,   0.0, 2.0, 2.0, 4.0, 0.0, 1.0,
+        -0.5, -0.5, 0.5, -1.0, 0.0, 0.0,  1.0, -1.0, 1.0, 2.0, 1.0, 0.0,   0.0, 2.0, 2.0, 4.0, 0.0, 1.0,
+    ];
+    write_npy(&d.join("t.npy"), &[2, 3, 6], &t);
+    let q: Vec<f32> = vec![
+        100.0, 60.0, 0.0, 0.0, 0.0, 0.0, 100.0, 60.0, 1.0, 100.0, 60.0, 7.0, 100.0, 60.0, 0.5,
+    ];
+    write_npy(&d.join("q.npy"), &[5, 3], &q);
+    let out = d.join("o.npy");
+    let (tp, qp, op) = (d.join("t.npy"), d.join("q.npy"), out.clone());
+    let args = |extra: &[&str]| {
+        let mut a = vec![
+            "barycentric",
+            "--triangles",
+            tp.to_str().unwrap(),
+            "--queries",
+            qp.to_str().unwrap(),
+            "--out",
+            op.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        texsample(&a)
+    };
+    let (ok, _, err) = args(&["--viewport", "200,120", "--backend", "cpu"]);
+    println!("{err}");
+    assert!(ok && err.contains("N = 5"), "{err}");
+    let (shape, v) = read_npy(&out);
+    assert_eq!(shape, [5, 7]);
+    let rows: Vec<&[f32]> = v.chunks(7).collect();
+    // Pixel (100, 60) is the center of a 200x120 viewport, inside triangle 0.
+    assert_eq!((rows[0][5], rows[0][6]), (1.0, 0.0));
+    assert!((rows[0][0] + rows[0][1] + rows[0][2] - 1.0).abs() < 1e-5);
+    assert_eq!((rows[1][5], rows[1][6]), (0.0, 1.0)); // outside
+    assert_eq!(rows[2][6], 3.0); // behind the eye
+    assert_eq!(rows[3][6], 5.0); // no triangle 7
+    assert_eq!(rows[4][6], 5.0); // 0.5 is no index
+                                 // Affine differs from perspective inside this triangle (w varies).
+    let (ok, _, err) = args(&["--viewport", "200,120", "--affine", "--backend", "cpu"]);
+    assert!(ok, "{err}");
+    let (_, a) = read_npy(&out);
+    assert!((a[0] - v[0]).abs() > 1e-3);
+    // Bad input: one line, non-zero exit, no output.
+    std::fs::remove_file(&out).unwrap();
+    for (extra, msg) in [
+        (["--viewport", "200"], "viewport"),
+        (["--viewport", "0,10"], "viewport"),
+    ] {
+        let (ok, _, err) = args(&extra);
+        assert!(
+            !ok && err.contains(msg) && err.trim().lines().count() == 1,
+            "{err}"
+        );
+        assert!(!out.exists());
+    }
+    write_npy(&d.join("t.npy"), &[2, 18], &t);
+    let (ok, _, err) = args(&["--viewport", "200,120"]);
+    assert!(!ok && err.contains("(M, 3, 6)"), "{err}");
+    assert!(!out.exists());
+}
