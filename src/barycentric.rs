@@ -9,6 +9,23 @@
 //! variant returns `l`; the perspective-correct one interpolates `l_i / w_i` and divides by its
 //! sum (the lecture's ratio of two functions linear in screen space).
 //!
+//! ```
+//! use glam::{Vec2, Vec4};
+//! use texsample::{Backend, BaryQuery, BaryStatus, Cpu, Interpolation, Vertex, Viewport};
+//! // A triangle covering the lower left of a 100x100 viewport, its vertices at w = 1, 2, 4.
+//! let v = |x: f32, y: f32, w: f32, uv: Vec2| Vertex { clip: Vec4::new(x * w, y * w, 0.0, w), uv };
+//! let tri = [v(-1.0, -1.0, 1.0, Vec2::ZERO), v(1.0, -1.0, 2.0, Vec2::X), v(-1.0, 1.0, 4.0, Vec2::Y)];
+//! let vp = Viewport { width: 100.0, height: 100.0 };
+//! let q = [(25.0, 75.0), (70.0, 50.0), (90.0, 10.0)].map(|(x, y)| BaryQuery { p: Vec2::new(x, y), tri: 0 });
+//! let r = Cpu::new().barycentric(&[tri], vp, &q, Interpolation::Perspective)?;
+//! assert_eq!(r[0].status, BaryStatus::Inside);
+//! assert_eq!(r[1].status, BaryStatus::Outside); // extrapolated weights
+//! assert_eq!(r[2].status, BaryStatus::Behind); // the triangle's plane there is behind the eye
+//! // Screen-space weights are (1/2, 1/4, 1/4); weighted by 1/w: (1/2, 1/8, 1/16), normalized.
+//! assert!((r[0].b - glam::Vec3::new(8.0, 2.0, 1.0) / 11.0).abs().max_element() < 1e-6);
+//! # Ok::<(), texsample::Error>(())
+//! ```
+//!
 //! # The trade: how wrong is affine?
 //! Along a span whose ends have clip w values `w0` and `w1 = rho * w0`, a point at screen
 //! parameter `s` has the perspective-correct parameter `t(s) = s / (rho - (rho - 1) s)`. The
