@@ -153,3 +153,63 @@ fn unpack_rgba8(p: u32) -> vec4<f32> {
 fn bilerp(c00: vec4<f32>, c10: vec4<f32>, c01: vec4<f32>, c11: vec4<f32>, a: f32, b: f32) -> vec4<f32> {
     return c00 * ((1.0f - a) * (1.0f - b)) + c01 * ((1.0f - a) * b) + c10 * (a * (1.0f - b)) + c11 * (a * b);
 }
+
+// Cube-map face selection, per the Vulkan specification's table (face order +X, -X, +Y, -Y,
+// +Z, -Z; s = (sc / |ma| + 1) / 2, t = (tc / |ma| + 1) / 2). Ties go to z over y over x, as the
+// specification recommends and D3D requires; a zero component counts as positive (after the
+// flush, -0.0 is +0.0). The zero vector and any NaN or Inf component give CUBE_NONE, s = t = 0.5.
+// Directions need no normalization.
+const CUBE_NONE: u32 = 6u;
+
+struct CubeCoord {
+    face: u32,
+    s: f32,
+    t: f32,
+}
+
+fn cube_face(d_in: vec3<f32>) -> CubeCoord {
+    let d = vec3<f32>(flush_subnormal(d_in.x), flush_subnormal(d_in.y), flush_subnormal(d_in.z));
+    if (is_nonfinite(d.x) || is_nonfinite(d.y) || is_nonfinite(d.z)) {
+        return CubeCoord(CUBE_NONE, 0.5f, 0.5f);
+    }
+    let a = abs(d);
+    var face = 0u;
+    var sc = 0.0f;
+    var tc = 0.0f;
+    var ma = 0.0f;
+    if (a.z >= a.x && a.z >= a.y) {
+        ma = a.z;
+        if (d.z >= 0.0f) {
+            face = 4u;
+            sc = d.x;
+        } else {
+            face = 5u;
+            sc = -d.x;
+        }
+        tc = -d.y;
+    } else if (a.y >= a.x) {
+        ma = a.y;
+        if (d.y >= 0.0f) {
+            face = 2u;
+            tc = d.z;
+        } else {
+            face = 3u;
+            tc = -d.z;
+        }
+        sc = d.x;
+    } else {
+        ma = a.x;
+        if (d.x >= 0.0f) {
+            face = 0u;
+            sc = -d.z;
+        } else {
+            face = 1u;
+            sc = d.z;
+        }
+        tc = -d.y;
+    }
+    if (ma == 0.0f) {
+        return CubeCoord(CUBE_NONE, 0.5f, 0.5f);
+    }
+    return CubeCoord(face, (sc / ma + 1.0f) * 0.5f, (tc / ma + 1.0f) * 0.5f);
+}

@@ -35,6 +35,9 @@ pub trait Backend {
         interp: crate::Interpolation,
     ) -> Result<Vec<crate::BaryResult>, Error>;
 
+    /// The cube face and face coordinates of every direction (see [`crate::cube`]).
+    fn cube_coords(&self, dirs: &[glam::Vec3]) -> Result<Vec<crate::CubeCoord>, Error>;
+
     /// Samples at every query into `out`, which holds `queries.len() * channels` floats
     /// (4 per query, or 1 for [`Format::R32Float`]).
     fn sample_2d_into(
@@ -86,6 +89,10 @@ impl Backend for crate::Gpu {
         interp: crate::Interpolation,
     ) -> Result<Vec<crate::BaryResult>, Error> {
         crate::Gpu::barycentric(self, tris, viewport, queries, interp)
+    }
+
+    fn cube_coords(&self, dirs: &[glam::Vec3]) -> Result<Vec<crate::CubeCoord>, Error> {
+        crate::Gpu::cube_coords(self, dirs)
     }
 
     fn sample_2d_into(

@@ -35,6 +35,7 @@
 mod backend;
 pub mod barycentric;
 pub mod cpu;
+pub mod cube;
 mod error;
 pub mod gpu;
 #[doc(hidden)]
@@ -48,6 +49,7 @@ pub use barycentric::{
     BaryQuery, BaryResult, BaryStatus, Interpolation, Triangle, Vertex, Viewport,
 };
 pub use cpu::Cpu;
+pub use cube::{CubeCoord, CubeFace};
 pub use error::Error;
 pub use gpu::{AdapterReport, Gpu, GpuOptions, GpuTexture2d};
 pub use sampler::{Filter, Sampler, Wrap};

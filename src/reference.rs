@@ -165,3 +165,43 @@ pub fn barycentric(
     };
     (b, uv, status)
 }
+
+/// Cube face selection in f64, from the Vulkan table with the z-over-y-over-x tie rule; zero or
+/// non-finite directions give `None` and (0.5, 0.5). Subnormal components count as zero, as in
+/// the kernels (a modelling choice, not an approximation).
+pub fn cube_face(d: glam::Vec3) -> (Option<crate::CubeFace>, f64, f64) {
+    use crate::CubeFace as F;
+    if !d.is_finite() {
+        return (None, 0.5, 0.5);
+    }
+    let z = |v: f32| {
+        if v.is_subnormal() || v == 0.0 {
+            0.0
+        } else {
+            v as f64
+        }
+    };
+    let (x, y, zz) = (z(d.x), z(d.y), z(d.z));
+    let (ax, ay, az) = (x.abs(), y.abs(), zz.abs());
+    let (face, sc, tc, ma) = if az >= ax && az >= ay {
+        if zz >= 0.0 {
+            (F::PosZ, x, -y, az)
+        } else {
+            (F::NegZ, -x, -y, az)
+        }
+    } else if ay >= ax {
+        if y >= 0.0 {
+            (F::PosY, x, zz, ay)
+        } else {
+            (F::NegY, x, -zz, ay)
+        }
+    } else if x >= 0.0 {
+        (F::PosX, -zz, -y, ax)
+    } else {
+        (F::NegX, zz, -y, ax)
+    };
+    if ma == 0.0 {
+        return (None, 0.5, 0.5);
+    }
+    (Some(face), (sc / ma + 1.0) / 2.0, (tc / ma + 1.0) / 2.0)
+}

@@ -21,7 +21,7 @@ fn parse(name: &str, src: &str) -> naga::Module {
 #[test]
 fn every_kernel_validates() {
     let sources = kernels::all_sources();
-    assert_eq!(sources.len(), Format::ALL.len() + 2); // + probe_common, barycentric
+    assert_eq!(sources.len(), Format::ALL.len() + 3); // + probe_common, barycentric, cube_face
     for (name, src) in &sources {
         let m = parse(name, src);
         let entry: Vec<_> = m.entry_points.iter().map(|e| e.name.as_str()).collect();
@@ -171,6 +171,19 @@ fn uniform_structs_match_rust() {
         assert_eq!(const_value(&b, name), st as u32 as f64, "{name}");
         assert_eq!(S::from_code(st as u32), st);
     }
+    let c = parse("cube_face", &kernels::cube_face_source());
+    check_layout(
+        &c,
+        "CubeOut",
+        &kernels::GpuCubeCoord::layout(),
+        std::mem::size_of::<kernels::GpuCubeCoord>(),
+    );
+    assert_eq!(const_value(&c, "CUBE_NONE"), common::CUBE_NONE as f64);
+    for (i, f) in texsample::CubeFace::ALL.iter().enumerate() {
+        assert_eq!(*f as u32, i as u32);
+        assert_eq!(texsample::CubeFace::from_layer(i as u32), Some(*f));
+    }
+    assert_eq!(texsample::CubeFace::from_layer(common::CUBE_NONE), None);
     let p = parse("probe_common", &kernels::probe_common_source());
     check_layout(
         &p,

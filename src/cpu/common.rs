@@ -151,3 +151,73 @@ pub fn unpack_rgba8(p: u32) -> Vec4 {
 pub fn bilerp(c00: Vec4, c10: Vec4, c01: Vec4, c11: Vec4, a: f32, b: f32) -> Vec4 {
     c00 * ((1.0 - a) * (1.0 - b)) + c01 * ((1.0 - a) * b) + c10 * (a * (1.0 - b)) + c11 * (a * b)
 }
+
+pub const CUBE_NONE: u32 = 6;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CubeCoord {
+    pub face: u32,
+    pub s: f32,
+    pub t: f32,
+}
+
+#[inline(always)]
+pub fn cube_face(d_in: Vec3) -> CubeCoord {
+    let d = Vec3::new(
+        flush_subnormal(d_in.x),
+        flush_subnormal(d_in.y),
+        flush_subnormal(d_in.z),
+    );
+    if is_nonfinite(d.x) || is_nonfinite(d.y) || is_nonfinite(d.z) {
+        return CubeCoord {
+            face: CUBE_NONE,
+            s: 0.5,
+            t: 0.5,
+        };
+    }
+    let a = d.abs();
+    let (face, sc, tc, ma);
+    if a.z >= a.x && a.z >= a.y {
+        ma = a.z;
+        if d.z >= 0.0 {
+            face = 4;
+            sc = d.x;
+        } else {
+            face = 5;
+            sc = -d.x;
+        }
+        tc = -d.y;
+    } else if a.y >= a.x {
+        ma = a.y;
+        if d.y >= 0.0 {
+            face = 2;
+            tc = d.z;
+        } else {
+            face = 3;
+            tc = -d.z;
+        }
+        sc = d.x;
+    } else {
+        ma = a.x;
+        if d.x >= 0.0 {
+            face = 0;
+            sc = -d.z;
+        } else {
+            face = 1;
+            sc = d.z;
+        }
+        tc = -d.y;
+    }
+    if ma == 0.0 {
+        return CubeCoord {
+            face: CUBE_NONE,
+            s: 0.5,
+            t: 0.5,
+        };
+    }
+    CubeCoord {
+        face,
+        s: (sc / ma + 1.0) * 0.5,
+        t: (tc / ma + 1.0) * 0.5,
+    }
+}

@@ -4,6 +4,7 @@
 pub(crate) mod barycentric;
 #[doc(hidden)]
 pub mod common;
+pub(crate) mod cube;
 pub(crate) mod sample2d;
 mod simd;
 
@@ -102,6 +103,10 @@ impl crate::Backend for Cpu {
     ) -> Result<Vec<crate::BaryResult>, Error> {
         crate::barycentric::check_viewport(viewport)?;
         Ok(self.install(|| barycentric::barycentric_all(tris, viewport, queries, interp)))
+    }
+
+    fn cube_coords(&self, dirs: &[glam::Vec3]) -> Result<Vec<crate::CubeCoord>, Error> {
+        Ok(self.install(|| cube::cube_coords(dirs)))
     }
 
     fn sample_2d_into(

@@ -11,6 +11,8 @@ pub const COMMON_WGSL: &str = include_str!("../../kernels/common.wgsl");
 pub const SAMPLE2D_WGSL: &str = include_str!("../../kernels/sample2d.wgsl");
 /// Barycentrics and interpolated uv.
 pub const BARYCENTRIC_WGSL: &str = include_str!("../../kernels/barycentric.wgsl");
+/// Cube face selection.
+pub const CUBE_FACE_WGSL: &str = include_str!("../../kernels/cube_face.wgsl");
 /// Test probe of every function in `common.wgsl`.
 pub const PROBE_COMMON_WGSL: &str = include_str!("../../kernels/probe_common.wgsl");
 
@@ -74,6 +76,11 @@ pub fn barycentric_source() -> String {
     format!("{COMMON_WGSL}\n{BARYCENTRIC_WGSL}")
 }
 
+/// The full WGSL of the cube face selection kernel.
+pub fn cube_face_source() -> String {
+    format!("{COMMON_WGSL}\n{CUBE_FACE_WGSL}")
+}
+
 /// Every module this crate builds, by name, for validation without an adapter.
 pub fn all_sources() -> Vec<(String, String)> {
     let mut v: Vec<(String, String)> = Format::ALL
@@ -82,6 +89,7 @@ pub fn all_sources() -> Vec<(String, String)> {
         .collect();
     v.push(("probe_common".into(), probe_common_source()));
     v.push(("barycentric".into(), barycentric_source()));
+    v.push(("cube_face".into(), cube_face_source()));
     v
 }
 
@@ -244,3 +252,14 @@ layout_of!(GpuVertex, clip, uv, pad);
 layout_of!(GpuBaryQuery, p, tri, pad);
 layout_of!(GpuBaryResult, b, status, uv, pad);
 layout_of!(BaryUniforms, viewport, triangles, pad);
+
+/// `CubeOut` of `cube_face.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, Default)]
+pub struct GpuCubeCoord {
+    pub face: u32,
+    pub s: f32,
+    pub t: f32,
+    pub pad: u32,
+}
+layout_of!(GpuCubeCoord, face, s, t, pad);

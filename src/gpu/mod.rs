@@ -115,6 +115,7 @@ pub struct Gpu {
     modules: Mutex<HashMap<Format, wgpu::ShaderModule>>,
     pipelines: Mutex<HashMap<Sample2dKey, wgpu::ComputePipeline>>,
     bary_pipelines: Mutex<HashMap<crate::Interpolation, wgpu::ComputePipeline>>,
+    cube_pipeline: Mutex<Option<wgpu::ComputePipeline>>,
     slots: Mutex<Vec<Slot>>,
     errors: Arc<Mutex<Vec<String>>>,
 }
@@ -210,6 +211,7 @@ impl Gpu {
             modules: Mutex::default(),
             pipelines: Mutex::default(),
             bary_pipelines: Mutex::default(),
+            cube_pipeline: Mutex::default(),
             slots: Mutex::default(),
             errors,
         })
@@ -909,6 +911,79 @@ impl Gpu {
                 status: crate::BaryStatus::from_code(r.status),
             })
             .collect())
+    }
+
+    /// The cube face and face coordinates of every direction (see [`crate::cube`]), in chunks
+    /// that fit the binding and dispatch limits.
+    pub fn cube_coords(&self, dirs: &[glam::Vec3]) -> Result<Vec<crate::CubeCoord>, Error> {
+        if dirs.is_empty() {
+            return Ok(Vec::new());
+        }
+        let pipeline = {
+            let mut cache = self.cube_pipeline.lock().unwrap();
+            if cache.is_none() {
+                let module = self.compile_module("cube_face", kernels::cube_face_source())?;
+                *cache = Some(self.compile_pipeline("cube_face", &module, &[])?);
+            }
+            cache.clone().unwrap()
+        };
+        let chunk = (self.max_binding_bytes / 16)
+            .min(self.max_workgroups as u64 * WORKGROUP_SIZE as u64)
+            .max(1) as usize;
+        use wgpu::BufferUsages as U;
+        let mut out = Vec::with_capacity(dirs.len());
+        for part in dirs.chunks(chunk) {
+            let padded: Vec<[f32; 4]> = part.iter().map(|d| [d.x, d.y, d.z, 0.0]).collect();
+            let input = self
+                .device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("cube dirs"),
+                    contents: bytemuck::cast_slice(&padded),
+                    usage: U::STORAGE,
+                });
+            let size = part.len() as u64 * 16;
+            let mk = |label, usage| {
+                self.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(label),
+                    size,
+                    usage,
+                    mapped_at_creation: false,
+                })
+            };
+            let coords = mk("cube coords", U::STORAGE | U::COPY_SRC);
+            let read = mk("cube readback", U::MAP_READ | U::COPY_DST);
+            let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: None,
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: input.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: coords.as_entire_binding(),
+                    },
+                ],
+            });
+            let mut enc = self.device.create_command_encoder(&Default::default());
+            {
+                let mut pass = enc.begin_compute_pass(&Default::default());
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &bg, &[]);
+                pass.dispatch_workgroups((part.len() as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
+            }
+            enc.copy_buffer_to_buffer(&coords, 0, &read, 0, size);
+            self.queue.submit([enc.finish()]);
+            let words = self.read_buffer(&read)?;
+            let raw: &[kernels::GpuCubeCoord] = bytemuck::cast_slice(&words);
+            out.extend(raw.iter().map(|c| crate::CubeCoord {
+                face: crate::CubeFace::from_layer(c.face),
+                s: c.s,
+                t: c.t,
+            }));
+        }
+        Ok(out)
     }
 
     /// Runs the common-math probe (tests only).

@@ -1,0 +1,65 @@
+//! Cube maps: which face a direction looks at, and where on it.
+//!
+//! Face selection follows the Vulkan specification's table (face order +X, -X, +Y, -Y, +Z, -Z;
+//! `sc`, `tc`, `ma` as the specification gives them; `s = (sc/|ma| + 1)/2`,
+//! `t = (tc/|ma| + 1)/2`). Ties between axes of equal magnitude go to z over y over x, as the
+//! specification recommends and D3D requires, on both backends alike; a zero (or -0.0, or
+//! subnormal) component counts as +0.0. The zero vector and any NaN or Inf component give
+//! `face: None` with `s = t = 0.5`. Directions need no normalization: `(2, 0, 0)` and
+//! `(1e-30, 0, 0)` select the same point.
+//!
+//! ```
+//! use glam::Vec3;
+//! use texsample::{Backend, CubeFace, Cpu};
+//! let c = Cpu::new().cube_coords(&[Vec3::new(1.0, 1.0, 1.0), Vec3::new(-3.0, 0.0, 0.0), Vec3::ZERO])?;
+//! assert_eq!((c[0].face, c[0].s, c[0].t), (Some(CubeFace::PosZ), 1.0, 0.0)); // a corner: z wins
+//! assert_eq!((c[1].face, c[1].s, c[1].t), (Some(CubeFace::NegX), 0.5, 0.5)); // the face center
+//! assert_eq!(c[2].face, None); // the zero vector looks nowhere
+//! # Ok::<(), texsample::Error>(())
+//! ```
+
+/// A cube face, in the Vulkan layer order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u32)]
+pub enum CubeFace {
+    /// Layer 0, major axis +x.
+    PosX = 0,
+    /// Layer 1, major axis -x.
+    NegX = 1,
+    /// Layer 2, major axis +y.
+    PosY = 2,
+    /// Layer 3, major axis -y.
+    NegY = 3,
+    /// Layer 4, major axis +z.
+    PosZ = 4,
+    /// Layer 5, major axis -z.
+    NegZ = 5,
+}
+
+impl CubeFace {
+    /// All faces, in layer order.
+    pub const ALL: [CubeFace; 6] = [
+        CubeFace::PosX,
+        CubeFace::NegX,
+        CubeFace::PosY,
+        CubeFace::NegY,
+        CubeFace::PosZ,
+        CubeFace::NegZ,
+    ];
+
+    /// From a layer index; `None` for anything but 0 to 5.
+    pub fn from_layer(i: u32) -> Option<CubeFace> {
+        CubeFace::ALL.get(i as usize).copied()
+    }
+}
+
+/// Where a direction meets the cube.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CubeCoord {
+    /// The face, or `None` for the zero vector and non-finite directions.
+    pub face: Option<CubeFace>,
+    /// Face coordinate along sc, in [0, 1].
+    pub s: f32,
+    /// Face coordinate along tc, in [0, 1].
+    pub t: f32,
+}
