@@ -213,3 +213,40 @@ fn cube_face(d_in: vec3<f32>) -> CubeCoord {
     }
     return CubeCoord(face, (sc / ma + 1.0f) * 0.5f, (tc / ma + 1.0f) * 0.5f);
 }
+
+// v / |v|, scaled by its largest component first so that lengths from 1e-30 to 1e30 neither
+// underflow nor overflow; the zero vector (after the flush) and non-finite vectors give 0.
+fn normalize_safe(v_in: vec3<f32>) -> vec3<f32> {
+    let v = vec3<f32>(flush_subnormal(v_in.x), flush_subnormal(v_in.y), flush_subnormal(v_in.z));
+    if (is_nonfinite(v.x) || is_nonfinite(v.y) || is_nonfinite(v.z)) {
+        return vec3<f32>(0.0f);
+    }
+    let m = max(abs(v.x), max(abs(v.y), abs(v.z)));
+    if (m == 0.0f) {
+        return vec3<f32>(0.0f);
+    }
+    let w = v / m;
+    return w / sqrt(dot(w, w));
+}
+
+// Sphere map, parallel view (the lecture's form): uv = ((1 + nx) / 2, (1 + ny) / 2) for the
+// normalized normal. A zero or non-finite normal gives the map's center (0.5, 0.5).
+fn sphere_uv_parallel(n_in: vec3<f32>) -> vec2<f32> {
+    let n = normalize_safe(n_in);
+    return vec2<f32>((1.0f + n.x) * 0.5f, (1.0f + n.y) * 0.5f);
+}
+
+// Sphere map, view-dependent (OpenGL's GL_SPHERE_MAP): r = v - 2 (n . v) n for the normalized
+// view direction v (eye to point) and normal n, m = 2 sqrt(rx^2 + ry^2 + (rz + 1)^2),
+// uv = (rx / m + 1/2, ry / m + 1/2). Where m = 0 (r = (0, 0, -1): the silhouette of a mirror
+// ball seen head-on), and for zero or non-finite inputs, uv = (0.5, 0.5), as Mesa returns.
+fn sphere_uv_view(n_in: vec3<f32>, v_in: vec3<f32>) -> vec2<f32> {
+    let n = normalize_safe(n_in);
+    let v = normalize_safe(v_in);
+    let r = v - 2.0f * dot(n, v) * n;
+    let m = 2.0f * sqrt(r.x * r.x + r.y * r.y + (r.z + 1.0f) * (r.z + 1.0f));
+    if (m <= 0.0f || dot(n, n) == 0.0f || dot(v, v) == 0.0f) {
+        return vec2<f32>(0.5f);
+    }
+    return vec2<f32>(r.x / m + 0.5f, r.y / m + 0.5f);
+}

@@ -38,6 +38,14 @@ pub trait Backend {
     /// The cube face and face coordinates of every direction (see [`crate::cube`]).
     fn cube_coords(&self, dirs: &[glam::Vec3]) -> Result<Vec<crate::CubeCoord>, Error>;
 
+    /// Sphere-map uv of every normal: the parallel-view form, or with `views` (one view
+    /// direction, eye to point, per normal) the view-dependent OpenGL form (see [`crate::cube`]).
+    fn sphere_uv(
+        &self,
+        normals: &[glam::Vec3],
+        views: Option<&[glam::Vec3]>,
+    ) -> Result<Vec<glam::Vec2>, Error>;
+
     /// Samples at every query into `out`, which holds `queries.len() * channels` floats
     /// (4 per query, or 1 for [`Format::R32Float`]).
     fn sample_2d_into(
@@ -93,6 +101,14 @@ impl Backend for crate::Gpu {
 
     fn cube_coords(&self, dirs: &[glam::Vec3]) -> Result<Vec<crate::CubeCoord>, Error> {
         crate::Gpu::cube_coords(self, dirs)
+    }
+
+    fn sphere_uv(
+        &self,
+        normals: &[glam::Vec3],
+        views: Option<&[glam::Vec3]>,
+    ) -> Result<Vec<glam::Vec2>, Error> {
+        crate::Gpu::sphere_uv(self, normals, views)
     }
 
     fn sample_2d_into(

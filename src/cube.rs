@@ -1,4 +1,16 @@
-//! Cube maps: which face a direction looks at, and where on it.
+//! Environment maps: which cube face a direction looks at and where on it, and where a normal
+//! looks up a sphere map.
+//!
+//! # Sphere maps
+//! Inputs are normalized first (scaled by their largest component, then divided by the
+//! length, so lengths from 1e-30 to 1e30 work). Parallel view (the lecture's form): the unit
+//! normal n gives `uv = ((1 + nx)/2, (1 + ny)/2)`. View-dependent (OpenGL's `GL_SPHERE_MAP`): the
+//! view direction v (eye to point) reflected about n, `r = v - 2 (n.v) n`,
+//! `m = 2 sqrt(rx^2 + ry^2 + (rz + 1)^2)`, `uv = (rx/m + 1/2, ry/m + 1/2)`. Where `m = 0`
+//! (`r = (0, 0, -1)`, the silhouette of a mirror ball seen head-on) and for zero or non-finite
+//! inputs the result is `(0.5, 0.5)`, as Mesa's OpenGL returns.
+//!
+//! # Cube maps
 //!
 //! Face selection follows the Vulkan specification's table (face order +X, -X, +Y, -Y, +Z, -Z;
 //! `sc`, `tc`, `ma` as the specification gives them; `s = (sc/|ma| + 1)/2`,
@@ -62,4 +74,19 @@ pub struct CubeCoord {
     pub s: f32,
     /// Face coordinate along tc, in [0, 1].
     pub t: f32,
+}
+
+/// `views`, when given, must hold one view direction per normal.
+pub(crate) fn check_views(
+    normals: &[glam::Vec3],
+    views: Option<&[glam::Vec3]>,
+) -> Result<(), crate::Error> {
+    match views {
+        Some(v) if v.len() != normals.len() => Err(crate::Error::BadSampler(format!(
+            "{} view directions for {} normals: give one view direction per normal",
+            v.len(),
+            normals.len()
+        ))),
+        _ => Ok(()),
+    }
 }

@@ -205,3 +205,30 @@ pub fn cube_face(d: glam::Vec3) -> (Option<crate::CubeFace>, f64, f64) {
     }
     (Some(face), (sc / ma + 1.0) / 2.0, (tc / ma + 1.0) / 2.0)
 }
+
+/// Sphere-map uv in f64 (parallel view without `view`, OpenGL's view-dependent form with it);
+/// zero or non-finite inputs and the singular reflection give (0.5, 0.5).
+pub fn sphere_uv(n: glam::Vec3, view: Option<glam::Vec3>) -> DVec2 {
+    let unit = |v: glam::Vec3| {
+        let z = |c: f32| if c.is_subnormal() { 0.0 } else { c as f64 };
+        let d = glam::DVec3::new(z(v.x), z(v.y), z(v.z));
+        (d.is_finite() && d != glam::DVec3::ZERO).then(|| d / d.length())
+    };
+    let Some(n) = unit(n) else {
+        return DVec2::splat(0.5);
+    };
+    match view {
+        None => DVec2::new((1.0 + n.x) / 2.0, (1.0 + n.y) / 2.0),
+        Some(v) => {
+            let Some(v) = unit(v) else {
+                return DVec2::splat(0.5);
+            };
+            let r = v - 2.0 * n.dot(v) * n;
+            let m = 2.0 * (r.x * r.x + r.y * r.y + (r.z + 1.0) * (r.z + 1.0)).sqrt();
+            if m == 0.0 {
+                return DVec2::splat(0.5);
+            }
+            DVec2::new(r.x / m + 0.5, r.y / m + 0.5)
+        }
+    }
+}

@@ -21,7 +21,7 @@ fn parse(name: &str, src: &str) -> naga::Module {
 #[test]
 fn every_kernel_validates() {
     let sources = kernels::all_sources();
-    assert_eq!(sources.len(), Format::ALL.len() + 3); // + probe_common, barycentric, cube_face
+    assert_eq!(sources.len(), Format::ALL.len() + 4); // + probe_common, barycentric, cube_face, sphere_map
     for (name, src) in &sources {
         let m = parse(name, src);
         let entry: Vec<_> = m.entry_points.iter().map(|e| e.name.as_str()).collect();

@@ -221,3 +221,39 @@ pub fn cube_face(d_in: Vec3) -> CubeCoord {
         t: (tc / ma + 1.0) * 0.5,
     }
 }
+
+#[inline(always)]
+pub fn normalize_safe(v_in: Vec3) -> Vec3 {
+    let v = Vec3::new(
+        flush_subnormal(v_in.x),
+        flush_subnormal(v_in.y),
+        flush_subnormal(v_in.z),
+    );
+    if is_nonfinite(v.x) || is_nonfinite(v.y) || is_nonfinite(v.z) {
+        return Vec3::ZERO;
+    }
+    let m = v.x.abs().max(v.y.abs().max(v.z.abs()));
+    if m == 0.0 {
+        return Vec3::ZERO;
+    }
+    let w = v / m;
+    w / w.dot(w).sqrt()
+}
+
+#[inline(always)]
+pub fn sphere_uv_parallel(n_in: Vec3) -> Vec2 {
+    let n = normalize_safe(n_in);
+    Vec2::new((1.0 + n.x) * 0.5, (1.0 + n.y) * 0.5)
+}
+
+#[inline(always)]
+pub fn sphere_uv_view(n_in: Vec3, v_in: Vec3) -> Vec2 {
+    let n = normalize_safe(n_in);
+    let v = normalize_safe(v_in);
+    let r = v - 2.0 * n.dot(v) * n;
+    let m = 2.0 * (r.x * r.x + r.y * r.y + (r.z + 1.0) * (r.z + 1.0)).sqrt();
+    if m <= 0.0 || n.dot(n) == 0.0 || v.dot(v) == 0.0 {
+        return Vec2::splat(0.5);
+    }
+    Vec2::new(r.x / m + 0.5, r.y / m + 0.5)
+}

@@ -7,6 +7,7 @@ pub mod common;
 pub(crate) mod cube;
 pub(crate) mod sample2d;
 mod simd;
+pub(crate) mod sphere;
 
 use crate::{Error, Sampler, Texture2d};
 use glam::Vec2;
@@ -107,6 +108,15 @@ impl crate::Backend for Cpu {
 
     fn cube_coords(&self, dirs: &[glam::Vec3]) -> Result<Vec<crate::CubeCoord>, Error> {
         Ok(self.install(|| cube::cube_coords(dirs)))
+    }
+
+    fn sphere_uv(
+        &self,
+        normals: &[glam::Vec3],
+        views: Option<&[glam::Vec3]>,
+    ) -> Result<Vec<glam::Vec2>, Error> {
+        crate::cube::check_views(normals, views)?;
+        Ok(self.install(|| sphere::sphere_uv(normals, views)))
     }
 
     fn sample_2d_into(

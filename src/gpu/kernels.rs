@@ -13,6 +13,8 @@ pub const SAMPLE2D_WGSL: &str = include_str!("../../kernels/sample2d.wgsl");
 pub const BARYCENTRIC_WGSL: &str = include_str!("../../kernels/barycentric.wgsl");
 /// Cube face selection.
 pub const CUBE_FACE_WGSL: &str = include_str!("../../kernels/cube_face.wgsl");
+/// Sphere-map uv.
+pub const SPHERE_MAP_WGSL: &str = include_str!("../../kernels/sphere_map.wgsl");
 /// Test probe of every function in `common.wgsl`.
 pub const PROBE_COMMON_WGSL: &str = include_str!("../../kernels/probe_common.wgsl");
 
@@ -81,6 +83,11 @@ pub fn cube_face_source() -> String {
     format!("{COMMON_WGSL}\n{CUBE_FACE_WGSL}")
 }
 
+/// The full WGSL of the sphere-map kernel.
+pub fn sphere_map_source() -> String {
+    format!("{COMMON_WGSL}\n{SPHERE_MAP_WGSL}")
+}
+
 /// Every module this crate builds, by name, for validation without an adapter.
 pub fn all_sources() -> Vec<(String, String)> {
     let mut v: Vec<(String, String)> = Format::ALL
@@ -90,6 +97,7 @@ pub fn all_sources() -> Vec<(String, String)> {
     v.push(("probe_common".into(), probe_common_source()));
     v.push(("barycentric".into(), barycentric_source()));
     v.push(("cube_face".into(), cube_face_source()));
+    v.push(("sphere_map".into(), sphere_map_source()));
     v
 }
 

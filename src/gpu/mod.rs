@@ -116,6 +116,7 @@ pub struct Gpu {
     pipelines: Mutex<HashMap<Sample2dKey, wgpu::ComputePipeline>>,
     bary_pipelines: Mutex<HashMap<crate::Interpolation, wgpu::ComputePipeline>>,
     cube_pipeline: Mutex<Option<wgpu::ComputePipeline>>,
+    sphere_pipelines: Mutex<HashMap<bool, wgpu::ComputePipeline>>,
     slots: Mutex<Vec<Slot>>,
     errors: Arc<Mutex<Vec<String>>>,
 }
@@ -212,6 +213,7 @@ impl Gpu {
             pipelines: Mutex::default(),
             bary_pipelines: Mutex::default(),
             cube_pipeline: Mutex::default(),
+            sphere_pipelines: Mutex::default(),
             slots: Mutex::default(),
             errors,
         })
@@ -982,6 +984,97 @@ impl Gpu {
                 s: c.s,
                 t: c.t,
             }));
+        }
+        Ok(out)
+    }
+
+    /// Sphere-map uv of every normal, parallel-view or view-dependent (see [`crate::cube`]).
+    pub fn sphere_uv(
+        &self,
+        normals: &[glam::Vec3],
+        views: Option<&[glam::Vec3]>,
+    ) -> Result<Vec<glam::Vec2>, Error> {
+        crate::cube::check_views(normals, views)?;
+        if normals.is_empty() {
+            return Ok(Vec::new());
+        }
+        let view_dependent = views.is_some();
+        let pipeline = {
+            let mut cache = self.sphere_pipelines.lock().unwrap();
+            if let Some(p) = cache.get(&view_dependent) {
+                p.clone()
+            } else {
+                let module = self.compile_module("sphere_map", kernels::sphere_map_source())?;
+                let c = [("VIEW_DEPENDENT", if view_dependent { 1.0 } else { 0.0 })];
+                let p = self.compile_pipeline("sphere_map", &module, &c)?;
+                cache.insert(view_dependent, p.clone());
+                p
+            }
+        };
+        let chunk = (self.max_binding_bytes / 16)
+            .min(self.max_workgroups as u64 * WORKGROUP_SIZE as u64)
+            .max(1) as usize;
+        use wgpu::BufferUsages as U;
+        let pad = |d: &[glam::Vec3]| -> Vec<[f32; 4]> {
+            d.iter().map(|v| [v.x, v.y, v.z, 0.0]).collect()
+        };
+        let mut out = Vec::with_capacity(normals.len());
+        for (k, part) in normals.chunks(chunk).enumerate() {
+            let vpart = match views {
+                Some(v) => pad(&v[k * chunk..k * chunk + part.len()]),
+                None => vec![[0.0; 4]],
+            };
+            let init = |label, data: &[[f32; 4]]| {
+                self.device
+                    .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some(label),
+                        contents: bytemuck::cast_slice(data),
+                        usage: U::STORAGE,
+                    })
+            };
+            let nb = init("sphere normals", &pad(part));
+            let vb = init("sphere views", &vpart);
+            let size = part.len() as u64 * 8;
+            let mk = |label, usage| {
+                self.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(label),
+                    size,
+                    usage,
+                    mapped_at_creation: false,
+                })
+            };
+            let ub = mk("sphere uvs", U::STORAGE | U::COPY_SRC);
+            let read = mk("sphere readback", U::MAP_READ | U::COPY_DST);
+            let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: None,
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: nb.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: vb.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: ub.as_entire_binding(),
+                    },
+                ],
+            });
+            let mut enc = self.device.create_command_encoder(&Default::default());
+            {
+                let mut pass = enc.begin_compute_pass(&Default::default());
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &bg, &[]);
+                pass.dispatch_workgroups((part.len() as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
+            }
+            enc.copy_buffer_to_buffer(&ub, 0, &read, 0, size);
+            self.queue.submit([enc.finish()]);
+            let words = self.read_buffer(&read)?;
+            let f: &[f32] = bytemuck::cast_slice(&words);
+            out.extend(f.chunks_exact(2).map(|c| glam::Vec2::new(c[0], c[1])));
         }
         Ok(out)
     }
