@@ -17,6 +17,23 @@ pub trait Backend {
     /// A texture as this backend holds it (host memory, or a GPU texture).
     type Texture2d;
 
+    /// A cube texture as this backend holds it.
+    type TextureCube;
+
+    /// Makes a cube texture ready for lookups.
+    fn upload_cube(&self, cube: &crate::TextureCube) -> Result<Self::TextureCube, Error>;
+
+    /// Looks every direction up in a cube texture: nearest or bilinear within the selected
+    /// face, clamped to its edges; `none` for directions that select no face (zero, NaN, Inf).
+    /// Four channels out (one-channel faces give `(r, 0, 0, 1)`).
+    fn sample_cube(
+        &self,
+        cube: &Self::TextureCube,
+        filter: crate::Filter,
+        none: Vec4,
+        dirs: &[glam::Vec3],
+    ) -> Result<Vec<Vec4>, Error>;
+
     /// A one-line description: backend, adapter, threads.
     fn describe(&self) -> String;
 
@@ -76,6 +93,21 @@ pub trait Backend {
 
 impl Backend for crate::Gpu {
     type Texture2d = crate::GpuTexture2d;
+    type TextureCube = crate::gpu::GpuTextureCube;
+
+    fn upload_cube(&self, cube: &crate::TextureCube) -> Result<Self::TextureCube, Error> {
+        crate::Gpu::upload_cube(self, cube)
+    }
+
+    fn sample_cube(
+        &self,
+        cube: &Self::TextureCube,
+        filter: crate::Filter,
+        none: Vec4,
+        dirs: &[glam::Vec3],
+    ) -> Result<Vec<Vec4>, Error> {
+        crate::Gpu::sample_cube(self, cube, filter, none, dirs)
+    }
 
     fn describe(&self) -> String {
         format!("gpu: {}", self.adapter())

@@ -90,3 +90,55 @@ pub(crate) fn check_views(
         _ => Ok(()),
     }
 }
+
+/// Six square faces of one size and format, in the Vulkan layer order (+X, -X, +Y, -Y, +Z, -Z).
+/// Cloning is cheap.
+#[derive(Clone, Debug)]
+pub struct TextureCube {
+    faces: [crate::Texture2d; 6],
+}
+
+impl TextureCube {
+    /// From six faces; they must be square, of one size and of one format.
+    pub fn from_faces(faces: [crate::Texture2d; 6]) -> Result<Self, crate::Error> {
+        let (w, f) = (faces[0].width(), faces[0].format());
+        for (i, t) in faces.iter().enumerate() {
+            if t.width() != t.height() {
+                return Err(crate::Error::BadTexture(format!(
+                    "cube face {i} is {}x{}: cube faces must be square",
+                    t.width(),
+                    t.height()
+                )));
+            }
+            if t.width() != w || t.format() != f {
+                return Err(crate::Error::BadTexture(format!(
+                    "cube face {i} is {}x{} {}, face 0 is {w}x{w} {}: give six faces of one size and format",
+                    t.width(),
+                    t.height(),
+                    t.format().name(),
+                    f.name()
+                )));
+            }
+        }
+        Ok(TextureCube { faces })
+    }
+
+    /// Texels per face side.
+    pub fn size(&self) -> u32 {
+        self.faces[0].width()
+    }
+
+    /// Storage format of every face.
+    pub fn format(&self) -> crate::Format {
+        self.faces[0].format()
+    }
+
+    /// One face.
+    pub fn face(&self, f: CubeFace) -> &crate::Texture2d {
+        &self.faces[f as usize]
+    }
+
+    pub(crate) fn faces_raw(&self) -> &[crate::Texture2d; 6] {
+        &self.faces
+    }
+}

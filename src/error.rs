@@ -48,6 +48,8 @@ pub enum Error {
     BadMatrix(String),
     /// A sampler setting out of range.
     BadSampler(String),
+    /// Textures that do not fit together (cube faces of different sizes, say).
+    BadTexture(String),
     /// A name (wrap mode, filter, backend) that is not known.
     UnknownName {
         /// What was being named (wrap mode, filter, backend, border color).
@@ -104,7 +106,9 @@ impl fmt::Display for Error {
                 "output slice holds {got} floats, but the queries need {expected} \
                  (queries x channels): pass a slice of length {expected}"
             ),
-            Error::BadMatrix(msg) | Error::BadSampler(msg) => f.write_str(msg),
+            Error::BadMatrix(msg) | Error::BadSampler(msg) | Error::BadTexture(msg) => {
+                f.write_str(msg)
+            }
             Error::UnknownName {
                 what,
                 got,

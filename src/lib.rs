@@ -49,9 +49,9 @@ pub use barycentric::{
     BaryQuery, BaryResult, BaryStatus, Interpolation, Triangle, Vertex, Viewport,
 };
 pub use cpu::Cpu;
-pub use cube::{CubeCoord, CubeFace};
+pub use cube::{CubeCoord, CubeFace, TextureCube};
 pub use error::Error;
-pub use gpu::{AdapterReport, Gpu, GpuOptions, GpuTexture2d};
+pub use gpu::{AdapterReport, Gpu, GpuOptions, GpuTexture2d, GpuTextureCube};
 pub use sampler::{Filter, Sampler, Wrap};
 pub use texture::{Format, Texture2d, MAX_TEXTURE_SIZE};
 

@@ -140,4 +140,90 @@ fn extremes<B: Backend>(b: &B) {
     assert_eq!((g[8].face, g[8].s, g[8].t), (Some(PosY), 0.5, 0.5));
 }
 
-on_both_backends!(known_answers, extremes);
+fn faces(format: texsample::Format, n: u32, seed: u64) -> texsample::TextureCube {
+    texsample::TextureCube::from_faces(std::array::from_fn(|i| {
+        common::random_texture(format, n, n, seed + i as u64)
+    }))
+    .unwrap()
+}
+
+/// Cube lookups, GPU vs CPU: the face is the same everywhere; s and t may differ by 2.4e-7
+/// (see ST_TOL), which moves a texel position by size * 2.4e-7 texel: on 32-texel faces that is
+/// 7.7e-6 texel, so linear results (texels in [0, 1]) differ by at most that plus the blend's
+/// 2e-6, and nearest ones only within 1e-5 texel of a texel boundary.
+#[test]
+fn cube_lookup_gpu_matches_cpu() {
+    let Some(gpu) = common::gpu() else { return };
+    let dirs = directions();
+    for format in texsample::Format::ALL {
+        let cube = faces(format, 32, 7);
+        let g = gpu.upload_cube(&cube).unwrap();
+        for filter in [texsample::Filter::Nearest, texsample::Filter::Linear] {
+            let none = glam::Vec4::new(9.0, 9.0, 9.0, 9.0);
+            let a = Cpu::new().sample_cube(&cube, filter, none, &dirs).unwrap();
+            let b = gpu.sample_cube(&g, filter, none, &dirs).unwrap();
+            let (mut worst, mut differing) = (0.0f32, 0usize);
+            for (x, y) in a.iter().zip(&b) {
+                let d = (*x - *y).abs().max_element();
+                worst = worst.max(d);
+                differing += (d > 0.0) as usize;
+            }
+            println!(
+                "cube {} {:?}: max |gpu - cpu| {worst:.2e}, differing {differing} of {}",
+                format.name(),
+                filter,
+                dirs.len()
+            );
+            match filter {
+                texsample::Filter::Linear => assert!(worst <= 1e-5),
+                texsample::Filter::Nearest => assert!(differing <= dirs.len() / 10_000),
+            }
+            assert!(a.iter().any(|c| *c != a[0]), "vacuous comparison");
+        }
+    }
+}
+
+/// Each face one color: every direction reads its face's color; the corner (1, 1, 1) reads the
+/// +Z face's texel (n-1, 0) with nearest; the zero vector reads `none`; faces that do not match
+/// are a typed error.
+fn cube_lookup_known<B: Backend>(b: &B) {
+    let n = 4;
+    let faces: [texsample::Texture2d; 6] = std::array::from_fn(|i| {
+        let v: Vec<f32> = (0..n * n).map(|k| i as f32 * 100.0 + k as f32).collect();
+        texsample::Texture2d::from_r32f(n, n, &v).unwrap()
+    });
+    let cube = texsample::TextureCube::from_faces(faces.clone()).unwrap();
+    let c = b.upload_cube(&cube).unwrap();
+    let none = glam::Vec4::splat(-1.0);
+    let d = [
+        Vec3::X,
+        -Vec3::X,
+        Vec3::Y,
+        -Vec3::Y,
+        Vec3::Z,
+        -Vec3::Z,
+        Vec3::ONE,
+        Vec3::ZERO,
+    ];
+    let got = b
+        .sample_cube(&c, texsample::Filter::Nearest, none, &d)
+        .unwrap();
+    // Face centers: s = t = 0.5 -> texel (2, 2) = 10 in a 4x4 face.
+    for (i, g) in got[..6].iter().enumerate() {
+        assert_eq!(g.x, i as f32 * 100.0 + 10.0, "face {i}");
+    }
+    assert_eq!(got[6].x, 400.0 + (n - 1) as f32); // +Z, s = 1, t = 0: texel (3, 0)
+    assert_eq!(got[7], none);
+    let mut bad = faces.clone();
+    bad[3] = texsample::Texture2d::from_r32f(4, 2, &[0.0; 8]).unwrap();
+    assert!(matches!(
+        texsample::TextureCube::from_faces(bad),
+        Err(texsample::Error::BadTexture(_))
+    ));
+    let mut bad = faces;
+    bad[5] = texsample::Texture2d::from_r32f(8, 8, &[0.0; 64]).unwrap();
+    let e = texsample::TextureCube::from_faces(bad).unwrap_err();
+    assert!(e.to_string().contains("one size and format"), "{e}");
+}
+
+on_both_backends!(known_answers, extremes, cube_lookup_known);

@@ -21,7 +21,7 @@ fn parse(name: &str, src: &str) -> naga::Module {
 #[test]
 fn every_kernel_validates() {
     let sources = kernels::all_sources();
-    assert_eq!(sources.len(), Format::ALL.len() + 4); // + probe_common, barycentric, cube_face, sphere_map
+    assert_eq!(sources.len(), 2 * Format::ALL.len() + 4); // + probe_common, barycentric, cube_face, sphere_map, cube_sample x formats
     for (name, src) in &sources {
         let m = parse(name, src);
         let entry: Vec<_> = m.entry_points.iter().map(|e| e.name.as_str()).collect();
@@ -170,6 +170,15 @@ fn uniform_structs_match_rust() {
     ] {
         assert_eq!(const_value(&b, name), st as u32 as f64, "{name}");
         assert_eq!(S::from_code(st as u32), st);
+    }
+    for f in Format::ALL {
+        let m = parse("cube_sample", &kernels::cube_sample_source(f));
+        check_layout(
+            &m,
+            "CubeParams",
+            &kernels::CubeUniforms::layout(),
+            std::mem::size_of::<kernels::CubeUniforms>(),
+        );
     }
     let c = parse("cube_face", &kernels::cube_face_source());
     check_layout(

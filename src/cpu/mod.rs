@@ -82,6 +82,21 @@ impl Cpu {
 
 impl crate::Backend for Cpu {
     type Texture2d = Texture2d;
+    type TextureCube = crate::TextureCube;
+
+    fn upload_cube(&self, cube: &crate::TextureCube) -> Result<crate::TextureCube, Error> {
+        Ok(cube.clone())
+    }
+
+    fn sample_cube(
+        &self,
+        cube: &crate::TextureCube,
+        filter: crate::Filter,
+        none: glam::Vec4,
+        dirs: &[glam::Vec3],
+    ) -> Result<Vec<glam::Vec4>, Error> {
+        Ok(self.install(|| cube::cube_sample_all(cube, filter, none, dirs)))
+    }
 
     fn describe(&self) -> String {
         format!("cpu ({} threads)", self.threads())

@@ -15,6 +15,8 @@ pub const BARYCENTRIC_WGSL: &str = include_str!("../../kernels/barycentric.wgsl"
 pub const CUBE_FACE_WGSL: &str = include_str!("../../kernels/cube_face.wgsl");
 /// Sphere-map uv.
 pub const SPHERE_MAP_WGSL: &str = include_str!("../../kernels/sphere_map.wgsl");
+/// Cube-map lookup.
+pub const CUBE_SAMPLE_WGSL: &str = include_str!("../../kernels/cube_sample.wgsl");
 /// Test probe of every function in `common.wgsl`.
 pub const PROBE_COMMON_WGSL: &str = include_str!("../../kernels/probe_common.wgsl");
 
@@ -78,6 +80,33 @@ pub fn barycentric_source() -> String {
     format!("{COMMON_WGSL}\n{BARYCENTRIC_WGSL}")
 }
 
+/// The format prelude of the cube lookup: six faces as layers of a 2D array texture.
+fn prelude_cube(format: Format) -> &'static str {
+    match format {
+        Format::Rgba8Unorm => {
+            "@group(0) @binding(1) var tex: texture_2d_array<u32>;\n\
+             fn load_face_texel(x: i32, y: i32, face: i32) -> vec4<f32> { return unpack_rgba8(textureLoad(tex, vec2<i32>(x, y), face, 0).x); }\n"
+        }
+        Format::Rgba32Float => {
+            "@group(0) @binding(1) var tex: texture_2d_array<f32>;\n\
+             fn load_face_texel(x: i32, y: i32, face: i32) -> vec4<f32> { return textureLoad(tex, vec2<i32>(x, y), face, 0); }\n"
+        }
+        Format::R32Float => {
+            "@group(0) @binding(1) var tex: texture_2d_array<f32>;\n\
+             fn load_face_texel(x: i32, y: i32, face: i32) -> vec4<f32> { return vec4<f32>(textureLoad(tex, vec2<i32>(x, y), face, 0).x, 0.0f, 0.0f, 1.0f); }\n"
+        }
+    }
+}
+
+/// The full WGSL of the cube lookup kernel for one format.
+pub fn cube_sample_source(format: Format) -> String {
+    format!(
+        "{COMMON_WGSL}\n// ---- cube format prelude: {} ----\n{}\n{CUBE_SAMPLE_WGSL}",
+        format.name(),
+        prelude_cube(format)
+    )
+}
+
 /// The full WGSL of the cube face selection kernel.
 pub fn cube_face_source() -> String {
     format!("{COMMON_WGSL}\n{CUBE_FACE_WGSL}")
@@ -98,6 +127,9 @@ pub fn all_sources() -> Vec<(String, String)> {
     v.push(("barycentric".into(), barycentric_source()));
     v.push(("cube_face".into(), cube_face_source()));
     v.push(("sphere_map".into(), sphere_map_source()));
+    for f in Format::ALL {
+        v.push((format!("cube_sample/{}", f.name()), cube_sample_source(f)));
+    }
     v
 }
 
@@ -271,3 +303,15 @@ pub struct GpuCubeCoord {
     pub pad: u32,
 }
 layout_of!(GpuCubeCoord, face, s, t, pad);
+
+/// `CubeParams` of `cube_sample.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, Default)]
+pub struct CubeUniforms {
+    pub size: i32,
+    pub pad0: i32,
+    pub pad1: i32,
+    pub pad2: i32,
+    pub none_color: [f32; 4],
+}
+layout_of!(CubeUniforms, size, pad0, pad1, pad2, none_color);

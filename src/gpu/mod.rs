@@ -86,6 +86,28 @@ impl GpuTexture2d {
     }
 }
 
+/// A cube texture uploaded to a [`Gpu`].
+#[derive(Debug)]
+pub struct GpuTextureCube {
+    #[allow(dead_code)]
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    size: u32,
+    format: Format,
+    context: u64,
+}
+
+impl GpuTextureCube {
+    /// Texels per face side.
+    pub fn size(&self) -> u32 {
+        self.size
+    }
+    /// Storage format.
+    pub fn format(&self) -> Format {
+        self.format
+    }
+}
+
 /// Reusable buffers for one in-flight chunk of the convenience path.
 struct Slot {
     capacity: u64, // queries
@@ -117,6 +139,7 @@ pub struct Gpu {
     bary_pipelines: Mutex<HashMap<crate::Interpolation, wgpu::ComputePipeline>>,
     cube_pipeline: Mutex<Option<wgpu::ComputePipeline>>,
     sphere_pipelines: Mutex<HashMap<bool, wgpu::ComputePipeline>>,
+    cube_sample_pipelines: Mutex<HashMap<(Format, crate::Filter), wgpu::ComputePipeline>>,
     slots: Mutex<Vec<Slot>>,
     errors: Arc<Mutex<Vec<String>>>,
 }
@@ -214,6 +237,7 @@ impl Gpu {
             bary_pipelines: Mutex::default(),
             cube_pipeline: Mutex::default(),
             sphere_pipelines: Mutex::default(),
+            cube_sample_pipelines: Mutex::default(),
             slots: Mutex::default(),
             errors,
         })
@@ -1075,6 +1099,186 @@ impl Gpu {
             let words = self.read_buffer(&read)?;
             let f: &[f32] = bytemuck::cast_slice(&words);
             out.extend(f.chunks_exact(2).map(|c| glam::Vec2::new(c[0], c[1])));
+        }
+        Ok(out)
+    }
+
+    /// Uploads a cube texture: six layers of a 2D array texture, in the Vulkan face order.
+    pub fn upload_cube(&self, cube: &crate::TextureCube) -> Result<GpuTextureCube, Error> {
+        let n = cube.size();
+        let max = self
+            .max_texture_size()
+            .min(self.limits.max_texture_dimension_2d);
+        if n > max {
+            return Err(Error::TooLarge {
+                width: n,
+                height: n,
+                max,
+                limit: "this GPU (max_texture_dimension_2d)",
+            });
+        }
+        let format = cube.format();
+        let texture = self.scoped(|| {
+            self.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("texsample cube"),
+                size: wgpu::Extent3d {
+                    width: n,
+                    height: n,
+                    depth_or_array_layers: 6,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: kernels::texture_format(format),
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            })
+        })?;
+        self.scoped(|| {
+            for (layer, f) in crate::CubeFace::ALL.iter().enumerate() {
+                let bytes = cube.face(*f).as_bytes();
+                self.queue.write_texture(
+                    wgpu::TexelCopyTextureInfo {
+                        texture: &texture,
+                        mip_level: 0,
+                        origin: wgpu::Origin3d {
+                            x: 0,
+                            y: 0,
+                            z: layer as u32,
+                        },
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    bytes,
+                    wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(n * format.texel_bytes() as u32),
+                        rows_per_image: Some(n),
+                    },
+                    wgpu::Extent3d {
+                        width: n,
+                        height: n,
+                        depth_or_array_layers: 1,
+                    },
+                );
+            }
+        })?;
+        self.take_errors()?;
+        let view = texture.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        Ok(GpuTextureCube {
+            texture,
+            view,
+            size: n,
+            format,
+            context: self.context,
+        })
+    }
+
+    /// Looks every direction up in a cube texture: nearest or bilinear within the selected face,
+    /// clamped to its edges; `none` for directions that select no face (see [`crate::cube`]).
+    pub fn sample_cube(
+        &self,
+        cube: &GpuTextureCube,
+        filter: crate::Filter,
+        none: glam::Vec4,
+        dirs: &[glam::Vec3],
+    ) -> Result<Vec<glam::Vec4>, Error> {
+        if cube.context != self.context {
+            return Err(Error::WrongDevice);
+        }
+        if dirs.is_empty() {
+            return Ok(Vec::new());
+        }
+        let pipeline = {
+            let key = (cube.format, filter);
+            let mut cache = self.cube_sample_pipelines.lock().unwrap();
+            if let Some(p) = cache.get(&key) {
+                p.clone()
+            } else {
+                let module =
+                    self.compile_module("cube_sample", kernels::cube_sample_source(cube.format))?;
+                let p = self.compile_pipeline(
+                    "cube_sample",
+                    &module,
+                    &[("FILTER", filter as u32 as f64)],
+                )?;
+                cache.insert(key, p.clone());
+                p
+            }
+        };
+        let u = kernels::CubeUniforms {
+            size: cube.size as i32,
+            none_color: none.to_array(),
+            ..Default::default()
+        };
+        use wgpu::BufferUsages as U;
+        let uniforms = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("cube params"),
+                contents: bytemuck::bytes_of(&u),
+                usage: U::UNIFORM,
+            });
+        let chunk = (self.max_binding_bytes / 16)
+            .min(self.max_workgroups as u64 * WORKGROUP_SIZE as u64)
+            .max(1) as usize;
+        let mut out = Vec::with_capacity(dirs.len());
+        for part in dirs.chunks(chunk) {
+            let padded: Vec<[f32; 4]> = part.iter().map(|d| [d.x, d.y, d.z, 0.0]).collect();
+            let input = self
+                .device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("cube dirs"),
+                    contents: bytemuck::cast_slice(&padded),
+                    usage: U::STORAGE,
+                });
+            let size = part.len() as u64 * 16;
+            let mk = |label, usage| {
+                self.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(label),
+                    size,
+                    usage,
+                    mapped_at_creation: false,
+                })
+            };
+            let res = mk("cube results", U::STORAGE | U::COPY_SRC);
+            let read = mk("cube readback", U::MAP_READ | U::COPY_DST);
+            let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: None,
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: uniforms.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::TextureView(&cube.view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: input.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: res.as_entire_binding(),
+                    },
+                ],
+            });
+            let mut enc = self.device.create_command_encoder(&Default::default());
+            {
+                let mut pass = enc.begin_compute_pass(&Default::default());
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &bg, &[]);
+                pass.dispatch_workgroups((part.len() as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
+            }
+            enc.copy_buffer_to_buffer(&res, 0, &read, 0, size);
+            self.queue.submit([enc.finish()]);
+            let words = self.read_buffer(&read)?;
+            let f: &[f32] = bytemuck::cast_slice(&words);
+            out.extend(f.chunks_exact(4).map(glam::Vec4::from_slice));
         }
         Ok(out)
     }
