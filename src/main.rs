@@ -73,6 +73,28 @@ struct BaryArgs {
     backend: String,
 }
 
+#[derive(clap::Args)]
+struct SphereArgs {
+    /// Sphere-map image: png, jpg, hdr, exr, or .npy (H, W, C).
+    #[arg(long, value_name = "IMG")]
+    texture: PathBuf,
+    /// Normals: .npy (N, 3) float32.
+    #[arg(long, value_name = "N.npy")]
+    normals: PathBuf,
+    /// View directions, eye to point: .npy (N, 3) float32 (view-dependent form).
+    #[arg(long, value_name = "V.npy")]
+    view: Option<PathBuf>,
+    /// Output: .npy (N, 4) or (N, 1) float32.
+    #[arg(long, value_name = "OUT.npy")]
+    out: PathBuf,
+    /// nearest or linear.
+    #[arg(long, default_value = "linear")]
+    filter: String,
+    /// cpu, gpu, or auto (a hardware GPU if there is one, else the CPU).
+    #[arg(long, default_value = "auto")]
+    backend: String,
+}
+
 #[derive(Subcommand)]
 enum Cmd {
     /// Sample a 2D texture at (u, v) queries.
@@ -89,6 +111,14 @@ enum Cmd {
     /// (0 inside, 1 outside: extrapolated values, 2 degenerate triangle, 3 behind the eye,
     /// 4 NaN/Inf input, 5 no such triangle; 2 to 5 come with zeros).
     Barycentric(BaryArgs),
+    /// Sphere-map lookup: normals (and, for the view-dependent form, view directions) to colors.
+    ///
+    /// IMG: png, jpg, hdr or exr file, or a .npy (H, W, C) float32/uint8 array, C in {1, 4}.
+    /// N.npy, V.npy: (N, 3) float32. OUT.npy: (N, 4) float32 (alpha from the texture), or (N, 1).
+    /// Without --view: uv = ((1 + nx)/2, (1 + ny)/2). With it: OpenGL's sphere map of the view
+    /// direction (eye to point) reflected about the normal. Inputs are normalized first; the
+    /// singular reflection and zero/NaN inputs read the map's center.
+    Spheremap(SphereArgs),
     /// Make a texture and queries in memory, sample on both backends, write a PNG of the
     /// result, print each backend's throughput and their largest difference.
     Demo {
@@ -118,6 +148,7 @@ fn main() -> ExitCode {
         Some(Cmd::Demo { out, side }) => demo(&out, side),
         Some(Cmd::Sample(args)) => sample(args),
         Some(Cmd::Barycentric(args)) => barycentric(args),
+        Some(Cmd::Spheremap(args)) => spheremap(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -477,6 +508,81 @@ fn barycentric(a: BaryArgs) -> Result<(), Error> {
     eprintln!(
         "computing: {secs:.6} s ({:.1} M queries/s); total: {:.6} s",
         queries.len() as f64 / secs / 1e6,
+        t0.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn read_vec3s(path: &Path, what: &str) -> Result<Vec<glam::Vec3>, Error> {
+    let (_, v) = npy::read_f32(
+        path,
+        what,
+        |s| s.len() == 2 && s[1] == 3,
+        "an (N, 3) float32 array",
+    )?;
+    Ok(v.chunks_exact(3).map(glam::Vec3::from_slice).collect())
+}
+
+/// Sphere-map uv, then a clamped 2D lookup, on one backend.
+fn sphere_lookup<B: Backend>(
+    b: &B,
+    tex: &Texture2d,
+    filter: Filter,
+    normals: &[glam::Vec3],
+    views: Option<&[glam::Vec3]>,
+) -> Result<Vec<f32>, Error> {
+    let uv = b.sphere_uv(normals, views)?;
+    let prepared = b.upload_2d(tex)?;
+    let mut out = vec![0.0f32; uv.len() * tex.format().channels()];
+    b.sample_2d_into(&prepared, &Sampler::new(filter, Wrap::Clamp), &uv, &mut out)?;
+    Ok(out)
+}
+
+fn spheremap(a: SphereArgs) -> Result<(), Error> {
+    let t0 = Instant::now();
+    let filter: Filter = a.filter.parse()?;
+    let choice: BackendChoice = a.backend.parse()?;
+    let tex = load_texture(&a.texture)?;
+    let normals = read_vec3s(&a.normals, "normals")?;
+    let views = match &a.view {
+        Some(p) => Some(read_vec3s(p, "view directions")?),
+        None => None,
+    };
+    if let Some(v) = &views {
+        if v.len() != normals.len() {
+            return Err(Error::Npy(format!(
+                "{} view directions for {} normals: give one view direction per normal",
+                v.len(),
+                normals.len()
+            )));
+        }
+    }
+    let backend = choose_backend(choice)?;
+    let t1 = Instant::now();
+    let (out, name) = match backend {
+        Chosen::Cpu(c) => (
+            sphere_lookup(&c, &tex, filter, &normals, views.as_deref())?,
+            c.describe(),
+        ),
+        Chosen::Gpu(g) => (
+            sphere_lookup(g.as_ref(), &tex, filter, &normals, views.as_deref())?,
+            g.describe(),
+        ),
+    };
+    let secs = t1.elapsed().as_secs_f64();
+    npy::write_f32(&a.out, &out, tex.format().channels())?;
+    eprintln!("backend: {name}");
+    eprintln!(
+        "normals: N = {}; {}",
+        normals.len(),
+        if views.is_some() {
+            "view-dependent"
+        } else {
+            "parallel view"
+        }
+    );
+    eprintln!(
+        "sampling: {secs:.6} s; total: {:.6} s",
         t0.elapsed().as_secs_f64()
     );
     Ok(())

@@ -312,3 +312,79 @@ fn barycentric_from_the_command_line() {
     assert!(!ok && err.contains("(M, 3, 6)"), "{err}");
     assert!(!out.exists());
 }
+
+#[test]
+fn spheremap_from_the_command_line() {
+    let d = dir("sphere");
+    // A 4x4 map whose texel (x, y) holds x + 10 y in red.
+    let tex: Vec<f32> = (0..16)
+        .flat_map(|i| [(i % 4) as f32 + 10.0 * (i / 4) as f32, 0.0, 0.0, 1.0])
+        .collect();
+    write_npy(&d.join("m.npy"), &[4, 4, 4], &tex);
+    // Facing the viewer -> the center; +x -> the right edge (u = 1, clamped to texel 3).
+    write_npy(
+        &d.join("n.npy"),
+        &[2, 3],
+        &[0.0f32, 0.0, 1.0, 1.0, 0.0, 0.0],
+    );
+    write_npy(
+        &d.join("v.npy"),
+        &[2, 3],
+        &[0.0f32, 0.0, -1.0, 0.0, 0.0, -1.0],
+    );
+    let out = d.join("o.npy");
+    let p = |n: &str| d.join(n).to_str().unwrap().to_string();
+    let (ok, _, err) = texsample(&[
+        "spheremap",
+        "--texture",
+        &p("m.npy"),
+        "--normals",
+        &p("n.npy"),
+        "--out",
+        &p("o.npy"),
+        "--filter",
+        "nearest",
+        "--backend",
+        "cpu",
+    ]);
+    assert!(ok, "{err}");
+    let (shape, v) = read_npy(&out);
+    assert_eq!(shape, [2, 4]);
+    assert_eq!((v[0], v[4]), (22.0, 23.0)); // uv (0.5, 0.5) -> texel (2, 2); uv (1, 0.5) -> (3, 2)
+                                            // View-dependent, seen head-on: the facing normal reflects to the center; the normal at right
+                                            // angles to the view is the singular reflection: the center too.
+    let (ok, _, err) = texsample(&[
+        "spheremap",
+        "--texture",
+        &p("m.npy"),
+        "--normals",
+        &p("n.npy"),
+        "--view",
+        &p("v.npy"),
+        "--out",
+        &p("o.npy"),
+        "--filter",
+        "nearest",
+        "--backend",
+        "cpu",
+    ]);
+    assert!(ok, "{err}");
+    let (_, v) = read_npy(&out);
+    assert_eq!((v[0], v[4]), (22.0, 22.0));
+    std::fs::remove_file(&out).unwrap();
+    write_npy(&d.join("bad.npy"), &[2, 2], &[0.0f32; 4]);
+    let (ok, _, err) = texsample(&[
+        "spheremap",
+        "--texture",
+        &p("m.npy"),
+        "--normals",
+        &p("bad.npy"),
+        "--out",
+        &p("o.npy"),
+    ]);
+    assert!(
+        !ok && err.contains("(N, 3)") && err.trim().lines().count() == 1,
+        "{err}"
+    );
+    assert!(!out.exists());
+}
