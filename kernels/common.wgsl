@@ -250,3 +250,16 @@ fn sphere_uv_view(n_in: vec3<f32>, v_in: vec3<f32>) -> vec2<f32> {
     }
     return vec2<f32>(r.x / m + 0.5f, r.y / m + 0.5f);
 }
+
+// The direction through face-local coordinates (sc, tc) in [-1, 1] (beyond it: onto the
+// neighbouring faces) of `face`: the inverse of the Vulkan table used by `cube_face`.
+fn cube_dir(face: u32, sc: f32, tc: f32) -> vec3<f32> {
+    switch face {
+        case 0u: { return vec3<f32>(1.0f, -tc, -sc); }
+        case 1u: { return vec3<f32>(-1.0f, -tc, sc); }
+        case 2u: { return vec3<f32>(sc, 1.0f, tc); }
+        case 3u: { return vec3<f32>(sc, -1.0f, -tc); }
+        case 4u: { return vec3<f32>(sc, -tc, 1.0f); }
+        default: { return vec3<f32>(-sc, -tc, -1.0f); }
+    }
+}

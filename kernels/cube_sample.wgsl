@@ -8,6 +8,10 @@
 // Results are always vec4 (one-channel faces give (r, 0, 0, 1)).
 
 override FILTER: u32 = FILTER_LINEAR;
+// Seamless filtering: a bilinear footprint that crosses a face edge takes those texels from the
+// neighbouring face; at a corner, where the fourth texel does not exist, it is the average of
+// the three that do (the Vulkan rule).
+override SEAMLESS: bool = false;
 
 // Keep in sync with `CubeUniforms` in src/gpu/kernels.rs.
 struct CubeParams {
@@ -22,6 +26,24 @@ struct CubeParams {
 @group(0) @binding(2) var<storage, read> cdirs: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read_write> cresults: array<vec4<f32>>;
 
+// Texel (x, y) of `face`, where x or y (not both) may lie one texel beyond the face: such a
+// texel is read from the neighbouring face, found by turning its center into a direction.
+fn seamless_texel(x: i32, y: i32, face: i32) -> vec4<f32> {
+    let n = cp.size;
+    if (x >= 0 && x < n && y >= 0 && y < n) {
+        return load_face_texel(x, y, face);
+    }
+    let inv = 2.0f / f32(n);
+    let sc = (f32(x) + 0.5f) * inv - 1.0f;
+    let tc = (f32(y) + 0.5f) * inv - 1.0f;
+    let c = cube_face(cube_dir(u32(face), sc, tc));
+    return load_face_texel(axis_nearest(c.s, n, WRAP_CLAMP), axis_nearest(c.t, n, WRAP_CLAMP), i32(c.face));
+}
+
+fn outside(i: i32) -> bool {
+    return i < 0 || i >= cp.size;
+}
+
 fn cube_sample(d: vec3<f32>) -> vec4<f32> {
     let c = cube_face(d);
     if (c.face == CUBE_NONE) {
@@ -30,6 +52,35 @@ fn cube_sample(d: vec3<f32>) -> vec4<f32> {
     let f = i32(c.face);
     if (FILTER == FILTER_NEAREST) {
         return load_face_texel(axis_nearest(c.s, cp.size, WRAP_CLAMP), axis_nearest(c.t, cp.size, WRAP_CLAMP), f);
+    }
+    if (SEAMLESS) {
+        // Unwrapped indices: i0 in [-1, n - 1], i1 = i0 + 1 in [0, n].
+        let px = texel_pos(to_fixed(c.s), cp.size, FIX_HALF);
+        let py = texel_pos(to_fixed(c.t), cp.size, FIX_HALF);
+        let xs = vec2<i32>(px.i, px.i + 1);
+        let ys = vec2<i32>(py.i, py.i + 1);
+        var t: array<vec4<f32>, 4>;
+        var corner = -1;
+        for (var k = 0; k < 4; k++) {
+            let x = xs[k & 1];
+            let y = ys[k >> 1u];
+            if (outside(x) && outside(y)) {
+                corner = k;
+            } else {
+                t[k] = seamless_texel(x, y, f);
+            }
+        }
+        if (corner >= 0) {
+            // The three that exist, summed in index order, divided by 3.
+            var sum = vec4<f32>(0.0f);
+            for (var k = 0; k < 4; k++) {
+                if (k != corner) {
+                    sum = sum + t[k];
+                }
+            }
+            t[corner] = sum * 0.33333334f; // f32(1/3): a multiply rounds alike everywhere
+        }
+        return bilerp(t[0], t[1], t[2], t[3], weight(px.frac, WEIGHT_BITS_MAX), weight(py.frac, WEIGHT_BITS_MAX));
     }
     let ax = axis_linear(c.s, cp.size, WRAP_CLAMP, WEIGHT_BITS_MAX);
     let ay = axis_linear(c.t, cp.size, WRAP_CLAMP, WEIGHT_BITS_MAX);

@@ -24,12 +24,15 @@ pub trait Backend {
     fn upload_cube(&self, cube: &crate::TextureCube) -> Result<Self::TextureCube, Error>;
 
     /// Looks every direction up in a cube texture: nearest or bilinear within the selected
-    /// face, clamped to its edges; `none` for directions that select no face (zero, NaN, Inf).
+    /// face, clamped to its edges, or with `seamless` (linear only) taking the texels beyond a
+    /// face edge from the neighbouring face and, at a corner, the average of the three texels
+    /// that exist (the Vulkan rule); `none` for directions that select no face (zero, NaN, Inf).
     /// Four channels out (one-channel faces give `(r, 0, 0, 1)`).
     fn sample_cube(
         &self,
         cube: &Self::TextureCube,
         filter: crate::Filter,
+        seamless: bool,
         none: Vec4,
         dirs: &[glam::Vec3],
     ) -> Result<Vec<Vec4>, Error>;
@@ -103,10 +106,11 @@ impl Backend for crate::Gpu {
         &self,
         cube: &Self::TextureCube,
         filter: crate::Filter,
+        seamless: bool,
         none: Vec4,
         dirs: &[glam::Vec3],
     ) -> Result<Vec<Vec4>, Error> {
-        crate::Gpu::sample_cube(self, cube, filter, none, dirs)
+        crate::Gpu::sample_cube(self, cube, filter, seamless, none, dirs)
     }
 
     fn describe(&self) -> String {

@@ -158,10 +158,16 @@ fn cube_lookup_gpu_matches_cpu() {
     for format in texsample::Format::ALL {
         let cube = faces(format, 32, 7);
         let g = gpu.upload_cube(&cube).unwrap();
-        for filter in [texsample::Filter::Nearest, texsample::Filter::Linear] {
+        for (filter, seamless) in [
+            (texsample::Filter::Nearest, false),
+            (texsample::Filter::Linear, false),
+            (texsample::Filter::Linear, true),
+        ] {
             let none = glam::Vec4::new(9.0, 9.0, 9.0, 9.0);
-            let a = Cpu::new().sample_cube(&cube, filter, none, &dirs).unwrap();
-            let b = gpu.sample_cube(&g, filter, none, &dirs).unwrap();
+            let a = Cpu::new()
+                .sample_cube(&cube, filter, seamless, none, &dirs)
+                .unwrap();
+            let b = gpu.sample_cube(&g, filter, seamless, none, &dirs).unwrap();
             let (mut worst, mut differing) = (0.0f32, 0usize);
             for (x, y) in a.iter().zip(&b) {
                 let d = (*x - *y).abs().max_element();
@@ -169,7 +175,7 @@ fn cube_lookup_gpu_matches_cpu() {
                 differing += (d > 0.0) as usize;
             }
             println!(
-                "cube {} {:?}: max |gpu - cpu| {worst:.2e}, differing {differing} of {}",
+                "cube {} {:?} seamless {seamless}: max |gpu - cpu| {worst:.2e}, differing {differing} of {}",
                 format.name(),
                 filter,
                 dirs.len()
@@ -206,7 +212,7 @@ fn cube_lookup_known<B: Backend>(b: &B) {
         Vec3::ZERO,
     ];
     let got = b
-        .sample_cube(&c, texsample::Filter::Nearest, none, &d)
+        .sample_cube(&c, texsample::Filter::Nearest, false, none, &d)
         .unwrap();
     // Face centers: s = t = 0.5 -> texel (2, 2) = 10 in a 4x4 face.
     for (i, g) in got[..6].iter().enumerate() {
@@ -226,4 +232,52 @@ fn cube_lookup_known<B: Backend>(b: &B) {
     assert!(e.to_string().contains("one size and format"), "{e}");
 }
 
-on_both_backends!(known_answers, extremes, cube_lookup_known);
+/// Seamless filtering on faces of one color each (face i holds i + 1): on the +X/+Z edge the
+/// footprint is half +Z, half +X; at the corner (1, 1, 1) the +Z texel, the +X and +Y
+/// neighbours and the missing fourth (their average) give the mean of the three faces. Without
+/// seamless both read +Z alone. Just inside either face, values are close on both sides.
+fn seamless_known<B: Backend>(b: &B) {
+    let faces: [texsample::Texture2d; 6] = std::array::from_fn(|i| {
+        texsample::Texture2d::from_r32f(8, 8, &[i as f32 + 1.0; 64]).unwrap()
+    });
+    let cube = b
+        .upload_cube(&texsample::TextureCube::from_faces(faces).unwrap())
+        .unwrap();
+    let lin = texsample::Filter::Linear;
+    let d = [
+        Vec3::new(1.0, 0.0, 1.0),
+        Vec3::ONE,
+        Vec3::new(1.0, 0.3, 1.0001),
+        Vec3::new(1.0001, 0.3, 1.0),
+    ];
+    let s = b
+        .sample_cube(&cube, lin, true, glam::Vec4::ZERO, &d)
+        .unwrap();
+    let p = b
+        .sample_cube(&cube, lin, false, glam::Vec4::ZERO, &d)
+        .unwrap();
+    println!(
+        "{}: seamless {:?} plain {:?}",
+        b.describe(),
+        s.iter().map(|c| c.x).collect::<Vec<_>>(),
+        p.iter().map(|c| c.x).collect::<Vec<_>>()
+    );
+    let (px, py, pz) = (1.0f32, 3.0, 5.0);
+    assert!((s[0].x - (pz + px) / 2.0).abs() < 1e-5, "{}", s[0].x);
+    assert!((s[1].x - (px + py + pz) / 3.0).abs() < 1e-5, "{}", s[1].x);
+    assert_eq!((p[0].x, p[1].x), (pz, pz));
+    assert!(
+        (s[2].x - s[3].x).abs() < 0.05,
+        "continuous across the edge: {} vs {}",
+        s[2].x,
+        s[3].x
+    );
+    assert!(
+        (p[2].x - p[3].x).abs() > 3.0,
+        "without seamless the edge jumps: {} vs {}",
+        p[2].x,
+        p[3].x
+    );
+}
+
+on_both_backends!(known_answers, extremes, cube_lookup_known, seamless_known);

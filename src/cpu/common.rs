@@ -257,3 +257,15 @@ pub fn sphere_uv_view(n_in: Vec3, v_in: Vec3) -> Vec2 {
     }
     Vec2::new(r.x / m + 0.5, r.y / m + 0.5)
 }
+
+#[inline(always)]
+pub fn cube_dir(face: u32, sc: f32, tc: f32) -> Vec3 {
+    match face {
+        0 => Vec3::new(1.0, -tc, -sc),
+        1 => Vec3::new(-1.0, -tc, sc),
+        2 => Vec3::new(sc, 1.0, tc),
+        3 => Vec3::new(sc, -1.0, -tc),
+        4 => Vec3::new(sc, -tc, 1.0),
+        _ => Vec3::new(-sc, -tc, -1.0),
+    }
+}

@@ -20,19 +20,75 @@ pub(crate) fn cube_coords(dirs: &[Vec3]) -> Vec<CubeCoord> {
         .collect()
 }
 
+fn load_face_texel(cube: &TextureCube, x: i32, y: i32, face: u32) -> Vec4 {
+    cube.faces_raw()[face as usize]
+        .texel(x as u32, y as u32)
+        .unwrap_or(Vec4::ZERO)
+}
+
+/// As `seamless_texel` in the WGSL.
+fn seamless_texel(cube: &TextureCube, x: i32, y: i32, face: u32) -> Vec4 {
+    let n = cube.size() as i32;
+    if x >= 0 && x < n && y >= 0 && y < n {
+        return load_face_texel(cube, x, y, face);
+    }
+    let inv = 2.0 / n as f32;
+    let sc = (x as f32 + 0.5) * inv - 1.0;
+    let tc = (y as f32 + 0.5) * inv - 1.0;
+    let c = cube_face(cube_dir(face, sc, tc));
+    load_face_texel(
+        cube,
+        axis_nearest(c.s, n, WRAP_CLAMP),
+        axis_nearest(c.t, n, WRAP_CLAMP),
+        c.face,
+    )
+}
+
 /// One lookup, as `cube_sample` in the WGSL.
-fn cube_sample(cube: &TextureCube, filter: Filter, none: Vec4, d: Vec3) -> Vec4 {
+fn cube_sample(cube: &TextureCube, filter: Filter, seamless: bool, none: Vec4, d: Vec3) -> Vec4 {
     let c = cube_face(d);
     if c.face == CUBE_NONE {
         return none;
     }
     let n = cube.size() as i32;
-    let tex = &cube.faces_raw()[c.face as usize];
-    let load = |x: i32, y: i32| tex.texel(x as u32, y as u32).unwrap_or(none);
+    let load = |x: i32, y: i32| load_face_texel(cube, x, y, c.face);
     if filter == Filter::Nearest {
         return load(
             axis_nearest(c.s, n, WRAP_CLAMP),
             axis_nearest(c.t, n, WRAP_CLAMP),
+        );
+    }
+    if seamless {
+        let px = texel_pos(to_fixed(c.s), n, FIX_HALF);
+        let py = texel_pos(to_fixed(c.t), n, FIX_HALF);
+        let (xs, ys) = ([px.i, px.i + 1], [py.i, py.i + 1]);
+        let outside = |i: i32| i < 0 || i >= n;
+        let mut t = [Vec4::ZERO; 4];
+        let mut corner = None;
+        for (k, tk) in t.iter_mut().enumerate() {
+            let (x, y) = (xs[k & 1], ys[k >> 1]);
+            if outside(x) && outside(y) {
+                corner = Some(k);
+            } else {
+                *tk = seamless_texel(cube, x, y, c.face);
+            }
+        }
+        if let Some(corner) = corner {
+            let mut sum = Vec4::ZERO;
+            for (k, tk) in t.iter().enumerate() {
+                if k != corner {
+                    sum += *tk;
+                }
+            }
+            t[corner] = sum * 0.33333334;
+        }
+        return bilerp(
+            t[0],
+            t[1],
+            t[2],
+            t[3],
+            weight(px.frac, WEIGHT_BITS_MAX),
+            weight(py.frac, WEIGHT_BITS_MAX),
         );
     }
     let ax = axis_linear(c.s, n, WRAP_CLAMP, WEIGHT_BITS_MAX);
@@ -50,11 +106,12 @@ fn cube_sample(cube: &TextureCube, filter: Filter, none: Vec4, d: Vec3) -> Vec4 
 pub(crate) fn cube_sample_all(
     cube: &TextureCube,
     filter: Filter,
+    seamless: bool,
     none: Vec4,
     dirs: &[Vec3],
 ) -> Vec<Vec4> {
     dirs.par_iter()
         .with_min_len(4096)
-        .map(|d| cube_sample(cube, filter, none, *d))
+        .map(|d| cube_sample(cube, filter, seamless, none, *d))
         .collect()
 }

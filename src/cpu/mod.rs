@@ -92,10 +92,11 @@ impl crate::Backend for Cpu {
         &self,
         cube: &crate::TextureCube,
         filter: crate::Filter,
+        seamless: bool,
         none: glam::Vec4,
         dirs: &[glam::Vec3],
     ) -> Result<Vec<glam::Vec4>, Error> {
-        Ok(self.install(|| cube::cube_sample_all(cube, filter, none, dirs)))
+        Ok(self.install(|| cube::cube_sample_all(cube, filter, seamless, none, dirs)))
     }
 
     fn describe(&self) -> String {

@@ -139,7 +139,7 @@ pub struct Gpu {
     bary_pipelines: Mutex<HashMap<crate::Interpolation, wgpu::ComputePipeline>>,
     cube_pipeline: Mutex<Option<wgpu::ComputePipeline>>,
     sphere_pipelines: Mutex<HashMap<bool, wgpu::ComputePipeline>>,
-    cube_sample_pipelines: Mutex<HashMap<(Format, crate::Filter), wgpu::ComputePipeline>>,
+    cube_sample_pipelines: Mutex<HashMap<(Format, crate::Filter, bool), wgpu::ComputePipeline>>,
     slots: Mutex<Vec<Slot>>,
     errors: Arc<Mutex<Vec<String>>>,
 }
@@ -1182,6 +1182,7 @@ impl Gpu {
         &self,
         cube: &GpuTextureCube,
         filter: crate::Filter,
+        seamless: bool,
         none: glam::Vec4,
         dirs: &[glam::Vec3],
     ) -> Result<Vec<glam::Vec4>, Error> {
@@ -1192,18 +1193,18 @@ impl Gpu {
             return Ok(Vec::new());
         }
         let pipeline = {
-            let key = (cube.format, filter);
+            let key = (cube.format, filter, seamless);
             let mut cache = self.cube_sample_pipelines.lock().unwrap();
             if let Some(p) = cache.get(&key) {
                 p.clone()
             } else {
                 let module =
                     self.compile_module("cube_sample", kernels::cube_sample_source(cube.format))?;
-                let p = self.compile_pipeline(
-                    "cube_sample",
-                    &module,
-                    &[("FILTER", filter as u32 as f64)],
-                )?;
+                let c = [
+                    ("FILTER", filter as u32 as f64),
+                    ("SEAMLESS", seamless as u32 as f64),
+                ];
+                let p = self.compile_pipeline("cube_sample", &module, &c)?;
                 cache.insert(key, p.clone());
                 p
             }
