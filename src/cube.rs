@@ -123,6 +123,42 @@ impl TextureCube {
         Ok(TextureCube { faces })
     }
 
+    /// From one image in the horizontal-cross layout, 4 faces wide and 3 tall:
+    ///
+    /// ```text
+    ///        +Y
+    ///   -X   +Z   +X   -Z
+    ///        -Y
+    /// ```
+    ///
+    /// With the Vulkan face orientations (s right, t down in every face image) the faces sit in
+    /// the cross unrotated: each shares its edges with its neighbours in the picture.
+    pub fn from_cross(img: &crate::Texture2d) -> Result<Self, crate::Error> {
+        let (w, h) = (img.width(), img.height());
+        if w % 4 != 0 || h % 3 != 0 || w / 4 != h / 3 || w == 0 {
+            return Err(crate::Error::BadTexture(format!(
+                "a horizontal cross is 4 faces wide and 3 tall (4S x 3S texels); this image is {w}x{h}"
+            )));
+        }
+        let n = w / 4;
+        // (column, row) of +X, -X, +Y, -Y, +Z, -Z.
+        let cells = [(2u32, 1u32), (0, 1), (1, 0), (1, 2), (1, 1), (3, 1)];
+        let bytes = img.as_bytes();
+        let tb = img.format().texel_bytes();
+        let faces: Vec<crate::Texture2d> = cells
+            .iter()
+            .map(|&(c, r)| {
+                let mut face = Vec::with_capacity((n * n) as usize * tb);
+                for y in 0..n {
+                    let start = (((r * n + y) * w + c * n) as usize) * tb;
+                    face.extend_from_slice(&bytes[start..start + n as usize * tb]);
+                }
+                crate::Texture2d::from_bytes(n, n, img.format(), &face)
+            })
+            .collect::<Result<_, _>>()?;
+        TextureCube::from_faces(faces.try_into().expect("six faces"))
+    }
+
     /// Texels per face side.
     pub fn size(&self) -> u32 {
         self.faces[0].width()

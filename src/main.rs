@@ -74,6 +74,36 @@ struct BaryArgs {
 }
 
 #[derive(clap::Args)]
+struct CubeArgs {
+    /// Six face images, comma-separated, in the order +X,-X,+Y,-Y,+Z,-Z.
+    #[arg(
+        long,
+        value_name = "PX,NX,PY,NY,PZ,NZ",
+        conflicts_with = "cross",
+        required_unless_present = "cross"
+    )]
+    faces: Option<String>,
+    /// One image in the horizontal-cross layout.
+    #[arg(long, value_name = "IMG")]
+    cross: Option<PathBuf>,
+    /// Directions: .npy (N, 3) float32.
+    #[arg(long, value_name = "D.npy")]
+    dirs: PathBuf,
+    /// Output: .npy (N, 4) float32.
+    #[arg(long, value_name = "OUT.npy")]
+    out: PathBuf,
+    /// nearest or linear.
+    #[arg(long, default_value = "linear")]
+    filter: String,
+    /// Filter across face edges (linear only).
+    #[arg(long)]
+    seamless: bool,
+    /// cpu, gpu, or auto (a hardware GPU if there is one, else the CPU).
+    #[arg(long, default_value = "auto")]
+    backend: String,
+}
+
+#[derive(clap::Args)]
 struct SphereArgs {
     /// Sphere-map image: png, jpg, hdr, exr, or .npy (H, W, C).
     #[arg(long, value_name = "IMG")]
@@ -111,6 +141,13 @@ enum Cmd {
     /// (0 inside, 1 outside: extrapolated values, 2 degenerate triangle, 3 behind the eye,
     /// 4 NaN/Inf input, 5 no such triangle; 2 to 5 come with zeros).
     Barycentric(BaryArgs),
+    /// Cube-map lookup by direction.
+    ///
+    /// Faces: six images (png, jpg, hdr, exr, or .npy (S, S, C)) in the order +X,-X,+Y,-Y,+Z,-Z,
+    /// or one horizontal cross (4S x 3S: +Y above +Z; -X, +Z, +X, -Z in a row; -Y below +Z).
+    /// D.npy: (N, 3) float32 directions (need not be normalized). OUT.npy: (N, 4) float32, alpha
+    /// from the texture. Zero or NaN/Inf directions read 0,0,0,0.
+    Cube(CubeArgs),
     /// Sphere-map lookup: normals (and, for the view-dependent form, view directions) to colors.
     ///
     /// IMG: png, jpg, hdr or exr file, or a .npy (H, W, C) float32/uint8 array, C in {1, 4}.
@@ -149,6 +186,7 @@ fn main() -> ExitCode {
         Some(Cmd::Sample(args)) => sample(args),
         Some(Cmd::Barycentric(args)) => barycentric(args),
         Some(Cmd::Spheremap(args)) => spheremap(args),
+        Some(Cmd::Cube(args)) => cube(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -580,6 +618,71 @@ fn spheremap(a: SphereArgs) -> Result<(), Error> {
         } else {
             "parallel view"
         }
+    );
+    eprintln!(
+        "sampling: {secs:.6} s; total: {:.6} s",
+        t0.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn cube_lookup<B: Backend>(
+    b: &B,
+    cube: &texsample::TextureCube,
+    filter: Filter,
+    seamless: bool,
+    dirs: &[glam::Vec3],
+) -> Result<Vec<Vec4>, Error> {
+    let c = b.upload_cube(cube)?;
+    b.sample_cube(&c, filter, seamless, Vec4::ZERO, dirs)
+}
+
+fn cube(a: CubeArgs) -> Result<(), Error> {
+    let t0 = Instant::now();
+    let filter: Filter = a.filter.parse()?;
+    let choice: BackendChoice = a.backend.parse()?;
+    let cube = match (&a.faces, &a.cross) {
+        (Some(list), _) => {
+            let paths: Vec<&str> = list.split(',').map(str::trim).collect();
+            if paths.len() != 6 {
+                return Err(Error::UnknownName {
+                    what: "face list",
+                    got: list.clone(),
+                    expected: "six comma-separated images, +X,-X,+Y,-Y,+Z,-Z",
+                });
+            }
+            let faces: Vec<Texture2d> = paths
+                .iter()
+                .map(|p| load_texture(Path::new(p)))
+                .collect::<Result<_, _>>()?;
+            texsample::TextureCube::from_faces(faces.try_into().expect("six faces"))?
+        }
+        (None, Some(p)) => texsample::TextureCube::from_cross(&load_texture(p)?)?,
+        (None, None) => unreachable!("clap requires --faces or --cross"),
+    };
+    let dirs = read_vec3s(&a.dirs, "directions")?;
+    let backend = choose_backend(choice)?;
+    let t1 = Instant::now();
+    let (out, name) = match backend {
+        Chosen::Cpu(c) => (
+            cube_lookup(&c, &cube, filter, a.seamless, &dirs)?,
+            c.describe(),
+        ),
+        Chosen::Gpu(g) => (
+            cube_lookup(g.as_ref(), &cube, filter, a.seamless, &dirs)?,
+            g.describe(),
+        ),
+    };
+    let secs = t1.elapsed().as_secs_f64();
+    let flat: Vec<f32> = out.iter().flat_map(|c| c.to_array()).collect();
+    npy::write_f32(&a.out, &flat, 4)?;
+    eprintln!("backend: {name}");
+    eprintln!(
+        "cube: {}x{} faces, {}; directions: N = {}",
+        cube.size(),
+        cube.size(),
+        cube.format().name(),
+        dirs.len()
     );
     eprintln!(
         "sampling: {secs:.6} s; total: {:.6} s",

@@ -164,6 +164,31 @@ impl Texture2d {
         })
     }
 
+    /// From the stored bytes of a format (as [`Texture2d::as_bytes`] gives them), row-major.
+    pub fn from_bytes(
+        width: u32,
+        height: u32,
+        format: Format,
+        bytes: &[u8],
+    ) -> Result<Self, Error> {
+        check_size(width, height, format.texel_bytes(), bytes.len())?;
+        let words = bytes
+            .chunks_exact(4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
+        Ok(match format {
+            Format::Rgba8Unorm => Texture2d::from_rgba8_packed(width, height, words.collect())?,
+            Format::R32Float => Texture2d::from_r32f(
+                width,
+                height,
+                &words.map(f32::from_bits).collect::<Vec<_>>(),
+            )?,
+            Format::Rgba32Float => {
+                let v: Vec<f32> = words.map(f32::from_bits).collect();
+                Texture2d::from_rgba32f_flat(width, height, &v)?
+            }
+        })
+    }
+
     /// From RGBA f32 texels, row-major.
     pub fn from_rgba32f(width: u32, height: u32, texels: &[Vec4]) -> Result<Self, Error> {
         check_size(width, height, 1, texels.len())?;

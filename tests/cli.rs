@@ -388,3 +388,92 @@ fn spheremap_from_the_command_line() {
     );
     assert!(!out.exists());
 }
+
+#[test]
+fn cube_from_the_command_line() {
+    let d = dir("cube");
+    // Six 2x2 faces, face i all i + 1, as .npy files; and the same as one horizontal cross.
+    let n = 2usize;
+    let mut names = Vec::new();
+    for i in 0..6 {
+        let name = d.join(format!("f{i}.npy"));
+        write_npy(
+            &name,
+            &[n as u64, n as u64, 1],
+            &vec![i as f32 + 1.0; n * n],
+        );
+        names.push(name.to_str().unwrap().to_string());
+    }
+    // Cross 4n x 3n: (col, row) of +X, -X, +Y, -Y, +Z, -Z.
+    let cells = [(2, 1), (0, 1), (1, 0), (1, 2), (1, 1), (3, 1)];
+    let mut cross = vec![0.0f32; 4 * n * 3 * n];
+    for (i, (c, r)) in cells.iter().enumerate() {
+        for y in 0..n {
+            for x in 0..n {
+                cross[(r * n + y) * 4 * n + c * n + x] = i as f32 + 1.0;
+            }
+        }
+    }
+    write_npy(
+        &d.join("cross.npy"),
+        &[3 * n as u64, 4 * n as u64, 1],
+        &cross,
+    );
+    write_npy(
+        &d.join("dirs.npy"),
+        &[3, 3],
+        &[1.0f32, 0.0, 0.0, 0.0, -2.0, 0.0, 0.0, 0.0, 0.0],
+    );
+    let p = |s: &str| d.join(s).to_str().unwrap().to_string();
+    let faces = names.join(",");
+    for src in [["--faces", faces.as_str()], ["--cross", &p("cross.npy")]] {
+        let (ok, _, err) = texsample(&[
+            "cube",
+            src[0],
+            src[1],
+            "--dirs",
+            &p("dirs.npy"),
+            "--out",
+            &p("o.npy"),
+            "--filter",
+            "nearest",
+            "--backend",
+            "cpu",
+        ]);
+        assert!(ok, "{err}");
+        let (shape, v) = read_npy(&d.join("o.npy"));
+        assert_eq!(shape, [3, 4]);
+        // +X -> face 0 (value 1); -Y -> face 3 (value 4); zero vector -> 0, 0, 0, 0.
+        assert_eq!(
+            (v[0], v[3], v[4], v[8], v[11]),
+            (1.0, 1.0, 4.0, 0.0, 0.0),
+            "{src:?}"
+        );
+    }
+    std::fs::remove_file(d.join("o.npy")).unwrap();
+    write_npy(&d.join("bad.npy"), &[5, 4, 1], &[0.0f32; 20]);
+    let (ok, _, err) = texsample(&[
+        "cube",
+        "--cross",
+        &p("bad.npy"),
+        "--dirs",
+        &p("dirs.npy"),
+        "--out",
+        &p("o.npy"),
+    ]);
+    assert!(
+        !ok && err.contains("horizontal cross") && err.trim().lines().count() == 1,
+        "{err}"
+    );
+    let (ok, _, err) = texsample(&[
+        "cube",
+        "--faces",
+        &names[..3].join(","),
+        "--dirs",
+        &p("dirs.npy"),
+        "--out",
+        &p("o.npy"),
+    ]);
+    assert!(!ok && err.contains("six"), "{err}");
+    assert!(!d.join("o.npy").exists());
+}
