@@ -66,6 +66,43 @@ pub trait Backend {
         views: Option<&[glam::Vec3]>,
     ) -> Result<Vec<glam::Vec2>, Error>;
 
+    /// Mirror objects with a cube map: each (normal, view direction) pair reflects the view
+    /// about the normal (`r = v - 2 (n.v) n`, n normalized; a zero or non-finite normal reflects
+    /// nothing) and returns the environment's color in that direction. The reflection runs on
+    /// the host, the lookup on this backend.
+    fn mirror_cube(
+        &self,
+        cube: &Self::TextureCube,
+        filter: crate::Filter,
+        seamless: bool,
+        none: Vec4,
+        normals: &[glam::Vec3],
+        views: &[glam::Vec3],
+    ) -> Result<Vec<Vec4>, Error> {
+        crate::cube::check_views(normals, Some(views))?;
+        use rayon::prelude::*;
+        let r: Vec<glam::Vec3> = normals
+            .par_iter()
+            .zip(views.par_iter())
+            .map(|(n, v)| crate::cpu::common::reflect_dir(*n, *v))
+            .collect();
+        self.sample_cube(cube, filter, seamless, none, &r)
+    }
+
+    /// Mirror objects with a sphere map (view-dependent form), or, without views, the lecture's
+    /// lit-sphere material (a sphere map of a diffuse ball looked up by normal): sphere-map uv
+    /// on this backend, then a clamped 2D lookup of `tex`.
+    fn sphere_lookup(
+        &self,
+        tex: &Self::Texture2d,
+        filter: crate::Filter,
+        normals: &[glam::Vec3],
+        views: Option<&[glam::Vec3]>,
+    ) -> Result<Vec<Vec4>, Error> {
+        let uv = self.sphere_uv(normals, views)?;
+        self.sample_2d(tex, &Sampler::new(filter, crate::Wrap::Clamp), &uv)
+    }
+
     /// Samples at every query into `out`, which holds `queries.len() * channels` floats
     /// (4 per query, or 1 for [`Format::R32Float`]).
     fn sample_2d_into(

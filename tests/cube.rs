@@ -280,4 +280,57 @@ fn seamless_known<B: Backend>(b: &B) {
     );
 }
 
-on_both_backends!(known_answers, extremes, cube_lookup_known, seamless_known);
+/// Mirror objects: a normal facing the viewer reflects the view back (the view's opposite face);
+/// a normal at 45 degrees turns it by 90; a zero normal reflects nothing. The lit-sphere and
+/// mirror-ball lookups go through the sphere map.
+fn mirrors<B: Backend>(b: &B) {
+    let faces: [texsample::Texture2d; 6] = std::array::from_fn(|i| {
+        texsample::Texture2d::from_r32f(4, 4, &[i as f32 + 1.0; 16]).unwrap()
+    });
+    let cube = b
+        .upload_cube(&texsample::TextureCube::from_faces(faces).unwrap())
+        .unwrap();
+    let v = -Vec3::Z; // looking down -z
+    let n = [Vec3::Z, Vec3::new(1.0, 0.0, 1.0), Vec3::ZERO];
+    let got = b
+        .mirror_cube(
+            &cube,
+            texsample::Filter::Nearest,
+            false,
+            glam::Vec4::ZERO,
+            &n,
+            &[v, v, v],
+        )
+        .unwrap();
+    // Reflected: +Z (face 4 -> 5.0); +X (face 0 -> 1.0); unreflected -Z (face 5 -> 6.0).
+    assert_eq!((got[0].x, got[1].x, got[2].x), (5.0, 1.0, 6.0), "{got:?}");
+    assert!(b
+        .mirror_cube(
+            &cube,
+            texsample::Filter::Nearest,
+            false,
+            glam::Vec4::ZERO,
+            &n,
+            &[v]
+        )
+        .is_err());
+    // A 2x2 sphere map: the ball's center reads texel (1, 1) with nearest.
+    let tex = b
+        .upload_2d(&texsample::Texture2d::from_r32f(2, 2, &[1.0, 2.0, 3.0, 4.0]).unwrap())
+        .unwrap();
+    let lit = b
+        .sphere_lookup(&tex, texsample::Filter::Nearest, &[Vec3::Z], None)
+        .unwrap();
+    let ball = b
+        .sphere_lookup(&tex, texsample::Filter::Nearest, &[Vec3::Z], Some(&[v]))
+        .unwrap();
+    assert_eq!((lit[0].x, ball[0].x), (4.0, 4.0));
+}
+
+on_both_backends!(
+    known_answers,
+    extremes,
+    cube_lookup_known,
+    seamless_known,
+    mirrors
+);

@@ -269,3 +269,12 @@ pub fn cube_dir(face: u32, sc: f32, tc: f32) -> Vec3 {
         _ => Vec3::new(-sc, -tc, -1.0),
     }
 }
+
+/// The mirror direction: `v - 2 (n . v) n` for the normalized normal n (`normalize_safe`); the
+/// view direction v is not normalized (cube lookups need no unit directions). A zero or
+/// non-finite normal reflects nothing: r = v.
+#[inline(always)]
+pub fn reflect_dir(n_in: Vec3, v: Vec3) -> Vec3 {
+    let n = normalize_safe(n_in);
+    v - 2.0 * n.dot(v) * n
+}
