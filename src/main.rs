@@ -151,7 +151,8 @@ enum Cmd {
     /// Sphere-map lookup: normals (and, for the view-dependent form, view directions) to colors.
     ///
     /// IMG: png, jpg, hdr or exr file, or a .npy (H, W, C) float32/uint8 array, C in {1, 4}.
-    /// N.npy, V.npy: (N, 3) float32. OUT.npy: (N, 4) float32 (alpha from the texture), or (N, 1).
+    /// N.npy, V.npy: (N, 3) float32. OUT.npy: (N, 4) float32, alpha from the texture
+    /// (one-channel maps give (r, 0, 0, 1)).
     /// Without --view: uv = ((1 + nx)/2, (1 + ny)/2). With it: OpenGL's sphere map of the view
     /// direction (eye to point) reflected about the normal. Inputs are normalized first; the
     /// singular reflection and zero/NaN inputs read the map's center.
@@ -562,6 +563,7 @@ fn read_vec3s(path: &Path, what: &str) -> Result<Vec<glam::Vec3>, Error> {
 }
 
 /// Sphere-map uv, then a clamped 2D lookup, on one backend.
+/// Sphere-map lookup on one backend: (N, 4) values, one-channel maps as (r, 0, 0, 1).
 fn sphere_lookup<B: Backend>(
     b: &B,
     tex: &Texture2d,
@@ -569,11 +571,9 @@ fn sphere_lookup<B: Backend>(
     normals: &[glam::Vec3],
     views: Option<&[glam::Vec3]>,
 ) -> Result<Vec<f32>, Error> {
-    let uv = b.sphere_uv(normals, views)?;
     let prepared = b.upload_2d(tex)?;
-    let mut out = vec![0.0f32; uv.len() * tex.format().channels()];
-    b.sample_2d_into(&prepared, &Sampler::new(filter, Wrap::Clamp), &uv, &mut out)?;
-    Ok(out)
+    let v = b.sphere_lookup(&prepared, filter, normals, views)?;
+    Ok(v.iter().flat_map(|c| c.to_array()).collect())
 }
 
 fn spheremap(a: SphereArgs) -> Result<(), Error> {
@@ -608,7 +608,7 @@ fn spheremap(a: SphereArgs) -> Result<(), Error> {
         ),
     };
     let secs = t1.elapsed().as_secs_f64();
-    npy::write_f32(&a.out, &out, tex.format().channels())?;
+    npy::write_f32(&a.out, &out, 4)?;
     eprintln!("backend: {name}");
     eprintln!(
         "normals: N = {}; {}",
