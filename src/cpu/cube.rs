@@ -1,6 +1,7 @@
 //! The CPU twins of `kernels/cube_face.wgsl` and `kernels/cube_sample.wgsl`.
 
 use super::common::*;
+use super::sample2d::{LoadTexel, Rgba32F, Rgba8, R32F};
 use crate::cube::{CubeCoord, CubeFace, TextureCube};
 use crate::Filter;
 use glam::{Vec3, Vec4};
@@ -20,15 +21,19 @@ pub(crate) fn cube_coords(dirs: &[Vec3]) -> Vec<CubeCoord> {
         .collect()
 }
 
-fn load_face_texel(cube: &TextureCube, x: i32, y: i32, face: u32) -> Vec4 {
-    cube.faces_raw()[face as usize]
-        .texel(x as u32, y as u32)
-        .unwrap_or(Vec4::ZERO)
+/// The six faces' texels, typed once per call (the format prelude of the WGSL).
+struct Faces<T: LoadTexel> {
+    faces: [T; 6],
+    n: i32,
+}
+
+fn load_face_texel<T: LoadTexel>(f: &Faces<T>, x: i32, y: i32, face: u32) -> Vec4 {
+    f.faces[face as usize].load_texel(x, y)
 }
 
 /// As `seamless_texel` in the WGSL.
-fn seamless_texel(cube: &TextureCube, x: i32, y: i32, face: u32) -> Vec4 {
-    let n = cube.size() as i32;
+fn seamless_texel<T: LoadTexel>(cube: &Faces<T>, x: i32, y: i32, face: u32) -> Vec4 {
+    let n = cube.n;
     if x >= 0 && x < n && y >= 0 && y < n {
         return load_face_texel(cube, x, y, face);
     }
@@ -45,12 +50,18 @@ fn seamless_texel(cube: &TextureCube, x: i32, y: i32, face: u32) -> Vec4 {
 }
 
 /// One lookup, as `cube_sample` in the WGSL.
-fn cube_sample(cube: &TextureCube, filter: Filter, seamless: bool, none: Vec4, d: Vec3) -> Vec4 {
+fn cube_sample<T: LoadTexel>(
+    cube: &Faces<T>,
+    filter: Filter,
+    seamless: bool,
+    none: Vec4,
+    d: Vec3,
+) -> Vec4 {
     let c = cube_face(d);
     if c.face == CUBE_NONE {
         return none;
     }
-    let n = cube.size() as i32;
+    let n = cube.n;
     let load = |x: i32, y: i32| load_face_texel(cube, x, y, c.face);
     if filter == Filter::Nearest {
         return load(
@@ -110,8 +121,43 @@ pub(crate) fn cube_sample_all(
     none: Vec4,
     dirs: &[Vec3],
 ) -> Vec<Vec4> {
-    dirs.par_iter()
-        .with_min_len(4096)
-        .map(|d| cube_sample(cube, filter, seamless, none, *d))
-        .collect()
+    use crate::texture::Texels;
+    fn run<T: LoadTexel>(
+        f: Faces<T>,
+        filter: Filter,
+        seamless: bool,
+        none: Vec4,
+        dirs: &[Vec3],
+    ) -> Vec<Vec4> {
+        dirs.par_iter()
+            .with_min_len(4096)
+            .map(|d| cube_sample(&f, filter, seamless, none, *d))
+            .collect()
+    }
+    let faces = cube.faces_raw();
+    let n = cube.size() as i32;
+    let w = n as usize;
+    match &faces[0].texels {
+        Texels::Rgba8(_) => {
+            let f = std::array::from_fn(|i| match &faces[i].texels {
+                Texels::Rgba8(t) => Rgba8(t, w),
+                _ => unreachable!("TextureCube faces share one format"),
+            });
+            run(Faces { faces: f, n }, filter, seamless, none, dirs)
+        }
+        Texels::Rgba32F(_) => {
+            let f = std::array::from_fn(|i| match &faces[i].texels {
+                Texels::Rgba32F(t) => Rgba32F(t, w),
+                _ => unreachable!("TextureCube faces share one format"),
+            });
+            run(Faces { faces: f, n }, filter, seamless, none, dirs)
+        }
+        Texels::R32F(_) => {
+            let f = std::array::from_fn(|i| match &faces[i].texels {
+                Texels::R32F(t) => R32F(t, w),
+                _ => unreachable!("TextureCube faces share one format"),
+            });
+            run(Faces { faces: f, n }, filter, seamless, none, dirs)
+        }
+    }
 }

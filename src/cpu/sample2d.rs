@@ -54,9 +54,9 @@ pub(crate) trait LoadTexel: Sync {
     }
 }
 
-struct Rgba8<'a>(&'a [u32], usize);
-struct Rgba32F<'a>(&'a [Vec4], usize);
-struct R32F<'a>(&'a [f32], usize);
+pub(crate) struct Rgba8<'a>(pub(crate) &'a [u32], pub(crate) usize);
+pub(crate) struct Rgba32F<'a>(pub(crate) &'a [Vec4], pub(crate) usize);
+pub(crate) struct R32F<'a>(pub(crate) &'a [f32], pub(crate) usize);
 
 impl LoadTexel for Rgba8<'_> {
     #[inline(always)]
