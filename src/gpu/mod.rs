@@ -977,11 +977,9 @@ impl Gpu {
                 })
             };
             let coords = mk("cube coords", U::STORAGE | U::COPY_SRC);
-            let read = mk("cube readback", U::MAP_READ | U::COPY_DST);
-            let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: None,
-                layout: &pipeline.get_bind_group_layout(0),
-                entries: &[
+            let words = self.dispatch_read(
+                &pipeline,
+                &[
                     wgpu::BindGroupEntry {
                         binding: 0,
                         resource: input.as_entire_binding(),
@@ -991,17 +989,10 @@ impl Gpu {
                         resource: coords.as_entire_binding(),
                     },
                 ],
-            });
-            let mut enc = self.device.create_command_encoder(&Default::default());
-            {
-                let mut pass = enc.begin_compute_pass(&Default::default());
-                pass.set_pipeline(&pipeline);
-                pass.set_bind_group(0, &bg, &[]);
-                pass.dispatch_workgroups((part.len() as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
-            }
-            enc.copy_buffer_to_buffer(&coords, 0, &read, 0, size);
-            self.queue.submit([enc.finish()]);
-            let words = self.read_buffer(&read)?;
+                part.len(),
+                &coords,
+                size,
+            )?;
             let raw: &[kernels::GpuCubeCoord] = bytemuck::cast_slice(&words);
             out.extend(raw.iter().map(|c| crate::CubeCoord {
                 face: crate::CubeFace::from_layer(c.face),
@@ -1068,11 +1059,9 @@ impl Gpu {
                 })
             };
             let ub = mk("sphere uvs", U::STORAGE | U::COPY_SRC);
-            let read = mk("sphere readback", U::MAP_READ | U::COPY_DST);
-            let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: None,
-                layout: &pipeline.get_bind_group_layout(0),
-                entries: &[
+            let words = self.dispatch_read(
+                &pipeline,
+                &[
                     wgpu::BindGroupEntry {
                         binding: 0,
                         resource: nb.as_entire_binding(),
@@ -1086,17 +1075,10 @@ impl Gpu {
                         resource: ub.as_entire_binding(),
                     },
                 ],
-            });
-            let mut enc = self.device.create_command_encoder(&Default::default());
-            {
-                let mut pass = enc.begin_compute_pass(&Default::default());
-                pass.set_pipeline(&pipeline);
-                pass.set_bind_group(0, &bg, &[]);
-                pass.dispatch_workgroups((part.len() as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
-            }
-            enc.copy_buffer_to_buffer(&ub, 0, &read, 0, size);
-            self.queue.submit([enc.finish()]);
-            let words = self.read_buffer(&read)?;
+                part.len(),
+                &ub,
+                size,
+            )?;
             let f: &[f32] = bytemuck::cast_slice(&words);
             out.extend(f.chunks_exact(2).map(|c| glam::Vec2::new(c[0], c[1])));
         }
@@ -1245,11 +1227,9 @@ impl Gpu {
                 })
             };
             let res = mk("cube results", U::STORAGE | U::COPY_SRC);
-            let read = mk("cube readback", U::MAP_READ | U::COPY_DST);
-            let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: None,
-                layout: &pipeline.get_bind_group_layout(0),
-                entries: &[
+            let words = self.dispatch_read(
+                &pipeline,
+                &[
                     wgpu::BindGroupEntry {
                         binding: 0,
                         resource: uniforms.as_entire_binding(),
@@ -1267,21 +1247,47 @@ impl Gpu {
                         resource: res.as_entire_binding(),
                     },
                 ],
-            });
-            let mut enc = self.device.create_command_encoder(&Default::default());
-            {
-                let mut pass = enc.begin_compute_pass(&Default::default());
-                pass.set_pipeline(&pipeline);
-                pass.set_bind_group(0, &bg, &[]);
-                pass.dispatch_workgroups((part.len() as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
-            }
-            enc.copy_buffer_to_buffer(&res, 0, &read, 0, size);
-            self.queue.submit([enc.finish()]);
-            let words = self.read_buffer(&read)?;
+                part.len(),
+                &res,
+                size,
+            )?;
             let f: &[f32] = bytemuck::cast_slice(&words);
             out.extend(f.chunks_exact(4).map(glam::Vec4::from_slice));
         }
         Ok(out)
+    }
+
+    /// One dispatch of `n` invocations of `pipeline` over `entries`, then `result` (`size`
+    /// bytes, COPY_SRC) read back as words: the tail of every one-shot bulk call.
+    fn dispatch_read(
+        &self,
+        pipeline: &wgpu::ComputePipeline,
+        entries: &[wgpu::BindGroupEntry],
+        n: usize,
+        result: &wgpu::Buffer,
+        size: u64,
+    ) -> Result<Vec<u32>, Error> {
+        let read = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &pipeline.get_bind_group_layout(0),
+            entries,
+        });
+        let mut enc = self.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = enc.begin_compute_pass(&Default::default());
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &bg, &[]);
+            pass.dispatch_workgroups((n as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
+        }
+        enc.copy_buffer_to_buffer(result, 0, &read, 0, size);
+        self.queue.submit([enc.finish()]);
+        self.read_buffer(&read)
     }
 
     /// Runs the common-math probe (tests only).
