@@ -21,11 +21,11 @@ for line in sys.stdin:
         print(m["target"]["name"], m["executable"])'; }
 cargo test --release --no-run --message-format=json 2>/dev/null | exes | while read -r name exe; do
   case "$name" in
-    common_math|gpu_api|sample2d_equivalence|sample2d_extremes|sample2d_known) cp "$exe" "device-bin/tests/$name" ;;
+    common_math|gpu_api|sample2d_equivalence|sample2d_extremes|sample2d_known|barycentric|cube|sphere) cp "$exe" "device-bin/tests/$name" ;;
   esac
 done
 cargo bench --no-run --message-format=json 2>/dev/null | exes | while read -r name exe; do
-  if [ "$name" = sample2d ]; then cp "$exe" device-bin/bench-sample2d; fi
+  case "$name" in sample2d|barycentric|envmap) cp "$exe" "device-bin/bench-$name" ;; esac
 done
 cp target/release/texsample device-bin/
 find device-bin -type f | while read -r f; do strip "$f" && gzip -9 "$f"; done

@@ -11,16 +11,20 @@ if [ -f /usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json ]; then
 fi
 export TEXSAMPLE_REQUIRE_GPU=1 XDG_RUNTIME_DIR=/tmp/xdg
 mkdir -p "$XDG_RUNTIME_DIR" "${OUT:=/tmp/out}"
-nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv 2>&1 | tee "$OUT/gpu.txt"
-./device-bin/texsample demo --side 2048 --out "$OUT/demo.png" 2>&1 | tee "$OUT/demo.txt"
+# At most 8 files come back from $OUT: info.txt, tests.txt, bench.md, bench.log, sample2d.json
+# and the two pictures.
+nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv 2>&1 | tee "$OUT/info.txt"
+./device-bin/texsample demo --side 2048 --out /tmp/demo.png 2>&1 | tee -a "$OUT/info.txt"
 for t in device-bin/tests/*; do
   echo "== $t" >> "$OUT/tests.txt"
   timeout 300 "$t" --nocapture >> "$OUT/tests.txt" 2>&1
   echo "rc=$? $t" | tee -a "$OUT/tests.txt"
 done
 mkdir -p bench-results
-timeout 400 ./device-bin/bench-sample2d --bench > "$OUT/bench.md" 2> "$OUT/bench.log"
+timeout 300 ./device-bin/bench-sample2d --bench > "$OUT/bench.md" 2> "$OUT/bench.log"
 echo "bench rc=$?"
+timeout 60 ./device-bin/bench-barycentric --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
+timeout 60 ./device-bin/bench-envmap --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
 cp bench-results/sample2d.json "$OUT/" 2>/dev/null
 cp bench-results/sample2d-*.svg "$OUT/" 2>/dev/null
 tail -3 "$OUT/bench.log"
