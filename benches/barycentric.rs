@@ -150,23 +150,8 @@ fn main() {
         // One submission: both kernels on GPU-resident buffers, only the final results come back.
         let dev = gpu.device();
         use wgpu::BufferUsages as U;
-        let verts: Vec<GpuVertex> = tris
-            .iter()
-            .flatten()
-            .map(|v| GpuVertex {
-                clip: v.clip.to_array(),
-                uv: v.uv.to_array(),
-                pad: [0.0; 2],
-            })
-            .collect();
-        let qs: Vec<GpuBaryQuery> = q
-            .iter()
-            .map(|q| GpuBaryQuery {
-                p: q.p.to_array(),
-                tri: q.tri,
-                pad: 0,
-            })
-            .collect();
+        let verts = GpuVertex::from_triangles(&tris);
+        let qs = GpuBaryQuery::from_queries(&q);
         let init = |c: &[u8]| {
             dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: None,

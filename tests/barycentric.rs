@@ -352,23 +352,8 @@ fn chained_on_the_gpu() {
     let tex = common::random_texture(texsample::Format::Rgba32Float, 64, 32, 4);
     let s = Sampler::new(Filter::Linear, Wrap::Repeat);
     let dev = gpu.device();
-    let verts: Vec<texsample::gpu::kernels::GpuVertex> = tris
-        .iter()
-        .flatten()
-        .map(|v| texsample::gpu::kernels::GpuVertex {
-            clip: v.clip.to_array(),
-            uv: v.uv.to_array(),
-            pad: [0.0; 2],
-        })
-        .collect();
-    let qs: Vec<texsample::gpu::kernels::GpuBaryQuery> = q
-        .iter()
-        .map(|q| texsample::gpu::kernels::GpuBaryQuery {
-            p: q.p.to_array(),
-            tri: q.tri,
-            pad: 0,
-        })
-        .collect();
+    let verts = texsample::gpu::kernels::GpuVertex::from_triangles(&tris);
+    let qs = texsample::gpu::kernels::GpuBaryQuery::from_queries(&q);
     let init = |c: &[u8]| {
         dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: None,

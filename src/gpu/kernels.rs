@@ -289,6 +289,34 @@ macro_rules! layout_of {
     };
 }
 layout_of!(GpuVertex, clip, uv, pad);
+
+impl GpuVertex {
+    /// The vertices of `tris`, three per triangle, in the kernel's layout.
+    pub fn from_triangles(tris: &[crate::Triangle]) -> Vec<GpuVertex> {
+        tris.iter()
+            .flatten()
+            .map(|v| GpuVertex {
+                clip: v.clip.to_array(),
+                uv: v.uv.to_array(),
+                pad: [0.0; 2],
+            })
+            .collect()
+    }
+}
+
+impl GpuBaryQuery {
+    /// `queries` in the kernel's layout.
+    pub fn from_queries(queries: &[crate::BaryQuery]) -> Vec<GpuBaryQuery> {
+        queries
+            .iter()
+            .map(|q| GpuBaryQuery {
+                p: q.p.to_array(),
+                tri: q.tri,
+                pad: 0,
+            })
+            .collect()
+    }
+}
 layout_of!(GpuBaryQuery, p, tri, pad);
 layout_of!(GpuBaryResult, b, status, uv, pad);
 layout_of!(BaryUniforms, viewport, triangles, pad);

@@ -869,27 +869,12 @@ impl Gpu {
         if queries.is_empty() {
             return Ok(Vec::new());
         }
-        let verts: Vec<kernels::GpuVertex> = tris
-            .iter()
-            .flatten()
-            .map(|v| kernels::GpuVertex {
-                clip: v.clip.to_array(),
-                uv: v.uv.to_array(),
-                pad: [0.0; 2],
-            })
-            .chain(std::iter::repeat_n(
-                kernels::GpuVertex::default(),
-                if tris.is_empty() { 3 } else { 0 },
-            ))
-            .collect();
-        let qs: Vec<kernels::GpuBaryQuery> = queries
-            .iter()
-            .map(|q| kernels::GpuBaryQuery {
-                p: q.p.to_array(),
-                tri: q.tri,
-                pad: 0,
-            })
-            .collect();
+        let mut verts = kernels::GpuVertex::from_triangles(tris);
+        if verts.is_empty() {
+            // A binding may not be empty; no query can name a triangle anyway.
+            verts.resize(3, kernels::GpuVertex::default());
+        }
+        let qs = kernels::GpuBaryQuery::from_queries(queries);
         use wgpu::BufferUsages as U;
         let init = |label, contents: &[u8]| {
             self.device
@@ -953,30 +938,12 @@ impl Gpu {
             }
             cache.clone().unwrap()
         };
-        let chunk = (self.max_binding_bytes / 16)
-            .min(self.max_workgroups as u64 * WORKGROUP_SIZE as u64)
-            .max(1) as usize;
-        use wgpu::BufferUsages as U;
+        let chunk = self.oneshot_chunk();
         let mut out = Vec::with_capacity(dirs.len());
         for part in dirs.chunks(chunk) {
-            let padded: Vec<[f32; 4]> = part.iter().map(|d| [d.x, d.y, d.z, 0.0]).collect();
-            let input = self
-                .device
-                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("cube dirs"),
-                    contents: bytemuck::cast_slice(&padded),
-                    usage: U::STORAGE,
-                });
+            let input = self.upload_vec3s("cube dirs", part);
             let size = part.len() as u64 * 16;
-            let mk = |label, usage| {
-                self.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some(label),
-                    size,
-                    usage,
-                    mapped_at_creation: false,
-                })
-            };
-            let coords = mk("cube coords", U::STORAGE | U::COPY_SRC);
+            let coords = self.result_buffer("cube coords", size);
             let words = self.dispatch_read(
                 &pipeline,
                 &[
@@ -1026,39 +993,17 @@ impl Gpu {
                 p
             }
         };
-        let chunk = (self.max_binding_bytes / 16)
-            .min(self.max_workgroups as u64 * WORKGROUP_SIZE as u64)
-            .max(1) as usize;
-        use wgpu::BufferUsages as U;
-        let pad = |d: &[glam::Vec3]| -> Vec<[f32; 4]> {
-            d.iter().map(|v| [v.x, v.y, v.z, 0.0]).collect()
-        };
+        let chunk = self.oneshot_chunk();
         let mut out = Vec::with_capacity(normals.len());
         for (k, part) in normals.chunks(chunk).enumerate() {
-            let vpart = match views {
-                Some(v) => pad(&v[k * chunk..k * chunk + part.len()]),
-                None => vec![[0.0; 4]],
+            let nb = self.upload_vec3s("sphere normals", part);
+            // Without views the binding still needs a buffer; the kernel does not read it.
+            let vb = match views {
+                Some(v) => self.upload_vec3s("sphere views", &v[k * chunk..k * chunk + part.len()]),
+                None => self.upload_vec3s("sphere views", &[glam::Vec3::ZERO]),
             };
-            let init = |label, data: &[[f32; 4]]| {
-                self.device
-                    .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                        label: Some(label),
-                        contents: bytemuck::cast_slice(data),
-                        usage: U::STORAGE,
-                    })
-            };
-            let nb = init("sphere normals", &pad(part));
-            let vb = init("sphere views", &vpart);
             let size = part.len() as u64 * 8;
-            let mk = |label, usage| {
-                self.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some(label),
-                    size,
-                    usage,
-                    mapped_at_creation: false,
-                })
-            };
-            let ub = mk("sphere uvs", U::STORAGE | U::COPY_SRC);
+            let ub = self.result_buffer("sphere uvs", size);
             let words = self.dispatch_read(
                 &pipeline,
                 &[
@@ -1204,29 +1149,12 @@ impl Gpu {
                 contents: bytemuck::bytes_of(&u),
                 usage: U::UNIFORM,
             });
-        let chunk = (self.max_binding_bytes / 16)
-            .min(self.max_workgroups as u64 * WORKGROUP_SIZE as u64)
-            .max(1) as usize;
+        let chunk = self.oneshot_chunk();
         let mut out = Vec::with_capacity(dirs.len());
         for part in dirs.chunks(chunk) {
-            let padded: Vec<[f32; 4]> = part.iter().map(|d| [d.x, d.y, d.z, 0.0]).collect();
-            let input = self
-                .device
-                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("cube dirs"),
-                    contents: bytemuck::cast_slice(&padded),
-                    usage: U::STORAGE,
-                });
+            let input = self.upload_vec3s("cube dirs", part);
             let size = part.len() as u64 * 16;
-            let mk = |label, usage| {
-                self.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some(label),
-                    size,
-                    usage,
-                    mapped_at_creation: false,
-                })
-            };
-            let res = mk("cube results", U::STORAGE | U::COPY_SRC);
+            let res = self.result_buffer("cube results", size);
             let words = self.dispatch_read(
                 &pipeline,
                 &[
@@ -1255,6 +1183,34 @@ impl Gpu {
             out.extend(f.chunks_exact(4).map(glam::Vec4::from_slice));
         }
         Ok(out)
+    }
+
+    /// Elements of 16 bytes per one-shot dispatch: within the binding and workgroup limits.
+    fn oneshot_chunk(&self) -> usize {
+        (self.max_binding_bytes / 16)
+            .min(self.max_workgroups as u64 * WORKGROUP_SIZE as u64)
+            .max(1) as usize
+    }
+
+    /// Directions or normals as a storage buffer of `vec4<f32>` (w = 0).
+    fn upload_vec3s(&self, label: &str, v: &[glam::Vec3]) -> wgpu::Buffer {
+        let padded: Vec<[f32; 4]> = v.iter().map(|d| [d.x, d.y, d.z, 0.0]).collect();
+        self.device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytemuck::cast_slice(&padded),
+                usage: wgpu::BufferUsages::STORAGE,
+            })
+    }
+
+    /// A storage buffer a kernel writes and `dispatch_read` copies out.
+    fn result_buffer(&self, label: &str, size: u64) -> wgpu::Buffer {
+        self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        })
     }
 
     /// One dispatch of `n` invocations of `pipeline` over `entries`, then `result` (`size`
