@@ -142,6 +142,16 @@ fn apply_matrix(m0: vec3<f32>, m1: vec3<f32>, m2: vec3<f32>, q: vec2<f32>) -> ve
     return vec2<f32>(fma(m0.x, q.x, fma(m1.x, q.y, m2.x)), fma(m0.y, q.x, fma(m1.y, q.y, m2.y)));
 }
 
+// An affine 3D texture matrix (columns m0..m3 of a glam Mat4; the bottom row is (0, 0, 0, 1)),
+// with explicit fma as in `apply_matrix`.
+fn apply_matrix3(m0: vec4<f32>, m1: vec4<f32>, m2: vec4<f32>, m3: vec4<f32>, q: vec3<f32>) -> vec3<f32> {
+    return vec3<f32>(
+        fma(m0.x, q.x, fma(m1.x, q.y, fma(m2.x, q.z, m3.x))),
+        fma(m0.y, q.x, fma(m1.y, q.y, fma(m2.y, q.z, m3.y))),
+        fma(m0.z, q.x, fma(m1.z, q.y, fma(m2.z, q.z, m3.z))),
+    );
+}
+
 // rgba8unorm, kept packed as one u32 a texel: r in the low byte.
 fn unpack_rgba8(p: u32) -> vec4<f32> {
     let b = vec4<u32>(p & 255u, (p >> 8u) & 255u, (p >> 16u) & 255u, p >> 24u);
@@ -152,6 +162,12 @@ fn unpack_rgba8(p: u32) -> vec4<f32> {
 // cXY is the texel at (i0 + X, j0 + Y).
 fn bilerp(c00: vec4<f32>, c10: vec4<f32>, c01: vec4<f32>, c11: vec4<f32>, a: f32, b: f32) -> vec4<f32> {
     return c00 * ((1.0f - a) * (1.0f - b)) + c01 * ((1.0f - a) * b) + c10 * (a * (1.0f - b)) + c11 * (a * b);
+}
+
+// Linear interpolation a + (b - a) t: exact when a = b, so a lerp between equal texels (a clamped
+// axis of one texel, say) changes nothing. The 1D filter, and the third axis of the trilinear one.
+fn lerp(a: vec4<f32>, b: vec4<f32>, t: f32) -> vec4<f32> {
+    return a + (b - a) * t;
 }
 
 // Cube-map face selection, per the Vulkan specification's table (face order +X, -X, +Y, -Y,

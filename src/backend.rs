@@ -20,6 +20,75 @@ pub trait Backend {
     /// A cube texture as this backend holds it.
     type TextureCube;
 
+    /// A 1D texture as this backend holds it.
+    type Texture1d;
+
+    /// A 3D texture as this backend holds it.
+    type Texture3d;
+
+    /// Makes a 1D texture ready for lookups.
+    fn upload_1d(&self, tex: &crate::Texture1d) -> Result<Self::Texture1d, Error>;
+
+    /// Makes a 3D texture ready for lookups.
+    fn upload_3d(&self, tex: &crate::Texture3d) -> Result<Self::Texture3d, Error>;
+
+    /// Samples a 1D texture at every coordinate u with the sampler's filter, `wrap_u`, border
+    /// and weight bits (a texture matrix is an error). Single-channel results come back as
+    /// `(r, 0, 0, 1)`. See [`crate::volume`].
+    fn sample_1d(
+        &self,
+        tex: &Self::Texture1d,
+        sampler: &Sampler,
+        us: &[f32],
+    ) -> Result<Vec<Vec4>, Error>;
+
+    /// Samples a 3D texture at every (u, v, w): nearest or trilinear, a wrap mode per axis,
+    /// an optional affine matrix. Single-channel results come back as `(r, 0, 0, 1)`.
+    fn sample_3d(
+        &self,
+        tex: &Self::Texture3d,
+        sampler: &crate::Sampler3d,
+        queries: &[glam::Vec3],
+    ) -> Result<Vec<Vec4>, Error>;
+
+    /// Volumetric carving: every model-space position is mapped into [0, 1]^3 by the model's
+    /// bounding box and the volume is sampled there (see [`crate::volume`] for the mapping and
+    /// the rule for a flat box).
+    fn carve(
+        &self,
+        tex: &Self::Texture3d,
+        sampler: &crate::Sampler3d,
+        bounds: crate::Bounds,
+        positions: &[glam::Vec3],
+    ) -> Result<Vec<Vec4>, Error>;
+
+    /// Evaluates a procedural texture at every point (see [`crate::procedural`]).
+    fn procedural(
+        &self,
+        proc: &crate::Procedural,
+        points: &[glam::Vec3],
+    ) -> Result<Vec<Vec4>, Error>;
+
+    /// Bakes a procedural texture into a volume of `size` texels spanning `bounds`: texel
+    /// (i, j, k) holds the texture at its center, `min + (i + 0.5) / n * (max - min)` per axis
+    /// (on a flat axis: `min`), evaluated on this backend and stored in `format`
+    /// (rgba8unorm rounds `clamp(c, 0, 1) * 255`; r32float keeps red). Look the bake up with
+    /// [`Backend::carve`] over the same `bounds` to set it against [`Backend::procedural`].
+    fn bake(
+        &self,
+        proc: &crate::Procedural,
+        size: [u32; 3],
+        bounds: crate::Bounds,
+        format: Format,
+    ) -> Result<crate::Texture3d, Error> {
+        proc.validate()?;
+        bounds.carve_map()?;
+        crate::texture::check_size(size[0], size[1], size[2], 1, size.iter().map(|&n| n as usize).product())?;
+        let centers = crate::procedural::texel_centers(size, bounds);
+        let colors = self.procedural(proc, &centers)?;
+        crate::procedural::pack_volume(size, format, &colors)
+    }
+
     /// Makes a cube texture ready for lookups.
     fn upload_cube(&self, cube: &crate::TextureCube) -> Result<Self::TextureCube, Error>;
 
@@ -134,6 +203,52 @@ pub trait Backend {
 impl Backend for crate::Gpu {
     type Texture2d = crate::GpuTexture2d;
     type TextureCube = crate::gpu::GpuTextureCube;
+    type Texture1d = crate::gpu::GpuTexture1d;
+    type Texture3d = crate::gpu::GpuTexture3d;
+
+    fn upload_1d(&self, tex: &crate::Texture1d) -> Result<Self::Texture1d, Error> {
+        crate::Gpu::upload_1d(self, tex)
+    }
+
+    fn upload_3d(&self, tex: &crate::Texture3d) -> Result<Self::Texture3d, Error> {
+        crate::Gpu::upload_3d(self, tex)
+    }
+
+    fn sample_1d(
+        &self,
+        tex: &Self::Texture1d,
+        sampler: &Sampler,
+        us: &[f32],
+    ) -> Result<Vec<Vec4>, Error> {
+        crate::Gpu::sample_1d(self, tex, sampler, us)
+    }
+
+    fn sample_3d(
+        &self,
+        tex: &Self::Texture3d,
+        sampler: &crate::Sampler3d,
+        queries: &[glam::Vec3],
+    ) -> Result<Vec<Vec4>, Error> {
+        crate::Gpu::sample_3d(self, tex, sampler, queries)
+    }
+
+    fn carve(
+        &self,
+        tex: &Self::Texture3d,
+        sampler: &crate::Sampler3d,
+        bounds: crate::Bounds,
+        positions: &[glam::Vec3],
+    ) -> Result<Vec<Vec4>, Error> {
+        crate::Gpu::carve(self, tex, sampler, bounds, positions)
+    }
+
+    fn procedural(
+        &self,
+        proc: &crate::Procedural,
+        points: &[glam::Vec3],
+    ) -> Result<Vec<Vec4>, Error> {
+        crate::Gpu::procedural(self, proc, points)
+    }
 
     fn upload_cube(&self, cube: &crate::TextureCube) -> Result<Self::TextureCube, Error> {
         crate::Gpu::upload_cube(self, cube)

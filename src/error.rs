@@ -6,22 +6,26 @@ use std::fmt;
 /// the user what to change.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Error {
-    /// A texture with zero width or height.
+    /// A texture with zero width, height or depth.
     ZeroSize {
         /// The width given.
         width: u32,
         /// The height given.
         height: u32,
+        /// The depth given (1 for 1D and 2D textures).
+        depth: u32,
     },
-    /// Texel data whose length does not match `width * height * channels`.
+    /// Texel data whose length does not match `width * height * depth * channels`.
     DataLength {
         /// The width given.
         width: u32,
         /// The height given.
         height: u32,
+        /// The depth given (1 for 1D and 2D textures).
+        depth: u32,
         /// Values per texel the constructor expects.
         channels: usize,
-        /// `width * height * channels`.
+        /// `width * height * depth * channels`.
         expected: usize,
         /// The length given.
         got: usize,
@@ -32,6 +36,8 @@ pub enum Error {
         width: u32,
         /// The height given.
         height: u32,
+        /// The depth given (1 for 1D and 2D textures).
+        depth: u32,
         /// The largest side allowed.
         max: u32,
         /// Who sets the limit: texsample, or the GPU.
@@ -50,6 +56,11 @@ pub enum Error {
     BadSampler(String),
     /// Textures that do not fit together (cube faces of different sizes, say).
     BadTexture(String),
+    /// A bounding box that cannot map positions into [0, 1]^3 (not finite, max below min,
+    /// extent out of f32's range).
+    BadBounds(String),
+    /// Procedural texture parameters out of range (frequency, direction).
+    BadProcedural(String),
     /// A name (wrap mode, filter, backend) that is not known.
     UnknownName {
         /// What was being named (wrap mode, filter, backend, border color).
@@ -76,37 +87,50 @@ pub enum Error {
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Error::ZeroSize { width, height } => write!(
+            Error::ZeroSize {
+                width,
+                height,
+                depth,
+            } => write!(
                 f,
-                "texture is {width}x{height}: width and height must both be at least 1"
+                "texture is {}: every side must be at least 1",
+                dims(*width, *height, *depth)
             ),
             Error::DataLength {
                 width,
                 height,
+                depth,
                 channels,
                 expected,
                 got,
             } => write!(
                 f,
-                "texel data has {got} values, but a {width}x{height} texture with {channels} \
-                 channel(s) needs exactly {expected}: pass {expected} values or fix the size"
+                "texel data has {got} values, but a {} texture with {channels} \
+                 channel(s) needs exactly {expected}: pass {expected} values or fix the size",
+                dims(*width, *height, *depth)
             ),
             Error::TooLarge {
                 width,
                 height,
+                depth,
                 max,
                 limit,
             } => write!(
                 f,
-                "texture is {width}x{height}, but {limit} allows at most {max} texels per side: \
-                 downscale it or split it into tiles"
+                "texture is {}, but {limit} allows at most {max} texels per side: \
+                 downscale it or split it into tiles",
+                dims(*width, *height, *depth)
             ),
             Error::OutputLength { expected, got } => write!(
                 f,
                 "output slice holds {got} floats, but the queries need {expected} \
                  (queries x channels): pass a slice of length {expected}"
             ),
-            Error::BadMatrix(msg) | Error::BadSampler(msg) | Error::BadTexture(msg) => {
+            Error::BadMatrix(msg)
+            | Error::BadSampler(msg)
+            | Error::BadTexture(msg)
+            | Error::BadBounds(msg)
+            | Error::BadProcedural(msg) => {
                 f.write_str(msg)
             }
             Error::UnknownName {
@@ -131,3 +155,12 @@ impl fmt::Display for Error {
 }
 
 impl std::error::Error for Error {}
+
+/// `WxH`, or `WxHxD` for a volume.
+fn dims(width: u32, height: u32, depth: u32) -> String {
+    if depth == 1 {
+        format!("{width}x{height}")
+    } else {
+        format!("{width}x{height}x{depth}")
+    }
+}

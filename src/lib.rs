@@ -40,9 +40,11 @@ mod error;
 pub mod gpu;
 #[doc(hidden)]
 pub mod npy;
+pub mod procedural;
 pub mod reference;
 mod sampler;
 mod texture;
+pub mod volume;
 
 pub use backend::Backend;
 pub use barycentric::{
@@ -52,8 +54,10 @@ pub use cpu::Cpu;
 pub use cube::{CubeCoord, CubeFace, TextureCube};
 pub use error::Error;
 pub use gpu::{AdapterReport, Gpu, GpuOptions, GpuTexture2d, GpuTextureCube};
-pub use sampler::{Filter, Sampler, Wrap};
-pub use texture::{Format, Texture2d, MAX_TEXTURE_SIZE};
+pub use sampler::{Filter, Sampler, Sampler3d, Wrap};
+pub use texture::{Format, Texture1d, Texture2d, Texture3d, MAX_TEXTURE_SIZE};
+pub use procedural::{Along, Procedural, ProceduralKind};
+pub use volume::Bounds;
 
 /// README.md's Rust examples run as doc tests.
 #[cfg(doctest)]

@@ -232,3 +232,218 @@ pub fn sphere_uv(n: glam::Vec3, view: Option<glam::Vec3>) -> DVec2 {
         }
     }
 }
+
+/// Texel `i` (storage order) of any texture, in f64.
+fn texel_at(t: &Texels, i: usize) -> DVec4 {
+    match t {
+        Texels::Rgba8(t) => {
+            let b = t[i].to_le_bytes();
+            DVec4::new(b[0] as f64, b[1] as f64, b[2] as f64, b[3] as f64) / 255.0
+        }
+        Texels::Rgba32F(t) => t[i].as_dvec4(),
+        Texels::R32F(t) => DVec4::new(t[i] as f64, 0.0, 0.0, 1.0),
+    }
+}
+
+/// A lookup on a grid of any number of axes (`dims` fastest first), in f64: per axis the exact
+/// position, then the nearest texel or the 2^N-corner blend with product weights.
+#[allow(clippy::too_many_arguments)]
+fn sample_grid(
+    texels: &Texels,
+    dims: &[u32],
+    wraps: &[Wrap],
+    filter: Filter,
+    weight_bits: u32,
+    border: DVec4,
+    coord: &[f64],
+) -> DVec4 {
+    let pos: Vec<f64> = coord
+        .iter()
+        .zip(dims)
+        .zip(wraps)
+        .map(|((&c, &n), &w)| position(periods_off(c, w), n, filter))
+        .collect();
+    let fetch = |idx: &[i64]| -> DVec4 {
+        let mut linear = 0usize;
+        for a in (0..dims.len()).rev() {
+            match wrap(idx[a], dims[a] as i64, wraps[a]) {
+                Some(i) => linear = linear * dims[a] as usize + i as usize,
+                None => return border,
+            }
+        }
+        texel_at(texels, linear)
+    };
+    match filter {
+        Filter::Nearest => {
+            let idx: Vec<i64> = pos.iter().map(|x| x.floor() as i64).collect();
+            fetch(&idx)
+        }
+        Filter::Linear => {
+            let base: Vec<i64> = pos.iter().map(|x| x.floor() as i64).collect();
+            let frac: Vec<f64> = pos
+                .iter()
+                .map(|x| {
+                    let a = x - x.floor();
+                    if weight_bits < 24 {
+                        let q = 2f64.powi(weight_bits as i32);
+                        (a * q + 0.5).floor() / q
+                    } else {
+                        a
+                    }
+                })
+                .collect();
+            let mut sum = DVec4::ZERO;
+            for corner in 0..1usize << dims.len() {
+                let mut w = 1.0;
+                let idx: Vec<i64> = (0..dims.len())
+                    .map(|a| {
+                        let up = (corner >> a) & 1 == 1;
+                        w *= if up { frac[a] } else { 1.0 - frac[a] };
+                        base[a] + up as i64
+                    })
+                    .collect();
+                if w != 0.0 {
+                    sum += fetch(&idx) * w;
+                }
+            }
+            sum
+        }
+    }
+}
+
+/// One 1D query, in f64 (the sampler's filter, `wrap_u`, border and weight bits).
+pub fn sample_1d(tex: &crate::Texture1d, s: &Sampler, u: f32) -> DVec4 {
+    if !u.is_finite() {
+        return s.border.as_dvec4();
+    }
+    let t = tex.as_2d();
+    sample_grid(
+        &t.texels,
+        &[t.width()],
+        &[s.wrap_u],
+        s.filter,
+        s.weight_bits,
+        s.border.as_dvec4(),
+        &[u as f64],
+    )
+}
+
+/// One 3D query, in f64.
+pub fn sample_3d(tex: &crate::Texture3d, s: &crate::Sampler3d, q: glam::Vec3) -> DVec4 {
+    sample_3d_at(tex, s, q.is_finite().then(|| q.as_dvec3()))
+}
+
+fn sample_3d_at(
+    tex: &crate::Texture3d,
+    s: &crate::Sampler3d,
+    q: Option<glam::DVec3>,
+) -> DVec4 {
+    let border = s.border.as_dvec4();
+    let Some(mut p) = q else {
+        return border;
+    };
+    if let Some(m) = s.matrix {
+        p = m.as_dmat4().transform_point3(p);
+        if !p.is_finite() {
+            return border;
+        }
+    }
+    sample_grid(
+        &tex.texels,
+        &[tex.width(), tex.height(), tex.depth()],
+        &s.wrap,
+        s.filter,
+        s.weight_bits,
+        border,
+        &p.to_array(),
+    )
+}
+
+/// One carving query, in f64: `t = (p - min) / (max - min)` per axis (0.5 on a flat axis),
+/// then the 3D lookup.
+pub fn carve(
+    tex: &crate::Texture3d,
+    s: &crate::Sampler3d,
+    b: crate::Bounds,
+    p: glam::Vec3,
+) -> DVec4 {
+    if !p.is_finite() {
+        return s.border.as_dvec4();
+    }
+    let (lo, hi, p) = (b.min.as_dvec3(), b.max.as_dvec3(), p.as_dvec3());
+    let t = glam::DVec3::from_array(std::array::from_fn(|a| {
+        if hi[a] > lo[a] {
+            (p[a] - lo[a]) / (hi[a] - lo[a])
+        } else {
+            0.5
+        }
+    }));
+    sample_3d_at(tex, s, Some(t))
+}
+
+/// A procedural texture at one point, in f64: `sin` of the exact f64 product for the stripes,
+/// `floor` of the exact product for the checker and the noise cells (see
+/// [`crate::procedural`]). Subnormal coordinates count as 0, as in the kernels.
+pub fn procedural(p: &crate::Procedural, q: glam::Vec3) -> DVec4 {
+    use crate::{Along, ProceduralKind as K};
+    if !q.is_finite() {
+        return DVec4::ZERO;
+    }
+    let z = |c: f32| if c.is_subnormal() { 0.0 } else { c as f64 };
+    let q = glam::DVec3::new(z(q.x), z(q.y), z(q.z));
+    let s = p.frequency as f64;
+    let (bright, dark) = (p.bright.as_dvec4(), p.dark.as_dvec4());
+    match p.kind {
+        K::Stripes => {
+            let x = match p.along {
+                Along::X => q.x,
+                Along::Y => q.y,
+                Along::Z => q.z,
+                Along::Direction(d) => d.as_dvec3().dot(q),
+            };
+            if (s * x).sin() > 0.0 {
+                bright
+            } else {
+                dark
+            }
+        }
+        K::Checker => {
+            let sum: f64 = (0..3).map(|a| (s * q[a]).floor().rem_euclid(2.0)).sum();
+            if sum.rem_euclid(2.0) == 0.0 {
+                bright
+            } else {
+                dark
+            }
+        }
+        K::Noise => {
+            let hash = |i: u32, j: u32, k: u32| -> f64 {
+                let mut h = p.seed
+                    ^ i.wrapping_mul(0x8da6b343)
+                    ^ j.wrapping_mul(0xd8163841)
+                    ^ k.wrapping_mul(0xcb1ab31f);
+                h ^= h >> 16;
+                h = h.wrapping_mul(0x7feb352d);
+                h ^= h >> 15;
+                h = h.wrapping_mul(0x846ca68b);
+                h ^= h >> 16;
+                (h >> 8) as f64 / 16777216.0
+            };
+            let t = q * s;
+            let cell = t.floor();
+            let f = t - cell;
+            let i0 = cell.to_array().map(|c| c.rem_euclid(256.0) as u32);
+            let w = f.to_array().map(|f| f * f * (3.0 - 2.0 * f));
+            let mut v = 0.0;
+            for corner in 0..8u32 {
+                let mut wt = 1.0;
+                let idx: [u32; 3] = std::array::from_fn(|a| {
+                    let up = (corner >> a) & 1 == 1;
+                    wt *= if up { w[a] } else { 1.0 - w[a] };
+                    (i0[a] + up as u32) % 256
+                });
+                v += wt * hash(idx[0], idx[1], idx[2]);
+            }
+            dark + (bright - dark) * v
+        }
+    }
+}

@@ -2,7 +2,7 @@
 
 use crate::cpu::common;
 use crate::Error;
-use glam::{Mat3, Vec4};
+use glam::{Mat3, Mat4, Vec4};
 
 /// Texel filter.
 ///
@@ -180,12 +180,7 @@ impl Sampler {
 
     /// Checks the matrix (finite entries, affine bottom row) and the weight bits (1 to 24).
     pub fn validate(&self) -> Result<(), Error> {
-        if !(1..=common::WEIGHT_BITS_MAX).contains(&self.weight_bits) {
-            return Err(Error::BadSampler(format!(
-                "weight_bits is {}: give 1 to 24 (24 is full f32 precision, 8 what hardware keeps)",
-                self.weight_bits
-            )));
-        }
+        check_weight_bits(self.weight_bits)?;
         if let Some(m) = self.matrix {
             if !m.is_finite() {
                 return Err(Error::BadMatrix(
@@ -196,6 +191,110 @@ impl Sampler {
             if row != glam::Vec3::new(0.0, 0.0, 1.0) {
                 return Err(Error::BadMatrix(format!(
                     "the texture matrix must be affine: its bottom row is {row}, it must be (0, 0, 1)"
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+fn check_weight_bits(bits: u32) -> Result<(), Error> {
+    if !(1..=common::WEIGHT_BITS_MAX).contains(&bits) {
+        return Err(Error::BadSampler(format!(
+            "weight_bits is {bits}: give 1 to 24 (24 is full f32 precision, 8 what hardware keeps)"
+        )));
+    }
+    Ok(())
+}
+
+/// How queries read a 3D texture: a [`Sampler`] with a wrap mode per axis (u, v, w) and an
+/// affine 4x4 texture matrix.
+///
+/// Every query is handled as in 2D (see [`Sampler`]): subnormals and `-0.0` read as `+0.0`, the
+/// matrix maps `(q, 1)` first, a non-finite coordinate gives the border color, whole periods
+/// come off exactly for repeat and mirror, positions are computed in fixed point. Linear is
+/// trilinear: `lerp(bilerp(slice k0), bilerp(slice k0 + 1), c)` with the lecture's bilinear
+/// weights in each slice and `lerp(a, b, c) = a + (b - a) c`, which is exact when `a = b`, so
+/// a volume of depth 1 reads exactly as the 2D lookup of its slice.
+///
+/// ```
+/// use glam::{Mat4, Vec3};
+/// use texsample::{Filter, Sampler3d, Wrap};
+/// let s = Sampler3d::new(Filter::Linear, Wrap::Repeat)
+///     .with_wrap(2, Wrap::Clamp)
+///     .with_matrix(Mat4::from_scale(Vec3::splat(2.0)));
+/// assert_eq!(s.wrap, [Wrap::Repeat, Wrap::Repeat, Wrap::Clamp]);
+/// assert!(s.validate().is_ok());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sampler3d {
+    /// Nearest or (tri)linear.
+    pub filter: Filter,
+    /// Wrap modes across width (u), height (v) and depth (w).
+    pub wrap: [Wrap; 3],
+    /// The color outside the texture under [`Wrap::Border`], and of non-finite queries.
+    pub border: Vec4,
+    /// Optional affine texture matrix: bottom row `(0, 0, 0, 1)`, finite entries.
+    pub matrix: Option<Mat4>,
+    /// Fraction bits of the linear weights, 1 to 24 (see [`Sampler::weight_bits`]).
+    pub weight_bits: u32,
+}
+
+impl Default for Sampler3d {
+    fn default() -> Self {
+        Sampler3d::new(Filter::Linear, Wrap::Repeat)
+    }
+}
+
+impl Sampler3d {
+    /// One wrap mode on all three axes, transparent black border, no matrix, full weights.
+    pub fn new(filter: Filter, wrap: Wrap) -> Self {
+        Sampler3d {
+            filter,
+            wrap: [wrap; 3],
+            border: Vec4::ZERO,
+            matrix: None,
+            weight_bits: common::WEIGHT_BITS_MAX,
+        }
+    }
+
+    /// Sets the wrap mode of one axis (0 = u, 1 = v, 2 = w; larger values name w).
+    pub fn with_wrap(mut self, axis: usize, wrap: Wrap) -> Self {
+        self.wrap[axis.min(2)] = wrap;
+        self
+    }
+
+    /// Sets the border color.
+    pub fn with_border(mut self, border: Vec4) -> Self {
+        self.border = border;
+        self
+    }
+
+    /// Sets the affine texture matrix (checked when sampling).
+    pub fn with_matrix(mut self, matrix: Mat4) -> Self {
+        self.matrix = Some(matrix);
+        self
+    }
+
+    /// Sets the fraction bits of the linear weights (1 to 24).
+    pub fn with_weight_bits(mut self, bits: u32) -> Self {
+        self.weight_bits = bits;
+        self
+    }
+
+    /// Checks the matrix (finite, affine bottom row) and the weight bits.
+    pub fn validate(&self) -> Result<(), Error> {
+        check_weight_bits(self.weight_bits)?;
+        if let Some(m) = self.matrix {
+            if !m.is_finite() {
+                return Err(Error::BadMatrix(
+                    "the 3D texture matrix has a NaN or infinite entry; give finite entries".into(),
+                ));
+            }
+            let row = m.row(3);
+            if row != glam::Vec4::new(0.0, 0.0, 0.0, 1.0) {
+                return Err(Error::BadMatrix(format!(
+                    "the 3D texture matrix must be affine: its bottom row is {row}, it must be (0, 0, 0, 1)"
                 )));
             }
         }

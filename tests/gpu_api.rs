@@ -232,7 +232,8 @@ fn bad_textures_are_typed_errors() {
         e,
         Error::ZeroSize {
             width: 0,
-            height: 5
+            height: 5,
+            depth: 1
         }
     );
     println!("{e}");

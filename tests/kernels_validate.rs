@@ -21,7 +21,9 @@ fn parse(name: &str, src: &str) -> naga::Module {
 #[test]
 fn every_kernel_validates() {
     let sources = kernels::all_sources();
-    assert_eq!(sources.len(), 2 * Format::ALL.len() + 4); // + probe_common, barycentric, cube_face, sphere_map, cube_sample x formats
+    // sample2d, cube_sample, sample1d, sample3d per format; probe_common, barycentric, cube_face,
+    // sphere_map, procedural once.
+    assert_eq!(sources.len(), 4 * Format::ALL.len() + 5);
     for (name, src) in &sources {
         let m = parse(name, src);
         let entry: Vec<_> = m.entry_points.iter().map(|e| e.name.as_str()).collect();
@@ -216,4 +218,58 @@ fn override_names_match_pipeline_key() {
     rust.sort();
     println!("overrides: wgsl {wgsl:?}, rust {rust:?}");
     assert_eq!(wgsl, rust);
+}
+
+#[test]
+fn volume_and_procedural_kernels_match_rust() {
+    for f in Format::ALL {
+        let m = parse("sample1d", &kernels::sample1d_source(f));
+        check_layout(
+            &m,
+            "Params",
+            &kernels::Sample1dUniforms::layout(),
+            std::mem::size_of::<kernels::Sample1dUniforms>(),
+        );
+        let m = parse("sample3d", &kernels::sample3d_source(f));
+        check_layout(
+            &m,
+            "Params",
+            &kernels::Sample3dUniforms::layout(),
+            std::mem::size_of::<kernels::Sample3dUniforms>(),
+        );
+        let mut wgsl: Vec<String> = m.overrides.iter().filter_map(|(_, o)| o.name.clone()).collect();
+        let tex = texsample::Texture3d::from_r32f(1, 1, 1, &[0.0]).unwrap();
+        let p = texsample::cpu::volume::Params3::new(
+            [tex.width(), tex.height(), tex.depth()],
+            &Default::default(),
+            None,
+        );
+        let mut rust: Vec<String> = kernels::Sample3dUniforms::constants(&p)
+            .iter()
+            .map(|(n, _)| n.to_string())
+            .collect();
+        wgsl.sort();
+        rust.sort();
+        assert_eq!(wgsl, rust, "sample3d overrides");
+    }
+    let m = parse("procedural", &kernels::procedural_source());
+    check_layout(
+        &m,
+        "Params",
+        &kernels::ProceduralUniforms::layout(),
+        std::mem::size_of::<kernels::ProceduralUniforms>(),
+    );
+    use texsample::cpu::procedural as p;
+    for (name, v) in [
+        ("PROC_STRIPES", p::PROC_STRIPES),
+        ("PROC_CHECKER", p::PROC_CHECKER),
+        ("PROC_NOISE", p::PROC_NOISE),
+        ("AXIS_DIRECTION", p::AXIS_DIRECTION),
+    ] {
+        assert_eq!(const_value(&m, name), v as f64, "{name}");
+    }
+    for k in texsample::ProceduralKind::ALL {
+        let name = ["PROC_STRIPES", "PROC_CHECKER", "PROC_NOISE"][k as usize];
+        assert_eq!(const_value(&m, name), k as u32 as f64, "{name}");
+    }
 }

@@ -138,6 +138,15 @@ pub fn apply_matrix(m0: Vec3, m1: Vec3, m2: Vec3, q: Vec2) -> Vec2 {
 }
 
 #[inline(always)]
+pub fn apply_matrix3(m0: Vec4, m1: Vec4, m2: Vec4, m3: Vec4, q: Vec3) -> Vec3 {
+    Vec3::new(
+        m0.x.mul_add(q.x, m1.x.mul_add(q.y, m2.x.mul_add(q.z, m3.x))),
+        m0.y.mul_add(q.x, m1.y.mul_add(q.y, m2.y.mul_add(q.z, m3.y))),
+        m0.z.mul_add(q.x, m1.z.mul_add(q.y, m2.z.mul_add(q.z, m3.z))),
+    )
+}
+
+#[inline(always)]
 pub fn unpack_rgba8(p: u32) -> Vec4 {
     Vec4::new(
         (p & 255) as f32,
@@ -150,6 +159,11 @@ pub fn unpack_rgba8(p: u32) -> Vec4 {
 #[inline(always)]
 pub fn bilerp(c00: Vec4, c10: Vec4, c01: Vec4, c11: Vec4, a: f32, b: f32) -> Vec4 {
     c00 * ((1.0 - a) * (1.0 - b)) + c01 * ((1.0 - a) * b) + c10 * (a * (1.0 - b)) + c11 * (a * b)
+}
+
+#[inline(always)]
+pub fn lerp(a: Vec4, b: Vec4, t: f32) -> Vec4 {
+    a + (b - a) * t
 }
 
 pub const CUBE_NONE: u32 = 6;

@@ -5,9 +5,13 @@ pub(crate) mod barycentric;
 #[doc(hidden)]
 pub mod common;
 pub(crate) mod cube;
+#[doc(hidden)]
+pub mod procedural;
 pub(crate) mod sample2d;
 mod simd;
 pub(crate) mod sphere;
+#[doc(hidden)]
+pub mod volume;
 
 use crate::{Error, Sampler, Texture2d};
 use glam::Vec2;
@@ -83,6 +87,54 @@ impl Cpu {
 impl crate::Backend for Cpu {
     type Texture2d = Texture2d;
     type TextureCube = crate::TextureCube;
+    type Texture1d = crate::Texture1d;
+    type Texture3d = crate::Texture3d;
+
+    fn upload_1d(&self, tex: &crate::Texture1d) -> Result<crate::Texture1d, Error> {
+        Ok(tex.clone())
+    }
+
+    fn upload_3d(&self, tex: &crate::Texture3d) -> Result<crate::Texture3d, Error> {
+        Ok(tex.clone())
+    }
+
+    fn sample_1d(
+        &self,
+        tex: &crate::Texture1d,
+        sampler: &Sampler,
+        us: &[f32],
+    ) -> Result<Vec<glam::Vec4>, Error> {
+        self.install(|| volume::sample_1d(tex, sampler, us))
+    }
+
+    fn sample_3d(
+        &self,
+        tex: &crate::Texture3d,
+        sampler: &crate::Sampler3d,
+        queries: &[glam::Vec3],
+    ) -> Result<Vec<glam::Vec4>, Error> {
+        self.install(|| volume::sample_3d(tex, sampler, None, queries))
+    }
+
+    fn carve(
+        &self,
+        tex: &crate::Texture3d,
+        sampler: &crate::Sampler3d,
+        bounds: crate::Bounds,
+        positions: &[glam::Vec3],
+    ) -> Result<Vec<glam::Vec4>, Error> {
+        let map = bounds.carve_map()?;
+        self.install(|| volume::sample_3d(tex, sampler, Some(map), positions))
+    }
+
+    fn procedural(
+        &self,
+        proc: &crate::Procedural,
+        points: &[glam::Vec3],
+    ) -> Result<Vec<glam::Vec4>, Error> {
+        proc.validate()?;
+        Ok(self.install(|| procedural::procedural(proc, points)))
+    }
 
     fn upload_cube(&self, cube: &crate::TextureCube) -> Result<crate::TextureCube, Error> {
         Ok(cube.clone())

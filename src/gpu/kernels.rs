@@ -17,6 +17,12 @@ pub const CUBE_FACE_WGSL: &str = include_str!("../../kernels/cube_face.wgsl");
 pub const SPHERE_MAP_WGSL: &str = include_str!("../../kernels/sphere_map.wgsl");
 /// Cube-map lookup.
 pub const CUBE_SAMPLE_WGSL: &str = include_str!("../../kernels/cube_sample.wgsl");
+/// Bulk 1D lookup.
+pub const SAMPLE1D_WGSL: &str = include_str!("../../kernels/sample1d.wgsl");
+/// Bulk 3D lookup and carving.
+pub const SAMPLE3D_WGSL: &str = include_str!("../../kernels/sample3d.wgsl");
+/// Procedural textures.
+pub const PROCEDURAL_WGSL: &str = include_str!("../../kernels/procedural.wgsl");
 /// Test probe of every function in `common.wgsl`.
 pub const PROBE_COMMON_WGSL: &str = include_str!("../../kernels/probe_common.wgsl");
 
@@ -26,29 +32,32 @@ pub const WORKGROUP_SIZE: u32 = 64;
 /// The entry point of every kernel.
 pub const ENTRY_POINT: &str = "main";
 
-/// The format prelude of a 2D kernel: the texture binding, how a texel is loaded and unpacked,
-/// and what one result is. The unpacking math itself lives in `common.wgsl`.
-fn prelude_2d(format: Format) -> &'static str {
+/// How a texel of a format is read in WGSL: the texture's sample type, the expression that turns
+/// `t` (what `textureLoad` returned) into RGBA f32, the kernel's result type and its
+/// conversion from RGBA. The unpacking math itself lives in `common.wgsl`.
+fn format_wgsl(format: Format) -> (&'static str, &'static str, &'static str, &'static str) {
     match format {
-        Format::Rgba8Unorm => {
-            "@group(0) @binding(1) var tex: texture_2d<u32>;\n\
-             alias Out = vec4<f32>;\n\
-             fn load_texel(x: i32, y: i32) -> vec4<f32> { return unpack_rgba8(textureLoad(tex, vec2<i32>(x, y), 0).x); }\n\
-             fn to_out(v: vec4<f32>) -> Out { return v; }\n"
-        }
-        Format::Rgba32Float => {
-            "@group(0) @binding(1) var tex: texture_2d<f32>;\n\
-             alias Out = vec4<f32>;\n\
-             fn load_texel(x: i32, y: i32) -> vec4<f32> { return textureLoad(tex, vec2<i32>(x, y), 0); }\n\
-             fn to_out(v: vec4<f32>) -> Out { return v; }\n"
-        }
-        Format::R32Float => {
-            "@group(0) @binding(1) var tex: texture_2d<f32>;\n\
-             alias Out = f32;\n\
-             fn load_texel(x: i32, y: i32) -> vec4<f32> { return vec4<f32>(textureLoad(tex, vec2<i32>(x, y), 0).x, 0.0f, 0.0f, 1.0f); }\n\
-             fn to_out(v: vec4<f32>) -> Out { return v.x; }\n"
-        }
+        Format::Rgba8Unorm => ("u32", "unpack_rgba8(t.x)", "vec4<f32>", "v"),
+        Format::Rgba32Float => ("f32", "t", "vec4<f32>", "v"),
+        Format::R32Float => ("f32", "vec4<f32>(t.x, 0.0f, 0.0f, 1.0f)", "f32", "v.x"),
     }
+}
+
+/// The format prelude of a kernel: the texture binding (`texture_<dim><T>`), the loader
+/// `fn <load>(<args>) -> vec4<f32>` reading texel `<coord>`, and what one result is.
+fn prelude(format: Format, dim: &str, load: &str, args: &str, coord: &str) -> String {
+    let (ty, unpack, out, to_out) = format_wgsl(format);
+    format!(
+        "@group(0) @binding(1) var tex: texture_{dim}<{ty}>;\n\
+         alias Out = {out};\n\
+         fn {load}({args}) -> vec4<f32> {{ let t = textureLoad(tex, {coord}, 0); return {unpack}; }}\n\
+         fn to_out(v: vec4<f32>) -> Out {{ return {to_out}; }}\n"
+    )
+}
+
+/// The 2D prelude (`load_texel(x, y)`), also used by the 1D kernel (a width x 1 texture).
+fn prelude_2d(format: Format) -> String {
+    prelude(format, "2d", "load_texel", "x: i32, y: i32", "vec2<i32>(x, y)")
 }
 
 /// The wgpu texture format that holds a [`Format`] on the GPU. rgba8unorm is stored as `R32Uint`
@@ -81,21 +90,33 @@ pub fn barycentric_source() -> String {
 }
 
 /// The format prelude of the cube lookup: six faces as layers of a 2D array texture.
-fn prelude_cube(format: Format) -> &'static str {
-    match format {
-        Format::Rgba8Unorm => {
-            "@group(0) @binding(1) var tex: texture_2d_array<u32>;\n\
-             fn load_face_texel(x: i32, y: i32, face: i32) -> vec4<f32> { return unpack_rgba8(textureLoad(tex, vec2<i32>(x, y), face, 0).x); }\n"
-        }
-        Format::Rgba32Float => {
-            "@group(0) @binding(1) var tex: texture_2d_array<f32>;\n\
-             fn load_face_texel(x: i32, y: i32, face: i32) -> vec4<f32> { return textureLoad(tex, vec2<i32>(x, y), face, 0); }\n"
-        }
-        Format::R32Float => {
-            "@group(0) @binding(1) var tex: texture_2d_array<f32>;\n\
-             fn load_face_texel(x: i32, y: i32, face: i32) -> vec4<f32> { return vec4<f32>(textureLoad(tex, vec2<i32>(x, y), face, 0).x, 0.0f, 0.0f, 1.0f); }\n"
-        }
-    }
+fn prelude_cube(format: Format) -> String {
+    let args = "x: i32, y: i32, face: i32";
+    prelude(format, "2d_array", "load_face_texel", args, "vec2<i32>(x, y), face")
+}
+
+/// The format prelude of the 3D lookup.
+fn prelude_3d(format: Format) -> String {
+    let args = "x: i32, y: i32, z: i32";
+    prelude(format, "3d", "load_texel3", args, "vec3<i32>(x, y, z)")
+}
+
+/// The full WGSL of the 1D lookup kernel for one format.
+pub fn sample1d_source(format: Format) -> String {
+    format!(
+        "{COMMON_WGSL}\n// ---- format prelude: {} ----\n{}\n{SAMPLE1D_WGSL}",
+        format.name(),
+        prelude_2d(format)
+    )
+}
+
+/// The full WGSL of the 3D lookup kernel for one format.
+pub fn sample3d_source(format: Format) -> String {
+    format!(
+        "{COMMON_WGSL}\n// ---- 3D format prelude: {} ----\n{}\n{SAMPLE3D_WGSL}",
+        format.name(),
+        prelude_3d(format)
+    )
 }
 
 /// The full WGSL of the cube lookup kernel for one format.
@@ -129,7 +150,10 @@ pub fn all_sources() -> Vec<(String, String)> {
     v.push(("sphere_map".into(), sphere_map_source()));
     for f in Format::ALL {
         v.push((format!("cube_sample/{}", f.name()), cube_sample_source(f)));
+        v.push((format!("sample1d/{}", f.name()), sample1d_source(f)));
+        v.push((format!("sample3d/{}", f.name()), sample3d_source(f)));
     }
+    v.push(("procedural".into(), procedural_source()));
     v
 }
 
@@ -343,3 +367,75 @@ pub struct CubeUniforms {
     pub none_color: [f32; 4],
 }
 layout_of!(CubeUniforms, size, pad0, pad1, pad2, none_color);
+
+/// The full WGSL of the procedural-texture kernel.
+pub fn procedural_source() -> String {
+    format!("{COMMON_WGSL}\n{PROCEDURAL_WGSL}")
+}
+
+/// `Params` of `sample1d.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, Default)]
+pub struct Sample1dUniforms {
+    pub size: [i32; 4],
+    pub border: [f32; 4],
+}
+layout_of!(Sample1dUniforms, size, border);
+
+/// `Params` of `sample3d.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, Default)]
+pub struct Sample3dUniforms {
+    pub size: [i32; 4],
+    pub border: [f32; 4],
+    pub m0: [f32; 4],
+    pub m1: [f32; 4],
+    pub m2: [f32; 4],
+    pub m3: [f32; 4],
+    pub carve_min: [f32; 4],
+    pub carve_scale: [f32; 4],
+}
+layout_of!(Sample3dUniforms, size, border, m0, m1, m2, m3, carve_min, carve_scale);
+
+impl Sample3dUniforms {
+    /// From the CPU mirror's parameters, so both backends get the same numbers.
+    pub fn new(p: &crate::cpu::volume::Params3) -> Self {
+        Sample3dUniforms {
+            size: [p.size[0], p.size[1], p.size[2], 0],
+            border: p.border.to_array(),
+            m0: p.m[0].to_array(),
+            m1: p.m[1].to_array(),
+            m2: p.m[2].to_array(),
+            m3: p.m[3].to_array(),
+            carve_min: p.carve_min.extend(0.0).to_array(),
+            carve_scale: p.carve_scale.extend(0.0).to_array(),
+        }
+    }
+
+    /// Values for the `override` declarations of `sample3d.wgsl`.
+    pub fn constants(p: &crate::cpu::volume::Params3) -> Vec<(&'static str, f64)> {
+        vec![
+            ("FILTER", p.filter as f64),
+            ("WRAP_U", p.wrap[0] as f64),
+            ("WRAP_V", p.wrap[1] as f64),
+            ("WRAP_W", p.wrap[2] as f64),
+            ("USE_MATRIX", p.use_matrix as u32 as f64),
+            ("CARVE", p.carve as u32 as f64),
+            ("WEIGHT_BITS", p.weight_bits as f64),
+        ]
+    }
+}
+
+/// `Params` of `procedural.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, Default)]
+pub struct ProceduralUniforms {
+    pub dir: [f32; 4],
+    pub bright: [f32; 4],
+    pub dark: [f32; 4],
+    pub freq: f32,
+    pub seed: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+}
+layout_of!(ProceduralUniforms, dir, bright, dark, freq, seed, pad0, pad1);

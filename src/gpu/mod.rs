@@ -2,6 +2,9 @@
 
 #[doc(hidden)]
 pub mod kernels;
+mod volume;
+
+pub use volume::{GpuTexture1d, GpuTexture3d};
 
 use crate::{Error, Format, Sampler, Texture2d};
 use glam::Vec2;
@@ -140,6 +143,8 @@ pub struct Gpu {
     cube_pipeline: Mutex<Option<wgpu::ComputePipeline>>,
     sphere_pipelines: Mutex<HashMap<bool, wgpu::ComputePipeline>>,
     cube_sample_pipelines: Mutex<HashMap<(Format, crate::Filter, bool), wgpu::ComputePipeline>>,
+    /// Pipelines of the 1D, 3D and procedural kernels, by a key naming kernel and constants.
+    keyed_pipelines: Mutex<HashMap<String, wgpu::ComputePipeline>>,
     slots: Mutex<Vec<Slot>>,
     errors: Arc<Mutex<Vec<String>>>,
 }
@@ -238,6 +243,7 @@ impl Gpu {
             cube_pipeline: Mutex::default(),
             sphere_pipelines: Mutex::default(),
             cube_sample_pipelines: Mutex::default(),
+            keyed_pipelines: Mutex::default(),
             slots: Mutex::default(),
             errors,
         })
@@ -311,6 +317,7 @@ impl Gpu {
             return Err(Error::TooLarge {
                 width,
                 height,
+                depth: 1,
                 max,
                 limit: "this GPU (max_texture_dimension_2d)",
             });
@@ -1040,6 +1047,7 @@ impl Gpu {
             return Err(Error::TooLarge {
                 width: n,
                 height: n,
+                depth: 1,
                 max,
                 limit: "this GPU (max_texture_dimension_2d)",
             });

@@ -1,0 +1,107 @@
+// sample3d.wgsl: bulk 3D texture lookup and volumetric carving, one query per invocation.
+// CPU mirror: src/cpu/volume.rs (`sample_3d`, same steps, same order).
+//
+// The registry builds the module as common.wgsl + the 3D format prelude + this file. The
+// prelude declares, for the texture's storage format:
+//   @group(0) @binding(1) var tex: texture_3d<...>;
+//   alias Out = vec4<f32> | f32;
+//   fn load_texel3(x: i32, y: i32, z: i32) -> vec4<f32>;
+//   fn to_out(v: vec4<f32>) -> Out;
+// Filter, wrap modes, matrix use, carving and weight bits are override constants.
+
+override FILTER: u32 = FILTER_LINEAR;
+override WRAP_U: u32 = WRAP_REPEAT;
+override WRAP_V: u32 = WRAP_REPEAT;
+override WRAP_W: u32 = WRAP_REPEAT;
+override USE_MATRIX: bool = false;
+override CARVE: bool = false;
+override WEIGHT_BITS: u32 = WEIGHT_BITS_MAX;
+
+// Keep in sync with `Sample3dUniforms` in src/gpu/kernels.rs (tests/kernels_validate.rs checks
+// the offsets).
+struct Params {
+    size: vec4<i32>,
+    border: vec4<f32>,
+    m0: vec4<f32>,
+    m1: vec4<f32>,
+    m2: vec4<f32>,
+    m3: vec4<f32>,
+    // Carving: t = (p - carve_min) * carve_scale per axis; an axis with scale 0 (a flat
+    // bounding box) maps every position to t = 0.5.
+    carve_min: vec4<f32>,
+    carve_scale: vec4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(2) var<storage, read> queries: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read_write> results: array<Out>;
+
+fn texel_or_border3(x: i32, y: i32, z: i32) -> vec4<f32> {
+    if (x < 0 || y < 0 || z < 0) {
+        return params.border;
+    }
+    return load_texel3(x, y, z);
+}
+
+fn flush3(q: vec3<f32>) -> vec3<f32> {
+    return vec3<f32>(flush_subnormal(q.x), flush_subnormal(q.y), flush_subnormal(q.z));
+}
+
+fn nonfinite3(q: vec3<f32>) -> bool {
+    return is_nonfinite(q.x) || is_nonfinite(q.y) || is_nonfinite(q.z);
+}
+
+fn sample(q_in: vec3<f32>) -> vec4<f32> {
+    var q = flush3(q_in);
+    if (nonfinite3(q)) {
+        return params.border;
+    }
+    if (CARVE) {
+        let t = (q - params.carve_min.xyz) * params.carve_scale.xyz;
+        q = flush3(select(t, vec3<f32>(0.5f), params.carve_scale.xyz == vec3<f32>(0.0f)));
+        if (nonfinite3(q)) {
+            return params.border;
+        }
+    }
+    if (USE_MATRIX) {
+        q = flush3(apply_matrix3(params.m0, params.m1, params.m2, params.m3, q));
+        if (nonfinite3(q)) {
+            return params.border;
+        }
+    }
+    if (FILTER == FILTER_NEAREST) {
+        let x = axis_nearest(q.x, params.size.x, WRAP_U);
+        let y = axis_nearest(q.y, params.size.y, WRAP_V);
+        let z = axis_nearest(q.z, params.size.z, WRAP_W);
+        return texel_or_border3(x, y, z);
+    }
+    let ax = axis_linear(q.x, params.size.x, WRAP_U, WEIGHT_BITS);
+    let ay = axis_linear(q.y, params.size.y, WRAP_V, WEIGHT_BITS);
+    let az = axis_linear(q.z, params.size.z, WRAP_W, WEIGHT_BITS);
+    let front = bilerp(
+        texel_or_border3(ax.i0, ay.i0, az.i0),
+        texel_or_border3(ax.i1, ay.i0, az.i0),
+        texel_or_border3(ax.i0, ay.i1, az.i0),
+        texel_or_border3(ax.i1, ay.i1, az.i0),
+        ax.w,
+        ay.w,
+    );
+    let back = bilerp(
+        texel_or_border3(ax.i0, ay.i0, az.i1),
+        texel_or_border3(ax.i1, ay.i0, az.i1),
+        texel_or_border3(ax.i0, ay.i1, az.i1),
+        texel_or_border3(ax.i1, ay.i1, az.i1),
+        ax.w,
+        ay.w,
+    );
+    return lerp(front, back, az.w);
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let idx = gid.x;
+    if (idx >= arrayLength(&queries)) {
+        return;
+    }
+    results[idx] = to_out(sample(queries[idx].xyz));
+}

@@ -1,0 +1,335 @@
+//! The wgpu side of 1D and 3D lookups, carving and procedural textures: uploads, pipelines
+//! (one per kernel, format and set of override constants, cached by key) and the chunked
+//! one-shot dispatch they share.
+
+use super::{kernels, Gpu, GpuTexture2d};
+use crate::cpu::volume::Params3;
+use crate::{Error, Format, Procedural, Sampler, Sampler3d, Texture1d, Texture3d};
+use glam::{Vec3, Vec4};
+use wgpu::util::DeviceExt;
+
+/// A 1D texture uploaded to a [`Gpu`] (a `width x 1` 2D texture).
+#[derive(Debug)]
+pub struct GpuTexture1d(pub(crate) GpuTexture2d);
+
+impl GpuTexture1d {
+    /// Width in texels.
+    pub fn width(&self) -> u32 {
+        self.0.width()
+    }
+    /// Storage format.
+    pub fn format(&self) -> Format {
+        self.0.format()
+    }
+}
+
+/// A 3D texture uploaded to a [`Gpu`].
+#[derive(Debug)]
+pub struct GpuTexture3d {
+    #[allow(dead_code)]
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    size: [u32; 3],
+    format: Format,
+    context: u64,
+}
+
+impl GpuTexture3d {
+    /// Width, height and depth in texels.
+    pub fn size(&self) -> [u32; 3] {
+        self.size
+    }
+    /// Storage format.
+    pub fn format(&self) -> Format {
+        self.format
+    }
+}
+
+/// Results of `channels` floats as RGBA (one channel: `(r, 0, 0, 1)`).
+fn to_vec4s(words: &[u32], channels: usize) -> Vec<Vec4> {
+    let f: &[f32] = bytemuck::cast_slice(words);
+    if channels == 4 {
+        f.chunks_exact(4).map(Vec4::from_slice).collect()
+    } else {
+        f.iter().map(|&r| Vec4::new(r, 0.0, 0.0, 1.0)).collect()
+    }
+}
+
+impl Gpu {
+    /// The pipeline of `key`, compiled from `source()` with `constants` on first use.
+    fn keyed_pipeline(
+        &self,
+        key: String,
+        source: impl FnOnce() -> String,
+        constants: &[(&str, f64)],
+    ) -> Result<wgpu::ComputePipeline, Error> {
+        if let Some(p) = self.keyed_pipelines.lock().unwrap().get(&key) {
+            return Ok(p.clone());
+        }
+        let module = self.compile_module(&key, source())?;
+        let p = self.compile_pipeline(&key, &module, constants)?;
+        self.keyed_pipelines.lock().unwrap().insert(key, p.clone());
+        Ok(p)
+    }
+
+    /// Runs `pipeline` once per element of `input` (`in_stride` bytes each), bindings
+    /// 0 = `uniforms`, 1 = `view` (if any), 2 = the input, 3 = the results (`out_stride` bytes
+    /// each), in chunks within the binding and dispatch limits; returns the results as words.
+    fn bulk(
+        &self,
+        pipeline: &wgpu::ComputePipeline,
+        uniforms: &[u8],
+        view: Option<&wgpu::TextureView>,
+        input: &[u8],
+        in_stride: usize,
+        out_stride: usize,
+    ) -> Result<Vec<u32>, Error> {
+        let n = input.len() / in_stride;
+        if n == 0 {
+            return Ok(Vec::new());
+        }
+        let ub = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("bulk params"),
+                contents: uniforms,
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+        let chunk = (self.max_binding_bytes / in_stride.max(out_stride) as u64)
+            .min(self.max_workgroups as u64 * kernels::WORKGROUP_SIZE as u64)
+            .max(1) as usize;
+        let mut out = Vec::with_capacity(n * out_stride / 4);
+        let mut start = 0;
+        while start < n {
+            let m = chunk.min(n - start);
+            let ib = self
+                .device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("bulk input"),
+                    contents: &input[start * in_stride..(start + m) * in_stride],
+                    usage: wgpu::BufferUsages::STORAGE,
+                });
+            let size = (m * out_stride) as u64;
+            let rb = self.result_buffer("bulk results", size);
+            let mut entries = vec![wgpu::BindGroupEntry {
+                binding: 0,
+                resource: ub.as_entire_binding(),
+            }];
+            if let Some(v) = view {
+                entries.push(wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(v),
+                });
+            }
+            entries.push(wgpu::BindGroupEntry {
+                binding: 2,
+                resource: ib.as_entire_binding(),
+            });
+            entries.push(wgpu::BindGroupEntry {
+                binding: 3,
+                resource: rb.as_entire_binding(),
+            });
+            out.extend(self.dispatch_read(pipeline, &entries, m, &rb, size)?);
+            start += m;
+        }
+        Ok(out)
+    }
+
+    /// Uploads a 1D texture (as a `width x 1` 2D texture: its width may reach
+    /// [`Gpu::max_texture_size`]).
+    pub fn upload_1d(&self, tex: &Texture1d) -> Result<GpuTexture1d, Error> {
+        self.upload_2d(tex.as_2d()).map(GpuTexture1d)
+    }
+
+    /// Samples a 1D texture at every coordinate (see [`crate::volume`]).
+    pub fn sample_1d(
+        &self,
+        tex: &GpuTexture1d,
+        s: &Sampler,
+        us: &[f32],
+    ) -> Result<Vec<Vec4>, Error> {
+        crate::cpu::volume::check_1d(s)?;
+        let t = &tex.0;
+        if t.context != self.context {
+            return Err(Error::WrongDevice);
+        }
+        let (f, w, b) = (s.filter as u32, s.wrap_u as u32, s.weight_bits);
+        let key = format!("sample1d/{}/f{f}/w{w}/b{b}", t.format.name());
+        let c = [
+            ("FILTER", f as f64),
+            ("WRAP_U", w as f64),
+            ("WEIGHT_BITS", b as f64),
+        ];
+        let pipeline = self.keyed_pipeline(key, || kernels::sample1d_source(t.format), &c)?;
+        let u = kernels::Sample1dUniforms {
+            size: [t.width as i32, 1, 1, 0],
+            border: s.border.to_array(),
+        };
+        let ch = t.format.channels();
+        let words = self.bulk(
+            &pipeline,
+            bytemuck::bytes_of(&u),
+            Some(&t.view),
+            bytemuck::cast_slice(us),
+            4,
+            4 * ch,
+        )?;
+        Ok(to_vec4s(&words, ch))
+    }
+
+    /// Uploads a 3D texture. Fails with [`Error::TooLarge`] when a side exceeds the device's
+    /// `max_texture_dimension_3d` (2048 on most).
+    pub fn upload_3d(&self, tex: &Texture3d) -> Result<GpuTexture3d, Error> {
+        let (w, h, d) = (tex.width(), tex.height(), tex.depth());
+        let max = self.limits.max_texture_dimension_3d.min(crate::MAX_TEXTURE_SIZE);
+        if w > max || h > max || d > max {
+            return Err(Error::TooLarge {
+                width: w,
+                height: h,
+                depth: d,
+                max,
+                limit: "this GPU (max_texture_dimension_3d)",
+            });
+        }
+        let format = tex.format();
+        let texture = self.scoped(|| {
+            self.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("texsample volume"),
+                size: wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: d,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D3,
+                format: kernels::texture_format(format),
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            })
+        })?;
+        // Upload in slabs of slices, so no single staging copy is larger than 64 MiB.
+        let slice_bytes = w as usize * h as usize * format.texel_bytes();
+        let per_slab = ((64usize << 20) / slice_bytes).max(1);
+        let bytes = tex.as_bytes();
+        self.scoped(|| {
+            let mut z = 0usize;
+            while z < d as usize {
+                let n = per_slab.min(d as usize - z);
+                self.queue.write_texture(
+                    wgpu::TexelCopyTextureInfo {
+                        texture: &texture,
+                        mip_level: 0,
+                        origin: wgpu::Origin3d {
+                            x: 0,
+                            y: 0,
+                            z: z as u32,
+                        },
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    &bytes[z * slice_bytes..(z + n) * slice_bytes],
+                    wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(w * format.texel_bytes() as u32),
+                        rows_per_image: Some(h),
+                    },
+                    wgpu::Extent3d {
+                        width: w,
+                        height: h,
+                        depth_or_array_layers: n as u32,
+                    },
+                );
+                z += n;
+            }
+        })?;
+        self.take_errors()?;
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        Ok(GpuTexture3d {
+            texture,
+            view,
+            size: [w, h, d],
+            format,
+            context: self.context,
+        })
+    }
+
+    fn run_3d(
+        &self,
+        tex: &GpuTexture3d,
+        s: &Sampler3d,
+        carve: Option<(Vec3, Vec3)>,
+        qs: &[Vec3],
+    ) -> Result<Vec<Vec4>, Error> {
+        s.validate()?;
+        if tex.context != self.context {
+            return Err(Error::WrongDevice);
+        }
+        let p = Params3::new(tex.size, s, carve);
+        let c = kernels::Sample3dUniforms::constants(&p);
+        let key = format!("sample3d/{}/{c:?}", tex.format.name());
+        let pipeline = self.keyed_pipeline(key, || kernels::sample3d_source(tex.format), &c)?;
+        let u = kernels::Sample3dUniforms::new(&p);
+        let padded: Vec<[f32; 4]> = qs.iter().map(|q| q.extend(0.0).to_array()).collect();
+        let ch = tex.format.channels();
+        let words = self.bulk(
+            &pipeline,
+            bytemuck::bytes_of(&u),
+            Some(&tex.view),
+            bytemuck::cast_slice(&padded),
+            16,
+            4 * ch,
+        )?;
+        Ok(to_vec4s(&words, ch))
+    }
+
+    /// Samples a 3D texture at every query (see [`crate::volume`]).
+    pub fn sample_3d(
+        &self,
+        tex: &GpuTexture3d,
+        s: &Sampler3d,
+        qs: &[Vec3],
+    ) -> Result<Vec<Vec4>, Error> {
+        self.run_3d(tex, s, None, qs)
+    }
+
+    /// Volumetric carving: model-space positions mapped into the block by `bounds`, then
+    /// sampled (see [`crate::volume`]).
+    pub fn carve(
+        &self,
+        tex: &GpuTexture3d,
+        s: &Sampler3d,
+        bounds: crate::Bounds,
+        positions: &[Vec3],
+    ) -> Result<Vec<Vec4>, Error> {
+        let map = bounds.carve_map()?;
+        self.run_3d(tex, s, Some(map), positions)
+    }
+
+    /// Evaluates a procedural texture at every point (see [`crate::procedural`]).
+    pub fn procedural(&self, proc: &Procedural, points: &[Vec3]) -> Result<Vec<Vec4>, Error> {
+        proc.validate()?;
+        let p = crate::cpu::procedural::Params::new(proc);
+        let c = [("KIND", p.kind as f64), ("AXIS", p.axis as f64)];
+        let key = format!("procedural/{}/{}", p.kind, p.axis);
+        let pipeline = self.keyed_pipeline(key, kernels::procedural_source, &c)?;
+        let u = kernels::ProceduralUniforms {
+            dir: p.dir.extend(0.0).to_array(),
+            bright: p.bright.to_array(),
+            dark: p.dark.to_array(),
+            freq: p.freq,
+            seed: p.seed,
+            pad0: 0,
+            pad1: 0,
+        };
+        let padded: Vec<[f32; 4]> = points.iter().map(|q| q.extend(0.0).to_array()).collect();
+        let words = self.bulk(
+            &pipeline,
+            bytemuck::bytes_of(&u),
+            None,
+            bytemuck::cast_slice(&padded),
+            16,
+            16,
+        )?;
+        Ok(to_vec4s(&words, 4))
+    }
+}
