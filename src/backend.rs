@@ -83,7 +83,13 @@ pub trait Backend {
     ) -> Result<crate::Texture3d, Error> {
         proc.validate()?;
         bounds.carve_map()?;
-        crate::texture::check_size(size[0], size[1], size[2], 1, size.iter().map(|&n| n as usize).product())?;
+        crate::texture::check_size(
+            size[0],
+            size[1],
+            size[2],
+            1,
+            size.iter().map(|&n| n as usize).product(),
+        )?;
         let centers = crate::procedural::texel_centers(size, bounds);
         let colors = self.procedural(proc, &centers)?;
         crate::procedural::pack_volume(size, format, &colors)

@@ -54,9 +54,9 @@ pub use cpu::Cpu;
 pub use cube::{CubeCoord, CubeFace, TextureCube};
 pub use error::Error;
 pub use gpu::{AdapterReport, Gpu, GpuOptions, GpuTexture2d, GpuTextureCube};
+pub use procedural::{Along, Procedural, ProceduralKind};
 pub use sampler::{Filter, Sampler, Sampler3d, Wrap};
 pub use texture::{Format, Texture1d, Texture2d, Texture3d, MAX_TEXTURE_SIZE};
-pub use procedural::{Along, Procedural, ProceduralKind};
 pub use volume::Bounds;
 
 /// README.md's Rust examples run as doc tests.

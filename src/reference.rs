@@ -333,11 +333,7 @@ pub fn sample_3d(tex: &crate::Texture3d, s: &crate::Sampler3d, q: glam::Vec3) ->
     sample_3d_at(tex, s, q.is_finite().then(|| q.as_dvec3()))
 }
 
-fn sample_3d_at(
-    tex: &crate::Texture3d,
-    s: &crate::Sampler3d,
-    q: Option<glam::DVec3>,
-) -> DVec4 {
+fn sample_3d_at(tex: &crate::Texture3d, s: &crate::Sampler3d, q: Option<glam::DVec3>) -> DVec4 {
     let border = s.border.as_dvec4();
     let Some(mut p) = q else {
         return border;

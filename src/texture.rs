@@ -253,7 +253,11 @@ impl Texture2d {
         bytes: &[u8],
     ) -> Result<Self, Error> {
         check_size(width, height, 1, format.texel_bytes(), bytes.len())?;
-        Ok(Texture2d::new(width, height, Texels::from_bytes(format, bytes)))
+        Ok(Texture2d::new(
+            width,
+            height,
+            Texels::from_bytes(format, bytes),
+        ))
     }
 
     /// From RGBA f32 texels, row-major.
@@ -326,7 +330,10 @@ impl Texture2d {
         if x >= self.width || y >= self.height {
             return None;
         }
-        Some(self.texels.get(y as usize * self.width as usize + x as usize))
+        Some(
+            self.texels
+                .get(y as usize * self.width as usize + x as usize),
+        )
     }
 
     /// The stored texels as bytes, row-major (what the GPU uploads).
@@ -443,7 +450,12 @@ impl Texture3d {
         texels: Vec<u32>,
     ) -> Result<Self, Error> {
         check_size(width, height, depth, 1, texels.len())?;
-        Ok(Texture3d::new(width, height, depth, Texels::rgba8_packed(texels)))
+        Ok(Texture3d::new(
+            width,
+            height,
+            depth,
+            Texels::rgba8_packed(texels),
+        ))
     }
 
     /// From the stored bytes of a format (as [`Texture3d::as_bytes`] gives them).
@@ -473,7 +485,12 @@ impl Texture3d {
         values: &[f32],
     ) -> Result<Self, Error> {
         check_size(width, height, depth, 4, values.len())?;
-        Ok(Texture3d::new(width, height, depth, Texels::rgba32f_flat(values)))
+        Ok(Texture3d::new(
+            width,
+            height,
+            depth,
+            Texels::rgba32f_flat(values),
+        ))
     }
 
     /// From single-channel f32 texels.
@@ -531,7 +548,10 @@ impl Texture3d {
             return None;
         }
         let (w, h) = (self.width as usize, self.height as usize);
-        Some(self.texels.get((z as usize * h + y as usize) * w + x as usize))
+        Some(
+            self.texels
+                .get((z as usize * h + y as usize) * w + x as usize),
+        )
     }
     /// The stored texels as bytes (what the GPU uploads).
     pub fn as_bytes(&self) -> &[u8] {

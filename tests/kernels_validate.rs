@@ -237,7 +237,11 @@ fn volume_and_procedural_kernels_match_rust() {
             &kernels::Sample3dUniforms::layout(),
             std::mem::size_of::<kernels::Sample3dUniforms>(),
         );
-        let mut wgsl: Vec<String> = m.overrides.iter().filter_map(|(_, o)| o.name.clone()).collect();
+        let mut wgsl: Vec<String> = m
+            .overrides
+            .iter()
+            .filter_map(|(_, o)| o.name.clone())
+            .collect();
         let tex = texsample::Texture3d::from_r32f(1, 1, 1, &[0.0]).unwrap();
         let p = texsample::cpu::volume::Params3::new(
             [tex.width(), tex.height(), tex.depth()],

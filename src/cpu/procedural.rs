@@ -76,8 +76,8 @@ pub fn mul24(a: u32, b: u32) -> UVec3 {
 }
 
 pub const INV_PI_BITS: [u32; 11] = [
-    0x517cc1b7, 0x27220a94, 0xfe13abe8, 0xfa9a6ee0, 0x6db14acc, 0x9e21c820, 0xff28b1d5,
-    0xef5de2b0, 0xdb92371d, 0x2126e970, 0x03249775,
+    0x517cc1b7, 0x27220a94, 0xfe13abe8, 0xfa9a6ee0, 0x6db14acc, 0x9e21c820, 0xff28b1d5, 0xef5de2b0,
+    0xdb92371d, 0x2126e970, 0x03249775,
 ];
 
 #[inline(always)]
@@ -163,7 +163,8 @@ pub fn fixed_mod256(x: f32, s: f32) -> u32 {
 
 #[inline(always)]
 pub fn hash3(i: u32, j: u32, k: u32, seed: u32) -> u32 {
-    let mut h = seed ^ i.wrapping_mul(0x8da6b343) ^ j.wrapping_mul(0xd8163841) ^ k.wrapping_mul(0xcb1ab31f);
+    let mut h =
+        seed ^ i.wrapping_mul(0x8da6b343) ^ j.wrapping_mul(0xd8163841) ^ k.wrapping_mul(0xcb1ab31f);
     h ^= h >> 16;
     h = h.wrapping_mul(0x7feb352d);
     h ^= h >> 15;
@@ -236,10 +237,9 @@ fn evaluate<const KIND: u32>(p: &Params, q_in: Vec3) -> Vec4 {
         };
     }
     if KIND == PROC_CHECKER {
-        let parity = (fixed_mod256(q.x, p.freq)
-            ^ fixed_mod256(q.y, p.freq)
-            ^ fixed_mod256(q.z, p.freq))
-            & 0x1000000;
+        let parity =
+            (fixed_mod256(q.x, p.freq) ^ fixed_mod256(q.y, p.freq) ^ fixed_mod256(q.z, p.freq))
+                & 0x1000000;
         return if parity == 0 { p.bright } else { p.dark };
     }
     lerp(p.dark, p.bright, value_noise(q, p.freq, p.seed))

@@ -13,6 +13,15 @@ use rayon::prelude::*;
 /// Queries per rayon task.
 const TASK: usize = 4096;
 
+/// One-channel results as `(r, 0, 0, 1)`: the kernel's `to_out` keeps red only, so a border
+/// color (or a blend with it) keeps only its red channel too.
+fn one_channel(mut v: Vec<Vec4>) -> Vec<Vec4> {
+    for c in &mut v {
+        *c = Vec4::new(c.x, 0.0, 0.0, 1.0);
+    }
+    v
+}
+
 /// Mirrors `Params` and the overrides of `sample1d.wgsl`.
 struct Params1 {
     size: i32,
@@ -85,7 +94,7 @@ pub(crate) fn sample_1d(tex: &Texture1d, s: &Sampler, us: &[f32]) -> Result<Vec<
     Ok(match &tex.0.texels {
         Texels::Rgba8(d) => run(&p, &Rgba8(d, w), us),
         Texels::Rgba32F(d) => run(&p, &Rgba32F(d, w), us),
-        Texels::R32F(d) => run(&p, &R32F(d, w), us),
+        Texels::R32F(d) => one_channel(run(&p, &R32F(d, w), us)),
     })
 }
 
@@ -222,6 +231,6 @@ pub(crate) fn sample_3d(
     Ok(match &tex.texels {
         Texels::Rgba8(d) => run(&p, &Rgba8(d, w), qs),
         Texels::Rgba32F(d) => run(&p, &Rgba32F(d, w), qs),
-        Texels::R32F(d) => run(&p, &R32F(d, w), qs),
+        Texels::R32F(d) => one_channel(run(&p, &R32F(d, w), qs)),
     })
 }

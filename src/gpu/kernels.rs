@@ -57,7 +57,13 @@ fn prelude(format: Format, dim: &str, load: &str, args: &str, coord: &str) -> St
 
 /// The 2D prelude (`load_texel(x, y)`), also used by the 1D kernel (a width x 1 texture).
 fn prelude_2d(format: Format) -> String {
-    prelude(format, "2d", "load_texel", "x: i32, y: i32", "vec2<i32>(x, y)")
+    prelude(
+        format,
+        "2d",
+        "load_texel",
+        "x: i32, y: i32",
+        "vec2<i32>(x, y)",
+    )
 }
 
 /// The wgpu texture format that holds a [`Format`] on the GPU. rgba8unorm is stored as `R32Uint`
@@ -92,7 +98,13 @@ pub fn barycentric_source() -> String {
 /// The format prelude of the cube lookup: six faces as layers of a 2D array texture.
 fn prelude_cube(format: Format) -> String {
     let args = "x: i32, y: i32, face: i32";
-    prelude(format, "2d_array", "load_face_texel", args, "vec2<i32>(x, y), face")
+    prelude(
+        format,
+        "2d_array",
+        "load_face_texel",
+        args,
+        "vec2<i32>(x, y), face",
+    )
 }
 
 /// The format prelude of the 3D lookup.
@@ -395,7 +407,17 @@ pub struct Sample3dUniforms {
     pub carve_min: [f32; 4],
     pub carve_scale: [f32; 4],
 }
-layout_of!(Sample3dUniforms, size, border, m0, m1, m2, m3, carve_min, carve_scale);
+layout_of!(
+    Sample3dUniforms,
+    size,
+    border,
+    m0,
+    m1,
+    m2,
+    m3,
+    carve_min,
+    carve_scale
+);
 
 impl Sample3dUniforms {
     /// From the CPU mirror's parameters, so both backends get the same numbers.
@@ -438,4 +460,13 @@ pub struct ProceduralUniforms {
     pub pad0: u32,
     pub pad1: u32,
 }
-layout_of!(ProceduralUniforms, dir, bright, dark, freq, seed, pad0, pad1);
+layout_of!(
+    ProceduralUniforms,
+    dir,
+    bright,
+    dark,
+    freq,
+    seed,
+    pad0,
+    pad1
+);

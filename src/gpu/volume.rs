@@ -181,7 +181,10 @@ impl Gpu {
     /// `max_texture_dimension_3d` (2048 on most).
     pub fn upload_3d(&self, tex: &Texture3d) -> Result<GpuTexture3d, Error> {
         let (w, h, d) = (tex.width(), tex.height(), tex.depth());
-        let max = self.limits.max_texture_dimension_3d.min(crate::MAX_TEXTURE_SIZE);
+        let max = self
+            .limits
+            .max_texture_dimension_3d
+            .min(crate::MAX_TEXTURE_SIZE);
         if w > max || h > max || d > max {
             return Err(Error::TooLarge {
                 width: w,
