@@ -223,7 +223,9 @@ fn evaluate(q_in: vec3<f32>) -> vec4<f32> {
                 return vec4<f32>(0.0f);
             }
         } else {
-            x = q[AXIS];
+            // min(): with AXIS = AXIS_DIRECTION this branch is dead, but a constant index 3 into
+            // a vec3 would not validate.
+            x = q[min(AXIS, 2u)];
         }
         return select(params.dark, params.bright, stripe_bright(params.freq, x));
     }

@@ -228,7 +228,7 @@ fn evaluate<const KIND: u32>(p: &Params, q_in: Vec3) -> Vec4 {
                 return Vec4::ZERO;
             }
         } else {
-            x = q[p.axis as usize];
+            x = q[p.axis.min(2) as usize];
         }
         return if stripe_bright(p.freq, x) {
             p.bright
