@@ -6,7 +6,10 @@ use glam::{Vec2, Vec4};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
-use texsample::{npy, Backend, Cpu, Error, Filter, Gpu, Sampler, Texture2d, Wrap};
+use texsample::{
+    npy, Along, Backend, Cpu, Error, Filter, Gpu, Procedural, ProceduralKind, Sampler, Sampler3d,
+    Texture1d, Texture2d, Texture3d, Wrap,
+};
 
 #[derive(Parser)]
 #[command(
@@ -22,10 +25,11 @@ struct Cli {
 
 #[derive(clap::Args)]
 struct SampleArgs {
-    /// Texture: image file (png, jpg, hdr, exr) or .npy (H, W, C).
+    /// Texture: image file (png, jpg, hdr, exr) or .npy (H, W, C) for 2D; .npy (W, C) for 1D;
+    /// .npy (D, H, W, C) for 3D.
     #[arg(long, value_name = "IMG")]
     texture: PathBuf,
-    /// Queries: .npy (N, 2) float32.
+    /// Queries: .npy (N, 2) float32 for 2D, (N, 1) for 1D, (N, 3) for 3D.
     #[arg(long, value_name = "Q.npy")]
     queries: PathBuf,
     /// Output: .npy (N, 4) or (N, 1) float32.
@@ -34,15 +38,18 @@ struct SampleArgs {
     /// nearest or linear.
     #[arg(long, default_value = "linear")]
     filter: String,
-    /// Wrap mode on both axes: repeat, mirror, clamp or border.
-    #[arg(long, value_name = "MODE", conflicts_with_all = ["wrap_u", "wrap_v"])]
+    /// Wrap mode on every axis: repeat, mirror, clamp or border.
+    #[arg(long, value_name = "MODE", conflicts_with_all = ["wrap_u", "wrap_v", "wrap_w"])]
     wrap: Option<String>,
     /// Wrap mode across the width.
     #[arg(long, value_name = "MODE")]
     wrap_u: Option<String>,
-    /// Wrap mode across the height.
+    /// Wrap mode across the height (2D, 3D).
     #[arg(long, value_name = "MODE")]
     wrap_v: Option<String>,
+    /// Wrap mode across the depth (3D).
+    #[arg(long, value_name = "MODE")]
+    wrap_w: Option<String>,
     /// Border color R,G,B,A (clamp to border, and non-finite queries).
     #[arg(long, value_name = "R,G,B,A", default_value = "0,0,0,0")]
     border: String,
@@ -125,13 +132,49 @@ struct SphereArgs {
     backend: String,
 }
 
+#[derive(clap::Args)]
+struct ProceduralArgs {
+    /// stripes, checker or noise.
+    #[arg(long)]
+    kind: String,
+    /// The frequency: stripes' omega (bright where sin(omega x) > 0), cells per unit for
+    /// checker and noise.
+    #[arg(long, value_name = "W", default_value_t = 1.0)]
+    omega: f32,
+    /// The stripes' axis: x, y or z.
+    #[arg(long, default_value = "x")]
+    axis: String,
+    /// The noise's seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u32,
+    /// Points: .npy (N, 3) float32.
+    #[arg(long, value_name = "Q.npy")]
+    queries: PathBuf,
+    /// Output: .npy (N, 4) float32.
+    #[arg(long, value_name = "OUT.npy")]
+    out: PathBuf,
+    /// cpu, gpu, or auto (a hardware GPU if there is one, else the CPU).
+    #[arg(long, default_value = "auto")]
+    backend: String,
+}
+
 #[derive(Subcommand)]
 enum Cmd {
-    /// Sample a 2D texture at (u, v) queries.
+    /// Sample a 1D, 2D or 3D texture at queries; the queries' shape says which.
     ///
-    /// IMG: png, jpg, hdr or exr file, or a .npy (H, W, C) float32/uint8 array with C in {1, 4}.
-    /// Q.npy: (N, 2) float32 (u, v). OUT.npy: (N, 4) float32, or (N, 1) for one channel.
+    /// 2D: IMG is a png, jpg, hdr or exr file, or a .npy (H, W, C); Q.npy is (N, 2) (u, v).
+    /// 1D: IMG is a .npy (W, C); Q.npy is (N, 1) (u). 3D: IMG is a .npy (D, H, W, C) (slice
+    /// z = 0 first); Q.npy is (N, 3) (u, v, w). Arrays are float32 or uint8, C in {1, 4}
+    /// (a 2D array may leave the channel axis out for C = 1). OUT.npy: (N, 4) float32, or
+    /// (N, 1) for one channel.
     Sample(SampleArgs),
+    /// Evaluate a procedural texture at 3D points (no texture memory).
+    ///
+    /// stripes: (1,1,1,1) where sin(omega x) > 0, else (0.1,0.1,0.1,1), x the coordinate on
+    /// --axis, decided exactly for any |x|. checker: white/0.1 gray cubes of side 1/omega.
+    /// noise: value noise from 0 to 1 with smoothstep blending, omega cells per unit, period
+    /// 256 cells. Q.npy: (N, 3) float32. OUT.npy: (N, 4) float32. NaN/Inf points read 0,0,0,0.
+    Procedural(ProceduralArgs),
     /// Perspective-correct (or affine) barycentrics and interpolated uv for pixels.
     ///
     /// T.npy: (M, 3, 6) float32, per vertex clip-space x, y, z, w, then u, v.
@@ -188,6 +231,7 @@ fn main() -> ExitCode {
         Some(Cmd::Barycentric(args)) => barycentric(args),
         Some(Cmd::Spheremap(args)) => spheremap(args),
         Some(Cmd::Cube(args)) => cube(args),
+        Some(Cmd::Procedural(args)) => procedural(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -287,45 +331,160 @@ fn run_backend<B: Backend>(
     Ok((out, t.elapsed().as_secs_f64()))
 }
 
+/// Runs `f` on the chosen backend; returns its results and the backend's description.
+macro_rules! on_backend {
+    ($backend:expr, |$b:ident| $body:expr) => {
+        match &$backend {
+            Chosen::Cpu(c) => {
+                let $b = c;
+                ($body?, c.describe())
+            }
+            Chosen::Gpu(g) => {
+                let $b = g.as_ref();
+                ($body?, g.describe())
+            }
+        }
+    };
+}
+
+fn sample_1d<B: Backend>(b: &B, t: &Texture1d, s: &Sampler, q: &[f32]) -> Result<Vec<Vec4>, Error> {
+    b.sample_1d(&b.upload_1d(t)?, s, q)
+}
+
+fn sample_3d<B: Backend>(
+    b: &B,
+    t: &Texture3d,
+    s: &Sampler3d,
+    q: &[glam::Vec3],
+) -> Result<Vec<Vec4>, Error> {
+    b.sample_3d(&b.upload_3d(t)?, s, q)
+}
+
+/// Values of `channels` per result, from RGBA.
+fn keep_channels(v: &[Vec4], channels: usize) -> Vec<f32> {
+    if channels == 4 {
+        v.iter().flat_map(|c| c.to_array()).collect()
+    } else {
+        v.iter().map(|c| c.x).collect()
+    }
+}
+
 fn sample(a: SampleArgs) -> Result<(), Error> {
     let t0 = Instant::now();
     // Check every argument before touching a file.
     let filter: Filter = a.filter.parse()?;
-    let (wu, wv) = match (&a.wrap, &a.wrap_u, &a.wrap_v) {
-        (Some(w), _, _) => (w.parse::<Wrap>()?, w.parse::<Wrap>()?),
-        (None, u, v) => (
-            u.as_deref().unwrap_or("repeat").parse::<Wrap>()?,
-            v.as_deref().unwrap_or("repeat").parse::<Wrap>()?,
-        ),
+    let wrap_of = |axis: &Option<String>| -> Result<Wrap, Error> {
+        a.wrap
+            .as_deref()
+            .or(axis.as_deref())
+            .unwrap_or("repeat")
+            .parse::<Wrap>()
     };
+    let wraps = [
+        wrap_of(&a.wrap_u)?,
+        wrap_of(&a.wrap_v)?,
+        wrap_of(&a.wrap_w)?,
+    ];
     let border = parse_border(&a.border)?;
     let choice: BackendChoice = a.backend.parse()?;
-    let sampler = Sampler::new(filter, wu).with_wrap_v(wv).with_border(border);
-    let tex = load_texture(&a.texture)?;
-    let queries = npy::read_queries_2d(&a.queries)?;
-    let backend = choose_backend(choice)?;
-    let (out, secs, name) = match &backend {
-        Chosen::Cpu(c) => {
-            let (o, s) = run_backend(c, &tex, &sampler, &queries)?;
-            (o, s, c.describe())
+    let (shape, q) = npy::read_f32(
+        &a.queries,
+        "queries",
+        |s| s.len() == 2 && (1..=3).contains(&s[1]),
+        "an (N, 2) float32 array of (u, v) for a 2D texture, (N, 1) for 1D or (N, 3) for 3D",
+    )?;
+    let dims = shape[1] as usize;
+    let sampler = Sampler::new(filter, wraps[0])
+        .with_wrap_v(wraps[1])
+        .with_border(border);
+    let (out, secs, name, channels, what) = match dims {
+        2 => {
+            let tex = load_texture(&a.texture)?;
+            let queries: Vec<Vec2> = q.chunks_exact(2).map(Vec2::from_slice).collect();
+            let backend = choose_backend(choice)?;
+            let ((o, s), name) = on_backend!(backend, |b| run_backend(b, &tex, &sampler, &queries));
+            let what = format!("{}x{} {}", tex.width(), tex.height(), tex.format().name());
+            (o, s, name, tex.format().channels(), what)
         }
-        Chosen::Gpu(g) => {
-            let (o, s) = run_backend(g.as_ref(), &tex, &sampler, &queries)?;
-            (o, s, g.describe())
+        1 => {
+            let tex = npy::read_texture_1d(&a.texture)?;
+            let backend = choose_backend(choice)?;
+            let t = Instant::now();
+            let (o, name) = on_backend!(backend, |b| sample_1d(b, &tex, &sampler, &q));
+            let ch = tex.format().channels();
+            let what = format!("1D {} {}", tex.width(), tex.format().name());
+            (
+                keep_channels(&o, ch),
+                t.elapsed().as_secs_f64(),
+                name,
+                ch,
+                what,
+            )
+        }
+        _ => {
+            let tex = npy::read_texture_3d(&a.texture)?;
+            let mut s3 = Sampler3d::new(filter, wraps[0]).with_border(border);
+            s3.wrap = wraps;
+            let queries: Vec<glam::Vec3> = q.chunks_exact(3).map(glam::Vec3::from_slice).collect();
+            let backend = choose_backend(choice)?;
+            let t = Instant::now();
+            let (o, name) = on_backend!(backend, |b| sample_3d(b, &tex, &s3, &queries));
+            let ch = tex.format().channels();
+            let what = format!(
+                "{}x{}x{} {}",
+                tex.width(),
+                tex.height(),
+                tex.depth(),
+                tex.format().name()
+            );
+            (
+                keep_channels(&o, ch),
+                t.elapsed().as_secs_f64(),
+                name,
+                ch,
+                what,
+            )
         }
     };
-    npy::write_f32(&a.out, &out, tex.format().channels())?;
+    let n = out.len() / channels;
+    npy::write_f32(&a.out, &out, channels)?;
     eprintln!("backend: {name}");
-    eprintln!(
-        "texture: {}x{} {}; queries: N = {}",
-        tex.width(),
-        tex.height(),
-        tex.format().name(),
-        queries.len()
-    );
+    eprintln!("texture: {what}; queries: N = {n}");
     eprintln!(
         "sampling: {secs:.6} s ({:.1} M queries/s, texture upload included); total: {:.6} s",
-        queries.len() as f64 / secs / 1e6,
+        n as f64 / secs / 1e6,
+        t0.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn procedural(a: ProceduralArgs) -> Result<(), Error> {
+    let t0 = Instant::now();
+    let kind: ProceduralKind = a.kind.parse()?;
+    let along: Along = a.axis.parse()?;
+    let choice: BackendChoice = a.backend.parse()?;
+    let p = match kind {
+        ProceduralKind::Stripes => Procedural::stripes(a.omega, along),
+        ProceduralKind::Checker => Procedural::checker(a.omega),
+        ProceduralKind::Noise => Procedural::noise(a.omega, a.seed),
+    };
+    p.validate()?;
+    let points = read_vec3s(&a.queries, "points")?;
+    let backend = choose_backend(choice)?;
+    let t1 = Instant::now();
+    let (out, name) = on_backend!(backend, |b| b.procedural(&p, &points));
+    let secs = t1.elapsed().as_secs_f64();
+    npy::write_f32(&a.out, &keep_channels(&out, 4), 4)?;
+    eprintln!("backend: {name}");
+    eprintln!(
+        "procedural: {} (frequency {}); points: N = {}",
+        kind.name(),
+        a.omega,
+        points.len()
+    );
+    eprintln!(
+        "evaluation: {secs:.6} s ({:.1} M points/s); total: {:.6} s",
+        points.len() as f64 / secs / 1e6,
         t0.elapsed().as_secs_f64()
     );
     Ok(())

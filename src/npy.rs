@@ -1,6 +1,7 @@
-//! .npy files for the command line: textures (H, W, C), queries (N, 2), results (N, C).
+//! .npy files for the command line: textures (W, C), (H, W, C), (D, H, W, C), queries (N, k),
+//! results (N, C).
 
-use crate::{Error, Texture2d};
+use crate::{Error, Format, Texture2d};
 use glam::Vec2;
 use npyz::WriterBuilder;
 use std::path::Path;
@@ -27,18 +28,32 @@ fn read_err(path: &Path, e: std::io::Error) -> Error {
     Error::Npy(format!("cannot read the data of '{}': {e}", path.display()))
 }
 
-/// Reads a texture from an (H, W, C) array of float32 or uint8, C in {1, 4} (an (H, W) array
-/// counts as C = 1). float32 C=4 gives rgba32float, C=1 r32float; uint8 C=4 gives rgba8unorm,
-/// C=1 r32float with value / 255.
-pub fn read_texture(path: &Path) -> Result<Texture2d, Error> {
+/// A texel grid read from a .npy: sides (slowest axis first, as numpy orders them), channels,
+/// and the values as float32 or uint8.
+struct Grid {
+    sides: Vec<u32>,
+    channels: usize,
+    data: GridData,
+}
+
+enum GridData {
+    F32(Vec<f32>),
+    U8(Vec<u8>),
+}
+
+/// Reads an array of `axes` texel axes plus a channel axis (C in {1, 4}): 2D (H, W, C) (or
+/// (H, W), C = 1), 1D (W, C), 3D (D, H, W, C); float32 or uint8, C-ordered. The channel axis
+/// is required for 1D and 3D, so that a (W, C) array is never taken for an (H, W) one, nor a
+/// (H, W, C) for a (D, H, W). `shape_name` names the shape in messages.
+fn read_grid(path: &Path, axes: usize, shape_name: &str) -> Result<Grid, Error> {
     let npy = open(path)?;
     let shape = npy.shape().to_vec();
-    let (h, w, c) = match shape[..] {
-        [h, w] => (h, w, 1),
-        [h, w, c] => (h, w, c),
+    let c = match shape.len() {
+        2 if axes == 2 => 1,
+        n if n == axes + 1 => shape[axes] as usize,
         _ => {
             return Err(Error::Npy(format!(
-                "texture '{}' has shape {shape:?}: give an (H, W, C) array with C = 1 or 4",
+                "texture '{}' has shape {shape:?}: give a {shape_name} array with C = 1 or 4",
                 path.display()
             )))
         }
@@ -55,32 +70,68 @@ pub fn read_texture(path: &Path) -> Result<Texture2d, Error> {
             path.display()
         )));
     }
-    let (w32, h32) = (
-        u32::try_from(w).unwrap_or(u32::MAX),
-        u32::try_from(h).unwrap_or(u32::MAX),
-    );
-    if is_dtype(&npy, "f4") {
-        let v: Vec<f32> = npy.into_vec().map_err(|e| read_err(path, e))?;
-        if c == 4 {
-            Texture2d::from_rgba32f_flat(w32, h32, &v)
-        } else {
-            Texture2d::from_r32f(w32, h32, &v)
-        }
+    let sides = shape[..axes]
+        .iter()
+        .map(|&n| u32::try_from(n).unwrap_or(u32::MAX))
+        .collect();
+    let data = if is_dtype(&npy, "f4") {
+        GridData::F32(npy.into_vec().map_err(|e| read_err(path, e))?)
     } else if is_dtype(&npy, "u1") {
-        let v: Vec<u8> = npy.into_vec().map_err(|e| read_err(path, e))?;
-        if c == 4 {
-            Texture2d::from_rgba8(w32, h32, &v)
-        } else {
-            let f: Vec<f32> = v.iter().map(|&b| b as f32 / 255.0).collect();
-            Texture2d::from_r32f(w32, h32, &f)
-        }
+        GridData::U8(npy.into_vec().map_err(|e| read_err(path, e))?)
     } else {
-        Err(Error::Npy(format!(
+        return Err(Error::Npy(format!(
             "texture '{}' has dtype {}: give float32 or uint8",
             path.display(),
             dtype_name(&npy)
-        )))
+        )));
+    };
+    Ok(Grid {
+        sides,
+        channels: c,
+        data,
+    })
+}
+
+/// How values become texels, for any dimension: float32 C=4 gives rgba32float, C=1
+/// r32float; uint8 C=4 gives rgba8unorm, C=1 r32float with value / 255.
+/// Returns the format and the stored bytes.
+fn grid_texels(g: Grid) -> (Format, Vec<u8>) {
+    match (g.data, g.channels) {
+        (GridData::F32(v), 4) => (Format::Rgba32Float, bytemuck::cast_slice(&v).to_vec()),
+        (GridData::F32(v), _) => (Format::R32Float, bytemuck::cast_slice(&v).to_vec()),
+        (GridData::U8(v), 4) => (Format::Rgba8Unorm, v),
+        (GridData::U8(v), _) => {
+            let f: Vec<f32> = v.iter().map(|&b| b as f32 / 255.0).collect();
+            (Format::R32Float, bytemuck::cast_slice(&f).to_vec())
+        }
     }
+}
+
+/// Reads a texture from an (H, W, C) array of float32 or uint8, C in {1, 4} (an (H, W) array
+/// counts as C = 1). float32 C=4 gives rgba32float, C=1 r32float; uint8 C=4 gives rgba8unorm,
+/// C=1 r32float with value / 255.
+pub fn read_texture(path: &Path) -> Result<Texture2d, Error> {
+    let g = read_grid(path, 2, "(H, W, C)")?;
+    let (h, w) = (g.sides[0], g.sides[1]);
+    let (format, bytes) = grid_texels(g);
+    Texture2d::from_bytes(w, h, format, &bytes)
+}
+
+/// Reads a 1D texture from a (W, C) array, as [`read_texture`] does.
+pub fn read_texture_1d(path: &Path) -> Result<crate::Texture1d, Error> {
+    let g = read_grid(path, 1, "(W, C)")?;
+    let w = g.sides[0];
+    let (format, bytes) = grid_texels(g);
+    crate::Texture1d::from_bytes(w, format, &bytes)
+}
+
+/// Reads a 3D texture from a (D, H, W, C) array (slice z = 0 first), as [`read_texture`]
+/// does.
+pub fn read_texture_3d(path: &Path) -> Result<crate::Texture3d, Error> {
+    let g = read_grid(path, 3, "(D, H, W, C)")?;
+    let (d, h, w) = (g.sides[0], g.sides[1], g.sides[2]);
+    let (format, bytes) = grid_texels(g);
+    crate::Texture3d::from_bytes(w, h, d, format, &bytes)
 }
 
 /// Reads (N, 2) float32 query points.

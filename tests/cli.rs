@@ -155,6 +155,8 @@ fn bad_input_is_one_line_nonzero_exit_and_no_output() {
     let d = dir("bad");
     write_npy(&d.join("tex.npy"), &[2, 2, 4], &[0.5f32; 16]);
     write_npy(&d.join("q3.npy"), &[4, 3], &[0.5f32; 12]);
+    write_npy(&d.join("q4.npy"), &[4, 4], &[0.5f32; 16]);
+    write_npy(&d.join("q1.npy"), &[4, 1], &[0.5f32; 4]);
     write_npy(&d.join("q64.npy"), &[4, 2], &[0.5f64; 8]);
     write_npy(&d.join("tex3.npy"), &[2, 2, 3], &[0.5f32; 12]);
     std::fs::write(d.join("junk.png"), b"not a png").unwrap();
@@ -183,7 +185,9 @@ fn bad_input_is_one_line_nonzero_exit_and_no_output() {
         assert!(!out.exists());
     }
     for (texture, queries, msg) in [
-        (p("tex.npy"), p("q3.npy"), "shape [4, 3]"),
+        (p("tex.npy"), p("q4.npy"), "shape [4, 4]"),
+        (p("tex.npy"), p("q3.npy"), "(D, H, W, C)"),
+        (p("tex.npy"), p("q1.npy"), "(W, C)"),
         (p("tex.npy"), p("q64.npy"), "float32"),
         (p("tex3.npy"), q.to_string(), "3 channels"),
         (p("junk.png"), q.to_string(), "cannot read"),
@@ -476,4 +480,150 @@ fn cube_from_the_command_line() {
     ]);
     assert!(!ok && err.contains("six"), "{err}");
     assert!(!d.join("o.npy").exists());
+}
+
+#[test]
+fn sample_1d_and_3d_from_the_command_line() {
+    use texsample::Backend;
+    let d = dir("nd");
+    let cpu = texsample::Cpu::new();
+    // 3D: (D, H, W, C) float32, (N, 3) queries, per-axis wrap.
+    let (dd, h, w) = (3u64, 4u64, 5u64);
+    let vol: Vec<f32> = (0..dd * h * w * 4)
+        .map(|i| (i as f32 * 0.61).cos())
+        .collect();
+    write_npy(&d.join("vol.npy"), &[dd, h, w, 4], &vol);
+    let mut rng = fastrand::Rng::with_seed(4);
+    let q3: Vec<f32> = (0..3000).map(|_| rng.f32() * 3.0 - 1.0).collect();
+    write_npy(&d.join("q3.npy"), &[1000, 3], &q3);
+    let out = d.join("out3.npy");
+    let args = [
+        "--wrap-u",
+        "repeat",
+        "--wrap-v",
+        "mirror",
+        "--wrap-w",
+        "clamp",
+        "--backend",
+        "cpu",
+    ];
+    let (ok, _, err) = sample(
+        d.join("vol.npy").to_str().unwrap(),
+        d.join("q3.npy").to_str().unwrap(),
+        out.to_str().unwrap(),
+        &args,
+    );
+    println!("{err}");
+    assert!(
+        ok && err.contains("5x4x3 rgba32float") && err.contains("N = 1000"),
+        "{err}"
+    );
+    let (shape, got) = read_npy(&out);
+    assert_eq!(shape, [1000, 4]);
+    let t = texsample::Texture3d::from_rgba32f_flat(w as u32, h as u32, dd as u32, &vol).unwrap();
+    let mut s = texsample::Sampler3d::new(texsample::Filter::Linear, texsample::Wrap::Repeat);
+    s.wrap = [
+        texsample::Wrap::Repeat,
+        texsample::Wrap::Mirror,
+        texsample::Wrap::Clamp,
+    ];
+    let qv: Vec<glam::Vec3> = q3.chunks(3).map(glam::Vec3::from_slice).collect();
+    assert_eq!(got, common::flat(&cpu.sample_3d(&t, &s, &qv).unwrap()));
+    // 1D: (W, 1) uint8, (N, 1) queries, one channel out.
+    write_npy(&d.join("ramp.npy"), &[4, 1], &[0u8, 85, 170, 255]);
+    write_npy(&d.join("q1.npy"), &[3, 1], &[0.125f32, 0.5, 0.875]);
+    let out = d.join("out1.npy");
+    let (ok, _, err) = sample(
+        d.join("ramp.npy").to_str().unwrap(),
+        d.join("q1.npy").to_str().unwrap(),
+        out.to_str().unwrap(),
+        &["--wrap", "clamp", "--backend", "cpu"],
+    );
+    assert!(ok, "{err}");
+    let (shape, got) = read_npy(&out);
+    assert_eq!(shape, [3, 1]);
+    assert_eq!(got, vec![0.0, 0.5, 1.0]);
+}
+
+#[test]
+fn procedural_from_the_command_line() {
+    let d = dir("proc");
+    let pts: Vec<f32> = vec![
+        1.0,
+        0.0,
+        0.0,
+        4.0,
+        0.0,
+        0.0,
+        1e6,
+        0.0,
+        0.0,
+        f32::NAN,
+        0.0,
+        0.0,
+    ];
+    write_npy(&d.join("p.npy"), &[4, 3], &pts);
+    let out = d.join("o.npy");
+    let args = |kind: &'static str, extra: &[&'static str]| {
+        let mut a = vec!["procedural", "--kind", kind, "--queries", "", "--out", ""];
+        a.extend_from_slice(extra);
+        a
+    };
+    let (p, o) = (
+        d.join("p.npy").to_str().unwrap().to_string(),
+        out.to_str().unwrap().to_string(),
+    );
+    let run = |kind: &'static str, extra: &[&'static str]| {
+        let mut a = args(kind, extra);
+        a[4] = &p;
+        a[6] = &o;
+        texsample(&a)
+    };
+    let (ok, _, err) = run(
+        "stripes",
+        &["--omega", "1", "--axis", "x", "--backend", "cpu"],
+    );
+    println!("{err}");
+    assert!(ok && err.contains("N = 4"), "{err}");
+    let (shape, got) = read_npy(&out);
+    assert_eq!(shape, [4, 4]);
+    let r: Vec<f32> = got.chunks(4).map(|c| c[0]).collect();
+    assert_eq!(
+        r,
+        vec![1.0, 0.1, 0.1, 0.0],
+        "sin(1) > 0, sin(4) < 0, sin(1e6) < 0, NaN -> 0"
+    );
+    for kind in ["checker", "noise"] {
+        let (ok, _, err) = run(kind, &["--omega", "2.5", "--seed", "3", "--backend", "cpu"]);
+        assert!(ok, "{err}");
+    }
+    std::fs::remove_file(&out).unwrap();
+    write_npy(&d.join("p2.npy"), &[2, 2], &[0.0f32; 4]);
+    for (extra, msg) in [
+        (vec!["--omega", "0"], "frequency is 0"),
+        (vec!["--axis", "w"], "unknown axis 'w'"),
+    ] {
+        let (ok, _, err) = run("stripes", &extra);
+        assert!(
+            !ok && err.contains(msg) && err.trim().lines().count() == 1,
+            "{err}"
+        );
+    }
+    let (ok, _, err) = run("plaid", &[]);
+    assert!(!ok && err.contains("stripes, checker or noise"), "{err}");
+    let p2 = d.join("p2.npy");
+    let (ok, _, err) = texsample(&[
+        "procedural",
+        "--kind",
+        "noise",
+        "--queries",
+        p2.to_str().unwrap(),
+        "--out",
+        &o,
+    ]);
+    assert!(
+        !ok && err.contains("(N, 3)") && err.trim().lines().count() == 1,
+        "{err}"
+    );
+    assert!(!out.exists());
 }
