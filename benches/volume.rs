@@ -1,0 +1,304 @@
+//! 1D and 3D lookups, and procedural textures against their bakes: throughput and error side
+//! by side.
+//!
+//! `cargo bench --bench volume` (N = 2^22 queries per row); `TEXSAMPLE_BENCH_QUICK=1` for 2^18.
+//! Clock: host wall time, median of 5 runs after a warm-up (min - max); GPU rows end to end
+//! (upload of the queries, compute, download; textures uploaded once before). Errors: max and
+//! RMS absolute error over all channels against the f64 reference of what the row is meant to
+//! compute, on the first 2^16 queries of the row.
+
+use glam::{Vec3, Vec4};
+use std::time::Instant;
+use texsample::{
+    reference, Along, Backend, Bounds, Cpu, Filter, Format, Gpu, Procedural, Sampler, Sampler3d,
+    Texture1d, Texture3d, Wrap,
+};
+
+const RUNS: usize = 5;
+const ERR_QUERIES: usize = 1 << 16;
+
+fn median(mut f: impl FnMut()) -> (f64, f64, f64) {
+    f();
+    let mut t: Vec<f64> = (0..RUNS)
+        .map(|_| {
+            let s = Instant::now();
+            f();
+            s.elapsed().as_secs_f64()
+        })
+        .collect();
+    t.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    (t[RUNS / 2], t[0], t[RUNS - 1])
+}
+
+struct Row {
+    name: String,
+    time: (f64, f64, f64),
+    max_err: f64,
+    rms_err: f64,
+}
+
+/// Max and RMS of |got - want| over all channels.
+fn errors(got: &[Vec4], want: impl Fn(usize) -> glam::DVec4) -> (f64, f64) {
+    let n = got.len().min(ERR_QUERIES);
+    let (mut max, mut sq) = (0.0f64, 0.0f64);
+    for (i, g) in got.iter().take(n).enumerate() {
+        let d = (g.as_dvec4() - want(i)).abs();
+        max = max.max(d.max_element());
+        sq += d.length_squared() / 4.0;
+    }
+    (max, (sq / n as f64).sqrt())
+}
+
+/// A smooth field plus high-frequency detail, like the 2D benchmark's texture.
+fn field(p: Vec3) -> Vec4 {
+    let s = |a: f32| (a * std::f32::consts::TAU).sin() * 0.5 + 0.5;
+    let detail = ((p.x * 97.0).sin() * (p.y * 89.0).sin() * (p.z * 83.0).sin()) * 0.1;
+    Vec4::new(
+        (s(p.x) * 0.8 + detail).clamp(0.0, 1.0),
+        (s(p.y + 0.3) * 0.8 + detail).clamp(0.0, 1.0),
+        (s(p.z + 0.6) * 0.8 + detail).clamp(0.0, 1.0),
+        1.0,
+    )
+}
+
+fn volume(side: u32, format: Format) -> Texture3d {
+    let mut v = Vec::with_capacity((side * side * side) as usize);
+    for z in 0..side {
+        for y in 0..side {
+            for x in 0..side {
+                let c = (Vec3::new(x as f32, y as f32, z as f32) + 0.5) / side as f32;
+                v.push(field(c));
+            }
+        }
+    }
+    match format {
+        Format::Rgba32Float => Texture3d::from_rgba32f(side, side, side, &v).unwrap(),
+        _ => {
+            let b: Vec<u8> = v
+                .iter()
+                .flat_map(|c| (*c * 255.0).round().to_array().map(|x| x as u8))
+                .collect();
+            Texture3d::from_rgba8(side, side, side, &b).unwrap()
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn rows<B: Backend>(
+    b: &B,
+    label: &str,
+    ramp: &Texture1d,
+    vols: &[(Texture3d, String)],
+    us: &[f32],
+    q3: &[Vec3],
+    procs: &[(Procedural, String)],
+    bakes: &[(Texture3d, usize, String)],
+    out: &mut Vec<Row>,
+) {
+    let bounds = Bounds::new(Vec3::ZERO, Vec3::ONE);
+    // 1D linear and nearest.
+    let t1 = b.upload_1d(ramp).unwrap();
+    for filter in Filter::ALL {
+        let s = Sampler::new(filter, Wrap::Repeat);
+        let time = median(|| drop(b.sample_1d(&t1, &s, us).unwrap()));
+        let got = b.sample_1d(&t1, &s, &us[..ERR_QUERIES]).unwrap();
+        let lin = Sampler::new(Filter::Linear, Wrap::Repeat);
+        // Error against the f64 linear reconstruction: the trade nearest makes.
+        let (max_err, rms_err) = errors(&got, |i| reference::sample_1d(ramp, &lin, us[i]));
+        out.push(Row {
+            name: format!(
+                "{label}: 1D {} {} 4096, repeat",
+                filter.name(),
+                ramp.format().name()
+            ),
+            time,
+            max_err,
+            rms_err,
+        });
+    }
+    // 3D nearest and trilinear, clamp and repeat.
+    for (vol, vname) in vols {
+        let t = b.upload_3d(vol).unwrap();
+        for wrap in [Wrap::Clamp, Wrap::Repeat] {
+            for filter in Filter::ALL {
+                let s = Sampler3d::new(filter, wrap);
+                let time = median(|| drop(b.sample_3d(&t, &s, q3).unwrap()));
+                let got = b.sample_3d(&t, &s, &q3[..ERR_QUERIES]).unwrap();
+                let lin = Sampler3d::new(Filter::Linear, wrap);
+                let (max_err, rms_err) = errors(&got, |i| reference::sample_3d(vol, &lin, q3[i]));
+                out.push(Row {
+                    name: format!(
+                        "{label}: 3D {} {vname}, {}",
+                        if filter == Filter::Linear {
+                            "trilinear"
+                        } else {
+                            "nearest"
+                        },
+                        wrap.name()
+                    ),
+                    time,
+                    max_err,
+                    rms_err,
+                });
+            }
+        }
+    }
+    // Procedural evaluation, and lookups of its bakes, against the f64 procedural.
+    let pts: Vec<Vec3> = q3
+        .iter()
+        .map(|q| (*q - 0.5 * Vec3::ONE) * 0.5 + 0.5 * Vec3::ONE)
+        .collect(); // in [0, 1]^3
+    for (p, pname) in procs {
+        let time = median(|| drop(b.procedural(p, &pts).unwrap()));
+        let got = b.procedural(p, &pts[..ERR_QUERIES]).unwrap();
+        let (max_err, rms_err) = errors(&got, |i| reference::procedural(p, pts[i]));
+        out.push(Row {
+            name: format!("{label}: {pname}, evaluated"),
+            time,
+            max_err,
+            rms_err,
+        });
+        for (bake, which, bname) in bakes {
+            if procs[*which].1 != *pname {
+                continue;
+            }
+            let t = b.upload_3d(bake).unwrap();
+            for filter in Filter::ALL {
+                let s = Sampler3d::new(filter, Wrap::Clamp);
+                let time = median(|| drop(b.carve(&t, &s, bounds, &pts).unwrap()));
+                let got = b.carve(&t, &s, bounds, &pts[..ERR_QUERIES]).unwrap();
+                let (max_err, rms_err) = errors(&got, |i| reference::procedural(p, pts[i]));
+                out.push(Row {
+                    name: format!("{label}: {pname}, {bname} bake, {} lookup", filter.name()),
+                    time,
+                    max_err,
+                    rms_err,
+                });
+            }
+        }
+    }
+}
+
+fn main() {
+    let quick = std::env::var("TEXSAMPLE_BENCH_QUICK").is_ok_and(|v| !v.is_empty() && v != "0");
+    let n = if quick { 1 << 18 } else { 1 << 22 };
+    let mut rng = fastrand::Rng::with_seed(5);
+    let us: Vec<f32> = (0..n).map(|_| rng.f32() * 2.0 - 0.5).collect();
+    let q3: Vec<Vec3> = (0..n)
+        .map(|_| Vec3::new(rng.f32(), rng.f32(), rng.f32()) * 2.0 - 0.5 * Vec3::ONE)
+        .collect();
+    let ramp_v: Vec<Vec4> = (0..4096)
+        .map(|i| field(Vec3::new(i as f32 / 4096.0, 0.2, 0.7)))
+        .collect();
+    let ramp = Texture1d::from_rgba32f(4096, &ramp_v).unwrap();
+    let side = 128;
+    let vols = vec![
+        (
+            volume(side, Format::Rgba32Float),
+            format!("{side}^3 rgba32float (32 MiB)"),
+        ),
+        (
+            volume(side, Format::Rgba8Unorm),
+            format!("{side}^3 rgba8unorm (8 MiB)"),
+        ),
+    ];
+    let procs = vec![
+        (
+            Procedural::noise(8.0, 1),
+            "value noise, 8 cells per unit".to_string(),
+        ),
+        (
+            Procedural::stripes(40.0, Along::X),
+            "stripes, omega = 40".to_string(),
+        ),
+        (
+            Procedural::checker(4.0),
+            "checker, 4 cells per unit".to_string(),
+        ),
+    ];
+    let cpu = Cpu::new();
+    let bounds = Bounds::new(Vec3::ZERO, Vec3::ONE);
+    let mut bakes = Vec::new();
+    let mut bake_notes = Vec::new();
+    for (k, res) in [(0usize, 32u32), (0, 128), (1, 128), (2, 128)] {
+        let t = Instant::now();
+        let v = cpu
+            .bake(&procs[k].0, [res; 3], bounds, Format::Rgba32Float)
+            .unwrap();
+        bake_notes.push(format!(
+            "{} at {res}^3 rgba32float: {:.3} s on the CPU",
+            procs[k].1,
+            t.elapsed().as_secs_f64()
+        ));
+        bakes.push((v, k, format!("{res}^3")));
+    }
+    let mut out = Vec::new();
+    rows(
+        &cpu,
+        &cpu.describe(),
+        &ramp,
+        &vols,
+        &us,
+        &q3,
+        &procs,
+        &bakes,
+        &mut out,
+    );
+    let mut adapter = "none".to_string();
+    if let Ok(gpu) = Gpu::new() {
+        adapter = gpu.adapter().to_string();
+        rows(
+            &gpu,
+            "gpu end-to-end",
+            &ramp,
+            &vols,
+            &us,
+            &q3,
+            &procs,
+            &bakes,
+            &mut out,
+        );
+    }
+    let mut md = format!(
+        "Volume and procedural benchmark: N = {n} queries per row; 1D: 4096 rgba32float texels, u uniform in [-0.5, 1.5]; \
+         3D: 128^3 volumes of a smooth field plus detail, queries uniform in [-0.5, 1.5]^3; procedural and bakes: points uniform in [0, 1]^3 (the bakes span it, clamp). \
+         GPU adapter: {adapter}. Host wall time, median of {RUNS} after a warm-up (min - max). \
+         Errors on the first {ERR_QUERIES} queries, all channels, against f64: lookups against the linear (trilinear) reconstruction of the same texels \
+         (so nearest rows show what nearest gives up), procedural rows and bakes against the f64 procedural.\n\n\
+         | what | Mq/s | min - max | max error | RMS error |\n|---|---:|---:|---:|---:|\n"
+    );
+    let mut json = String::from("[\n");
+    for (i, r) in out.iter().enumerate() {
+        let (med, lo, hi) = r.time;
+        md.push_str(&format!(
+            "| {} | {:.1} | {:.1} - {:.1} | {:.1e} | {:.1e} |\n",
+            r.name,
+            n as f64 / med / 1e6,
+            n as f64 / hi / 1e6,
+            n as f64 / lo / 1e6,
+            r.max_err,
+            r.rms_err
+        ));
+        json.push_str(&format!(
+            "  {{\"what\": {:?}, \"mqps\": {:.3}, \"mqps_min\": {:.3}, \"mqps_max\": {:.3}, \"max_err\": {:e}, \"rms_err\": {:e}}}{}\n",
+            r.name,
+            n as f64 / med / 1e6,
+            n as f64 / hi / 1e6,
+            n as f64 / lo / 1e6,
+            r.max_err,
+            r.rms_err,
+            if i + 1 < out.len() { "," } else { "" }
+        ));
+    }
+    json.push_str("]\n");
+    md.push_str(&format!("\nBake cost (once): {}.\n", bake_notes.join("; ")));
+    println!("{md}");
+    let dir = if quick {
+        "target/bench-quick"
+    } else {
+        "bench-results"
+    };
+    std::fs::create_dir_all(dir).unwrap();
+    std::fs::write(format!("{dir}/volume.md"), md).unwrap();
+    std::fs::write(format!("{dir}/volume.json"), json).unwrap();
+}
