@@ -153,11 +153,26 @@ fn nonfinite3(q: Vec3) -> bool {
     is_nonfinite(q.x) || is_nonfinite(q.y) || is_nonfinite(q.z)
 }
 
+/// A query after its coordinate math, before its texel loads: either the result already
+/// (border, for a non-finite coordinate) or the wrapped indices (x0, x1, y0, y1, z0, z1; nearest
+/// uses x0, y0, z0) and the three weights. `sample3` is `finish3(prepare3(q))`, so splitting the
+/// two lets the batch loop prefetch a query's texels before it loads them, with the same bits.
+#[derive(Clone, Copy, Default)]
+struct Prep {
+    done: Option<Vec4>,
+    i: [i32; 6],
+    w: [f32; 3],
+}
+
 #[inline(always)]
-fn sample3<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, q_in: Vec3) -> Vec4 {
+fn prepare3<const FILTER: u32>(p: &Params3, q_in: Vec3) -> Prep {
+    let border = Prep {
+        done: Some(p.border),
+        ..Prep::default()
+    };
     let mut q = flush3(q_in);
     if nonfinite3(q) {
-        return p.border;
+        return border;
     }
     if p.carve {
         let c = (q - p.carve_min) * p.carve_scale;
@@ -167,41 +182,121 @@ fn sample3<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, q_in: Vec3) -> Ve
             c,
         ));
         if nonfinite3(q) {
-            return p.border;
+            return border;
         }
     }
     if p.use_matrix {
         q = flush3(apply_matrix3(p.m[0], p.m[1], p.m[2], p.m[3], q));
         if nonfinite3(q) {
-            return p.border;
+            return border;
         }
     }
     if FILTER == FILTER_NEAREST {
         let x = axis_nearest(q.x, p.size[0], p.wrap[0]);
         let y = axis_nearest(q.y, p.size[1], p.wrap[1]);
         let z = axis_nearest(q.z, p.size[2], p.wrap[2]);
-        return texel_or_border3(p, t, x, y, z);
+        return Prep {
+            done: None,
+            i: [x, x, y, y, z, z],
+            w: [0.0; 3],
+        };
     }
     let ax = axis_linear(q.x, p.size[0], p.wrap[0], p.weight_bits);
     let ay = axis_linear(q.y, p.size[1], p.wrap[1], p.weight_bits);
     let az = axis_linear(q.z, p.size[2], p.wrap[2], p.weight_bits);
+    Prep {
+        done: None,
+        i: [ax.i0, ax.i1, ay.i0, ay.i1, az.i0, az.i1],
+        w: [ax.w, ay.w, az.w],
+    }
+}
+
+#[inline(always)]
+fn finish3<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, r: &Prep) -> Vec4 {
+    if let Some(v) = r.done {
+        return v;
+    }
+    let [x0, x1, y0, y1, z0, z1] = r.i;
+    if FILTER == FILTER_NEAREST {
+        return texel_or_border3(p, t, x0, y0, z0);
+    }
     let front = bilerp(
-        texel_or_border3(p, t, ax.i0, ay.i0, az.i0),
-        texel_or_border3(p, t, ax.i1, ay.i0, az.i0),
-        texel_or_border3(p, t, ax.i0, ay.i1, az.i0),
-        texel_or_border3(p, t, ax.i1, ay.i1, az.i0),
-        ax.w,
-        ay.w,
+        texel_or_border3(p, t, x0, y0, z0),
+        texel_or_border3(p, t, x1, y0, z0),
+        texel_or_border3(p, t, x0, y1, z0),
+        texel_or_border3(p, t, x1, y1, z0),
+        r.w[0],
+        r.w[1],
     );
     let back = bilerp(
-        texel_or_border3(p, t, ax.i0, ay.i0, az.i1),
-        texel_or_border3(p, t, ax.i1, ay.i0, az.i1),
-        texel_or_border3(p, t, ax.i0, ay.i1, az.i1),
-        texel_or_border3(p, t, ax.i1, ay.i1, az.i1),
-        ax.w,
-        ay.w,
+        texel_or_border3(p, t, x0, y0, z1),
+        texel_or_border3(p, t, x1, y0, z1),
+        texel_or_border3(p, t, x0, y1, z1),
+        texel_or_border3(p, t, x1, y1, z1),
+        r.w[0],
+        r.w[1],
     );
-    lerp(front, back, az.w)
+    lerp(front, back, r.w[2])
+}
+
+/// Asks for the cache lines of a prepared query's texels (a hint: never dereferenced).
+#[inline(always)]
+fn prefetch3<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, r: &Prep) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        if r.done.is_some() {
+            return;
+        }
+        let [x0, x1, y0, y1, z0, z1] = r.i.map(|v| v.max(0));
+        let h = p.size[1];
+        let rows: &[(i32, i32)] = if FILTER == FILTER_NEAREST {
+            &[(y0, z0)]
+        } else {
+            &[(y0, z0), (y1, z0), (y0, z1), (y1, z1)]
+        };
+        for &(y, z) in rows {
+            // SAFETY: prefetch is a hint; it never faults, whatever the address.
+            unsafe {
+                _mm_prefetch::<_MM_HINT_T0>(t.texel_addr(x0, z * h + y) as *const i8);
+                if FILTER != FILTER_NEAREST {
+                    _mm_prefetch::<_MM_HINT_T0>(t.texel_addr(x1, z * h + y) as *const i8);
+                }
+            }
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (p, t, r);
+}
+
+/// Queries per batch of the software pipeline: batch k + 1 is prepared and its texels
+/// prefetched before batch k's are loaded, so that the loads of random lookups in a large
+/// volume overlap instead of waiting one after the other.
+const BATCH: usize = 16;
+
+fn chunk3<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, q: &[Vec3], out: &mut [Vec4]) {
+    let mut ring = [[Prep::default(); BATCH]; 2];
+    let batches = q.len().div_ceil(BATCH);
+    let fill = |ring: &mut [Prep; BATCH], b: usize| {
+        let qs = &q[b * BATCH..((b + 1) * BATCH).min(q.len())];
+        for (r, qq) in ring.iter_mut().zip(qs) {
+            *r = prepare3::<FILTER>(p, *qq);
+            prefetch3::<FILTER>(p, t, r);
+        }
+    };
+    if batches > 0 {
+        fill(&mut ring[0], 0);
+    }
+    for b in 0..batches {
+        if b + 1 < batches {
+            fill(&mut ring[(b + 1) % 2], b + 1);
+        }
+        let n = BATCH.min(q.len() - b * BATCH);
+        let cur = &ring[b % 2];
+        for (o, r) in out[b * BATCH..b * BATCH + n].iter_mut().zip(cur) {
+            *o = finish3::<FILTER>(p, t, r);
+        }
+    }
 }
 
 /// Samples a volume at every query; with `carve`, the queries are model-space positions mapped
@@ -215,17 +310,17 @@ pub(crate) fn sample_3d(
     s.validate()?;
     let p = Params3::new([tex.width(), tex.height(), tex.depth()], s, carve);
     fn run<T: LoadTexel>(p: &Params3, t: &T, qs: &[Vec3]) -> Vec<Vec4> {
-        if p.filter == FILTER_NEAREST {
-            qs.par_iter()
-                .with_min_len(TASK)
-                .map(|&q| sample3::<FILTER_NEAREST>(p, t, q))
-                .collect()
-        } else {
-            qs.par_iter()
-                .with_min_len(TASK)
-                .map(|&q| sample3::<FILTER_LINEAR>(p, t, q))
-                .collect()
-        }
+        let mut out = vec![Vec4::ZERO; qs.len()];
+        out.par_chunks_mut(TASK)
+            .zip(qs.par_chunks(TASK))
+            .for_each(|(o, q)| {
+                if p.filter == FILTER_NEAREST {
+                    chunk3::<FILTER_NEAREST>(p, t, q, o)
+                } else {
+                    chunk3::<FILTER_LINEAR>(p, t, q, o)
+                }
+            });
+        out
     }
     let w = tex.width() as usize;
     Ok(match &tex.texels {
