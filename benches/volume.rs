@@ -1,7 +1,8 @@
 //! 1D and 3D lookups, and procedural textures against their bakes: throughput and error side
 //! by side.
 //!
-//! `cargo bench --bench volume` (N = 2^22 queries per row); `TEXSAMPLE_BENCH_QUICK=1` for 2^18.
+//! `cargo bench --bench volume` (N = 2^22 queries per row); `TEXSAMPLE_BENCH_QUICK=1` for 2^18,
+//! `TEXSAMPLE_BENCH_CPU_ONLY=1` to leave the GPU rows out.
 //! Clock: host wall time, median of 5 runs after a warm-up (min - max); GPU rows end to end
 //! (upload of the queries, compute, download; textures uploaded once before). Errors: max and
 //! RMS absolute error over all channels against the f64 reference of what the row is meant to
@@ -119,7 +120,7 @@ fn rows<B: Backend>(
     // 3D nearest and trilinear, clamp and repeat.
     for (vol, vname) in vols {
         let t = b.upload_3d(vol).unwrap();
-        for wrap in [Wrap::Clamp, Wrap::Repeat] {
+        for wrap in [Wrap::Repeat, Wrap::Clamp] {
             for filter in Filter::ALL {
                 let s = Sampler3d::new(filter, wrap);
                 let time = median(|| drop(b.sample_3d(&t, &s, q3).unwrap()));
@@ -245,7 +246,8 @@ fn main() {
         &mut out,
     );
     let mut adapter = "none".to_string();
-    if let Ok(gpu) = Gpu::new() {
+    let cpu_only = std::env::var("TEXSAMPLE_BENCH_CPU_ONLY").is_ok_and(|v| !v.is_empty() && v != "0");
+    if let Some(gpu) = (!cpu_only).then(Gpu::new).and_then(Result::ok) {
         adapter = gpu.adapter().to_string();
         rows(
             &gpu,

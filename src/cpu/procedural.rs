@@ -247,17 +247,17 @@ fn evaluate<const KIND: u32>(p: &Params, q_in: Vec3) -> Vec4 {
 
 /// Evaluates `proc` at every point (validated by the caller).
 pub(crate) fn procedural(proc: &Procedural, points: &[Vec3]) -> Vec<Vec4> {
-    let p = Params::new(proc);
-    let run = |f: fn(&Params, Vec3) -> Vec4| -> Vec<Vec4> {
+    fn run<const KIND: u32>(p: &Params, points: &[Vec3]) -> Vec<Vec4> {
         points
             .par_iter()
             .with_min_len(4096)
-            .map(|&q| f(&p, q))
+            .map(|&q| evaluate::<KIND>(p, q))
             .collect()
-    };
+    }
+    let p = Params::new(proc);
     match proc.kind {
-        ProceduralKind::Stripes => run(evaluate::<PROC_STRIPES>),
-        ProceduralKind::Checker => run(evaluate::<PROC_CHECKER>),
-        ProceduralKind::Noise => run(evaluate::<PROC_NOISE>),
+        ProceduralKind::Stripes => run::<PROC_STRIPES>(&p, points),
+        ProceduralKind::Checker => run::<PROC_CHECKER>(&p, points),
+        ProceduralKind::Noise => run::<PROC_NOISE>(&p, points),
     }
 }

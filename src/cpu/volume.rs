@@ -274,22 +274,25 @@ fn prefetch3<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, r: &Prep) {
 /// volume overlap instead of waiting one after the other.
 const BATCH: usize = 16;
 
+#[inline(always)]
+fn fill3<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, q: &[Vec3], ring: &mut [Prep; BATCH]) {
+    for (r, qq) in ring.iter_mut().zip(q) {
+        *r = prepare3::<FILTER>(p, *qq);
+        prefetch3::<FILTER>(p, t, r);
+    }
+}
+
+#[inline(always)]
 fn chunk3<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, q: &[Vec3], out: &mut [Vec4]) {
     let mut ring = [[Prep::default(); BATCH]; 2];
     let batches = q.len().div_ceil(BATCH);
-    let fill = |ring: &mut [Prep; BATCH], b: usize| {
-        let qs = &q[b * BATCH..((b + 1) * BATCH).min(q.len())];
-        for (r, qq) in ring.iter_mut().zip(qs) {
-            *r = prepare3::<FILTER>(p, *qq);
-            prefetch3::<FILTER>(p, t, r);
-        }
-    };
+    let part = |b: usize| &q[b * BATCH..((b + 1) * BATCH).min(q.len())];
     if batches > 0 {
-        fill(&mut ring[0], 0);
+        fill3::<FILTER>(p, t, part(0), &mut ring[0]);
     }
     for b in 0..batches {
         if b + 1 < batches {
-            fill(&mut ring[(b + 1) % 2], b + 1);
+            fill3::<FILTER>(p, t, part(b + 1), &mut ring[(b + 1) % 2]);
         }
         let n = BATCH.min(q.len() - b * BATCH);
         let cur = &ring[b % 2];
@@ -297,6 +300,33 @@ fn chunk3<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, q: &[Vec3], out: &
             *o = finish3::<FILTER>(p, t, r);
         }
     }
+}
+
+/// `chunk3` compiled for AVX2 and FMA: `floor` becomes one instruction instead of a libm call
+/// and `mul_add` one fused instruction instead of a call to `fmaf`; both are exact operations,
+/// so the bits are the same.
+///
+/// # Safety
+/// Call only where the CPU has AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn chunk3_avx2<const FILTER: u32>(
+    p: &Params3,
+    t: &impl LoadTexel,
+    q: &[Vec3],
+    out: &mut [Vec4],
+) {
+    chunk3::<FILTER>(p, t, q, out)
+}
+
+fn chunk3_best<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, q: &[Vec3], out: &mut [Vec4]) {
+    #[cfg(target_arch = "x86_64")]
+    if super::sample2d::has_avx2() {
+        // SAFETY: the CPU has AVX2 and FMA (checked).
+        unsafe { chunk3_avx2::<FILTER>(p, t, q, out) };
+        return;
+    }
+    chunk3::<FILTER>(p, t, q, out)
 }
 
 /// Samples a volume at every query; with `carve`, the queries are model-space positions mapped
@@ -315,9 +345,9 @@ pub(crate) fn sample_3d(
             .zip(qs.par_chunks(TASK))
             .for_each(|(o, q)| {
                 if p.filter == FILTER_NEAREST {
-                    chunk3::<FILTER_NEAREST>(p, t, q, o)
+                    chunk3_best::<FILTER_NEAREST>(p, t, q, o)
                 } else {
-                    chunk3::<FILTER_LINEAR>(p, t, q, o)
+                    chunk3_best::<FILTER_LINEAR>(p, t, q, o)
                 }
             });
         out
