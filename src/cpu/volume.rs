@@ -56,6 +56,38 @@ fn sample1<const FILTER: u32>(p: &Params1, t: &impl LoadTexel, u_in: f32) -> Vec
     )
 }
 
+#[inline(always)]
+fn chunk1<const FILTER: u32>(p: &Params1, t: &impl LoadTexel, us: &[f32], out: &mut [Vec4]) {
+    for (o, u) in out.iter_mut().zip(us) {
+        *o = sample1::<FILTER>(p, t, *u);
+    }
+}
+
+/// `chunk1` compiled for AVX2 and FMA (inline `floor`; the same bits), as `chunk3_avx2`.
+///
+/// # Safety
+/// Call only where the CPU has AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn chunk1_avx2<const FILTER: u32>(
+    p: &Params1,
+    t: &impl LoadTexel,
+    us: &[f32],
+    out: &mut [Vec4],
+) {
+    chunk1::<FILTER>(p, t, us, out)
+}
+
+fn chunk1_best<const FILTER: u32>(p: &Params1, t: &impl LoadTexel, us: &[f32], out: &mut [Vec4]) {
+    #[cfg(target_arch = "x86_64")]
+    if super::sample2d::has_avx2() {
+        // SAFETY: the CPU has AVX2 and FMA (checked).
+        unsafe { chunk1_avx2::<FILTER>(p, t, us, out) };
+        return;
+    }
+    chunk1::<FILTER>(p, t, us, out)
+}
+
 /// Checks what a 1D lookup accepts: the sampler's weight bits, and no texture matrix.
 pub(crate) fn check_1d(s: &Sampler) -> Result<(), Error> {
     s.validate()?;
@@ -78,17 +110,17 @@ pub(crate) fn sample_1d(tex: &Texture1d, s: &Sampler, us: &[f32]) -> Result<Vec<
         weight_bits: s.weight_bits,
     };
     fn run<T: LoadTexel>(p: &Params1, t: &T, us: &[f32]) -> Vec<Vec4> {
-        if p.filter == FILTER_NEAREST {
-            us.par_iter()
-                .with_min_len(TASK)
-                .map(|&u| sample1::<FILTER_NEAREST>(p, t, u))
-                .collect()
-        } else {
-            us.par_iter()
-                .with_min_len(TASK)
-                .map(|&u| sample1::<FILTER_LINEAR>(p, t, u))
-                .collect()
-        }
+        let mut out = vec![Vec4::ZERO; us.len()];
+        out.par_chunks_mut(TASK)
+            .zip(us.par_chunks(TASK))
+            .for_each(|(o, u)| {
+                if p.filter == FILTER_NEAREST {
+                    chunk1_best::<FILTER_NEAREST>(p, t, u, o)
+                } else {
+                    chunk1_best::<FILTER_LINEAR>(p, t, u, o)
+                }
+            });
+        out
     }
     let w = tex.width() as usize;
     Ok(match &tex.0.texels {
