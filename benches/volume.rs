@@ -3,8 +3,9 @@
 //!
 //! `cargo bench --bench volume` (N = 2^22 queries per row); `TEXSAMPLE_BENCH_QUICK=1` for 2^18,
 //! `TEXSAMPLE_BENCH_CPU_ONLY=1` to leave the GPU rows out.
-//! Clock: host wall time, median of 5 runs after a warm-up (min - max); GPU rows end to end
-//! (upload of the queries, compute, download; textures uploaded once before). Errors: max and
+//! Clock: host wall time, median of 5 runs after a warm-up (min - max), into a preallocated
+//! output (`*_into`); GPU rows end to end (upload of the queries, compute, download; textures
+//! uploaded once before). Errors: max and
 //! RMS absolute error over all channels against the f64 reference of what the row is meant to
 //! compute, on the first 2^16 queries of the row.
 
@@ -97,11 +98,14 @@ fn rows<B: Backend>(
     out: &mut Vec<Row>,
 ) {
     let bounds = Bounds::new(Vec3::ZERO, Vec3::ONE);
+    // One output buffer for every row, as a caller that streams queries would keep one: the
+    // rows time the lookups, not the allocation and first-touch page faults of 64 MiB.
+    let mut buf = vec![Vec4::ZERO; us.len()];
     // 1D linear and nearest.
     let t1 = b.upload_1d(ramp).unwrap();
     for filter in Filter::ALL {
         let s = Sampler::new(filter, Wrap::Repeat);
-        let time = median(|| drop(b.sample_1d(&t1, &s, us).unwrap()));
+        let time = median(|| b.sample_1d_into(&t1, &s, us, &mut buf).unwrap());
         let got = b.sample_1d(&t1, &s, &us[..ERR_QUERIES]).unwrap();
         let lin = Sampler::new(Filter::Linear, Wrap::Repeat);
         // Error against the f64 linear reconstruction: the trade nearest makes.
@@ -123,7 +127,7 @@ fn rows<B: Backend>(
         for wrap in [Wrap::Repeat, Wrap::Clamp] {
             for filter in Filter::ALL {
                 let s = Sampler3d::new(filter, wrap);
-                let time = median(|| drop(b.sample_3d(&t, &s, q3).unwrap()));
+                let time = median(|| b.sample_3d_into(&t, &s, q3, &mut buf).unwrap());
                 let got = b.sample_3d(&t, &s, &q3[..ERR_QUERIES]).unwrap();
                 let lin = Sampler3d::new(Filter::Linear, wrap);
                 let (max_err, rms_err) = errors(&got, |i| reference::sample_3d(vol, &lin, q3[i]));
@@ -150,7 +154,7 @@ fn rows<B: Backend>(
         .map(|q| (*q - 0.5 * Vec3::ONE) * 0.5 + 0.5 * Vec3::ONE)
         .collect(); // in [0, 1]^3
     for (p, pname) in procs {
-        let time = median(|| drop(b.procedural(p, &pts).unwrap()));
+        let time = median(|| b.procedural_into(p, &pts, &mut buf).unwrap());
         let got = b.procedural(p, &pts[..ERR_QUERIES]).unwrap();
         let (max_err, rms_err) = errors(&got, |i| reference::procedural(p, pts[i]));
         out.push(Row {
@@ -166,7 +170,7 @@ fn rows<B: Backend>(
             let t = b.upload_3d(bake).unwrap();
             for filter in Filter::ALL {
                 let s = Sampler3d::new(filter, Wrap::Clamp);
-                let time = median(|| drop(b.carve(&t, &s, bounds, &pts).unwrap()));
+                let time = median(|| b.carve_into(&t, &s, bounds, &pts, &mut buf).unwrap());
                 let got = b.carve(&t, &s, bounds, &pts[..ERR_QUERIES]).unwrap();
                 let (max_err, rms_err) = errors(&got, |i| reference::procedural(p, pts[i]));
                 out.push(Row {
@@ -246,7 +250,8 @@ fn main() {
         &mut out,
     );
     let mut adapter = "none".to_string();
-    let cpu_only = std::env::var("TEXSAMPLE_BENCH_CPU_ONLY").is_ok_and(|v| !v.is_empty() && v != "0");
+    let cpu_only =
+        std::env::var("TEXSAMPLE_BENCH_CPU_ONLY").is_ok_and(|v| !v.is_empty() && v != "0");
     if let Some(gpu) = (!cpu_only).then(Gpu::new).and_then(Result::ok) {
         adapter = gpu.adapter().to_string();
         rows(

@@ -3,6 +3,17 @@
 use crate::{Error, Format, Sampler, Texture2d};
 use glam::{Vec2, Vec4};
 
+/// Checks that an output slice of `Vec4` holds one per query.
+pub(crate) fn check_out4(queries: usize, got: usize) -> Result<(), Error> {
+    if got != queries {
+        return Err(Error::OutputLength {
+            expected: queries,
+            got,
+        });
+    }
+    Ok(())
+}
+
 /// Checks that an output slice holds `queries * channels` floats.
 pub(crate) fn check_output(format: Format, queries: usize, got: usize) -> Result<(), Error> {
     let expected = queries * format.channels();
@@ -32,42 +43,94 @@ pub trait Backend {
     /// Makes a 3D texture ready for lookups.
     fn upload_3d(&self, tex: &crate::Texture3d) -> Result<Self::Texture3d, Error>;
 
-    /// Samples a 1D texture at every coordinate u with the sampler's filter, `wrap_u`, border
-    /// and weight bits (a texture matrix is an error). Single-channel results come back as
-    /// `(r, 0, 0, 1)`. See [`crate::volume`].
+    /// Samples a 1D texture at every coordinate u into `out` (one `Vec4` per query) with the
+    /// sampler's filter, `wrap_u`, border and weight bits (a texture matrix is an error).
+    /// Single-channel results come back as `(r, 0, 0, 1)`. See [`crate::volume`].
+    fn sample_1d_into(
+        &self,
+        tex: &Self::Texture1d,
+        sampler: &Sampler,
+        us: &[f32],
+        out: &mut [Vec4],
+    ) -> Result<(), Error>;
+
+    /// Samples a 3D texture at every (u, v, w) into `out`: nearest or trilinear, a wrap mode
+    /// per axis, an optional affine matrix. Single-channel results come back as `(r, 0, 0, 1)`.
+    fn sample_3d_into(
+        &self,
+        tex: &Self::Texture3d,
+        sampler: &crate::Sampler3d,
+        queries: &[glam::Vec3],
+        out: &mut [Vec4],
+    ) -> Result<(), Error>;
+
+    /// Volumetric carving into `out`: every model-space position is mapped into [0, 1]^3 by
+    /// the model's bounding box and the volume is sampled there (see [`crate::volume`] for the
+    /// mapping and the rule for a flat box).
+    fn carve_into(
+        &self,
+        tex: &Self::Texture3d,
+        sampler: &crate::Sampler3d,
+        bounds: crate::Bounds,
+        positions: &[glam::Vec3],
+        out: &mut [Vec4],
+    ) -> Result<(), Error>;
+
+    /// Evaluates a procedural texture at every point into `out` (see [`crate::procedural`]).
+    fn procedural_into(
+        &self,
+        proc: &crate::Procedural,
+        points: &[glam::Vec3],
+        out: &mut [Vec4],
+    ) -> Result<(), Error>;
+
+    /// [`Backend::sample_1d_into`] into a new vector.
     fn sample_1d(
         &self,
         tex: &Self::Texture1d,
         sampler: &Sampler,
         us: &[f32],
-    ) -> Result<Vec<Vec4>, Error>;
+    ) -> Result<Vec<Vec4>, Error> {
+        let mut out = vec![Vec4::ZERO; us.len()];
+        self.sample_1d_into(tex, sampler, us, &mut out)?;
+        Ok(out)
+    }
 
-    /// Samples a 3D texture at every (u, v, w): nearest or trilinear, a wrap mode per axis,
-    /// an optional affine matrix. Single-channel results come back as `(r, 0, 0, 1)`.
+    /// [`Backend::sample_3d_into`] into a new vector.
     fn sample_3d(
         &self,
         tex: &Self::Texture3d,
         sampler: &crate::Sampler3d,
         queries: &[glam::Vec3],
-    ) -> Result<Vec<Vec4>, Error>;
+    ) -> Result<Vec<Vec4>, Error> {
+        let mut out = vec![Vec4::ZERO; queries.len()];
+        self.sample_3d_into(tex, sampler, queries, &mut out)?;
+        Ok(out)
+    }
 
-    /// Volumetric carving: every model-space position is mapped into [0, 1]^3 by the model's
-    /// bounding box and the volume is sampled there (see [`crate::volume`] for the mapping and
-    /// the rule for a flat box).
+    /// [`Backend::carve_into`] into a new vector.
     fn carve(
         &self,
         tex: &Self::Texture3d,
         sampler: &crate::Sampler3d,
         bounds: crate::Bounds,
         positions: &[glam::Vec3],
-    ) -> Result<Vec<Vec4>, Error>;
+    ) -> Result<Vec<Vec4>, Error> {
+        let mut out = vec![Vec4::ZERO; positions.len()];
+        self.carve_into(tex, sampler, bounds, positions, &mut out)?;
+        Ok(out)
+    }
 
-    /// Evaluates a procedural texture at every point (see [`crate::procedural`]).
+    /// [`Backend::procedural_into`] into a new vector.
     fn procedural(
         &self,
         proc: &crate::Procedural,
         points: &[glam::Vec3],
-    ) -> Result<Vec<Vec4>, Error>;
+    ) -> Result<Vec<Vec4>, Error> {
+        let mut out = vec![Vec4::ZERO; points.len()];
+        self.procedural_into(proc, points, &mut out)?;
+        Ok(out)
+    }
 
     /// Bakes a procedural texture into a volume of `size` texels spanning `bounds`: texel
     /// (i, j, k) holds the texture at its center, `min + (i + 0.5) / n * (max - min)` per axis
@@ -220,40 +283,44 @@ impl Backend for crate::Gpu {
         crate::Gpu::upload_3d(self, tex)
     }
 
-    fn sample_1d(
+    fn sample_1d_into(
         &self,
         tex: &Self::Texture1d,
         sampler: &Sampler,
         us: &[f32],
-    ) -> Result<Vec<Vec4>, Error> {
-        crate::Gpu::sample_1d(self, tex, sampler, us)
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        crate::Gpu::sample_1d_into(self, tex, sampler, us, out)
     }
 
-    fn sample_3d(
+    fn sample_3d_into(
         &self,
         tex: &Self::Texture3d,
         sampler: &crate::Sampler3d,
         queries: &[glam::Vec3],
-    ) -> Result<Vec<Vec4>, Error> {
-        crate::Gpu::sample_3d(self, tex, sampler, queries)
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        crate::Gpu::sample_3d_into(self, tex, sampler, queries, out)
     }
 
-    fn carve(
+    fn carve_into(
         &self,
         tex: &Self::Texture3d,
         sampler: &crate::Sampler3d,
         bounds: crate::Bounds,
         positions: &[glam::Vec3],
-    ) -> Result<Vec<Vec4>, Error> {
-        crate::Gpu::carve(self, tex, sampler, bounds, positions)
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        crate::Gpu::carve_into(self, tex, sampler, bounds, positions, out)
     }
 
-    fn procedural(
+    fn procedural_into(
         &self,
         proc: &crate::Procedural,
         points: &[glam::Vec3],
-    ) -> Result<Vec<Vec4>, Error> {
-        crate::Gpu::procedural(self, proc, points)
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        crate::Gpu::procedural_into(self, proc, points, out)
     }
 
     fn upload_cube(&self, cube: &crate::TextureCube) -> Result<Self::TextureCube, Error> {

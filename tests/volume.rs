@@ -490,6 +490,25 @@ fn extremes<B: Backend>(b: &B) {
         .sample_3d(&tv, &s.with_matrix(notaffine), &[Vec3::ZERO])
         .unwrap_err();
     assert!(e.to_string().contains("bottom row"), "{e}");
+    // Output slices of the wrong length are typed errors.
+    let e = b
+        .sample_3d_into(&tv, &s, &[Vec3::ZERO; 3], &mut [Vec4::ZERO; 2])
+        .unwrap_err();
+    assert_eq!(
+        e,
+        Error::OutputLength {
+            expected: 3,
+            got: 2
+        }
+    );
+    let e = b
+        .sample_1d_into(&t1, &Sampler::default(), &[0.5; 2], &mut [Vec4::ZERO; 3])
+        .unwrap_err();
+    assert!(matches!(e, Error::OutputLength { .. }), "{e}");
+    let e = b
+        .procedural_into(&texsample::Procedural::checker(1.0), &[Vec3::ZERO], &mut [])
+        .unwrap_err();
+    assert!(matches!(e, Error::OutputLength { .. }), "{e}");
     // Empty query lists are fine.
     assert!(b.sample_3d(&tv, &s, &[]).unwrap().is_empty());
     assert!(b

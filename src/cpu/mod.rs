@@ -98,42 +98,48 @@ impl crate::Backend for Cpu {
         Ok(tex.clone())
     }
 
-    fn sample_1d(
+    fn sample_1d_into(
         &self,
         tex: &crate::Texture1d,
         sampler: &Sampler,
         us: &[f32],
-    ) -> Result<Vec<glam::Vec4>, Error> {
-        self.install(|| volume::sample_1d(tex, sampler, us))
+        out: &mut [glam::Vec4],
+    ) -> Result<(), Error> {
+        self.install(|| volume::sample_1d(tex, sampler, us, out))
     }
 
-    fn sample_3d(
+    fn sample_3d_into(
         &self,
         tex: &crate::Texture3d,
         sampler: &crate::Sampler3d,
         queries: &[glam::Vec3],
-    ) -> Result<Vec<glam::Vec4>, Error> {
-        self.install(|| volume::sample_3d(tex, sampler, None, queries))
+        out: &mut [glam::Vec4],
+    ) -> Result<(), Error> {
+        self.install(|| volume::sample_3d(tex, sampler, None, queries, out))
     }
 
-    fn carve(
+    fn carve_into(
         &self,
         tex: &crate::Texture3d,
         sampler: &crate::Sampler3d,
         bounds: crate::Bounds,
         positions: &[glam::Vec3],
-    ) -> Result<Vec<glam::Vec4>, Error> {
+        out: &mut [glam::Vec4],
+    ) -> Result<(), Error> {
         let map = bounds.carve_map()?;
-        self.install(|| volume::sample_3d(tex, sampler, Some(map), positions))
+        self.install(|| volume::sample_3d(tex, sampler, Some(map), positions, out))
     }
 
-    fn procedural(
+    fn procedural_into(
         &self,
         proc: &crate::Procedural,
         points: &[glam::Vec3],
-    ) -> Result<Vec<glam::Vec4>, Error> {
+        out: &mut [glam::Vec4],
+    ) -> Result<(), Error> {
         proc.validate()?;
-        Ok(self.install(|| procedural::procedural(proc, points)))
+        crate::backend::check_out4(points.len(), out.len())?;
+        self.install(|| procedural::procedural(proc, points, out));
+        Ok(())
     }
 
     fn upload_cube(&self, cube: &crate::TextureCube) -> Result<crate::TextureCube, Error> {

@@ -245,19 +245,18 @@ fn evaluate<const KIND: u32>(p: &Params, q_in: Vec3) -> Vec4 {
     lerp(p.dark, p.bright, value_noise(q, p.freq, p.seed))
 }
 
-/// Evaluates `proc` at every point (validated by the caller).
-pub(crate) fn procedural(proc: &Procedural, points: &[Vec3]) -> Vec<Vec4> {
-    fn run<const KIND: u32>(p: &Params, points: &[Vec3]) -> Vec<Vec4> {
-        points
-            .par_iter()
+/// Evaluates `proc` at every point into `out` (validated and length-checked by the caller).
+pub(crate) fn procedural(proc: &Procedural, points: &[Vec3], out: &mut [Vec4]) {
+    fn run<const KIND: u32>(p: &Params, points: &[Vec3], out: &mut [Vec4]) {
+        out.par_iter_mut()
+            .zip(points.par_iter())
             .with_min_len(4096)
-            .map(|&q| evaluate::<KIND>(p, q))
-            .collect()
+            .for_each(|(o, &q)| *o = evaluate::<KIND>(p, q));
     }
     let p = Params::new(proc);
     match proc.kind {
-        ProceduralKind::Stripes => run::<PROC_STRIPES>(&p, points),
-        ProceduralKind::Checker => run::<PROC_CHECKER>(&p, points),
-        ProceduralKind::Noise => run::<PROC_NOISE>(&p, points),
+        ProceduralKind::Stripes => run::<PROC_STRIPES>(&p, points, out),
+        ProceduralKind::Checker => run::<PROC_CHECKER>(&p, points, out),
+        ProceduralKind::Noise => run::<PROC_NOISE>(&p, points, out),
     }
 }

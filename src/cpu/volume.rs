@@ -15,11 +15,10 @@ const TASK: usize = 4096;
 
 /// One-channel results as `(r, 0, 0, 1)`: the kernel's `to_out` keeps red only, so a border
 /// color (or a blend with it) keeps only its red channel too.
-fn one_channel(mut v: Vec<Vec4>) -> Vec<Vec4> {
-    for c in &mut v {
+fn one_channel(v: &mut [Vec4]) {
+    for c in v {
         *c = Vec4::new(c.x, 0.0, 0.0, 1.0);
     }
-    v
 }
 
 /// Mirrors `Params` and the overrides of `sample1d.wgsl`.
@@ -100,8 +99,14 @@ pub(crate) fn check_1d(s: &Sampler) -> Result<(), Error> {
 }
 
 /// Samples a 1D texture at every coordinate.
-pub(crate) fn sample_1d(tex: &Texture1d, s: &Sampler, us: &[f32]) -> Result<Vec<Vec4>, Error> {
+pub(crate) fn sample_1d(
+    tex: &Texture1d,
+    s: &Sampler,
+    us: &[f32],
+    out: &mut [Vec4],
+) -> Result<(), Error> {
     check_1d(s)?;
+    crate::backend::check_out4(us.len(), out.len())?;
     let p = Params1 {
         size: tex.width() as i32,
         border: s.border,
@@ -109,8 +114,7 @@ pub(crate) fn sample_1d(tex: &Texture1d, s: &Sampler, us: &[f32]) -> Result<Vec<
         wrap_u: s.wrap_u as u32,
         weight_bits: s.weight_bits,
     };
-    fn run<T: LoadTexel>(p: &Params1, t: &T, us: &[f32]) -> Vec<Vec4> {
-        let mut out = vec![Vec4::ZERO; us.len()];
+    fn run<T: LoadTexel>(p: &Params1, t: &T, us: &[f32], out: &mut [Vec4]) {
         out.par_chunks_mut(TASK)
             .zip(us.par_chunks(TASK))
             .for_each(|(o, u)| {
@@ -120,14 +124,17 @@ pub(crate) fn sample_1d(tex: &Texture1d, s: &Sampler, us: &[f32]) -> Result<Vec<
                     chunk1_best::<FILTER_LINEAR>(p, t, u, o)
                 }
             });
-        out
     }
     let w = tex.width() as usize;
-    Ok(match &tex.0.texels {
-        Texels::Rgba8(d) => run(&p, &Rgba8(d, w), us),
-        Texels::Rgba32F(d) => run(&p, &Rgba32F(d, w), us),
-        Texels::R32F(d) => one_channel(run(&p, &R32F(d, w), us)),
-    })
+    match &tex.0.texels {
+        Texels::Rgba8(d) => run(&p, &Rgba8(d, w), us, out),
+        Texels::Rgba32F(d) => run(&p, &Rgba32F(d, w), us, out),
+        Texels::R32F(d) => {
+            run(&p, &R32F(d, w), us, out);
+            one_channel(out)
+        }
+    }
+    Ok(())
 }
 
 /// Mirrors `Params` and the overrides of `sample3d.wgsl`.
@@ -368,11 +375,12 @@ pub(crate) fn sample_3d(
     s: &Sampler3d,
     carve: Option<(Vec3, Vec3)>,
     qs: &[Vec3],
-) -> Result<Vec<Vec4>, Error> {
+    out: &mut [Vec4],
+) -> Result<(), Error> {
     s.validate()?;
+    crate::backend::check_out4(qs.len(), out.len())?;
     let p = Params3::new([tex.width(), tex.height(), tex.depth()], s, carve);
-    fn run<T: LoadTexel>(p: &Params3, t: &T, qs: &[Vec3]) -> Vec<Vec4> {
-        let mut out = vec![Vec4::ZERO; qs.len()];
+    fn run<T: LoadTexel>(p: &Params3, t: &T, qs: &[Vec3], out: &mut [Vec4]) {
         out.par_chunks_mut(TASK)
             .zip(qs.par_chunks(TASK))
             .for_each(|(o, q)| {
@@ -382,12 +390,15 @@ pub(crate) fn sample_3d(
                     chunk3_best::<FILTER_LINEAR>(p, t, q, o)
                 }
             });
-        out
     }
     let w = tex.width() as usize;
-    Ok(match &tex.texels {
-        Texels::Rgba8(d) => run(&p, &Rgba8(d, w), qs),
-        Texels::Rgba32F(d) => run(&p, &Rgba32F(d, w), qs),
-        Texels::R32F(d) => one_channel(run(&p, &R32F(d, w), qs)),
-    })
+    match &tex.texels {
+        Texels::Rgba8(d) => run(&p, &Rgba8(d, w), qs, out),
+        Texels::Rgba32F(d) => run(&p, &Rgba32F(d, w), qs, out),
+        Texels::R32F(d) => {
+            run(&p, &R32F(d, w), qs, out);
+            one_channel(out)
+        }
+    }
+    Ok(())
 }

@@ -45,13 +45,17 @@ impl GpuTexture3d {
     }
 }
 
-/// Results of `channels` floats as RGBA (one channel: `(r, 0, 0, 1)`).
-fn to_vec4s(words: &[u32], channels: usize) -> Vec<Vec4> {
+/// Results of `channels` floats into RGBA (one channel: `(r, 0, 0, 1)`).
+fn to_vec4s(words: &[u32], channels: usize, out: &mut [Vec4]) {
     let f: &[f32] = bytemuck::cast_slice(words);
     if channels == 4 {
-        f.chunks_exact(4).map(Vec4::from_slice).collect()
+        for (o, c) in out.iter_mut().zip(f.chunks_exact(4)) {
+            *o = Vec4::from_slice(c);
+        }
     } else {
-        f.iter().map(|&r| Vec4::new(r, 0.0, 0.0, 1.0)).collect()
+        for (o, &r) in out.iter_mut().zip(f) {
+            *o = Vec4::new(r, 0.0, 0.0, 1.0);
+        }
     }
 }
 
@@ -141,14 +145,16 @@ impl Gpu {
         self.upload_2d(tex.as_2d()).map(GpuTexture1d)
     }
 
-    /// Samples a 1D texture at every coordinate (see [`crate::volume`]).
-    pub fn sample_1d(
+    /// Samples a 1D texture at every coordinate into `out` (see [`crate::volume`]).
+    pub fn sample_1d_into(
         &self,
         tex: &GpuTexture1d,
         s: &Sampler,
         us: &[f32],
-    ) -> Result<Vec<Vec4>, Error> {
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
         crate::cpu::volume::check_1d(s)?;
+        crate::backend::check_out4(us.len(), out.len())?;
         let t = &tex.0;
         if t.context != self.context {
             return Err(Error::WrongDevice);
@@ -174,7 +180,8 @@ impl Gpu {
             4,
             4 * ch,
         )?;
-        Ok(to_vec4s(&words, ch))
+        to_vec4s(&words, ch, out);
+        Ok(())
     }
 
     /// Uploads a 3D texture. Fails with [`Error::TooLarge`] when a side exceeds the device's
@@ -262,8 +269,10 @@ impl Gpu {
         s: &Sampler3d,
         carve: Option<(Vec3, Vec3)>,
         qs: &[Vec3],
-    ) -> Result<Vec<Vec4>, Error> {
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
         s.validate()?;
+        crate::backend::check_out4(qs.len(), out.len())?;
         if tex.context != self.context {
             return Err(Error::WrongDevice);
         }
@@ -282,35 +291,44 @@ impl Gpu {
             16,
             4 * ch,
         )?;
-        Ok(to_vec4s(&words, ch))
+        to_vec4s(&words, ch, out);
+        Ok(())
     }
 
-    /// Samples a 3D texture at every query (see [`crate::volume`]).
-    pub fn sample_3d(
+    /// Samples a 3D texture at every query into `out` (see [`crate::volume`]).
+    pub fn sample_3d_into(
         &self,
         tex: &GpuTexture3d,
         s: &Sampler3d,
         qs: &[Vec3],
-    ) -> Result<Vec<Vec4>, Error> {
-        self.run_3d(tex, s, None, qs)
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        self.run_3d(tex, s, None, qs, out)
     }
 
-    /// Volumetric carving: model-space positions mapped into the block by `bounds`, then
+    /// Volumetric carving into `out`: model-space positions mapped into the block by `bounds`, then
     /// sampled (see [`crate::volume`]).
-    pub fn carve(
+    pub fn carve_into(
         &self,
         tex: &GpuTexture3d,
         s: &Sampler3d,
         bounds: crate::Bounds,
         positions: &[Vec3],
-    ) -> Result<Vec<Vec4>, Error> {
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
         let map = bounds.carve_map()?;
-        self.run_3d(tex, s, Some(map), positions)
+        self.run_3d(tex, s, Some(map), positions, out)
     }
 
-    /// Evaluates a procedural texture at every point (see [`crate::procedural`]).
-    pub fn procedural(&self, proc: &Procedural, points: &[Vec3]) -> Result<Vec<Vec4>, Error> {
+    /// Evaluates a procedural texture at every point into `out` (see [`crate::procedural`]).
+    pub fn procedural_into(
+        &self,
+        proc: &Procedural,
+        points: &[Vec3],
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
         proc.validate()?;
+        crate::backend::check_out4(points.len(), out.len())?;
         let p = crate::cpu::procedural::Params::new(proc);
         let c = [("KIND", p.kind as f64), ("AXIS", p.axis as f64)];
         let key = format!("procedural/{}/{}", p.kind, p.axis);
@@ -333,6 +351,7 @@ impl Gpu {
             16,
             16,
         )?;
-        Ok(to_vec4s(&words, 4))
+        to_vec4s(&words, 4, out);
+        Ok(())
     }
 }
