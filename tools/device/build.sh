@@ -2,7 +2,7 @@
 # Builds, here, everything a GPU machine lent through the `device` tool needs to check texsample
 # on real hardware: that machine has no Rust toolchain, so the test and benchmark binaries are
 # built here and carried. Output: device-bin/ (git-ignored): the tests that use the GPU, the
-# benchmark and the binary, stripped and gzipped (about 25 MiB; the carry limit is 64 MiB).
+# benchmark and the binary, stripped and gzipped (about 39 MiB; the carry limit is 64 MiB).
 #
 # Then, once per checkout (see the device tool's README), fetch the Vulkan loader to carry:
 #   echo /.gl/ >> .git/info/exclude; mkdir -p .gl /tmp/amd64/partial
@@ -21,11 +21,11 @@ for line in sys.stdin:
         print(m["target"]["name"], m["executable"])'; }
 cargo test --release --no-run --message-format=json 2>/dev/null | exes | while read -r name exe; do
   case "$name" in
-    common_math|gpu_api|sample2d_equivalence|sample2d_extremes|sample2d_known|barycentric|cube|sphere) cp "$exe" "device-bin/tests/$name" ;;
+    common_math|gpu_api|sample2d_equivalence|sample2d_extremes|sample2d_known|barycentric|cube|sphere|volume|procedural) cp "$exe" "device-bin/tests/$name" ;;
   esac
 done
 cargo bench --no-run --message-format=json 2>/dev/null | exes | while read -r name exe; do
-  case "$name" in sample2d|barycentric|envmap) cp "$exe" "device-bin/bench-$name" ;; esac
+  case "$name" in sample2d|barycentric|envmap|volume) cp "$exe" "device-bin/bench-$name" ;; esac
 done
 cp target/release/texsample device-bin/
 find device-bin -type f | while read -r f; do strip "$f" && gzip -9 "$f"; done

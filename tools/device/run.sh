@@ -25,6 +25,7 @@ timeout 300 ./device-bin/bench-sample2d --bench > "$OUT/bench.md" 2> "$OUT/bench
 echo "bench rc=$?"
 timeout 60 ./device-bin/bench-barycentric --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
 timeout 60 ./device-bin/bench-envmap --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
+timeout 120 ./device-bin/bench-volume --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
 cp bench-results/sample2d.json "$OUT/" 2>/dev/null
 cp bench-results/sample2d-*.svg "$OUT/" 2>/dev/null
 tail -3 "$OUT/bench.log"
