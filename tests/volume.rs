@@ -664,3 +664,30 @@ fn bad_volumes_are_typed_errors() {
     assert_eq!(v.texel(3, 0, 0), None);
     let _ = Texture2d::from_r32f(1, 1, &[0.0]).unwrap();
 }
+
+#[test]
+fn gpu_volume_larger_than_one_upload_piece() {
+    // 256 x 256 x 80 rgba32float = 80 MiB: uploaded in two slabs (64 + 16 slices) of at most
+    // 64 MiB; every slice must land where it belongs.
+    let Some(g) = gpu() else { return };
+    let v = random_volume(Format::Rgba32Float, 256, 256, 80, 21);
+    let t = g.upload_3d(&v).unwrap();
+    let s = Sampler3d::new(Filter::Nearest, Wrap::Clamp);
+    let q: Vec<Vec3> = (0..80 * 64)
+        .map(|i| {
+            Vec3::new(
+                (i % 64) as f32 / 64.0 + 0.001,
+                ((i * 7) % 256) as f32 / 256.0 + 0.001,
+                ((i / 64) as f32 + 0.5) / 80.0,
+            )
+        })
+        .collect();
+    let a = Cpu::new().sample_3d(&v, &s, &q).unwrap();
+    let b = g.sample_3d(&t, &s, &q).unwrap();
+    let differing = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+    println!(
+        "80 MiB volume: {differing} of {} texels differ (tolerance 0: nearest reads stored values)",
+        q.len()
+    );
+    assert_eq!(differing, 0);
+}

@@ -323,56 +323,9 @@ impl Gpu {
             });
         }
         let format = tex.format();
-        let texture = self.scoped(|| {
-            self.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("texsample texture"),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: kernels::texture_format(format),
-                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-                view_formats: &[],
-            })
-        })?;
-        // Upload in bands of rows, so no single staging copy is larger than 64 MiB.
-        let row_bytes = width as usize * format.texel_bytes();
-        let rows_per_band = ((64usize << 20) / row_bytes).max(1);
-        let bytes = tex.as_bytes();
-        self.scoped(|| {
-            let mut y = 0usize;
-            while y < height as usize {
-                let rows = rows_per_band.min(height as usize - y);
-                self.queue.write_texture(
-                    wgpu::TexelCopyTextureInfo {
-                        texture: &texture,
-                        mip_level: 0,
-                        origin: wgpu::Origin3d {
-                            x: 0,
-                            y: y as u32,
-                            z: 0,
-                        },
-                        aspect: wgpu::TextureAspect::All,
-                    },
-                    &bytes[y * row_bytes..(y + rows) * row_bytes],
-                    wgpu::TexelCopyBufferLayout {
-                        offset: 0,
-                        bytes_per_row: Some(row_bytes as u32),
-                        rows_per_image: Some(rows as u32),
-                    },
-                    wgpu::Extent3d {
-                        width,
-                        height: rows as u32,
-                        depth_or_array_layers: 1,
-                    },
-                );
-                y += rows;
-            }
-        })?;
+        let size = [width, height, 1];
+        let texture =
+            self.create_texture(size, wgpu::TextureDimension::D2, format, tex.as_bytes())?;
         self.take_errors()?;
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         Ok(GpuTexture2d {
@@ -383,6 +336,86 @@ impl Gpu {
             format,
             context: self.context,
         })
+    }
+
+    /// Creates a texture of `size` (width, height, depth or 1) holding `format` and writes
+    /// `bytes` (tightly packed, x fastest, then y, then z) into it, in pieces of at most 64 MiB
+    /// each (slabs of whole slices, or bands of rows of one slice when a slice is larger), so
+    /// no single staging copy is huge.
+    pub(crate) fn create_texture(
+        &self,
+        size: [u32; 3],
+        dimension: wgpu::TextureDimension,
+        format: Format,
+        bytes: &[u8],
+    ) -> Result<wgpu::Texture, Error> {
+        const PIECE: usize = 64 << 20;
+        let [w, h, d] = size;
+        let texture = self.scoped(|| {
+            self.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("texsample texture"),
+                size: wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: d,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension,
+                format: kernels::texture_format(format),
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            })
+        })?;
+        let row = w as usize * format.texel_bytes();
+        let slice = row * h as usize;
+        let write = |y: usize, z: usize, rows: usize, slices: usize| {
+            let start = z * slice + y * row;
+            self.queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &texture,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d {
+                        x: 0,
+                        y: y as u32,
+                        z: z as u32,
+                    },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                &bytes[start..start + (slices - 1) * slice + rows * row],
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row as u32),
+                    rows_per_image: Some(rows as u32),
+                },
+                wgpu::Extent3d {
+                    width: w,
+                    height: rows as u32,
+                    depth_or_array_layers: slices as u32,
+                },
+            );
+        };
+        self.scoped(|| {
+            let (h, d) = (h as usize, d as usize);
+            let mut z = 0;
+            while z < d {
+                if slice <= PIECE {
+                    let n = (PIECE / slice).min(d - z);
+                    write(0, z, h, n);
+                    z += n;
+                } else {
+                    let per_band = (PIECE / row).max(1);
+                    let mut y = 0;
+                    while y < h {
+                        let rows = per_band.min(h - y);
+                        write(y, z, rows, 1);
+                        y += rows;
+                    }
+                    z += 1;
+                }
+            }
+        })?;
+        Ok(texture)
     }
 
     fn module(&self, format: Format) -> Result<wgpu::ShaderModule, Error> {

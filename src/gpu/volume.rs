@@ -202,56 +202,9 @@ impl Gpu {
             });
         }
         let format = tex.format();
-        let texture = self.scoped(|| {
-            self.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("texsample volume"),
-                size: wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: d,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D3,
-                format: kernels::texture_format(format),
-                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-                view_formats: &[],
-            })
-        })?;
-        // Upload in slabs of slices, so no single staging copy is larger than 64 MiB.
-        let slice_bytes = w as usize * h as usize * format.texel_bytes();
-        let per_slab = ((64usize << 20) / slice_bytes).max(1);
-        let bytes = tex.as_bytes();
-        self.scoped(|| {
-            let mut z = 0usize;
-            while z < d as usize {
-                let n = per_slab.min(d as usize - z);
-                self.queue.write_texture(
-                    wgpu::TexelCopyTextureInfo {
-                        texture: &texture,
-                        mip_level: 0,
-                        origin: wgpu::Origin3d {
-                            x: 0,
-                            y: 0,
-                            z: z as u32,
-                        },
-                        aspect: wgpu::TextureAspect::All,
-                    },
-                    &bytes[z * slice_bytes..(z + n) * slice_bytes],
-                    wgpu::TexelCopyBufferLayout {
-                        offset: 0,
-                        bytes_per_row: Some(w * format.texel_bytes() as u32),
-                        rows_per_image: Some(h),
-                    },
-                    wgpu::Extent3d {
-                        width: w,
-                        height: h,
-                        depth_or_array_layers: n as u32,
-                    },
-                );
-                z += n;
-            }
-        })?;
+        let size = [w, h, d];
+        let texture =
+            self.create_texture(size, wgpu::TextureDimension::D3, format, tex.as_bytes())?;
         self.take_errors()?;
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         Ok(GpuTexture3d {
