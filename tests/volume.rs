@@ -691,3 +691,39 @@ fn gpu_volume_larger_than_one_upload_piece() {
     );
     assert_eq!(differing, 0);
 }
+
+#[test]
+fn gpu_bulk_calls_split_into_chunks_correctly() {
+    // Lowered limits: 4096-byte bindings (256 queries of 16 bytes) and 3 workgroups (192
+    // queries) per dispatch, so 10,000 queries take 53 dispatches; results must equal the CPU's.
+    let Some(g) = common::gpu_with(texsample::GpuOptions {
+        max_binding_bytes: Some(4096),
+        max_workgroups: Some(3),
+        ..Default::default()
+    }) else {
+        return;
+    };
+    let cpu = Cpu::new();
+    let v = random_volume(Format::Rgba8Unorm, 9, 7, 5, 3);
+    let t = g.upload_3d(&v).unwrap();
+    let q = queries_3d(10_000, -1.0, 2.0, 4);
+    let s = Sampler3d::new(Filter::Linear, Wrap::Mirror);
+    assert_eq!(
+        cpu.sample_3d(&v, &s, &q).unwrap(),
+        g.sample_3d(&t, &s, &q).unwrap()
+    );
+    let r = Texture1d::from_r32f(5, &[0.1, 0.9, 0.3, 0.7, 0.5]).unwrap();
+    let tr = g.upload_1d(&r).unwrap();
+    let u = queries_1d(10_000, -2.0, 3.0, 6);
+    let s1 = Sampler::new(Filter::Linear, Wrap::Repeat);
+    assert_eq!(
+        cpu.sample_1d(&r, &s1, &u).unwrap(),
+        g.sample_1d(&tr, &s1, &u).unwrap()
+    );
+    let p = texsample::Procedural::checker(3.0);
+    assert_eq!(
+        cpu.procedural(&p, &q).unwrap(),
+        g.procedural(&p, &q).unwrap()
+    );
+    println!("10,000 queries in 53 chunks: 3D, 1D and procedural equal to the CPU");
+}
