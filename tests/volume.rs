@@ -727,3 +727,77 @@ fn gpu_bulk_calls_split_into_chunks_correctly() {
     );
     println!("10,000 queries in 53 chunks: 3D, 1D and procedural equal to the CPU");
 }
+
+#[test]
+fn gpu_resident_records_chain_in_one_submission() {
+    use wgpu::util::DeviceExt;
+    let Some(g) = gpu() else { return };
+    let v = random_volume(Format::Rgba32Float, 10, 6, 8, 30);
+    let t = g.upload_3d(&v).unwrap();
+    let pts = queries_3d(50_000, -0.2, 1.2, 31);
+    let padded: Vec<[f32; 4]> = pts.iter().map(|q| q.extend(0.0).to_array()).collect();
+    let dev = g.device();
+    use wgpu::BufferUsages as U;
+    let qb = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: None,
+        contents: bytemuck::cast_slice(&padded),
+        usage: U::STORAGE,
+    });
+    let n = pts.len() as u64;
+    let mk = |usage| {
+        dev.create_buffer(&wgpu::BufferDescriptor {
+            label: None,
+            size: n * 16,
+            usage,
+            mapped_at_creation: false,
+        })
+    };
+    let (r3, rc, rp) = (
+        mk(U::STORAGE | U::COPY_SRC),
+        mk(U::STORAGE | U::COPY_SRC),
+        mk(U::STORAGE | U::COPY_SRC),
+    );
+    let reads: Vec<wgpu::Buffer> = (0..3).map(|_| mk(U::MAP_READ | U::COPY_DST)).collect();
+    let s = Sampler3d::new(Filter::Linear, Wrap::Repeat);
+    let bounds = Bounds::new(Vec3::splat(-0.2), Vec3::splat(1.2));
+    let proc = texsample::Procedural::noise(3.0, 9);
+    let mut enc = dev.create_command_encoder(&Default::default());
+    g.record_sample_3d(&mut enc, &t, &s, None, &qb, &r3, n)
+        .unwrap();
+    g.record_sample_3d(&mut enc, &t, &s, Some(bounds), &qb, &rc, n)
+        .unwrap();
+    g.record_procedural(&mut enc, &proc, &qb, &rp, n).unwrap();
+    for (r, read) in [&r3, &rc, &rp].iter().zip(&reads) {
+        enc.copy_buffer_to_buffer(r, 0, read, 0, n * 16);
+    }
+    g.queue().submit([enc.finish()]);
+    let got: Vec<Vec<Vec4>> = reads
+        .iter()
+        .map(|b| {
+            let w = g.read_buffer(b).unwrap();
+            bytemuck::cast_slice::<u32, f32>(&w)
+                .chunks(4)
+                .map(Vec4::from_slice)
+                .collect()
+        })
+        .collect();
+    let cpu = Cpu::new();
+    assert_eq!(got[0], cpu.sample_3d(&v, &s, &pts).unwrap());
+    assert_eq!(got[1], cpu.carve(&v, &s, bounds, &pts).unwrap());
+    let want = cpu.procedural(&proc, &pts).unwrap();
+    let (d, _) = max_abs_diff(&flat(&got[2]), &flat(&want));
+    println!("recorded 3D lookup, carving and noise in one submission: lookups identical to the CPU, noise within {d:e} (tolerance 1e-6)");
+    assert!(d <= 1e-6);
+    // A result buffer too small for the count is a typed error, nothing recorded.
+    let small = dev.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: 64,
+        usage: U::STORAGE,
+        mapped_at_creation: false,
+    });
+    let mut enc = dev.create_command_encoder(&Default::default());
+    let e = g
+        .record_sample_3d(&mut enc, &t, &s, None, &qb, &small, n)
+        .unwrap_err();
+    assert!(e.to_string().contains("bytes for 50000 queries"), "{e}");
+}

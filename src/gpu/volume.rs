@@ -76,9 +76,91 @@ impl Gpu {
         Ok(p)
     }
 
-    /// Runs `pipeline` once per element of `input` (`in_stride` bytes each), bindings
-    /// 0 = `uniforms`, 1 = `view` (if any), 2 = the input, 3 = the results (`out_stride` bytes
-    /// each), in chunks within the binding and dispatch limits; returns the results as words.
+    /// Elements per dispatch of a bulk kernel: each binding within the binding limit, the
+    /// dispatch within the workgroup limit, and a multiple of 64 so that chunk offsets stay
+    /// 256-byte aligned for any stride of 4 bytes or more.
+    fn bulk_chunk(&self, stride: u64) -> u64 {
+        let by_binding = self.max_binding_bytes / stride;
+        let by_dispatch = self.max_workgroups as u64 * kernels::WORKGROUP_SIZE as u64;
+        (by_binding.min(by_dispatch) / 64 * 64).max(64)
+    }
+
+    /// Records `pipeline` over `count` elements of caller buffers into one compute pass:
+    /// bindings 0 = `uniforms`, 1 = `view` (if any), 2 = a range of `input` (`in_stride` bytes
+    /// an element), 3 = the same range of `output` (`out_stride` bytes), one dispatch per chunk.
+    #[allow(clippy::too_many_arguments)]
+    fn record_bulk(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        pipeline: &wgpu::ComputePipeline,
+        uniforms: &wgpu::Buffer,
+        view: Option<&wgpu::TextureView>,
+        (input, in_stride): (&wgpu::Buffer, u64),
+        (output, out_stride): (&wgpu::Buffer, u64),
+        count: u64,
+        timestamps: Option<wgpu::ComputePassTimestampWrites<'_>>,
+    ) -> Result<(), Error> {
+        for (b, need, what) in [
+            (input, count * in_stride, "query"),
+            (output, count * out_stride, "result"),
+        ] {
+            if b.size() < need || !b.usage().contains(wgpu::BufferUsages::STORAGE) {
+                return Err(Error::Gpu(format!(
+                    "the {what} buffer needs STORAGE usage and {need} bytes for {count} queries (has {})",
+                    b.size()
+                )));
+            }
+        }
+        if count == 0 {
+            return Ok(());
+        }
+        let chunk = self.bulk_chunk(in_stride.max(out_stride));
+        let layout = pipeline.get_bind_group_layout(0);
+        let mut groups = Vec::new();
+        let mut start = 0u64;
+        while start < count {
+            let n = chunk.min(count - start);
+            let mut entries = vec![wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniforms.as_entire_binding(),
+            }];
+            if let Some(v) = view {
+                entries.push(wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(v),
+                });
+            }
+            entries.push(wgpu::BindGroupEntry {
+                binding: 2,
+                resource: super::range(input, start * in_stride, n * in_stride),
+            });
+            entries.push(wgpu::BindGroupEntry {
+                binding: 3,
+                resource: super::range(output, start * out_stride, n * out_stride),
+            });
+            let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("bulk chunk"),
+                layout: &layout,
+                entries: &entries,
+            });
+            groups.push((bg, n));
+            start += n;
+        }
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("bulk"),
+            timestamp_writes: timestamps,
+        });
+        pass.set_pipeline(pipeline);
+        for (bg, n) in &groups {
+            pass.set_bind_group(0, bg, &[]);
+            pass.dispatch_workgroups(n.div_ceil(kernels::WORKGROUP_SIZE as u64) as u32, 1, 1);
+        }
+        drop(pass);
+        self.take_errors()
+    }
+
+    /// The one-shot form: uploads `input` in pieces that fit one binding, records
+    /// [`Gpu::record_bulk`] for each, and reads the results back as words.
     fn bulk(
         &self,
         pipeline: &wgpu::ComputePipeline,
@@ -92,16 +174,8 @@ impl Gpu {
         if n == 0 {
             return Ok(Vec::new());
         }
-        let ub = self
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("bulk params"),
-                contents: uniforms,
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
-        let chunk = (self.max_binding_bytes / in_stride.max(out_stride) as u64)
-            .min(self.max_workgroups as u64 * kernels::WORKGROUP_SIZE as u64)
-            .max(1) as usize;
+        let ub = self.uniform_buffer(uniforms);
+        let chunk = self.bulk_chunk(in_stride.max(out_stride) as u64) as usize;
         let mut out = Vec::with_capacity(n * out_stride / 4);
         let mut start = 0;
         while start < n {
@@ -115,28 +189,39 @@ impl Gpu {
                 });
             let size = (m * out_stride) as u64;
             let rb = self.result_buffer("bulk results", size);
-            let mut entries = vec![wgpu::BindGroupEntry {
-                binding: 0,
-                resource: ub.as_entire_binding(),
-            }];
-            if let Some(v) = view {
-                entries.push(wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(v),
-                });
-            }
-            entries.push(wgpu::BindGroupEntry {
-                binding: 2,
-                resource: ib.as_entire_binding(),
+            let read = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("bulk readback"),
+                size,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
             });
-            entries.push(wgpu::BindGroupEntry {
-                binding: 3,
-                resource: rb.as_entire_binding(),
-            });
-            out.extend(self.dispatch_read(pipeline, &entries, m, &rb, size)?);
+            let mut enc = self.device.create_command_encoder(&Default::default());
+            let (is, os) = (in_stride as u64, out_stride as u64);
+            self.record_bulk(
+                &mut enc,
+                pipeline,
+                &ub,
+                view,
+                (&ib, is),
+                (&rb, os),
+                m as u64,
+                None,
+            )?;
+            enc.copy_buffer_to_buffer(&rb, 0, &read, 0, size);
+            self.queue.submit([enc.finish()]);
+            out.extend(self.read_buffer(&read)?);
             start += m;
         }
         Ok(out)
+    }
+
+    fn uniform_buffer(&self, contents: &[u8]) -> wgpu::Buffer {
+        self.device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("bulk params"),
+                contents,
+                usage: wgpu::BufferUsages::UNIFORM,
+            })
     }
 
     /// Uploads a 1D texture (as a `width x 1` 2D texture: its width may reach
@@ -216,6 +301,24 @@ impl Gpu {
         })
     }
 
+    /// The pipeline and uniforms of a 3D lookup (carving with `carve`), checked.
+    fn prepare_3d(
+        &self,
+        tex: &GpuTexture3d,
+        s: &Sampler3d,
+        carve: Option<(Vec3, Vec3)>,
+    ) -> Result<(wgpu::ComputePipeline, kernels::Sample3dUniforms), Error> {
+        s.validate()?;
+        if tex.context != self.context {
+            return Err(Error::WrongDevice);
+        }
+        let p = Params3::new(tex.size, s, carve);
+        let c = kernels::Sample3dUniforms::constants(&p);
+        let key = format!("sample3d/{}/{c:?}", tex.format.name());
+        let pipeline = self.keyed_pipeline(key, || kernels::sample3d_source(tex.format), &c)?;
+        Ok((pipeline, kernels::Sample3dUniforms::new(&p)))
+    }
+
     fn run_3d(
         &self,
         tex: &GpuTexture3d,
@@ -224,16 +327,8 @@ impl Gpu {
         qs: &[Vec3],
         out: &mut [Vec4],
     ) -> Result<(), Error> {
-        s.validate()?;
         crate::backend::check_out4(qs.len(), out.len())?;
-        if tex.context != self.context {
-            return Err(Error::WrongDevice);
-        }
-        let p = Params3::new(tex.size, s, carve);
-        let c = kernels::Sample3dUniforms::constants(&p);
-        let key = format!("sample3d/{}/{c:?}", tex.format.name());
-        let pipeline = self.keyed_pipeline(key, || kernels::sample3d_source(tex.format), &c)?;
-        let u = kernels::Sample3dUniforms::new(&p);
+        let (pipeline, u) = self.prepare_3d(tex, s, carve)?;
         let padded: Vec<[f32; 4]> = qs.iter().map(|q| q.extend(0.0).to_array()).collect();
         let ch = tex.format.channels();
         let words = self.bulk(
@@ -246,6 +341,55 @@ impl Gpu {
         )?;
         to_vec4s(&words, ch, out);
         Ok(())
+    }
+
+    /// Records a 3D lookup (or, with `bounds`, carving) of `count` queries on caller-owned
+    /// buffers: `queries` holds `vec4<f32>` per query (x, y, z, ignored w) from byte 0,
+    /// `results` receives `channels` f32 per query (4, or 1 for r32float); both need `STORAGE`
+    /// usage. Nothing is submitted: a kernel that computes the queries (hit points, say) can
+    /// run before it in the same submission, without a trip through host memory.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record_sample_3d(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        tex: &GpuTexture3d,
+        s: &Sampler3d,
+        bounds: Option<crate::Bounds>,
+        queries: &wgpu::Buffer,
+        results: &wgpu::Buffer,
+        count: u64,
+    ) -> Result<(), Error> {
+        self.record_sample_3d_timed(encoder, tex, s, bounds, queries, results, count, None)
+    }
+
+    /// [`Gpu::record_sample_3d`] with GPU timestamps around the pass (for the benchmark).
+    #[doc(hidden)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn record_sample_3d_timed(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        tex: &GpuTexture3d,
+        s: &Sampler3d,
+        bounds: Option<crate::Bounds>,
+        queries: &wgpu::Buffer,
+        results: &wgpu::Buffer,
+        count: u64,
+        timestamps: Option<wgpu::ComputePassTimestampWrites<'_>>,
+    ) -> Result<(), Error> {
+        let carve = bounds.map(|b| b.carve_map()).transpose()?;
+        let (pipeline, u) = self.prepare_3d(tex, s, carve)?;
+        let ub = self.uniform_buffer(bytemuck::bytes_of(&u));
+        let out_stride = 4 * tex.format.channels() as u64;
+        self.record_bulk(
+            encoder,
+            &pipeline,
+            &ub,
+            Some(&tex.view),
+            (queries, 16),
+            (results, out_stride),
+            count,
+            timestamps,
+        )
     }
 
     /// Samples a 3D texture at every query into `out` (see [`crate::volume`]).
@@ -273,15 +417,12 @@ impl Gpu {
         self.run_3d(tex, s, Some(map), positions, out)
     }
 
-    /// Evaluates a procedural texture at every point into `out` (see [`crate::procedural`]).
-    pub fn procedural_into(
+    /// The pipeline and uniforms of a procedural texture, checked.
+    fn prepare_procedural(
         &self,
         proc: &Procedural,
-        points: &[Vec3],
-        out: &mut [Vec4],
-    ) -> Result<(), Error> {
+    ) -> Result<(wgpu::ComputePipeline, kernels::ProceduralUniforms), Error> {
         proc.validate()?;
-        crate::backend::check_out4(points.len(), out.len())?;
         let p = crate::cpu::procedural::Params::new(proc);
         let c = [("KIND", p.kind as f64), ("AXIS", p.axis as f64)];
         let key = format!("procedural/{}/{}", p.kind, p.axis);
@@ -295,6 +436,18 @@ impl Gpu {
             pad0: 0,
             pad1: 0,
         };
+        Ok((pipeline, u))
+    }
+
+    /// Evaluates a procedural texture at every point into `out` (see [`crate::procedural`]).
+    pub fn procedural_into(
+        &self,
+        proc: &Procedural,
+        points: &[Vec3],
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        crate::backend::check_out4(points.len(), out.len())?;
+        let (pipeline, u) = self.prepare_procedural(proc)?;
         let padded: Vec<[f32; 4]> = points.iter().map(|q| q.extend(0.0).to_array()).collect();
         let words = self.bulk(
             &pipeline,
@@ -306,5 +459,44 @@ impl Gpu {
         )?;
         to_vec4s(&words, 4, out);
         Ok(())
+    }
+
+    /// Records a procedural texture at `count` points on caller-owned buffers: `points` holds
+    /// `vec4<f32>` per point (w ignored), `results` receives `vec4<f32>` per point; both need
+    /// `STORAGE` usage. Nothing is submitted.
+    pub fn record_procedural(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        proc: &Procedural,
+        points: &wgpu::Buffer,
+        results: &wgpu::Buffer,
+        count: u64,
+    ) -> Result<(), Error> {
+        self.record_procedural_timed(encoder, proc, points, results, count, None)
+    }
+
+    /// [`Gpu::record_procedural`] with GPU timestamps around the pass (for the benchmark).
+    #[doc(hidden)]
+    pub fn record_procedural_timed(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        proc: &Procedural,
+        points: &wgpu::Buffer,
+        results: &wgpu::Buffer,
+        count: u64,
+        timestamps: Option<wgpu::ComputePassTimestampWrites<'_>>,
+    ) -> Result<(), Error> {
+        let (pipeline, u) = self.prepare_procedural(proc)?;
+        let ub = self.uniform_buffer(bytemuck::bytes_of(&u));
+        self.record_bulk(
+            encoder,
+            &pipeline,
+            &ub,
+            None,
+            (points, 16),
+            (results, 16),
+            count,
+            timestamps,
+        )
     }
 }
