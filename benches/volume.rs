@@ -184,6 +184,179 @@ fn rows<B: Backend>(
     }
 }
 
+/// GPU kernel time of recorded passes: GPU timestamps around the pass when the adapter has
+/// them, else submit-and-wait wall time (the row says which).
+struct KernelClock<'a> {
+    gpu: &'a Gpu,
+    set: Option<wgpu::QuerySet>,
+    resolve: Option<(wgpu::Buffer, wgpu::Buffer)>,
+}
+
+impl<'a> KernelClock<'a> {
+    fn new(gpu: &'a Gpu) -> Self {
+        let dev = gpu.device();
+        let on = dev.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        let mk = |usage| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: None,
+                size: 16,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        use wgpu::BufferUsages as U;
+        KernelClock {
+            gpu,
+            set: on.then(|| {
+                dev.create_query_set(&wgpu::QuerySetDescriptor {
+                    label: None,
+                    ty: wgpu::QueryType::Timestamp,
+                    count: 2,
+                })
+            }),
+            resolve: on.then(|| {
+                (
+                    mk(U::QUERY_RESOLVE | U::COPY_SRC),
+                    mk(U::MAP_READ | U::COPY_DST),
+                )
+            }),
+        }
+    }
+
+    fn name(&self) -> &'static str {
+        if self.set.is_some() {
+            "gpu kernel (timestamps)"
+        } else {
+            "gpu kernel (submit+wait wall)"
+        }
+    }
+
+    fn seconds(
+        &self,
+        record: &dyn Fn(&mut wgpu::CommandEncoder, Option<wgpu::ComputePassTimestampWrites>),
+    ) -> f64 {
+        let dev = self.gpu.device();
+        let mut enc = dev.create_command_encoder(&Default::default());
+        let tw = self
+            .set
+            .as_ref()
+            .map(|qs| wgpu::ComputePassTimestampWrites {
+                query_set: qs,
+                beginning_of_pass_write_index: Some(0),
+                end_of_pass_write_index: Some(1),
+            });
+        record(&mut enc, tw);
+        if let (Some(qs), Some((r, rr))) = (&self.set, &self.resolve) {
+            enc.resolve_query_set(qs, 0..2, r, 0);
+            enc.copy_buffer_to_buffer(r, 0, rr, 0, 16);
+        }
+        let t = Instant::now();
+        self.gpu.queue().submit([enc.finish()]);
+        dev.poll(wgpu::PollType::wait_indefinitely()).unwrap();
+        let wall = t.elapsed().as_secs_f64();
+        match &self.resolve {
+            Some((_, rr)) => {
+                let w = self.gpu.read_buffer(rr).unwrap();
+                let t0 = w[0] as u64 | (w[1] as u64) << 32;
+                let t1 = w[2] as u64 | (w[3] as u64) << 32;
+                t1.saturating_sub(t0) as f64 * self.gpu.queue().get_timestamp_period() as f64 * 1e-9
+            }
+            None => wall,
+        }
+    }
+
+    /// Median (min, max) of 5 after a warm-up, like `median`.
+    fn median(
+        &self,
+        record: &dyn Fn(&mut wgpu::CommandEncoder, Option<wgpu::ComputePassTimestampWrites>),
+    ) -> (f64, f64, f64) {
+        self.seconds(record);
+        let mut t: Vec<f64> = (0..RUNS).map(|_| self.seconds(record)).collect();
+        t.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        (t[RUNS / 2], t[0], t[RUNS - 1])
+    }
+}
+
+/// GPU kernel rows: the 3D lookups and the procedurals on GPU-resident buffers, with the
+/// bytes each query moves (16 in, 16 or 4 out, texels not counted) for a bandwidth figure.
+fn kernel_rows(
+    gpu: &Gpu,
+    vols: &[(Texture3d, String)],
+    q3: &[Vec3],
+    procs: &[(Procedural, String)],
+    out: &mut Vec<Row>,
+) {
+    use wgpu::util::DeviceExt;
+    let clock = KernelClock::new(gpu);
+    let dev = gpu.device();
+    let n = q3.len() as u64;
+    let padded: Vec<[f32; 4]> = q3.iter().map(|q| q.extend(0.0).to_array()).collect();
+    let qb = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: None,
+        contents: bytemuck::cast_slice(&padded),
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    let rb = dev.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: n * 16,
+        usage: wgpu::BufferUsages::STORAGE,
+        mapped_at_creation: false,
+    });
+    let cpu = Cpu::new();
+    for (vol, vname) in vols {
+        let t = gpu.upload_3d(vol).unwrap();
+        for filter in Filter::ALL {
+            let s = Sampler3d::new(filter, Wrap::Repeat);
+            let time = clock.median(&|enc, tw| {
+                gpu.record_sample_3d_timed(enc, &t, &s, None, &qb, &rb, n, tw)
+                    .unwrap()
+            });
+            // Results equal the CPU's (tests/volume.rs); the error is the CPU row's.
+            let got = cpu.sample_3d(vol, &s, &q3[..ERR_QUERIES]).unwrap();
+            let lin = Sampler3d::new(Filter::Linear, Wrap::Repeat);
+            let (max_err, rms_err) = errors(&got, |i| reference::sample_3d(vol, &lin, q3[i]));
+            out.push(Row {
+                name: format!(
+                    "{}: 3D {} {vname}, repeat",
+                    clock.name(),
+                    if filter == Filter::Linear {
+                        "trilinear"
+                    } else {
+                        "nearest"
+                    }
+                ),
+                time,
+                max_err,
+                rms_err,
+            });
+        }
+    }
+    let pts: Vec<Vec3> = q3
+        .iter()
+        .map(|q| (*q - 0.5 * Vec3::ONE) * 0.5 + 0.5 * Vec3::ONE)
+        .collect();
+    let padded: Vec<[f32; 4]> = pts.iter().map(|q| q.extend(0.0).to_array()).collect();
+    let pb = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: None,
+        contents: bytemuck::cast_slice(&padded),
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    for (p, pname) in procs {
+        let time = clock.median(&|enc, tw| {
+            gpu.record_procedural_timed(enc, p, &pb, &rb, n, tw)
+                .unwrap()
+        });
+        let got = cpu.procedural(p, &pts[..ERR_QUERIES]).unwrap();
+        let (max_err, rms_err) = errors(&got, |i| reference::procedural(p, pts[i]));
+        out.push(Row {
+            name: format!("{}: {pname}, evaluated", clock.name()),
+            time,
+            max_err,
+            rms_err,
+        });
+    }
+}
+
 fn main() {
     let quick = std::env::var("TEXSAMPLE_BENCH_QUICK").is_ok_and(|v| !v.is_empty() && v != "0");
     let n = if quick { 1 << 18 } else { 1 << 22 };
@@ -254,6 +427,7 @@ fn main() {
         std::env::var("TEXSAMPLE_BENCH_CPU_ONLY").is_ok_and(|v| !v.is_empty() && v != "0");
     if let Some(gpu) = (!cpu_only).then(Gpu::new).and_then(Result::ok) {
         adapter = gpu.adapter().to_string();
+        kernel_rows(&gpu, &vols, &q3, &procs, &mut out);
         rows(
             &gpu,
             "gpu end-to-end",

@@ -70,8 +70,13 @@ var<private> INV_PI_BITS: array<u32, 11> = array<u32, 11>(
     0xff28b1d5u, 0xef5de2b0u, 0xdb92371du, 0x2126e970u, 0x03249775u,
 );
 
-// The 32 bits of 1/pi from bit j on (1 <= j <= 305).
+// The 32 bits of 1/pi from bit j on (-47 <= j <= 305; bits at j <= 0, before the binary
+// point, are 0).
 fn inv_pi_word(j: i32) -> u32 {
+    if (j < 1) {
+        let sh = u32(1 - j);
+        return select(0u, INV_PI_BITS[0] >> (sh & 31u), sh < 32u);
+    }
     let w = (j - 1) / 32;
     let o = u32((j - 1) % 32);
     if (o == 0u) {
@@ -82,11 +87,12 @@ fn inv_pi_word(j: i32) -> u32 {
 
 // sin(omega * x) > 0, decided exactly (Payne-Hanek argument reduction in integers). With
 // |omega x| = M 2^E (M < 2^48 the exact product of the significands), sin > 0 iff
-// floor(|omega x| / pi) is even (for omega x > 0). floor(M 2^E / pi) mod 2 is bit s of the
-// integer M * W, where W is the 128-bit window of 1/pi's bits from bit max(1, E) on and
-// s = max(1, E) + 127 - E: bits of 1/pi before the window contribute even integers, bits after
-// it less than 2^-79 of a period. The tie, sin = 0, happens only at omega x = 0 (pi is
-// irrational), and goes to dark.
+// floor(|omega x| / pi) is even (for omega x > 0). With W the 128-bit window of 1/pi's bits
+// from bit E on (W = sum of c_k 2^(E + 127 - k), k = E .. E + 127), |omega x| / pi =
+// M W 2^-127 + (an even integer, from the bits before the window) + (less than 2^-79, from the
+// bits after it), so floor(|omega x| / pi) mod 2 is bit 127 of the integer M W: a fixed bit,
+// so every index below is a constant once the loops unroll. The tie, sin = 0, happens only at
+// omega x = 0 (pi is irrational), and goes to dark.
 fn stripe_bright(omega: f32, x: f32) -> bool {
     let a = split(omega);
     let b = split(x);
@@ -100,30 +106,31 @@ fn stripe_bright(omega: f32, x: f32) -> bool {
         return !neg;
     }
     let m = mul24(a.m, b.m);
-    let j0 = max(1, e);
     var wl: array<u32, 8>;
     for (var i = 0; i < 4; i++) {
-        let word = inv_pi_word(j0 + 32 * i);
+        let word = inv_pi_word(e + 32 * i);
         wl[7 - 2 * i] = word >> 16u;
         wl[6 - 2 * i] = word & 65535u;
     }
-    var acc: array<u32, 12>;
-    for (var i = 0; i < 12; i++) {
+    // 16-bit limbs of M W up to limb 7 (bit 127 is its top bit), carries included.
+    var acc: array<u32, 9>;
+    for (var i = 0; i < 9; i++) {
         acc[i] = 0u;
     }
     for (var i = 0; i < 3; i++) {
         for (var k = 0; k < 8; k++) {
-            let p = m[i] * wl[k];
-            acc[i + k] += p & 65535u;
-            acc[i + k + 1] += p >> 16u;
+            if (i + k < 8) {
+                let p = m[i] * wl[k];
+                acc[i + k] += p & 65535u;
+                acc[i + k + 1] += p >> 16u;
+            }
         }
     }
-    for (var k = 0; k < 11; k++) {
+    for (var k = 0; k < 7; k++) {
         acc[k + 1] += acc[k] >> 16u;
         acc[k] &= 65535u;
     }
-    let s = j0 + 127 - e;
-    let odd = ((acc[s / 16] >> u32(s % 16)) & 1u) == 1u;
+    let odd = ((acc[7] >> 15u) & 1u) == 1u;
     return odd == neg;
 }
 

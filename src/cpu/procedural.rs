@@ -82,6 +82,10 @@ pub const INV_PI_BITS: [u32; 11] = [
 
 #[inline(always)]
 pub fn inv_pi_word(j: i32) -> u32 {
+    if j < 1 {
+        let sh = (1 - j) as u32;
+        return if sh < 32 { INV_PI_BITS[0] >> sh } else { 0 };
+    }
     let w = ((j - 1) / 32) as usize;
     let o = ((j - 1) % 32) as u32;
     if o == 0 {
@@ -103,27 +107,25 @@ pub fn stripe_bright(omega: f32, x: f32) -> bool {
         return !neg;
     }
     let m = mul24(a.m, b.m);
-    let j0 = 1.max(e);
     let mut wl = [0u32; 8];
     for i in 0..4 {
-        let word = inv_pi_word(j0 + 32 * i as i32);
+        let word = inv_pi_word(e + 32 * i as i32);
         wl[7 - 2 * i] = word >> 16;
         wl[6 - 2 * i] = word & 65535;
     }
-    let mut acc = [0u32; 12];
+    let mut acc = [0u32; 9];
     for i in 0..3 {
-        for k in 0..8 {
+        for k in 0..8 - i {
             let p = m[i] * wl[k];
             acc[i + k] += p & 65535;
             acc[i + k + 1] += p >> 16;
         }
     }
-    for k in 0..11 {
+    for k in 0..7 {
         acc[k + 1] += acc[k] >> 16;
         acc[k] &= 65535;
     }
-    let s = j0 + 127 - e;
-    let odd = ((acc[(s / 16) as usize] >> (s % 16) as u32) & 1) == 1;
+    let odd = ((acc[7] >> 15) & 1) == 1;
     odd == neg
 }
 
