@@ -106,3 +106,62 @@ fn avx2_lanes_equal_the_scalar_path_bit_for_bit() {
         q.len()
     );
 }
+
+#[test]
+fn avx2_lanes_of_the_3d_lookup_equal_the_scalar_path_bit_for_bit() {
+    use glam::{Mat4, Vec3};
+    use texsample::{Bounds, Sampler3d, Texture3d};
+    let q2 = queries();
+    // Three coordinates from the 2D set's pairs, shifted so that every special value meets
+    // every axis; 120,003 queries (not a multiple of 8).
+    let q: Vec<Vec3> = (0..q2.len())
+        .map(|i| Vec3::new(q2[i].x, q2[i].y, q2[(i * 7 + 3) % q2.len()].x))
+        .collect();
+    let (lanes, scalar) = (Cpu::new(), Cpu::new().without_simd());
+    let m = Mat4::from_rotation_y(0.4) * Mat4::from_scale(Vec3::new(1.7, 0.6, 2.2));
+    let bounds = Bounds::new(Vec3::new(-1.5, 0.25, 3.0), Vec3::new(2.5, 0.25, 9.0)); // flat y
+    let mut cases = 0;
+    for format in Format::ALL {
+        let t = random_texture(format, 7, 5 * 3, 9);
+        let v = Texture3d::from_bytes(7, 5, 3, format, t.as_bytes()).unwrap();
+        for filter in Filter::ALL {
+            for wrap in Wrap::ALL {
+                for (matrix, carve) in [(false, false), (true, false), (false, true)] {
+                    let mut s = Sampler3d::new(filter, wrap)
+                        .with_wrap(1, Wrap::Mirror)
+                        .with_border(Vec4::new(0.1, f32::NAN, 3.0, -1.0));
+                    if matrix {
+                        s = s.with_matrix(m);
+                    }
+                    let (a, b) = if carve {
+                        (
+                            lanes.carve(&v, &s, bounds, &q).unwrap(),
+                            scalar.carve(&v, &s, bounds, &q).unwrap(),
+                        )
+                    } else {
+                        (
+                            lanes.sample_3d(&v, &s, &q).unwrap(),
+                            scalar.sample_3d(&v, &s, &q).unwrap(),
+                        )
+                    };
+                    let differ = a
+                        .iter()
+                        .zip(&b)
+                        .filter(|(x, y)| {
+                            x.to_array().map(f32::to_bits) != y.to_array().map(f32::to_bits)
+                        })
+                        .count();
+                    assert_eq!(
+                        differ, 0,
+                        "{format:?} {filter:?} {wrap:?} matrix {matrix} carve {carve}"
+                    );
+                    cases += 1;
+                }
+            }
+        }
+    }
+    println!(
+        "3D: {cases} cases x {} queries: AVX2 lanes and scalar path bit-identical",
+        q.len()
+    );
+}

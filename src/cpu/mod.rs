@@ -115,7 +115,7 @@ impl crate::Backend for Cpu {
         queries: &[glam::Vec3],
         out: &mut [glam::Vec4],
     ) -> Result<(), Error> {
-        self.install(|| volume::sample_3d(tex, sampler, None, queries, out))
+        self.install(|| volume::sample_3d(tex, sampler, None, queries, out, self.simd))
     }
 
     fn carve_into(
@@ -127,7 +127,7 @@ impl crate::Backend for Cpu {
         out: &mut [glam::Vec4],
     ) -> Result<(), Error> {
         let map = bounds.carve_map()?;
-        self.install(|| volume::sample_3d(tex, sampler, Some(map), positions, out))
+        self.install(|| volume::sample_3d(tex, sampler, Some(map), positions, out, self.simd))
     }
 
     fn procedural_into(

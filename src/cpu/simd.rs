@@ -1,5 +1,6 @@
-//! AVX2 lanes for the coordinate math of the 2D lookup: eight queries at a time go through the
-//! same steps as `sample` in `sample2d.rs` (flush, non-finite test, matrix, period reduction,
+//! AVX2 lanes for the coordinate math of the 2D lookup (and of the 3D one, `prepare3_8`): eight
+//! queries at a time go through the same steps as `sample` in `sample2d.rs` (`prepare3` in
+//! `volume.rs`) (flush, non-finite test, matrix, period reduction,
 //! fixed point, texel position, weight, wrap), each step the same IEEE or integer operation as
 //! its scalar twin in `common.rs`, so the indices and weights are bit-identical (tested in
 //! `tests/cpu_simd.rs`). The texel loads and the blend then run per query through the very
@@ -326,4 +327,116 @@ pub(crate) unsafe fn chunk_avx2<
         &mut o[whole * channels..],
         channels,
     );
+}
+
+/// Eight 3D queries' coordinate math, as `prepare3` in `volume.rs` does it one by one (flush,
+/// non-finite test, carving map, matrix, period reduction, fixed point, texel position, weight,
+/// wrap), into their `Prep`s. `q` and `out` hold eight each.
+///
+/// # Safety
+/// Call only from code compiled for AVX2 and FMA (`chunk3_avx2`).
+#[inline(always)]
+pub(crate) unsafe fn prepare3_8<const FILTER: u32>(
+    p: &super::volume::Params3,
+    q: &[glam::Vec3],
+    out: &mut [super::volume::Prep],
+) {
+    let lane = |a: usize| {
+        let mut v = [0.0f32; 8];
+        for (v, q) in v.iter_mut().zip(q) {
+            *v = q[a];
+        }
+        flush_subnormal8(_mm256_loadu_ps(v.as_ptr()))
+    };
+    let mut c = [lane(0), lane(1), lane(2)];
+    let mut bad = _mm256_or_si256(
+        nonfinite8(c[0]),
+        _mm256_or_si256(nonfinite8(c[1]), nonfinite8(c[2])),
+    );
+    let recheck = |c: &[__m256; 3], bad: __m256i| {
+        _mm256_or_si256(
+            bad,
+            _mm256_or_si256(
+                nonfinite8(c[0]),
+                _mm256_or_si256(nonfinite8(c[1]), nonfinite8(c[2])),
+            ),
+        )
+    };
+    if p.carve {
+        for a in 0..3 {
+            let t = _mm256_mul_ps(
+                _mm256_sub_ps(c[a], splat_f(p.carve_min[a])),
+                splat_f(p.carve_scale[a]),
+            );
+            let flat = if p.carve_scale[a] == 0.0 {
+                _mm256_castsi256_ps(splat_i(-1))
+            } else {
+                _mm256_setzero_ps()
+            };
+            c[a] = flush_subnormal8(_mm256_blendv_ps(t, splat_f(0.5), flat));
+        }
+        bad = recheck(&c, bad);
+    }
+    if p.use_matrix {
+        let m = &p.m;
+        let row = |r: usize| {
+            _mm256_fmadd_ps(
+                splat_f(m[0][r]),
+                c[0],
+                _mm256_fmadd_ps(
+                    splat_f(m[1][r]),
+                    c[1],
+                    _mm256_fmadd_ps(splat_f(m[2][r]), c[2], splat_f(m[3][r])),
+                ),
+            )
+        };
+        c = [
+            flush_subnormal8(row(0)),
+            flush_subnormal8(row(1)),
+            flush_subnormal8(row(2)),
+        ];
+        bad = recheck(&c, bad);
+    }
+    // Lanes with a non-finite coordinate compute on 0.0; their Prep says "border".
+    let badf = _mm256_castsi256_ps(bad);
+    let mask = _mm256_movemask_ps(badf);
+    let mut idx = [[0i32; 8]; 6];
+    let mut w = [[0.0f32; 8]; 3];
+    let store =
+        |dst: &mut [i32; 8], v: __m256i| _mm256_storeu_si256(dst.as_mut_ptr() as *mut __m256i, v);
+    for a in 0..3 {
+        let (n, mode) = (p.size[a], p.wrap[a]);
+        let f = to_fixed8(reduce_period8(_mm256_andnot_ps(badf, c[a]), mode));
+        if FILTER == FILTER_NEAREST {
+            let i = wrap_index8(texel_pos8(f, splat_i(n), 0).0, n, mode);
+            store(&mut idx[2 * a], i);
+            store(&mut idx[2 * a + 1], i);
+        } else {
+            let (pos, frac) = texel_pos8(f, splat_i(n), FIX_HALF);
+            store(&mut idx[2 * a], wrap_index8(pos, n, mode));
+            store(
+                &mut idx[2 * a + 1],
+                wrap_index8(_mm256_add_epi32(pos, splat_i(1)), n, mode),
+            );
+            _mm256_storeu_ps(w[a].as_mut_ptr(), weight8(frac, p.weight_bits));
+        }
+    }
+    for (k, o) in out.iter_mut().enumerate().take(8) {
+        *o = if mask & (1 << k) != 0 {
+            super::volume::Prep {
+                done: Some(p.border),
+                ..Default::default()
+            }
+        } else {
+            super::volume::Prep {
+                done: None,
+                i: std::array::from_fn(|j| idx[j][k]),
+                w: if FILTER == FILTER_NEAREST {
+                    [0.0; 3]
+                } else {
+                    [w[0][k], w[1][k], w[2][k]]
+                },
+            }
+        };
+    }
 }

@@ -149,6 +149,8 @@ pub struct Params3 {
     pub use_matrix: bool,
     pub carve: bool,
     pub weight_bits: u32,
+    /// Use the AVX2 lanes when the CPU has them (off only to test them against the scalar path).
+    pub simd: bool,
 }
 
 impl Params3 {
@@ -166,6 +168,7 @@ impl Params3 {
             use_matrix: s.matrix.is_some(),
             carve: carve.is_some(),
             weight_bits: s.weight_bits,
+            simd: true,
         }
     }
 }
@@ -197,10 +200,10 @@ fn nonfinite3(q: Vec3) -> bool {
 /// uses x0, y0, z0) and the three weights. `sample3` is `finish3(prepare3(q))`, so splitting the
 /// two lets the batch loop prefetch a query's texels before it loads them, with the same bits.
 #[derive(Clone, Copy, Default)]
-struct Prep {
-    done: Option<Vec4>,
-    i: [i32; 6],
-    w: [f32; 3],
+pub(crate) struct Prep {
+    pub done: Option<Vec4>,
+    pub i: [i32; 6],
+    pub w: [f32; 3],
 }
 
 #[inline(always)]
@@ -313,25 +316,50 @@ fn prefetch3<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, r: &Prep) {
 /// volume overlap instead of waiting one after the other.
 const BATCH: usize = 16;
 
+/// Prepares (and prefetches) one batch: eight queries at a time through the AVX2 lanes when
+/// `LANES` (same bits, `simd.rs`), the rest one by one.
 #[inline(always)]
-fn fill3<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, q: &[Vec3], ring: &mut [Prep; BATCH]) {
-    for (r, qq) in ring.iter_mut().zip(q) {
+fn fill3<const FILTER: u32, const LANES: bool>(
+    p: &Params3,
+    t: &impl LoadTexel,
+    q: &[Vec3],
+    ring: &mut [Prep; BATCH],
+) {
+    let mut done = 0;
+    #[cfg(target_arch = "x86_64")]
+    if LANES {
+        while done + 8 <= q.len() {
+            // SAFETY: LANES is true only inside `chunk3_avx2`, on a CPU with AVX2 and FMA.
+            unsafe {
+                super::simd::prepare3_8::<FILTER>(p, &q[done..done + 8], &mut ring[done..done + 8])
+            };
+            done += 8;
+        }
+    }
+    for (r, qq) in ring[done..].iter_mut().zip(&q[done..]) {
         *r = prepare3::<FILTER>(p, *qq);
+    }
+    for r in &ring[..q.len()] {
         prefetch3::<FILTER>(p, t, r);
     }
 }
 
 #[inline(always)]
-fn chunk3<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, q: &[Vec3], out: &mut [Vec4]) {
+fn chunk3<const FILTER: u32, const LANES: bool>(
+    p: &Params3,
+    t: &impl LoadTexel,
+    q: &[Vec3],
+    out: &mut [Vec4],
+) {
     let mut ring = [[Prep::default(); BATCH]; 2];
     let batches = q.len().div_ceil(BATCH);
     let part = |b: usize| &q[b * BATCH..((b + 1) * BATCH).min(q.len())];
     if batches > 0 {
-        fill3::<FILTER>(p, t, part(0), &mut ring[0]);
+        fill3::<FILTER, LANES>(p, t, part(0), &mut ring[0]);
     }
     for b in 0..batches {
         if b + 1 < batches {
-            fill3::<FILTER>(p, t, part(b + 1), &mut ring[(b + 1) % 2]);
+            fill3::<FILTER, LANES>(p, t, part(b + 1), &mut ring[(b + 1) % 2]);
         }
         let n = BATCH.min(q.len() - b * BATCH);
         let cur = &ring[b % 2];
@@ -341,9 +369,10 @@ fn chunk3<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, q: &[Vec3], out: &
     }
 }
 
-/// `chunk3` compiled for AVX2 and FMA: `floor` becomes one instruction instead of a libm call
-/// and `mul_add` one fused instruction instead of a call to `fmaf`; both are exact operations,
-/// so the bits are the same.
+/// `chunk3` compiled for AVX2 and FMA, with the coordinate math eight queries at a time in
+/// AVX2 lanes: `floor` and `mul_add` become single instructions instead of libm calls, and
+/// every step is the same IEEE or integer operation as the scalar one, so the bits are the same
+/// (tests/cpu_simd.rs).
 ///
 /// # Safety
 /// Call only where the CPU has AVX2 and FMA.
@@ -355,17 +384,24 @@ unsafe fn chunk3_avx2<const FILTER: u32>(
     q: &[Vec3],
     out: &mut [Vec4],
 ) {
-    chunk3::<FILTER>(p, t, q, out)
+    chunk3::<FILTER, true>(p, t, q, out)
 }
 
-fn chunk3_best<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, q: &[Vec3], out: &mut [Vec4]) {
+fn chunk3_best<const FILTER: u32>(
+    p: &Params3,
+    t: &impl LoadTexel,
+    q: &[Vec3],
+    out: &mut [Vec4],
+    simd: bool,
+) {
     #[cfg(target_arch = "x86_64")]
-    if super::sample2d::has_avx2() {
+    if simd && super::sample2d::has_avx2() {
         // SAFETY: the CPU has AVX2 and FMA (checked).
         unsafe { chunk3_avx2::<FILTER>(p, t, q, out) };
         return;
     }
-    chunk3::<FILTER>(p, t, q, out)
+    let _ = simd;
+    chunk3::<FILTER, false>(p, t, q, out)
 }
 
 /// Samples a volume at every query; with `carve`, the queries are model-space positions mapped
@@ -376,18 +412,20 @@ pub(crate) fn sample_3d(
     carve: Option<(Vec3, Vec3)>,
     qs: &[Vec3],
     out: &mut [Vec4],
+    simd: bool,
 ) -> Result<(), Error> {
     s.validate()?;
     crate::backend::check_out4(qs.len(), out.len())?;
-    let p = Params3::new([tex.width(), tex.height(), tex.depth()], s, carve);
+    let mut p = Params3::new([tex.width(), tex.height(), tex.depth()], s, carve);
+    p.simd = simd;
     fn run<T: LoadTexel>(p: &Params3, t: &T, qs: &[Vec3], out: &mut [Vec4]) {
         out.par_chunks_mut(TASK)
             .zip(qs.par_chunks(TASK))
             .for_each(|(o, q)| {
                 if p.filter == FILTER_NEAREST {
-                    chunk3_best::<FILTER_NEAREST>(p, t, q, o)
+                    chunk3_best::<FILTER_NEAREST>(p, t, q, o, p.simd)
                 } else {
-                    chunk3_best::<FILTER_LINEAR>(p, t, q, o)
+                    chunk3_best::<FILTER_LINEAR>(p, t, q, o, p.simd)
                 }
             });
     }
