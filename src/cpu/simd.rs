@@ -363,9 +363,9 @@ pub(crate) unsafe fn prepare3_8<const FILTER: u32>(
         )
     };
     if p.carve {
-        for a in 0..3 {
+        for (a, ca) in c.iter_mut().enumerate() {
             let t = _mm256_mul_ps(
-                _mm256_sub_ps(c[a], splat_f(p.carve_min[a])),
+                _mm256_sub_ps(*ca, splat_f(p.carve_min[a])),
                 splat_f(p.carve_scale[a]),
             );
             let flat = if p.carve_scale[a] == 0.0 {
@@ -373,7 +373,7 @@ pub(crate) unsafe fn prepare3_8<const FILTER: u32>(
             } else {
                 _mm256_setzero_ps()
             };
-            c[a] = flush_subnormal8(_mm256_blendv_ps(t, splat_f(0.5), flat));
+            *ca = flush_subnormal8(_mm256_blendv_ps(t, splat_f(0.5), flat));
         }
         bad = recheck(&c, bad);
     }
