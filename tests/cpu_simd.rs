@@ -165,3 +165,39 @@ fn avx2_lanes_of_the_3d_lookup_equal_the_scalar_path_bit_for_bit() {
         q.len()
     );
 }
+
+#[test]
+fn avx2_lanes_of_the_1d_lookup_equal_the_scalar_path_bit_for_bit() {
+    use texsample::Texture1d;
+    let q: Vec<f32> = queries().iter().flat_map(|p| [p.x, p.y]).collect(); // 240,006
+    let (lanes, scalar) = (Cpu::new(), Cpu::new().without_simd());
+    for format in Format::ALL {
+        let t = random_texture(format, 13, 1, 4);
+        let r = Texture1d::from_bytes(13, format, t.as_bytes()).unwrap();
+        for filter in Filter::ALL {
+            for wrap in Wrap::ALL {
+                for bits in [24, 8] {
+                    let s = Sampler::new(filter, wrap)
+                        .with_weight_bits(bits)
+                        .with_border(Vec4::new(0.1, f32::NAN, 3.0, -1.0));
+                    let (a, b) = (
+                        lanes.sample_1d(&r, &s, &q).unwrap(),
+                        scalar.sample_1d(&r, &s, &q).unwrap(),
+                    );
+                    let differ = a
+                        .iter()
+                        .zip(&b)
+                        .filter(|(x, y)| {
+                            x.to_array().map(f32::to_bits) != y.to_array().map(f32::to_bits)
+                        })
+                        .count();
+                    assert_eq!(differ, 0, "{format:?} {filter:?} {wrap:?} bits {bits}");
+                }
+            }
+        }
+    }
+    println!(
+        "1D: 48 cases x {} queries: AVX2 lanes and scalar path bit-identical",
+        q.len()
+    );
+}

@@ -105,7 +105,7 @@ impl crate::Backend for Cpu {
         us: &[f32],
         out: &mut [glam::Vec4],
     ) -> Result<(), Error> {
-        self.install(|| volume::sample_1d(tex, sampler, us, out))
+        self.install(|| volume::sample_1d(tex, sampler, us, out, self.simd))
     }
 
     fn sample_3d_into(

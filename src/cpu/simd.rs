@@ -440,3 +440,39 @@ pub(crate) unsafe fn prepare3_8<const FILTER: u32>(
         };
     }
 }
+
+/// Eight 1D queries' coordinate math, as `sample1` in `volume.rs` does it: the lanes whose
+/// coordinate is not finite (bit k set: the border), the wrapped indices i0, i1 (nearest: i0)
+/// and the weights.
+///
+/// # Safety
+/// Call only from code compiled for AVX2 and FMA (`chunk1_avx2`).
+#[inline(always)]
+pub(crate) unsafe fn coords1_8<const FILTER: u32>(
+    n: i32,
+    mode: u32,
+    bits: u32,
+    u: &[f32],
+) -> (i32, [i32; 8], [i32; 8], [f32; 8]) {
+    let x = flush_subnormal8(_mm256_loadu_ps(u.as_ptr()));
+    let bad = _mm256_castsi256_ps(nonfinite8(x));
+    let f = to_fixed8(reduce_period8(_mm256_andnot_ps(bad, x), mode));
+    let (mut i0, mut i1, mut w) = ([0i32; 8], [0i32; 8], [0.0f32; 8]);
+    let store =
+        |dst: &mut [i32; 8], v: __m256i| _mm256_storeu_si256(dst.as_mut_ptr() as *mut __m256i, v);
+    if FILTER == FILTER_NEAREST {
+        store(
+            &mut i0,
+            wrap_index8(texel_pos8(f, splat_i(n), 0).0, n, mode),
+        );
+    } else {
+        let (pos, frac) = texel_pos8(f, splat_i(n), FIX_HALF);
+        store(&mut i0, wrap_index8(pos, n, mode));
+        store(
+            &mut i1,
+            wrap_index8(_mm256_add_epi32(pos, splat_i(1)), n, mode),
+        );
+        _mm256_storeu_ps(w.as_mut_ptr(), weight8(frac, bits));
+    }
+    (_mm256_movemask_ps(bad), i0, i1, w)
+}

@@ -28,6 +28,7 @@ struct Params1 {
     filter: u32,
     wrap_u: u32,
     weight_bits: u32,
+    simd: bool,
 }
 
 #[inline(always)]
@@ -56,13 +57,48 @@ fn sample1<const FILTER: u32>(p: &Params1, t: &impl LoadTexel, u_in: f32) -> Vec
 }
 
 #[inline(always)]
-fn chunk1<const FILTER: u32>(p: &Params1, t: &impl LoadTexel, us: &[f32], out: &mut [Vec4]) {
-    for (o, u) in out.iter_mut().zip(us) {
+fn chunk1<const FILTER: u32, const LANES: bool>(
+    p: &Params1,
+    t: &impl LoadTexel,
+    us: &[f32],
+    out: &mut [Vec4],
+) {
+    let mut done = 0;
+    #[cfg(target_arch = "x86_64")]
+    if LANES {
+        while done + 8 <= us.len() {
+            // SAFETY: LANES is true only inside `chunk1_avx2`, on a CPU with AVX2 and FMA.
+            let (bad, i0, i1, w) = unsafe {
+                super::simd::coords1_8::<FILTER>(
+                    p.size,
+                    p.wrap_u,
+                    p.weight_bits,
+                    &us[done..done + 8],
+                )
+            };
+            for k in 0..8 {
+                out[done + k] = if bad & (1 << k) != 0 {
+                    p.border
+                } else if FILTER == FILTER_NEAREST {
+                    texel_or_border1(p, t, i0[k])
+                } else {
+                    lerp(
+                        texel_or_border1(p, t, i0[k]),
+                        texel_or_border1(p, t, i1[k]),
+                        w[k],
+                    )
+                };
+            }
+            done += 8;
+        }
+    }
+    for (o, u) in out[done..].iter_mut().zip(&us[done..]) {
         *o = sample1::<FILTER>(p, t, *u);
     }
 }
 
-/// `chunk1` compiled for AVX2 and FMA (inline `floor`; the same bits), as `chunk3_avx2`.
+/// `chunk1` compiled for AVX2 and FMA, its coordinate math in AVX2 lanes (the same bits), as
+/// `chunk3_avx2`.
 ///
 /// # Safety
 /// Call only where the CPU has AVX2 and FMA.
@@ -74,17 +110,17 @@ unsafe fn chunk1_avx2<const FILTER: u32>(
     us: &[f32],
     out: &mut [Vec4],
 ) {
-    chunk1::<FILTER>(p, t, us, out)
+    chunk1::<FILTER, true>(p, t, us, out)
 }
 
 fn chunk1_best<const FILTER: u32>(p: &Params1, t: &impl LoadTexel, us: &[f32], out: &mut [Vec4]) {
     #[cfg(target_arch = "x86_64")]
-    if super::sample2d::has_avx2() {
+    if p.simd && super::sample2d::has_avx2() {
         // SAFETY: the CPU has AVX2 and FMA (checked).
         unsafe { chunk1_avx2::<FILTER>(p, t, us, out) };
         return;
     }
-    chunk1::<FILTER>(p, t, us, out)
+    chunk1::<FILTER, false>(p, t, us, out)
 }
 
 /// Checks what a 1D lookup accepts: the sampler's weight bits, and no texture matrix.
@@ -104,6 +140,7 @@ pub(crate) fn sample_1d(
     s: &Sampler,
     us: &[f32],
     out: &mut [Vec4],
+    simd: bool,
 ) -> Result<(), Error> {
     check_1d(s)?;
     crate::backend::check_out4(us.len(), out.len())?;
@@ -113,6 +150,7 @@ pub(crate) fn sample_1d(
         filter: s.filter as u32,
         wrap_u: s.wrap_u as u32,
         weight_bits: s.weight_bits,
+        simd,
     };
     fn run<T: LoadTexel>(p: &Params1, t: &T, us: &[f32], out: &mut [Vec4]) {
         out.par_chunks_mut(TASK)
