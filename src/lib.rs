@@ -28,6 +28,12 @@
 //! # Ok::<(), texsample::Error>(())
 //! ```
 //!
+//! Beyond 2D lookups: [`Texture1d`] and [`Texture3d`] with [`Backend::sample_1d`],
+//! [`Backend::sample_3d`] (trilinear) and volumetric carving ([`Backend::carve`], see
+//! [`volume`]); procedural textures with exact stripe and checker decisions and a bake into a
+//! volume ([`Backend::procedural`], [`Backend::bake`], see [`procedural`]); cube maps and sphere
+//! maps ([`cube`]); perspective-correct barycentrics ([`barycentric`]).
+//!
 //! Conventions (one choice each, identical on GPU and CPU): texel `i` spans `[i, i+1) / n`;
 //! nearest reads `floor(u * n)`; linear uses `x = u * n - 0.5`; wrap modes act on integer
 //! indices; see [`Sampler`] for the handling of NaN, Inf, subnormal and large coordinates.
