@@ -201,3 +201,58 @@ fn avx2_lanes_of_the_1d_lookup_equal_the_scalar_path_bit_for_bit() {
         q.len()
     );
 }
+
+#[test]
+fn avx2_lanes_of_the_procedurals_equal_the_scalar_path_bit_for_bit() {
+    use glam::Vec3;
+    use texsample::{Along, Procedural};
+    let q2 = queries();
+    let mut rng = fastrand::Rng::with_seed(77);
+    // The 2D set's specials on every axis, plus log-uniform magnitudes from 1e-30 to 1e30 and
+    // random bit patterns: every exponent the exact products meet.
+    let mut q: Vec<Vec3> = (0..q2.len())
+        .map(|i| Vec3::new(q2[i].x, q2[i].y, q2[(i * 7 + 3) % q2.len()].x))
+        .collect();
+    for _ in 0..60_000 {
+        let mag = 10f32.powf(rng.f32() * 60.0 - 30.0);
+        q.push(Vec3::new(rng.f32() - 0.5, rng.f32() - 0.5, rng.f32() - 0.5) * mag);
+        q.push(Vec3::new(
+            f32::from_bits(rng.u32(..)),
+            f32::from_bits(rng.u32(..)),
+            f32::from_bits(rng.u32(..)),
+        ));
+    }
+    let (lanes, scalar) = (Cpu::new(), Cpu::new().without_simd());
+    let procs = [
+        Procedural::stripes(1.0, Along::X),
+        Procedural::stripes(-37.5, Along::Y),
+        Procedural::stripes(3.1e-20, Along::Z),
+        Procedural::stripes(6.02e23, Along::X),
+        Procedural::stripes(0.7, Along::Direction(Vec3::new(0.3, -2.0, 1e-3))),
+        Procedural::checker(1.0),
+        Procedural::checker(0.37),
+        Procedural::checker(7.9e4),
+        Procedural::checker(1e-30),
+        Procedural::noise(1.0, 0),
+        Procedural::noise(8.0, 12345),
+        Procedural::noise(3e-5, 7)
+            .with_colors(Vec4::new(1.0, 0.5, 0.0, 1.0), Vec4::new(0.0, 0.2, 0.9, 0.5)),
+    ];
+    for p in procs {
+        let (a, b) = (
+            lanes.procedural(&p, &q).unwrap(),
+            scalar.procedural(&p, &q).unwrap(),
+        );
+        let differ = a
+            .iter()
+            .zip(&b)
+            .filter(|(x, y)| x.to_array().map(f32::to_bits) != y.to_array().map(f32::to_bits))
+            .count();
+        assert_eq!(differ, 0, "{p:?}");
+        assert!(a.iter().any(|c| *c != a[0]), "vacuous: {p:?}");
+    }
+    println!(
+        "procedurals: 12 cases x {} points: AVX2 lanes and scalar path bit-identical",
+        q.len()
+    );
+}

@@ -138,7 +138,7 @@ impl crate::Backend for Cpu {
     ) -> Result<(), Error> {
         proc.validate()?;
         crate::backend::check_out4(points.len(), out.len())?;
-        self.install(|| procedural::procedural(proc, points, out));
+        self.install(|| procedural::procedural(proc, points, out, self.simd));
         Ok(())
     }
 

@@ -247,18 +247,64 @@ fn evaluate<const KIND: u32>(p: &Params, q_in: Vec3) -> Vec4 {
     lerp(p.dark, p.bright, value_noise(q, p.freq, p.seed))
 }
 
-/// Evaluates `proc` at every point into `out` (validated and length-checked by the caller).
-pub(crate) fn procedural(proc: &Procedural, points: &[Vec3], out: &mut [Vec4]) {
-    fn run<const KIND: u32>(p: &Params, points: &[Vec3], out: &mut [Vec4]) {
-        out.par_iter_mut()
-            .zip(points.par_iter())
-            .with_min_len(4096)
-            .for_each(|(o, &q)| *o = evaluate::<KIND>(p, q));
+#[inline(always)]
+fn chunk<const KIND: u32, const LANES: bool>(p: &Params, points: &[Vec3], out: &mut [Vec4]) {
+    let mut done = 0;
+    #[cfg(target_arch = "x86_64")]
+    if LANES {
+        while done + 8 <= points.len() {
+            // SAFETY: LANES is true only inside `chunk_avx2`, on a CPU with AVX2 and FMA.
+            unsafe {
+                super::simd::procedural8::<KIND>(
+                    p,
+                    &points[done..done + 8],
+                    &mut out[done..done + 8],
+                )
+            };
+            done += 8;
+        }
+    }
+    for (o, q) in out[done..].iter_mut().zip(&points[done..]) {
+        *o = evaluate::<KIND>(p, *q);
+    }
+}
+
+/// `chunk` compiled for AVX2 and FMA, eight points at a time in AVX2 lanes
+/// (`simd::procedural8`: the same integer and IEEE operations, so the same bits;
+/// tests/cpu_simd.rs).
+///
+/// # Safety
+/// Call only where the CPU has AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn chunk_avx2<const KIND: u32>(p: &Params, points: &[Vec3], out: &mut [Vec4]) {
+    chunk::<KIND, true>(p, points, out)
+}
+
+/// Evaluates `proc` at every point into `out` (validated and length-checked by the caller);
+/// `simd` allows the AVX2 lanes where the CPU has them.
+pub(crate) fn procedural(proc: &Procedural, points: &[Vec3], out: &mut [Vec4], simd: bool) {
+    fn run<const KIND: u32>(p: &Params, points: &[Vec3], out: &mut [Vec4], simd: bool) {
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = simd && super::sample2d::has_avx2();
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = simd;
+        out.par_chunks_mut(4096)
+            .zip(points.par_chunks(4096))
+            .for_each(|(o, q)| {
+                #[cfg(target_arch = "x86_64")]
+                if avx2 {
+                    // SAFETY: the CPU has AVX2 and FMA (checked above).
+                    unsafe { chunk_avx2::<KIND>(p, q, o) };
+                    return;
+                }
+                chunk::<KIND, false>(p, q, o)
+            });
     }
     let p = Params::new(proc);
     match proc.kind {
-        ProceduralKind::Stripes => run::<PROC_STRIPES>(&p, points, out),
-        ProceduralKind::Checker => run::<PROC_CHECKER>(&p, points, out),
-        ProceduralKind::Noise => run::<PROC_NOISE>(&p, points, out),
+        ProceduralKind::Stripes => run::<PROC_STRIPES>(&p, points, out, simd),
+        ProceduralKind::Checker => run::<PROC_CHECKER>(&p, points, out, simd),
+        ProceduralKind::Noise => run::<PROC_NOISE>(&p, points, out, simd),
     }
 }
