@@ -3,6 +3,9 @@
 use crate::{Error, Format, Sampler, Texture2d};
 use glam::{Vec2, Vec4};
 
+/// The most texels [`Backend::bake`] evaluates in one call (2^30).
+pub const MAX_BAKE_TEXELS: u64 = 1 << 30;
+
 /// Checks that an output slice of `Vec4` holds one per query.
 pub(crate) fn check_out4(queries: usize, got: usize) -> Result<(), Error> {
     if got != queries {
@@ -137,6 +140,8 @@ pub trait Backend {
     /// (on a flat axis: `min`), evaluated on this backend and stored in `format`
     /// (rgba8unorm rounds `clamp(c, 0, 1) * 255`; r32float keeps red). Look the bake up with
     /// [`Backend::carve`] over the same `bounds` to set it against [`Backend::procedural`].
+    /// At most [`MAX_BAKE_TEXELS`] texels a call (a typed error beyond, not an allocation
+    /// failure).
     fn bake(
         &self,
         proc: &crate::Procedural,
@@ -146,13 +151,15 @@ pub trait Backend {
     ) -> Result<crate::Texture3d, Error> {
         proc.validate()?;
         bounds.carve_map()?;
-        crate::texture::check_size(
-            size[0],
-            size[1],
-            size[2],
-            1,
-            size.iter().map(|&n| n as usize).product(),
-        )?;
+        let texels: u64 = size.iter().map(|&n| n as u64).product();
+        crate::texture::check_size(size[0], size[1], size[2], 1, texels as usize)?;
+        if texels > MAX_BAKE_TEXELS {
+            return Err(Error::BadTexture(format!(
+                "a bake of {}x{}x{} = {texels} texels is more than texsample bakes at once \
+                 ({MAX_BAKE_TEXELS}, 16 GiB of rgba32float): bake a smaller volume, or in slabs",
+                size[0], size[1], size[2]
+            )));
+        }
         let centers = crate::procedural::texel_centers(size, bounds);
         let colors = self.procedural(proc, &centers)?;
         crate::procedural::pack_volume(size, format, &colors)

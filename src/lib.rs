@@ -52,7 +52,7 @@ mod sampler;
 mod texture;
 pub mod volume;
 
-pub use backend::Backend;
+pub use backend::{Backend, MAX_BAKE_TEXELS};
 pub use barycentric::{
     BaryQuery, BaryResult, BaryStatus, Interpolation, Triangle, Vertex, Viewport,
 };

@@ -500,6 +500,13 @@ fn bake_and_bad_input<B: Backend>(b: &B) {
         b.bake(&p, [0, 4, 4], bounds, Format::R32Float),
         Err(Error::ZeroSize { .. })
     ));
+    let e = b
+        .bake(&p, [32768, 32768, 2], bounds, Format::R32Float)
+        .unwrap_err();
+    assert!(
+        matches!(e, Error::BadTexture(_)) && e.to_string().contains("in slabs"),
+        "{e}"
+    );
     assert!(matches!(
         b.bake(
             &p,
