@@ -215,7 +215,8 @@ fn check_weight_bits(bits: u32) -> Result<(), Error> {
 /// come off exactly for repeat and mirror, positions are computed in fixed point. Linear is
 /// trilinear: `lerp(bilerp(slice k0), bilerp(slice k0 + 1), c)` with the lecture's bilinear
 /// weights in each slice and `lerp(a, b, c) = a + (b - a) c`, which is exact when `a = b`, so
-/// a volume of depth 1 reads exactly as the 2D lookup of its slice.
+/// a volume of depth 1 reads exactly as the 2D lookup of its slice (unless `wrap[2]` is border,
+/// which blends the border in).
 ///
 /// ```
 /// use glam::{Mat4, Vec3};
