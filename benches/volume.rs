@@ -357,6 +357,94 @@ fn kernel_rows(
     }
 }
 
+/// The gather bound of a 3D lookup: a plain parallel pass that reads each query's texels (the
+/// 2x2x2 footprint, or the one texel of nearest) and sums them, with the same repeat addressing
+/// in f32 and no filtering math and no prefetching; rgba8 texels are summed packed, as u32. Built
+/// for AVX2+FMA like the lookup it bounds.
+fn gather_bound_3d(vol: &Texture3d, q: &[Vec3], footprint: bool, out: &mut [Vec4]) {
+    use rayon::prelude::*;
+    #[inline(always)]
+    fn chunk<T: Copy + Sync>(
+        t: &[T],
+        dims: [i32; 3],
+        q: &[Vec3],
+        o: &mut [Vec4],
+        footprint: bool,
+        add: impl Fn(Vec4, T) -> Vec4,
+    ) {
+        let [w, h, d] = dims;
+        for (o, q) in o.iter_mut().zip(q) {
+            let axis = |u: f32, n: i32, half: f32| {
+                let i = ((u * n as f32 - half).floor() as i32).rem_euclid(n);
+                (i, if i + 1 == n { 0 } else { i + 1 })
+            };
+            let half = if footprint { 0.5 } else { 0.0 };
+            let (x0, x1) = axis(q.x, w, half);
+            let (y0, y1) = axis(q.y, h, half);
+            let (z0, z1) = axis(q.z, d, half);
+            let at = |x: i32, y: i32, z: i32| t[((z * h + y) * w + x) as usize];
+            let mut s = add(Vec4::ZERO, at(x0, y0, z0));
+            if footprint {
+                for (x, y, z) in [
+                    (x1, y0, z0),
+                    (x0, y1, z0),
+                    (x1, y1, z0),
+                    (x0, y0, z1),
+                    (x1, y0, z1),
+                    (x0, y1, z1),
+                    (x1, y1, z1),
+                ] {
+                    s = add(s, at(x, y, z));
+                }
+            }
+            *o = s;
+        }
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn chunk_avx2<T: Copy + Sync>(
+        t: &[T],
+        dims: [i32; 3],
+        q: &[Vec3],
+        o: &mut [Vec4],
+        footprint: bool,
+        add: impl Fn(Vec4, T) -> Vec4,
+    ) {
+        chunk(t, dims, q, o, footprint, add)
+    }
+    fn run<T: Copy + Sync>(
+        t: &[T],
+        dims: [i32; 3],
+        q: &[Vec3],
+        out: &mut [Vec4],
+        footprint: bool,
+        add: impl Fn(Vec4, T) -> Vec4 + Sync + Copy,
+    ) {
+        out.par_chunks_mut(4096)
+            .zip(q.par_chunks(4096))
+            .for_each(|(o, q)| {
+                #[cfg(target_arch = "x86_64")]
+                if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                    // SAFETY: the CPU has AVX2 and FMA (checked).
+                    unsafe { chunk_avx2(t, dims, q, o, footprint, add) };
+                    return;
+                }
+                chunk(t, dims, q, o, footprint, add)
+            });
+    }
+    let dims = [vol.width() as i32, vol.height() as i32, vol.depth() as i32];
+    match vol.format() {
+        Format::Rgba32Float => {
+            let t: &[Vec4] = bytemuck::cast_slice(vol.as_bytes());
+            run(t, dims, q, out, footprint, |s, v| s + v)
+        }
+        _ => {
+            let t: &[u32] = bytemuck::cast_slice(vol.as_bytes());
+            run(t, dims, q, out, footprint, |s, v| s + Vec4::splat(v as f32))
+        }
+    }
+}
+
 fn main() {
     let quick = std::env::var("TEXSAMPLE_BENCH_QUICK").is_ok_and(|v| !v.is_empty() && v != "0");
     let n = if quick { 1 << 18 } else { 1 << 22 };
@@ -422,6 +510,28 @@ fn main() {
         &bakes,
         &mut out,
     );
+    // The 3D rows against their gather bound, measured on the same threads right after.
+    let mut bound_rows = Vec::new();
+    let mut gbuf = vec![Vec4::ZERO; q3.len()];
+    for (vol, vname) in &vols {
+        for filter in Filter::ALL {
+            let kind = if filter == Filter::Linear {
+                "trilinear"
+            } else {
+                "nearest"
+            };
+            let name = format!("{}: 3D {kind} {vname}, repeat", cpu.describe());
+            let row = out
+                .iter()
+                .find(|r| r.name == name)
+                .expect("the CPU row")
+                .time
+                .0;
+            let linear = filter == Filter::Linear;
+            let g = cpu.install(|| median(|| gather_bound_3d(vol, &q3, linear, &mut gbuf)));
+            bound_rows.push((format!("3D {kind} {vname}, repeat"), row, g.0));
+        }
+    }
     let mut adapter = "none".to_string();
     let cpu_only =
         std::env::var("TEXSAMPLE_BENCH_CPU_ONLY").is_ok_and(|v| !v.is_empty() && v != "0");
@@ -472,6 +582,19 @@ fn main() {
         ));
     }
     json.push_str("]\n");
+    md.push_str(
+        "\nCPU 3D rows against the gather bound (a plain parallel pass reading the same texels, \
+         2x2x2 or 1, and summing them; same threads, AVX2 build, no prefetch), measured in this run:\n\n\
+         | row | row Mq/s | gather bound Mq/s | row / bound |\n|---|---:|---:|---:|\n",
+    );
+    for (name, row, bound) in &bound_rows {
+        md.push_str(&format!(
+            "| {name} | {:.1} | {:.1} | {:.0}% |\n",
+            n as f64 / row / 1e6,
+            n as f64 / bound / 1e6,
+            100.0 * bound / row
+        ));
+    }
     md.push_str(&format!("\nBake cost (once): {}.\n", bake_notes.join("; ")));
     println!("{md}");
     let dir = if quick {
