@@ -510,9 +510,16 @@ fn main() {
         &bakes,
         &mut out,
     );
-    // The 3D rows against their gather bound, measured on the same threads right after.
+    // The 3D rows against their gather bound: the two measured alternately (a row run, a bound
+    // run, five times after a warm-up of each) on the same threads, so that the machine's
+    // drift hits both alike.
     let mut bound_rows = Vec::new();
     let mut gbuf = vec![Vec4::ZERO; q3.len()];
+    let mut rbuf = vec![Vec4::ZERO; q3.len()];
+    let med = |mut v: Vec<f64>| {
+        v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        v[v.len() / 2]
+    };
     for (vol, vname) in &vols {
         for filter in Filter::ALL {
             let kind = if filter == Filter::Linear {
@@ -520,16 +527,22 @@ fn main() {
             } else {
                 "nearest"
             };
-            let name = format!("{}: 3D {kind} {vname}, repeat", cpu.describe());
-            let row = out
-                .iter()
-                .find(|r| r.name == name)
-                .expect("the CPU row")
-                .time
-                .0;
+            let s = Sampler3d::new(filter, Wrap::Repeat);
             let linear = filter == Filter::Linear;
-            let g = cpu.install(|| median(|| gather_bound_3d(vol, &q3, linear, &mut gbuf)));
-            bound_rows.push((format!("3D {kind} {vname}, repeat"), row, g.0));
+            let (mut rt, mut bt) = (Vec::new(), Vec::new());
+            for k in 0..=RUNS {
+                let t = Instant::now();
+                cpu.sample_3d_into(vol, &s, &q3, &mut rbuf).unwrap();
+                let r = t.elapsed().as_secs_f64();
+                let t = Instant::now();
+                cpu.install(|| gather_bound_3d(vol, &q3, linear, &mut gbuf));
+                let b = t.elapsed().as_secs_f64();
+                if k > 0 {
+                    rt.push(r);
+                    bt.push(b);
+                }
+            }
+            bound_rows.push((format!("3D {kind} {vname}, repeat"), med(rt), med(bt)));
         }
     }
     let mut adapter = "none".to_string();
@@ -584,7 +597,8 @@ fn main() {
     json.push_str("]\n");
     md.push_str(
         "\nCPU 3D rows against the gather bound (a plain parallel pass reading the same texels, \
-         2x2x2 or 1, and summing them; same threads, AVX2 build, no prefetch), measured in this run:\n\n\
+         2x2x2 or 1, and summing them; same threads, AVX2 build, no prefetch), the row and the bound \
+         timed alternately, five each after a warm-up (so the row figures here are their own runs):\n\n\
          | row | row Mq/s | gather bound Mq/s | row / bound |\n|---|---:|---:|---:|\n",
     );
     for (name, row, bound) in &bound_rows {
