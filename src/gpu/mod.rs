@@ -145,6 +145,8 @@ pub struct Gpu {
     cube_sample_pipelines: Mutex<HashMap<(Format, crate::Filter, bool), wgpu::ComputePipeline>>,
     /// Pipelines of the 1D, 3D and procedural kernels, by a key naming kernel and constants.
     keyed_pipelines: Mutex<HashMap<String, wgpu::ComputePipeline>>,
+    /// The one-shot bulk calls' buffers (input, results, readback), kept for the next call.
+    bulk_buffers: Mutex<Option<volume::BulkBuffers>>,
     slots: Mutex<Vec<Slot>>,
     errors: Arc<Mutex<Vec<String>>>,
 }
@@ -244,6 +246,7 @@ impl Gpu {
             sphere_pipelines: Mutex::default(),
             cube_sample_pipelines: Mutex::default(),
             keyed_pipelines: Mutex::default(),
+            bulk_buffers: Mutex::default(),
             slots: Mutex::default(),
             errors,
         })
@@ -1342,8 +1345,14 @@ impl Gpu {
     /// Maps a `MAP_READ` buffer and copies it out as u32 words (blocking).
     #[doc(hidden)]
     pub fn read_buffer(&self, buffer: &wgpu::Buffer) -> Result<Vec<u32>, Error> {
+        self.read_range(buffer, buffer.size())
+    }
+
+    /// Maps the first `size` bytes of a `MAP_READ` buffer and copies them out as u32 words.
+    pub(crate) fn read_range(&self, buffer: &wgpu::Buffer, size: u64) -> Result<Vec<u32>, Error> {
+        let slice = buffer.slice(..size);
         let (tx, rx) = mpsc::channel();
-        buffer.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+        slice.map_async(wgpu::MapMode::Read, move |r| {
             let _ = tx.send(r);
         });
         self.device
@@ -1352,8 +1361,7 @@ impl Gpu {
         rx.recv()
             .map_err(|_| Error::Gpu("buffer map callback dropped".into()))?
             .map_err(|e| Error::Gpu(format!("reading back: {e}")))?;
-        let view = buffer
-            .slice(..)
+        let view = slice
             .get_mapped_range()
             .map_err(|e| Error::Gpu(format!("mapping results: {e}")))?;
         let v = bytemuck::cast_slice(&view).to_vec();

@@ -8,6 +8,13 @@ use crate::{Error, Format, Procedural, Sampler, Sampler3d, Texture1d, Texture3d}
 use glam::{Vec3, Vec4};
 use wgpu::util::DeviceExt;
 
+/// The kept buffers of the one-shot bulk calls.
+pub(crate) struct BulkBuffers {
+    input: wgpu::Buffer,
+    results: wgpu::Buffer,
+    readback: wgpu::Buffer,
+}
+
 /// A 1D texture uploaded to a [`Gpu`] (a `width x 1` 2D texture).
 #[derive(Debug)]
 pub struct GpuTexture1d(pub(crate) GpuTexture2d);
@@ -159,8 +166,10 @@ impl Gpu {
         self.take_errors()
     }
 
-    /// The one-shot form: uploads `input` in pieces that fit one binding, records
-    /// [`Gpu::record_bulk`] for each, and reads the results back as words.
+    /// The one-shot form: writes `input` in pieces that fit one binding into a kept input
+    /// buffer, records [`Gpu::record_bulk`] for each, and reads the results back as words. The
+    /// three buffers are kept for the next call (grown when a call needs more), so a stream of
+    /// calls does not allocate and clear device memory every time.
     fn bulk(
         &self,
         pipeline: &wgpu::ComputePipeline,
@@ -175,41 +184,51 @@ impl Gpu {
             return Ok(Vec::new());
         }
         let ub = self.uniform_buffer(uniforms);
-        let chunk = self.bulk_chunk(in_stride.max(out_stride) as u64) as usize;
+        let chunk = (self.bulk_chunk(in_stride.max(out_stride) as u64) as usize).min(n);
+        let mut kept = self.bulk_buffers.lock().unwrap();
+        let (need_in, need_out) = ((chunk * in_stride) as u64, (chunk * out_stride) as u64);
+        if kept
+            .as_ref()
+            .is_none_or(|k| k.input.size() < need_in || k.results.size() < need_out)
+        {
+            let grow = |old: Option<u64>, need: u64| old.map_or(need, |o| o.max(need));
+            let (i, o) = (
+                grow(kept.as_ref().map(|k| k.input.size()), need_in),
+                grow(kept.as_ref().map(|k| k.results.size()), need_out),
+            );
+            use wgpu::BufferUsages as U;
+            let mk = |label, size, usage| {
+                self.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(label),
+                    size,
+                    usage,
+                    mapped_at_creation: false,
+                })
+            };
+            *kept = Some(BulkBuffers {
+                input: mk("bulk input", i, U::STORAGE | U::COPY_DST),
+                results: mk("bulk results", o, U::STORAGE | U::COPY_SRC),
+                readback: mk("bulk readback", o, U::MAP_READ | U::COPY_DST),
+            });
+        }
+        let bufs = kept.as_ref().expect("made above");
         let mut out = Vec::with_capacity(n * out_stride / 4);
         let mut start = 0;
         while start < n {
             let m = chunk.min(n - start);
-            let ib = self
-                .device
-                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("bulk input"),
-                    contents: &input[start * in_stride..(start + m) * in_stride],
-                    usage: wgpu::BufferUsages::STORAGE,
-                });
+            self.queue.write_buffer(
+                &bufs.input,
+                0,
+                &input[start * in_stride..(start + m) * in_stride],
+            );
             let size = (m * out_stride) as u64;
-            let rb = self.result_buffer("bulk results", size);
-            let read = self.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("bulk readback"),
-                size,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
             let mut enc = self.device.create_command_encoder(&Default::default());
             let (is, os) = (in_stride as u64, out_stride as u64);
-            self.record_bulk(
-                &mut enc,
-                pipeline,
-                &ub,
-                view,
-                (&ib, is),
-                (&rb, os),
-                m as u64,
-                None,
-            )?;
-            enc.copy_buffer_to_buffer(&rb, 0, &read, 0, size);
+            let io = ((&bufs.input, is), (&bufs.results, os));
+            self.record_bulk(&mut enc, pipeline, &ub, view, io.0, io.1, m as u64, None)?;
+            enc.copy_buffer_to_buffer(&bufs.results, 0, &bufs.readback, 0, size);
             self.queue.submit([enc.finish()]);
-            out.extend(self.read_buffer(&read)?);
+            out.extend(self.read_range(&bufs.readback, size)?);
             start += m;
         }
         Ok(out)
