@@ -17,6 +17,9 @@
 //! and texture storage. "% gather" = the row's throughput / the bound's, as a median of the
 //! per-run ratios.
 
+mod common;
+
+use common::{KernelClock, RUNS};
 use glam::{DVec4, Vec2, Vec4};
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -26,7 +29,6 @@ use texsample::{
 };
 
 const SIDE: u32 = 1024;
-const RUNS: usize = 5;
 
 // ---------------------------------------------------------------- workloads
 
@@ -242,10 +244,7 @@ fn cpu_gather_tex(tex: &Texture2d, wrap: Wrap, q: &[Vec2], out: &mut [f32]) {
 
 struct GpuBench<'a> {
     gpu: &'a Gpu,
-    timestamps: bool,
-    query_set: Option<wgpu::QuerySet>,
-    resolve: Option<wgpu::Buffer>,
-    resolve_read: Option<wgpu::Buffer>,
+    clock: KernelClock<'a>,
     queries: wgpu::Buffer,
     results: wgpu::Buffer,
     readback: wgpu::Buffer,
@@ -257,7 +256,6 @@ struct GpuBench<'a> {
 impl<'a> GpuBench<'a> {
     fn new(gpu: &'a Gpu, n: usize) -> Self {
         let dev = gpu.device();
-        let timestamps = dev.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         use wgpu::BufferUsages as U;
         let mk = |size: u64, usage| {
             dev.create_buffer(&wgpu::BufferDescriptor {
@@ -277,16 +275,7 @@ impl<'a> GpuBench<'a> {
         };
         GpuBench {
             gpu,
-            timestamps,
-            query_set: timestamps.then(|| {
-                dev.create_query_set(&wgpu::QuerySetDescriptor {
-                    label: None,
-                    ty: wgpu::QueryType::Timestamp,
-                    count: 2,
-                })
-            }),
-            resolve: timestamps.then(|| mk(16, U::QUERY_RESOLVE | U::COPY_SRC)),
-            resolve_read: timestamps.then(|| mk(16, U::MAP_READ | U::COPY_DST)),
+            clock: KernelClock::new(gpu),
             queries: mk(n * 8, U::STORAGE | U::COPY_DST),
             results: mk(n * 16, U::STORAGE | U::COPY_SRC),
             readback: mk(n * 16, U::MAP_READ | U::COPY_DST),
@@ -300,11 +289,7 @@ impl<'a> GpuBench<'a> {
     }
 
     fn clock(&self) -> &'static str {
-        if self.timestamps {
-            "gpu timestamps"
-        } else {
-            "submit+wait wall"
-        }
+        self.clock.name()
     }
 
     fn set_queries(&self, q: &[Vec2]) {
@@ -322,35 +307,7 @@ impl<'a> GpuBench<'a> {
         &self,
         record: &dyn Fn(&mut wgpu::CommandEncoder, Option<wgpu::ComputePassTimestampWrites>),
     ) -> f64 {
-        let dev = self.gpu.device();
-        let mut enc = dev.create_command_encoder(&Default::default());
-        let tw = self
-            .query_set
-            .as_ref()
-            .map(|qs| wgpu::ComputePassTimestampWrites {
-                query_set: qs,
-                beginning_of_pass_write_index: Some(0),
-                end_of_pass_write_index: Some(1),
-            });
-        record(&mut enc, tw);
-        if let (Some(qs), Some(r), Some(rr)) = (&self.query_set, &self.resolve, &self.resolve_read)
-        {
-            enc.resolve_query_set(qs, 0..2, r, 0);
-            enc.copy_buffer_to_buffer(r, 0, rr, 0, 16);
-        }
-        let t = Instant::now();
-        self.gpu.queue().submit([enc.finish()]);
-        dev.poll(wgpu::PollType::wait_indefinitely()).unwrap();
-        let wall = t.elapsed().as_secs_f64();
-        match &self.resolve_read {
-            Some(rr) => {
-                let ticks: Vec<u32> = self.gpu.read_buffer(rr).unwrap();
-                let t0 = ticks[0] as u64 | (ticks[1] as u64) << 32;
-                let t1 = ticks[2] as u64 | (ticks[3] as u64) << 32;
-                t1.saturating_sub(t0) as f64 * self.gpu.queue().get_timestamp_period() as f64 * 1e-9
-            }
-            None => wall,
-        }
+        self.clock.seconds(record)
     }
 
     fn read_results(&self, channels: usize) -> Vec<f32> {

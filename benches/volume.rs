@@ -11,12 +11,14 @@
 
 use glam::{Vec3, Vec4};
 use std::time::Instant;
+mod common;
+
+use common::{KernelClock, RUNS};
 use texsample::{
     reference, Along, Backend, Bounds, Cpu, Filter, Format, Gpu, Procedural, Sampler, Sampler3d,
     Texture1d, Texture3d, Wrap,
 };
 
-const RUNS: usize = 5;
 const ERR_QUERIES: usize = 1 << 16;
 
 fn median(mut f: impl FnMut()) -> (f64, f64, f64) {
@@ -85,6 +87,14 @@ fn volume(side: u32, format: Format) -> Texture3d {
     }
 }
 
+/// The procedural rows' points: the 3D queries ([-0.5, 1.5]^3) folded into [0, 1]^3, which
+/// the bakes span.
+fn unit_points(q3: &[Vec3]) -> Vec<Vec3> {
+    q3.iter()
+        .map(|q| (*q - 0.5 * Vec3::ONE) * 0.5 + 0.5 * Vec3::ONE)
+        .collect()
+}
+
 #[allow(clippy::too_many_arguments)]
 fn rows<B: Backend>(
     b: &B,
@@ -149,10 +159,7 @@ fn rows<B: Backend>(
         }
     }
     // Procedural evaluation, and lookups of its bakes, against the f64 procedural.
-    let pts: Vec<Vec3> = q3
-        .iter()
-        .map(|q| (*q - 0.5 * Vec3::ONE) * 0.5 + 0.5 * Vec3::ONE)
-        .collect(); // in [0, 1]^3
+    let pts = unit_points(q3);
     for (p, pname) in procs {
         let time = median(|| b.procedural_into(p, &pts, &mut buf).unwrap());
         let got = b.procedural(p, &pts[..ERR_QUERIES]).unwrap();
@@ -181,99 +188,6 @@ fn rows<B: Backend>(
                 });
             }
         }
-    }
-}
-
-/// GPU kernel time of recorded passes: GPU timestamps around the pass when the adapter has
-/// them, else submit-and-wait wall time (the row says which).
-struct KernelClock<'a> {
-    gpu: &'a Gpu,
-    set: Option<wgpu::QuerySet>,
-    resolve: Option<(wgpu::Buffer, wgpu::Buffer)>,
-}
-
-impl<'a> KernelClock<'a> {
-    fn new(gpu: &'a Gpu) -> Self {
-        let dev = gpu.device();
-        let on = dev.features().contains(wgpu::Features::TIMESTAMP_QUERY);
-        let mk = |usage| {
-            dev.create_buffer(&wgpu::BufferDescriptor {
-                label: None,
-                size: 16,
-                usage,
-                mapped_at_creation: false,
-            })
-        };
-        use wgpu::BufferUsages as U;
-        KernelClock {
-            gpu,
-            set: on.then(|| {
-                dev.create_query_set(&wgpu::QuerySetDescriptor {
-                    label: None,
-                    ty: wgpu::QueryType::Timestamp,
-                    count: 2,
-                })
-            }),
-            resolve: on.then(|| {
-                (
-                    mk(U::QUERY_RESOLVE | U::COPY_SRC),
-                    mk(U::MAP_READ | U::COPY_DST),
-                )
-            }),
-        }
-    }
-
-    fn name(&self) -> &'static str {
-        if self.set.is_some() {
-            "gpu kernel (timestamps)"
-        } else {
-            "gpu kernel (submit+wait wall)"
-        }
-    }
-
-    fn seconds(
-        &self,
-        record: &dyn Fn(&mut wgpu::CommandEncoder, Option<wgpu::ComputePassTimestampWrites>),
-    ) -> f64 {
-        let dev = self.gpu.device();
-        let mut enc = dev.create_command_encoder(&Default::default());
-        let tw = self
-            .set
-            .as_ref()
-            .map(|qs| wgpu::ComputePassTimestampWrites {
-                query_set: qs,
-                beginning_of_pass_write_index: Some(0),
-                end_of_pass_write_index: Some(1),
-            });
-        record(&mut enc, tw);
-        if let (Some(qs), Some((r, rr))) = (&self.set, &self.resolve) {
-            enc.resolve_query_set(qs, 0..2, r, 0);
-            enc.copy_buffer_to_buffer(r, 0, rr, 0, 16);
-        }
-        let t = Instant::now();
-        self.gpu.queue().submit([enc.finish()]);
-        dev.poll(wgpu::PollType::wait_indefinitely()).unwrap();
-        let wall = t.elapsed().as_secs_f64();
-        match &self.resolve {
-            Some((_, rr)) => {
-                let w = self.gpu.read_buffer(rr).unwrap();
-                let t0 = w[0] as u64 | (w[1] as u64) << 32;
-                let t1 = w[2] as u64 | (w[3] as u64) << 32;
-                t1.saturating_sub(t0) as f64 * self.gpu.queue().get_timestamp_period() as f64 * 1e-9
-            }
-            None => wall,
-        }
-    }
-
-    /// Median (min, max) of 5 after a warm-up, like `median`.
-    fn median(
-        &self,
-        record: &dyn Fn(&mut wgpu::CommandEncoder, Option<wgpu::ComputePassTimestampWrites>),
-    ) -> (f64, f64, f64) {
-        self.seconds(record);
-        let mut t: Vec<f64> = (0..RUNS).map(|_| self.seconds(record)).collect();
-        t.sort_by(|a, b| a.partial_cmp(b).unwrap());
-        (t[RUNS / 2], t[0], t[RUNS - 1])
     }
 }
 
@@ -317,7 +231,7 @@ fn kernel_rows(
             let (max_err, rms_err) = errors(&got, |i| reference::sample_3d(vol, &lin, q3[i]));
             out.push(Row {
                 name: format!(
-                    "{}: 3D {} {vname}, repeat",
+                    "gpu kernel ({}): 3D {} {vname}, repeat",
                     clock.name(),
                     if filter == Filter::Linear {
                         "trilinear"
@@ -331,10 +245,7 @@ fn kernel_rows(
             });
         }
     }
-    let pts: Vec<Vec3> = q3
-        .iter()
-        .map(|q| (*q - 0.5 * Vec3::ONE) * 0.5 + 0.5 * Vec3::ONE)
-        .collect();
+    let pts = unit_points(q3);
     let padded: Vec<[f32; 4]> = pts.iter().map(|q| q.extend(0.0).to_array()).collect();
     let pb = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: None,
@@ -349,7 +260,7 @@ fn kernel_rows(
         let got = cpu.procedural(p, &pts[..ERR_QUERIES]).unwrap();
         let (max_err, rms_err) = errors(&got, |i| reference::procedural(p, pts[i]));
         out.push(Row {
-            name: format!("{}: {pname}, evaluated", clock.name()),
+            name: format!("gpu kernel ({}): {pname}, evaluated", clock.name()),
             time,
             max_err,
             rms_err,

@@ -2,7 +2,6 @@
 //! results (N, C).
 
 use crate::{Error, Format, Texture2d};
-use glam::Vec2;
 use npyz::WriterBuilder;
 use std::path::Path;
 
@@ -132,33 +131,6 @@ pub fn read_texture_3d(path: &Path) -> Result<crate::Texture3d, Error> {
     let (d, h, w) = (g.sides[0], g.sides[1], g.sides[2]);
     let (format, bytes) = grid_texels(g);
     crate::Texture3d::from_bytes(w, h, d, format, &bytes)
-}
-
-/// Reads (N, 2) float32 query points.
-pub fn read_queries_2d(path: &Path) -> Result<Vec<Vec2>, Error> {
-    let npy = open(path)?;
-    let shape = npy.shape().to_vec();
-    if shape.len() != 2 || shape[1] != 2 {
-        return Err(Error::Npy(format!(
-            "queries '{}' have shape {shape:?}: give an (N, 2) float32 array of (u, v)",
-            path.display()
-        )));
-    }
-    if !is_dtype(&npy, "f4") {
-        return Err(Error::Npy(format!(
-            "queries '{}' have dtype {}: give float32 (np.float32)",
-            path.display(),
-            dtype_name(&npy)
-        )));
-    }
-    if npy.order() != npyz::Order::C {
-        return Err(Error::Npy(format!(
-            "queries '{}' are in Fortran order: save them C-contiguous",
-            path.display()
-        )));
-    }
-    let v: Vec<f32> = npy.into_vec().map_err(|e| read_err(path, e))?;
-    Ok(v.chunks_exact(2).map(|p| Vec2::new(p[0], p[1])).collect())
 }
 
 /// Writes an (N, C) float32 array, atomically: to a temporary file beside `path`, then renamed,

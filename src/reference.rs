@@ -25,15 +25,7 @@ pub fn wrap(i: i64, n: i64, mode: Wrap) -> Option<i64> {
 }
 
 fn texel(tex: &Texture2d, x: i64, y: i64) -> DVec4 {
-    let i = y as usize * tex.width() as usize + x as usize;
-    match &tex.texels {
-        Texels::Rgba8(t) => {
-            let b = t[i].to_le_bytes();
-            DVec4::new(b[0] as f64, b[1] as f64, b[2] as f64, b[3] as f64) / 255.0
-        }
-        Texels::Rgba32F(t) => t[i].as_dvec4(),
-        Texels::R32F(t) => DVec4::new(t[i] as f64, 0.0, 0.0, 1.0),
-    }
+    texel_at(&tex.texels, y as usize * tex.width() as usize + x as usize)
 }
 
 /// The exact texel position of coordinate `u` on an axis of `n` texels (no wrapping):

@@ -329,6 +329,33 @@ pub(crate) unsafe fn chunk_avx2<
     );
 }
 
+/// Eight points' x, y and z lanes, subnormals flushed (`flush3` of each point).
+#[inline(always)]
+unsafe fn load_points8(q: &[glam::Vec3]) -> [__m256; 3] {
+    // No closure here: a closure would be compiled without the caller's AVX2 and call every
+    // intrinsic out of line.
+    let mut v = [[0.0f32; 8]; 3];
+    for (k, q) in q.iter().enumerate().take(8) {
+        v[0][k] = q.x;
+        v[1][k] = q.y;
+        v[2][k] = q.z;
+    }
+    [
+        flush_subnormal8(_mm256_loadu_ps(v[0].as_ptr())),
+        flush_subnormal8(_mm256_loadu_ps(v[1].as_ptr())),
+        flush_subnormal8(_mm256_loadu_ps(v[2].as_ptr())),
+    ]
+}
+
+/// `nonfinite3` of eight points, as a lane mask.
+#[inline(always)]
+unsafe fn nonfinite3_8(c: &[__m256; 3]) -> __m256i {
+    _mm256_or_si256(
+        nonfinite8(c[0]),
+        _mm256_or_si256(nonfinite8(c[1]), nonfinite8(c[2])),
+    )
+}
+
 /// Eight 3D queries' coordinate math, as `prepare3` in `volume.rs` does it one by one (flush,
 /// non-finite test, carving map, matrix, period reduction, fixed point, texel position, weight,
 /// wrap), into their `Prep`s. `q` and `out` hold eight each.
@@ -342,27 +369,8 @@ pub(crate) unsafe fn prepare3_8<const FILTER: u32>(
     q: &[glam::Vec3],
     out: &mut [super::volume::Prep],
 ) {
-    let lane = |a: usize| {
-        let mut v = [0.0f32; 8];
-        for (v, q) in v.iter_mut().zip(q) {
-            *v = q[a];
-        }
-        flush_subnormal8(_mm256_loadu_ps(v.as_ptr()))
-    };
-    let mut c = [lane(0), lane(1), lane(2)];
-    let mut bad = _mm256_or_si256(
-        nonfinite8(c[0]),
-        _mm256_or_si256(nonfinite8(c[1]), nonfinite8(c[2])),
-    );
-    let recheck = |c: &[__m256; 3], bad: __m256i| {
-        _mm256_or_si256(
-            bad,
-            _mm256_or_si256(
-                nonfinite8(c[0]),
-                _mm256_or_si256(nonfinite8(c[1]), nonfinite8(c[2])),
-            ),
-        )
-    };
+    let mut c = load_points8(q);
+    let mut bad = nonfinite3_8(&c);
     if p.carve {
         for (a, ca) in c.iter_mut().enumerate() {
             let t = _mm256_mul_ps(
@@ -376,7 +384,7 @@ pub(crate) unsafe fn prepare3_8<const FILTER: u32>(
             };
             *ca = flush_subnormal8(_mm256_blendv_ps(t, splat_f(0.5), flat));
         }
-        bad = recheck(&c, bad);
+        bad = _mm256_or_si256(bad, nonfinite3_8(&c));
     }
     if p.use_matrix {
         let m = &p.m;
@@ -396,7 +404,7 @@ pub(crate) unsafe fn prepare3_8<const FILTER: u32>(
             flush_subnormal8(row(1)),
             flush_subnormal8(row(2)),
         ];
-        bad = recheck(&c, bad);
+        bad = _mm256_or_si256(bad, nonfinite3_8(&c));
     }
     // Lanes with a non-finite coordinate compute on 0.0; their Prep says "border".
     let badf = _mm256_castsi256_ps(bad);
@@ -697,18 +705,8 @@ pub(crate) unsafe fn procedural8<const KIND: u32>(
     out: &mut [Vec4],
 ) {
     use super::procedural::{AXIS_DIRECTION, PROC_CHECKER, PROC_STRIPES};
-    let lane = |a: usize| {
-        let mut v = [0.0f32; 8];
-        for (v, q) in v.iter_mut().zip(q) {
-            *v = q[a];
-        }
-        flush_subnormal8(_mm256_loadu_ps(v.as_ptr()))
-    };
-    let c = [lane(0), lane(1), lane(2)];
-    let mut bad = _mm256_or_si256(
-        nonfinite8(c[0]),
-        _mm256_or_si256(nonfinite8(c[1]), nonfinite8(c[2])),
-    );
+    let c = load_points8(q);
+    let mut bad = nonfinite3_8(&c);
     let c = c.map(|v| _mm256_andnot_ps(_mm256_castsi256_ps(bad), v));
     let pick: __m256i; // bright lanes (stripes, checker)
     let mut v = [0.0f32; 8]; // noise values

@@ -1185,48 +1185,16 @@ impl Gpu {
             none_color: none.to_array(),
             ..Default::default()
         };
-        use wgpu::BufferUsages as U;
-        let uniforms = self
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("cube params"),
-                contents: bytemuck::bytes_of(&u),
-                usage: U::UNIFORM,
-            });
-        let chunk = self.oneshot_chunk();
-        let mut out = Vec::with_capacity(dirs.len());
-        for part in dirs.chunks(chunk) {
-            let input = self.upload_vec3s("cube dirs", part);
-            let size = part.len() as u64 * 16;
-            let res = self.result_buffer("cube results", size);
-            let words = self.dispatch_read(
-                &pipeline,
-                &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: uniforms.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::TextureView(&cube.view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: input.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 3,
-                        resource: res.as_entire_binding(),
-                    },
-                ],
-                part.len(),
-                &res,
-                size,
-            )?;
-            let f: &[f32] = bytemuck::cast_slice(&words);
-            out.extend(f.chunks_exact(4).map(glam::Vec4::from_slice));
-        }
-        Ok(out)
+        let words = self.bulk(
+            &pipeline,
+            bytemuck::bytes_of(&u),
+            Some(&cube.view),
+            bytemuck::cast_slice(&vec4s(dirs)),
+            16,
+            16,
+        )?;
+        let f: &[f32] = bytemuck::cast_slice(&words);
+        Ok(f.chunks_exact(4).map(glam::Vec4::from_slice).collect())
     }
 
     /// Elements of 16 bytes per one-shot dispatch: within the binding and workgroup limits.
@@ -1238,11 +1206,10 @@ impl Gpu {
 
     /// Directions or normals as a storage buffer of `vec4<f32>` (w = 0).
     fn upload_vec3s(&self, label: &str, v: &[glam::Vec3]) -> wgpu::Buffer {
-        let padded: Vec<[f32; 4]> = v.iter().map(|d| [d.x, d.y, d.z, 0.0]).collect();
         self.device
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some(label),
-                contents: bytemuck::cast_slice(&padded),
+                contents: bytemuck::cast_slice(&vec4s(v)),
                 usage: wgpu::BufferUsages::STORAGE,
             })
     }
@@ -1370,6 +1337,11 @@ impl Gpu {
         self.take_errors()?;
         Ok(v)
     }
+}
+
+/// Points as the kernels read them: `vec4<f32>` each, w = 0.
+pub(crate) fn vec4s(v: &[glam::Vec3]) -> Vec<[f32; 4]> {
+    v.iter().map(|d| [d.x, d.y, d.z, 0.0]).collect()
 }
 
 /// A byte range of a buffer, as a binding.

@@ -1,6 +1,6 @@
 //! The wgpu side of 1D and 3D lookups, carving and procedural textures: uploads, pipelines
 //! (one per kernel, format and set of override constants, cached by key) and the chunked
-//! one-shot dispatch they share.
+//! one-shot dispatch they share (`bulk`, which the cube lookup in `mod.rs` uses too).
 
 use super::{kernels, Gpu, GpuTexture2d};
 use crate::cpu::volume::Params3;
@@ -170,7 +170,7 @@ impl Gpu {
     /// buffer, records [`Gpu::record_bulk`] for each, and reads the results back as words. The
     /// three buffers are kept for the next call (grown when a call needs more), so a stream of
     /// calls does not allocate and clear device memory every time.
-    fn bulk(
+    pub(crate) fn bulk(
         &self,
         pipeline: &wgpu::ComputePipeline,
         uniforms: &[u8],
@@ -348,7 +348,7 @@ impl Gpu {
     ) -> Result<(), Error> {
         crate::backend::check_out4(qs.len(), out.len())?;
         let (pipeline, u) = self.prepare_3d(tex, s, carve)?;
-        let padded: Vec<[f32; 4]> = qs.iter().map(|q| q.extend(0.0).to_array()).collect();
+        let padded = super::vec4s(qs);
         let ch = tex.format.channels();
         let words = self.bulk(
             &pipeline,
@@ -467,7 +467,7 @@ impl Gpu {
     ) -> Result<(), Error> {
         crate::backend::check_out4(points.len(), out.len())?;
         let (pipeline, u) = self.prepare_procedural(proc)?;
-        let padded: Vec<[f32; 4]> = points.iter().map(|q| q.extend(0.0).to_array()).collect();
+        let padded = super::vec4s(points);
         let words = self.bulk(
             &pipeline,
             bytemuck::bytes_of(&u),
