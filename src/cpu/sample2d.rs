@@ -42,6 +42,13 @@ impl Params {
 /// The format prelude's `load_texel`: one implementation per storage format.
 pub(crate) trait LoadTexel: Sync {
     fn load_texel(&self, x: i32, y: i32) -> Vec4;
+    /// The prelude's `to_out`, for the kernels whose results are RGBA on the host (1D, 3D):
+    /// one-channel formats keep red only, `(r, 0, 0, 1)`, so a border color (or a blend with
+    /// it) keeps only its red channel, as on the GPU.
+    #[inline(always)]
+    fn to_out(&self, v: Vec4) -> Vec4 {
+        v
+    }
     /// Where texel (x, y) is stored (for prefetching; never dereferenced through this).
     fn texel_addr(&self, x: i32, y: i32) -> *const u8;
     /// `load_texel` with SSE4.1 where that is faster; the same bits.
@@ -96,6 +103,10 @@ impl LoadTexel for R32F<'_> {
     #[inline(always)]
     fn load_texel(&self, x: i32, y: i32) -> Vec4 {
         Vec4::new(self.0[y as usize * self.1 + x as usize], 0.0, 0.0, 1.0)
+    }
+    #[inline(always)]
+    fn to_out(&self, v: Vec4) -> Vec4 {
+        Vec4::new(v.x, 0.0, 0.0, 1.0)
     }
     #[inline(always)]
     fn texel_addr(&self, x: i32, y: i32) -> *const u8 {

@@ -151,6 +151,10 @@ impl<T: LoadTexel> LoadTexel for Sse41<'_, T> {
     fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
         self.0.texel_addr(x, y)
     }
+    #[inline(always)]
+    fn to_out(&self, v: Vec4) -> Vec4 {
+        self.0.to_out(v)
+    }
 }
 
 /// Eight queries' coordinate math, as `sample::<FILTER, WRAP_U, WRAP_V>` does it one by one:

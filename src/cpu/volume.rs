@@ -13,14 +13,6 @@ use rayon::prelude::*;
 /// Queries per rayon task.
 const TASK: usize = 4096;
 
-/// One-channel results as `(r, 0, 0, 1)`: the kernel's `to_out` keeps red only, so a border
-/// color (or a blend with it) keeps only its red channel too.
-fn one_channel(v: &mut [Vec4]) {
-    for c in v {
-        *c = Vec4::new(c.x, 0.0, 0.0, 1.0);
-    }
-}
-
 /// Mirrors `Params` and the overrides of `sample1d.wgsl`.
 struct Params1 {
     size: i32,
@@ -77,7 +69,7 @@ fn chunk1<const FILTER: u32, const LANES: bool>(
                 )
             };
             for k in 0..8 {
-                out[done + k] = if bad & (1 << k) != 0 {
+                out[done + k] = t.to_out(if bad & (1 << k) != 0 {
                     p.border
                 } else if FILTER == FILTER_NEAREST {
                     texel_or_border1(p, t, i0[k])
@@ -87,13 +79,13 @@ fn chunk1<const FILTER: u32, const LANES: bool>(
                         texel_or_border1(p, t, i1[k]),
                         w[k],
                     )
-                };
+                });
             }
             done += 8;
         }
     }
     for (o, u) in out[done..].iter_mut().zip(&us[done..]) {
-        *o = sample1::<FILTER>(p, t, *u);
+        *o = t.to_out(sample1::<FILTER>(p, t, *u));
     }
 }
 
@@ -167,10 +159,7 @@ pub(crate) fn sample_1d(
     match &tex.0.texels {
         Texels::Rgba8(d) => run(&p, &Rgba8(d, w), us, out),
         Texels::Rgba32F(d) => run(&p, &Rgba32F(d, w), us, out),
-        Texels::R32F(d) => {
-            run(&p, &R32F(d, w), us, out);
-            one_channel(out)
-        }
+        Texels::R32F(d) => run(&p, &R32F(d, w), us, out),
     }
     Ok(())
 }
@@ -402,7 +391,7 @@ fn chunk3<const FILTER: u32, const LANES: bool>(
         let n = BATCH.min(q.len() - b * BATCH);
         let cur = &ring[b % 2];
         for (o, r) in out[b * BATCH..b * BATCH + n].iter_mut().zip(cur) {
-            *o = finish3::<FILTER>(p, t, r);
+            *o = t.to_out(finish3::<FILTER>(p, t, r));
         }
     }
 }
@@ -471,10 +460,7 @@ pub(crate) fn sample_3d(
     match &tex.texels {
         Texels::Rgba8(d) => run(&p, &Rgba8(d, w), qs, out),
         Texels::Rgba32F(d) => run(&p, &Rgba32F(d, w), qs, out),
-        Texels::R32F(d) => {
-            run(&p, &R32F(d, w), qs, out);
-            one_channel(out)
-        }
+        Texels::R32F(d) => run(&p, &R32F(d, w), qs, out),
     }
     Ok(())
 }
