@@ -19,7 +19,7 @@
 
 mod common;
 
-use common::{KernelClock, RUNS};
+use common::{cpu_copy_gbps, gpu_copy_gbps, nominal_gbps, KernelClock, RUNS};
 use glam::{DVec4, Vec2, Vec4};
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -554,6 +554,10 @@ struct Row {
     mqps: Stats,
     frac_stream: f64,
     frac_gather: f64,
+    /// Copy bandwidth of the row's device (and thread count), GB/s, and the card's data-sheet
+    /// figure where known (GPU rows only).
+    copy_gbps: f64,
+    nominal_gbps: Option<f64>,
     err: Errors,
 }
 
@@ -574,21 +578,34 @@ fn bytes_per_query(r: &Row) -> f64 {
     8.0 + 16.0 + texel * texels
 }
 
+/// The row's uncached bytes per second, GB/s.
+fn gbps(r: &Row) -> f64 {
+    r.mqps.median * bytes_per_query(r) / 1e3
+}
+
+/// "% of the measured copy bandwidth / % of the data sheet's" (the latter "-" where unknown).
+fn bandwidth_cell(r: &Row) -> String {
+    let sheet = r
+        .nominal_gbps
+        .map_or("-".to_string(), |b| format!("{:.1}%", 100.0 * gbps(r) / b));
+    format!("{:.1}% / {sheet}", 100.0 * gbps(r) / r.copy_gbps)
+}
+
 fn table(rows: &[Row], header: &str) -> String {
     let mut s = String::new();
     writeln!(s, "{header}\n").unwrap();
-    writeln!(s, "| workload | wrap | filter | storage | variant | clock | Mq/s median | min | max | GB/s (uncached bytes) | % stream bound | % gather bound | max err | RMS err | max err vs own f64 |").unwrap();
+    writeln!(s, "| workload | wrap | filter | storage | variant | clock | Mq/s median | min | max | GB/s (uncached bytes) | % copy bw / % data sheet | % stream bound | % gather bound | max err | RMS err | max err vs own f64 |").unwrap();
     writeln!(
         s,
-        "|---|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+        "|---|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
     )
     .unwrap();
     for r in rows {
         writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1}% | {:.0}% | {:.2e} | {:.2e} | {:.1e} |",
+            "| {} | {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {} | {:.1}% | {:.0}% | {:.2e} | {:.2e} | {:.1e} |",
             r.workload, r.wrap, r.filter, r.storage, r.variant, r.clock, r.mqps.median, r.mqps.min, r.mqps.max,
-            r.mqps.median * bytes_per_query(r) / 1e3,
+            gbps(r), bandwidth_cell(r),
             100.0 * r.frac_stream, 100.0 * r.frac_gather, r.err.max, r.err.rms, r.err.own_max
         )
         .unwrap();
@@ -613,10 +630,11 @@ fn json(rows: &[Row], meta: &[(&str, String)]) -> String {
         write!(
             s,
             "    {{\"workload\": \"{}\", \"wrap\": \"{}\", \"filter\": \"{}\", \"storage\": \"{}\", \"variant\": \"{}\", \"clock\": \"{}\", \
-             \"mqps_median\": {}, \"mqps_min\": {}, \"mqps_max\": {}, \"bytes_per_query\": {}, \"frac_stream_bound\": {}, \"frac_gather_bound\": {}, \
+             \"mqps_median\": {}, \"mqps_min\": {}, \"mqps_max\": {}, \"bytes_per_query\": {}, \"gbps\": {}, \"copy_gbps\": {}, \"frac_copy_bw\": {}, \"nominal_gbps\": {}, \"frac_nominal_bw\": {}, \"frac_stream_bound\": {}, \"frac_gather_bound\": {}, \
              \"max_err\": {}, \"rms_err\": {}, \"max_err_vs_own_reference\": {}}}",
             r.workload, r.wrap, r.filter, r.storage, r.variant, r.clock, num(r.mqps.median), num(r.mqps.min), num(r.mqps.max),
-            num(bytes_per_query(r)), num(r.frac_stream), num(r.frac_gather), num(r.err.max), num(r.err.rms), num(r.err.own_max)
+            num(bytes_per_query(r)), num(gbps(r)), num(r.copy_gbps), num(gbps(r) / r.copy_gbps),
+            num(r.nominal_gbps.unwrap_or(f64::NAN)), num(r.nominal_gbps.map_or(f64::NAN, |b| gbps(r) / b)), num(r.frac_stream), num(r.frac_gather), num(r.err.max), num(r.err.rms), num(r.err.own_max)
         )
         .unwrap();
         s.push_str(if i + 1 < rows.len() { ",\n" } else { "\n" });
@@ -756,6 +774,15 @@ fn main() {
     let gtex = gpu
         .as_ref()
         .map(|g| (g.upload_2d(&tex32).unwrap(), g.upload_2d(&tex8).unwrap()));
+    // Memory bandwidth of each device as a plain copy reaches it, measured once in this run, and
+    // the card's data-sheet figure where the adapter is known.
+    let cpu1_bw = cpu1.install(cpu_copy_gbps);
+    let cpun_bw = cpun.install(cpu_copy_gbps);
+    let nominal = gpu.as_ref().and_then(|g| nominal_gbps(&g.adapter().name));
+    let gpu_bw = (
+        gpu.as_ref().map_or(f64::NAN, gpu_copy_gbps),
+        nominal.as_ref().map(|n| n.0),
+    );
     let mut rows = Vec::new();
     let mut out = vec![0.0f32; n * 4];
     for (workload, q) in [
@@ -772,6 +799,7 @@ fn main() {
                     let mut push = |variant: String,
                                     clock: &'static str,
                                     m: &Measured,
+                                    bw: (f64, Option<f64>),
                                     got: &[f32],
                                     own: &[DVec4]| {
                         let r = Row {
@@ -788,6 +816,8 @@ fn main() {
                             },
                             frac_stream: m.frac_stream,
                             frac_gather: m.frac_gather,
+                            copy_gbps: bw.0,
+                            nominal_gbps: bw.1,
                             err: errors(got, &ideal, own),
                         };
                         eprintln!(
@@ -832,6 +862,7 @@ fn main() {
                                 ),
                                 "host wall",
                                 &m,
+                                (if threads == 1 { cpu1_bw } else { cpun_bw }, None),
                                 &out,
                                 &own,
                             );
@@ -841,7 +872,14 @@ fn main() {
                             let (stream, gather) = b.bounds(gt, wrap);
                             let m = measure(|| b.ours(gt, &s), &stream, &gather);
                             let got = b.read_results(4);
-                            push(format!("gpu kernel{tag}"), b.clock(), &m, &got, &own);
+                            push(
+                                format!("gpu kernel{tag}"),
+                                b.clock(),
+                                &m,
+                                gpu_bw,
+                                &got,
+                                &own,
+                            );
                             if bits == 24 {
                                 let g = gpu.as_ref().unwrap();
                                 let m = measure(
@@ -849,11 +887,18 @@ fn main() {
                                     &stream,
                                     &gather,
                                 );
-                                push("gpu end-to-end".into(), "host wall", &m, &out, &own);
+                                push("gpu end-to-end".into(), "host wall", &m, gpu_bw, &out, &own);
                                 if let Some(hw) = b.hardware(tex, &s) {
                                     let m = measure(&hw, &stream, &gather);
                                     let got = b.read_results(4);
-                                    push("gpu hardware sampler".into(), b.clock(), &m, &got, &own);
+                                    push(
+                                        "gpu hardware sampler".into(),
+                                        b.clock(),
+                                        &m,
+                                        gpu_bw,
+                                        &got,
+                                        &own,
+                                    );
                                 }
                             }
                         }
@@ -882,9 +927,14 @@ fn main() {
     let header = format!(
         "texsample 2D lookup benchmark, {date}: N = {n} queries per row, {SIDE}x{SIDE} texture, {RUNS} runs after a warm-up.\n\
          CPU: {cpu_name}, {} threads. GPU adapter: {adapter}.\n\
+         Memory bandwidth as a plain copy reaches it in this run (bytes read + written): CPU {cpu1_bw:.1} GB/s on 1 thread, {cpun_bw:.1} GB/s on all; \
+         GPU {:.1} GB/s; the card's data sheet: {}. \"GB/s (uncached bytes)\" counts each query's 8-byte query, 16-byte result and texel footprint once, as if nothing came from a cache, \
+         so it can pass 100% of the copy bandwidth where the texture stays in cache (16 MiB here; an H100's L2 holds 50 MB).\n\
          Errors are against the f64 bilinear reconstruction of the float texture (same wrap), so nearest and 8-bit rows \
          show what their shortcut costs; the last column is each row against the f64 reference of its own filter, weights and storage.",
-        cpun.threads()
+        cpun.threads(),
+        gpu_bw.0,
+        nominal.as_ref().map_or("not known for this adapter".to_string(), |(b, what)| format!("{b:.0} GB/s ({what})")),
     );
     let md = table(&rows, &header);
     println!("{md}");
@@ -901,6 +951,15 @@ fn main() {
         ("cpu", cpu_name),
         ("threads", cpun.threads().to_string()),
         ("adapter", adapter),
+        ("cpu_copy_gbps_1_thread", format!("{cpu1_bw}")),
+        ("cpu_copy_gbps_all_threads", format!("{cpun_bw}")),
+        ("gpu_copy_gbps", format!("{}", gpu_bw.0)),
+        (
+            "gpu_nominal_gbps",
+            nominal
+                .as_ref()
+                .map_or("unknown".into(), |(b, w)| format!("{b} ({w})")),
+        ),
     ];
     std::fs::write(dir.join("sample2d.json"), json(&rows, &meta)).unwrap();
     for workload in ["coherent", "random"] {

@@ -13,7 +13,7 @@ use glam::{Vec3, Vec4};
 use std::time::Instant;
 mod common;
 
-use common::{KernelClock, RUNS};
+use common::{gpu_copy_gbps, nominal_gbps, KernelClock, RUNS};
 use texsample::{
     reference, Along, Backend, Bounds, Cpu, Filter, Format, Gpu, Procedural, Sampler, Sampler3d,
     Texture1d, Texture3d, Wrap,
@@ -39,6 +39,8 @@ struct Row {
     time: (f64, f64, f64),
     max_err: f64,
     rms_err: f64,
+    /// Bytes one query moves if nothing comes from a cache (GPU kernel rows; 0 = not counted).
+    bytes: f64,
 }
 
 /// Max and RMS of |got - want| over all channels.
@@ -129,6 +131,7 @@ fn rows<B: Backend>(
             time,
             max_err,
             rms_err,
+            bytes: 0.0,
         });
     }
     // 3D nearest and trilinear, clamp and repeat.
@@ -154,6 +157,7 @@ fn rows<B: Backend>(
                     time,
                     max_err,
                     rms_err,
+                    bytes: 0.0,
                 });
             }
         }
@@ -169,6 +173,7 @@ fn rows<B: Backend>(
             time,
             max_err,
             rms_err,
+            bytes: 0.0,
         });
         for (bake, which, bname) in bakes {
             if procs[*which].1 != *pname {
@@ -185,14 +190,23 @@ fn rows<B: Backend>(
                     time,
                     max_err,
                     rms_err,
+                    bytes: 0.0,
                 });
             }
         }
     }
 }
 
+fn texel_bytes(f: Format) -> f64 {
+    match f {
+        Format::Rgba32Float => 16.0,
+        _ => 4.0,
+    }
+}
+
 /// GPU kernel rows: the 3D lookups and the procedurals on GPU-resident buffers, with the
-/// bytes each query moves (16 in, 16 or 4 out, texels not counted) for a bandwidth figure.
+/// bytes each query moves if nothing came from a cache (16 in, 16 out, the texel footprint), for
+/// the bandwidth columns.
 fn kernel_rows(
     gpu: &Gpu,
     vols: &[(Texture3d, String)],
@@ -242,6 +256,9 @@ fn kernel_rows(
                 time,
                 max_err,
                 rms_err,
+                // 16-byte query and result, and the 2x2x2 or 1 texels.
+                bytes: 32.0
+                    + texel_bytes(vol.format()) * if filter == Filter::Linear { 8.0 } else { 1.0 },
             });
         }
     }
@@ -264,6 +281,7 @@ fn kernel_rows(
             time,
             max_err,
             rms_err,
+            bytes: 32.0,
         });
     }
 }
@@ -457,10 +475,12 @@ fn main() {
         }
     }
     let mut adapter = "none".to_string();
+    let mut gpu_bw = (f64::NAN, None);
     let cpu_only =
         std::env::var("TEXSAMPLE_BENCH_CPU_ONLY").is_ok_and(|v| !v.is_empty() && v != "0");
     if let Some(gpu) = (!cpu_only).then(Gpu::new).and_then(Result::ok) {
         adapter = gpu.adapter().to_string();
+        gpu_bw = (gpu_copy_gbps(&gpu), nominal_gbps(&gpu.adapter().name));
         kernel_rows(&gpu, &vols, &q3, &procs, &mut out);
         rows(
             &gpu,
@@ -479,14 +499,35 @@ fn main() {
          3D: 128^3 volumes of a smooth field plus detail, queries uniform in [-0.5, 1.5]^3; procedural and bakes: points uniform in [0, 1]^3 (the bakes span it, clamp). \
          GPU adapter: {adapter}. Host wall time, median of {RUNS} after a warm-up (min - max). \
          Errors on the first {ERR_QUERIES} queries, all channels, against f64: lookups against the linear (trilinear) reconstruction of the same texels \
-         (so nearest rows show what nearest gives up), procedural rows and bakes against the f64 procedural.\n\n\
-         | what | Mq/s | min - max | max error | RMS error |\n|---|---:|---:|---:|---:|\n"
+         (so nearest rows show what nearest gives up), procedural rows and bakes against the f64 procedural.\n\
+         GPU kernel rows: GB/s of the bytes each query moves if nothing came from a cache (16-byte query and result, \
+         the texel footprint), and that as a fraction of the GPU's memory bandwidth as a plain copy kernel reaches it in this run \
+         ({:.1} GB/s read + written) and of the card's data sheet ({}); above 100% means caches served part of it (a 128^3 rgba32float volume is 32 MiB).\n\n\
+         | what | Mq/s | min - max | max error | RMS error | GB/s (uncached) | % copy bw / % data sheet |\n|---|---:|---:|---:|---:|---:|---:|\n",
+        gpu_bw.0,
+        gpu_bw.1.as_ref().map_or("not known for this adapter".to_string(), |(b, w): &(f64, String)| format!("{b:.0} GB/s, {w}"))
     );
     let mut json = String::from("[\n");
     for (i, r) in out.iter().enumerate() {
         let (med, lo, hi) = r.time;
+        let gbps = n as f64 / med * r.bytes / 1e9;
+        let (bw, sheet) = if r.bytes > 0.0 {
+            (
+                format!("{gbps:.1}"),
+                format!(
+                    "{:.1}% / {}",
+                    100.0 * gbps / gpu_bw.0,
+                    gpu_bw.1.as_ref().map_or("-".to_string(), |(b, _)| format!(
+                        "{:.1}%",
+                        100.0 * gbps / b
+                    ))
+                ),
+            )
+        } else {
+            ("-".into(), "-".into())
+        };
         md.push_str(&format!(
-            "| {} | {:.1} | {:.1} - {:.1} | {:.1e} | {:.1e} |\n",
+            "| {} | {:.1} | {:.1} - {:.1} | {:.1e} | {:.1e} | {bw} | {sheet} |\n",
             r.name,
             n as f64 / med / 1e6,
             n as f64 / hi / 1e6,
@@ -495,13 +536,15 @@ fn main() {
             r.rms_err
         ));
         json.push_str(&format!(
-            "  {{\"what\": {:?}, \"mqps\": {:.3}, \"mqps_min\": {:.3}, \"mqps_max\": {:.3}, \"max_err\": {:e}, \"rms_err\": {:e}}}{}\n",
+            "  {{\"what\": {:?}, \"mqps\": {:.3}, \"mqps_min\": {:.3}, \"mqps_max\": {:.3}, \"max_err\": {:e}, \"rms_err\": {:e}, \"bytes_per_query\": {}, \"gpu_copy_gbps\": {}}}{}\n",
             r.name,
             n as f64 / med / 1e6,
             n as f64 / hi / 1e6,
             n as f64 / lo / 1e6,
             r.max_err,
             r.rms_err,
+            r.bytes,
+            if gpu_bw.0.is_finite() { format!("{}", gpu_bw.0) } else { "null".into() },
             if i + 1 < out.len() { "," } else { "" }
         ));
     }

@@ -100,3 +100,126 @@ impl<'a> KernelClock<'a> {
         (t[RUNS / 2], t[0], t[RUNS - 1])
     }
 }
+
+/// Bytes copied each way by the memory-bandwidth passes (the GPU's at most its storage-binding
+/// limit, 128 MiB on most adapters): larger than every cache (an H100's L2 is 50 MB).
+pub const COPY_BYTES: u64 = 256 << 20;
+
+/// The device's memory bandwidth as a plain copy kernel reaches it, measured in this run: GB/s of
+/// bytes read plus bytes written (16-byte vectors, `COPY_BYTES` each way), median of `RUNS` after a
+/// warm-up, on the benchmark's clock. A kernel's uncached GB/s over this is its fraction of what the
+/// memory system delivers on this card.
+pub fn gpu_copy_gbps(gpu: &Gpu) -> f64 {
+    let dev = gpu.device();
+    let bytes = COPY_BYTES.min(dev.limits().max_storage_buffer_binding_size as u64) / 16 * 16;
+    let words = bytes / 16;
+    let mk = |usage| {
+        dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("bandwidth"),
+            size: bytes,
+            usage,
+            mapped_at_creation: false,
+        })
+    };
+    use wgpu::BufferUsages as U;
+    let (src, dst) = (mk(U::STORAGE | U::COPY_DST), mk(U::STORAGE));
+    let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("copy"),
+        source: wgpu::ShaderSource::Wgsl(
+            "@group(0) @binding(0) var<storage, read> src: array<vec4<u32>>;\n\
+             @group(0) @binding(1) var<storage, read_write> dst: array<vec4<u32>>;\n\
+             @compute @workgroup_size(64)\n\
+             fn main(@builtin(global_invocation_id) g: vec3<u32>, @builtin(num_workgroups) n: vec3<u32>) {\n\
+                 let i = g.x + g.y * n.x * 64u;\n\
+                 if (i < arrayLength(&src)) { dst[i] = src[i]; }\n\
+             }"
+            .into(),
+        ),
+    });
+    let p = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("copy"),
+        layout: None,
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    let bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout: &p.get_bind_group_layout(0),
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: src.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: dst.as_entire_binding(),
+            },
+        ],
+    });
+    let groups = words.div_ceil(64);
+    let max = dev.limits().max_compute_workgroups_per_dimension as u64;
+    let (x, y) = if groups <= max {
+        (groups, 1)
+    } else {
+        (max, groups.div_ceil(max))
+    };
+    let clock = KernelClock::new(gpu);
+    let (secs, _, _) = clock.median(&|enc, tw| {
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: None,
+            timestamp_writes: tw,
+        });
+        pass.set_pipeline(&p);
+        pass.set_bind_group(0, &bg, &[]);
+        pass.dispatch_workgroups(x as u32, y as u32, 1);
+    });
+    2.0 * bytes as f64 / secs / 1e9
+}
+
+/// The host's memory bandwidth as a plain parallel copy reaches it (bytes read plus bytes
+/// written, `COPY_BYTES` each way), median of `RUNS` after a warm-up, on the calling rayon pool.
+pub fn cpu_copy_gbps() -> f64 {
+    use rayon::prelude::*;
+    let n = (COPY_BYTES / 16) as usize;
+    let src = vec![[1u32; 4]; n];
+    let mut dst = vec![[0u32; 4]; n];
+    let mut run = || {
+        let t = Instant::now();
+        dst.par_chunks_mut(1 << 16)
+            .zip(src.par_chunks(1 << 16))
+            .for_each(|(d, s)| d.copy_from_slice(s));
+        t.elapsed().as_secs_f64()
+    };
+    run();
+    let mut t: Vec<f64> = (0..RUNS).map(|_| run()).collect();
+    t.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    std::hint::black_box(&dst);
+    2.0 * COPY_BYTES as f64 / t[RUNS / 2] / 1e9
+}
+
+/// The card's memory bandwidth from its data sheet, by adapter name, in GB/s (10^9 bytes/s), or
+/// the value of `TEXSAMPLE_BENCH_MEM_GBPS` when set. None for cards not listed (software
+/// adapters included: their memory is the host's).
+pub fn nominal_gbps(adapter: &str) -> Option<(f64, String)> {
+    if let Some(v) = std::env::var("TEXSAMPLE_BENCH_MEM_GBPS")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+    {
+        return Some((v, "TEXSAMPLE_BENCH_MEM_GBPS".into()));
+    }
+    // (name contains all of these, GB/s, source): NVIDIA data sheets.
+    const CARDS: &[(&[&str], f64, &str)] = &[
+        (&["H100", "PCIe"], 2039.0, "H100 PCIe 80GB HBM2e"),
+        (&["H100", "NVL"], 3938.0, "H100 NVL 94GB HBM3"),
+        (&["H100", "HBM3"], 3352.0, "H100 SXM5 80GB HBM3"),
+        (&["H200"], 4800.0, "H200 141GB HBM3e"),
+        (&["A100", "80GB"], 2039.0, "A100 80GB HBM2e"),
+        (&["A100"], 1555.0, "A100 40GB HBM2"),
+    ];
+    CARDS
+        .iter()
+        .find(|(keys, _, _)| keys.iter().all(|k| adapter.contains(k)))
+        .map(|(_, gbps, what)| (*gbps, format!("data sheet, {what}")))
+}
