@@ -111,7 +111,7 @@ pub const COPY_BYTES: u64 = 256 << 20;
 /// memory system delivers on this card.
 pub fn gpu_copy_gbps(gpu: &Gpu) -> f64 {
     let dev = gpu.device();
-    let bytes = COPY_BYTES.min(dev.limits().max_storage_buffer_binding_size as u64) / 16 * 16;
+    let bytes = COPY_BYTES.min(dev.limits().max_storage_buffer_binding_size) / 16 * 16;
     let words = bytes / 16;
     let mk = |usage| {
         dev.create_buffer(&wgpu::BufferDescriptor {
