@@ -98,7 +98,9 @@ fn main() {
         &mut out,
     );
     let mut adapter = "none".to_string();
-    if let Ok(gpu) = Gpu::new() {
+    let cpu_only =
+        std::env::var("TEXSAMPLE_BENCH_CPU_ONLY").is_ok_and(|v| !v.is_empty() && v != "0");
+    if let Some(gpu) = (!cpu_only).then(Gpu::new).and_then(Result::ok) {
         adapter = gpu.adapter().to_string();
         rows(
             &gpu,

@@ -172,7 +172,19 @@ pub trait Backend {
     /// face, clamped to its edges, or with `seamless` (linear only) taking the texels beyond a
     /// face edge from the neighbouring face and, at a corner, the average of the three texels
     /// that exist (the Vulkan rule); `none` for directions that select no face (zero, NaN, Inf).
-    /// Four channels out (one-channel faces give `(r, 0, 0, 1)`).
+    /// Four channels out (one-channel faces give `(r, 0, 0, 1)`), one per direction into `out`
+    /// (else [`Error::OutputLength`]).
+    fn sample_cube_into(
+        &self,
+        cube: &Self::TextureCube,
+        filter: crate::Filter,
+        seamless: bool,
+        none: Vec4,
+        dirs: &[glam::Vec3],
+        out: &mut [Vec4],
+    ) -> Result<(), Error>;
+
+    /// [`Backend::sample_cube_into`] into a new vector.
     fn sample_cube(
         &self,
         cube: &Self::TextureCube,
@@ -180,7 +192,11 @@ pub trait Backend {
         seamless: bool,
         none: Vec4,
         dirs: &[glam::Vec3],
-    ) -> Result<Vec<Vec4>, Error>;
+    ) -> Result<Vec<Vec4>, Error> {
+        let mut out = vec![Vec4::ZERO; dirs.len()];
+        self.sample_cube_into(cube, filter, seamless, none, dirs, &mut out)?;
+        Ok(out)
+    }
 
     /// A one-line description: backend, adapter, threads.
     fn describe(&self) -> String;
@@ -334,15 +350,16 @@ impl Backend for crate::Gpu {
         crate::Gpu::upload_cube(self, cube)
     }
 
-    fn sample_cube(
+    fn sample_cube_into(
         &self,
         cube: &Self::TextureCube,
         filter: crate::Filter,
         seamless: bool,
         none: Vec4,
         dirs: &[glam::Vec3],
-    ) -> Result<Vec<Vec4>, Error> {
-        crate::Gpu::sample_cube(self, cube, filter, seamless, none, dirs)
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        crate::Gpu::sample_cube_into(self, cube, filter, seamless, none, dirs, out)
     }
 
     fn describe(&self) -> String {

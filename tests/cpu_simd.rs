@@ -256,3 +256,69 @@ fn avx2_lanes_of_the_procedurals_equal_the_scalar_path_bit_for_bit() {
         q.len()
     );
 }
+
+#[test]
+fn avx2_lanes_of_the_cube_lookup_equal_the_scalar_path_bit_for_bit() {
+    use texsample::TextureCube;
+    // Corners, edges, axes and their ulp neighbours, random lengths 1e-30..1e30, then the
+    // special values on every component (zero, subnormal, NaN, Inf): 120,003 directions.
+    let mut d = common::cube_directions(100_003);
+    let specials = [
+        0.0,
+        -0.0,
+        1e-40,
+        -1e-40,
+        f32::NAN,
+        f32::INFINITY,
+        -3e38,
+        1.0,
+        -1.0,
+    ];
+    let mut rng = fastrand::Rng::with_seed(31);
+    for _ in 0..20_000 {
+        let mut v = d[rng.usize(..d.len())];
+        v[rng.usize(..3)] = specials[rng.usize(..specials.len())];
+        d.push(v);
+    }
+    let (lanes, scalar) = (Cpu::new(), Cpu::new().without_simd());
+    let none = Vec4::new(f32::NAN, -1.0, 2.0, 0.5);
+    let mut cases = 0;
+    for format in Format::ALL {
+        for n in [1, 2, 5, 16] {
+            let cube = TextureCube::from_faces(std::array::from_fn(|i| {
+                random_texture(format, n, n, 40 + i as u64)
+            }))
+            .unwrap();
+            for (filter, seamless) in [
+                (Filter::Nearest, false),
+                (Filter::Linear, false),
+                (Filter::Linear, true),
+            ] {
+                let a = lanes
+                    .sample_cube(&cube, filter, seamless, none, &d)
+                    .unwrap();
+                let b = scalar
+                    .sample_cube(&cube, filter, seamless, none, &d)
+                    .unwrap();
+                let differ = a
+                    .iter()
+                    .zip(&b)
+                    .filter(|(x, y)| {
+                        x.to_array().map(f32::to_bits) != y.to_array().map(f32::to_bits)
+                    })
+                    .count();
+                assert_eq!(
+                    differ, 0,
+                    "{format:?} {n}x{n} {filter:?} seamless {seamless}"
+                );
+                let distinct = a.iter().filter(|c| **c != a[0]).count();
+                assert!(n == 1 || distinct > d.len() / 2, "vacuous comparison");
+                cases += 1;
+            }
+        }
+    }
+    println!(
+        "cube: {cases} cases x {} directions: AVX2 lanes and scalar path bit-identical",
+        d.len()
+    );
+}

@@ -6,46 +6,6 @@ mod common;
 use glam::Vec3;
 use texsample::{reference, Backend, Cpu, CubeFace};
 
-/// Directions that land on every face, edge and corner, and next to them.
-fn directions() -> Vec<Vec3> {
-    let mut v = Vec::new();
-    let signs = [-1.0f32, 1.0];
-    for &x in &signs {
-        for &y in &signs {
-            for &z in &signs {
-                v.push(Vec3::new(x, y, z)); // 8 corners
-                v.push(Vec3::new(x, y, 0.0)); // 12 edges (each twice over the loop)
-                v.push(Vec3::new(x, 0.0, z));
-                v.push(Vec3::new(0.0, y, z));
-            }
-        }
-        v.extend([Vec3::X * x, Vec3::Y * x, Vec3::Z * x]); // axes
-    }
-    let mut rng = fastrand::Rng::with_seed(5);
-    let base = v.clone();
-    // Near-ties: each of those nudged by a few ulps on one component.
-    for d in &base {
-        for k in 0..3 {
-            for ulps in [-2i32, -1, 1, 2] {
-                let mut e = *d;
-                let c = &mut e[k];
-                *c = f32::from_bits((c.to_bits() as i32 + ulps) as u32);
-                v.push(e);
-            }
-        }
-    }
-    while v.len() < 1 << 20 {
-        let d = Vec3::new(
-            rng.f32() * 2.0 - 1.0,
-            rng.f32() * 2.0 - 1.0,
-            rng.f32() * 2.0 - 1.0,
-        );
-        let scale = [1.0f32, 1e-30, 1e30, 3.0][rng.usize(..4)];
-        v.push(d * scale);
-    }
-    v
-}
-
 /// GPU vs CPU: the face is chosen by comparisons, identical everywhere; s and t divide, which
 /// Vulkan allows a device to do to 2.5 ulp instead of 0.5: |s_gpu - s_cpu| <= 2.5 ulp of 1 on
 /// sc/|ma|, halved by the final * 0.5, plus the rounding of + 1: tolerance 4 * 2^-24 = 2.4e-7.
@@ -53,7 +13,7 @@ const ST_TOL: f32 = 4.0 * f32::EPSILON / 2.0;
 
 #[test]
 fn gpu_matches_cpu_and_f64() {
-    let dirs = directions();
+    let dirs = common::cube_directions(1 << 20);
     let cpu = Cpu::new().cube_coords(&dirs).unwrap();
     // CPU vs f64: the same faces; s, t within one rounding of the quotient and one of the sum.
     let mut worst_ref = 0.0f64;
@@ -154,7 +114,7 @@ fn faces(format: texsample::Format, n: u32, seed: u64) -> texsample::TextureCube
 #[test]
 fn cube_lookup_gpu_matches_cpu() {
     let Some(gpu) = common::gpu() else { return };
-    let dirs = directions();
+    let dirs = common::cube_directions(1 << 20);
     for format in texsample::Format::ALL {
         let cube = faces(format, 32, 7);
         let g = gpu.upload_cube(&cube).unwrap();
@@ -334,3 +294,70 @@ on_both_backends!(
     seamless_known,
     mirrors
 );
+
+/// Cube lookups, CPU vs the f64 reference (`reference::sample_cube`), every format, face sizes
+/// 1, 5 and 32, nearest, bilinear and seamless, over corner/edge/axis directions, their ulp
+/// neighbours and random ones (1e-30..1e30 long) plus NaN/Inf/zero. The CPU's s, t are within
+/// ST_REF = 1.2e-7 of f64 (one rounding of the quotient, one of the sum; 4.5e-8 measured above)
+/// and fixed point floors them to 2^-29, so a texel position is off by at most
+/// n (1.2e-7 + 2^-29) texel; a bilinear result moves by at most that per weight times the
+/// largest texel step (texels in [0, 1]), plus the f32 blend's rounding (1e-6 allowed):
+/// bound 2 n (1.2e-7 + 2^-29) + 1e-6. Nearest picks may differ only where the f64 position lies
+/// within n (1.2e-7 + 2^-29) of a texel boundary; each differing pick is checked to be one.
+#[test]
+fn cube_lookup_cpu_matches_f64() {
+    use texsample::{Filter, Format};
+    let mut dirs = common::cube_directions(200_000);
+    dirs.extend([
+        Vec3::ZERO,
+        Vec3::new(f32::NAN, 1.0, 0.0),
+        Vec3::new(0.0, f32::INFINITY, 1.0),
+        Vec3::new(1e-40, -1e-40, 0.0),
+    ]);
+    let none = glam::Vec4::new(0.25, 0.5, 0.75, 1.0);
+    let cpu = Cpu::new();
+    for format in Format::ALL {
+        for n in [1u32, 5, 32] {
+            let cube = faces(format, n, 11);
+            let pos_tol = n as f64 * (1.2e-7 + 2f64.powi(-29));
+            for (filter, seamless) in [
+                (Filter::Nearest, false),
+                (Filter::Linear, false),
+                (Filter::Linear, true),
+            ] {
+                let got = cpu
+                    .sample_cube(&cube, filter, seamless, none, &dirs)
+                    .unwrap();
+                let (mut worst, mut differing) = (0.0f64, 0usize);
+                for (g, d) in got.iter().zip(&dirs) {
+                    let want = reference::sample_cube(&cube, filter, seamless, none, *d);
+                    let e = (g.as_dvec4() - want).abs().max_element();
+                    // (rgba8 texels unpack to k * f32(1/255), within 3e-8 of k/255: not a pick.)
+                    if filter == Filter::Nearest && e > 1e-7 {
+                        // Allowed only next to a texel boundary.
+                        let (_, s, t) = reference::cube_face(*d);
+                        let near = |c: f64| {
+                            let p = c * n as f64;
+                            (p - p.round()).abs() <= pos_tol
+                        };
+                        assert!(
+                            near(s) || near(t),
+                            "{format:?} {n} nearest: {d:?} picks another texel away from a boundary"
+                        );
+                        differing += 1;
+                    } else {
+                        worst = worst.max(e);
+                    }
+                }
+                let bound = 2.0 * pos_tol + 1e-6;
+                println!(
+                    "cube {} {n}x{n} {filter:?} seamless {seamless}: max |cpu - f64| {worst:.2e} (bound {bound:.1e}), nearest picks differing {differing} of {}",
+                    format.name(),
+                    dirs.len()
+                );
+                assert!(worst <= bound, "{format:?} {n} {filter:?} {seamless}");
+                assert!(differing <= dirs.len() / 1000);
+            }
+        }
+    }
+}

@@ -146,15 +146,19 @@ impl crate::Backend for Cpu {
         Ok(cube.clone())
     }
 
-    fn sample_cube(
+    fn sample_cube_into(
         &self,
         cube: &crate::TextureCube,
         filter: crate::Filter,
         seamless: bool,
         none: glam::Vec4,
         dirs: &[glam::Vec3],
-    ) -> Result<Vec<glam::Vec4>, Error> {
-        Ok(self.install(|| cube::cube_sample_all(cube, filter, seamless, none, dirs)))
+        out: &mut [glam::Vec4],
+    ) -> Result<(), Error> {
+        crate::backend::check_out4(dirs.len(), out.len())?;
+        let simd = self.simd;
+        self.install(|| cube::cube_sample_into(cube, filter, seamless, none, dirs, out, simd));
+        Ok(())
     }
 
     fn describe(&self) -> String {

@@ -1157,11 +1157,28 @@ impl Gpu {
         none: glam::Vec4,
         dirs: &[glam::Vec3],
     ) -> Result<Vec<glam::Vec4>, Error> {
+        let mut out = vec![glam::Vec4::ZERO; dirs.len()];
+        self.sample_cube_into(cube, filter, seamless, none, dirs, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Gpu::sample_cube`] into `out`, one `Vec4` per direction (else
+    /// [`Error::OutputLength`]).
+    pub fn sample_cube_into(
+        &self,
+        cube: &GpuTextureCube,
+        filter: crate::Filter,
+        seamless: bool,
+        none: glam::Vec4,
+        dirs: &[glam::Vec3],
+        out: &mut [glam::Vec4],
+    ) -> Result<(), Error> {
+        crate::backend::check_out4(dirs.len(), out.len())?;
         if cube.context != self.context {
             return Err(Error::WrongDevice);
         }
         if dirs.is_empty() {
-            return Ok(Vec::new());
+            return Ok(());
         }
         let pipeline = {
             let key = (cube.format, filter, seamless);
@@ -1193,8 +1210,8 @@ impl Gpu {
             16,
             16,
         )?;
-        let f: &[f32] = bytemuck::cast_slice(&words);
-        Ok(f.chunks_exact(4).map(glam::Vec4::from_slice).collect())
+        volume::to_vec4s(&words, 4, out);
+        Ok(())
     }
 
     /// Elements of 16 bytes per one-shot dispatch: within the binding and workgroup limits.

@@ -53,7 +53,7 @@ impl GpuTexture3d {
 }
 
 /// Results of `channels` floats into RGBA (one channel: `(r, 0, 0, 1)`).
-fn to_vec4s(words: &[u32], channels: usize, out: &mut [Vec4]) {
+pub(super) fn to_vec4s(words: &[u32], channels: usize, out: &mut [Vec4]) {
     let f: &[f32] = bytemuck::cast_slice(words);
     if channels == 4 {
         for (o, c) in out.iter_mut().zip(f.chunks_exact(4)) {

@@ -1,7 +1,7 @@
 //! Helpers shared by the integration tests: the GPU context, seeded data, difference reports.
 #![allow(dead_code)]
 
-use glam::{Vec2, Vec4};
+use glam::{Vec2, Vec3, Vec4};
 use std::sync::OnceLock;
 use texsample::{Format, Gpu, GpuOptions, Texture2d};
 
@@ -195,4 +195,45 @@ pub fn sample_with<B: texsample::Backend>(
 ) -> Vec<Vec4> {
     let t = b.upload_2d(tex).expect("upload");
     b.sample_2d(&t, s, q).expect("sample")
+}
+
+/// `n` directions that land on every face, edge and corner, and next to them (each nudged by
+/// 1-2 ulps on one component), then random ones at lengths 1e-30 to 1e30.
+pub fn cube_directions(n: usize) -> Vec<Vec3> {
+    let mut v = Vec::new();
+    let signs = [-1.0f32, 1.0];
+    for &x in &signs {
+        for &y in &signs {
+            for &z in &signs {
+                v.push(Vec3::new(x, y, z)); // 8 corners
+                v.push(Vec3::new(x, y, 0.0)); // 12 edges (each twice over the loop)
+                v.push(Vec3::new(x, 0.0, z));
+                v.push(Vec3::new(0.0, y, z));
+            }
+        }
+        v.extend([Vec3::X * x, Vec3::Y * x, Vec3::Z * x]); // axes
+    }
+    let mut rng = fastrand::Rng::with_seed(5);
+    let base = v.clone();
+    // Near-ties: each of those nudged by a few ulps on one component.
+    for d in &base {
+        for k in 0..3 {
+            for ulps in [-2i32, -1, 1, 2] {
+                let mut e = *d;
+                let c = &mut e[k];
+                *c = f32::from_bits((c.to_bits() as i32 + ulps) as u32);
+                v.push(e);
+            }
+        }
+    }
+    while v.len() < n {
+        let d = Vec3::new(
+            rng.f32() * 2.0 - 1.0,
+            rng.f32() * 2.0 - 1.0,
+            rng.f32() * 2.0 - 1.0,
+        );
+        let scale = [1.0f32, 1e-30, 1e30, 3.0][rng.usize(..4)];
+        v.push(d * scale);
+    }
+    v
 }
