@@ -361,3 +361,76 @@ fn cube_lookup_cpu_matches_f64() {
         }
     }
 }
+
+/// A cube lookup recorded on caller buffers (`Gpu::record_sample_cube`), two modes in one
+/// submission: equal to the CPU within the one-shot test's tolerance (1e-5, see
+/// `cube_lookup_gpu_matches_cpu`); a result buffer too small for the count is a typed error.
+#[test]
+fn gpu_resident_cube_lookup() {
+    use texsample::Filter;
+    use wgpu::util::DeviceExt;
+    let Some(g) = common::gpu() else { return };
+    let cube = faces(texsample::Format::Rgba8Unorm, 16, 3);
+    let t = g.upload_cube(&cube).unwrap();
+    let dirs = common::cube_directions(50_000);
+    let padded: Vec<[f32; 4]> = dirs.iter().map(|d| d.extend(0.0).to_array()).collect();
+    let dev = g.device();
+    use wgpu::BufferUsages as U;
+    let db = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: None,
+        contents: bytemuck::cast_slice(&padded),
+        usage: U::STORAGE,
+    });
+    let n = dirs.len() as u64;
+    let mk = |size, usage| {
+        dev.create_buffer(&wgpu::BufferDescriptor {
+            label: None,
+            size,
+            usage,
+            mapped_at_creation: false,
+        })
+    };
+    let none = glam::Vec4::splat(-1.0);
+    let modes = [(Filter::Nearest, false), (Filter::Linear, true)];
+    let results: Vec<_> = modes
+        .iter()
+        .map(|_| mk(n * 16, U::STORAGE | U::COPY_SRC))
+        .collect();
+    let reads: Vec<_> = modes
+        .iter()
+        .map(|_| mk(n * 16, U::MAP_READ | U::COPY_DST))
+        .collect();
+    let mut enc = dev.create_command_encoder(&Default::default());
+    for ((filter, seamless), r) in modes.iter().zip(&results) {
+        g.record_sample_cube(&mut enc, &t, *filter, *seamless, none, &db, r, n)
+            .unwrap();
+    }
+    for (r, read) in results.iter().zip(&reads) {
+        enc.copy_buffer_to_buffer(r, 0, read, 0, n * 16);
+    }
+    g.queue().submit([enc.finish()]);
+    for ((filter, seamless), read) in modes.iter().zip(&reads) {
+        let w = g.read_buffer(read).unwrap();
+        let got: Vec<glam::Vec4> = bytemuck::cast_slice::<u32, f32>(&w)
+            .chunks(4)
+            .map(glam::Vec4::from_slice)
+            .collect();
+        let want = Cpu::new()
+            .sample_cube(&cube, *filter, *seamless, none, &dirs)
+            .unwrap();
+        let worst = got
+            .iter()
+            .zip(&want)
+            .map(|(a, b)| (*a - *b).abs().max_element())
+            .fold(0.0f32, f32::max);
+        println!("recorded cube lookup {filter:?} seamless {seamless}: max |gpu - cpu| {worst:.2e} over {n} directions (tolerance 1e-5)");
+        assert!(worst <= 1e-5);
+        assert!(want.iter().any(|c| *c != want[0]), "vacuous comparison");
+    }
+    let small = mk(64, U::STORAGE);
+    let mut enc = dev.create_command_encoder(&Default::default());
+    let e = g
+        .record_sample_cube(&mut enc, &t, Filter::Linear, false, none, &db, &small, n)
+        .unwrap_err();
+    assert!(e.to_string().contains("bytes for 50000 queries"), "{e}");
+}

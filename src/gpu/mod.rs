@@ -1174,11 +1174,32 @@ impl Gpu {
         out: &mut [glam::Vec4],
     ) -> Result<(), Error> {
         crate::backend::check_out4(dirs.len(), out.len())?;
-        if cube.context != self.context {
-            return Err(Error::WrongDevice);
-        }
+        let (pipeline, u) = self.prepare_cube(cube, filter, seamless, none)?;
         if dirs.is_empty() {
             return Ok(());
+        }
+        let words = self.bulk(
+            &pipeline,
+            bytemuck::bytes_of(&u),
+            Some(&cube.view),
+            bytemuck::cast_slice(&vec4s(dirs)),
+            16,
+            16,
+        )?;
+        volume::to_vec4s(&words, 4, out);
+        Ok(())
+    }
+
+    /// The pipeline and uniforms of a cube lookup, checked.
+    fn prepare_cube(
+        &self,
+        cube: &GpuTextureCube,
+        filter: crate::Filter,
+        seamless: bool,
+        none: glam::Vec4,
+    ) -> Result<(wgpu::ComputePipeline, kernels::CubeUniforms), Error> {
+        if cube.context != self.context {
+            return Err(Error::WrongDevice);
         }
         let pipeline = {
             let key = (cube.format, filter, seamless);
@@ -1202,16 +1223,58 @@ impl Gpu {
             none_color: none.to_array(),
             ..Default::default()
         };
-        let words = self.bulk(
+        Ok((pipeline, u))
+    }
+
+    /// Records a cube lookup of `count` directions on caller-owned buffers: `dirs` holds
+    /// `vec4<f32>` per direction (x, y, z, ignored w) from byte 0, `results` receives a
+    /// `vec4<f32>` per direction; both need `STORAGE` usage. Nothing is submitted, so a kernel
+    /// that computes the directions (reflections at hit points, say) can run before it in the
+    /// same submission.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record_sample_cube(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        cube: &GpuTextureCube,
+        filter: crate::Filter,
+        seamless: bool,
+        none: glam::Vec4,
+        dirs: &wgpu::Buffer,
+        results: &wgpu::Buffer,
+        count: u64,
+    ) -> Result<(), Error> {
+        self.record_sample_cube_timed(
+            encoder, cube, filter, seamless, none, dirs, results, count, None,
+        )
+    }
+
+    /// [`Gpu::record_sample_cube`] with GPU timestamps around the pass (for the benchmark).
+    #[doc(hidden)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn record_sample_cube_timed(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        cube: &GpuTextureCube,
+        filter: crate::Filter,
+        seamless: bool,
+        none: glam::Vec4,
+        dirs: &wgpu::Buffer,
+        results: &wgpu::Buffer,
+        count: u64,
+        timestamps: Option<wgpu::ComputePassTimestampWrites<'_>>,
+    ) -> Result<(), Error> {
+        let (pipeline, u) = self.prepare_cube(cube, filter, seamless, none)?;
+        let ub = self.uniform_buffer(bytemuck::bytes_of(&u));
+        self.record_bulk(
+            encoder,
             &pipeline,
-            bytemuck::bytes_of(&u),
+            &ub,
             Some(&cube.view),
-            bytemuck::cast_slice(&vec4s(dirs)),
-            16,
-            16,
-        )?;
-        volume::to_vec4s(&words, 4, out);
-        Ok(())
+            (dirs, 16),
+            (results, 16),
+            count,
+            timestamps,
+        )
     }
 
     /// Elements of 16 bytes per one-shot dispatch: within the binding and workgroup limits.

@@ -96,7 +96,7 @@ impl Gpu {
     /// bindings 0 = `uniforms`, 1 = `view` (if any), 2 = a range of `input` (`in_stride` bytes
     /// an element), 3 = the same range of `output` (`out_stride` bytes), one dispatch per chunk.
     #[allow(clippy::too_many_arguments)]
-    fn record_bulk(
+    pub(super) fn record_bulk(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         pipeline: &wgpu::ComputePipeline,
@@ -234,7 +234,7 @@ impl Gpu {
         Ok(out)
     }
 
-    fn uniform_buffer(&self, contents: &[u8]) -> wgpu::Buffer {
+    pub(super) fn uniform_buffer(&self, contents: &[u8]) -> wgpu::Buffer {
         self.device
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("bulk params"),

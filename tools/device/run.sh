@@ -24,7 +24,7 @@ mkdir -p bench-results
 timeout 300 ./device-bin/bench-sample2d --bench > "$OUT/bench.md" 2> "$OUT/bench.log"
 echo "bench rc=$?"
 timeout 60 ./device-bin/bench-barycentric --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
-timeout 60 ./device-bin/bench-envmap --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
+timeout 150 ./device-bin/bench-envmap --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
 timeout 120 ./device-bin/bench-volume --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
 cp bench-results/sample2d.json "$OUT/" 2>/dev/null
 cp bench-results/sample2d-*.svg "$OUT/" 2>/dev/null
