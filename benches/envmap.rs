@@ -491,6 +491,44 @@ fn main() {
             );
         }
     }
+    // Mirror objects with the cube map: reflect (normal, view) pairs, then a seamless bilinear
+    // lookup; error against f64 reflection (of the f32 normalized normal's formula, in f64) and the
+    // f64 seamless lookup.
+    {
+        let c = &cubes[0].1;
+        let ideal: Vec<DVec4> = (0..ERR_QUERIES)
+            .into_par_iter()
+            .map(|i| {
+                let (nn, vv) = (normals[i].as_dvec3(), views[i].as_dvec3());
+                let nn = nn / nn.length();
+                let r = vv - 2.0 * nn.dot(vv) * nn;
+                reference::sample_cube(c, Filter::Linear, true, none, r.as_vec3())
+            })
+            .collect();
+        let label = "cube mirror (reflect, then seamless bilinear), rgba32float";
+        let mut one = |b: &dyn Fn() -> Vec<Vec4>, name: String| {
+            let mut got = Vec::new();
+            let (t, _) = measure(|| wall(|| got = b()), None);
+            let (max, rms, _) = errors(&got[..ERR_QUERIES], &ideal, &ideal);
+            sphere_rows.push((format!("{name}: {label}"), t, max, rms));
+        };
+        one(
+            &|| {
+                cpun.mirror_cube(c, Filter::Linear, true, none, &normals, &views)
+                    .unwrap()
+            },
+            cpun.describe(),
+        );
+        if let (Some(g), Some(gc)) = (&gpu, &gcubes) {
+            one(
+                &|| {
+                    g.mirror_cube(&gc[0], Filter::Linear, true, none, &normals, &views)
+                        .unwrap()
+                },
+                "gpu end-to-end".into(),
+            );
+        }
+    }
     // Coordinate error against f64 over the random directions.
     let dirs = random_dirs(n, 3);
     let cc = cpun.cube_coords(&dirs).unwrap();
@@ -580,7 +618,7 @@ fn main() {
         .unwrap();
     }
     json.push_str("  ]\n}\n");
-    md.push_str("\nSphere maps (rgba32float 512x512, random normals and views; uv on the backend, then a clamped bilinear 2D lookup; error against f64 uv and f64 bilinear):\n\n| what | Mq/s | min - max | max err | RMS err |\n|---|---:|---:|---:|---:|\n");
+    md.push_str("\nTwo-step lookups, random normals and views: sphere maps (rgba32float 512x512; uv, then a clamped bilinear 2D lookup; error against f64 uv and f64 bilinear) and cube mirrors (reflection, then the seamless cube lookup; error against the f64 reflection and f64 lookup). The CPU fuses each pair per task; the GPU runs two calls (the mirror reflection on the host):\n\n| what | Mq/s | min - max | max err | RMS err |\n|---|---:|---:|---:|---:|\n");
     for (name, t, max, rms) in &sphere_rows {
         writeln!(
             md,

@@ -281,14 +281,18 @@ pub trait Backend {
         sampler: &Sampler,
         queries: &[Vec2],
     ) -> Result<Vec<Vec4>, Error> {
-        let channels = Self::format_of(tex).channels();
-        let mut out = vec![0.0f32; queries.len() * channels];
-        self.sample_2d_into(tex, sampler, queries, &mut out)?;
-        Ok(if channels == 4 {
-            out.chunks_exact(4).map(Vec4::from_slice).collect()
+        let mut out = vec![Vec4::ZERO; queries.len()];
+        if Self::format_of(tex).channels() == 4 {
+            // Written in place: one allocation, no second pass.
+            self.sample_2d_into(tex, sampler, queries, bytemuck::cast_slice_mut(&mut out))?;
         } else {
-            out.iter().map(|&r| Vec4::new(r, 0.0, 0.0, 1.0)).collect()
-        })
+            let mut r = vec![0.0f32; queries.len()];
+            self.sample_2d_into(tex, sampler, queries, &mut r)?;
+            for (o, r) in out.iter_mut().zip(r) {
+                *o = Vec4::new(r, 0.0, 0.0, 1.0);
+            }
+        }
+        Ok(out)
     }
 }
 

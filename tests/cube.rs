@@ -434,3 +434,66 @@ fn gpu_resident_cube_lookup() {
         .unwrap_err();
     assert!(e.to_string().contains("bytes for 50000 queries"), "{e}");
 }
+
+/// The CPU fuses the two-step calls (each task reflects or computes uv into a local buffer and
+/// looks up at once): the results equal the two steps done one after the other, bit for bit,
+/// for every mode and format, over a count that is no multiple of the task size.
+#[test]
+fn cpu_fused_two_step_calls_equal_their_steps() {
+    use texsample::{Filter, Format, Sampler, Wrap};
+    let mut rng = fastrand::Rng::with_seed(77);
+    let mut v3 = |k: usize| -> Vec<Vec3> {
+        let mut v: Vec<Vec3> = (0..k)
+            .map(|_| Vec3::new(rng.f32(), rng.f32(), rng.f32()) * 2.0 - Vec3::ONE)
+            .collect();
+        v[3] = Vec3::ZERO;
+        v[5] = Vec3::new(f32::NAN, 0.0, 1.0);
+        v
+    };
+    let (normals, views) = (v3(10_007), v3(10_007));
+    let cpu = Cpu::new();
+    let bits = |v: &[glam::Vec4]| -> Vec<[u32; 4]> {
+        v.iter().map(|c| c.to_array().map(f32::to_bits)).collect()
+    };
+    let none = glam::Vec4::new(0.1, 0.2, 0.3, 0.4);
+    for format in Format::ALL {
+        let cube = faces(format, 8, 5);
+        let r: Vec<Vec3> = normals
+            .iter()
+            .zip(&views)
+            .map(|(n, v)| texsample::cpu::common::reflect_dir(*n, *v))
+            .collect();
+        for (filter, seamless) in [
+            (Filter::Nearest, false),
+            (Filter::Linear, false),
+            (Filter::Linear, true),
+        ] {
+            let fused = cpu
+                .mirror_cube(&cube, filter, seamless, none, &normals, &views)
+                .unwrap();
+            let steps = cpu.sample_cube(&cube, filter, seamless, none, &r).unwrap();
+            assert_eq!(
+                bits(&fused),
+                bits(&steps),
+                "mirror_cube {format:?} {filter:?} {seamless}"
+            );
+        }
+        let tex = common::random_texture(format, 16, 16, 6);
+        for filter in Filter::ALL {
+            for v in [None, Some(&views[..])] {
+                let fused = cpu.sphere_lookup(&tex, filter, &normals, v).unwrap();
+                let uv = cpu.sphere_uv(&normals, v).unwrap();
+                let steps = cpu
+                    .sample_2d(&tex, &Sampler::new(filter, Wrap::Clamp), &uv)
+                    .unwrap();
+                assert_eq!(
+                    bits(&fused),
+                    bits(&steps),
+                    "sphere_lookup {format:?} {filter:?} views {}",
+                    v.is_some()
+                );
+            }
+        }
+    }
+    println!("mirror_cube and sphere_lookup on the CPU: fused = two steps, bit for bit ({} queries x 3 formats)", normals.len());
+}

@@ -14,7 +14,12 @@ pub(crate) mod sphere;
 pub mod volume;
 
 use crate::{Error, Sampler, Texture2d};
-use glam::Vec2;
+use glam::{Vec2, Vec3, Vec4};
+use rayon::prelude::*;
+
+/// Queries per task of the fused two-step calls (`mirror_cube`, `sphere_lookup`): the
+/// intermediate directions or uv of one task stay in a small local buffer.
+const FUSED: usize = 2048;
 
 /// The CPU backend.
 ///
@@ -159,6 +164,83 @@ impl crate::Backend for Cpu {
         let simd = self.simd;
         self.install(|| cube::cube_sample_into(cube, filter, seamless, none, dirs, out, simd));
         Ok(())
+    }
+
+    /// Fused on the CPU: each task reflects its directions into a small local buffer and looks
+    /// them up at once (no intermediate vector of directions).
+    fn mirror_cube(
+        &self,
+        cube: &crate::TextureCube,
+        filter: crate::Filter,
+        seamless: bool,
+        none: Vec4,
+        normals: &[Vec3],
+        views: &[Vec3],
+    ) -> Result<Vec<Vec4>, Error> {
+        crate::cube::check_views(normals, Some(views))?;
+        let mut out = vec![Vec4::ZERO; normals.len()];
+        let simd = self.simd;
+        self.install(|| {
+            out.par_chunks_mut(FUSED)
+                .zip(normals.par_chunks(FUSED).zip(views.par_chunks(FUSED)))
+                .for_each(|(o, (n, v))| {
+                    let mut r = [Vec3::ZERO; FUSED];
+                    for ((r, n), v) in r.iter_mut().zip(n).zip(v) {
+                        *r = common::reflect_dir(*n, *v);
+                    }
+                    cube::cube_sample_into(cube, filter, seamless, none, &r[..n.len()], o, simd);
+                })
+        });
+        Ok(out)
+    }
+
+    /// Fused on the CPU: each task computes its sphere-map uv into a small local buffer and
+    /// looks them up at once (no intermediate vector of uv).
+    fn sphere_lookup(
+        &self,
+        tex: &Texture2d,
+        filter: crate::Filter,
+        normals: &[Vec3],
+        views: Option<&[Vec3]>,
+    ) -> Result<Vec<Vec4>, Error> {
+        crate::cube::check_views(normals, views)?;
+        let s = Sampler::new(filter, crate::Wrap::Clamp);
+        let mut out = vec![Vec4::ZERO; normals.len()];
+        let simd = self.simd;
+        let one = tex.format().channels() == 1;
+        self.install(|| {
+            out.par_chunks_mut(FUSED)
+                .enumerate()
+                .try_for_each(|(k, o)| {
+                    let ns = &normals[k * FUSED..k * FUSED + o.len()];
+                    let mut uv = [Vec2::ZERO; FUSED];
+                    match views {
+                        None => {
+                            for (uv, n) in uv.iter_mut().zip(ns) {
+                                *uv = common::sphere_uv_parallel(*n);
+                            }
+                        }
+                        Some(v) => {
+                            let vs = &v[k * FUSED..k * FUSED + o.len()];
+                            for ((uv, n), v) in uv.iter_mut().zip(ns).zip(vs) {
+                                *uv = common::sphere_uv_view(*n, *v);
+                            }
+                        }
+                    }
+                    let uv = &uv[..o.len()];
+                    if one {
+                        let mut r = [0.0f32; FUSED];
+                        sample2d::sample_2d(tex, &s, uv, &mut r[..o.len()], simd)?;
+                        for (o, r) in o.iter_mut().zip(r) {
+                            *o = Vec4::new(r, 0.0, 0.0, 1.0);
+                        }
+                        Ok(())
+                    } else {
+                        sample2d::sample_2d(tex, &s, uv, bytemuck::cast_slice_mut(o), simd)
+                    }
+                })
+        })?;
+        Ok(out)
     }
 
     fn describe(&self) -> String {
