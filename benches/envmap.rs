@@ -27,7 +27,7 @@
 
 mod common;
 
-use common::{cpu_copy_gbps, gpu_copy_gbps, nominal_gbps, KernelClock, RUNS};
+use common::{cpu_copy_gbps, gpu_copy_gbps, nominal_gbps, stats, wall, KernelClock, Stats, RUNS};
 use glam::{DVec4, Vec3, Vec4};
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -38,27 +38,6 @@ use texsample::{
 
 const SIDE: u32 = 512;
 const ERR_QUERIES: usize = 1 << 16;
-
-struct Stats {
-    median: f64,
-    min: f64,
-    max: f64,
-}
-
-fn stats(mut v: Vec<f64>) -> Stats {
-    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    Stats {
-        median: v[v.len() / 2],
-        min: v[0],
-        max: v[v.len() - 1],
-    }
-}
-
-fn wall(f: impl FnOnce()) -> f64 {
-    let t = Instant::now();
-    f();
-    t.elapsed().as_secs_f64()
-}
 
 /// Seconds of the row (stats) and the median of bound / row over runs timed alternately.
 fn measure(
@@ -320,6 +299,19 @@ impl GpuBufs {
     }
 }
 
+/// A two-step row (sphere map, cube mirror): time, max and RMS error against `ideal` (the first
+/// `ERR_QUERIES` queries).
+fn two_step_row(
+    b: &dyn Fn() -> Vec<Vec4>,
+    ideal: &[DVec4],
+    name: String,
+) -> (String, Stats, f64, f64) {
+    let mut got = Vec::new();
+    let (t, _) = measure(|| wall(|| got = b()), None);
+    let (max, rms, _) = errors(&got[..ERR_QUERIES], ideal, ideal);
+    (name, t, max, rms)
+}
+
 fn main() {
     let quick = std::env::var("TEXSAMPLE_BENCH_QUICK").is_ok_and(|v| !v.is_empty() && v != "0");
     let cpu_only =
@@ -471,10 +463,7 @@ fn main() {
             })
             .collect();
         let mut one = |b: &dyn Fn() -> Vec<Vec4>, name: String| {
-            let mut got = Vec::new();
-            let (t, _) = measure(|| wall(|| got = b()), None);
-            let (max, rms, _) = errors(&got[..ERR_QUERIES], &ideal, &ideal);
-            sphere_rows.push((format!("{name}: {label}"), t, max, rms));
+            sphere_rows.push(two_step_row(b, &ideal, format!("{name}: {label}")));
         };
         one(
             &|| {
@@ -507,10 +496,7 @@ fn main() {
             .collect();
         let label = "cube mirror (reflect, then seamless bilinear), rgba32float";
         let mut one = |b: &dyn Fn() -> Vec<Vec4>, name: String| {
-            let mut got = Vec::new();
-            let (t, _) = measure(|| wall(|| got = b()), None);
-            let (max, rms, _) = errors(&got[..ERR_QUERIES], &ideal, &ideal);
-            sphere_rows.push((format!("{name}: {label}"), t, max, rms));
+            sphere_rows.push(two_step_row(b, &ideal, format!("{name}: {label}")));
         };
         one(
             &|| {

@@ -19,7 +19,7 @@
 
 mod common;
 
-use common::{cpu_copy_gbps, gpu_copy_gbps, nominal_gbps, KernelClock, RUNS};
+use common::{cpu_copy_gbps, gpu_copy_gbps, nominal_gbps, stats, wall, KernelClock, Stats, RUNS};
 use glam::{DVec4, Vec2, Vec4};
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -78,22 +78,6 @@ fn random_queries(n: usize, seed: u64) -> Vec<Vec2> {
 
 // ---------------------------------------------------------------- timing
 
-#[derive(Clone, Copy, Default)]
-struct Stats {
-    median: f64,
-    min: f64,
-    max: f64,
-}
-
-fn stats(mut v: Vec<f64>) -> Stats {
-    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    Stats {
-        median: v[v.len() / 2],
-        min: v[0],
-        max: v[v.len() - 1],
-    }
-}
-
 struct Measured {
     /// Seconds per run.
     secs: Stats,
@@ -125,12 +109,6 @@ fn measure(
         frac_stream: stats(fs).median,
         frac_gather: stats(fg).median,
     }
-}
-
-fn wall(f: impl FnOnce()) -> f64 {
-    let t = Instant::now();
-    f();
-    t.elapsed().as_secs_f64()
 }
 
 // ---------------------------------------------------------------- CPU bounds

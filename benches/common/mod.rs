@@ -8,6 +8,30 @@ use texsample::Gpu;
 /// Timed runs per row, after a warm-up.
 pub const RUNS: usize = 5;
 
+/// Median, min and max of a row's runs.
+#[derive(Clone, Copy, Default)]
+pub struct Stats {
+    pub median: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+pub fn stats(mut v: Vec<f64>) -> Stats {
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    Stats {
+        median: v[v.len() / 2],
+        min: v[0],
+        max: v[v.len() - 1],
+    }
+}
+
+/// Host wall time of `f`, in seconds.
+pub fn wall(f: impl FnOnce()) -> f64 {
+    let t = Instant::now();
+    f();
+    t.elapsed().as_secs_f64()
+}
+
 /// GPU kernel time of recorded passes: GPU timestamps around the pass when the adapter has
 /// them, else submit-and-wait wall time (the row says which).
 pub struct KernelClock<'a> {

@@ -352,51 +352,27 @@ pub(crate) fn cube_sample_into(
     let faces = cube.faces_raw();
     let n = cube.size() as i32;
     let w = n as usize;
+    // The six faces typed once per call, as the WGSL's format prelude.
+    macro_rules! typed {
+        ($variant:ident) => {{
+            let f = std::array::from_fn(|i| match &faces[i].texels {
+                Texels::$variant(t) => $variant(t, w),
+                _ => unreachable!("TextureCube faces share one format"),
+            });
+            go(
+                Faces { faces: f, n },
+                filter,
+                seamless,
+                none,
+                dirs,
+                out,
+                simd,
+            )
+        }};
+    }
     match &faces[0].texels {
-        Texels::Rgba8(_) => {
-            let f = std::array::from_fn(|i| match &faces[i].texels {
-                Texels::Rgba8(t) => Rgba8(t, w),
-                _ => unreachable!("TextureCube faces share one format"),
-            });
-            go(
-                Faces { faces: f, n },
-                filter,
-                seamless,
-                none,
-                dirs,
-                out,
-                simd,
-            )
-        }
-        Texels::Rgba32F(_) => {
-            let f = std::array::from_fn(|i| match &faces[i].texels {
-                Texels::Rgba32F(t) => Rgba32F(t, w),
-                _ => unreachable!("TextureCube faces share one format"),
-            });
-            go(
-                Faces { faces: f, n },
-                filter,
-                seamless,
-                none,
-                dirs,
-                out,
-                simd,
-            )
-        }
-        Texels::R32F(_) => {
-            let f = std::array::from_fn(|i| match &faces[i].texels {
-                Texels::R32F(t) => R32F(t, w),
-                _ => unreachable!("TextureCube faces share one format"),
-            });
-            go(
-                Faces { faces: f, n },
-                filter,
-                seamless,
-                none,
-                dirs,
-                out,
-                simd,
-            )
-        }
+        Texels::Rgba8(_) => typed!(Rgba8),
+        Texels::Rgba32F(_) => typed!(Rgba32F),
+        Texels::R32F(_) => typed!(R32F),
     }
 }
