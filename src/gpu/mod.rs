@@ -1175,19 +1175,14 @@ impl Gpu {
     ) -> Result<(), Error> {
         crate::backend::check_out4(dirs.len(), out.len())?;
         let (pipeline, u) = self.prepare_cube(cube, filter, seamless, none)?;
-        if dirs.is_empty() {
-            return Ok(());
-        }
-        let words = self.bulk(
+        self.bulk(
             &pipeline,
             bytemuck::bytes_of(&u),
             Some(&cube.view),
-            bytemuck::cast_slice(&vec4s(dirs)),
-            16,
-            16,
-        )?;
-        volume::to_vec4s(&words, 4, out);
-        Ok(())
+            dirs,
+            4,
+            out,
+        )
     }
 
     /// The pipeline and uniforms of a cube lookup, checked.
@@ -1397,6 +1392,16 @@ impl Gpu {
 
     /// Maps the first `size` bytes of a `MAP_READ` buffer and copies them out as u32 words.
     pub(crate) fn read_range(&self, buffer: &wgpu::Buffer, size: u64) -> Result<Vec<u32>, Error> {
+        self.read_range_with(buffer, size, |b| bytemuck::cast_slice(b).to_vec())
+    }
+
+    /// Maps the first `size` bytes of a `MAP_READ` buffer and hands them to `f` (no copy).
+    pub(crate) fn read_range_with<R>(
+        &self,
+        buffer: &wgpu::Buffer,
+        size: u64,
+        f: impl FnOnce(&[u8]) -> R,
+    ) -> Result<R, Error> {
         let slice = buffer.slice(..size);
         let (tx, rx) = mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -1411,7 +1416,7 @@ impl Gpu {
         let view = slice
             .get_mapped_range()
             .map_err(|e| Error::Gpu(format!("mapping results: {e}")))?;
-        let v = bytemuck::cast_slice(&view).to_vec();
+        let v = f(&view);
         drop(view);
         buffer.unmap();
         self.take_errors()?;

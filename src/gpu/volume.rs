@@ -53,7 +53,35 @@ impl GpuTexture3d {
 }
 
 /// Results of `channels` floats into RGBA (one channel: `(r, 0, 0, 1)`).
-pub(super) fn to_vec4s(words: &[u32], channels: usize, out: &mut [Vec4]) {
+/// An element type of the one-shot calls' input, as the kernels read it.
+pub(crate) trait BulkInput: Sync {
+    /// Bytes per element in the kernel's input array.
+    const STRIDE: usize;
+    /// Writes `src` into `dst` (`src.len() * STRIDE` bytes).
+    fn write(src: &[Self], dst: &mut [u8])
+    where
+        Self: Sized;
+}
+
+/// Coordinates, `f32` each.
+impl BulkInput for f32 {
+    const STRIDE: usize = 4;
+    fn write(src: &[f32], dst: &mut [u8]) {
+        dst.copy_from_slice(bytemuck::cast_slice(src));
+    }
+}
+
+/// Points and directions, `vec4<f32>` each (w = 0).
+impl BulkInput for Vec3 {
+    const STRIDE: usize = 16;
+    fn write(src: &[Vec3], dst: &mut [u8]) {
+        for (d, v) in dst.chunks_exact_mut(16).zip(src) {
+            d.copy_from_slice(bytemuck::bytes_of(&[v.x, v.y, v.z, 0.0f32]));
+        }
+    }
+}
+
+fn to_vec4s(words: &[u32], channels: usize, out: &mut [Vec4]) {
     let f: &[f32] = bytemuck::cast_slice(words);
     if channels == 4 {
         for (o, c) in out.iter_mut().zip(f.chunks_exact(4)) {
@@ -166,23 +194,27 @@ impl Gpu {
         self.take_errors()
     }
 
-    /// The one-shot form: writes `input` in pieces that fit one binding into a kept input
-    /// buffer, records [`Gpu::record_bulk`] for each, and reads the results back as words. The
-    /// three buffers are kept for the next call (grown when a call needs more), so a stream of
-    /// calls does not allocate and clear device memory every time.
-    pub(crate) fn bulk(
+    /// The one-shot form: for each piece of `input` that fits one binding, writes it straight
+    /// into the staging memory of a kept input buffer (padded as the kernel reads it, through a
+    /// small local buffer: no full-size copy of the input), records [`Gpu::record_bulk`], and
+    /// turns the mapped results into `out` (`channels` f32 per element on the device, a `Vec4`
+    /// each here). The three buffers are kept for the next call (grown when a call needs more),
+    /// so a stream of calls does not allocate and clear device memory every time.
+    pub(crate) fn bulk<T: BulkInput>(
         &self,
         pipeline: &wgpu::ComputePipeline,
         uniforms: &[u8],
         view: Option<&wgpu::TextureView>,
-        input: &[u8],
-        in_stride: usize,
-        out_stride: usize,
-    ) -> Result<Vec<u32>, Error> {
-        let n = input.len() / in_stride;
+        input: &[T],
+        channels: usize,
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        let n = input.len();
+        debug_assert_eq!(out.len(), n);
         if n == 0 {
-            return Ok(Vec::new());
+            return Ok(());
         }
+        let (in_stride, out_stride) = (T::STRIDE, 4 * channels);
         let ub = self.uniform_buffer(uniforms);
         let chunk = (self.bulk_chunk(in_stride.max(out_stride) as u64) as usize).min(n);
         let mut kept = self.bulk_buffers.lock().unwrap();
@@ -212,15 +244,29 @@ impl Gpu {
             });
         }
         let bufs = kept.as_ref().expect("made above");
-        let mut out = Vec::with_capacity(n * out_stride / 4);
+        // Elements padded per piece of the staging write.
+        const PIECE: usize = 4096;
+        let mut local = vec![0u8; PIECE * in_stride];
         let mut start = 0;
         while start < n {
             let m = chunk.min(n - start);
-            self.queue.write_buffer(
-                &bufs.input,
-                0,
-                &input[start * in_stride..(start + m) * in_stride],
-            );
+            {
+                let size = wgpu::BufferSize::new((m * in_stride) as u64).expect("m > 0");
+                let mut staging = self
+                    .queue
+                    .write_buffer_with(&bufs.input, 0, size)
+                    .ok_or_else(|| Error::Gpu("cannot stage the query upload".into()))?;
+                let mut k = 0;
+                while k < m {
+                    let p = PIECE.min(m - k);
+                    let bytes = &mut local[..p * in_stride];
+                    T::write(&input[start + k..start + k + p], bytes);
+                    staging
+                        .slice(k * in_stride..(k + p) * in_stride)
+                        .copy_from_slice(bytes);
+                    k += p;
+                }
+            }
             let size = (m * out_stride) as u64;
             let mut enc = self.device.create_command_encoder(&Default::default());
             let (is, os) = (in_stride as u64, out_stride as u64);
@@ -228,10 +274,13 @@ impl Gpu {
             self.record_bulk(&mut enc, pipeline, &ub, view, io.0, io.1, m as u64, None)?;
             enc.copy_buffer_to_buffer(&bufs.results, 0, &bufs.readback, 0, size);
             self.queue.submit([enc.finish()]);
-            out.extend(self.read_range(&bufs.readback, size)?);
+            let dst = &mut out[start..start + m];
+            self.read_range_with(&bufs.readback, size, |bytes| {
+                to_vec4s(bytemuck::cast_slice(bytes), channels, dst)
+            })?;
             start += m;
         }
-        Ok(out)
+        Ok(())
     }
 
     pub(super) fn uniform_buffer(&self, contents: &[u8]) -> wgpu::Buffer {
@@ -276,16 +325,14 @@ impl Gpu {
             border: s.border.to_array(),
         };
         let ch = t.format.channels();
-        let words = self.bulk(
+        self.bulk(
             &pipeline,
             bytemuck::bytes_of(&u),
             Some(&t.view),
-            bytemuck::cast_slice(us),
-            4,
-            4 * ch,
-        )?;
-        to_vec4s(&words, ch, out);
-        Ok(())
+            us,
+            ch,
+            out,
+        )
     }
 
     /// Uploads a 3D texture. Fails with [`Error::TooLarge`] when a side exceeds the device's
@@ -348,18 +395,15 @@ impl Gpu {
     ) -> Result<(), Error> {
         crate::backend::check_out4(qs.len(), out.len())?;
         let (pipeline, u) = self.prepare_3d(tex, s, carve)?;
-        let padded = super::vec4s(qs);
         let ch = tex.format.channels();
-        let words = self.bulk(
+        self.bulk(
             &pipeline,
             bytemuck::bytes_of(&u),
             Some(&tex.view),
-            bytemuck::cast_slice(&padded),
-            16,
-            4 * ch,
-        )?;
-        to_vec4s(&words, ch, out);
-        Ok(())
+            qs,
+            ch,
+            out,
+        )
     }
 
     /// Records a 3D lookup (or, with `bounds`, carving) of `count` queries on caller-owned
@@ -467,17 +511,7 @@ impl Gpu {
     ) -> Result<(), Error> {
         crate::backend::check_out4(points.len(), out.len())?;
         let (pipeline, u) = self.prepare_procedural(proc)?;
-        let padded = super::vec4s(points);
-        let words = self.bulk(
-            &pipeline,
-            bytemuck::bytes_of(&u),
-            None,
-            bytemuck::cast_slice(&padded),
-            16,
-            16,
-        )?;
-        to_vec4s(&words, 4, out);
-        Ok(())
+        self.bulk(&pipeline, bytemuck::bytes_of(&u), None, points, 4, out)
     }
 
     /// Records a procedural texture at `count` points on caller-owned buffers: `points` holds
