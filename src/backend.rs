@@ -174,6 +174,20 @@ pub trait Backend {
     /// that exist (the Vulkan rule); `none` for directions that select no face (zero, NaN, Inf).
     /// Four channels out (one-channel faces give `(r, 0, 0, 1)`), one per direction into `out`
     /// (else [`Error::OutputLength`]).
+    ///
+    /// ```
+    /// use glam::{Vec3, Vec4};
+    /// use texsample::{Backend, Cpu, Filter, Texture2d, TextureCube};
+    /// // Face i (Vulkan order +X, -X, +Y, -Y, +Z, -Z) holds the value i.
+    /// let faces = std::array::from_fn(|i| Texture2d::from_r32f(1, 1, &[i as f32]).unwrap());
+    /// let cube = TextureCube::from_faces(faces)?;
+    /// let none = Vec4::splat(-1.0);
+    /// let mut out = [Vec4::ZERO; 3];
+    /// let dirs = [Vec3::new(0.2, 0.1, -3.0), Vec3::X, Vec3::ZERO];
+    /// Cpu::new().sample_cube_into(&cube, Filter::Nearest, false, none, &dirs, &mut out)?;
+    /// assert_eq!(out, [Vec4::new(5.0, 0.0, 0.0, 1.0), Vec4::new(0.0, 0.0, 0.0, 1.0), none]);
+    /// # Ok::<(), texsample::Error>(())
+    /// ```
     fn sample_cube_into(
         &self,
         cube: &Self::TextureCube,

@@ -1226,6 +1226,35 @@ impl Gpu {
     /// `vec4<f32>` per direction; both need `STORAGE` usage. Nothing is submitted, so a kernel
     /// that computes the directions (reflections at hit points, say) can run before it in the
     /// same submission.
+    ///
+    /// ```
+    /// # fn main() -> Result<(), texsample::Error> {
+    /// use glam::Vec4;
+    /// use texsample::{Filter, Gpu, Texture2d, TextureCube};
+    /// use wgpu::util::DeviceExt;
+    /// let Ok(gpu) = Gpu::new() else { return Ok(()) };
+    /// // Face i (Vulkan order +X, -X, +Y, -Y, +Z, -Z) holds the value i.
+    /// let faces = std::array::from_fn(|i| Texture2d::from_r32f(1, 1, &[i as f32]).unwrap());
+    /// let cube = gpu.upload_cube(&TextureCube::from_faces(faces)?)?;
+    /// let dev = gpu.device();
+    /// use wgpu::BufferUsages as U;
+    /// let dirs = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+    ///     label: None,
+    ///     contents: bytemuck::cast_slice(&[[0.0f32, -2.0, 0.5, 0.0]]), // mostly -Y
+    ///     usage: U::STORAGE,
+    /// });
+    /// let buffer = |usage| {
+    ///     dev.create_buffer(&wgpu::BufferDescriptor { label: None, size: 16, usage, mapped_at_creation: false })
+    /// };
+    /// let (results, read) = (buffer(U::STORAGE | U::COPY_SRC), buffer(U::MAP_READ | U::COPY_DST));
+    /// let mut enc = dev.create_command_encoder(&Default::default());
+    /// gpu.record_sample_cube(&mut enc, &cube, Filter::Nearest, false, Vec4::ZERO, &dirs, &results, 1)?;
+    /// enc.copy_buffer_to_buffer(&results, 0, &read, 0, 16);
+    /// gpu.queue().submit([enc.finish()]);
+    /// let rgba = gpu.read_buffer(&read)?.into_iter().map(f32::from_bits).collect::<Vec<_>>();
+    /// assert_eq!(rgba, [3.0, 0.0, 0.0, 1.0]); // face -Y; one-channel faces give (r, 0, 0, 1)
+    /// # Ok(()) }
+    /// ```
     #[allow(clippy::too_many_arguments)]
     pub fn record_sample_cube(
         &self,
