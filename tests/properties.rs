@@ -1,0 +1,295 @@
+//! Properties that must hold for every input, checked on generated ones (proptest; a failure is
+//! shrunk to a small case and printed). Coordinates and directions come as raw f32 bit patterns
+//! half of the time, so NaN, +-Inf, subnormals, -0.0 and 1e38 all turn up; textures are 1 to 7
+//! texels a side in every format; every filter, wrap pair, weight precision and matrix.
+//!
+//! - No call panics; bad parameters are typed errors, never partial results.
+//! - A lookup is a convex blend: every channel lies between the smallest and largest value of
+//!   the texels and the border (to within 4 ulps of their magnitude), so it is never NaN when they
+//!   are finite, whatever the query.
+//! - The AVX2 lanes and the one-at-a-time path agree bit for bit.
+//! - Bilinear lookups within |q| <= 4 stay within a stated bound of the f64 reference.
+//! - Barycentrics are finite, and zeros for every status but Inside and Outside.
+//! - Procedural colors are the two colors (stripes, checker), a blend of them (noise), or zero
+//!   for a non-finite point.
+
+use glam::{Mat3, Vec2, Vec3, Vec4};
+use proptest::prelude::*;
+use texsample::{
+    reference, Backend, Cpu, Filter, Format, Procedural, Sampler, Texture2d, TextureCube, Wrap,
+};
+
+/// An f32 that is often special: raw bits (any value at all) or a moderate finite one.
+fn coord() -> impl Strategy<Value = f32> {
+    prop_oneof![
+        any::<u32>().prop_map(f32::from_bits),
+        -3.0f32..4.0,
+        -1e7f32..1e7,
+        Just(-1e-9f32),
+        Just(-0.0f32),
+    ]
+}
+
+fn format() -> impl Strategy<Value = Format> {
+    prop::sample::select(Format::ALL.to_vec())
+}
+
+fn wrap() -> impl Strategy<Value = Wrap> {
+    prop::sample::select(Wrap::ALL.to_vec())
+}
+
+fn filter() -> impl Strategy<Value = Filter> {
+    prop::sample::select(Filter::ALL.to_vec())
+}
+
+/// A w x h texture of `format` with texel values from the seed (floats in [-100, 100]).
+fn texture(format: Format, w: u32, h: u32, seed: u64) -> Texture2d {
+    let mut rng = fastrand::Rng::with_seed(seed);
+    let n = (w * h) as usize;
+    match format {
+        Format::Rgba8Unorm => {
+            let b: Vec<u8> = (0..n * 4).map(|_| rng.u8(..)).collect();
+            Texture2d::from_rgba8(w, h, &b).unwrap()
+        }
+        Format::Rgba32Float => {
+            let v: Vec<f32> = (0..n * 4).map(|_| rng.f32() * 200.0 - 100.0).collect();
+            Texture2d::from_rgba32f_flat(w, h, &v).unwrap()
+        }
+        Format::R32Float => {
+            let v: Vec<f32> = (0..n).map(|_| rng.f32() * 200.0 - 100.0).collect();
+            Texture2d::from_r32f(w, h, &v).unwrap()
+        }
+    }
+}
+
+/// Per channel, the least and greatest of the texels (one-channel textures: red only).
+fn hull(texels: impl Iterator<Item = Vec4>) -> (Vec4, Vec4) {
+    texels.fold(
+        (Vec4::splat(f32::MAX), Vec4::splat(f32::MIN)),
+        |(lo, hi), t| (lo.min(t), hi.max(t)),
+    )
+}
+
+fn texels_of(t: &Texture2d) -> impl Iterator<Item = Vec4> + '_ {
+    (0..t.height()).flat_map(move |y| (0..t.width()).map(move |x| t.texel(x, y).unwrap()))
+}
+
+/// `v` within [lo, hi] per channel, to 4 ulps of the larger magnitude (the blend's rounding).
+fn within(v: Vec4, lo: Vec4, hi: Vec4) -> bool {
+    (0..4).all(|c| {
+        let slack = 4.0 * f32::EPSILON * lo[c].abs().max(hi[c].abs()).max(1.0);
+        v[c] >= lo[c] - slack && v[c] <= hi[c] + slack
+    })
+}
+
+fn bits(v: &[f32]) -> Vec<u32> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+#[derive(Debug, Clone)]
+struct Case2d {
+    format: Format,
+    w: u32,
+    h: u32,
+    seed: u64,
+    filter: Filter,
+    wrap_u: Wrap,
+    wrap_v: Wrap,
+    bits: u32,
+    matrix: Option<[f32; 6]>,
+    border: [f32; 4],
+    queries: Vec<(f32, f32)>,
+}
+
+fn case2d() -> impl Strategy<Value = Case2d> {
+    (
+        (format(), 1u32..8, 1u32..8, any::<u64>()),
+        (
+            filter(),
+            wrap(),
+            wrap(),
+            prop::sample::select(vec![1u32, 8, 24]),
+        ),
+        prop::option::of(prop::array::uniform6(-8.0f32..8.0)),
+        prop::array::uniform4(-2.0f32..2.0),
+        prop::collection::vec((coord(), coord()), 1..80),
+    )
+        .prop_map(
+            |((format, w, h, seed), (filter, wrap_u, wrap_v, bits), matrix, border, queries)| {
+                Case2d {
+                    format,
+                    w,
+                    h,
+                    seed,
+                    filter,
+                    wrap_u,
+                    wrap_v,
+                    bits,
+                    matrix,
+                    border,
+                    queries,
+                }
+            },
+        )
+}
+
+impl Case2d {
+    fn sampler(&self) -> Sampler {
+        let mut s = Sampler::new(self.filter, self.wrap_u)
+            .with_wrap_v(self.wrap_v)
+            .with_weight_bits(self.bits)
+            .with_border(Vec4::from_array(self.border));
+        if let Some(m) = self.matrix {
+            s = s.with_matrix(Mat3::from_cols(
+                Vec3::new(m[0], m[1], 0.0),
+                Vec3::new(m[2], m[3], 0.0),
+                Vec3::new(m[4], m[5], 1.0),
+            ));
+        }
+        s
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    #[test]
+    fn lookup_2d_is_a_convex_blend_and_lanes_equal_scalar(c in case2d()) {
+        let tex = texture(c.format, c.w, c.h, c.seed);
+        let s = c.sampler();
+        let q: Vec<Vec2> = c.queries.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
+        let ch = c.format.channels();
+        let mut a = vec![0.0f32; q.len() * ch];
+        let mut b = vec![0.0f32; q.len() * ch];
+        Cpu::new().sample_2d_into(&tex, &s, &q, &mut a).unwrap();
+        Cpu::new().without_simd().sample_2d_into(&tex, &s, &q, &mut b).unwrap();
+        prop_assert_eq!(bits(&a), bits(&b));
+        let (mut lo, mut hi) = hull(texels_of(&tex));
+        let border = Vec4::from_array(c.border);
+        (lo, hi) = (lo.min(border), hi.max(border));
+        for (i, o) in a.chunks_exact(ch).enumerate() {
+            let v = if ch == 4 { Vec4::from_slice(o) } else { Vec4::new(o[0], lo.y, lo.z, lo.w) };
+            prop_assert!(within(v, lo, hi), "query {:?} gave {v} outside [{lo}, {hi}]", q[i]);
+        }
+    }
+
+    #[test]
+    fn bilinear_2d_stays_within_its_bound_of_f64(
+        (format, w, h, seed) in (format(), 1u32..8, 1u32..8, any::<u64>()),
+        (wrap_u, wrap_v) in (wrap(), wrap()),
+        q in prop::collection::vec((-4.0f32..4.0, -4.0f32..4.0), 1..80),
+    ) {
+        let tex = texture(format, w, h, seed);
+        let s = Sampler::new(Filter::Linear, wrap_u).with_wrap_v(wrap_v);
+        let q: Vec<Vec2> = q.into_iter().map(|(x, y)| Vec2::new(x, y)).collect();
+        let got = Cpu::new().sample_2d(&tex, &s, &q).unwrap();
+        let (lo, hi) = hull(texels_of(&tex));
+        let range = (hi - lo).max_element().max(hi.abs().max_element()).max(1.0) as f64;
+        // Positions: 29-bit fixed point (n 2^-29 texel), weights to 2^-24, the blend's three
+        // roundings of values up to `range`: well inside 2e-6 of the range for n <= 7.
+        let bound = 2e-6 * range;
+        for (g, p) in got.iter().zip(&q) {
+            let want = reference::sample_2d(&tex, &s, *p);
+            // One-channel results are red only (their g, b, a are the fixed 0, 0, 1).
+            let d = (g.as_dvec4() - want).abs();
+            let e = if format.channels() == 1 { d.x } else { d.max_element() };
+            prop_assert!(e <= bound, "{format:?} {w}x{h} {wrap_u:?}/{wrap_v:?} at {p}: |cpu - f64| = {e:e} > {bound:e}");
+        }
+    }
+
+    #[test]
+    fn cube_lookup_is_a_convex_blend_and_lanes_equal_scalar(
+        (format, n, seed) in (format(), 1u32..6, any::<u64>()),
+        (filter, seamless) in (filter(), any::<bool>()),
+        d in prop::collection::vec((coord(), coord(), coord()), 1..80),
+    ) {
+        let faces: [Texture2d; 6] = std::array::from_fn(|i| texture(format, n, n, seed.wrapping_add(i as u64)));
+        let (mut lo, mut hi) = hull(faces.iter().flat_map(texels_of));
+        let cube = TextureCube::from_faces(faces).unwrap();
+        let none = Vec4::new(-7.0, 7.0, 0.5, 1.0);
+        (lo, hi) = (lo.min(none), hi.max(none));
+        let d: Vec<Vec3> = d.into_iter().map(|(x, y, z)| Vec3::new(x, y, z)).collect();
+        let a = Cpu::new().sample_cube(&cube, filter, seamless, none, &d).unwrap();
+        let b = Cpu::new().without_simd().sample_cube(&cube, filter, seamless, none, &d).unwrap();
+        let flat = |v: &[Vec4]| -> Vec<f32> { v.iter().flat_map(|c| c.to_array()).collect() };
+        prop_assert_eq!(bits(&flat(&a)), bits(&flat(&b)));
+        for (v, dir) in a.iter().zip(&d) {
+            prop_assert!(within(*v, lo, hi), "direction {dir} gave {v} outside [{lo}, {hi}]");
+        }
+    }
+
+    #[test]
+    fn barycentrics_are_finite_and_zero_unless_inside_or_outside(
+        verts in prop::collection::vec(prop::array::uniform4(coord()), 3..10),
+        q in prop::collection::vec((coord(), coord(), 0u32..4), 1..60),
+        perspective in any::<bool>(),
+    ) {
+        use texsample::{BaryQuery, BaryStatus, Interpolation, Vertex, Viewport};
+        let tris: Vec<[Vertex; 3]> = verts
+            .chunks_exact(3)
+            .map(|t| std::array::from_fn(|k| Vertex { clip: Vec4::from_array(t[k]), uv: Vec2::new(k as f32, 1.0) }))
+            .collect();
+        let queries: Vec<BaryQuery> = q.iter().map(|&(x, y, tri)| BaryQuery { p: Vec2::new(x, y), tri }).collect();
+        let interp = if perspective { Interpolation::Perspective } else { Interpolation::Affine };
+        let r = Cpu::new().barycentric(&tris, Viewport { width: 640.0, height: 480.0 }, &queries, interp).unwrap();
+        for (r, q) in r.iter().zip(&queries) {
+            prop_assert!(r.b.is_finite() && r.uv.is_finite(), "{q:?} gave {r:?}");
+            if !matches!(r.status, BaryStatus::Inside | BaryStatus::Outside) {
+                prop_assert!(r.b == Vec3::ZERO && r.uv == Vec2::ZERO, "{q:?} gave {r:?}");
+            }
+            if q.tri as usize >= tris.len() {
+                prop_assert_eq!(r.status, BaryStatus::NoTriangle);
+            }
+        }
+    }
+
+    #[test]
+    fn procedural_colors_are_the_two_colors_or_a_blend(
+        omega in prop_oneof![any::<u32>().prop_map(f32::from_bits), 1e-3f32..1e4],
+        kind in 0u32..3,
+        p in prop::collection::vec((coord(), coord(), coord()), 1..60),
+    ) {
+        let (bright, dark) = (Vec4::new(1.0, 0.5, 0.25, 1.0), Vec4::new(-1.0, 0.0, 2.0, 0.5));
+        let proc = match kind {
+            0 => Procedural::stripes(omega, texsample::Along::X),
+            1 => Procedural::checker(omega),
+            _ => Procedural::noise(omega, 7),
+        }
+        .with_colors(bright, dark);
+        let pts: Vec<Vec3> = p.into_iter().map(|(x, y, z)| Vec3::new(x, y, z)).collect();
+        match Cpu::new().procedural(&proc, &pts) {
+            Err(e) => {
+                // Only a bad frequency is refused (not finite, zero or subnormal).
+                prop_assert!(!omega.is_normal(), "{omega:e} refused: {e}");
+                prop_assert!(matches!(e, texsample::Error::BadProcedural(_)));
+            }
+            Ok(out) => {
+                prop_assert!(omega.is_normal());
+                let (lo, hi) = (bright.min(dark), bright.max(dark));
+                for (c, x) in out.iter().zip(&pts) {
+                    if !x.is_finite() {
+                        prop_assert_eq!(*c, Vec4::ZERO);
+                    } else if kind < 2 {
+                        prop_assert!(*c == bright || *c == dark, "{x} gave {c}");
+                    } else {
+                        prop_assert!(within(*c, lo, hi), "{x} gave {c}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn texture_constructors_check_their_sizes(w in 0u32..6, h in 0u32..6, len in 0usize..150) {
+        let v = vec![0.5f32; len];
+        match Texture2d::from_rgba32f_flat(w, h, &v) {
+            Ok(t) => prop_assert!(w > 0 && h > 0 && len == (w * h * 4) as usize && t.width() == w),
+            Err(texsample::Error::ZeroSize { .. }) => prop_assert!(w == 0 || h == 0),
+            Err(texsample::Error::DataLength { .. }) => prop_assert!(w > 0 && h > 0 && len != (w * h * 4) as usize),
+            Err(e) => prop_assert!(false, "unexpected error {e}"),
+        }
+        let b = vec![7u8; len];
+        let r = Texture2d::from_rgba8(w, h, &b);
+        prop_assert_eq!(r.is_ok(), w > 0 && h > 0 && len == (w * h * 4) as usize);
+    }
+}
