@@ -4,7 +4,7 @@
 //! texels a side in every format; every filter, wrap pair, weight precision and matrix.
 //!
 //! - No call panics; bad parameters are typed errors, never partial results.
-//! - A lookup is a convex blend: every channel lies between the smallest and largest value of
+//! - A lookup (2D, 3D, carving, cube) is a convex blend: every channel lies between the smallest and largest value of
 //!   the texels and the border (to within 4 ulps of their magnitude), so it is never NaN when they
 //!   are finite, whatever the query.
 //! - The AVX2 lanes and the one-at-a-time path agree bit for bit.
@@ -215,6 +215,60 @@ proptest! {
         prop_assert_eq!(bits(&flat(&a)), bits(&flat(&b)));
         for (v, dir) in a.iter().zip(&d) {
             prop_assert!(within(*v, lo, hi), "direction {dir} gave {v} outside [{lo}, {hi}]");
+        }
+    }
+
+    #[test]
+    fn lookup_3d_and_carving_are_convex_blends_and_lanes_equal_scalar(
+        (format, w, h, d, seed) in (format(), 1u32..5, 1u32..5, 1u32..5, any::<u64>()),
+        (filter, wraps, weight_bits) in (filter(), prop::array::uniform3(wrap()), prop::sample::select(vec![1u32, 8, 24])),
+        matrix in prop::option::of(prop::array::uniform12(-8.0f32..8.0)),
+        carve in prop::option::of((prop::array::uniform3(-5.0f32..5.0), prop::array::uniform3(0.0f32..3.0))),
+        q in prop::collection::vec((coord(), coord(), coord()), 1..60),
+    ) {
+        use texsample::{Bounds, Sampler3d, Texture3d};
+        let slices: Vec<Texture2d> = (0..d).map(|k| texture(format, w, h, seed.wrapping_add(k as u64))).collect();
+        let (mut lo, mut hi) = hull(slices.iter().flat_map(texels_of));
+        let vol = Texture3d::from_slices(&slices).unwrap();
+        let border = Vec4::new(3.0, -3.0, 0.0, 1.0);
+        (lo, hi) = (lo.min(border), hi.max(border));
+        let mut s = Sampler3d::new(filter, wraps[0])
+            .with_wrap(1, wraps[1])
+            .with_wrap(2, wraps[2])
+            .with_weight_bits(weight_bits)
+            .with_border(border);
+        if let Some(m) = matrix {
+            s = s.with_matrix(glam::Mat4::from_cols(
+                Vec4::new(m[0], m[1], m[2], 0.0),
+                Vec4::new(m[3], m[4], m[5], 0.0),
+                Vec4::new(m[6], m[7], m[8], 0.0),
+                Vec4::new(m[9], m[10], m[11], 1.0),
+            ));
+        }
+        let q: Vec<Vec3> = q.into_iter().map(|(x, y, z)| Vec3::new(x, y, z)).collect();
+        let (a, b) = match carve {
+            None => (
+                Cpu::new().sample_3d(&vol, &s, &q).unwrap(),
+                Cpu::new().without_simd().sample_3d(&vol, &s, &q).unwrap(),
+            ),
+            Some((min, size)) => {
+                let (min, max) = (Vec3::from_array(min), Vec3::from_array(min) + Vec3::from_array(size));
+                let bounds = Bounds::new(min, max);
+                match Cpu::new().carve(&vol, &s, bounds, &q) {
+                    // A box whose size's reciprocal is not a normal f32 is refused, typed.
+                    Err(e) => {
+                        prop_assert!(matches!(e, texsample::Error::BadBounds(_)), "{e}");
+                        return Ok(());
+                    }
+                    Ok(a) => (a, Cpu::new().without_simd().carve(&vol, &s, bounds, &q).unwrap()),
+                }
+            }
+        };
+        let flat = |v: &[Vec4]| -> Vec<f32> { v.iter().flat_map(|c| c.to_array()).collect() };
+        prop_assert_eq!(bits(&flat(&a)), bits(&flat(&b)));
+        for (v, p) in a.iter().zip(&q) {
+            let v = if format.channels() == 1 { Vec4::new(v.x, lo.y, lo.z, lo.w) } else { *v };
+            prop_assert!(within(v, lo, hi), "query {p} gave {v} outside [{lo}, {hi}]");
         }
     }
 
