@@ -302,12 +302,13 @@ impl GpuBufs {
 /// A two-step row (sphere map, cube mirror): time, max and RMS error against `ideal` (the first
 /// `ERR_QUERIES` queries).
 fn two_step_row(
-    b: &dyn Fn() -> Vec<Vec4>,
+    b: &dyn Fn(&mut [Vec4]),
+    n: usize,
     ideal: &[DVec4],
     name: String,
 ) -> (String, Stats, f64, f64) {
-    let mut got = Vec::new();
-    let (t, _) = measure(|| wall(|| got = b()), None);
+    let mut got = vec![Vec4::ZERO; n];
+    let (t, _) = measure(|| wall(|| b(&mut got)), None);
     let (max, rms, _) = errors(&got[..ERR_QUERIES], ideal, ideal);
     (name, t, max, rms)
 }
@@ -462,12 +463,12 @@ fn main() {
                 reference::sample_2d(&sphere, &s, uv.as_vec2())
             })
             .collect();
-        let mut one = |b: &dyn Fn() -> Vec<Vec4>, name: String| {
-            sphere_rows.push(two_step_row(b, &ideal, format!("{name}: {label}")));
+        let mut one = |b: &dyn Fn(&mut [Vec4]), name: String| {
+            sphere_rows.push(two_step_row(b, n, &ideal, format!("{name}: {label}")));
         };
         one(
-            &|| {
-                cpun.sphere_lookup(&sphere, Filter::Linear, &normals, v)
+            &|o| {
+                cpun.sphere_lookup_into(&sphere, Filter::Linear, &normals, v, o)
                     .unwrap()
             },
             cpun.describe(),
@@ -475,7 +476,10 @@ fn main() {
         if let Some(g) = &gpu {
             let gs = g.upload_2d(&sphere).unwrap();
             one(
-                &|| g.sphere_lookup(&gs, Filter::Linear, &normals, v).unwrap(),
+                &|o| {
+                    g.sphere_lookup_into(&gs, Filter::Linear, &normals, v, o)
+                        .unwrap()
+                },
                 "gpu end-to-end".into(),
             );
         }
@@ -495,20 +499,20 @@ fn main() {
             })
             .collect();
         let label = "cube mirror (reflect, then seamless bilinear), rgba32float";
-        let mut one = |b: &dyn Fn() -> Vec<Vec4>, name: String| {
-            sphere_rows.push(two_step_row(b, &ideal, format!("{name}: {label}")));
+        let mut one = |b: &dyn Fn(&mut [Vec4]), name: String| {
+            sphere_rows.push(two_step_row(b, n, &ideal, format!("{name}: {label}")));
         };
         one(
-            &|| {
-                cpun.mirror_cube(c, Filter::Linear, true, none, &normals, &views)
+            &|o| {
+                cpun.mirror_cube_into(c, Filter::Linear, true, none, &normals, &views, o)
                     .unwrap()
             },
             cpun.describe(),
         );
         if let (Some(g), Some(gc)) = (&gpu, &gcubes) {
             one(
-                &|| {
-                    g.mirror_cube(&gc[0], Filter::Linear, true, none, &normals, &views)
+                &|o| {
+                    g.mirror_cube_into(&gc[0], Filter::Linear, true, none, &normals, &views, o)
                         .unwrap()
                 },
                 "gpu end-to-end".into(),
@@ -604,7 +608,7 @@ fn main() {
         .unwrap();
     }
     json.push_str("  ]\n}\n");
-    md.push_str("\nTwo-step lookups, random normals and views: sphere maps (rgba32float 512x512; uv, then a clamped bilinear 2D lookup; error against f64 uv and f64 bilinear) and cube mirrors (reflection, then the seamless cube lookup; error against the f64 reflection and f64 lookup). The CPU fuses each pair per task; the GPU runs two calls (the mirror reflection on the host):\n\n| what | Mq/s | min - max | max err | RMS err |\n|---|---:|---:|---:|---:|\n");
+    md.push_str("\nTwo-step lookups, random normals and views: sphere maps (rgba32float 512x512; uv, then a clamped bilinear 2D lookup; error against f64 uv and f64 bilinear) and cube mirrors (reflection, then the seamless cube lookup; error against the f64 reflection and f64 lookup). Into a preallocated output (`*_into`). The CPU fuses each pair per task; the GPU runs two calls (the mirror reflection on the host):\n\n| what | Mq/s | min - max | max err | RMS err |\n|---|---:|---:|---:|---:|\n");
     for (name, t, max, rms) in &sphere_rows {
         writeln!(
             md,

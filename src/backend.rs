@@ -243,8 +243,32 @@ pub trait Backend {
 
     /// Mirror objects with a cube map: each (normal, view direction) pair reflects the view
     /// about the normal (`r = v - 2 (n.v) n`, n normalized; a zero or non-finite normal reflects
-    /// nothing) and returns the environment's color in that direction. The reflection runs on
-    /// the host, the lookup on this backend.
+    /// nothing) and writes the environment's color in that direction into `out` (one per pair,
+    /// else [`Error::OutputLength`]). By default the reflection runs on the host and the lookup
+    /// on this backend; the CPU fuses the two per task.
+    #[allow(clippy::too_many_arguments)]
+    fn mirror_cube_into(
+        &self,
+        cube: &Self::TextureCube,
+        filter: crate::Filter,
+        seamless: bool,
+        none: Vec4,
+        normals: &[glam::Vec3],
+        views: &[glam::Vec3],
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        crate::cube::check_views(normals, Some(views))?;
+        check_out4(normals.len(), out.len())?;
+        use rayon::prelude::*;
+        let r: Vec<glam::Vec3> = normals
+            .par_iter()
+            .zip(views.par_iter())
+            .map(|(n, v)| crate::cpu::common::reflect_dir(*n, *v))
+            .collect();
+        self.sample_cube_into(cube, filter, seamless, none, &r, out)
+    }
+
+    /// [`Backend::mirror_cube_into`] into a new vector.
     fn mirror_cube(
         &self,
         cube: &Self::TextureCube,
@@ -254,19 +278,29 @@ pub trait Backend {
         normals: &[glam::Vec3],
         views: &[glam::Vec3],
     ) -> Result<Vec<Vec4>, Error> {
-        crate::cube::check_views(normals, Some(views))?;
-        use rayon::prelude::*;
-        let r: Vec<glam::Vec3> = normals
-            .par_iter()
-            .zip(views.par_iter())
-            .map(|(n, v)| crate::cpu::common::reflect_dir(*n, *v))
-            .collect();
-        self.sample_cube(cube, filter, seamless, none, &r)
+        let mut out = vec![Vec4::ZERO; normals.len()];
+        self.mirror_cube_into(cube, filter, seamless, none, normals, views, &mut out)?;
+        Ok(out)
     }
 
     /// Mirror objects with a sphere map (view-dependent form), or, without views, the lecture's
-    /// lit-sphere material (a sphere map of a diffuse ball looked up by normal): sphere-map uv
-    /// on this backend, then a clamped 2D lookup of `tex`.
+    /// lit-sphere material (a sphere map of a diffuse ball looked up by normal): sphere-map uv,
+    /// then a clamped 2D lookup of `tex`, into `out` (one per normal; one-channel textures give
+    /// `(r, 0, 0, 1)`). By default two calls on this backend; the CPU fuses them per task.
+    fn sphere_lookup_into(
+        &self,
+        tex: &Self::Texture2d,
+        filter: crate::Filter,
+        normals: &[glam::Vec3],
+        views: Option<&[glam::Vec3]>,
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        check_out4(normals.len(), out.len())?;
+        let uv = self.sphere_uv(normals, views)?;
+        self.sample_2d_vec4_into(tex, &Sampler::new(filter, crate::Wrap::Clamp), &uv, out)
+    }
+
+    /// [`Backend::sphere_lookup_into`] into a new vector.
     fn sphere_lookup(
         &self,
         tex: &Self::Texture2d,
@@ -274,8 +308,9 @@ pub trait Backend {
         normals: &[glam::Vec3],
         views: Option<&[glam::Vec3]>,
     ) -> Result<Vec<Vec4>, Error> {
-        let uv = self.sphere_uv(normals, views)?;
-        self.sample_2d(tex, &Sampler::new(filter, crate::Wrap::Clamp), &uv)
+        let mut out = vec![Vec4::ZERO; normals.len()];
+        self.sphere_lookup_into(tex, filter, normals, views, &mut out)?;
+        Ok(out)
     }
 
     /// Samples at every query into `out`, which holds `queries.len() * channels` floats
@@ -296,17 +331,31 @@ pub trait Backend {
         queries: &[Vec2],
     ) -> Result<Vec<Vec4>, Error> {
         let mut out = vec![Vec4::ZERO; queries.len()];
+        self.sample_2d_vec4_into(tex, sampler, queries, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Backend::sample_2d_into`] with one `Vec4` per query (`(r, 0, 0, 1)` for one-channel
+    /// textures).
+    fn sample_2d_vec4_into(
+        &self,
+        tex: &Self::Texture2d,
+        sampler: &Sampler,
+        queries: &[Vec2],
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        check_out4(queries.len(), out.len())?;
         if Self::format_of(tex).channels() == 4 {
-            // Written in place: one allocation, no second pass.
-            self.sample_2d_into(tex, sampler, queries, bytemuck::cast_slice_mut(&mut out))?;
+            // Written in place: no second pass.
+            self.sample_2d_into(tex, sampler, queries, bytemuck::cast_slice_mut(out))
         } else {
             let mut r = vec![0.0f32; queries.len()];
             self.sample_2d_into(tex, sampler, queries, &mut r)?;
             for (o, r) in out.iter_mut().zip(r) {
                 *o = Vec4::new(r, 0.0, 0.0, 1.0);
             }
+            Ok(())
         }
-        Ok(out)
     }
 }
 

@@ -322,3 +322,49 @@ fn avx2_lanes_of_the_cube_lookup_equal_the_scalar_path_bit_for_bit() {
         d.len()
     );
 }
+
+#[test]
+fn avx2_lanes_of_the_sphere_map_equal_the_scalar_path_bit_for_bit() {
+    use glam::Vec3;
+    // Normals and views from the cube set (corners, edges, axes and their ulp neighbours, lengths
+    // 1e-30..1e30), with special values on every component, and views next to the singular
+    // reflection r = (0, 0, -1) (normal +X, view -Z, nudged).
+    let mut n = common::cube_directions(100_003);
+    let specials = [0.0, -0.0, 1e-40, f32::NAN, f32::INFINITY, -3e38, 1.0, -1.0];
+    let mut rng = fastrand::Rng::with_seed(41);
+    for _ in 0..20_000 {
+        let mut v = n[rng.usize(..n.len())];
+        v[rng.usize(..3)] = specials[rng.usize(..specials.len())];
+        n.push(v);
+    }
+    let mut v: Vec<Vec3> = n.iter().rev().copied().collect();
+    for k in 0..1000 {
+        n[k] = Vec3::X;
+        v[k] = Vec3::new(0.0, k as f32 * 1e-7, -1.0);
+    }
+    let (lanes, scalar) = (Cpu::new(), Cpu::new().without_simd());
+    let uv_bits = |u: &[Vec2]| -> Vec<[u32; 2]> {
+        u.iter().map(|p| [p.x.to_bits(), p.y.to_bits()]).collect()
+    };
+    for views in [None, Some(&v[..])] {
+        let a = lanes.sphere_uv(&n, views).unwrap();
+        let b = scalar.sphere_uv(&n, views).unwrap();
+        assert_eq!(uv_bits(&a), uv_bits(&b), "views {}", views.is_some());
+        assert!(
+            a.iter().filter(|p| **p != a[0]).count() > n.len() / 2,
+            "vacuous"
+        );
+        let tex = random_texture(Format::Rgba32Float, 9, 7, 3);
+        let fa = lanes
+            .sphere_lookup(&tex, Filter::Linear, &n, views)
+            .unwrap();
+        let fb = scalar
+            .sphere_lookup(&tex, Filter::Linear, &n, views)
+            .unwrap();
+        assert!(fa
+            .iter()
+            .zip(&fb)
+            .all(|(x, y)| x.to_array().map(f32::to_bits) == y.to_array().map(f32::to_bits)));
+    }
+    println!("sphere map: 2 forms x {} normals: AVX2 lanes and scalar path bit-identical (uv and lookup)", n.len());
+}

@@ -448,6 +448,9 @@ fn cpu_fused_two_step_calls_equal_their_steps() {
             .collect();
         v[3] = Vec3::ZERO;
         v[5] = Vec3::new(f32::NAN, 0.0, 1.0);
+        v[6] = Vec3::new(1e-40, -1e-39, 0.5);
+        v[7] = Vec3::new(-0.0, 1e-40, -1e-38);
+        v[8] = Vec3::new(1e30, -3e38, 1.0);
         v
     };
     let (normals, views) = (v3(10_007), v3(10_007));
@@ -495,5 +498,25 @@ fn cpu_fused_two_step_calls_equal_their_steps() {
             }
         }
     }
+    // The `_into` forms want one output per query: anything else is a typed error.
+    let cube = faces(Format::Rgba32Float, 4, 1);
+    let tex = common::random_texture(Format::Rgba32Float, 4, 4, 2);
+    let mut short = vec![glam::Vec4::ZERO; normals.len() - 1];
+    let e = cpu
+        .mirror_cube_into(
+            &cube,
+            Filter::Linear,
+            true,
+            none,
+            &normals,
+            &views,
+            &mut short,
+        )
+        .unwrap_err();
+    assert!(matches!(e, texsample::Error::OutputLength { .. }), "{e}");
+    let e = cpu
+        .sphere_lookup_into(&tex, Filter::Linear, &normals, None, &mut short)
+        .unwrap_err();
+    assert!(matches!(e, texsample::Error::OutputLength { .. }), "{e}");
     println!("mirror_cube and sphere_lookup on the CPU: fused = two steps, bit for bit ({} queries x 3 formats)", normals.len());
 }

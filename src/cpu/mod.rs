@@ -168,7 +168,7 @@ impl crate::Backend for Cpu {
 
     /// Fused on the CPU: each task reflects its directions into a small local buffer and looks
     /// them up at once (no intermediate vector of directions).
-    fn mirror_cube(
+    fn mirror_cube_into(
         &self,
         cube: &crate::TextureCube,
         filter: crate::Filter,
@@ -176,62 +176,52 @@ impl crate::Backend for Cpu {
         none: Vec4,
         normals: &[Vec3],
         views: &[Vec3],
-    ) -> Result<Vec<Vec4>, Error> {
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
         crate::cube::check_views(normals, Some(views))?;
-        let mut out = vec![Vec4::ZERO; normals.len()];
+        crate::backend::check_out4(normals.len(), out.len())?;
         let simd = self.simd;
         self.install(|| {
             out.par_chunks_mut(FUSED)
                 .zip(normals.par_chunks(FUSED).zip(views.par_chunks(FUSED)))
                 .for_each(|(o, (n, v))| {
                     let mut r = [Vec3::ZERO; FUSED];
-                    for ((r, n), v) in r.iter_mut().zip(n).zip(v) {
-                        *r = common::reflect_dir(*n, *v);
-                    }
-                    cube::cube_sample_into(cube, filter, seamless, none, &r[..n.len()], o, simd);
+                    let r = &mut r[..n.len()];
+                    sphere::reflect_into(n, v, r, simd);
+                    cube::cube_sample_into(cube, filter, seamless, none, r, o, simd);
                 })
         });
-        Ok(out)
+        Ok(())
     }
 
     /// Fused on the CPU: each task computes its sphere-map uv into a small local buffer and
     /// looks them up at once (no intermediate vector of uv).
-    fn sphere_lookup(
+    fn sphere_lookup_into(
         &self,
         tex: &Texture2d,
         filter: crate::Filter,
         normals: &[Vec3],
         views: Option<&[Vec3]>,
-    ) -> Result<Vec<Vec4>, Error> {
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
         crate::cube::check_views(normals, views)?;
+        crate::backend::check_out4(normals.len(), out.len())?;
         let s = Sampler::new(filter, crate::Wrap::Clamp);
-        let mut out = vec![Vec4::ZERO; normals.len()];
         let simd = self.simd;
         let one = tex.format().channels() == 1;
         self.install(|| {
             out.par_chunks_mut(FUSED)
                 .enumerate()
                 .try_for_each(|(k, o)| {
-                    let ns = &normals[k * FUSED..k * FUSED + o.len()];
+                    let r = k * FUSED..k * FUSED + o.len();
                     let mut uv = [Vec2::ZERO; FUSED];
-                    match views {
-                        None => {
-                            for (uv, n) in uv.iter_mut().zip(ns) {
-                                *uv = common::sphere_uv_parallel(*n);
-                            }
-                        }
-                        Some(v) => {
-                            let vs = &v[k * FUSED..k * FUSED + o.len()];
-                            for ((uv, n), v) in uv.iter_mut().zip(ns).zip(vs) {
-                                *uv = common::sphere_uv_view(*n, *v);
-                            }
-                        }
-                    }
-                    let uv = &uv[..o.len()];
+                    let uv = &mut uv[..o.len()];
+                    sphere::uv_into(&normals[r.clone()], views.map(|v| &v[r]), uv, simd);
+                    let uv = &*uv;
                     if one {
-                        let mut r = [0.0f32; FUSED];
-                        sample2d::sample_2d(tex, &s, uv, &mut r[..o.len()], simd)?;
-                        for (o, r) in o.iter_mut().zip(r) {
+                        let mut red = [0.0f32; FUSED];
+                        sample2d::sample_2d(tex, &s, uv, &mut red[..o.len()], simd)?;
+                        for (o, r) in o.iter_mut().zip(red) {
                             *o = Vec4::new(r, 0.0, 0.0, 1.0);
                         }
                         Ok(())
@@ -239,8 +229,7 @@ impl crate::Backend for Cpu {
                         sample2d::sample_2d(tex, &s, uv, bytemuck::cast_slice_mut(o), simd)
                     }
                 })
-        })?;
-        Ok(out)
+        })
     }
 
     fn describe(&self) -> String {
@@ -276,7 +265,8 @@ impl crate::Backend for Cpu {
         views: Option<&[glam::Vec3]>,
     ) -> Result<Vec<glam::Vec2>, Error> {
         crate::cube::check_views(normals, views)?;
-        Ok(self.install(|| sphere::sphere_uv(normals, views)))
+        let simd = self.simd;
+        Ok(self.install(|| sphere::sphere_uv(normals, views, simd)))
     }
 
     fn sample_2d_into(

@@ -606,6 +606,136 @@ pub(crate) unsafe fn prepare_cube8<const MODE: u32>(
     }
 }
 
+// ---------------------------------------------------------------- sphere maps
+
+/// `normalize_safe` of eight vectors (already flushed by `load_points8`): zero for a zero or
+/// non-finite vector, else `w / sqrt(dot(w, w))` with `w = v / max|v_i|`, the same IEEE
+/// operations in the same order (the dot product as `(x x + y y) + z z`, no fma).
+#[inline(always)]
+unsafe fn normalize_safe8(v: [__m256; 3]) -> [__m256; 3] {
+    let bad = nonfinite3_8(&v);
+    let abs = _mm256_castsi256_ps(splat_i(0x7fffffff));
+    let m = _mm256_max_ps(
+        _mm256_and_ps(v[0], abs),
+        _mm256_max_ps(_mm256_and_ps(v[1], abs), _mm256_and_ps(v[2], abs)),
+    );
+    let zero = _mm256_or_ps(
+        _mm256_castsi256_ps(bad),
+        _mm256_cmp_ps::<_CMP_EQ_OQ>(m, _mm256_setzero_ps()),
+    );
+    // Lanes that give zero divide by 1 instead.
+    let m = _mm256_blendv_ps(m, splat_f(1.0), zero);
+    let w = [
+        _mm256_div_ps(v[0], m),
+        _mm256_div_ps(v[1], m),
+        _mm256_div_ps(v[2], m),
+    ];
+    let len = _mm256_sqrt_ps(dot8(w, w));
+    let len = _mm256_blendv_ps(len, splat_f(1.0), zero);
+    [
+        _mm256_andnot_ps(zero, _mm256_div_ps(w[0], len)),
+        _mm256_andnot_ps(zero, _mm256_div_ps(w[1], len)),
+        _mm256_andnot_ps(zero, _mm256_div_ps(w[2], len)),
+    ]
+}
+
+/// glam's `Vec3::dot`: `(a.x b.x + a.y b.y) + a.z b.z`, three multiplies and two adds.
+#[inline(always)]
+unsafe fn dot8(a: [__m256; 3], b: [__m256; 3]) -> __m256 {
+    _mm256_add_ps(
+        _mm256_add_ps(_mm256_mul_ps(a[0], b[0]), _mm256_mul_ps(a[1], b[1])),
+        _mm256_mul_ps(a[2], b[2]),
+    )
+}
+
+/// Eight reflections `reflect_dir(n, v)` (`common.rs`): `v - (2 (n . v)) n` for the normalized
+/// normal (zero or non-finite normal: `v` unchanged), `v` as given (not flushed), the same bits.
+/// `n`, `v` and `out` hold eight each.
+///
+/// # Safety
+/// Call only from code compiled for AVX2 and FMA.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+pub(crate) unsafe fn reflect8(n: &[glam::Vec3], v: &[glam::Vec3], out: &mut [glam::Vec3]) {
+    let nn = normalize_safe8(load_points8(n));
+    let mut raw = [[0.0f32; 8]; 3];
+    for (k, q) in v.iter().enumerate().take(8) {
+        raw[0][k] = q.x;
+        raw[1][k] = q.y;
+        raw[2][k] = q.z;
+    }
+    let vv = [
+        _mm256_loadu_ps(raw[0].as_ptr()),
+        _mm256_loadu_ps(raw[1].as_ptr()),
+        _mm256_loadu_ps(raw[2].as_ptr()),
+    ];
+    let k = _mm256_mul_ps(splat_f(2.0), dot8(nn, vv));
+    for (a, r) in raw.iter_mut().enumerate() {
+        _mm256_storeu_ps(
+            r.as_mut_ptr(),
+            _mm256_sub_ps(vv[a], _mm256_mul_ps(k, nn[a])),
+        );
+    }
+    for (k, o) in out.iter_mut().enumerate().take(8) {
+        *o = glam::Vec3::new(raw[0][k], raw[1][k], raw[2][k]);
+    }
+}
+
+/// Eight normals' sphere-map uv, as `sphere_uv_parallel` (no views) or `sphere_uv_view` in
+/// `common.rs` compute them one by one: the same bits (tests/cpu_simd.rs). `n`, `v` and `out`
+/// hold eight each.
+///
+/// # Safety
+/// Call only from code compiled for AVX2 and FMA (`sphere.rs`).
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+pub(crate) unsafe fn sphere_uv8(n: &[glam::Vec3], v: Option<&[glam::Vec3]>, out: &mut [Vec2]) {
+    let nn = normalize_safe8(load_points8(n));
+    let half = splat_f(0.5);
+    let one = splat_f(1.0);
+    let (u, w) = match v {
+        None => (
+            _mm256_mul_ps(_mm256_add_ps(one, nn[0]), half),
+            _mm256_mul_ps(_mm256_add_ps(one, nn[1]), half),
+        ),
+        Some(v) => {
+            let vv = normalize_safe8(load_points8(v));
+            // r = v - (2 (n . v)) n
+            let k = _mm256_mul_ps(splat_f(2.0), dot8(nn, vv));
+            let r = [
+                _mm256_sub_ps(vv[0], _mm256_mul_ps(k, nn[0])),
+                _mm256_sub_ps(vv[1], _mm256_mul_ps(k, nn[1])),
+                _mm256_sub_ps(vv[2], _mm256_mul_ps(k, nn[2])),
+            ];
+            let z1 = _mm256_add_ps(r[2], one);
+            let sum = _mm256_add_ps(
+                _mm256_add_ps(_mm256_mul_ps(r[0], r[0]), _mm256_mul_ps(r[1], r[1])),
+                _mm256_mul_ps(z1, z1),
+            );
+            let m = _mm256_mul_ps(splat_f(2.0), _mm256_sqrt_ps(sum));
+            let zero = _mm256_setzero_ps();
+            let singular = _mm256_or_ps(
+                _mm256_cmp_ps::<_CMP_LE_OQ>(m, zero),
+                _mm256_or_ps(
+                    _mm256_cmp_ps::<_CMP_EQ_OQ>(dot8(nn, nn), zero),
+                    _mm256_cmp_ps::<_CMP_EQ_OQ>(dot8(vv, vv), zero),
+                ),
+            );
+            let m = _mm256_blendv_ps(m, one, singular);
+            (
+                _mm256_blendv_ps(_mm256_add_ps(_mm256_div_ps(r[0], m), half), half, singular),
+                _mm256_blendv_ps(_mm256_add_ps(_mm256_div_ps(r[1], m), half), half, singular),
+            )
+        }
+    };
+    let (mut us, mut ws) = ([0.0f32; 8], [0.0f32; 8]);
+    _mm256_storeu_ps(us.as_mut_ptr(), u);
+    _mm256_storeu_ps(ws.as_mut_ptr(), w);
+    for (k, o) in out.iter_mut().enumerate().take(8) {
+        *o = Vec2::new(us[k], ws[k]);
+    }
+}
+
 // ---------------------------------------------------------------- procedural textures
 
 /// `split` of eight floats: (24-bit significand, 0 for zero/subnormal; exponent; sign mask).
