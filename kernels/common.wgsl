@@ -249,7 +249,14 @@ fn normalize_safe(v_in: vec3<f32>) -> vec3<f32> {
 // normalized normal. A zero or non-finite normal gives the map's center (0.5, 0.5).
 fn sphere_uv_parallel(n_in: vec3<f32>) -> vec2<f32> {
     let n = normalize_safe(n_in);
-    return vec2<f32>((1.0f + n.x) * 0.5f, (1.0f + n.y) * 0.5f);
+    return unit_square(vec2<f32>((1.0f + n.x) * 0.5f, (1.0f + n.y) * 0.5f));
+}
+
+// Sphere-map uv lie in [0, 1]^2 (the map is the disc of radius 1/2 around (1/2, 1/2)); rounding
+// can leave it by an ulp (a normalized component of 1 + 2^-23, or r.y / m = -1/2 - 2^-24 at the
+// rim), so both forms clamp to it.
+fn unit_square(uv: vec2<f32>) -> vec2<f32> {
+    return min(max(uv, vec2<f32>(0.0f)), vec2<f32>(1.0f));
 }
 
 // Sphere map, view-dependent (OpenGL's GL_SPHERE_MAP): r = v - 2 (n . v) n for the normalized
@@ -264,7 +271,7 @@ fn sphere_uv_view(n_in: vec3<f32>, v_in: vec3<f32>) -> vec2<f32> {
     if (m <= 0.0f || dot(n, n) == 0.0f || dot(v, v) == 0.0f) {
         return vec2<f32>(0.5f);
     }
-    return vec2<f32>(r.x / m + 0.5f, r.y / m + 0.5f);
+    return unit_square(vec2<f32>(r.x / m + 0.5f, r.y / m + 0.5f));
 }
 
 // The direction through face-local coordinates (sc, tc) in [-1, 1] (beyond it: onto the

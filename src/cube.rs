@@ -8,7 +8,10 @@
 //! view direction v (eye to point) reflected about n, `r = v - 2 (n.v) n`,
 //! `m = 2 sqrt(rx^2 + ry^2 + (rz + 1)^2)`, `uv = (rx/m + 1/2, ry/m + 1/2)`. Where `m = 0`
 //! (`r = (0, 0, -1)`, the silhouette of a mirror ball seen head-on) and for zero or non-finite
-//! inputs the result is `(0.5, 0.5)`, as Mesa's OpenGL returns.
+//! inputs the result is `(0.5, 0.5)`, as Mesa's OpenGL returns. Both forms clamp uv to
+//! `[0, 1]^2`, the square the map's disc lies in: rounding could otherwise leave it by an ulp
+//! (a normalized component of `1 + 2^-23`, or `ry/m` just below `-1/2` near the rim; found by
+//! the property test `tests/properties.rs`).
 //!
 //! # Cube maps
 //!

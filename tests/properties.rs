@@ -9,6 +9,8 @@
 //!   are finite, whatever the query.
 //! - The AVX2 lanes and the one-at-a-time path agree bit for bit.
 //! - Bilinear lookups within |q| <= 4 stay within a stated bound of the f64 reference.
+//! - Cube face coordinates and sphere-map uv lie in [0, 1]^2; a face exactly for finite,
+//!   nonzero directions.
 //! - Barycentrics are finite, and zeros for every status but Inside and Outside.
 //! - Procedural colors are the two colors (stripes, checker), a blend of them (noise), or zero
 //!   for a non-finite point.
@@ -329,6 +331,28 @@ proptest! {
                         prop_assert!(within(*c, lo, hi), "{x} gave {c}");
                     }
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn face_and_sphere_coordinates_stay_in_the_unit_square(
+        d in prop::collection::vec((coord(), coord(), coord()), 1..80),
+        v in prop::collection::vec((coord(), coord(), coord()), 80),
+    ) {
+        let d: Vec<Vec3> = d.into_iter().map(|(x, y, z)| Vec3::new(x, y, z)).collect();
+        let v: Vec<Vec3> = v[..d.len()].iter().map(|&(x, y, z)| Vec3::new(x, y, z)).collect();
+        let unit = |p: Vec2| (0.0..=1.0).contains(&p.x) && (0.0..=1.0).contains(&p.y);
+        for (c, dir) in Cpu::new().cube_coords(&d).unwrap().iter().zip(&d) {
+            prop_assert!(unit(Vec2::new(c.s, c.t)), "{dir} gave {c:?}");
+            // A face exactly when the direction is finite and not zero (after the flush).
+            let flushed = dir.to_array().map(|x| if x.is_subnormal() { 0.0 } else { x });
+            let some = dir.is_finite() && flushed != [0.0; 3];
+            prop_assert_eq!(c.face.is_some(), some, "{} gave {:?}", dir, c);
+        }
+        for views in [None, Some(&v[..])] {
+            for (uv, n) in Cpu::new().sphere_uv(&d, views).unwrap().iter().zip(&d) {
+                prop_assert!(unit(*uv), "{n} gave {uv}");
             }
         }
     }

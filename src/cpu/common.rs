@@ -256,7 +256,14 @@ pub fn normalize_safe(v_in: Vec3) -> Vec3 {
 #[inline(always)]
 pub fn sphere_uv_parallel(n_in: Vec3) -> Vec2 {
     let n = normalize_safe(n_in);
-    Vec2::new((1.0 + n.x) * 0.5, (1.0 + n.y) * 0.5)
+    unit_square(Vec2::new((1.0 + n.x) * 0.5, (1.0 + n.y) * 0.5))
+}
+
+/// As `unit_square` in the WGSL: sphere-map uv clamped to [0, 1]^2 (rounding can leave it by an
+/// ulp).
+#[inline(always)]
+pub fn unit_square(uv: Vec2) -> Vec2 {
+    Vec2::new(uv.x.max(0.0).min(1.0), uv.y.max(0.0).min(1.0))
 }
 
 #[inline(always)]
@@ -268,7 +275,7 @@ pub fn sphere_uv_view(n_in: Vec3, v_in: Vec3) -> Vec2 {
     if m <= 0.0 || n.dot(n) == 0.0 || v.dot(v) == 0.0 {
         return Vec2::splat(0.5);
     }
-    Vec2::new(r.x / m + 0.5, r.y / m + 0.5)
+    unit_square(Vec2::new(r.x / m + 0.5, r.y / m + 0.5))
 }
 
 #[inline(always)]

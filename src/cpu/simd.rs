@@ -728,6 +728,9 @@ pub(crate) unsafe fn sphere_uv8(n: &[glam::Vec3], v: Option<&[glam::Vec3]>, out:
             )
         }
     };
+    // `unit_square`.
+    let unit = |x: __m256| _mm256_min_ps(_mm256_max_ps(x, _mm256_setzero_ps()), one);
+    let (u, w) = (unit(u), unit(w));
     let (mut us, mut ws) = ([0.0f32; 8], [0.0f32; 8]);
     _mm256_storeu_ps(us.as_mut_ptr(), u);
     _mm256_storeu_ps(ws.as_mut_ptr(), w);
