@@ -260,10 +260,11 @@ pub fn sphere_uv_parallel(n_in: Vec3) -> Vec2 {
 }
 
 /// As `unit_square` in the WGSL: sphere-map uv clamped to [0, 1]^2 (rounding can leave it by an
-/// ulp).
+/// ulp). Its inputs are never NaN or -0.0 (sums `x + 0.5` and `(1 + x) * 0.5` of finite x), where
+/// clamp and the WGSL's min/max could differ.
 #[inline(always)]
 pub fn unit_square(uv: Vec2) -> Vec2 {
-    Vec2::new(uv.x.max(0.0).min(1.0), uv.y.max(0.0).min(1.0))
+    Vec2::new(uv.x.clamp(0.0, 1.0), uv.y.clamp(0.0, 1.0))
 }
 
 #[inline(always)]
