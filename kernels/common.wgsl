@@ -153,6 +153,11 @@ fn apply_matrix3(m0: vec4<f32>, m1: vec4<f32>, m2: vec4<f32>, m3: vec4<f32>, q: 
 }
 
 // rgba8unorm, kept packed as one u32 a texel: r in the low byte.
+// One 8-bit unsigned normalized value (r8unorm, stored as R8Uint): the same multiply.
+fn unpack_unorm8(b: u32) -> f32 {
+    return f32(b & 255u) * INV_255;
+}
+
 fn unpack_rgba8(p: u32) -> vec4<f32> {
     let b = vec4<u32>(p & 255u, (p >> 8u) & 255u, (p >> 16u) & 255u, p >> 24u);
     return vec4<f32>(b) * INV_255;

@@ -138,7 +138,7 @@ pub trait Backend {
     /// Bakes a procedural texture into a volume of `size` texels spanning `bounds`: texel
     /// (i, j, k) holds the texture at its center, `min + (i + 0.5) / n * (max - min)` per axis
     /// (on a flat axis: `min`), evaluated on this backend and stored in `format`
-    /// (rgba8unorm rounds `clamp(c, 0, 1) * 255`; r32float keeps red). Look the bake up with
+    /// (rgba8unorm rounds `clamp(c, 0, 1) * 255`; r32float keeps red; r8unorm rounds red). Look the bake up with
     /// [`Backend::carve`] over the same `bounds` to set it against [`Backend::procedural`].
     /// At most [`MAX_BAKE_TEXELS`] texels a call (a typed error beyond, not an allocation
     /// failure).
@@ -314,7 +314,7 @@ pub trait Backend {
     }
 
     /// Samples at every query into `out`, which holds `queries.len() * channels` floats
-    /// (4 per query, or 1 for [`Format::R32Float`]).
+    /// (4 per query, or 1 for the one-channel formats [`Format::R32Float`], [`Format::R8Unorm`]).
     fn sample_2d_into(
         &self,
         tex: &Self::Texture2d,

@@ -92,23 +92,20 @@ fn read_grid(path: &Path, axes: usize, shape_name: &str) -> Result<Grid, Error> 
 }
 
 /// How values become texels, for any dimension: float32 C=4 gives rgba32float, C=1
-/// r32float; uint8 C=4 gives rgba8unorm, C=1 r32float with value / 255.
+/// r32float; uint8 C=4 gives rgba8unorm, C=1 r8unorm (both value * (1/255) in the kernel).
 /// Returns the format and the stored bytes.
 fn grid_texels(g: Grid) -> (Format, Vec<u8>) {
     match (g.data, g.channels) {
         (GridData::F32(v), 4) => (Format::Rgba32Float, bytemuck::cast_slice(&v).to_vec()),
         (GridData::F32(v), _) => (Format::R32Float, bytemuck::cast_slice(&v).to_vec()),
         (GridData::U8(v), 4) => (Format::Rgba8Unorm, v),
-        (GridData::U8(v), _) => {
-            let f: Vec<f32> = v.iter().map(|&b| b as f32 / 255.0).collect();
-            (Format::R32Float, bytemuck::cast_slice(&f).to_vec())
-        }
+        (GridData::U8(v), _) => (Format::R8Unorm, v),
     }
 }
 
 /// Reads a texture from an (H, W, C) array of float32 or uint8, C in {1, 4} (an (H, W) array
 /// counts as C = 1). float32 C=4 gives rgba32float, C=1 r32float; uint8 C=4 gives rgba8unorm,
-/// C=1 r32float with value / 255.
+/// C=1 r8unorm.
 pub fn read_texture(path: &Path) -> Result<Texture2d, Error> {
     let g = read_grid(path, 2, "(H, W, C)")?;
     let (h, w) = (g.sides[0], g.sides[1]);

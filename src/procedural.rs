@@ -236,7 +236,7 @@ pub(crate) fn texel_centers(size: [u32; 3], bounds: crate::Bounds) -> Vec<Vec3> 
 }
 
 /// Packs evaluated colors into a volume of `format`: rgba32float as they are, rgba8unorm as
-/// `round(clamp(c, 0, 1) * 255)`, r32float the red channel.
+/// `round(clamp(c, 0, 1) * 255)`, r32float the red channel, r8unorm the red channel as rgba8's.
 pub(crate) fn pack_volume(
     size: [u32; 3],
     format: crate::Format,
@@ -260,6 +260,13 @@ pub(crate) fn pack_volume(
                 })
                 .collect();
             crate::Texture3d::from_rgba8(w, h, d, &b)
+        }
+        crate::Format::R8Unorm => {
+            let b: Vec<u8> = colors
+                .iter()
+                .map(|c| (c.x.clamp(0.0, 1.0) * 255.0).round() as u8)
+                .collect();
+            crate::Texture3d::from_r8(w, h, d, &b)
         }
     }
 }

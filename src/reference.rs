@@ -222,7 +222,7 @@ pub fn sample_cube(
     let at = |f: crate::CubeFace, x: i64, y: i64| {
         let tex = cube.face(f);
         let v = texel_at(&tex.texels, (y * n + x) as usize);
-        if tex.format() == crate::Format::R32Float {
+        if tex.format().channels() == 1 {
             DVec4::new(v.x, 0.0, 0.0, 1.0)
         } else {
             v
@@ -319,6 +319,7 @@ fn texel_at(t: &Texels, i: usize) -> DVec4 {
         }
         Texels::Rgba32F(t) => t[i].as_dvec4(),
         Texels::R32F(t) => DVec4::new(t[i] as f64, 0.0, 0.0, 1.0),
+        Texels::R8(t) => DVec4::new(t[i] as f64 / 255.0, 0.0, 0.0, 1.0),
     }
 }
 

@@ -20,17 +20,26 @@ pub enum Format {
     Rgba32Float,
     /// One f32 channel. 4 bytes a texel; results have one channel.
     R32Float,
+    /// One 8-bit unsigned normalized channel (grayscale images, masks), unpacked in the kernel
+    /// as `byte * (1/255)` like each channel of [`Format::Rgba8Unorm`]. 1 byte a texel; results
+    /// have one channel.
+    R8Unorm,
 }
 
 impl Format {
     /// All formats.
-    pub const ALL: [Format; 3] = [Format::Rgba8Unorm, Format::Rgba32Float, Format::R32Float];
+    pub const ALL: [Format; 4] = [
+        Format::Rgba8Unorm,
+        Format::Rgba32Float,
+        Format::R32Float,
+        Format::R8Unorm,
+    ];
 
-    /// Channels in a sampled result: 4, or 1 for [`Format::R32Float`].
+    /// Channels in a sampled result: 4, or 1 for [`Format::R32Float`] and [`Format::R8Unorm`].
     pub fn channels(self) -> usize {
         match self {
             Format::Rgba8Unorm | Format::Rgba32Float => 4,
-            Format::R32Float => 1,
+            Format::R32Float | Format::R8Unorm => 1,
         }
     }
 
@@ -39,15 +48,17 @@ impl Format {
         match self {
             Format::Rgba8Unorm | Format::R32Float => 4,
             Format::Rgba32Float => 16,
+            Format::R8Unorm => 1,
         }
     }
 
-    /// Lower-case name, as in WebGPU: `rgba8unorm`, `rgba32float`, `r32float`.
+    /// Lower-case name, as in WebGPU: `rgba8unorm`, `rgba32float`, `r32float`, `r8unorm`.
     pub fn name(self) -> &'static str {
         match self {
             Format::Rgba8Unorm => "rgba8unorm",
             Format::Rgba32Float => "rgba32float",
             Format::R32Float => "r32float",
+            Format::R8Unorm => "r8unorm",
         }
     }
 }
@@ -58,6 +69,7 @@ pub(crate) enum Texels {
     Rgba8(Arc<[u32]>),
     Rgba32F(Arc<[Vec4]>),
     R32F(Arc<[f32]>),
+    R8(Arc<[u8]>),
 }
 
 /// A 2D texture in host memory. Cloning is cheap (the texels are shared).
@@ -183,14 +195,22 @@ impl Texels {
         Texels::R32F(texel_storage(texels.iter().copied()))
     }
 
-    /// From the stored bytes of `format` (4-byte words, little-endian).
+    pub(crate) fn r8(bytes: &[u8]) -> Texels {
+        Texels::R8(texel_storage(bytes.iter().copied()))
+    }
+
+    /// From the stored bytes of `format` (4-byte words, little-endian; bytes for r8unorm).
     pub(crate) fn from_bytes(format: Format, bytes: &[u8]) -> Texels {
+        if format == Format::R8Unorm {
+            return Texels::r8(bytes);
+        }
         let words = bytes
             .chunks_exact(4)
             .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
         match format {
             Format::Rgba8Unorm => Texels::rgba8_packed(words.collect()),
             Format::R32Float => Texels::R32F(texel_storage(words.map(f32::from_bits))),
+            Format::R8Unorm => unreachable!("handled above"),
             Format::Rgba32Float => {
                 let v: Vec<f32> = words.map(f32::from_bits).collect();
                 Texels::rgba32f_flat(&v)
@@ -203,6 +223,7 @@ impl Texels {
             Texels::Rgba8(_) => Format::Rgba8Unorm,
             Texels::Rgba32F(_) => Format::Rgba32Float,
             Texels::R32F(_) => Format::R32Float,
+            Texels::R8(_) => Format::R8Unorm,
         }
     }
 
@@ -212,6 +233,7 @@ impl Texels {
             Texels::Rgba8(t) => crate::cpu::common::unpack_rgba8(t[i]),
             Texels::Rgba32F(t) => t[i],
             Texels::R32F(t) => Vec4::new(t[i], 0.0, 0.0, 1.0),
+            Texels::R8(t) => Vec4::new(crate::cpu::common::unpack_unorm8(t[i]), 0.0, 0.0, 1.0),
         }
     }
 
@@ -220,6 +242,7 @@ impl Texels {
             Texels::Rgba8(t) => bytemuck::cast_slice(t),
             Texels::Rgba32F(t) => bytemuck::cast_slice(t),
             Texels::R32F(t) => bytemuck::cast_slice(t),
+            Texels::R8(t) => t,
         }
     }
 }
@@ -276,6 +299,24 @@ impl Texture2d {
     pub fn from_r32f(width: u32, height: u32, texels: &[f32]) -> Result<Self, Error> {
         check_size(width, height, 1, 1, texels.len())?;
         Ok(Texture2d::new(width, height, Texels::r32f(texels)))
+    }
+
+    /// From single-channel 8-bit texels (a grayscale image), one byte each, row-major:
+    /// [`Format::R8Unorm`], a quarter of the memory of the same values as r32float.
+    ///
+    /// ```
+    /// use glam::Vec2;
+    /// use texsample::{Backend, Cpu, Filter, Sampler, Texture2d, Wrap};
+    /// let gray = Texture2d::from_r8(2, 1, &[0, 255])?;
+    /// let mut out = [0.0f32; 1]; // one channel a query
+    /// let s = Sampler::new(Filter::Linear, Wrap::Clamp);
+    /// Cpu::new().sample_2d_into(&gray, &s, &[Vec2::new(0.5, 0.5)], &mut out)?;
+    /// assert_eq!(out[0], 0.5); // halfway between 0/255 and 255/255
+    /// # Ok::<(), texsample::Error>(())
+    /// ```
+    pub fn from_r8(width: u32, height: u32, bytes: &[u8]) -> Result<Self, Error> {
+        check_size(width, height, 1, 1, bytes.len())?;
+        Ok(Texture2d::new(width, height, Texels::r8(bytes)))
     }
 
     /// From a decoded image. 8-bit images (PNG, JPEG; gray, gray+alpha, RGB, RGBA) become
@@ -383,6 +424,10 @@ impl Texture1d {
     /// From single-channel f32 texels.
     pub fn from_r32f(width: u32, texels: &[f32]) -> Result<Self, Error> {
         Texture2d::from_r32f(width, 1, texels).map(Texture1d)
+    }
+    /// From single-channel 8-bit texels ([`Format::R8Unorm`]).
+    pub fn from_r8(width: u32, bytes: &[u8]) -> Result<Self, Error> {
+        Texture2d::from_r8(width, 1, bytes).map(Texture1d)
     }
     /// Width in texels.
     pub fn width(&self) -> u32 {
@@ -497,6 +542,12 @@ impl Texture3d {
     pub fn from_r32f(width: u32, height: u32, depth: u32, t: &[f32]) -> Result<Self, Error> {
         check_size(width, height, depth, 1, t.len())?;
         Ok(Texture3d::new(width, height, depth, Texels::r32f(t)))
+    }
+
+    /// From single-channel 8-bit texels ([`Format::R8Unorm`]), (z * height + y) * width + x.
+    pub fn from_r8(width: u32, height: u32, depth: u32, bytes: &[u8]) -> Result<Self, Error> {
+        check_size(width, height, depth, 1, bytes.len())?;
+        Ok(Texture3d::new(width, height, depth, Texels::r8(bytes)))
     }
 
     /// Stacks 2D slices (slice 0 at z = 0): all of one size and one format, else

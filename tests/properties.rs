@@ -61,6 +61,10 @@ fn texture(format: Format, w: u32, h: u32, seed: u64) -> Texture2d {
             let v: Vec<f32> = (0..n).map(|_| rng.f32() * 200.0 - 100.0).collect();
             Texture2d::from_r32f(w, h, &v).unwrap()
         }
+        Format::R8Unorm => {
+            let b: Vec<u8> = (0..n).map(|_| rng.u8(..)).collect();
+            Texture2d::from_r8(w, h, &b).unwrap()
+        }
     }
 }
 

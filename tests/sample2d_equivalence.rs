@@ -87,6 +87,11 @@ fn r32float_every_filter_and_wrap() {
 }
 
 #[test]
+fn r8unorm_every_filter_and_wrap() {
+    every_combination(Format::R8Unorm);
+}
+
+#[test]
 fn different_wrap_modes_per_axis() {
     let Some(gpu) = gpu() else { return };
     let tex = random_texture(Format::Rgba32Float, 17, 5, 9);

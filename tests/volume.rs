@@ -26,6 +26,10 @@ fn random_volume(format: Format, w: u32, h: u32, d: u32, seed: u64) -> Texture3d
             let v: Vec<f32> = (0..n).map(|_| rng.f32()).collect();
             Texture3d::from_r32f(w, h, d, &v).unwrap()
         }
+        Format::R8Unorm => {
+            let b: Vec<u8> = (0..n).map(|_| rng.u8(..)).collect();
+            Texture3d::from_r8(w, h, d, &b).unwrap()
+        }
     }
 }
 
@@ -179,6 +183,11 @@ fn gpu_1d_matches_cpu_over_1m_queries_per_combination() {
                     .collect::<Vec<_>>(),
             )
             .unwrap(),
+            Format::R8Unorm => Texture1d::from_r8(
+                37,
+                &(0..37).map(|i| (i * 53 % 256) as u8).collect::<Vec<_>>(),
+            )
+            .unwrap(),
         };
         let gt = g.upload_1d(&tex).unwrap();
         for filter in Filter::ALL {
@@ -258,7 +267,7 @@ fn cpu_3d_and_1d_match_the_f64_reference() {
                         }
                         counted += 1;
                         let mut e = reference::sample_3d(&tex, &s, *qq);
-                        if format == Format::R32Float {
+                        if format.channels() == 1 {
                             e = glam::DVec4::new(e.x, 0.0, 0.0, 1.0);
                         }
                         let d = (e - r.as_dvec4()).abs().max_element();

@@ -145,6 +145,12 @@ pub fn apply_matrix3(m0: Vec4, m1: Vec4, m2: Vec4, m3: Vec4, q: Vec3) -> Vec3 {
     )
 }
 
+/// As `unpack_unorm8` in the WGSL: one 8-bit unsigned normalized value, `byte * (1/255)`.
+#[inline(always)]
+pub fn unpack_unorm8(b: u8) -> f32 {
+    b as f32 * INV_255
+}
+
 #[inline(always)]
 pub fn unpack_rgba8(p: u32) -> Vec4 {
     Vec4::new(

@@ -1,7 +1,7 @@
 //! The CPU twins of `kernels/cube_face.wgsl` and `kernels/cube_sample.wgsl`.
 
 use super::common::*;
-use super::sample2d::{LoadTexel, Rgba32F, Rgba8, R32F};
+use super::sample2d::{LoadTexel, Rgba32F, Rgba8, R32F, R8};
 use crate::cube::{CubeCoord, CubeFace, TextureCube};
 use crate::Filter;
 use glam::{Vec3, Vec4};
@@ -374,5 +374,6 @@ pub(crate) fn cube_sample_into(
         Texels::Rgba8(_) => typed!(Rgba8),
         Texels::Rgba32F(_) => typed!(Rgba32F),
         Texels::R32F(_) => typed!(R32F),
+        Texels::R8(_) => typed!(R8),
     }
 }

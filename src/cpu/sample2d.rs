@@ -64,6 +64,7 @@ pub(crate) trait LoadTexel: Sync {
 pub(crate) struct Rgba8<'a>(pub(crate) &'a [u32], pub(crate) usize);
 pub(crate) struct Rgba32F<'a>(pub(crate) &'a [Vec4], pub(crate) usize);
 pub(crate) struct R32F<'a>(pub(crate) &'a [f32], pub(crate) usize);
+pub(crate) struct R8<'a>(pub(crate) &'a [u8], pub(crate) usize);
 
 impl LoadTexel for Rgba8<'_> {
     #[inline(always)]
@@ -113,6 +114,28 @@ impl LoadTexel for R32F<'_> {
         self.0
             .as_ptr()
             .wrapping_add(y as usize * self.1 + x as usize) as *const u8
+    }
+}
+
+impl LoadTexel for R8<'_> {
+    #[inline(always)]
+    fn load_texel(&self, x: i32, y: i32) -> Vec4 {
+        Vec4::new(
+            unpack_unorm8(self.0[y as usize * self.1 + x as usize]),
+            0.0,
+            0.0,
+            1.0,
+        )
+    }
+    #[inline(always)]
+    fn to_out(&self, v: Vec4) -> Vec4 {
+        Vec4::new(v.x, 0.0, 0.0, 1.0)
+    }
+    #[inline(always)]
+    fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
+        self.0
+            .as_ptr()
+            .wrapping_add(y as usize * self.1 + x as usize)
     }
 }
 
@@ -284,6 +307,7 @@ pub(crate) fn sample_2d(
         Texels::Rgba8(d) => dispatch(&p, &Rgba8(d, w), queries, out, channels),
         Texels::Rgba32F(d) => dispatch(&p, &Rgba32F(d, w), queries, out, channels),
         Texels::R32F(d) => dispatch(&p, &R32F(d, w), queries, out, channels),
+        Texels::R8(d) => dispatch(&p, &R8(d, w), queries, out, channels),
     }
     Ok(())
 }

@@ -4,7 +4,7 @@
 //! (texel (x, y, z) is row `z * height + y`).
 
 use super::common::*;
-use super::sample2d::{LoadTexel, Rgba32F, Rgba8, R32F};
+use super::sample2d::{LoadTexel, Rgba32F, Rgba8, R32F, R8};
 use crate::texture::Texels;
 use crate::{Error, Sampler, Sampler3d, Texture1d, Texture3d};
 use glam::{Vec3, Vec4};
@@ -160,6 +160,7 @@ pub(crate) fn sample_1d(
         Texels::Rgba8(d) => run(&p, &Rgba8(d, w), us, out),
         Texels::Rgba32F(d) => run(&p, &Rgba32F(d, w), us, out),
         Texels::R32F(d) => run(&p, &R32F(d, w), us, out),
+        Texels::R8(d) => run(&p, &R8(d, w), us, out),
     }
     Ok(())
 }
@@ -461,6 +462,7 @@ pub(crate) fn sample_3d(
         Texels::Rgba8(d) => run(&p, &Rgba8(d, w), qs, out),
         Texels::Rgba32F(d) => run(&p, &Rgba32F(d, w), qs, out),
         Texels::R32F(d) => run(&p, &R32F(d, w), qs, out),
+        Texels::R8(d) => run(&p, &R8(d, w), qs, out),
     }
     Ok(())
 }

@@ -40,6 +40,12 @@ fn format_wgsl(format: Format) -> (&'static str, &'static str, &'static str, &'s
         Format::Rgba8Unorm => ("u32", "unpack_rgba8(t.x)", "vec4<f32>", "v"),
         Format::Rgba32Float => ("f32", "t", "vec4<f32>", "v"),
         Format::R32Float => ("f32", "vec4<f32>(t.x, 0.0f, 0.0f, 1.0f)", "f32", "v.x"),
+        Format::R8Unorm => (
+            "u32",
+            "vec4<f32>(unpack_unorm8(t.x), 0.0f, 0.0f, 1.0f)",
+            "f32",
+            "v.x",
+        ),
     }
 }
 
@@ -67,12 +73,14 @@ fn prelude_2d(format: Format) -> String {
 }
 
 /// The wgpu texture format that holds a [`Format`] on the GPU. rgba8unorm is stored as `R32Uint`
-/// (packed, unpacked by our own code) so the unpacking is the same math as on the CPU.
+/// (packed, unpacked by our own code) and r8unorm as `R8Uint`, so the unpacking is the same math
+/// as on the CPU.
 pub fn texture_format(format: Format) -> wgpu::TextureFormat {
     match format {
         Format::Rgba8Unorm => wgpu::TextureFormat::R32Uint,
         Format::Rgba32Float => wgpu::TextureFormat::Rgba32Float,
         Format::R32Float => wgpu::TextureFormat::R32Float,
+        Format::R8Unorm => wgpu::TextureFormat::R8Uint,
     }
 }
 

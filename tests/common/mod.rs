@@ -51,6 +51,10 @@ pub fn random_texture(format: Format, w: u32, h: u32, seed: u64) -> Texture2d {
             let v: Vec<f32> = (0..n).map(|_| rng.f32()).collect();
             Texture2d::from_r32f(w, h, &v).unwrap()
         }
+        Format::R8Unorm => {
+            let b: Vec<u8> = (0..n).map(|_| rng.u8(..)).collect();
+            Texture2d::from_r8(w, h, &b).unwrap()
+        }
     }
 }
 
