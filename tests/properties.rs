@@ -14,12 +14,37 @@
 //! - Barycentrics are finite, and zeros for every status but Inside and Outside.
 //! - Procedural colors are the two colors (stripes, checker), a blend of them (noise), or zero
 //!   for a non-finite point.
+//! - GPU = CPU bit for bit where the design promises it on every device (2D and 3D lookups
+//!   without a texture matrix: fixed-point positions, no division; stripes and checker: exact
+//!   integer decisions), on generated textures, modes and raw bit-pattern queries. (With a
+//!   matrix a device may split the fma, and cube face coordinates divide, which Vulkan allows to
+//!   2.5 ulp: those have stated tolerances in their own tests.)
+
+mod common;
 
 use glam::{Mat3, Vec2, Vec3, Vec4};
 use proptest::prelude::*;
 use texsample::{
     reference, Backend, Cpu, Filter, Format, Procedural, Sampler, Texture2d, TextureCube, Wrap,
 };
+
+/// `cases` per property (PROPTEST_CASES overrides), failures kept in
+/// `tests/properties.proptest-regressions` and replayed first.
+fn config(cases: u32) -> ProptestConfig {
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(cases);
+    ProptestConfig {
+        cases,
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct(
+                "tests/properties.proptest-regressions",
+            ),
+        )),
+        ..ProptestConfig::default()
+    }
+}
 
 /// An f32 that is often special: raw bits (any value at all) or a moderate finite one.
 fn coord() -> impl Strategy<Value = f32> {
@@ -157,7 +182,7 @@ impl Case2d {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(300))]
+    #![proptest_config(config(300))]
 
     #[test]
     fn lookup_2d_is_a_convex_blend_and_lanes_equal_scalar(c in case2d()) {
@@ -373,5 +398,64 @@ proptest! {
         let b = vec![7u8; len];
         let r = Texture2d::from_rgba8(w, h, &b);
         prop_assert_eq!(r.is_ok(), w > 0 && h > 0 && len == (w * h * 4) as usize);
+    }
+}
+
+proptest! {
+    // Each case compiles at most a few pipelines on a first use; 64 cases keep lavapipe quick.
+    #![proptest_config(config(64))]
+
+    #[test]
+    fn gpu_equals_cpu_bit_for_bit_in_2d_without_a_matrix(c in case2d()) {
+        let Some(g) = common::gpu() else { return Ok(()) };
+        let tex = texture(c.format, c.w, c.h, c.seed);
+        let mut s = c.sampler();
+        s.matrix = None;
+        let q: Vec<Vec2> = c.queries.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
+        let ch = c.format.channels();
+        let mut a = vec![0.0f32; q.len() * ch];
+        let mut b = vec![0.0f32; q.len() * ch];
+        Cpu::new().sample_2d_into(&tex, &s, &q, &mut a).unwrap();
+        g.sample_2d_into(&g.upload_2d(&tex).unwrap(), &s, &q, &mut b).unwrap();
+        prop_assert_eq!(bits(&a), bits(&b));
+    }
+
+    #[test]
+    fn gpu_equals_cpu_bit_for_bit_in_3d_without_a_matrix(
+        (format, w, h, d, seed) in (format(), 1u32..5, 1u32..5, 1u32..5, any::<u64>()),
+        (filter, wraps, weight_bits) in (filter(), prop::array::uniform3(wrap()), prop::sample::select(vec![1u32, 8, 24])),
+        q in prop::collection::vec((coord(), coord(), coord()), 1..60),
+    ) {
+        use texsample::{Sampler3d, Texture3d};
+        let Some(g) = common::gpu() else { return Ok(()) };
+        let slices: Vec<Texture2d> = (0..d).map(|k| texture(format, w, h, seed.wrapping_add(k as u64))).collect();
+        let vol = Texture3d::from_slices(&slices).unwrap();
+        let s = Sampler3d::new(filter, wraps[0])
+            .with_wrap(1, wraps[1])
+            .with_wrap(2, wraps[2])
+            .with_weight_bits(weight_bits)
+            .with_border(Vec4::new(3.0, -3.0, 0.0, 1.0));
+        let q: Vec<Vec3> = q.into_iter().map(|(x, y, z)| Vec3::new(x, y, z)).collect();
+        let a = Cpu::new().sample_3d(&vol, &s, &q).unwrap();
+        let b = g.sample_3d(&g.upload_3d(&vol).unwrap(), &s, &q).unwrap();
+        let flat = |v: &[Vec4]| -> Vec<f32> { v.iter().flat_map(|c| c.to_array()).collect() };
+        prop_assert_eq!(bits(&flat(&a)), bits(&flat(&b)));
+    }
+
+    #[test]
+    fn gpu_equals_cpu_bit_for_bit_for_stripes_and_checker(
+        omega in prop_oneof![any::<u32>().prop_map(f32::from_bits), 1e-3f32..1e4],
+        checker in any::<bool>(),
+        axis in 0usize..3,
+        p in prop::collection::vec((coord(), coord(), coord()), 1..60),
+    ) {
+        let Some(g) = common::gpu() else { return Ok(()) };
+        prop_assume!(omega.is_normal());
+        let along = [texsample::Along::X, texsample::Along::Y, texsample::Along::Z][axis];
+        let proc = if checker { Procedural::checker(omega) } else { Procedural::stripes(omega, along) };
+        let pts: Vec<Vec3> = p.into_iter().map(|(x, y, z)| Vec3::new(x, y, z)).collect();
+        let a = Cpu::new().procedural(&proc, &pts).unwrap();
+        let b = g.procedural(&proc, &pts).unwrap();
+        prop_assert_eq!(a, b);
     }
 }
