@@ -1,6 +1,7 @@
 // cube_face.wgsl: direction -> (face, s, t), one query per invocation. CPU mirror:
 // src/cpu/cube.rs; the math itself is `cube_face` in common.wgsl.
-// The registry builds the module as common.wgsl + this file.
+// The registry builds the module as common.wgsl + this file. Bindings as every one-shot kernel
+// (see `record_bulk` in src/gpu/volume.rs): 2 = the input, 3 = the results (no uniforms).
 
 // Keep in sync with `GpuCubeCoord` in src/gpu/kernels.rs.
 struct CubeOut {
@@ -10,8 +11,8 @@ struct CubeOut {
     pad: u32,
 }
 
-@group(0) @binding(0) var<storage, read> dirs: array<vec4<f32>>;
-@group(0) @binding(1) var<storage, read_write> coords: array<CubeOut>;
+@group(0) @binding(2) var<storage, read> dirs: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read_write> coords: array<CubeOut>;
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {

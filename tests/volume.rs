@@ -734,7 +734,43 @@ fn gpu_bulk_calls_split_into_chunks_correctly() {
         cpu.procedural(&p, &q).unwrap(),
         g.procedural(&p, &q).unwrap()
     );
-    println!("10,000 queries in 53 chunks: 3D, 1D and procedural equal to the CPU");
+    // The cube and sphere-map calls go through the same path (the sphere's view-dependent input
+    // is 32 bytes a query: 128 a binding, 79 chunks). Faces and uv: the same as the CPU within
+    // the divisions' 2.5 ulp (identical on lavapipe; see tests/cube.rs and tests/sphere.rs).
+    let faces = texsample::TextureCube::from_faces(std::array::from_fn(|i| {
+        common::random_texture(Format::Rgba8Unorm, 8, 8, 20 + i as u64)
+    }))
+    .unwrap();
+    let gc = g.upload_cube(&faces).unwrap();
+    let none = Vec4::splat(-1.0);
+    let (a, b) = (
+        cpu.sample_cube(&faces, Filter::Linear, true, none, &q)
+            .unwrap(),
+        g.sample_cube(&gc, Filter::Linear, true, none, &q).unwrap(),
+    );
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (*x - *y).abs().max_element())
+        .fold(0.0, f32::max);
+    assert!(worst <= 1e-5, "cube lookup off by {worst}");
+    let (ca, cb) = (cpu.cube_coords(&q).unwrap(), g.cube_coords(&q).unwrap());
+    assert!(ca.iter().zip(&cb).all(|(x, y)| x.face == y.face
+        && (x.s - y.s).abs() <= 2.4e-7
+        && (x.t - y.t).abs() <= 2.4e-7));
+    let views: Vec<Vec3> = q.iter().rev().copied().collect();
+    for v in [None, Some(&views[..])] {
+        let (ua, ub) = (cpu.sphere_uv(&q, v).unwrap(), g.sphere_uv(&q, v).unwrap());
+        assert_eq!(ua.len(), ub.len());
+        let worst = ua
+            .iter()
+            .zip(&ub)
+            .map(|(x, y)| (*x - *y).abs().max_element())
+            .fold(0.0, f32::max);
+        // The view-dependent form divides by m, up to 1/m amplified near the singularity.
+        assert!(worst <= 1e-4, "sphere uv off by {worst}");
+    }
+    println!("10,000 queries in 53-79 chunks: 3D, 1D, procedural, cube lookup, cube coords and sphere uv equal to the CPU");
 }
 
 #[test]

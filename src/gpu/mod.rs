@@ -981,35 +981,15 @@ impl Gpu {
             }
             cache.clone().unwrap()
         };
-        let chunk = self.oneshot_chunk();
         let mut out = Vec::with_capacity(dirs.len());
-        for part in dirs.chunks(chunk) {
-            let input = self.upload_vec3s("cube dirs", part);
-            let size = part.len() as u64 * 16;
-            let coords = self.result_buffer("cube coords", size);
-            let words = self.dispatch_read(
-                &pipeline,
-                &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: input.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: coords.as_entire_binding(),
-                    },
-                ],
-                part.len(),
-                &coords,
-                size,
-            )?;
-            let raw: &[kernels::GpuCubeCoord] = bytemuck::cast_slice(&words);
+        self.bulk(&pipeline, None, None, dirs, 16, &mut |_, bytes| {
+            let raw: &[kernels::GpuCubeCoord] = bytemuck::cast_slice(bytes);
             out.extend(raw.iter().map(|c| crate::CubeCoord {
                 face: crate::CubeFace::from_layer(c.face),
                 s: c.s,
                 t: c.t,
             }));
-        }
+        })?;
         Ok(out)
     }
 
@@ -1036,39 +1016,21 @@ impl Gpu {
                 p
             }
         };
-        let chunk = self.oneshot_chunk();
         let mut out = Vec::with_capacity(normals.len());
-        for (k, part) in normals.chunks(chunk).enumerate() {
-            let nb = self.upload_vec3s("sphere normals", part);
-            // Without views the binding still needs a buffer; the kernel does not read it.
-            let vb = match views {
-                Some(v) => self.upload_vec3s("sphere views", &v[k * chunk..k * chunk + part.len()]),
-                None => self.upload_vec3s("sphere views", &[glam::Vec3::ZERO]),
-            };
-            let size = part.len() as u64 * 8;
-            let ub = self.result_buffer("sphere uvs", size);
-            let words = self.dispatch_read(
-                &pipeline,
-                &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: nb.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: vb.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: ub.as_entire_binding(),
-                    },
-                ],
-                part.len(),
-                &ub,
-                size,
-            )?;
-            let f: &[f32] = bytemuck::cast_slice(&words);
+        let mut take = |_: usize, bytes: &[u8]| {
+            let f: &[f32] = bytemuck::cast_slice(bytes);
             out.extend(f.chunks_exact(2).map(|c| glam::Vec2::new(c[0], c[1])));
+        };
+        match views {
+            Some(v) => self.bulk(
+                &pipeline,
+                None,
+                None,
+                &volume::Pairs(normals, v),
+                8,
+                &mut take,
+            )?,
+            None => self.bulk(&pipeline, None, None, normals, 8, &mut take)?,
         }
         Ok(out)
     }
@@ -1177,11 +1139,11 @@ impl Gpu {
         let (pipeline, u) = self.prepare_cube(cube, filter, seamless, none)?;
         self.bulk(
             &pipeline,
-            bytemuck::bytes_of(&u),
+            Some(bytemuck::bytes_of(&u)),
             Some(&cube.view),
             dirs,
-            4,
-            out,
+            16,
+            &mut volume::vec4s_into(4, out),
         )
     }
 
@@ -1292,73 +1254,13 @@ impl Gpu {
         self.record_bulk(
             encoder,
             &pipeline,
-            &ub,
+            Some(&ub),
             Some(&cube.view),
             (dirs, 16),
             (results, 16),
             count,
             timestamps,
         )
-    }
-
-    /// Elements of 16 bytes per one-shot dispatch: within the binding and workgroup limits.
-    fn oneshot_chunk(&self) -> usize {
-        (self.max_binding_bytes / 16)
-            .min(self.max_workgroups as u64 * WORKGROUP_SIZE as u64)
-            .max(1) as usize
-    }
-
-    /// Directions or normals as a storage buffer of `vec4<f32>` (w = 0).
-    fn upload_vec3s(&self, label: &str, v: &[glam::Vec3]) -> wgpu::Buffer {
-        self.device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: bytemuck::cast_slice(&vec4s(v)),
-                usage: wgpu::BufferUsages::STORAGE,
-            })
-    }
-
-    /// A storage buffer a kernel writes and `dispatch_read` copies out.
-    fn result_buffer(&self, label: &str, size: u64) -> wgpu::Buffer {
-        self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some(label),
-            size,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        })
-    }
-
-    /// One dispatch of `n` invocations of `pipeline` over `entries`, then `result` (`size`
-    /// bytes, COPY_SRC) read back as words: the tail of every one-shot bulk call.
-    fn dispatch_read(
-        &self,
-        pipeline: &wgpu::ComputePipeline,
-        entries: &[wgpu::BindGroupEntry],
-        n: usize,
-        result: &wgpu::Buffer,
-        size: u64,
-    ) -> Result<Vec<u32>, Error> {
-        let read = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: None,
-            layout: &pipeline.get_bind_group_layout(0),
-            entries,
-        });
-        let mut enc = self.device.create_command_encoder(&Default::default());
-        {
-            let mut pass = enc.begin_compute_pass(&Default::default());
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, &bg, &[]);
-            pass.dispatch_workgroups((n as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
-        }
-        enc.copy_buffer_to_buffer(result, 0, &read, 0, size);
-        self.queue.submit([enc.finish()]);
-        self.read_buffer(&read)
     }
 
     /// Runs the common-math probe (tests only).
@@ -1451,11 +1353,6 @@ impl Gpu {
         self.take_errors()?;
         Ok(v)
     }
-}
-
-/// Points as the kernels read them: `vec4<f32>` each, w = 0.
-pub(crate) fn vec4s(v: &[glam::Vec3]) -> Vec<[f32; 4]> {
-    v.iter().map(|d| [d.x, d.y, d.z, 0.0]).collect()
 }
 
 /// A byte range of a buffer, as a binding.

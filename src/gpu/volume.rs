@@ -52,35 +52,73 @@ impl GpuTexture3d {
     }
 }
 
-/// Results of `channels` floats into RGBA (one channel: `(r, 0, 0, 1)`).
-/// An element type of the one-shot calls' input, as the kernels read it.
-pub(crate) trait BulkInput: Sync {
+/// The input of a one-shot call, as the kernel's input array holds it.
+pub(crate) trait BulkSource: Sync {
     /// Bytes per element in the kernel's input array.
     const STRIDE: usize;
-    /// Writes `src` into `dst` (`src.len() * STRIDE` bytes).
-    fn write(src: &[Self], dst: &mut [u8])
-    where
-        Self: Sized;
+    /// Elements.
+    fn count(&self) -> usize;
+    /// Writes elements `first..first + dst.len() / STRIDE` into `dst`.
+    fn write(&self, first: usize, dst: &mut [u8]);
 }
 
 /// Coordinates, `f32` each.
-impl BulkInput for f32 {
+impl BulkSource for [f32] {
     const STRIDE: usize = 4;
-    fn write(src: &[f32], dst: &mut [u8]) {
-        dst.copy_from_slice(bytemuck::cast_slice(src));
+    fn count(&self) -> usize {
+        self.len()
+    }
+    fn write(&self, first: usize, dst: &mut [u8]) {
+        let n = dst.len() / 4;
+        dst.copy_from_slice(bytemuck::cast_slice(&self[first..first + n]));
     }
 }
 
 /// Points and directions, `vec4<f32>` each (w = 0).
-impl BulkInput for Vec3 {
+impl BulkSource for [Vec3] {
     const STRIDE: usize = 16;
-    fn write(src: &[Vec3], dst: &mut [u8]) {
-        for (d, v) in dst.chunks_exact_mut(16).zip(src) {
+    fn count(&self) -> usize {
+        self.len()
+    }
+    fn write(&self, first: usize, dst: &mut [u8]) {
+        for (d, v) in dst.chunks_exact_mut(16).zip(&self[first..]) {
             d.copy_from_slice(bytemuck::bytes_of(&[v.x, v.y, v.z, 0.0f32]));
         }
     }
 }
 
+/// Pairs of vectors (a normal and a view direction), two `vec4<f32>` each, interleaved.
+pub(crate) struct Pairs<'a>(pub &'a [Vec3], pub &'a [Vec3]);
+
+impl BulkSource for Pairs<'_> {
+    const STRIDE: usize = 32;
+    fn count(&self) -> usize {
+        self.0.len()
+    }
+    fn write(&self, first: usize, dst: &mut [u8]) {
+        let pairs = self.0[first..].iter().zip(&self.1[first..]);
+        for (d, (a, b)) in dst.chunks_exact_mut(32).zip(pairs) {
+            d.copy_from_slice(bytemuck::bytes_of(&[
+                a.x, a.y, a.z, 0.0f32, b.x, b.y, b.z, 0.0,
+            ]));
+        }
+    }
+}
+
+/// The `take` of a one-shot call whose results are `channels` f32 per element: into `out` as
+/// `Vec4`s (one-channel: `(r, 0, 0, 1)`).
+pub(super) fn vec4s_into(channels: usize, out: &mut [Vec4]) -> impl FnMut(usize, &[u8]) + '_ {
+    move |first, bytes| {
+        let n = bytes.len() / (4 * channels);
+        to_vec4s(
+            bytemuck::cast_slice(bytes),
+            channels,
+            &mut out[first..first + n],
+        )
+    }
+}
+
+/// Results of `channels` floats into RGBA (one channel: `(r, 0, 0, 1)`).
 fn to_vec4s(words: &[u32], channels: usize, out: &mut [Vec4]) {
     let f: &[f32] = bytemuck::cast_slice(words);
     if channels == 4 {
@@ -121,14 +159,14 @@ impl Gpu {
     }
 
     /// Records `pipeline` over `count` elements of caller buffers into one compute pass:
-    /// bindings 0 = `uniforms`, 1 = `view` (if any), 2 = a range of `input` (`in_stride` bytes
+    /// bindings 0 = `uniforms` (if any), 1 = `view` (if any), 2 = a range of `input` (`in_stride` bytes
     /// an element), 3 = the same range of `output` (`out_stride` bytes), one dispatch per chunk.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn record_bulk(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         pipeline: &wgpu::ComputePipeline,
-        uniforms: &wgpu::Buffer,
+        uniforms: Option<&wgpu::Buffer>,
         view: Option<&wgpu::TextureView>,
         (input, in_stride): (&wgpu::Buffer, u64),
         (output, out_stride): (&wgpu::Buffer, u64),
@@ -155,10 +193,13 @@ impl Gpu {
         let mut start = 0u64;
         while start < count {
             let n = chunk.min(count - start);
-            let mut entries = vec![wgpu::BindGroupEntry {
-                binding: 0,
-                resource: uniforms.as_entire_binding(),
-            }];
+            let mut entries = Vec::with_capacity(4);
+            if let Some(u) = uniforms {
+                entries.push(wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: u.as_entire_binding(),
+                });
+            }
             if let Some(v) = view {
                 entries.push(wgpu::BindGroupEntry {
                     binding: 1,
@@ -195,27 +236,25 @@ impl Gpu {
     }
 
     /// The one-shot form: for each piece of `input` that fits one binding, writes it straight
-    /// into the staging memory of a kept input buffer (padded as the kernel reads it, through a
+    /// into the staging memory of a kept input buffer (laid out as the kernel reads it, through a
     /// small local buffer: no full-size copy of the input), records [`Gpu::record_bulk`], and
-    /// turns the mapped results into `out` (`channels` f32 per element on the device, a `Vec4`
-    /// each here). The three buffers are kept for the next call (grown when a call needs more),
+    /// hands the mapped results (`out_stride` bytes an element) to `take(first element, bytes)`. The three buffers are kept for the next call (grown when a call needs more),
     /// so a stream of calls does not allocate and clear device memory every time.
-    pub(crate) fn bulk<T: BulkInput>(
+    pub(crate) fn bulk<S: BulkSource + ?Sized>(
         &self,
         pipeline: &wgpu::ComputePipeline,
-        uniforms: &[u8],
+        uniforms: Option<&[u8]>,
         view: Option<&wgpu::TextureView>,
-        input: &[T],
-        channels: usize,
-        out: &mut [Vec4],
+        input: &S,
+        out_stride: usize,
+        take: &mut dyn FnMut(usize, &[u8]),
     ) -> Result<(), Error> {
-        let n = input.len();
-        debug_assert_eq!(out.len(), n);
+        let n = input.count();
         if n == 0 {
             return Ok(());
         }
-        let (in_stride, out_stride) = (T::STRIDE, 4 * channels);
-        let ub = self.uniform_buffer(uniforms);
+        let in_stride = S::STRIDE;
+        let ub = uniforms.map(|u| self.uniform_buffer(u));
         let chunk = (self.bulk_chunk(in_stride.max(out_stride) as u64) as usize).min(n);
         let mut kept = self.bulk_buffers.lock().unwrap();
         let (need_in, need_out) = ((chunk * in_stride) as u64, (chunk * out_stride) as u64);
@@ -260,7 +299,7 @@ impl Gpu {
                 while k < m {
                     let p = PIECE.min(m - k);
                     let bytes = &mut local[..p * in_stride];
-                    T::write(&input[start + k..start + k + p], bytes);
+                    input.write(start + k, bytes);
                     staging
                         .slice(k * in_stride..(k + p) * in_stride)
                         .copy_from_slice(bytes);
@@ -271,13 +310,11 @@ impl Gpu {
             let mut enc = self.device.create_command_encoder(&Default::default());
             let (is, os) = (in_stride as u64, out_stride as u64);
             let io = ((&bufs.input, is), (&bufs.results, os));
-            self.record_bulk(&mut enc, pipeline, &ub, view, io.0, io.1, m as u64, None)?;
+            let ub = ub.as_ref();
+            self.record_bulk(&mut enc, pipeline, ub, view, io.0, io.1, m as u64, None)?;
             enc.copy_buffer_to_buffer(&bufs.results, 0, &bufs.readback, 0, size);
             self.queue.submit([enc.finish()]);
-            let dst = &mut out[start..start + m];
-            self.read_range_with(&bufs.readback, size, |bytes| {
-                to_vec4s(bytemuck::cast_slice(bytes), channels, dst)
-            })?;
+            self.read_range_with(&bufs.readback, size, |bytes| take(start, bytes))?;
             start += m;
         }
         Ok(())
@@ -327,11 +364,11 @@ impl Gpu {
         let ch = t.format.channels();
         self.bulk(
             &pipeline,
-            bytemuck::bytes_of(&u),
+            Some(bytemuck::bytes_of(&u)),
             Some(&t.view),
             us,
-            ch,
-            out,
+            4 * ch,
+            &mut vec4s_into(ch, out),
         )
     }
 
@@ -398,11 +435,11 @@ impl Gpu {
         let ch = tex.format.channels();
         self.bulk(
             &pipeline,
-            bytemuck::bytes_of(&u),
+            Some(bytemuck::bytes_of(&u)),
             Some(&tex.view),
             qs,
-            ch,
-            out,
+            4 * ch,
+            &mut vec4s_into(ch, out),
         )
     }
 
@@ -446,7 +483,7 @@ impl Gpu {
         self.record_bulk(
             encoder,
             &pipeline,
-            &ub,
+            Some(&ub),
             Some(&tex.view),
             (queries, 16),
             (results, out_stride),
@@ -511,7 +548,14 @@ impl Gpu {
     ) -> Result<(), Error> {
         crate::backend::check_out4(points.len(), out.len())?;
         let (pipeline, u) = self.prepare_procedural(proc)?;
-        self.bulk(&pipeline, bytemuck::bytes_of(&u), None, points, 4, out)
+        self.bulk(
+            &pipeline,
+            Some(bytemuck::bytes_of(&u)),
+            None,
+            points,
+            16,
+            &mut vec4s_into(4, out),
+        )
     }
 
     /// Records a procedural texture at `count` points on caller-owned buffers: `points` holds
@@ -544,7 +588,7 @@ impl Gpu {
         self.record_bulk(
             encoder,
             &pipeline,
-            &ub,
+            Some(&ub),
             None,
             (points, 16),
             (results, 16),
