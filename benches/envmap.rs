@@ -530,14 +530,7 @@ fn main() {
             .max((c.t as f64 - t).abs());
     }
 
-    let cpu_name = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("model name"))
-                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown CPU".into());
+    let cpu_name = common::cpu_name();
     let adapter = gpu
         .as_ref()
         .map_or("none".to_string(), |g| g.adapter().to_string());

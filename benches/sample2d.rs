@@ -885,14 +885,7 @@ fn main() {
             }
         }
     }
-    let cpu_name = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("model name"))
-                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown CPU".into());
+    let cpu_name = common::cpu_name();
     let date = std::process::Command::new("date")
         .arg("-u")
         .arg("+%Y-%m-%d")

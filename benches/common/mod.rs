@@ -247,3 +247,15 @@ pub fn nominal_gbps(adapter: &str) -> Option<(f64, String)> {
         .find(|(keys, _, _)| keys.iter().all(|k| adapter.contains(k)))
         .map(|(_, gbps, what)| (*gbps, format!("data sheet, {what}")))
 }
+
+/// The CPU's model name, from /proc/cpuinfo.
+pub fn cpu_name() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into())
+}
