@@ -833,6 +833,32 @@ fn gpu_resident_records_chain_in_one_submission() {
     let (d, _) = max_abs_diff(&flat(&got[2]), &flat(&want));
     println!("recorded 3D lookup, carving and noise in one submission: lookups identical to the CPU, noise within {d:e} (tolerance 1e-6)");
     assert!(d <= 1e-6);
+    // A recorded 1D lookup (a transfer function, say) on its own coordinate buffer.
+    let ramp = Texture1d::from_r8(6, &[0, 40, 90, 160, 220, 255]).unwrap();
+    let gr = g.upload_1d(&ramp).unwrap();
+    let us = queries_1d(50_000, -0.5, 1.5, 32);
+    let ub = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: None,
+        contents: bytemuck::cast_slice(&us),
+        usage: U::STORAGE,
+    });
+    let (r1, read1) = (mk(U::STORAGE | U::COPY_SRC), mk(U::MAP_READ | U::COPY_DST));
+    let s1 = Sampler::new(Filter::Linear, Wrap::Mirror);
+    let mut enc = dev.create_command_encoder(&Default::default());
+    g.record_sample_1d(&mut enc, &gr, &s1, &ub, &r1, us.len() as u64)
+        .unwrap();
+    enc.copy_buffer_to_buffer(&r1, 0, &read1, 0, us.len() as u64 * 4);
+    g.queue().submit([enc.finish()]);
+    let w = g.read_buffer(&read1).unwrap();
+    let got: Vec<f32> = w[..us.len()].iter().map(|b| f32::from_bits(*b)).collect();
+    let want: Vec<f32> = cpu
+        .sample_1d(&ramp, &s1, &us)
+        .unwrap()
+        .iter()
+        .map(|v| v.x)
+        .collect();
+    assert_eq!(got, want, "recorded 1D lookup");
+    println!("recorded r8unorm 1D lookup of 50,000 coordinates: identical to the CPU");
     // A result buffer too small for the count is a typed error, nothing recorded.
     let small = dev.create_buffer(&wgpu::BufferDescriptor {
         label: None,

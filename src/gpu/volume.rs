@@ -343,8 +343,26 @@ impl Gpu {
         us: &[f32],
         out: &mut [Vec4],
     ) -> Result<(), Error> {
-        crate::cpu::volume::check_1d(s)?;
         crate::backend::check_out4(us.len(), out.len())?;
+        let (pipeline, u) = self.prepare_1d(tex, s)?;
+        let ch = tex.0.format.channels();
+        self.bulk(
+            &pipeline,
+            Some(bytemuck::bytes_of(&u)),
+            Some(&tex.0.view),
+            us,
+            4 * ch,
+            &mut vec4s_into(ch, out),
+        )
+    }
+
+    /// The pipeline and uniforms of a 1D lookup, checked.
+    fn prepare_1d(
+        &self,
+        tex: &GpuTexture1d,
+        s: &Sampler,
+    ) -> Result<(wgpu::ComputePipeline, kernels::Sample1dUniforms), Error> {
+        crate::cpu::volume::check_1d(s)?;
         let t = &tex.0;
         if t.context != self.context {
             return Err(Error::WrongDevice);
@@ -361,14 +379,34 @@ impl Gpu {
             size: [t.width as i32, 1, 1, 0],
             border: s.border.to_array(),
         };
-        let ch = t.format.channels();
-        self.bulk(
+        Ok((pipeline, u))
+    }
+
+    /// Records a 1D lookup of `count` coordinates on caller-owned buffers: `coords` holds one
+    /// `f32` per query from byte 0 (a transfer function's input computed by an earlier kernel,
+    /// say), `results` receives `channels` f32 per query (4, or 1 for one-channel formats); both
+    /// need `STORAGE` usage. Nothing is submitted.
+    pub fn record_sample_1d(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        tex: &GpuTexture1d,
+        s: &Sampler,
+        coords: &wgpu::Buffer,
+        results: &wgpu::Buffer,
+        count: u64,
+    ) -> Result<(), Error> {
+        let (pipeline, u) = self.prepare_1d(tex, s)?;
+        let ub = self.uniform_buffer(bytemuck::bytes_of(&u));
+        let out_stride = 4 * tex.0.format.channels() as u64;
+        self.record_bulk(
+            encoder,
             &pipeline,
-            Some(bytemuck::bytes_of(&u)),
-            Some(&t.view),
-            us,
-            4 * ch,
-            &mut vec4s_into(ch, out),
+            Some(&ub),
+            Some(&tex.0.view),
+            (coords, 4),
+            (results, out_stride),
+            count,
+            None,
         )
     }
 
