@@ -14,11 +14,13 @@
 //! - Barycentrics are finite, and zeros for every status but Inside and Outside.
 //! - Procedural colors are the two colors (stripes, checker), a blend of them (noise), or zero
 //!   for a non-finite point.
-//! - GPU = CPU bit for bit where the design promises it on every device (2D and 3D lookups
-//!   without a texture matrix: fixed-point positions, no division; stripes and checker: exact
-//!   integer decisions), on generated textures, modes and raw bit-pattern queries. (With a
-//!   matrix a device may split the fma, and cube face coordinates divide, which Vulkan allows to
-//!   2.5 ulp: those have stated tolerances in their own tests.)
+//! - GPU = CPU where the design fixes every index and weight on every device (2D and 3D lookups
+//!   without a texture matrix: fixed-point positions, no division), on generated textures, modes
+//!   and raw bit-pattern queries: nearest bit for bit; linear within 16 ulps of the texels'
+//!   magnitude, as a device may fuse the blend's multiply-adds (lavapipe does not: asserted bit
+//!   for bit there). Stripes and checker bit for bit (exact integer decisions, no blend). (With a matrix
+//!   a device may split the fma, and cube face coordinates divide, which Vulkan allows to 2.5
+//!   ulp: those have stated tolerances in their own tests.)
 
 mod common;
 
@@ -111,6 +113,26 @@ fn within(v: Vec4, lo: Vec4, hi: Vec4) -> bool {
         let slack = 4.0 * f32::EPSILON * lo[c].abs().max(hi[c].abs()).max(1.0);
         v[c] >= lo[c] - slack && v[c] <= hi[c] + slack
     })
+}
+
+/// GPU against CPU: nearest bit for bit; linear within 16 ulps of `scale` (the largest texel or
+/// border magnitude), for a device that fuses the blend's multiply-adds, but bit for bit on
+/// lavapipe, which does not (so CI holds that too). Prints the first miss.
+fn close(g: &texsample::Gpu, cpu: &[f32], gpu: &[f32], filter: Filter, scale: f32) -> bool {
+    let fuses = !g.adapter().name.contains("llvmpipe");
+    let tol = if filter == Filter::Nearest || !fuses {
+        0.0
+    } else {
+        16.0 * f32::EPSILON * scale.max(1.0)
+    };
+    for (i, (a, b)) in cpu.iter().zip(gpu).enumerate() {
+        let same = a.to_bits() == b.to_bits() || (a - b).abs() <= tol;
+        if !same {
+            eprintln!("value {i}: cpu {a:e}, gpu {b:e}, tolerance {tol:e}");
+            return false;
+        }
+    }
+    cpu.len() == gpu.len()
 }
 
 fn bits(v: &[f32]) -> Vec<u32> {
@@ -406,7 +428,7 @@ proptest! {
     #![proptest_config(config(64))]
 
     #[test]
-    fn gpu_equals_cpu_bit_for_bit_in_2d_without_a_matrix(c in case2d()) {
+    fn gpu_matches_cpu_in_2d_without_a_matrix(c in case2d()) {
         let Some(g) = common::gpu() else { return Ok(()) };
         let tex = texture(c.format, c.w, c.h, c.seed);
         let mut s = c.sampler();
@@ -417,11 +439,13 @@ proptest! {
         let mut b = vec![0.0f32; q.len() * ch];
         Cpu::new().sample_2d_into(&tex, &s, &q, &mut a).unwrap();
         g.sample_2d_into(&g.upload_2d(&tex).unwrap(), &s, &q, &mut b).unwrap();
-        prop_assert_eq!(bits(&a), bits(&b));
+        let (lo, hi) = hull(texels_of(&tex));
+        let scale = lo.abs().max(hi.abs()).max_element().max(c.border.iter().fold(1.0f32, |m, x| m.max(x.abs())));
+        prop_assert!(close(g, &a, &b, c.filter, scale), "{:?}", c);
     }
 
     #[test]
-    fn gpu_equals_cpu_bit_for_bit_in_3d_without_a_matrix(
+    fn gpu_matches_cpu_in_3d_without_a_matrix(
         (format, w, h, d, seed) in (format(), 1u32..5, 1u32..5, 1u32..5, any::<u64>()),
         (filter, wraps, weight_bits) in (filter(), prop::array::uniform3(wrap()), prop::sample::select(vec![1u32, 8, 24])),
         q in prop::collection::vec((coord(), coord(), coord()), 1..60),
@@ -439,7 +463,9 @@ proptest! {
         let a = Cpu::new().sample_3d(&vol, &s, &q).unwrap();
         let b = g.sample_3d(&g.upload_3d(&vol).unwrap(), &s, &q).unwrap();
         let flat = |v: &[Vec4]| -> Vec<f32> { v.iter().flat_map(|c| c.to_array()).collect() };
-        prop_assert_eq!(bits(&flat(&a)), bits(&flat(&b)));
+        let (lo, hi) = hull(slices.iter().flat_map(texels_of));
+        let scale = lo.abs().max(hi.abs()).max_element().max(3.0);
+        prop_assert!(close(g, &flat(&a), &flat(&b), filter, scale));
     }
 
     #[test]

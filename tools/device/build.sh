@@ -21,7 +21,7 @@ for line in sys.stdin:
         print(m["target"]["name"], m["executable"])'; }
 cargo test --release --no-run --message-format=json 2>/dev/null | exes | while read -r name exe; do
   case "$name" in
-    common_math|gpu_api|sample2d_equivalence|sample2d_extremes|sample2d_known|barycentric|cube|sphere|volume|procedural) cp "$exe" "device-bin/tests/$name" ;;
+    common_math|gpu_api|sample2d_equivalence|sample2d_extremes|sample2d_known|barycentric|cube|sphere|volume|procedural|properties) cp "$exe" "device-bin/tests/$name" ;;
   esac
 done
 cargo bench --no-run --message-format=json 2>/dev/null | exes | while read -r name exe; do
