@@ -2,7 +2,7 @@
 # Builds, here, everything a GPU machine lent through the `device` tool needs to check texsample
 # on real hardware: that machine has no Rust toolchain, so the test and benchmark binaries are
 # built here and carried. Output: device-bin/ (git-ignored): the tests that use the GPU, the
-# benchmark and the binary, stripped and gzipped (about 39 MiB; the carry limit is 64 MiB).
+# benchmark and the binary, stripped and gzipped (about 44 MiB; the carry limit is 64 MiB).
 #
 # Then, once per checkout (see the device tool's README), fetch the Vulkan loader to carry:
 #   echo /.gl/ >> .git/info/exclude; mkdir -p .gl /tmp/amd64/partial
