@@ -1,5 +1,6 @@
 //! The wgpu backend: device, pipelines, texture upload and chunked dispatch.
 
+mod bulk;
 #[doc(hidden)]
 pub mod kernels;
 mod volume;
@@ -146,7 +147,7 @@ pub struct Gpu {
     /// Pipelines of the 1D, 3D and procedural kernels, by a key naming kernel and constants.
     keyed_pipelines: Mutex<HashMap<String, wgpu::ComputePipeline>>,
     /// The one-shot bulk calls' buffers (input, results, readback), kept for the next call.
-    bulk_buffers: Mutex<Option<volume::BulkBuffers>>,
+    bulk_buffers: Mutex<Option<bulk::BulkBuffers>>,
     slots: Mutex<Vec<Slot>>,
     errors: Arc<Mutex<Vec<String>>>,
 }
@@ -1026,7 +1027,7 @@ impl Gpu {
                 &pipeline,
                 None,
                 None,
-                &volume::Pairs(normals, v),
+                &bulk::Pairs(normals, v),
                 8,
                 &mut take,
             )?,
@@ -1143,7 +1144,7 @@ impl Gpu {
             Some(&cube.view),
             dirs,
             16,
-            &mut volume::vec4s_into(4, out),
+            &mut bulk::vec4s_into(4, out),
         )
     }
 
