@@ -4,7 +4,7 @@
 //! texels a side in every format; every filter, wrap pair, weight precision and matrix.
 //!
 //! - No call panics; bad parameters are typed errors, never partial results.
-//! - A lookup (2D, 3D, carving, cube) is a convex blend: every channel lies between the smallest and largest value of
+//! - A lookup (1D, 2D, 3D, carving, cube) is a convex blend: every channel lies between the smallest and largest value of
 //!   the texels and the border (to within 4 ulps of their magnitude), so it is never NaN when they
 //!   are finite, whatever the query.
 //! - The AVX2 lanes and the one-at-a-time path agree bit for bit.
@@ -247,6 +247,28 @@ proptest! {
             let d = (g.as_dvec4() - want).abs();
             let e = if format.channels() == 1 { d.x } else { d.max_element() };
             prop_assert!(e <= bound, "{format:?} {w}x{h} {wrap_u:?}/{wrap_v:?} at {p}: |cpu - f64| = {e:e} > {bound:e}");
+        }
+    }
+
+    #[test]
+    fn lookup_1d_is_a_convex_blend_and_lanes_equal_scalar(
+        (format, w, seed) in (format(), 1u32..12, any::<u64>()),
+        (filter, wrap, weight_bits) in (filter(), wrap(), prop::sample::select(vec![1u32, 8, 24])),
+        u in prop::collection::vec(coord(), 1..100),
+    ) {
+        let t2 = texture(format, w, 1, seed);
+        let (mut lo, mut hi) = hull(texels_of(&t2));
+        let tex = texsample::Texture1d::from_bytes(w, format, t2.as_bytes()).unwrap();
+        let border = Vec4::new(-5.0, 5.0, 0.25, 1.0);
+        (lo, hi) = (lo.min(border), hi.max(border));
+        let s = Sampler::new(filter, wrap).with_weight_bits(weight_bits).with_border(border);
+        let a = Cpu::new().sample_1d(&tex, &s, &u).unwrap();
+        let b = Cpu::new().without_simd().sample_1d(&tex, &s, &u).unwrap();
+        let flat = |v: &[Vec4]| -> Vec<f32> { v.iter().flat_map(|c| c.to_array()).collect() };
+        prop_assert_eq!(bits(&flat(&a)), bits(&flat(&b)));
+        for (v, x) in a.iter().zip(&u) {
+            let v = if format.channels() == 1 { Vec4::new(v.x, lo.y, lo.z, lo.w) } else { *v };
+            prop_assert!(within(v, lo, hi), "u = {x} gave {v} outside [{lo}, {hi}]");
         }
     }
 
