@@ -15,7 +15,7 @@ struct ProbeInput {
 }
 
 // Keep in sync with `PROBE_OUTPUTS` in src/gpu/kernels.rs.
-const PROBE_OUTPUTS: u32 = 20u;
+const PROBE_OUTPUTS: u32 = 22u;
 
 @group(0) @binding(0) var<storage, read> inputs: array<ProbeInput>;
 @group(0) @binding(1) var<storage, read_write> outputs: array<u32>;
@@ -44,6 +44,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     outputs[o + 10u] = bitcast<u32>(c.z);
     outputs[o + 11u] = bitcast<u32>(c.w);
     outputs[o + 12u] = bitcast<u32>(INV_255);
+    outputs[o + 20u] = bitcast<u32>(unpack_unorm8(a.packed));
     // The coordinate functions take finite, flushed coordinates only (as the kernels call them).
     let u = flush_subnormal(a.u);
     if (!is_nonfinite(u)) {
@@ -58,5 +59,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         // An affine map with the input as both coordinates: (m u + 0.25 u + 1e-3, ...).
         let q = apply_matrix(vec3<f32>(a.m, 0.25f, 0.0f), vec3<f32>(0.25f, a.m, 0.0f), vec3<f32>(1e-3f, -1e-3f, 1.0f), vec2<f32>(u, u));
         outputs[o + 19u] = bitcast<u32>(q.x);
+        // The sphere map's clamp, on (u, u + 0.5) (its inputs are finite, never -0.0).
+        outputs[o + 21u] = bitcast<u32>(unit_square(vec2<f32>(u, u + 0.5f)).y);
     }
 }

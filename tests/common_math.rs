@@ -34,6 +34,7 @@ fn cpu_probe(a: &ProbeInput) -> [u32; PROBE_OUTPUTS] {
     o[10] = c.z.to_bits();
     o[11] = c.w.to_bits();
     o[12] = INV_255.to_bits();
+    o[20] = unpack_unorm8(a.packed as u8).to_bits();
     let u = flush_subnormal(a.u);
     if !is_nonfinite(u) {
         let r = reduce_period(u, a.mode);
@@ -51,6 +52,7 @@ fn cpu_probe(a: &ProbeInput) -> [u32; PROBE_OUTPUTS] {
             glam::Vec2::new(u, u),
         );
         o[19] = q.x.to_bits();
+        o[21] = unit_square(glam::Vec2::new(u, u + 0.5)).y.to_bits();
     }
     o
 }
@@ -153,6 +155,8 @@ fn wgsl_common_functions_equal_rust_mirror_bit_for_bit() {
         "axis_linear.i1",
         "axis_linear.w",
         "apply_matrix",
+        "unpack_unorm8",
+        "unit_square",
     ];
     let mut mismatches = [0usize; PROBE_OUTPUTS];
     let mut worst_matrix = 0f32; // difference as a fraction of the tolerance

@@ -283,7 +283,7 @@ impl ProbeInput {
 }
 
 /// u32 outputs per probe input (`PROBE_OUTPUTS` in the WGSL).
-pub const PROBE_OUTPUTS: usize = 20;
+pub const PROBE_OUTPUTS: usize = 22;
 
 /// `Vertex` of `barycentric.wgsl`.
 #[repr(C)]
