@@ -1,8 +1,9 @@
 //! The chunked one-shot dispatch every bulk kernel shares: a source of queries written straight
 //! into the staging memory of kept buffers, range-bound chunks within the device's binding and
 //! dispatch limits, results handed back as they are mapped. Used by the 1D, 3D, procedural,
-//! cube, cube-face and sphere-map calls; `record_bulk` is also the body of their `record_*`
-//! forms on caller buffers.
+//! cube, cube-face and sphere-map calls; `record_bulk` (one pass, one range-bound dispatch per
+//! chunk) is also the body of every `record_*` form and of the 2D lookup's double-buffered
+//! one-shot loop.
 
 use super::{kernels, Gpu};
 use crate::Error;
@@ -100,7 +101,7 @@ impl Gpu {
     /// Elements per dispatch of a bulk kernel: each binding within the binding limit, the
     /// dispatch within the workgroup limit, and a multiple of 64 so that chunk offsets stay
     /// 256-byte aligned for any stride of 4 bytes or more.
-    fn bulk_chunk(&self, stride: u64) -> u64 {
+    pub(super) fn bulk_chunk(&self, stride: u64) -> u64 {
         let by_binding = self.max_binding_bytes / stride;
         let by_dispatch = self.max_workgroups as u64 * kernels::WORKGROUP_SIZE as u64;
         (by_binding.min(by_dispatch) / 64 * 64).max(64)

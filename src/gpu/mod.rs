@@ -278,11 +278,7 @@ impl Gpu {
     /// Queries per dispatch for results of `channels` floats: each binding fits the binding
     /// limit, the dispatch fits the workgroup limit, and chunk offsets stay 256-byte aligned.
     pub fn chunk_queries(&self, channels: usize) -> u64 {
-        let stride = (4 * channels as u64).max(8);
-        let by_binding = self.max_binding_bytes / stride;
-        let by_dispatch = self.max_workgroups as u64 * WORKGROUP_SIZE as u64;
-        let align = WORKGROUP_SIZE as u64; // 64 queries x 4 bytes = 256 bytes
-        (by_binding.min(by_dispatch) / align * align).max(align)
+        self.bulk_chunk((4 * channels as u64).max(8))
     }
 
     fn take_errors(&self) -> Result<(), Error> {
@@ -546,10 +542,16 @@ impl Gpu {
         }
         let pipeline = self.pipeline(Sample2dKey::new(tex.format, sampler))?;
         let uniforms = self.uniforms(tex, sampler);
-        self.encode(
-            encoder, &pipeline, &uniforms, tex, queries, 0, results, 0, count, timestamps,
-        );
-        self.take_errors()
+        self.record_bulk(
+            encoder,
+            &pipeline,
+            Some(&uniforms),
+            Some(&tex.view),
+            (queries, 8),
+            (results, channels * 4),
+            count,
+            timestamps,
+        )
     }
 
     fn uniforms(&self, tex: &GpuTexture2d, sampler: &Sampler) -> wgpu::Buffer {
@@ -560,75 +562,6 @@ impl Gpu {
                 contents: bytemuck::bytes_of(&u),
                 usage: wgpu::BufferUsages::UNIFORM,
             })
-    }
-
-    /// One compute pass, one dispatch per chunk, each chunk bound as its own buffer ranges.
-    #[allow(clippy::too_many_arguments)]
-    fn encode(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        pipeline: &wgpu::ComputePipeline,
-        uniforms: &wgpu::Buffer,
-        tex: &GpuTexture2d,
-        queries: &wgpu::Buffer,
-        q_offset: u64,
-        results: &wgpu::Buffer,
-        r_offset: u64,
-        count: u64,
-        timestamps: Option<wgpu::ComputePassTimestampWrites<'_>>,
-    ) {
-        if count == 0 {
-            return;
-        }
-        let channels = tex.format.channels() as u64;
-        let chunk = self.chunk_queries(channels as usize);
-        let layout = pipeline.get_bind_group_layout(0);
-        let mut groups = Vec::new();
-        let mut start = 0u64;
-        while start < count {
-            let n = chunk.min(count - start);
-            let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("sample2d chunk"),
-                layout: &layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: uniforms.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::TextureView(&tex.view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                            buffer: queries,
-                            offset: q_offset + start * 8,
-                            size: wgpu::BufferSize::new(n * 8),
-                        }),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 3,
-                        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                            buffer: results,
-                            offset: r_offset + start * channels * 4,
-                            size: wgpu::BufferSize::new(n * channels * 4),
-                        }),
-                    },
-                ],
-            });
-            groups.push((bg, n));
-            start += n;
-        }
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("sample2d"),
-            timestamp_writes: timestamps,
-        });
-        pass.set_pipeline(pipeline);
-        for (bg, n) in &groups {
-            pass.set_bind_group(0, bg, &[]);
-            pass.dispatch_workgroups(n.div_ceil(WORKGROUP_SIZE as u64) as u32, 1, 1);
-        }
     }
 
     fn slot(&self, capacity: u64) -> Slot {
@@ -731,18 +664,16 @@ impl Gpu {
                     .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                         label: Some("sample2d"),
                     });
-                self.encode(
+                self.record_bulk(
                     &mut enc,
                     &pipeline,
-                    &uniforms,
-                    tex,
-                    &slot.queries,
-                    0,
-                    &slot.results,
-                    0,
+                    Some(&uniforms),
+                    Some(&tex.view),
+                    (&slot.queries, 8),
+                    (&slot.results, channels as u64 * 4),
                     n as u64,
                     None,
-                );
+                )?;
                 let bytes = (n * channels * 4) as u64;
                 enc.copy_buffer_to_buffer(&slot.results, 0, &slot.readback, 0, bytes);
                 let idx = self.queue.submit([enc.finish()]);
@@ -847,11 +778,8 @@ impl Gpu {
                 contents: bytemuck::bytes_of(&u),
                 usage: wgpu::BufferUsages::UNIFORM,
             });
-        let chunk = {
-            let by_binding = self.max_binding_bytes / 32;
-            let by_dispatch = self.max_workgroups as u64 * WORKGROUP_SIZE as u64;
-            (by_binding.min(by_dispatch) / 64 * 64).max(64)
-        };
+        // Its widest binding is the 32-byte result.
+        let chunk = self.bulk_chunk(32);
         let layout = pipeline.get_bind_group_layout(0);
         let mut groups = Vec::new();
         let mut start = 0u64;
