@@ -4,8 +4,10 @@
 //! `cargo bench --bench barycentric` (N = 2^22 queries); `TEXSAMPLE_BENCH_QUICK=1` for N = 2^18.
 //! Clock: host wall time, median of 5 runs after a warm-up (min and max beside it).
 
+mod common;
+
+use common::{wall_median, RUNS};
 use glam::{Mat4, Vec2, Vec3};
-use std::time::Instant;
 use texsample::gpu::kernels::{GpuBaryQuery, GpuVertex};
 use texsample::{
     Backend, BaryQuery, Cpu, Filter, Gpu, Interpolation, Sampler, Texture2d, Triangle, Vertex,
@@ -17,7 +19,6 @@ const VP: Viewport = Viewport {
     width: 1920.0,
     height: 1080.0,
 };
-const RUNS: usize = 5;
 
 /// A ground plane receding from the eye, as 2 x 64 x 64 triangles, and queries inside them.
 fn scene(n: usize) -> (Vec<Triangle>, Vec<BaryQuery>) {
@@ -71,21 +72,8 @@ fn scene(n: usize) -> (Vec<Triangle>, Vec<BaryQuery>) {
     (tris, q)
 }
 
-fn median(mut f: impl FnMut()) -> (f64, f64, f64) {
-    f();
-    let mut t: Vec<f64> = (0..RUNS)
-        .map(|_| {
-            let s = Instant::now();
-            f();
-            s.elapsed().as_secs_f64()
-        })
-        .collect();
-    t.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    (t[RUNS / 2], t[0], t[RUNS - 1])
-}
-
 fn main() {
-    let quick = std::env::var("TEXSAMPLE_BENCH_QUICK").is_ok_and(|v| !v.is_empty() && v != "0");
+    let quick = common::flag("TEXSAMPLE_BENCH_QUICK");
     let n = if quick { 1 << 18 } else { 1 << 22 };
     let (tris, q) = scene(n);
     let tex = Texture2d::from_r32f(
@@ -103,7 +91,7 @@ fn main() {
     for interp in [Interpolation::Perspective, Interpolation::Affine] {
         rows.push((
             format!("cpu barycentric, {interp:?}"),
-            median(|| drop(cpu.barycentric(&tris, VP, &q, interp).unwrap())),
+            wall_median(|| drop(cpu.barycentric(&tris, VP, &q, interp).unwrap())),
         ));
     }
     // The affine error in uv (valid queries), the accuracy side of the trade.
@@ -122,7 +110,7 @@ fn main() {
             k += 1;
         }
     }
-    let chain_cpu = median(|| {
+    let chain_cpu = wall_median(|| {
         let uv: Vec<Vec2> = cpu
             .barycentric(&tris, VP, &q, Interpolation::Perspective)
             .unwrap()
@@ -137,7 +125,7 @@ fn main() {
         adapter = gpu.adapter().to_string();
         let gt = gpu.upload_2d(&tex).unwrap();
         // Round trips: barycentrics back to the host, uv up again, lookup, results back.
-        let trips = median(|| {
+        let trips = wall_median(|| {
             let uv: Vec<Vec2> = gpu
                 .barycentric(&tris, VP, &q, Interpolation::Perspective)
                 .unwrap()
@@ -178,7 +166,7 @@ fn main() {
             mk(nn * 4, U::STORAGE | U::COPY_SRC),
             mk(nn * 4, U::MAP_READ | U::COPY_DST),
         );
-        let chained = median(|| {
+        let chained = wall_median(|| {
             gpu.queue().write_buffer(&qb, 0, bytemuck::cast_slice(&qs));
             let mut enc = dev.create_command_encoder(&Default::default());
             gpu.record_barycentric(
@@ -202,7 +190,7 @@ fn main() {
         for interp in [Interpolation::Perspective, Interpolation::Affine] {
             rows.push((
                 format!("gpu barycentric end-to-end, {interp:?}"),
-                median(|| drop(gpu.barycentric(&tris, VP, &q, interp).unwrap())),
+                wall_median(|| drop(gpu.barycentric(&tris, VP, &q, interp).unwrap())),
             ));
         }
         rows.push(("gpu barycentric -> lookup, host round trips".into(), trips));
@@ -229,11 +217,6 @@ fn main() {
         (sq / k.max(1) as f64).sqrt()
     ));
     println!("{md}");
-    let dir = if quick {
-        "target/bench-quick"
-    } else {
-        "bench-results"
-    };
-    std::fs::create_dir_all(dir).unwrap();
+    let dir = common::out_dir(quick).display().to_string();
     std::fs::write(format!("{dir}/barycentric.md"), md).unwrap();
 }

@@ -314,9 +314,8 @@ fn two_step_row(
 }
 
 fn main() {
-    let quick = std::env::var("TEXSAMPLE_BENCH_QUICK").is_ok_and(|v| !v.is_empty() && v != "0");
-    let cpu_only =
-        std::env::var("TEXSAMPLE_BENCH_CPU_ONLY").is_ok_and(|v| !v.is_empty() && v != "0");
+    let quick = common::flag("TEXSAMPLE_BENCH_QUICK");
+    let cpu_only = common::flag("TEXSAMPLE_BENCH_CPU_ONLY");
     let side = if quick { 512 } else { 2048 };
     let n = side * side;
     let started = Instant::now();
@@ -619,12 +618,7 @@ fn main() {
     )
     .unwrap();
     println!("{md}");
-    let dir = if quick {
-        "target/bench-quick"
-    } else {
-        "bench-results"
-    };
-    std::fs::create_dir_all(dir).unwrap();
+    let dir = common::out_dir(quick).display().to_string();
     std::fs::write(format!("{dir}/envmap.md"), &md).unwrap();
     std::fs::write(format!("{dir}/envmap.json"), json).unwrap();
     eprintln!(

@@ -723,7 +723,7 @@ fn plot(rows: &[&Row], path: &std::path::Path, title: &str) {
 // ---------------------------------------------------------------- main
 
 fn main() {
-    let quick = std::env::var("TEXSAMPLE_BENCH_QUICK").is_ok_and(|v| !v.is_empty() && v != "0");
+    let quick = common::flag("TEXSAMPLE_BENCH_QUICK");
     let n = if quick { 1 << 18 } else { 1 << 22 };
     let started = Instant::now();
     // For working on one part: TEXSAMPLE_BENCH_ONLY="random repeat linear" keeps the rows whose
@@ -731,7 +731,7 @@ fn main() {
     let only = std::env::var("TEXSAMPLE_BENCH_ONLY")
         .ok()
         .filter(|s| !s.is_empty());
-    let cpu_only = std::env::var("TEXSAMPLE_BENCH_CPU_ONLY").is_ok_and(|v| v == "1");
+    let cpu_only = common::flag("TEXSAMPLE_BENCH_CPU_ONLY");
     let field = texture_field(1);
     let tex32 = Texture2d::from_rgba32f(SIDE, SIDE, &field).unwrap();
     let bytes: Vec<u8> = field
@@ -909,12 +909,7 @@ fn main() {
     );
     let md = table(&rows, &header);
     println!("{md}");
-    let dir = if quick {
-        std::path::PathBuf::from("target/bench-quick")
-    } else {
-        std::path::PathBuf::from("bench-results")
-    };
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::out_dir(quick);
     std::fs::write(dir.join("sample2d.md"), &md).unwrap();
     let meta = [
         ("date", date.clone()),

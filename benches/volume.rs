@@ -13,26 +13,13 @@ use glam::{Vec3, Vec4};
 use std::time::Instant;
 mod common;
 
-use common::{gpu_copy_gbps, nominal_gbps, KernelClock, RUNS};
+use common::{gpu_copy_gbps, nominal_gbps, stats, wall_median, KernelClock, RUNS};
 use texsample::{
     reference, Along, Backend, Bounds, Cpu, Filter, Format, Gpu, Procedural, Sampler, Sampler3d,
     Texture1d, Texture3d, Wrap,
 };
 
 const ERR_QUERIES: usize = 1 << 16;
-
-fn median(mut f: impl FnMut()) -> (f64, f64, f64) {
-    f();
-    let mut t: Vec<f64> = (0..RUNS)
-        .map(|_| {
-            let s = Instant::now();
-            f();
-            s.elapsed().as_secs_f64()
-        })
-        .collect();
-    t.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    (t[RUNS / 2], t[0], t[RUNS - 1])
-}
 
 struct Row {
     name: String,
@@ -117,7 +104,7 @@ fn rows<B: Backend>(
     let t1 = b.upload_1d(ramp).unwrap();
     for filter in Filter::ALL {
         let s = Sampler::new(filter, Wrap::Repeat);
-        let time = median(|| b.sample_1d_into(&t1, &s, us, &mut buf).unwrap());
+        let time = wall_median(|| b.sample_1d_into(&t1, &s, us, &mut buf).unwrap());
         let got = b.sample_1d(&t1, &s, &us[..ERR_QUERIES]).unwrap();
         let lin = Sampler::new(Filter::Linear, Wrap::Repeat);
         // Error against the f64 linear reconstruction: the trade nearest makes.
@@ -140,7 +127,7 @@ fn rows<B: Backend>(
         for wrap in [Wrap::Repeat, Wrap::Clamp] {
             for filter in Filter::ALL {
                 let s = Sampler3d::new(filter, wrap);
-                let time = median(|| b.sample_3d_into(&t, &s, q3, &mut buf).unwrap());
+                let time = wall_median(|| b.sample_3d_into(&t, &s, q3, &mut buf).unwrap());
                 let got = b.sample_3d(&t, &s, &q3[..ERR_QUERIES]).unwrap();
                 let lin = Sampler3d::new(Filter::Linear, wrap);
                 let (max_err, rms_err) = errors(&got, |i| reference::sample_3d(vol, &lin, q3[i]));
@@ -165,7 +152,7 @@ fn rows<B: Backend>(
     // Procedural evaluation, and lookups of its bakes, against the f64 procedural.
     let pts = unit_points(q3);
     for (p, pname) in procs {
-        let time = median(|| b.procedural_into(p, &pts, &mut buf).unwrap());
+        let time = wall_median(|| b.procedural_into(p, &pts, &mut buf).unwrap());
         let got = b.procedural(p, &pts[..ERR_QUERIES]).unwrap();
         let (max_err, rms_err) = errors(&got, |i| reference::procedural(p, pts[i]));
         out.push(Row {
@@ -182,7 +169,7 @@ fn rows<B: Backend>(
             let t = b.upload_3d(bake).unwrap();
             for filter in Filter::ALL {
                 let s = Sampler3d::new(filter, Wrap::Clamp);
-                let time = median(|| b.carve_into(&t, &s, bounds, &pts, &mut buf).unwrap());
+                let time = wall_median(|| b.carve_into(&t, &s, bounds, &pts, &mut buf).unwrap());
                 let got = b.carve(&t, &s, bounds, &pts[..ERR_QUERIES]).unwrap();
                 let (max_err, rms_err) = errors(&got, |i| reference::procedural(p, pts[i]));
                 out.push(Row {
@@ -375,7 +362,7 @@ fn gather_bound_3d(vol: &Texture3d, q: &[Vec3], footprint: bool, out: &mut [Vec4
 }
 
 fn main() {
-    let quick = std::env::var("TEXSAMPLE_BENCH_QUICK").is_ok_and(|v| !v.is_empty() && v != "0");
+    let quick = common::flag("TEXSAMPLE_BENCH_QUICK");
     let n = if quick { 1 << 18 } else { 1 << 22 };
     let mut rng = fastrand::Rng::with_seed(5);
     let us: Vec<f32> = (0..n).map(|_| rng.f32() * 2.0 - 0.5).collect();
@@ -445,10 +432,6 @@ fn main() {
     let mut bound_rows = Vec::new();
     let mut gbuf = vec![Vec4::ZERO; q3.len()];
     let mut rbuf = vec![Vec4::ZERO; q3.len()];
-    let med = |mut v: Vec<f64>| {
-        v.sort_by(|a, b| a.partial_cmp(b).unwrap());
-        v[v.len() / 2]
-    };
     for (vol, vname) in &vols {
         for filter in Filter::ALL {
             let kind = if filter == Filter::Linear {
@@ -471,13 +454,16 @@ fn main() {
                     bt.push(b);
                 }
             }
-            bound_rows.push((format!("3D {kind} {vname}, repeat"), med(rt), med(bt)));
+            bound_rows.push((
+                format!("3D {kind} {vname}, repeat"),
+                stats(rt).median,
+                stats(bt).median,
+            ));
         }
     }
     let mut adapter = "none".to_string();
     let mut gpu_bw = (f64::NAN, None);
-    let cpu_only =
-        std::env::var("TEXSAMPLE_BENCH_CPU_ONLY").is_ok_and(|v| !v.is_empty() && v != "0");
+    let cpu_only = common::flag("TEXSAMPLE_BENCH_CPU_ONLY");
     if let Some(gpu) = (!cpu_only).then(Gpu::new).and_then(Result::ok) {
         adapter = gpu.adapter().to_string();
         gpu_bw = (gpu_copy_gbps(&gpu), nominal_gbps(&gpu.adapter().name));
@@ -565,12 +551,7 @@ fn main() {
     }
     md.push_str(&format!("\nBake cost (once): {}.\n", bake_notes.join("; ")));
     println!("{md}");
-    let dir = if quick {
-        "target/bench-quick"
-    } else {
-        "bench-results"
-    };
-    std::fs::create_dir_all(dir).unwrap();
+    let dir = common::out_dir(quick).display().to_string();
     std::fs::write(format!("{dir}/volume.md"), md).unwrap();
     std::fs::write(format!("{dir}/volume.json"), json).unwrap();
 }

@@ -259,3 +259,28 @@ pub fn cpu_name() -> String {
         })
         .unwrap_or_else(|| "unknown CPU".into())
 }
+
+/// An on/off environment switch of the benchmarks (`TEXSAMPLE_BENCH_QUICK`,
+/// `TEXSAMPLE_BENCH_CPU_ONLY`): on when set, non-empty and not "0".
+pub fn flag(name: &str) -> bool {
+    std::env::var(name).is_ok_and(|v| !v.is_empty() && v != "0")
+}
+
+/// Where a benchmark writes its files: `bench-results/` (full mode) or `target/bench-quick/`
+/// (quick mode), created if missing.
+pub fn out_dir(quick: bool) -> std::path::PathBuf {
+    let dir = std::path::PathBuf::from(if quick {
+        "target/bench-quick"
+    } else {
+        "bench-results"
+    });
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Host wall time of `f`: median, min and max of `RUNS` runs after a warm-up, in seconds.
+pub fn wall_median(mut f: impl FnMut()) -> (f64, f64, f64) {
+    f();
+    let s = stats((0..RUNS).map(|_| wall(&mut f)).collect());
+    (s.median, s.min, s.max)
+}
