@@ -368,3 +368,30 @@ fn avx2_lanes_of_the_sphere_map_equal_the_scalar_path_bit_for_bit() {
     }
     println!("sphere map: 2 forms x {} normals: AVX2 lanes and scalar path bit-identical (uv and lookup)", n.len());
 }
+
+/// Soundness of the run-time dispatch: every `target_feature` that a function under `src/cpu/`
+/// enables is one that `lanes::has_avx2` checks before any AVX2 path runs. A feature enabled but
+/// not checked would let the compiler use instructions the CPU may lack (undefined behaviour).
+#[test]
+fn every_enabled_target_feature_is_checked_at_run_time() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/cpu");
+    let checked = texsample::cpu::lanes::CHECKED_FEATURES;
+    let (mut sites, mut unchecked) = (0, Vec::new());
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let src = std::fs::read_to_string(&path).unwrap();
+        for (at, _) in src.match_indices("target_feature(enable = \"") {
+            let rest = &src[at + "target_feature(enable = \"".len()..];
+            let list = &rest[..rest.find('"').unwrap()];
+            sites += 1;
+            for f in list.split(',') {
+                if !checked.contains(&f.trim()) {
+                    unchecked.push(format!("{}: {f}", path.display()));
+                }
+            }
+        }
+    }
+    println!("{sites} target_feature sites under src/cpu, checked features {checked:?}");
+    assert!(sites >= 10, "found only {sites} sites: has the layout moved?");
+    assert!(unchecked.is_empty(), "enabled but never checked: {unchecked:?}");
+}

@@ -243,7 +243,7 @@ fn volume_and_procedural_kernels_match_rust() {
             .filter_map(|(_, o)| o.name.clone())
             .collect();
         let tex = texsample::Texture3d::from_r32f(1, 1, 1, &[0.0]).unwrap();
-        let p = texsample::cpu::volume::Params3::new(
+        let p = texsample::cpu::sample3d::Params3::new(
             [tex.width(), tex.height(), tex.depth()],
             &Default::default(),
             None,

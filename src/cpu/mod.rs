@@ -4,14 +4,18 @@
 pub(crate) mod barycentric;
 #[doc(hidden)]
 pub mod common;
-pub(crate) mod cube;
+pub(crate) mod cube_face;
+pub(crate) mod cube_sample;
+#[doc(hidden)]
+pub mod lanes;
 #[doc(hidden)]
 pub mod procedural;
+pub(crate) mod sample1d;
 pub(crate) mod sample2d;
-mod simd;
-pub(crate) mod sphere;
 #[doc(hidden)]
-pub mod volume;
+pub mod sample3d;
+pub(crate) mod sphere_map;
+pub(crate) mod texel;
 
 use crate::{Error, Sampler, Texture2d};
 use glam::{Vec2, Vec3, Vec4};
@@ -110,7 +114,7 @@ impl crate::Backend for Cpu {
         us: &[f32],
         out: &mut [glam::Vec4],
     ) -> Result<(), Error> {
-        self.install(|| volume::sample_1d(tex, sampler, us, out, self.simd))
+        self.install(|| sample1d::sample_1d(tex, sampler, us, out, self.simd))
     }
 
     fn sample_3d_into(
@@ -120,7 +124,7 @@ impl crate::Backend for Cpu {
         queries: &[glam::Vec3],
         out: &mut [glam::Vec4],
     ) -> Result<(), Error> {
-        self.install(|| volume::sample_3d(tex, sampler, None, queries, out, self.simd))
+        self.install(|| sample3d::sample_3d(tex, sampler, None, queries, out, self.simd))
     }
 
     fn carve_into(
@@ -132,7 +136,7 @@ impl crate::Backend for Cpu {
         out: &mut [glam::Vec4],
     ) -> Result<(), Error> {
         let map = bounds.carve_map()?;
-        self.install(|| volume::sample_3d(tex, sampler, Some(map), positions, out, self.simd))
+        self.install(|| sample3d::sample_3d(tex, sampler, Some(map), positions, out, self.simd))
     }
 
     fn procedural_into(
@@ -162,7 +166,9 @@ impl crate::Backend for Cpu {
     ) -> Result<(), Error> {
         crate::backend::check_out4(dirs.len(), out.len())?;
         let simd = self.simd;
-        self.install(|| cube::cube_sample_into(cube, filter, seamless, none, dirs, out, simd));
+        self.install(|| {
+            cube_sample::cube_sample_into(cube, filter, seamless, none, dirs, out, simd)
+        });
         Ok(())
     }
 
@@ -187,8 +193,8 @@ impl crate::Backend for Cpu {
                 .for_each(|(o, (n, v))| {
                     let mut r = [Vec3::ZERO; FUSED];
                     let r = &mut r[..n.len()];
-                    sphere::reflect_into(n, v, r, simd);
-                    cube::cube_sample_into(cube, filter, seamless, none, r, o, simd);
+                    sphere_map::reflect_into(n, v, r, simd);
+                    cube_sample::cube_sample_into(cube, filter, seamless, none, r, o, simd);
                 })
         });
         Ok(())
@@ -216,7 +222,7 @@ impl crate::Backend for Cpu {
                     let r = k * FUSED..k * FUSED + o.len();
                     let mut uv = [Vec2::ZERO; FUSED];
                     let uv = &mut uv[..o.len()];
-                    sphere::uv_into(&normals[r.clone()], views.map(|v| &v[r]), uv, simd);
+                    sphere_map::uv_into(&normals[r.clone()], views.map(|v| &v[r]), uv, simd);
                     let uv = &*uv;
                     if one {
                         let mut red = [0.0f32; FUSED];
@@ -256,7 +262,7 @@ impl crate::Backend for Cpu {
     }
 
     fn cube_coords(&self, dirs: &[glam::Vec3]) -> Result<Vec<crate::CubeCoord>, Error> {
-        Ok(self.install(|| cube::cube_coords(dirs)))
+        Ok(self.install(|| cube_face::cube_coords(dirs)))
     }
 
     fn sphere_uv(
@@ -266,7 +272,7 @@ impl crate::Backend for Cpu {
     ) -> Result<Vec<glam::Vec2>, Error> {
         crate::cube::check_views(normals, views)?;
         let simd = self.simd;
-        Ok(self.install(|| sphere::sphere_uv(normals, views, simd)))
+        Ok(self.install(|| sphere_map::sphere_uv(normals, views, simd)))
     }
 
     fn sample_2d_into(

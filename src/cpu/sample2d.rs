@@ -1,7 +1,8 @@
 //! The CPU twin of `kernels/sample2d.wgsl`: bulk 2D lookup, the same steps in the same order.
 
 use super::common::*;
-use crate::texture::Texels;
+use super::lanes::has_avx2;
+use super::texel::{with_loader, LoadTexel};
 use crate::{Error, Sampler, Texture2d};
 use glam::{Vec2, Vec3, Vec4};
 use rayon::prelude::*;
@@ -36,106 +37,6 @@ impl Params {
             weight_bits: s.weight_bits,
             simd: true,
         }
-    }
-}
-
-/// The format prelude's `load_texel`: one implementation per storage format.
-pub(crate) trait LoadTexel: Sync {
-    fn load_texel(&self, x: i32, y: i32) -> Vec4;
-    /// The prelude's `to_out`, for the kernels whose results are RGBA on the host (1D, 3D):
-    /// one-channel formats keep red only, `(r, 0, 0, 1)`, so a border color (or a blend with
-    /// it) keeps only its red channel, as on the GPU.
-    #[inline(always)]
-    fn to_out(&self, v: Vec4) -> Vec4 {
-        v
-    }
-    /// Where texel (x, y) is stored (for prefetching; never dereferenced through this).
-    fn texel_addr(&self, x: i32, y: i32) -> *const u8;
-    /// `load_texel` with SSE4.1 where that is faster; the same bits.
-    ///
-    /// # Safety
-    /// Call only where the CPU has SSE4.1 (the AVX2 path).
-    #[inline(always)]
-    unsafe fn load_texel_sse41(&self, x: i32, y: i32) -> Vec4 {
-        self.load_texel(x, y)
-    }
-}
-
-pub(crate) struct Rgba8<'a>(pub(crate) &'a [u32], pub(crate) usize);
-pub(crate) struct Rgba32F<'a>(pub(crate) &'a [Vec4], pub(crate) usize);
-pub(crate) struct R32F<'a>(pub(crate) &'a [f32], pub(crate) usize);
-pub(crate) struct R8<'a>(pub(crate) &'a [u8], pub(crate) usize);
-
-impl LoadTexel for Rgba8<'_> {
-    #[inline(always)]
-    fn load_texel(&self, x: i32, y: i32) -> Vec4 {
-        unpack_rgba8(self.0[y as usize * self.1 + x as usize])
-    }
-    #[inline(always)]
-    fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
-        self.0
-            .as_ptr()
-            .wrapping_add(y as usize * self.1 + x as usize) as *const u8
-    }
-    /// `unpack_rgba8` as one zero-extension, one conversion and one multiply of four lanes:
-    /// exact conversions of 0..255, then the same f32 multiply by INV_255.
-    #[cfg(target_arch = "x86_64")]
-    #[inline(always)]
-    unsafe fn load_texel_sse41(&self, x: i32, y: i32) -> Vec4 {
-        use std::arch::x86_64::*;
-        let p = self.0[y as usize * self.1 + x as usize];
-        let v = _mm_cvtepu8_epi32(_mm_cvtsi32_si128(p as i32));
-        Vec4::from(_mm_mul_ps(_mm_cvtepi32_ps(v), _mm_set1_ps(INV_255)))
-    }
-}
-impl LoadTexel for Rgba32F<'_> {
-    #[inline(always)]
-    fn load_texel(&self, x: i32, y: i32) -> Vec4 {
-        self.0[y as usize * self.1 + x as usize]
-    }
-    #[inline(always)]
-    fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
-        self.0
-            .as_ptr()
-            .wrapping_add(y as usize * self.1 + x as usize) as *const u8
-    }
-}
-impl LoadTexel for R32F<'_> {
-    #[inline(always)]
-    fn load_texel(&self, x: i32, y: i32) -> Vec4 {
-        Vec4::new(self.0[y as usize * self.1 + x as usize], 0.0, 0.0, 1.0)
-    }
-    #[inline(always)]
-    fn to_out(&self, v: Vec4) -> Vec4 {
-        Vec4::new(v.x, 0.0, 0.0, 1.0)
-    }
-    #[inline(always)]
-    fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
-        self.0
-            .as_ptr()
-            .wrapping_add(y as usize * self.1 + x as usize) as *const u8
-    }
-}
-
-impl LoadTexel for R8<'_> {
-    #[inline(always)]
-    fn load_texel(&self, x: i32, y: i32) -> Vec4 {
-        Vec4::new(
-            unpack_unorm8(self.0[y as usize * self.1 + x as usize]),
-            0.0,
-            0.0,
-            1.0,
-        )
-    }
-    #[inline(always)]
-    fn to_out(&self, v: Vec4) -> Vec4 {
-        Vec4::new(v.x, 0.0, 0.0, 1.0)
-    }
-    #[inline(always)]
-    fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
-        self.0
-            .as_ptr()
-            .wrapping_add(y as usize * self.1 + x as usize)
     }
 }
 
@@ -225,17 +126,6 @@ pub(crate) fn chunk<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: 
     }
 }
 
-pub(crate) fn has_avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
 fn run<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
     p: &Params,
     t: &T,
@@ -250,9 +140,7 @@ fn run<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
             #[cfg(target_arch = "x86_64")]
             if avx2 {
                 // SAFETY: the CPU has AVX2 and FMA (checked above).
-                unsafe {
-                    super::simd::chunk_avx2::<FILTER, WRAP_U, WRAP_V, T>(p, t, q, o, channels)
-                };
+                unsafe { avx2::chunk_avx2::<FILTER, WRAP_U, WRAP_V, T>(p, t, q, o, channels) };
                 return;
             }
             let _ = avx2;
@@ -303,11 +191,195 @@ pub(crate) fn sample_2d(
     let mut p = Params::new(tex.width(), tex.height(), sampler);
     p.simd = simd;
     let w = tex.width() as usize;
-    match &tex.texels {
-        Texels::Rgba8(d) => dispatch(&p, &Rgba8(d, w), queries, out, channels),
-        Texels::Rgba32F(d) => dispatch(&p, &Rgba32F(d, w), queries, out, channels),
-        Texels::R32F(d) => dispatch(&p, &R32F(d, w), queries, out, channels),
-        Texels::R8(d) => dispatch(&p, &R8(d, w), queries, out, channels),
-    }
+    with_loader!(&tex.texels, w, |t| dispatch(&p, t, queries, out, channels));
     Ok(())
+}
+
+/// The AVX2 path of the 2D lookup: eight queries at a time through the same steps as `sample`
+/// (flush, non-finite test, matrix, period reduction, fixed point, texel position, weight, wrap),
+/// each the same IEEE or integer operation (`lanes.rs`), so the indices and weights are
+/// bit-identical (tests/cpu_simd.rs); the texel loads and the blend run per query through the
+/// scalar path's own functions.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{finish_linear, finish_nearest, Params};
+    use crate::cpu::common::*;
+    use crate::cpu::lanes::*;
+    use crate::cpu::texel::{LoadTexel, Sse41};
+    use glam::{Vec2, Vec4};
+    use std::arch::x86_64::*;
+
+    #[derive(Default)]
+    struct Batch {
+        bad: i32,
+        idx: [[i32; 8]; 4],
+        wx: [f32; 8],
+        wy: [f32; 8],
+    }
+
+    #[inline(always)]
+    unsafe fn coords8<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
+        p: &Params,
+        q: &[Vec2],
+        b: &mut Batch,
+    ) {
+        let (x, y) = load_xy(q);
+        let mut x = flush_subnormal8(x);
+        let mut y = flush_subnormal8(y);
+        let mut bad = _mm256_or_si256(nonfinite8(x), nonfinite8(y));
+        if p.use_matrix {
+            let m = &p.m;
+            let nx = _mm256_fmadd_ps(
+                splat_f(m[0].x),
+                x,
+                _mm256_fmadd_ps(splat_f(m[1].x), y, splat_f(m[2].x)),
+            );
+            let ny = _mm256_fmadd_ps(
+                splat_f(m[0].y),
+                x,
+                _mm256_fmadd_ps(splat_f(m[1].y), y, splat_f(m[2].y)),
+            );
+            x = flush_subnormal8(nx);
+            y = flush_subnormal8(ny);
+            bad = _mm256_or_si256(bad, _mm256_or_si256(nonfinite8(x), nonfinite8(y)));
+        }
+        // Lanes with a non-finite coordinate compute on 0.0 and get the border in `finish8`.
+        let badf = _mm256_castsi256_ps(bad);
+        x = _mm256_andnot_ps(badf, x);
+        y = _mm256_andnot_ps(badf, y);
+        b.bad = _mm256_movemask_ps(badf);
+        let (nx, ny) = (splat_i(p.size[0]), splat_i(p.size[1]));
+        let fx = to_fixed8(reduce_period8(x, WRAP_U));
+        let fy = to_fixed8(reduce_period8(y, WRAP_V));
+        let store = |dst: &mut [i32; 8], v: __m256i| {
+            _mm256_storeu_si256(dst.as_mut_ptr() as *mut __m256i, v)
+        };
+        if FILTER == FILTER_NEAREST {
+            store(
+                &mut b.idx[0],
+                wrap_index8(texel_pos8(fx, nx, 0).0, p.size[0], WRAP_U),
+            );
+            store(
+                &mut b.idx[2],
+                wrap_index8(texel_pos8(fy, ny, 0).0, p.size[1], WRAP_V),
+            );
+            return;
+        }
+        let (px, fracx) = texel_pos8(fx, nx, FIX_HALF);
+        let (py, fracy) = texel_pos8(fy, ny, FIX_HALF);
+        let one = splat_i(1);
+        store(&mut b.idx[0], wrap_index8(px, p.size[0], WRAP_U));
+        store(
+            &mut b.idx[1],
+            wrap_index8(_mm256_add_epi32(px, one), p.size[0], WRAP_U),
+        );
+        store(&mut b.idx[2], wrap_index8(py, p.size[1], WRAP_V));
+        store(
+            &mut b.idx[3],
+            wrap_index8(_mm256_add_epi32(py, one), p.size[1], WRAP_V),
+        );
+        _mm256_storeu_ps(b.wx.as_mut_ptr(), weight8(fracx, p.weight_bits));
+        _mm256_storeu_ps(b.wy.as_mut_ptr(), weight8(fracy, p.weight_bits));
+    }
+
+    /// Asks for the cache lines of a batch's footprint (rows y0 and y1 at x0) ahead of use.
+    #[inline(always)]
+    unsafe fn prefetch8<T: LoadTexel>(t: &T, b: &Batch, linear: bool) {
+        for k in 0..8 {
+            let (x, y0) = (b.idx[0][k].max(0), b.idx[2][k].max(0));
+            _mm_prefetch::<_MM_HINT_T0>(t.texel_addr(x, y0) as *const i8);
+            if linear {
+                _mm_prefetch::<_MM_HINT_T0>(t.texel_addr(x, b.idx[3][k].max(0)) as *const i8);
+            }
+        }
+    }
+
+    /// The texel loads and the blend of a batch, per query, through the scalar path's functions.
+    #[inline(always)]
+    #[expect(
+        clippy::needless_range_loop,
+        reason = "lane k of every array in the batch, as the scalar path does query k"
+    )]
+    fn finish8<const FILTER: u32>(p: &Params, t: &impl LoadTexel, b: &Batch, out: &mut [Vec4; 8]) {
+        for k in 0..8 {
+            out[k] = if b.bad & (1 << k) != 0 {
+                p.border
+            } else if FILTER == FILTER_NEAREST {
+                finish_nearest(p, t, b.idx[0][k], b.idx[2][k])
+            } else {
+                let ax = AxisLinear {
+                    i0: b.idx[0][k],
+                    i1: b.idx[1][k],
+                    w: b.wx[k],
+                };
+                let ay = AxisLinear {
+                    i0: b.idx[2][k],
+                    i1: b.idx[3][k],
+                    w: b.wy[k],
+                };
+                finish_linear(p, t, ax, ay)
+            };
+        }
+    }
+
+    /// One task's queries: eight at a time, the remainder through the scalar path.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt,sse4.1,sse4.2")]
+    pub(crate) unsafe fn chunk_avx2<
+        const FILTER: u32,
+        const WRAP_U: u32,
+        const WRAP_V: u32,
+        T: LoadTexel,
+    >(
+        p: &Params,
+        t: &T,
+        q: &[Vec2],
+        o: &mut [f32],
+        channels: usize,
+    ) {
+        let t = &Sse41(t);
+        let whole = q.len() / 8 * 8;
+        let mut res = [Vec4::ZERO; 8];
+        let write = |k: usize, res: &[Vec4; 8], o: &mut [f32]| {
+            if channels == 4 {
+                for (o, r) in o[k * 32..k * 32 + 32].chunks_exact_mut(4).zip(res) {
+                    o.copy_from_slice(&r.to_array());
+                }
+            } else {
+                for (o, r) in o[k * 8..k * 8 + 8].iter_mut().zip(res) {
+                    *o = r.x;
+                }
+            }
+        };
+        // Software pipeline: the coordinates of batch k + AHEAD are computed, and its texels
+        // prefetched, before batch k's texels are loaded and blended.
+        const AHEAD: usize = 2;
+        let batches = whole / 8;
+        let mut ring: [Batch; AHEAD + 1] = Default::default();
+        for k in 0..batches.min(AHEAD) {
+            coords8::<FILTER, WRAP_U, WRAP_V>(p, &q[k * 8..k * 8 + 8], &mut ring[k]);
+            prefetch8(t, &ring[k], FILTER == FILTER_LINEAR);
+        }
+        for k in 0..batches {
+            let ahead = k + AHEAD;
+            if ahead < batches {
+                // The query stream too: random texel misses can crowd out the hardware prefetcher.
+                _mm_prefetch::<_MM_HINT_T0>(q.as_ptr().wrapping_add((k + 32) * 8) as *const i8);
+                let b = &mut ring[ahead % (AHEAD + 1)];
+                coords8::<FILTER, WRAP_U, WRAP_V>(p, &q[ahead * 8..ahead * 8 + 8], b);
+                prefetch8(t, b, FILTER == FILTER_LINEAR);
+            }
+            finish8::<FILTER>(p, t, &ring[k % (AHEAD + 1)], &mut res);
+            write(k, &res, o);
+        }
+        super::chunk::<FILTER, WRAP_U, WRAP_V, _>(
+            p,
+            t,
+            &q[whole..],
+            &mut o[whole * channels..],
+            channels,
+        );
+    }
 }

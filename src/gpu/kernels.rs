@@ -429,7 +429,7 @@ layout_of!(
 
 impl Sample3dUniforms {
     /// From the CPU mirror's parameters, so both backends get the same numbers.
-    pub fn new(p: &crate::cpu::volume::Params3) -> Self {
+    pub fn new(p: &crate::cpu::sample3d::Params3) -> Self {
         Sample3dUniforms {
             size: [p.size[0], p.size[1], p.size[2], 0],
             border: p.border.to_array(),
@@ -443,7 +443,7 @@ impl Sample3dUniforms {
     }
 
     /// Values for the `override` declarations of `sample3d.wgsl`.
-    pub fn constants(p: &crate::cpu::volume::Params3) -> Vec<(&'static str, f64)> {
+    pub fn constants(p: &crate::cpu::sample3d::Params3) -> Vec<(&'static str, f64)> {
         vec![
             ("FILTER", p.filter as f64),
             ("WRAP_U", p.wrap[0] as f64),

@@ -4,7 +4,7 @@
 
 use super::bulk::vec4s_into;
 use super::{kernels, Gpu, GpuTexture2d};
-use crate::cpu::volume::Params3;
+use crate::cpu::sample3d::Params3;
 use crate::{Error, Format, Procedural, Sampler, Sampler3d, Texture1d, Texture3d};
 use glam::{Vec3, Vec4};
 
@@ -95,7 +95,7 @@ impl Gpu {
         tex: &GpuTexture1d,
         s: &Sampler,
     ) -> Result<(wgpu::ComputePipeline, kernels::Sample1dUniforms), Error> {
-        crate::cpu::volume::check_1d(s)?;
+        crate::cpu::sample1d::check_1d(s)?;
         let t = &tex.0;
         if t.context != self.context {
             return Err(Error::WrongDevice);

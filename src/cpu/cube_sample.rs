@@ -1,25 +1,13 @@
-//! The CPU twins of `kernels/cube_face.wgsl` and `kernels/cube_sample.wgsl`.
+//! The CPU twin of `kernels/cube_sample.wgsl`: cube-map lookup (nearest, bilinear within the
+//! face, seamless), the same steps in the same order, its AVX2 lanes included.
 
 use super::common::*;
-use super::sample2d::{LoadTexel, Rgba32F, Rgba8, R32F, R8};
-use crate::cube::{CubeCoord, CubeFace, TextureCube};
+use super::lanes::has_avx2;
+use super::texel::{LoadTexel, Rgba32F, Rgba8, R32F, R8};
+use crate::cube::TextureCube;
 use crate::Filter;
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
-
-pub(crate) fn cube_coords(dirs: &[Vec3]) -> Vec<CubeCoord> {
-    dirs.par_iter()
-        .with_min_len(4096)
-        .map(|d| {
-            let c = cube_face(*d);
-            CubeCoord {
-                face: CubeFace::from_layer(c.face),
-                s: c.s,
-                t: c.t,
-            }
-        })
-        .collect()
-}
 
 /// The six faces' texels, typed once per call (the format prelude of the WGSL).
 struct Faces<T: LoadTexel> {
@@ -222,7 +210,7 @@ fn prefetch_cube<const MODE: u32, T: LoadTexel>(cube: &Faces<T>, r: &CubePrep) {
 const BATCH: usize = 16;
 
 /// Prepares (and prefetches) one batch: eight directions at a time through the AVX2 lanes when
-/// `LANES` (same bits, `simd.rs`), the rest one by one.
+/// `LANES` (same bits, the `avx2` module below), the rest one by one.
 #[inline(always)]
 fn fill<const MODE: u32, const LANES: bool, T: LoadTexel>(
     cube: &Faces<T>,
@@ -235,11 +223,7 @@ fn fill<const MODE: u32, const LANES: bool, T: LoadTexel>(
         while done + 8 <= d.len() {
             // SAFETY: LANES is true only inside `chunk_avx2`, on a CPU with AVX2 and FMA.
             unsafe {
-                super::simd::prepare_cube8::<MODE>(
-                    cube.n,
-                    &d[done..done + 8],
-                    &mut ring[done..done + 8],
-                )
+                avx2::prepare_cube8::<MODE>(cube.n, &d[done..done + 8], &mut ring[done..done + 8])
             };
             done += 8;
         }
@@ -292,7 +276,7 @@ unsafe fn chunk_avx2<const MODE: u32, T: LoadTexel>(
     out: &mut [Vec4],
 ) {
     let f = Faces {
-        faces: cube.faces.each_ref().map(super::simd::Sse41),
+        faces: cube.faces.each_ref().map(super::texel::Sse41),
         n: cube.n,
     };
     chunk::<MODE, true, _>(&f, none, d, out)
@@ -308,7 +292,7 @@ fn run<const MODE: u32, T: LoadTexel>(
     out: &mut [Vec4],
     simd: bool,
 ) {
-    let avx2 = simd && super::sample2d::has_avx2();
+    let avx2 = simd && has_avx2();
     out.par_chunks_mut(TASK)
         .zip(dirs.par_chunks(TASK))
         .for_each(|(o, d)| {
@@ -375,5 +359,126 @@ pub(crate) fn cube_sample_into(
         Texels::Rgba32F(_) => typed!(Rgba32F),
         Texels::R32F(_) => typed!(R32F),
         Texels::R8(_) => typed!(R8),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{CubePrep, MODE_LINEAR, MODE_NEAREST};
+    use crate::cpu::common::*;
+    use crate::cpu::lanes::*;
+    use std::arch::x86_64::*;
+
+    /// Eight directions through `prepare_cube::<MODE>` : `cube_face` as selects instead of
+    /// branches (the same comparisons, the same negations, the same division, add and multiply), then
+    /// the face coordinates' fixed-point steps. `d` and `out` hold eight each.
+    ///
+    /// # Safety
+    /// Call only from code compiled for AVX2 and FMA (`chunk_avx2`).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    pub(crate) unsafe fn prepare_cube8<const MODE: u32>(
+        n: i32,
+        d: &[glam::Vec3],
+        out: &mut [CubePrep],
+    ) {
+        let [x, y, z] = load_points8(d);
+        let bad = nonfinite3_8(&[x, y, z]);
+        let abs = |v: __m256| _mm256_and_ps(v, _mm256_castsi256_ps(splat_i(0x7fffffff)));
+        let neg = |v: __m256| _mm256_xor_ps(v, splat_f(-0.0));
+        let (ax, ay, az) = (abs(x), abs(y), abs(z));
+        let ge = |a: __m256, b: __m256| _mm256_cmp_ps::<_CMP_GE_OQ>(a, b);
+        let zero = _mm256_setzero_ps();
+        // The branches of `cube_face`: z if az >= ax && az >= ay, else y if ay >= ax, else x.
+        let zsel = _mm256_and_ps(ge(az, ax), ge(az, ay));
+        let ysel = _mm256_andnot_ps(zsel, ge(ay, ax));
+        let (xpos, ypos, zpos) = (ge(x, zero), ge(y, zero), ge(z, zero));
+        let pick = |on_x: __m256, on_y: __m256, on_z: __m256| {
+            _mm256_blendv_ps(_mm256_blendv_ps(on_x, on_y, ysel), on_z, zsel)
+        };
+        let ma = pick(ax, ay, az);
+        let sc = pick(
+            _mm256_blendv_ps(z, neg(z), xpos),
+            x,
+            _mm256_blendv_ps(neg(x), x, zpos),
+        );
+        let tc = pick(neg(y), _mm256_blendv_ps(neg(z), z, ypos), neg(y));
+        let facei = |pos: __m256, plus: i32| {
+            _mm256_sub_epi32(
+                splat_i(plus + 1),
+                _mm256_and_si256(_mm256_castps_si256(pos), splat_i(1)),
+            )
+        };
+        let face = _mm256_castps_si256(pick(
+            _mm256_castsi256_ps(facei(xpos, 0)),
+            _mm256_castsi256_ps(facei(ypos, 2)),
+            _mm256_castsi256_ps(facei(zpos, 4)),
+        ));
+        let none = _mm256_or_si256(
+            bad,
+            _mm256_castps_si256(_mm256_cmp_ps::<_CMP_EQ_OQ>(ma, zero)),
+        );
+        let face = _mm256_blendv_epi8(face, splat_i(CUBE_NONE as i32), none);
+        let half = splat_f(0.5);
+        let one = splat_f(1.0);
+        // Lanes that select no face divide by 1 instead (their results are not used).
+        let ma = _mm256_blendv_ps(ma, one, _mm256_castsi256_ps(none));
+        let s = _mm256_mul_ps(_mm256_add_ps(_mm256_div_ps(sc, ma), one), half);
+        let t = _mm256_mul_ps(_mm256_add_ps(_mm256_div_ps(tc, ma), one), half);
+        let s = _mm256_blendv_ps(s, half, _mm256_castsi256_ps(none));
+        let t = _mm256_blendv_ps(t, half, _mm256_castsi256_ps(none));
+        let nn = splat_i(n);
+        let mut idx = [[0i32; 8]; 4];
+        let mut w = [[0.0f32; 8]; 2];
+        let mut faces = [0u32; 8];
+        let store = |dst: &mut [i32; 8], v: __m256i| {
+            _mm256_storeu_si256(dst.as_mut_ptr() as *mut __m256i, v)
+        };
+        _mm256_storeu_si256(faces.as_mut_ptr() as *mut __m256i, face);
+        let mut edge = 0;
+        if MODE == MODE_NEAREST {
+            for (a, c) in [s, t].into_iter().enumerate() {
+                let f = to_fixed8(reduce_period8(c, WRAP_CLAMP));
+                store(
+                    &mut idx[2 * a],
+                    wrap_index8(texel_pos8(f, nn, 0).0, n, WRAP_CLAMP),
+                );
+            }
+        } else {
+            let mut outside = _mm256_setzero_si256();
+            for (a, c) in [s, t].into_iter().enumerate() {
+                let c = if MODE == MODE_LINEAR {
+                    reduce_period8(c, WRAP_CLAMP)
+                } else {
+                    c
+                };
+                let (pos, frac) = texel_pos8(to_fixed8(c), nn, FIX_HALF);
+                let pos1 = _mm256_add_epi32(pos, splat_i(1));
+                if MODE == MODE_LINEAR {
+                    store(&mut idx[2 * a], wrap_index8(pos, n, WRAP_CLAMP));
+                    store(&mut idx[2 * a + 1], wrap_index8(pos1, n, WRAP_CLAMP));
+                } else {
+                    store(&mut idx[2 * a], pos);
+                    store(&mut idx[2 * a + 1], pos1);
+                    outside = _mm256_or_si256(
+                        outside,
+                        _mm256_or_si256(
+                            _mm256_cmpgt_epi32(_mm256_setzero_si256(), pos),
+                            _mm256_cmpgt_epi32(pos1, splat_i(n - 1)),
+                        ),
+                    );
+                }
+                _mm256_storeu_ps(w[a].as_mut_ptr(), weight8(frac, WEIGHT_BITS_MAX));
+            }
+            edge = _mm256_movemask_ps(_mm256_castsi256_ps(outside));
+        }
+        for (k, o) in out.iter_mut().enumerate().take(8) {
+            *o = CubePrep {
+                face: faces[k],
+                i: [idx[0][k], idx[1][k], idx[2][k], idx[3][k]],
+                w: [w[0][k], w[1][k]],
+                edge: faces[k] != CUBE_NONE && edge & (1 << k) != 0,
+            };
+        }
     }
 }

@@ -1,170 +1,16 @@
-//! The CPU twins of `kernels/sample1d.wgsl` and `kernels/sample3d.wgsl`: bulk 1D and 3D lookup
-//! and volumetric carving, the same steps in the same order. Texels are read through the 2D
-//! path's loaders (`LoadTexel`): a 1D texture is one row, and a volume is `depth * height` rows
-//! (texel (x, y, z) is row `z * height + y`).
+//! The CPU twin of `kernels/sample3d.wgsl`: bulk 3D lookup and volumetric carving, the same
+//! steps in the same order, its AVX2 lanes included. A volume is `depth * height` rows of texels
+//! (texel (x, y, z) is row `z * height + y`, `texel.rs`).
 
 use super::common::*;
-use super::sample2d::{LoadTexel, Rgba32F, Rgba8, R32F, R8};
-use crate::texture::Texels;
-use crate::{Error, Sampler, Sampler3d, Texture1d, Texture3d};
+use super::lanes::has_avx2;
+use super::texel::{with_loader, LoadTexel};
+use crate::{Error, Sampler3d, Texture3d};
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 
 /// Queries per rayon task.
 const TASK: usize = 4096;
-
-/// Mirrors `Params` and the overrides of `sample1d.wgsl`.
-struct Params1 {
-    size: i32,
-    border: Vec4,
-    filter: u32,
-    wrap_u: u32,
-    weight_bits: u32,
-    simd: bool,
-}
-
-#[inline(always)]
-fn texel_or_border1(p: &Params1, t: &impl LoadTexel, x: i32) -> Vec4 {
-    if x < 0 {
-        return p.border;
-    }
-    t.load_texel(x, 0)
-}
-
-#[inline(always)]
-fn sample1<const FILTER: u32>(p: &Params1, t: &impl LoadTexel, u_in: f32) -> Vec4 {
-    let u = flush_subnormal(u_in);
-    if is_nonfinite(u) {
-        return p.border;
-    }
-    if FILTER == FILTER_NEAREST {
-        return texel_or_border1(p, t, axis_nearest(u, p.size, p.wrap_u));
-    }
-    let a = axis_linear(u, p.size, p.wrap_u, p.weight_bits);
-    lerp(
-        texel_or_border1(p, t, a.i0),
-        texel_or_border1(p, t, a.i1),
-        a.w,
-    )
-}
-
-#[inline(always)]
-fn chunk1<const FILTER: u32, const LANES: bool>(
-    p: &Params1,
-    t: &impl LoadTexel,
-    us: &[f32],
-    out: &mut [Vec4],
-) {
-    let mut done = 0;
-    #[cfg(target_arch = "x86_64")]
-    if LANES {
-        while done + 8 <= us.len() {
-            // SAFETY: LANES is true only inside `chunk1_avx2`, on a CPU with AVX2 and FMA.
-            let (bad, i0, i1, w) = unsafe {
-                super::simd::coords1_8::<FILTER>(
-                    p.size,
-                    p.wrap_u,
-                    p.weight_bits,
-                    &us[done..done + 8],
-                )
-            };
-            for k in 0..8 {
-                out[done + k] = t.to_out(if bad & (1 << k) != 0 {
-                    p.border
-                } else if FILTER == FILTER_NEAREST {
-                    texel_or_border1(p, t, i0[k])
-                } else {
-                    lerp(
-                        texel_or_border1(p, t, i0[k]),
-                        texel_or_border1(p, t, i1[k]),
-                        w[k],
-                    )
-                });
-            }
-            done += 8;
-        }
-    }
-    for (o, u) in out[done..].iter_mut().zip(&us[done..]) {
-        *o = t.to_out(sample1::<FILTER>(p, t, *u));
-    }
-}
-
-/// `chunk1` compiled for AVX2 and FMA, its coordinate math in AVX2 lanes (the same bits), as
-/// `chunk3_avx2`.
-///
-/// # Safety
-/// Call only where the CPU has AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn chunk1_avx2<const FILTER: u32>(
-    p: &Params1,
-    t: &impl LoadTexel,
-    us: &[f32],
-    out: &mut [Vec4],
-) {
-    chunk1::<FILTER, true>(p, t, us, out)
-}
-
-fn chunk1_best<const FILTER: u32>(p: &Params1, t: &impl LoadTexel, us: &[f32], out: &mut [Vec4]) {
-    #[cfg(target_arch = "x86_64")]
-    if p.simd && super::sample2d::has_avx2() {
-        // SAFETY: the CPU has AVX2 and FMA (checked).
-        unsafe { chunk1_avx2::<FILTER>(p, t, us, out) };
-        return;
-    }
-    chunk1::<FILTER, false>(p, t, us, out)
-}
-
-/// Checks what a 1D lookup accepts: the sampler's weight bits, and no texture matrix.
-pub(crate) fn check_1d(s: &Sampler) -> Result<(), Error> {
-    s.validate()?;
-    if s.matrix.is_some() {
-        return Err(Error::BadSampler(
-            "1D lookups take no texture matrix: scale and offset the coordinates instead".into(),
-        ));
-    }
-    Ok(())
-}
-
-/// Samples a 1D texture at every coordinate.
-pub(crate) fn sample_1d(
-    tex: &Texture1d,
-    s: &Sampler,
-    us: &[f32],
-    out: &mut [Vec4],
-    simd: bool,
-) -> Result<(), Error> {
-    check_1d(s)?;
-    crate::backend::check_out4(us.len(), out.len())?;
-    let p = Params1 {
-        size: tex.width() as i32,
-        border: s.border,
-        filter: s.filter as u32,
-        wrap_u: s.wrap_u as u32,
-        weight_bits: s.weight_bits,
-        simd,
-    };
-    fn run<T: LoadTexel>(p: &Params1, t: &T, us: &[f32], out: &mut [Vec4]) {
-        out.par_chunks_mut(TASK)
-            .zip(us.par_chunks(TASK))
-            .for_each(|(o, u)| {
-                if p.filter == FILTER_NEAREST {
-                    chunk1_best::<FILTER_NEAREST>(p, t, u, o)
-                } else {
-                    chunk1_best::<FILTER_LINEAR>(p, t, u, o)
-                }
-            });
-    }
-    let w = tex.width() as usize;
-    match &tex.0.texels {
-        Texels::Rgba8(d) => run(&p, &Rgba8(d, w), us, out),
-        Texels::Rgba32F(d) => run(&p, &Rgba32F(d, w), us, out),
-        Texels::R32F(d) => run(&p, &R32F(d, w), us, out),
-        Texels::R8(d) => run(&p, &R8(d, w), us, out),
-    }
-    Ok(())
-}
-
 /// Mirrors `Params` and the overrides of `sample3d.wgsl`.
 pub struct Params3 {
     pub size: [i32; 3],
@@ -358,9 +204,7 @@ fn fill3<const FILTER: u32, const LANES: bool>(
     if LANES {
         while done + 8 <= q.len() {
             // SAFETY: LANES is true only inside `chunk3_avx2`, on a CPU with AVX2 and FMA.
-            unsafe {
-                super::simd::prepare3_8::<FILTER>(p, &q[done..done + 8], &mut ring[done..done + 8])
-            };
+            unsafe { avx2::prepare3_8::<FILTER>(p, &q[done..done + 8], &mut ring[done..done + 8]) };
             done += 8;
         }
     }
@@ -423,7 +267,7 @@ fn chunk3_best<const FILTER: u32>(
     simd: bool,
 ) {
     #[cfg(target_arch = "x86_64")]
-    if simd && super::sample2d::has_avx2() {
+    if simd && has_avx2() {
         // SAFETY: the CPU has AVX2 and FMA (checked).
         unsafe { chunk3_avx2::<FILTER>(p, t, q, out) };
         return;
@@ -458,11 +302,109 @@ pub(crate) fn sample_3d(
             });
     }
     let w = tex.width() as usize;
-    match &tex.texels {
-        Texels::Rgba8(d) => run(&p, &Rgba8(d, w), qs, out),
-        Texels::Rgba32F(d) => run(&p, &Rgba32F(d, w), qs, out),
-        Texels::R32F(d) => run(&p, &R32F(d, w), qs, out),
-        Texels::R8(d) => run(&p, &R8(d, w), qs, out),
-    }
+    with_loader!(&tex.texels, w, |t| run(&p, t, qs, out));
     Ok(())
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{Params3, Prep};
+    use crate::cpu::common::*;
+    use crate::cpu::lanes::*;
+    use std::arch::x86_64::*;
+
+    /// Eight 3D queries' coordinate math, as `prepare3` does it one by one (flush,
+    /// non-finite test, carving map, matrix, period reduction, fixed point, texel position, weight,
+    /// wrap), into their `Prep`s. `q` and `out` hold eight each.
+    ///
+    /// # Safety
+    /// Call only from code compiled for AVX2 and FMA (`chunk3_avx2`).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    pub(crate) unsafe fn prepare3_8<const FILTER: u32>(
+        p: &Params3,
+        q: &[glam::Vec3],
+        out: &mut [Prep],
+    ) {
+        let mut c = load_points8(q);
+        let mut bad = nonfinite3_8(&c);
+        if p.carve {
+            for (a, ca) in c.iter_mut().enumerate() {
+                let t = _mm256_mul_ps(
+                    _mm256_sub_ps(*ca, splat_f(p.carve_min[a])),
+                    splat_f(p.carve_scale[a]),
+                );
+                let flat = if p.carve_scale[a] == 0.0 {
+                    _mm256_castsi256_ps(splat_i(-1))
+                } else {
+                    _mm256_setzero_ps()
+                };
+                *ca = flush_subnormal8(_mm256_blendv_ps(t, splat_f(0.5), flat));
+            }
+            bad = _mm256_or_si256(bad, nonfinite3_8(&c));
+        }
+        if p.use_matrix {
+            let m = &p.m;
+            let row = |r: usize| {
+                _mm256_fmadd_ps(
+                    splat_f(m[0][r]),
+                    c[0],
+                    _mm256_fmadd_ps(
+                        splat_f(m[1][r]),
+                        c[1],
+                        _mm256_fmadd_ps(splat_f(m[2][r]), c[2], splat_f(m[3][r])),
+                    ),
+                )
+            };
+            c = [
+                flush_subnormal8(row(0)),
+                flush_subnormal8(row(1)),
+                flush_subnormal8(row(2)),
+            ];
+            bad = _mm256_or_si256(bad, nonfinite3_8(&c));
+        }
+        // Lanes with a non-finite coordinate compute on 0.0; their Prep says "border".
+        let badf = _mm256_castsi256_ps(bad);
+        let mask = _mm256_movemask_ps(badf);
+        let mut idx = [[0i32; 8]; 6];
+        let mut w = [[0.0f32; 8]; 3];
+        let store = |dst: &mut [i32; 8], v: __m256i| {
+            _mm256_storeu_si256(dst.as_mut_ptr() as *mut __m256i, v)
+        };
+        for a in 0..3 {
+            let (n, mode) = (p.size[a], p.wrap[a]);
+            let f = to_fixed8(reduce_period8(_mm256_andnot_ps(badf, c[a]), mode));
+            if FILTER == FILTER_NEAREST {
+                let i = wrap_index8(texel_pos8(f, splat_i(n), 0).0, n, mode);
+                store(&mut idx[2 * a], i);
+                store(&mut idx[2 * a + 1], i);
+            } else {
+                let (pos, frac) = texel_pos8(f, splat_i(n), FIX_HALF);
+                store(&mut idx[2 * a], wrap_index8(pos, n, mode));
+                store(
+                    &mut idx[2 * a + 1],
+                    wrap_index8(_mm256_add_epi32(pos, splat_i(1)), n, mode),
+                );
+                _mm256_storeu_ps(w[a].as_mut_ptr(), weight8(frac, p.weight_bits));
+            }
+        }
+        for (k, o) in out.iter_mut().enumerate().take(8) {
+            *o = if mask & (1 << k) != 0 {
+                Prep {
+                    done: Some(p.border),
+                    ..Default::default()
+                }
+            } else {
+                Prep {
+                    done: None,
+                    i: std::array::from_fn(|j| idx[j][k]),
+                    w: if FILTER == FILTER_NEAREST {
+                        [0.0; 3]
+                    } else {
+                        [w[0][k], w[1][k], w[2][k]]
+                    },
+                }
+            };
+        }
+    }
 }

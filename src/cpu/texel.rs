@@ -1,0 +1,158 @@
+//! The texel loaders every CPU twin reads through: the format prelude of the WGSL kernels
+//! (`load_texel` and `to_out`), one implementation per storage format, and the SSE4.1 form the
+//! AVX2 paths use. A 1D texture is one row; a volume is `depth * height` rows; a cube face is a
+//! 2D texture of its own.
+
+use super::common::*;
+use glam::Vec4;
+
+/// The format prelude's `load_texel`: one implementation per storage format.
+pub(crate) trait LoadTexel: Sync {
+    fn load_texel(&self, x: i32, y: i32) -> Vec4;
+    /// The prelude's `to_out`, for the kernels whose results are RGBA on the host (1D, 3D):
+    /// one-channel formats keep red only, `(r, 0, 0, 1)`, so a border color (or a blend with
+    /// it) keeps only its red channel, as on the GPU.
+    #[inline(always)]
+    fn to_out(&self, v: Vec4) -> Vec4 {
+        v
+    }
+    /// Where texel (x, y) is stored (for prefetching; never dereferenced through this).
+    fn texel_addr(&self, x: i32, y: i32) -> *const u8;
+    /// `load_texel` with SSE4.1 where that is faster; the same bits.
+    ///
+    /// # Safety
+    /// Call only where the CPU has SSE4.1 (the AVX2 path).
+    #[inline(always)]
+    unsafe fn load_texel_sse41(&self, x: i32, y: i32) -> Vec4 {
+        self.load_texel(x, y)
+    }
+}
+
+pub(crate) struct Rgba8<'a>(pub(crate) &'a [u32], pub(crate) usize);
+pub(crate) struct Rgba32F<'a>(pub(crate) &'a [Vec4], pub(crate) usize);
+pub(crate) struct R32F<'a>(pub(crate) &'a [f32], pub(crate) usize);
+pub(crate) struct R8<'a>(pub(crate) &'a [u8], pub(crate) usize);
+
+impl LoadTexel for Rgba8<'_> {
+    #[inline(always)]
+    fn load_texel(&self, x: i32, y: i32) -> Vec4 {
+        unpack_rgba8(self.0[y as usize * self.1 + x as usize])
+    }
+    #[inline(always)]
+    fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
+        self.0
+            .as_ptr()
+            .wrapping_add(y as usize * self.1 + x as usize) as *const u8
+    }
+    /// `unpack_rgba8` as one zero-extension, one conversion and one multiply of four lanes:
+    /// exact conversions of 0..255, then the same f32 multiply by INV_255.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn load_texel_sse41(&self, x: i32, y: i32) -> Vec4 {
+        use std::arch::x86_64::*;
+        let p = self.0[y as usize * self.1 + x as usize];
+        let v = _mm_cvtepu8_epi32(_mm_cvtsi32_si128(p as i32));
+        Vec4::from(_mm_mul_ps(_mm_cvtepi32_ps(v), _mm_set1_ps(INV_255)))
+    }
+}
+impl LoadTexel for Rgba32F<'_> {
+    #[inline(always)]
+    fn load_texel(&self, x: i32, y: i32) -> Vec4 {
+        self.0[y as usize * self.1 + x as usize]
+    }
+    #[inline(always)]
+    fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
+        self.0
+            .as_ptr()
+            .wrapping_add(y as usize * self.1 + x as usize) as *const u8
+    }
+}
+impl LoadTexel for R32F<'_> {
+    #[inline(always)]
+    fn load_texel(&self, x: i32, y: i32) -> Vec4 {
+        Vec4::new(self.0[y as usize * self.1 + x as usize], 0.0, 0.0, 1.0)
+    }
+    #[inline(always)]
+    fn to_out(&self, v: Vec4) -> Vec4 {
+        Vec4::new(v.x, 0.0, 0.0, 1.0)
+    }
+    #[inline(always)]
+    fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
+        self.0
+            .as_ptr()
+            .wrapping_add(y as usize * self.1 + x as usize) as *const u8
+    }
+}
+
+impl LoadTexel for R8<'_> {
+    #[inline(always)]
+    fn load_texel(&self, x: i32, y: i32) -> Vec4 {
+        Vec4::new(
+            unpack_unorm8(self.0[y as usize * self.1 + x as usize]),
+            0.0,
+            0.0,
+            1.0,
+        )
+    }
+    #[inline(always)]
+    fn to_out(&self, v: Vec4) -> Vec4 {
+        Vec4::new(v.x, 0.0, 0.0, 1.0)
+    }
+    #[inline(always)]
+    fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
+        self.0
+            .as_ptr()
+            .wrapping_add(y as usize * self.1 + x as usize)
+    }
+}
+
+/// The texel loads of the AVX2 path: the format's SSE4.1 loader where it has one. Built only
+/// on the AVX2 paths, which run after `lanes::has_avx2` found SSE4.1.
+#[cfg(target_arch = "x86_64")]
+pub(crate) struct Sse41<'a, T>(pub(crate) &'a T);
+
+#[cfg(target_arch = "x86_64")]
+impl<T: LoadTexel> LoadTexel for Sse41<'_, T> {
+    #[inline(always)]
+    fn load_texel(&self, x: i32, y: i32) -> Vec4 {
+        // SAFETY: Sse41 exists only on the AVX2 path (see chunk_avx2).
+        unsafe { self.0.load_texel_sse41(x, y) }
+    }
+    #[inline(always)]
+    fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
+        self.0.texel_addr(x, y)
+    }
+    #[inline(always)]
+    fn to_out(&self, v: Vec4) -> Vec4 {
+        self.0.to_out(v)
+    }
+}
+
+/// Eight queries' coordinate math, as `sample::<FILTER, WRAP_U, WRAP_V>` does it one by one:
+/// wrapped indices (x0, x1, y0, y1; nearest uses x0, y0), weights, and the lanes that get the
+
+/// Calls `$body` with `$t` bound to the typed loader of `$texels` (rows of `$width` texels):
+/// the one place a format is matched to its loader, as the GPU picks its format prelude.
+macro_rules! with_loader {
+    ($texels:expr, $width:expr, |$t:ident| $body:expr) => {
+        match $texels {
+            $crate::texture::Texels::Rgba8(d) => {
+                let $t = &$crate::cpu::texel::Rgba8(d, $width);
+                $body
+            }
+            $crate::texture::Texels::Rgba32F(d) => {
+                let $t = &$crate::cpu::texel::Rgba32F(d, $width);
+                $body
+            }
+            $crate::texture::Texels::R32F(d) => {
+                let $t = &$crate::cpu::texel::R32F(d, $width);
+                $body
+            }
+            $crate::texture::Texels::R8(d) => {
+                let $t = &$crate::cpu::texel::R8(d, $width);
+                $body
+            }
+        }
+    };
+}
+pub(crate) use with_loader;
