@@ -8,10 +8,11 @@ mod common;
 
 use common::{wall_median, RUNS};
 use glam::{Mat4, Vec2, Vec3};
-use texsample::gpu::kernels::{GpuBaryQuery, GpuVertex};
+use texsample::kernels::barycentric::{GpuBaryQuery, GpuVertex};
+use texsample::prelude::*;
 use texsample::{
-    Backend, BaryQuery, Cpu, Filter, Gpu, Interpolation, Sampler, Texture2d, Triangle, Vertex,
-    Viewport, Wrap,
+    BaryQuery, Cpu, Filter, Gpu, Interpolation, Sampler, Texture2d, Triangle, Vertex, Viewport,
+    Wrap,
 };
 use wgpu::util::DeviceExt;
 

@@ -32,6 +32,8 @@ use glam::{DVec4, Vec3, Vec4};
 use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::time::Instant;
+use texsample::prelude::*;
+use texsample::Pass;
 use texsample::{
     reference, Backend, Cpu, Filter, Format, Gpu, GpuTextureCube, Texture2d, TextureCube,
 };
@@ -417,8 +419,15 @@ fn main() {
                     let m = measure(
                         || {
                             clock.seconds(&|enc, tw| {
-                                g.record_sample_cube_timed(
-                                    enc, gc, filter, seamless, none, &b.dirs, &b.results, b.n, tw,
+                                g.record_sample_cube(
+                                    Pass::new(enc).with_timestamps(tw),
+                                    gc,
+                                    filter,
+                                    seamless,
+                                    none,
+                                    &b.dirs,
+                                    &b.results,
+                                    b.n,
                                 )
                                 .unwrap()
                             })

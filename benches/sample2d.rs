@@ -24,9 +24,9 @@ use glam::{DVec4, Vec2, Vec4};
 use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::time::Instant;
-use texsample::{
-    reference, Backend, Cpu, Filter, Format, Gpu, GpuTexture2d, Sampler, Texture2d, Wrap,
-};
+use texsample::prelude::*;
+use texsample::Pass;
+use texsample::{reference, Cpu, Filter, Format, Gpu, GpuTexture2d, Sampler, Texture2d, Wrap};
 
 const SIDE: u32 = 1024;
 
@@ -301,7 +301,14 @@ impl<'a> GpuBench<'a> {
     fn ours(&self, tex: &GpuTexture2d, s: &Sampler) -> f64 {
         self.time(&|enc, tw| {
             self.gpu
-                .record_sample_2d_timed(enc, tex, s, &self.queries, &self.results, self.n, tw)
+                .record_sample_2d(
+                    Pass::new(enc).with_timestamps(tw),
+                    tex,
+                    s,
+                    &self.queries,
+                    &self.results,
+                    self.n,
+                )
                 .unwrap();
         })
     }

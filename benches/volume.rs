@@ -14,6 +14,8 @@ use std::time::Instant;
 mod common;
 
 use common::{gpu_copy_gbps, nominal_gbps, stats, wall_median, KernelClock, RUNS};
+use texsample::prelude::*;
+use texsample::Pass;
 use texsample::{
     reference, Along, Backend, Bounds, Cpu, Filter, Format, Gpu, Procedural, Sampler, Sampler3d,
     Texture1d, Texture3d, Wrap,
@@ -223,8 +225,16 @@ fn kernel_rows(
         for filter in Filter::ALL {
             let s = Sampler3d::new(filter, Wrap::Repeat);
             let time = clock.median(&|enc, tw| {
-                gpu.record_sample_3d_timed(enc, &t, &s, None, &qb, &rb, n, tw)
-                    .unwrap()
+                gpu.record_sample_3d(
+                    Pass::new(enc).with_timestamps(tw),
+                    &t,
+                    &s,
+                    None,
+                    &qb,
+                    &rb,
+                    n,
+                )
+                .unwrap()
             });
             // Results equal the CPU's (tests/volume.rs); the error is the CPU row's.
             let got = cpu.sample_3d(vol, &s, &q3[..ERR_QUERIES]).unwrap();
@@ -258,7 +268,7 @@ fn kernel_rows(
     });
     for (p, pname) in procs {
         let time = clock.median(&|enc, tw| {
-            gpu.record_procedural_timed(enc, p, &pb, &rb, n, tw)
+            gpu.record_procedural(Pass::new(enc).with_timestamps(tw), p, &pb, &rb, n)
                 .unwrap()
         });
         let got = cpu.procedural(p, &pts[..ERR_QUERIES]).unwrap();

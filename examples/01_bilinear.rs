@@ -3,6 +3,7 @@
 //! Run with `cargo run --release --example 01_bilinear`.
 
 use glam::{Vec2, Vec4};
+use texsample::prelude::*;
 use texsample::{reference, Backend, Cpu, Filter, Gpu, Sampler, Texture2d, Wrap};
 
 fn main() -> Result<(), texsample::Error> {

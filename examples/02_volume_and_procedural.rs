@@ -4,6 +4,7 @@
 //! Run with `cargo run --release --example 02_volume_and_procedural`.
 
 use glam::{Vec3, Vec4};
+use texsample::prelude::*;
 use texsample::{
     reference, Along, Backend, Bounds, Cpu, Filter, Format, Gpu, Procedural, Sampler3d, Texture3d,
     Wrap,

@@ -5,7 +5,8 @@
 //! Run with `cargo run --release --example 03_environment_maps`.
 
 use glam::{Vec3, Vec4};
-use texsample::{reference, Backend, Cpu, Filter, Gpu, Texture2d, TextureCube};
+use texsample::prelude::*;
+use texsample::{reference, Cpu, Filter, Gpu, Texture2d, TextureCube};
 
 fn main() -> Result<(), texsample::Error> {
     // 1. A cube map: six 64 x 64 faces, each a gradient with its own tint, so a face edge shows

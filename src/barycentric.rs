@@ -11,7 +11,8 @@
 //!
 //! ```
 //! use glam::{Vec2, Vec4};
-//! use texsample::{Backend, BaryQuery, BaryStatus, Cpu, Interpolation, Vertex, Viewport};
+//! use texsample::prelude::*;
+//! use texsample::{BaryQuery, BaryStatus, Cpu, Interpolation, Vertex, Viewport};
 //! // A triangle covering the lower left of a 100x100 viewport, its vertices at w = 1, 2, 4.
 //! let v = |x: f32, y: f32, w: f32, uv: Vec2| Vertex { clip: Vec4::new(x * w, y * w, 0.0, w), uv };
 //! let tri = [v(-1.0, -1.0, 1.0, Vec2::ZERO), v(1.0, -1.0, 2.0, Vec2::X), v(-1.0, 1.0, 4.0, Vec2::Y)];
@@ -131,17 +132,5 @@ impl BaryResult {
     /// True for a point inside the triangle (or on an edge).
     pub fn valid(&self) -> bool {
         self.status == BaryStatus::Inside
-    }
-}
-
-/// A viewport must have a finite, positive size.
-pub(crate) fn check_viewport(vp: Viewport) -> Result<(), crate::Error> {
-    if vp.width.is_finite() && vp.height.is_finite() && vp.width > 0.0 && vp.height > 0.0 {
-        Ok(())
-    } else {
-        Err(crate::Error::BadSampler(format!(
-            "viewport is {}x{}: give a finite, positive width and height in pixels",
-            vp.width, vp.height
-        )))
     }
 }

@@ -25,7 +25,8 @@
 //!
 //! ```
 //! use glam::Vec3;
-//! use texsample::{Backend, CubeFace, Cpu};
+//! use texsample::prelude::*;
+//! use texsample::{CubeFace, Cpu};
 //! let c = Cpu::new().cube_coords(&[Vec3::new(1.0, 1.0, 1.0), Vec3::new(-3.0, 0.0, 0.0), Vec3::ZERO])?;
 //! assert_eq!((c[0].face, c[0].s, c[0].t), (Some(CubeFace::PosZ), 1.0, 0.0)); // a corner: z wins
 //! assert_eq!((c[1].face, c[1].s, c[1].t), (Some(CubeFace::NegX), 0.5, 0.5)); // the face center
@@ -77,21 +78,6 @@ pub struct CubeCoord {
     pub s: f32,
     /// Face coordinate along tc, in [0, 1].
     pub t: f32,
-}
-
-/// `views`, when given, must hold one view direction per normal.
-pub(crate) fn check_views(
-    normals: &[glam::Vec3],
-    views: Option<&[glam::Vec3]>,
-) -> Result<(), crate::Error> {
-    match views {
-        Some(v) if v.len() != normals.len() => Err(crate::Error::BadSampler(format!(
-            "{} view directions for {} normals: give one view direction per normal",
-            v.len(),
-            normals.len()
-        ))),
-        _ => Ok(()),
-    }
 }
 
 /// Six square faces of one size and format, in the Vulkan layer order (+X, -X, +Y, -Y, +Z, -Z).

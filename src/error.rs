@@ -1,6 +1,8 @@
-//! The one error type. Every message says what to change.
+//! The one error type. Every message says what to change: caller mistakes are typed variants
+//! with the numbers in them; device failures keep wgpu's error as their `source`.
 
 use std::fmt;
+use std::sync::Arc;
 
 /// Everything that can go wrong, as a typed value. `Display` gives a one-line message that tells
 /// the user what to change.
@@ -50,6 +52,16 @@ pub enum Error {
         /// The length given.
         got: usize,
     },
+    /// Two inputs that must have one element each per query do not (view directions and
+    /// normals, say).
+    InputLength {
+        /// What there are too many or too few of.
+        what: &'static str,
+        /// One per query: the queries.
+        expected: usize,
+        /// What was given.
+        got: usize,
+    },
     /// A texture matrix that is not finite or not affine.
     BadMatrix(String),
     /// A sampler setting out of range.
@@ -72,8 +84,36 @@ pub enum Error {
     },
     /// No GPU adapter (hardware or software) could be opened.
     NoAdapter(String),
-    /// The GPU reported an error (out of memory, device lost, validation).
-    Gpu(String),
+    /// The GPU failed (out of memory, device lost, an error inside wgpu), with wgpu's error as
+    /// the source where it gave one.
+    Gpu(GpuError),
+    /// A caller's GPU buffer smaller than a recorded call needs.
+    BufferTooSmall {
+        /// Which buffer: "query", "result", "vertex", "uv".
+        buffer: &'static str,
+        /// Bytes it needs.
+        needed: u64,
+        /// Bytes it has.
+        got: u64,
+        /// The queries (or triangles) it was to hold.
+        count: u64,
+    },
+    /// A caller's GPU buffer larger than one binding of this device may be.
+    BufferTooLarge {
+        /// Which buffer.
+        buffer: &'static str,
+        /// Bytes it needs bound at once.
+        needed: u64,
+        /// This device's limit (`max_storage_buffer_binding_size`).
+        max: u64,
+    },
+    /// A caller's GPU buffer made without a usage a recorded call needs.
+    BufferUsage {
+        /// Which buffer.
+        buffer: &'static str,
+        /// The usage it lacks, as wgpu names it.
+        missing: &'static str,
+    },
     /// A texture or query buffer was made on another GPU context.
     WrongDevice,
     /// An image file could not be read or decoded.
@@ -126,6 +166,14 @@ impl fmt::Display for Error {
                 "output slice holds {got} floats, but the queries need {expected} \
                  (queries x channels): pass a slice of length {expected}"
             ),
+            Error::InputLength {
+                what,
+                expected,
+                got,
+            } => write!(
+                f,
+                "{got} {what} for {expected} queries: give one per query"
+            ),
             Error::BadMatrix(msg)
             | Error::BadSampler(msg)
             | Error::BadTexture(msg)
@@ -143,7 +191,30 @@ impl fmt::Display for Error {
                 "no GPU adapter: {msg}. Install a Vulkan driver (for software rendering: \
                  apt-get install mesa-vulkan-drivers libvulkan1) or use the CPU backend"
             ),
-            Error::Gpu(msg) => write!(f, "GPU error: {msg}"),
+            Error::Gpu(e) => write!(f, "{e}"),
+            Error::BufferTooSmall {
+                buffer,
+                needed,
+                got,
+                count,
+            } => write!(
+                f,
+                "the {buffer} buffer needs {needed} bytes for {count} queries but has {got}: \
+                 make it at least {needed} bytes, or record fewer"
+            ),
+            Error::BufferTooLarge {
+                buffer,
+                needed,
+                max,
+            } => write!(
+                f,
+                "the {buffer} buffer must be bound whole, {needed} bytes, but this GPU binds at \
+                 most {max}: split the call"
+            ),
+            Error::BufferUsage { buffer, missing } => write!(
+                f,
+                "the {buffer} buffer lacks BufferUsages::{missing}: create it with that usage"
+            ),
             Error::WrongDevice => f.write_str(
                 "the texture was uploaded by another GPU context: upload it with the one that samples",
             ),
@@ -154,7 +225,79 @@ impl fmt::Display for Error {
     }
 }
 
-impl std::error::Error for Error {}
+impl std::error::Error for Error {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Error::Gpu(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+/// What the GPU failed at, with wgpu's error as the source where wgpu gave one.
+#[derive(Debug, Clone)]
+pub struct GpuError {
+    during: String,
+    source: Option<Arc<dyn std::error::Error + Send + Sync + 'static>>,
+}
+
+impl GpuError {
+    /// A failure with no wgpu error behind it (a dropped callback, a lost device).
+    pub(crate) fn new(during: impl Into<String>) -> Self {
+        GpuError {
+            during: during.into(),
+            source: None,
+        }
+    }
+
+    /// A failure while `during`, caused by `source`.
+    pub(crate) fn wgpu(
+        during: impl Into<String>,
+        source: impl std::error::Error + Send + Sync + 'static,
+    ) -> Self {
+        GpuError {
+            during: during.into(),
+            source: Some(Arc::new(source)),
+        }
+    }
+
+    /// This failure, with later ones of the same call named after it.
+    pub(crate) fn and_more(mut self, more: Vec<GpuError>) -> Self {
+        for m in more {
+            self.during = format!("{}; then {m}", self.during);
+        }
+        self
+    }
+
+    /// What the GPU was doing.
+    pub fn during(&self) -> &str {
+        &self.during
+    }
+}
+
+impl fmt::Display for GpuError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.source {
+            Some(s) => write!(f, "GPU error while {}: {s}", self.during),
+            None => write!(f, "GPU error: {}", self.during),
+        }
+    }
+}
+
+impl std::error::Error for GpuError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        self.source
+            .as_deref()
+            .map(|s| s as &(dyn std::error::Error + 'static))
+    }
+}
+
+/// Equal when they say the same (the source is compared by its message).
+impl PartialEq for GpuError {
+    fn eq(&self, other: &Self) -> bool {
+        self.to_string() == other.to_string()
+    }
+}
 
 /// `WxH`, or `WxHxD` for a volume.
 fn dims(width: u32, height: u32, depth: u32) -> String {

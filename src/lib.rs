@@ -7,7 +7,8 @@
 //!
 //! ```
 //! use glam::Vec2;
-//! use texsample::{Backend, Cpu, Filter, Sampler, Texture2d, Wrap};
+//! use texsample::prelude::*;
+//! use texsample::{Cpu, Filter, Sampler, Texture2d, Wrap};
 //!
 //! // A 2x2 single-channel texture: row v = 0 is (0, 1), row v = 1 is (2, 3).
 //! let tex = Texture2d::from_r32f(2, 2, &[0.0, 1.0, 2.0, 3.0])?;
@@ -28,10 +29,10 @@
 //! # Ok::<(), texsample::Error>(())
 //! ```
 //!
-//! Beyond 2D lookups: [`Texture1d`] and [`Texture3d`] with [`Backend::sample_1d`],
-//! [`Backend::sample_3d`] (trilinear) and volumetric carving ([`Backend::carve`], see
+//! Beyond 2D lookups: [`Texture1d`] and [`Texture3d`] with [`Volumes::sample_1d`],
+//! [`Volumes::sample_3d`] (trilinear) and volumetric carving ([`Volumes::carve`], see
 //! [`volume`]); procedural textures with exact stripe and checker decisions and a bake into a
-//! volume ([`Backend::procedural`], [`Backend::bake`], see [`procedural`]); cube maps and sphere
+//! volume ([`Procedurals::procedural`], [`Procedurals::bake`], see [`procedural`]); cube maps and sphere
 //! maps ([`cube`]); perspective-correct barycentrics ([`barycentric`]).
 //!
 //! Conventions (one choice each, identical on GPU and CPU): texel `i` spans `[i, i+1) / n`;
@@ -45,25 +46,43 @@ pub mod cube;
 mod error;
 pub mod gpu;
 #[doc(hidden)]
-pub mod npy;
+pub mod kernels;
 pub mod procedural;
 pub mod reference;
 mod sampler;
 mod texture;
 pub mod volume;
 
-pub use backend::{Backend, MAX_BAKE_TEXELS};
+pub use backend::{
+    AnyBackend, AnyTexture1d, AnyTexture2d, AnyTexture3d, AnyTextureCube, Backend, Barycentrics,
+    Environments, Lookup2d, Procedurals, Volumes, MAX_BAKE_TEXELS,
+};
+/// The checked calls the backends' cores receive (made only by the families' checks).
+#[doc(hidden)]
+pub mod calls {
+    pub use crate::backend::{
+        BaryCall, Call, CubeCall, Lookup1dCall, Lookup2dCall, Lookup3dCall, MirrorCall,
+        ProceduralCall, SphereLookupCall, SphereUvCall, TexInfo,
+    };
+}
 pub use barycentric::{
     BaryQuery, BaryResult, BaryStatus, Interpolation, Triangle, Vertex, Viewport,
 };
 pub use cpu::Cpu;
 pub use cube::{CubeCoord, CubeFace, TextureCube};
-pub use error::Error;
-pub use gpu::{AdapterReport, Gpu, GpuOptions, GpuTexture2d, GpuTextureCube};
+pub use error::{Error, GpuError};
+pub use gpu::{
+    AdapterReport, Gpu, GpuOptions, GpuTexture1d, GpuTexture2d, GpuTexture3d, GpuTextureCube, Pass,
+};
 pub use procedural::{Along, Procedural, ProceduralKind};
 pub use sampler::{Filter, Sampler, Sampler3d, Wrap};
 pub use texture::{Format, Texture1d, Texture2d, Texture3d, MAX_TEXTURE_SIZE};
 pub use volume::Bounds;
+
+/// The family traits, for `use texsample::prelude::*;`: every backend method in scope.
+pub mod prelude {
+    pub use crate::{Backend, Barycentrics, Environments, Lookup2d, Procedurals, Volumes};
+}
 
 /// README.md's Rust examples run as doc tests.
 #[cfg(doctest)]

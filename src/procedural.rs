@@ -32,7 +32,8 @@
 //!
 //! ```
 //! use glam::Vec3;
-//! use texsample::{Along, Backend, Cpu, Procedural};
+//! use texsample::prelude::*;
+//! use texsample::{Along, Cpu, Procedural};
 //! let stripes = Procedural::stripes(1.0, Along::X);
 //! let cpu = Cpu::new();
 //! let c = cpu.procedural(&stripes, &[Vec3::new(1.0, 0.0, 0.0), Vec3::new(4.0, 0.0, 0.0), Vec3::new(1e6, 0.0, 0.0)])?;

@@ -1,6 +1,5 @@
 //! How a texture is read: filter, wrap mode per axis, border color, texture matrix.
 
-use crate::cpu::common;
 use crate::Error;
 use glam::{Mat3, Mat4, Vec4};
 
@@ -13,10 +12,10 @@ use glam::{Mat3, Mat4, Vec4};
 #[repr(u32)]
 pub enum Filter {
     /// The texel that contains the query point.
-    Nearest = common::FILTER_NEAREST,
+    Nearest = 0,
     /// Bilinear blend of the 2x2 texels around the query point (the lecture's weights).
     #[default]
-    Linear = common::FILTER_LINEAR,
+    Linear = 1,
 }
 
 /// What happens to a texel index outside `[0, n)`. Applied to integer indices after the floor,
@@ -26,13 +25,13 @@ pub enum Filter {
 pub enum Wrap {
     /// `i mod n`.
     #[default]
-    Repeat = common::WRAP_REPEAT,
+    Repeat = 0,
     /// Mirrored repeat: `0, 1, .., n-1, n-1, .., 1, 0, 0, 1, ..` (period `2n`).
-    Mirror = common::WRAP_MIRROR,
+    Mirror = 1,
     /// Clamp to edge: `clamp(i, 0, n - 1)`.
-    Clamp = common::WRAP_CLAMP,
+    Clamp = 2,
     /// Clamp to border: indices outside the texture read the sampler's border color.
-    Border = common::WRAP_BORDER,
+    Border = 3,
 }
 
 impl Wrap {
@@ -136,6 +135,10 @@ impl Default for Sampler {
 }
 
 impl Sampler {
+    /// The most fraction bits a linear weight keeps (full f32 precision); 8 is what hardware
+    /// samplers keep.
+    pub const MAX_WEIGHT_BITS: u32 = 24;
+
     /// A sampler with one wrap mode on both axes, transparent black border, no matrix.
     pub fn new(filter: Filter, wrap: Wrap) -> Self {
         Sampler {
@@ -144,7 +147,7 @@ impl Sampler {
             wrap_v: wrap,
             border: Vec4::ZERO,
             matrix: None,
-            weight_bits: common::WEIGHT_BITS_MAX,
+            weight_bits: Sampler::MAX_WEIGHT_BITS,
         }
     }
 
@@ -199,7 +202,7 @@ impl Sampler {
 }
 
 fn check_weight_bits(bits: u32) -> Result<(), Error> {
-    if !(1..=common::WEIGHT_BITS_MAX).contains(&bits) {
+    if !(1..=Sampler::MAX_WEIGHT_BITS).contains(&bits) {
         return Err(Error::BadSampler(format!(
             "weight_bits is {bits}: give 1 to 24 (24 is full f32 precision, 8 what hardware keeps)"
         )));
@@ -255,7 +258,7 @@ impl Sampler3d {
             wrap: [wrap; 3],
             border: Vec4::ZERO,
             matrix: None,
-            weight_bits: common::WEIGHT_BITS_MAX,
+            weight_bits: Sampler::MAX_WEIGHT_BITS,
         }
     }
 

@@ -306,7 +306,8 @@ impl Texture2d {
     ///
     /// ```
     /// use glam::Vec2;
-    /// use texsample::{Backend, Cpu, Filter, Sampler, Texture2d, Wrap};
+    /// use texsample::prelude::*;
+    /// use texsample::{Cpu, Filter, Sampler, Texture2d, Wrap};
     /// let gray = Texture2d::from_r8(2, 1, &[0, 255])?;
     /// let mut out = [0.0f32; 1]; // one channel a query
     /// let s = Sampler::new(Filter::Linear, Wrap::Clamp);
@@ -389,7 +390,8 @@ impl Texture2d {
 /// its texel loaders. Cloning is cheap.
 ///
 /// ```
-/// use texsample::{Backend, Cpu, Filter, Sampler, Texture1d, Wrap};
+/// use texsample::prelude::*;
+/// use texsample::{Cpu, Filter, Sampler, Texture1d, Wrap};
 /// let ramp = Texture1d::from_r32f(4, &[0.0, 1.0, 2.0, 3.0])?;
 /// let cpu = Cpu::new();
 /// let out = cpu.sample_1d(&cpu.upload_1d(&ramp)?, &Sampler::new(Filter::Linear, Wrap::Clamp), &[0.5, 0.0])?;
@@ -453,7 +455,8 @@ impl Texture1d {
 ///
 /// ```
 /// use glam::Vec3;
-/// use texsample::{Backend, Cpu, Filter, Sampler3d, Texture3d, Wrap};
+/// use texsample::prelude::*;
+/// use texsample::{Cpu, Filter, Sampler3d, Texture3d, Wrap};
 /// // 2x2x2 single-channel volume holding x + 2y + 4z at texel (x, y, z).
 /// let v = Texture3d::from_r32f(2, 2, 2, &[0., 1., 2., 3., 4., 5., 6., 7.])?;
 /// let cpu = Cpu::new();

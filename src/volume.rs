@@ -1,12 +1,12 @@
 //! 1D and 3D textures, and volumetric carving.
 //!
-//! A 1D lookup ([`Backend::sample_1d`](crate::Backend::sample_1d)) and a 3D lookup
-//! ([`Backend::sample_3d`](crate::Backend::sample_3d)) follow the 2D conventions on every axis:
+//! A 1D lookup ([`Volumes::sample_1d`](crate::Volumes::sample_1d)) and a 3D lookup
+//! ([`Volumes::sample_3d`](crate::Volumes::sample_3d)) follow the 2D conventions on every axis:
 //! texel `i` spans `[i, i + 1) / n`, nearest reads `floor(u * n)`, linear blends around
 //! `u * n - 0.5`, wrap modes act on integer indices after exact period reduction.
 //!
 //! **Carving** ("use model coordinates scaled to 0...1 as texture coordinates ... carving the
-//! model from a block of material"): [`Backend::carve`](crate::Backend::carve) maps each
+//! model from a block of material"): [`Volumes::carve`](crate::Volumes::carve) maps each
 //! model-space position p into the block with the model's bounding box,
 //! `t = (p - min) * (1 / (max - min))` per axis (the reciprocal computed once in f64 and
 //! rounded to f32, so both backends use the same f32 factor; `p - min` is exact wherever p lies
@@ -18,7 +18,7 @@
 use crate::Error;
 use glam::Vec3;
 
-/// An axis-aligned bounding box, for [`Backend::carve`](crate::Backend::carve).
+/// An axis-aligned bounding box, for [`Volumes::carve`](crate::Volumes::carve).
 ///
 /// ```
 /// use glam::Vec3;

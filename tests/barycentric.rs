@@ -5,6 +5,7 @@
 mod common;
 
 use glam::{Mat4, Vec2, Vec3, Vec4};
+use texsample::prelude::*;
 use texsample::{
     reference, Backend, BaryQuery, BaryStatus, Cpu, Filter, Interpolation, Sampler, Triangle,
     Vertex, Viewport, Wrap,
@@ -352,8 +353,8 @@ fn chained_on_the_gpu() {
     let tex = common::random_texture(texsample::Format::Rgba32Float, 64, 32, 4);
     let s = Sampler::new(Filter::Linear, Wrap::Repeat);
     let dev = gpu.device();
-    let verts = texsample::gpu::kernels::GpuVertex::from_triangles(&tris);
-    let qs = texsample::gpu::kernels::GpuBaryQuery::from_queries(&q);
+    let verts = texsample::kernels::barycentric::GpuVertex::from_triangles(&tris);
+    let qs = texsample::kernels::barycentric::GpuBaryQuery::from_queries(&q);
     let init = |c: &[u8]| {
         dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: None,

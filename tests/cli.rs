@@ -5,6 +5,7 @@ mod common;
 use npyz::WriterBuilder;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use texsample::prelude::*;
 
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("texsample-cli-{}-{name}", std::process::id()));
@@ -109,7 +110,7 @@ fn sample_npy_texture_matches_the_library() {
     );
     let (shape, got) = read_npy(&out);
     assert_eq!(shape, [1000, 4]);
-    use texsample::Backend;
+
     let t = texsample::Texture2d::from_rgba32f_flat(w as u32, h as u32, &tex).unwrap();
     let s = texsample::Sampler::new(texsample::Filter::Linear, texsample::Wrap::Mirror)
         .with_wrap_v(texsample::Wrap::Border)
@@ -484,7 +485,6 @@ fn cube_from_the_command_line() {
 
 #[test]
 fn sample_1d_and_3d_from_the_command_line() {
-    use texsample::Backend;
     let d = dir("nd");
     let cpu = texsample::Cpu::new();
     // 3D: (D, H, W, C) float32, (N, 3) queries, per-axis wrap.

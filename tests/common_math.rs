@@ -7,7 +7,7 @@
 mod common;
 
 use texsample::cpu::common::*;
-use texsample::gpu::kernels::{ProbeInput, PROBE_OUTPUTS};
+use texsample::kernels::probe_common::{ProbeInput, PROBE_OUTPUTS};
 
 /// `apply_matrix`: two nested fmas, 2 roundings; a device that splits them rounds 4 times. Each
 /// rounding errs by at most 2^-24 of the magnitude of the terms, S = |m u| + |u / 4| + 1e-3,

@@ -7,7 +7,8 @@ mod common;
 
 use common::*;
 use glam::{Mat3, Vec2, Vec4};
-use texsample::{Backend, Cpu, Filter, Format, Sampler, Wrap};
+use texsample::prelude::*;
+use texsample::{Cpu, Filter, Format, Sampler, Wrap};
 
 fn queries() -> Vec<Vec2> {
     let specials = [
@@ -392,6 +393,12 @@ fn every_enabled_target_feature_is_checked_at_run_time() {
         }
     }
     println!("{sites} target_feature sites under src/cpu, checked features {checked:?}");
-    assert!(sites >= 10, "found only {sites} sites: has the layout moved?");
-    assert!(unchecked.is_empty(), "enabled but never checked: {unchecked:?}");
+    assert!(
+        sites >= 10,
+        "found only {sites} sites: has the layout moved?"
+    );
+    assert!(
+        unchecked.is_empty(),
+        "enabled but never checked: {unchecked:?}"
+    );
 }

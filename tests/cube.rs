@@ -4,6 +4,7 @@
 mod common;
 
 use glam::Vec3;
+use texsample::prelude::*;
 use texsample::{reference, Backend, Cpu, CubeFace};
 
 /// GPU vs CPU: the face is chosen by comparisons, identical everywhere; s and t divide, which

@@ -5,7 +5,8 @@ mod common;
 
 use common::*;
 use glam::{Mat3, Vec2};
-use texsample::{Backend, Cpu, Error, Filter, Format, GpuOptions, Sampler, Texture2d, Wrap};
+use texsample::prelude::*;
+use texsample::{Cpu, Error, Filter, Format, GpuOptions, Sampler, Texture2d, Wrap};
 
 fn cpu_flat(tex: &Texture2d, s: &Sampler, q: &[Vec2]) -> Vec<f32> {
     let mut out = vec![0.0; q.len() * tex.format().channels()];
@@ -120,12 +121,20 @@ fn record_into_caller_encoder() {
     let small = mk(64, U::STORAGE);
     assert!(matches!(
         gpu.record_sample_2d(&mut enc, &ta, &sa, &qbuf, &small, 100),
-        Err(Error::Gpu(_))
+        Err(Error::BufferTooSmall {
+            buffer: "result",
+            needed: 1600,
+            got: 64,
+            count: 100
+        })
     ));
     let nostorage = mk(1 << 16, U::COPY_DST);
     assert!(matches!(
         gpu.record_sample_2d(&mut enc, &ta, &sa, &qbuf, &nostorage, 100),
-        Err(Error::Gpu(_))
+        Err(Error::BufferUsage {
+            buffer: "result",
+            missing: "STORAGE"
+        })
     ));
 }
 

@@ -2,7 +2,8 @@
 //! the values the WGSL and the Rust side must share are pinned to each other here.
 
 use texsample::cpu::common;
-use texsample::gpu::kernels::{self, ProbeInput, Sample2dUniforms};
+use texsample::kernels::probe_common::ProbeInput;
+use texsample::kernels::{self, sample2d::Uniforms as Sample2dUniforms};
 use texsample::{Filter, Format, Wrap};
 
 fn parse(name: &str, src: &str) -> naga::Module {
@@ -60,7 +61,7 @@ fn const_value(m: &naga::Module, name: &str) -> f64 {
 fn wgsl_constants_equal_rust_constants() {
     let m = parse(
         "sample2d/rgba8unorm",
-        &kernels::sample2d_source(Format::Rgba8Unorm),
+        &kernels::sample2d::source(Format::Rgba8Unorm),
     );
     let pairs: [(&str, f64); 11] = [
         ("WRAP_REPEAT", Wrap::Repeat as u32 as f64),
@@ -86,10 +87,10 @@ fn wgsl_constants_equal_rust_constants() {
     assert_eq!(common::WEIGHT_BITS_MAX, 24);
     assert_eq!(common::INV_255, 1.0f32 / 255.0);
     assert_eq!(common::INV_255.to_bits(), 0x3b808081);
-    let p = parse("probe_common", &kernels::probe_common_source());
+    let p = parse("probe_common", &kernels::probe_common::source());
     assert_eq!(
         const_value(&p, "PROBE_OUTPUTS"),
-        kernels::PROBE_OUTPUTS as f64
+        kernels::probe_common::PROBE_OUTPUTS as f64
     );
 }
 
@@ -128,7 +129,7 @@ fn check_layout(m: &naga::Module, wgsl: &str, rust: &[(&str, usize)], rust_size:
 #[test]
 fn uniform_structs_match_rust() {
     for f in Format::ALL {
-        let m = parse(f.name(), &kernels::sample2d_source(f));
+        let m = parse(f.name(), &kernels::sample2d::source(f));
         check_layout(
             &m,
             "Params",
@@ -136,30 +137,30 @@ fn uniform_structs_match_rust() {
             std::mem::size_of::<Sample2dUniforms>(),
         );
     }
-    let b = parse("barycentric", &kernels::barycentric_source());
+    let b = parse("barycentric", &kernels::barycentric::source());
     check_layout(
         &b,
         "Vertex",
-        &kernels::GpuVertex::layout(),
-        std::mem::size_of::<kernels::GpuVertex>(),
+        &kernels::barycentric::GpuVertex::layout(),
+        std::mem::size_of::<kernels::barycentric::GpuVertex>(),
     );
     check_layout(
         &b,
         "Query",
-        &kernels::GpuBaryQuery::layout(),
-        std::mem::size_of::<kernels::GpuBaryQuery>(),
+        &kernels::barycentric::GpuBaryQuery::layout(),
+        std::mem::size_of::<kernels::barycentric::GpuBaryQuery>(),
     );
     check_layout(
         &b,
         "Result",
-        &kernels::GpuBaryResult::layout(),
-        std::mem::size_of::<kernels::GpuBaryResult>(),
+        &kernels::barycentric::GpuBaryResult::layout(),
+        std::mem::size_of::<kernels::barycentric::GpuBaryResult>(),
     );
     check_layout(
         &b,
         "BaryParams",
-        &kernels::BaryUniforms::layout(),
-        std::mem::size_of::<kernels::BaryUniforms>(),
+        &kernels::barycentric::BaryUniforms::layout(),
+        std::mem::size_of::<kernels::barycentric::BaryUniforms>(),
     );
     use texsample::BaryStatus as S;
     for (name, st) in [
@@ -174,20 +175,20 @@ fn uniform_structs_match_rust() {
         assert_eq!(S::from_code(st as u32), st);
     }
     for f in Format::ALL {
-        let m = parse("cube_sample", &kernels::cube_sample_source(f));
+        let m = parse("cube_sample", &kernels::cube_sample::source(f));
         check_layout(
             &m,
             "CubeParams",
-            &kernels::CubeUniforms::layout(),
-            std::mem::size_of::<kernels::CubeUniforms>(),
+            &kernels::cube_sample::Uniforms::layout(),
+            std::mem::size_of::<kernels::cube_sample::Uniforms>(),
         );
     }
-    let c = parse("cube_face", &kernels::cube_face_source());
+    let c = parse("cube_face", &kernels::cube_face::source());
     check_layout(
         &c,
         "CubeOut",
-        &kernels::GpuCubeCoord::layout(),
-        std::mem::size_of::<kernels::GpuCubeCoord>(),
+        &kernels::cube_face::FaceCoord::layout(),
+        std::mem::size_of::<kernels::cube_face::FaceCoord>(),
     );
     assert_eq!(const_value(&c, "CUBE_NONE"), common::CUBE_NONE as f64);
     for (i, f) in texsample::CubeFace::ALL.iter().enumerate() {
@@ -195,7 +196,7 @@ fn uniform_structs_match_rust() {
         assert_eq!(texsample::CubeFace::from_layer(i as u32), Some(*f));
     }
     assert_eq!(texsample::CubeFace::from_layer(common::CUBE_NONE), None);
-    let p = parse("probe_common", &kernels::probe_common_source());
+    let p = parse("probe_common", &kernels::probe_common::source());
     check_layout(
         &p,
         "ProbeInput",
@@ -206,13 +207,13 @@ fn uniform_structs_match_rust() {
 
 #[test]
 fn override_names_match_pipeline_key() {
-    let m = parse("sample2d", &kernels::sample2d_source(Format::Rgba32Float));
+    let m = parse("sample2d", &kernels::sample2d::source(Format::Rgba32Float));
     let mut wgsl: Vec<String> = m
         .overrides
         .iter()
         .filter_map(|(_, o)| o.name.clone())
         .collect();
-    let key = kernels::Sample2dKey::new(Format::Rgba32Float, &Default::default());
+    let key = kernels::sample2d::Key::new(Format::Rgba32Float, &Default::default());
     let mut rust: Vec<String> = key.constants().iter().map(|(n, _)| n.to_string()).collect();
     wgsl.sort();
     rust.sort();
@@ -223,19 +224,19 @@ fn override_names_match_pipeline_key() {
 #[test]
 fn volume_and_procedural_kernels_match_rust() {
     for f in Format::ALL {
-        let m = parse("sample1d", &kernels::sample1d_source(f));
+        let m = parse("sample1d", &kernels::sample1d::source(f));
         check_layout(
             &m,
             "Params",
-            &kernels::Sample1dUniforms::layout(),
-            std::mem::size_of::<kernels::Sample1dUniforms>(),
+            &kernels::sample1d::Uniforms::layout(),
+            std::mem::size_of::<kernels::sample1d::Uniforms>(),
         );
-        let m = parse("sample3d", &kernels::sample3d_source(f));
+        let m = parse("sample3d", &kernels::sample3d::source(f));
         check_layout(
             &m,
             "Params",
-            &kernels::Sample3dUniforms::layout(),
-            std::mem::size_of::<kernels::Sample3dUniforms>(),
+            &kernels::sample3d::Uniforms::layout(),
+            std::mem::size_of::<kernels::sample3d::Uniforms>(),
         );
         let mut wgsl: Vec<String> = m
             .overrides
@@ -243,12 +244,15 @@ fn volume_and_procedural_kernels_match_rust() {
             .filter_map(|(_, o)| o.name.clone())
             .collect();
         let tex = texsample::Texture3d::from_r32f(1, 1, 1, &[0.0]).unwrap();
-        let p = texsample::cpu::sample3d::Params3::new(
+        let d = kernels::sample3d::Sample3d::new(
+            tex.format(),
             [tex.width(), tex.height(), tex.depth()],
             &Default::default(),
             None,
         );
-        let mut rust: Vec<String> = kernels::Sample3dUniforms::constants(&p)
+        let mut rust: Vec<String> = d
+            .key
+            .constants()
             .iter()
             .map(|(n, _)| n.to_string())
             .collect();
@@ -256,12 +260,12 @@ fn volume_and_procedural_kernels_match_rust() {
         rust.sort();
         assert_eq!(wgsl, rust, "sample3d overrides");
     }
-    let m = parse("procedural", &kernels::procedural_source());
+    let m = parse("procedural", &kernels::procedural::source());
     check_layout(
         &m,
         "Params",
-        &kernels::ProceduralUniforms::layout(),
-        std::mem::size_of::<kernels::ProceduralUniforms>(),
+        &kernels::procedural::Uniforms::layout(),
+        std::mem::size_of::<kernels::procedural::Uniforms>(),
     );
     use texsample::cpu::procedural as p;
     for (name, v) in [

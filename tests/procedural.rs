@@ -7,6 +7,7 @@ mod common;
 use common::{flat, gpu, max_abs_diff};
 use glam::{Vec3, Vec4};
 use texsample::cpu::procedural::INV_PI_BITS;
+use texsample::prelude::*;
 use texsample::{
     reference, Along, Backend, Bounds, Cpu, Error, Filter, Format, Procedural, ProceduralKind,
     Sampler3d, Wrap,

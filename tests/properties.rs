@@ -26,8 +26,9 @@ mod common;
 
 use glam::{Mat3, Vec2, Vec3, Vec4};
 use proptest::prelude::*;
+use texsample::prelude::*;
 use texsample::{
-    reference, Backend, Cpu, Filter, Format, Procedural, Sampler, Texture2d, TextureCube, Wrap,
+    reference, Cpu, Filter, Format, Procedural, Sampler, Texture2d, TextureCube, Wrap,
 };
 
 /// `cases` per property (PROPTEST_CASES overrides), failures kept in

@@ -16,7 +16,8 @@
 mod common;
 
 use common::*;
-use texsample::{reference, Backend, Cpu, Filter, Format, Sampler, Texture2d, Wrap};
+use texsample::prelude::*;
+use texsample::{reference, Cpu, Filter, Format, Sampler, Texture2d, Wrap};
 
 fn linear_bound(w: u32, h: u32) -> f64 {
     let axis = |n: u32| n as f64 * 2f64.powi(-29) + 2f64.powi(-24);

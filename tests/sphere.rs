@@ -4,6 +4,7 @@
 mod common;
 
 use glam::{Vec2, Vec3};
+use texsample::prelude::*;
 use texsample::{reference, Backend, Cpu};
 
 fn normals(n: usize, seed: u64) -> Vec<Vec3> {

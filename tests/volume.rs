@@ -5,6 +5,7 @@ mod common;
 
 use common::{flat, gpu, max_abs_diff};
 use glam::{Mat4, Vec3, Vec4};
+use texsample::prelude::*;
 use texsample::{
     reference, Backend, Bounds, Cpu, Error, Filter, Format, Sampler, Sampler3d, Texture1d,
     Texture2d, Texture3d, Wrap,

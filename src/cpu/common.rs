@@ -7,18 +7,19 @@
 
 use glam::{Vec2, Vec3, Vec4};
 
-pub const WRAP_REPEAT: u32 = 0;
-pub const WRAP_MIRROR: u32 = 1;
-pub const WRAP_CLAMP: u32 = 2;
-pub const WRAP_BORDER: u32 = 3;
+// The public types own these; the WGSL names them the same (tests/kernels_validate.rs).
+pub const WRAP_REPEAT: u32 = crate::Wrap::Repeat as u32;
+pub const WRAP_MIRROR: u32 = crate::Wrap::Mirror as u32;
+pub const WRAP_CLAMP: u32 = crate::Wrap::Clamp as u32;
+pub const WRAP_BORDER: u32 = crate::Wrap::Border as u32;
 
-pub const FILTER_NEAREST: u32 = 0;
-pub const FILTER_LINEAR: u32 = 1;
+pub const FILTER_NEAREST: u32 = crate::Filter::Nearest as u32;
+pub const FILTER_LINEAR: u32 = crate::Filter::Linear as u32;
 
 pub const FIX_SCALE: f32 = 536870912.0; // 2^29
 pub const FIX_HALF: i32 = 268435456; // 2^28
 pub const FIX_MASK: i32 = 536870911; // 2^29 - 1
-pub const WEIGHT_BITS_MAX: u32 = 24;
+pub const WEIGHT_BITS_MAX: u32 = crate::Sampler::MAX_WEIGHT_BITS;
 
 pub const INV_255: f32 = 0.003921569;
 

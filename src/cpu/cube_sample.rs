@@ -5,6 +5,7 @@ use super::common::*;
 use super::lanes::has_avx2;
 use super::texel::{LoadTexel, Rgba32F, Rgba8, R32F, R8};
 use crate::cube::TextureCube;
+use crate::kernels::cube_sample::CubeSample;
 use crate::Filter;
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
@@ -310,14 +311,14 @@ fn run<const MODE: u32, T: LoadTexel>(
 /// Looks every direction up into `out` (one `Vec4` per direction, checked by the caller).
 pub(crate) fn cube_sample_into(
     cube: &TextureCube,
-    filter: Filter,
-    seamless: bool,
-    none: Vec4,
+    d: &CubeSample,
     dirs: &[Vec3],
     out: &mut [Vec4],
     simd: bool,
 ) {
     use crate::texture::Texels;
+    let (filter, seamless) = (d.key.filter, d.key.seamless);
+    let none = Vec4::from_array(d.uniforms.none_color);
     fn go<T: LoadTexel>(
         f: Faces<T>,
         filter: Filter,

@@ -17,7 +17,11 @@ pub mod sample3d;
 pub(crate) mod sphere_map;
 pub(crate) mod texel;
 
-use crate::{Error, Sampler, Texture2d};
+use crate::backend::{
+    BaryCall, CubeCall, Lookup1dCall, Lookup2dCall, Lookup3dCall, MirrorCall, ProceduralCall,
+    SphereLookupCall, SphereUvCall, TexInfo,
+};
+use crate::{Error, Texture2d};
 use glam::{Vec2, Vec3, Vec4};
 use rayon::prelude::*;
 
@@ -29,7 +33,8 @@ const FUSED: usize = 2048;
 ///
 /// ```
 /// use glam::Vec2;
-/// use texsample::{Backend, Cpu, Filter, Sampler, Texture2d, Wrap};
+/// use texsample::prelude::*;
+/// use texsample::{Cpu, Filter, Sampler, Texture2d, Wrap};
 /// let tex = Texture2d::from_r32f(2, 1, &[0.0, 1.0])?;
 /// let cpu = Cpu::new();
 /// let out = cpu.sample_2d(&tex, &Sampler::new(Filter::Linear, Wrap::Clamp), &[Vec2::new(0.5, 0.5)])?;
@@ -93,9 +98,39 @@ impl Cpu {
     }
 }
 
+/// A CPU texture is a host texture: any one this process made.
+fn info(format: crate::Format, size: [u32; 3]) -> Result<TexInfo, Error> {
+    Ok(TexInfo { format, size })
+}
+
 impl crate::Backend for Cpu {
+    fn describe(&self) -> String {
+        format!("cpu ({} threads)", self.threads())
+    }
+}
+
+impl crate::Lookup2d for Cpu {
     type Texture2d = Texture2d;
-    type TextureCube = crate::TextureCube;
+
+    fn upload_2d(&self, tex: &Texture2d) -> Result<Texture2d, Error> {
+        Ok(tex.clone())
+    }
+
+    fn format_of(tex: &Texture2d) -> crate::Format {
+        tex.format()
+    }
+
+    fn info_2d(&self, tex: &Texture2d) -> Result<TexInfo, Error> {
+        info(tex.format(), [tex.width(), tex.height(), 1])
+    }
+
+    fn sample_2d_core(&self, c: Lookup2dCall<'_, Texture2d>, out: &mut [f32]) -> Result<(), Error> {
+        self.install(|| sample2d::sample_2d(c.tex, &c.desc, c.queries, out, self.simd));
+        Ok(())
+    }
+}
+
+impl crate::Volumes for Cpu {
     type Texture1d = crate::Texture1d;
     type Texture3d = crate::Texture3d;
 
@@ -107,85 +142,86 @@ impl crate::Backend for Cpu {
         Ok(tex.clone())
     }
 
-    fn sample_1d_into(
-        &self,
-        tex: &crate::Texture1d,
-        sampler: &Sampler,
-        us: &[f32],
-        out: &mut [glam::Vec4],
-    ) -> Result<(), Error> {
-        self.install(|| sample1d::sample_1d(tex, sampler, us, out, self.simd))
+    fn info_1d(&self, tex: &crate::Texture1d) -> Result<TexInfo, Error> {
+        info(tex.format(), [tex.width(), 1, 1])
     }
 
-    fn sample_3d_into(
-        &self,
-        tex: &crate::Texture3d,
-        sampler: &crate::Sampler3d,
-        queries: &[glam::Vec3],
-        out: &mut [glam::Vec4],
-    ) -> Result<(), Error> {
-        self.install(|| sample3d::sample_3d(tex, sampler, None, queries, out, self.simd))
+    fn info_3d(&self, tex: &crate::Texture3d) -> Result<TexInfo, Error> {
+        info(tex.format(), [tex.width(), tex.height(), tex.depth()])
     }
 
-    fn carve_into(
+    fn sample_1d_core(
         &self,
-        tex: &crate::Texture3d,
-        sampler: &crate::Sampler3d,
-        bounds: crate::Bounds,
-        positions: &[glam::Vec3],
-        out: &mut [glam::Vec4],
+        c: Lookup1dCall<'_, crate::Texture1d>,
+        out: &mut [Vec4],
     ) -> Result<(), Error> {
-        let map = bounds.carve_map()?;
-        self.install(|| sample3d::sample_3d(tex, sampler, Some(map), positions, out, self.simd))
-    }
-
-    fn procedural_into(
-        &self,
-        proc: &crate::Procedural,
-        points: &[glam::Vec3],
-        out: &mut [glam::Vec4],
-    ) -> Result<(), Error> {
-        proc.validate()?;
-        crate::backend::check_out4(points.len(), out.len())?;
-        self.install(|| procedural::procedural(proc, points, out, self.simd));
+        self.install(|| sample1d::sample_1d(c.tex, &c.desc, c.queries, out, self.simd));
         Ok(())
     }
+
+    fn sample_3d_core(
+        &self,
+        c: Lookup3dCall<'_, crate::Texture3d>,
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        self.install(|| sample3d::sample_3d(c.tex, &c.desc, c.queries, out, self.simd));
+        Ok(())
+    }
+}
+
+impl crate::Procedurals for Cpu {
+    fn procedural_core(&self, c: ProceduralCall<'_>, out: &mut [Vec4]) -> Result<(), Error> {
+        self.install(|| procedural::procedural(&c.desc, c.queries, out, self.simd));
+        Ok(())
+    }
+}
+
+impl crate::Barycentrics for Cpu {
+    fn barycentric_core(&self, c: BaryCall<'_>) -> Result<Vec<crate::BaryResult>, Error> {
+        let (viewport, interp) = c.desc;
+        Ok(self.install(|| barycentric::barycentric_all(c.tex, viewport, c.queries, interp)))
+    }
+}
+
+impl crate::Environments for Cpu {
+    type TextureCube = crate::TextureCube;
 
     fn upload_cube(&self, cube: &crate::TextureCube) -> Result<crate::TextureCube, Error> {
         Ok(cube.clone())
     }
 
-    fn sample_cube_into(
+    fn info_cube(&self, cube: &crate::TextureCube) -> Result<TexInfo, Error> {
+        info(cube.format(), [cube.size(), cube.size(), 1])
+    }
+
+    fn sample_cube_core(
         &self,
-        cube: &crate::TextureCube,
-        filter: crate::Filter,
-        seamless: bool,
-        none: glam::Vec4,
-        dirs: &[glam::Vec3],
-        out: &mut [glam::Vec4],
+        c: CubeCall<'_, crate::TextureCube>,
+        out: &mut [Vec4],
     ) -> Result<(), Error> {
-        crate::backend::check_out4(dirs.len(), out.len())?;
         let simd = self.simd;
-        self.install(|| {
-            cube_sample::cube_sample_into(cube, filter, seamless, none, dirs, out, simd)
-        });
+        self.install(|| cube_sample::cube_sample_into(c.tex, &c.desc, c.queries, out, simd));
         Ok(())
+    }
+
+    fn cube_coords(&self, dirs: &[Vec3]) -> Result<Vec<crate::CubeCoord>, Error> {
+        Ok(self.install(|| cube_face::cube_coords(dirs)))
+    }
+
+    fn sphere_uv_core(&self, c: SphereUvCall<'_>) -> Result<Vec<Vec2>, Error> {
+        let (normals, views) = c.queries;
+        let simd = self.simd;
+        Ok(self.install(|| sphere_map::sphere_uv(normals, views, simd)))
     }
 
     /// Fused on the CPU: each task reflects its directions into a small local buffer and looks
     /// them up at once (no intermediate vector of directions).
-    fn mirror_cube_into(
+    fn mirror_cube_core(
         &self,
-        cube: &crate::TextureCube,
-        filter: crate::Filter,
-        seamless: bool,
-        none: Vec4,
-        normals: &[Vec3],
-        views: &[Vec3],
+        c: MirrorCall<'_, crate::TextureCube>,
         out: &mut [Vec4],
     ) -> Result<(), Error> {
-        crate::cube::check_views(normals, Some(views))?;
-        crate::backend::check_out4(normals.len(), out.len())?;
+        let (normals, views) = c.queries;
         let simd = self.simd;
         self.install(|| {
             out.par_chunks_mut(FUSED)
@@ -194,7 +230,7 @@ impl crate::Backend for Cpu {
                     let mut r = [Vec3::ZERO; FUSED];
                     let r = &mut r[..n.len()];
                     sphere_map::reflect_into(n, v, r, simd);
-                    cube_sample::cube_sample_into(cube, filter, seamless, none, r, o, simd);
+                    cube_sample::cube_sample_into(c.tex, &c.desc, r, o, simd);
                 })
         });
         Ok(())
@@ -202,86 +238,32 @@ impl crate::Backend for Cpu {
 
     /// Fused on the CPU: each task computes its sphere-map uv into a small local buffer and
     /// looks them up at once (no intermediate vector of uv).
-    fn sphere_lookup_into(
+    fn sphere_lookup_core(
         &self,
-        tex: &Texture2d,
-        filter: crate::Filter,
-        normals: &[Vec3],
-        views: Option<&[Vec3]>,
+        c: SphereLookupCall<'_, Texture2d>,
         out: &mut [Vec4],
     ) -> Result<(), Error> {
-        crate::cube::check_views(normals, views)?;
-        crate::backend::check_out4(normals.len(), out.len())?;
-        let s = Sampler::new(filter, crate::Wrap::Clamp);
+        let (normals, views) = c.queries;
         let simd = self.simd;
-        let one = tex.format().channels() == 1;
+        let one = c.tex.format().channels() == 1;
         self.install(|| {
-            out.par_chunks_mut(FUSED)
-                .enumerate()
-                .try_for_each(|(k, o)| {
-                    let r = k * FUSED..k * FUSED + o.len();
-                    let mut uv = [Vec2::ZERO; FUSED];
-                    let uv = &mut uv[..o.len()];
-                    sphere_map::uv_into(&normals[r.clone()], views.map(|v| &v[r]), uv, simd);
-                    let uv = &*uv;
-                    if one {
-                        let mut red = [0.0f32; FUSED];
-                        sample2d::sample_2d(tex, &s, uv, &mut red[..o.len()], simd)?;
-                        for (o, r) in o.iter_mut().zip(red) {
-                            *o = Vec4::new(r, 0.0, 0.0, 1.0);
-                        }
-                        Ok(())
-                    } else {
-                        sample2d::sample_2d(tex, &s, uv, bytemuck::cast_slice_mut(o), simd)
+            out.par_chunks_mut(FUSED).enumerate().for_each(|(k, o)| {
+                let r = k * FUSED..k * FUSED + o.len();
+                let mut uv = [Vec2::ZERO; FUSED];
+                let uv = &mut uv[..o.len()];
+                sphere_map::uv_into(&normals[r.clone()], views.map(|v| &v[r]), uv, simd);
+                let uv = &*uv;
+                if one {
+                    let mut red = [0.0f32; FUSED];
+                    sample2d::sample_2d(c.tex, &c.desc, uv, &mut red[..o.len()], simd);
+                    for (o, r) in o.iter_mut().zip(red) {
+                        *o = Vec4::new(r, 0.0, 0.0, 1.0);
                     }
-                })
-        })
-    }
-
-    fn describe(&self) -> String {
-        format!("cpu ({} threads)", self.threads())
-    }
-
-    fn upload_2d(&self, tex: &Texture2d) -> Result<Texture2d, Error> {
-        Ok(tex.clone())
-    }
-
-    fn format_of(tex: &Texture2d) -> crate::Format {
-        tex.format()
-    }
-
-    fn barycentric(
-        &self,
-        tris: &[crate::Triangle],
-        viewport: crate::Viewport,
-        queries: &[crate::BaryQuery],
-        interp: crate::Interpolation,
-    ) -> Result<Vec<crate::BaryResult>, Error> {
-        crate::barycentric::check_viewport(viewport)?;
-        Ok(self.install(|| barycentric::barycentric_all(tris, viewport, queries, interp)))
-    }
-
-    fn cube_coords(&self, dirs: &[glam::Vec3]) -> Result<Vec<crate::CubeCoord>, Error> {
-        Ok(self.install(|| cube_face::cube_coords(dirs)))
-    }
-
-    fn sphere_uv(
-        &self,
-        normals: &[glam::Vec3],
-        views: Option<&[glam::Vec3]>,
-    ) -> Result<Vec<glam::Vec2>, Error> {
-        crate::cube::check_views(normals, views)?;
-        let simd = self.simd;
-        Ok(self.install(|| sphere_map::sphere_uv(normals, views, simd)))
-    }
-
-    fn sample_2d_into(
-        &self,
-        tex: &Texture2d,
-        sampler: &Sampler,
-        queries: &[Vec2],
-        out: &mut [f32],
-    ) -> Result<(), Error> {
-        self.install(|| sample2d::sample_2d(tex, sampler, queries, out, self.simd))
+                } else {
+                    sample2d::sample_2d(c.tex, &c.desc, uv, bytemuck::cast_slice_mut(o), simd);
+                }
+            })
+        });
+        Ok(())
     }
 }

@@ -3,16 +3,13 @@
 
 use super::common::*;
 use super::lanes::has_avx2;
-use crate::{Procedural, ProceduralKind};
+use crate::kernels::procedural::ProceduralEval;
 use glam::{UVec3, Vec3, Vec4};
 use rayon::prelude::*;
 
-pub const PROC_STRIPES: u32 = 0;
-pub const PROC_CHECKER: u32 = 1;
-pub const PROC_NOISE: u32 = 2;
-pub const AXIS_DIRECTION: u32 = 3;
+pub use crate::kernels::procedural::{AXIS_DIRECTION, PROC_CHECKER, PROC_NOISE, PROC_STRIPES};
 
-/// Mirrors `Params` and the overrides of `procedural.wgsl`.
+/// The description (`kernels::procedural::ProceduralEval`) as the CPU loops read it.
 pub(crate) struct Params {
     pub kind: u32,
     pub axis: u32,
@@ -24,15 +21,17 @@ pub(crate) struct Params {
 }
 
 impl Params {
-    pub fn new(p: &Procedural) -> Self {
+    /// The kernel's description, as the CPU reads it (the GPU gets the same numbers).
+    pub fn new(d: &ProceduralEval) -> Self {
+        let u = &d.uniforms;
         Params {
-            kind: p.kind as u32,
-            axis: p.axis_code(),
-            dir: p.direction(),
-            bright: p.bright,
-            dark: p.dark,
-            freq: p.frequency,
-            seed: p.seed,
+            kind: d.key.kind,
+            axis: d.key.axis,
+            dir: Vec3::new(u.dir[0], u.dir[1], u.dir[2]),
+            bright: Vec4::from_array(u.bright),
+            dark: Vec4::from_array(u.dark),
+            freq: u.freq,
+            seed: u.seed,
         }
     }
 }
@@ -280,7 +279,7 @@ unsafe fn chunk_avx2<const KIND: u32>(p: &Params, points: &[Vec3], out: &mut [Ve
 
 /// Evaluates `proc` at every point into `out` (validated and length-checked by the caller);
 /// `simd` allows the AVX2 lanes where the CPU has them.
-pub(crate) fn procedural(proc: &Procedural, points: &[Vec3], out: &mut [Vec4], simd: bool) {
+pub(crate) fn procedural(d: &ProceduralEval, points: &[Vec3], out: &mut [Vec4], simd: bool) {
     fn run<const KIND: u32>(p: &Params, points: &[Vec3], out: &mut [Vec4], simd: bool) {
         #[cfg(target_arch = "x86_64")]
         let avx2 = simd && has_avx2();
@@ -298,11 +297,11 @@ pub(crate) fn procedural(proc: &Procedural, points: &[Vec3], out: &mut [Vec4], s
                 chunk::<KIND, false>(p, q, o)
             });
     }
-    let p = Params::new(proc);
-    match proc.kind {
-        ProceduralKind::Stripes => run::<PROC_STRIPES>(&p, points, out, simd),
-        ProceduralKind::Checker => run::<PROC_CHECKER>(&p, points, out, simd),
-        ProceduralKind::Noise => run::<PROC_NOISE>(&p, points, out, simd),
+    let p = Params::new(d);
+    match p.kind {
+        PROC_STRIPES => run::<PROC_STRIPES>(&p, points, out, simd),
+        PROC_CHECKER => run::<PROC_CHECKER>(&p, points, out, simd),
+        _ => run::<PROC_NOISE>(&p, points, out, simd),
     }
 }
 

@@ -4,14 +4,15 @@
 use super::common::*;
 use super::lanes::has_avx2;
 use super::texel::{with_loader, LoadTexel};
-use crate::{Error, Sampler, Texture1d};
+use crate::kernels::sample1d::Sample1d;
+use crate::Texture1d;
 use glam::Vec4;
 use rayon::prelude::*;
 
 /// Queries per rayon task.
 const TASK: usize = 4096;
 
-/// Mirrors `Params` and the overrides of `sample1d.wgsl`.
+/// The description (`kernels::sample1d::Sample1d`) as the CPU loops read it.
 struct Params1 {
     size: i32,
     border: Vec4,
@@ -108,33 +109,14 @@ fn chunk1_best<const FILTER: u32>(p: &Params1, t: &impl LoadTexel, us: &[f32], o
     chunk1::<FILTER, false>(p, t, us, out)
 }
 
-/// Checks what a 1D lookup accepts: the sampler's weight bits, and no texture matrix.
-pub(crate) fn check_1d(s: &Sampler) -> Result<(), Error> {
-    s.validate()?;
-    if s.matrix.is_some() {
-        return Err(Error::BadSampler(
-            "1D lookups take no texture matrix: scale and offset the coordinates instead".into(),
-        ));
-    }
-    Ok(())
-}
-
 /// Samples a 1D texture at every coordinate.
-pub(crate) fn sample_1d(
-    tex: &Texture1d,
-    s: &Sampler,
-    us: &[f32],
-    out: &mut [Vec4],
-    simd: bool,
-) -> Result<(), Error> {
-    check_1d(s)?;
-    crate::backend::check_out4(us.len(), out.len())?;
+pub(crate) fn sample_1d(tex: &Texture1d, d: &Sample1d, us: &[f32], out: &mut [Vec4], simd: bool) {
     let p = Params1 {
-        size: tex.width() as i32,
-        border: s.border,
-        filter: s.filter as u32,
-        wrap_u: s.wrap_u as u32,
-        weight_bits: s.weight_bits,
+        size: d.uniforms.size[0],
+        border: Vec4::from_array(d.uniforms.border),
+        filter: d.key.filter as u32,
+        wrap_u: d.key.wrap_u as u32,
+        weight_bits: d.key.weight_bits,
         simd,
     };
     fn run<T: LoadTexel>(p: &Params1, t: &T, us: &[f32], out: &mut [Vec4]) {
@@ -150,7 +132,6 @@ pub(crate) fn sample_1d(
     }
     let w = tex.width() as usize;
     with_loader!(&tex.0.texels, w, |t| run(&p, t, us, out));
-    Ok(())
 }
 
 #[cfg(target_arch = "x86_64")]

@@ -3,12 +3,13 @@
 use super::common::*;
 use super::lanes::has_avx2;
 use super::texel::{with_loader, LoadTexel};
-use crate::{Error, Sampler, Texture2d};
+use crate::kernels::sample2d::Sample2d;
+use crate::Texture2d;
 use glam::{Vec2, Vec3, Vec4};
 use rayon::prelude::*;
 
-/// The kernel's uniforms and override constants, resolved for one call. Mirrors `Params` and the
-/// `override` declarations in `kernels/sample2d.wgsl`.
+/// The kernel's uniforms and override constants as the CPU loops read them: the description
+/// (`kernels::sample2d::Sample2d`) in `glam` types.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Params {
     pub size: [i32; 2],
@@ -24,17 +25,19 @@ pub(crate) struct Params {
 }
 
 impl Params {
-    pub fn new(width: u32, height: u32, s: &Sampler) -> Self {
-        let m = s.matrix.unwrap_or(glam::Mat3::IDENTITY);
+    /// The kernel's description, as the CPU reads it (the GPU gets the same numbers).
+    pub fn new(d: &Sample2d) -> Self {
+        let (u, k) = (&d.uniforms, &d.key);
+        let col = |c: &[f32; 4]| Vec3::new(c[0], c[1], c[2]);
         Params {
-            size: [width as i32, height as i32],
-            border: s.border,
-            m: [m.x_axis, m.y_axis, m.z_axis],
-            filter: s.filter as u32,
-            wrap_u: s.wrap_u as u32,
-            wrap_v: s.wrap_v as u32,
-            use_matrix: s.matrix.is_some(),
-            weight_bits: s.weight_bits,
+            size: u.size,
+            border: Vec4::from_array(u.border),
+            m: [col(&u.m0), col(&u.m1), col(&u.m2)],
+            filter: k.filter as u32,
+            wrap_u: k.wrap_u as u32,
+            wrap_v: k.wrap_v as u32,
+            use_matrix: k.use_matrix,
+            weight_bits: k.weight_bits,
             simd: true,
         }
     }
@@ -177,22 +180,20 @@ fn dispatch<T: LoadTexel>(p: &Params, t: &T, q: &[Vec2], out: &mut [f32], ch: us
     }
 }
 
-/// Samples `tex` at every query into `out` (`queries.len() * channels` floats).
+/// Samples `tex` at every query into `out` (`queries.len() * channels` floats, checked by the
+/// caller, as the description).
 pub(crate) fn sample_2d(
     tex: &Texture2d,
-    sampler: &Sampler,
+    d: &Sample2d,
     queries: &[Vec2],
     out: &mut [f32],
     simd: bool,
-) -> Result<(), Error> {
-    sampler.validate()?;
+) {
     let channels = tex.format().channels();
-    crate::backend::check_output(tex.format(), queries.len(), out.len())?;
-    let mut p = Params::new(tex.width(), tex.height(), sampler);
+    let mut p = Params::new(d);
     p.simd = simd;
     let w = tex.width() as usize;
     with_loader!(&tex.texels, w, |t| dispatch(&p, t, queries, out, channels));
-    Ok(())
 }
 
 /// The AVX2 path of the 2D lookup: eight queries at a time through the same steps as `sample`
@@ -209,6 +210,9 @@ mod avx2 {
     use glam::{Vec2, Vec4};
     use std::arch::x86_64::*;
 
+    /// Eight queries' coordinate math, as `sample::<FILTER, WRAP_U, WRAP_V>` does it one by one:
+    /// wrapped indices (x0, x1, y0, y1; nearest uses x0, y0), weights, and the lanes that get the
+    /// border because a coordinate was not finite.
     #[derive(Default)]
     struct Batch {
         bad: i32,

@@ -5,13 +5,14 @@
 use super::common::*;
 use super::lanes::has_avx2;
 use super::texel::{with_loader, LoadTexel};
-use crate::{Error, Sampler3d, Texture3d};
+use crate::kernels::sample3d::Sample3d;
+use crate::Texture3d;
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 
 /// Queries per rayon task.
 const TASK: usize = 4096;
-/// Mirrors `Params` and the overrides of `sample3d.wgsl`.
+/// The description (`kernels::sample3d::Sample3d`) as the CPU loops read it.
 pub struct Params3 {
     pub size: [i32; 3],
     pub border: Vec4,
@@ -28,20 +29,21 @@ pub struct Params3 {
 }
 
 impl Params3 {
-    pub fn new(size: [u32; 3], s: &Sampler3d, carve: Option<(Vec3, Vec3)>) -> Self {
-        let m = s.matrix.unwrap_or(glam::Mat4::IDENTITY);
-        let (carve_min, carve_scale) = carve.unwrap_or((Vec3::ZERO, Vec3::ONE));
+    /// The kernel's description, as the CPU reads it (the GPU gets the same numbers).
+    pub fn new(d: &Sample3d) -> Self {
+        let (u, k) = (&d.uniforms, &d.key);
+        let v3 = |c: &[f32; 4]| Vec3::new(c[0], c[1], c[2]);
         Params3 {
-            size: size.map(|n| n as i32),
-            border: s.border,
-            m: [m.x_axis, m.y_axis, m.z_axis, m.w_axis],
-            carve_min,
-            carve_scale,
-            filter: s.filter as u32,
-            wrap: s.wrap.map(|w| w as u32),
-            use_matrix: s.matrix.is_some(),
-            carve: carve.is_some(),
-            weight_bits: s.weight_bits,
+            size: [u.size[0], u.size[1], u.size[2]],
+            border: Vec4::from_array(u.border),
+            m: [u.m0, u.m1, u.m2, u.m3].map(Vec4::from_array),
+            carve_min: v3(&u.carve_min),
+            carve_scale: v3(&u.carve_scale),
+            filter: k.filter as u32,
+            wrap: k.wrap.map(|w| w as u32),
+            use_matrix: k.use_matrix,
+            carve: k.carve,
+            weight_bits: k.weight_bits,
             simd: true,
         }
     }
@@ -276,19 +278,10 @@ fn chunk3_best<const FILTER: u32>(
     chunk3::<FILTER, false>(p, t, q, out)
 }
 
-/// Samples a volume at every query; with `carve`, the queries are model-space positions mapped
-/// by `(min, scale)` first (see [`crate::Bounds`]).
-pub(crate) fn sample_3d(
-    tex: &Texture3d,
-    s: &Sampler3d,
-    carve: Option<(Vec3, Vec3)>,
-    qs: &[Vec3],
-    out: &mut [Vec4],
-    simd: bool,
-) -> Result<(), Error> {
-    s.validate()?;
-    crate::backend::check_out4(qs.len(), out.len())?;
-    let mut p = Params3::new([tex.width(), tex.height(), tex.depth()], s, carve);
+/// Samples a volume at every query (carving when the description says so: the queries are
+/// model-space positions mapped by the box first, see [`crate::Bounds`]).
+pub(crate) fn sample_3d(tex: &Texture3d, d: &Sample3d, qs: &[Vec3], out: &mut [Vec4], simd: bool) {
+    let mut p = Params3::new(d);
     p.simd = simd;
     fn run<T: LoadTexel>(p: &Params3, t: &T, qs: &[Vec3], out: &mut [Vec4]) {
         out.par_chunks_mut(TASK)
@@ -303,7 +296,6 @@ pub(crate) fn sample_3d(
     }
     let w = tex.width() as usize;
     with_loader!(&tex.texels, w, |t| run(&p, t, qs, out));
-    Ok(())
 }
 
 #[cfg(target_arch = "x86_64")]

@@ -128,9 +128,6 @@ impl<T: LoadTexel> LoadTexel for Sse41<'_, T> {
     }
 }
 
-/// Eight queries' coordinate math, as `sample::<FILTER, WRAP_U, WRAP_V>` does it one by one:
-/// wrapped indices (x0, x1, y0, y1; nearest uses x0, y0), weights, and the lanes that get the
-
 /// Calls `$body` with `$t` bound to the typed loader of `$texels` (rows of `$width` texels):
 /// the one place a format is matched to its loader, as the GPU picks its format prelude.
 macro_rules! with_loader {

@@ -3,6 +3,7 @@
 
 use glam::{Vec2, Vec3, Vec4};
 use std::sync::OnceLock;
+use texsample::prelude::*;
 use texsample::{Format, Gpu, GpuOptions, Texture2d};
 
 /// The shared GPU context, or `None` after a loud skip notice. With `TEXSAMPLE_REQUIRE_GPU=1`
@@ -137,7 +138,6 @@ pub fn compare_backends(
     q: &[Vec2],
     boundary_tol: f64,
 ) -> Comparison {
-    use texsample::Backend;
     let ch = tex.format().channels();
     let mut a = vec![0.0f32; q.len() * ch];
     let mut b = a.clone();

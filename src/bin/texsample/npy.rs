@@ -1,9 +1,9 @@
 //! .npy files for the command line: textures (W, C), (H, W, C), (D, H, W, C), queries (N, k),
 //! results (N, C).
 
-use crate::{Error, Format, Texture2d};
 use npyz::WriterBuilder;
 use std::path::Path;
+use texsample::{Error, Format, Texture2d};
 
 fn open(path: &Path) -> Result<npyz::NpyFile<std::io::BufReader<std::fs::File>>, Error> {
     let f = std::fs::File::open(path)
@@ -114,20 +114,20 @@ pub fn read_texture(path: &Path) -> Result<Texture2d, Error> {
 }
 
 /// Reads a 1D texture from a (W, C) array, as [`read_texture`] does.
-pub fn read_texture_1d(path: &Path) -> Result<crate::Texture1d, Error> {
+pub fn read_texture_1d(path: &Path) -> Result<texsample::Texture1d, Error> {
     let g = read_grid(path, 1, "(W, C)")?;
     let w = g.sides[0];
     let (format, bytes) = grid_texels(g);
-    crate::Texture1d::from_bytes(w, format, &bytes)
+    texsample::Texture1d::from_bytes(w, format, &bytes)
 }
 
 /// Reads a 3D texture from a (D, H, W, C) array (slice z = 0 first), as [`read_texture`]
 /// does.
-pub fn read_texture_3d(path: &Path) -> Result<crate::Texture3d, Error> {
+pub fn read_texture_3d(path: &Path) -> Result<texsample::Texture3d, Error> {
     let g = read_grid(path, 3, "(D, H, W, C)")?;
     let (d, h, w) = (g.sides[0], g.sides[1], g.sides[2]);
     let (format, bytes) = grid_texels(g);
-    crate::Texture3d::from_bytes(w, h, d, format, &bytes)
+    texsample::Texture3d::from_bytes(w, h, d, format, &bytes)
 }
 
 /// Writes an (N, C) float32 array, atomically: to a temporary file beside `path`, then renamed,

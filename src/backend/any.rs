@@ -1,0 +1,249 @@
+//! [`AnyBackend`]: the CPU or the GPU, chosen at run time, behind the same family traits (what
+//! the command line holds, where a generic function would need one copy per backend).
+
+use super::{
+    BaryCall, Barycentrics, CubeCall, Environments, Lookup1dCall, Lookup2d, Lookup2dCall,
+    Lookup3dCall, MirrorCall, ProceduralCall, Procedurals, SphereLookupCall, SphereUvCall, TexInfo,
+    Volumes,
+};
+use crate::gpu::{GpuTexture1d, GpuTexture2d, GpuTexture3d, GpuTextureCube};
+use crate::{BaryResult, Cpu, CubeCoord, Error, Format, Gpu};
+use crate::{Texture1d, Texture2d, Texture3d, TextureCube};
+use glam::{Vec2, Vec3, Vec4};
+
+/// The CPU or the GPU, chosen at run time. Its textures are the chosen backend's; a texture of
+/// the other one is [`Error::WrongDevice`].
+///
+/// ```
+/// use texsample::prelude::*;
+/// use texsample::{AnyBackend, Cpu, Filter, Sampler, Texture2d, Wrap};
+/// let b = match texsample::Gpu::new() {
+///     Ok(g) if !g.adapter().software => AnyBackend::Gpu(g),
+///     _ => AnyBackend::Cpu(Cpu::new()),
+/// };
+/// let t = b.upload_2d(&Texture2d::from_r32f(2, 1, &[0.0, 1.0])?)?;
+/// let out = b.sample_2d(&t, &Sampler::new(Filter::Linear, Wrap::Clamp), &[glam::Vec2::splat(0.5)])?;
+/// assert_eq!(out[0].x, 0.5);
+/// # Ok::<(), texsample::Error>(())
+/// ```
+#[allow(
+    clippy::large_enum_variant,
+    reason = "one value a program, moved rarely: a Box would only cost an indirection"
+)]
+pub enum AnyBackend {
+    /// The CPU backend.
+    Cpu(Cpu),
+    /// The GPU backend.
+    Gpu(Gpu),
+}
+
+/// A 2D texture of an [`AnyBackend`].
+#[derive(Debug)]
+pub enum AnyTexture2d {
+    /// Held by the CPU.
+    Cpu(Texture2d),
+    /// Uploaded to the GPU.
+    Gpu(GpuTexture2d),
+}
+
+/// A 1D texture of an [`AnyBackend`].
+#[derive(Debug)]
+pub enum AnyTexture1d {
+    /// Held by the CPU.
+    Cpu(Texture1d),
+    /// Uploaded to the GPU.
+    Gpu(GpuTexture1d),
+}
+
+/// A 3D texture of an [`AnyBackend`].
+#[derive(Debug)]
+pub enum AnyTexture3d {
+    /// Held by the CPU.
+    Cpu(Texture3d),
+    /// Uploaded to the GPU.
+    Gpu(GpuTexture3d),
+}
+
+/// A cube texture of an [`AnyBackend`].
+#[derive(Debug)]
+pub enum AnyTextureCube {
+    /// Held by the CPU.
+    Cpu(TextureCube),
+    /// Uploaded to the GPU.
+    Gpu(GpuTextureCube),
+}
+
+impl AnyBackend {
+    /// "cpu" or "gpu".
+    pub fn name(&self) -> &'static str {
+        match self {
+            AnyBackend::Cpu(_) => "cpu",
+            AnyBackend::Gpu(_) => "gpu",
+        }
+    }
+}
+
+/// Runs `$body` on the inner backend `$b` and the inner texture `$t` of the same kind.
+macro_rules! pair {
+    ($self:expr, $tex:expr, $Any:ident, |$b:ident, $t:ident| $body:expr) => {
+        match ($self, $tex) {
+            (AnyBackend::Cpu($b), $Any::Cpu($t)) => $body,
+            (AnyBackend::Gpu($b), $Any::Gpu($t)) => $body,
+            _ => Err(Error::WrongDevice),
+        }
+    };
+}
+
+/// Runs `$body` on the inner backend `$b`.
+macro_rules! each {
+    ($self:expr, |$b:ident| $body:expr) => {
+        match $self {
+            AnyBackend::Cpu($b) => $body,
+            AnyBackend::Gpu($b) => $body,
+        }
+    };
+}
+
+impl super::Backend for AnyBackend {
+    fn describe(&self) -> String {
+        each!(self, |b| b.describe())
+    }
+}
+
+impl Lookup2d for AnyBackend {
+    type Texture2d = AnyTexture2d;
+
+    fn upload_2d(&self, tex: &Texture2d) -> Result<AnyTexture2d, Error> {
+        match self {
+            AnyBackend::Cpu(b) => b.upload_2d(tex).map(AnyTexture2d::Cpu),
+            AnyBackend::Gpu(b) => b.upload_2d(tex).map(AnyTexture2d::Gpu),
+        }
+    }
+
+    fn format_of(tex: &AnyTexture2d) -> Format {
+        match tex {
+            AnyTexture2d::Cpu(t) => t.format(),
+            AnyTexture2d::Gpu(t) => t.format(),
+        }
+    }
+
+    fn info_2d(&self, tex: &AnyTexture2d) -> Result<TexInfo, Error> {
+        pair!(self, tex, AnyTexture2d, |b, t| b.info_2d(t))
+    }
+
+    fn sample_2d_core(
+        &self,
+        c: Lookup2dCall<'_, AnyTexture2d>,
+        out: &mut [f32],
+    ) -> Result<(), Error> {
+        pair!(self, c.tex, AnyTexture2d, |b, t| b
+            .sample_2d_core(c.with_tex(t), out))
+    }
+}
+
+impl Volumes for AnyBackend {
+    type Texture1d = AnyTexture1d;
+    type Texture3d = AnyTexture3d;
+
+    fn upload_1d(&self, tex: &Texture1d) -> Result<AnyTexture1d, Error> {
+        match self {
+            AnyBackend::Cpu(b) => b.upload_1d(tex).map(AnyTexture1d::Cpu),
+            AnyBackend::Gpu(b) => b.upload_1d(tex).map(AnyTexture1d::Gpu),
+        }
+    }
+
+    fn upload_3d(&self, tex: &Texture3d) -> Result<AnyTexture3d, Error> {
+        match self {
+            AnyBackend::Cpu(b) => b.upload_3d(tex).map(AnyTexture3d::Cpu),
+            AnyBackend::Gpu(b) => b.upload_3d(tex).map(AnyTexture3d::Gpu),
+        }
+    }
+
+    fn info_1d(&self, tex: &AnyTexture1d) -> Result<TexInfo, Error> {
+        pair!(self, tex, AnyTexture1d, |b, t| b.info_1d(t))
+    }
+
+    fn info_3d(&self, tex: &AnyTexture3d) -> Result<TexInfo, Error> {
+        pair!(self, tex, AnyTexture3d, |b, t| b.info_3d(t))
+    }
+
+    fn sample_1d_core(
+        &self,
+        c: Lookup1dCall<'_, AnyTexture1d>,
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        pair!(self, c.tex, AnyTexture1d, |b, t| b
+            .sample_1d_core(c.with_tex(t), out))
+    }
+
+    fn sample_3d_core(
+        &self,
+        c: Lookup3dCall<'_, AnyTexture3d>,
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        pair!(self, c.tex, AnyTexture3d, |b, t| b
+            .sample_3d_core(c.with_tex(t), out))
+    }
+}
+
+impl Environments for AnyBackend {
+    type TextureCube = AnyTextureCube;
+
+    fn upload_cube(&self, cube: &TextureCube) -> Result<AnyTextureCube, Error> {
+        match self {
+            AnyBackend::Cpu(b) => b.upload_cube(cube).map(AnyTextureCube::Cpu),
+            AnyBackend::Gpu(b) => b.upload_cube(cube).map(AnyTextureCube::Gpu),
+        }
+    }
+
+    fn info_cube(&self, cube: &AnyTextureCube) -> Result<TexInfo, Error> {
+        pair!(self, cube, AnyTextureCube, |b, t| b.info_cube(t))
+    }
+
+    fn sample_cube_core(
+        &self,
+        c: CubeCall<'_, AnyTextureCube>,
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        pair!(self, c.tex, AnyTextureCube, |b, t| b
+            .sample_cube_core(c.with_tex(t), out))
+    }
+
+    fn sphere_uv_core(&self, c: SphereUvCall<'_>) -> Result<Vec<Vec2>, Error> {
+        each!(self, |b| b.sphere_uv_core(c))
+    }
+
+    fn mirror_cube_core(
+        &self,
+        c: MirrorCall<'_, AnyTextureCube>,
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        pair!(self, c.tex, AnyTextureCube, |b, t| b
+            .mirror_cube_core(c.with_tex(t), out))
+    }
+
+    fn sphere_lookup_core(
+        &self,
+        c: SphereLookupCall<'_, AnyTexture2d>,
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        pair!(self, c.tex, AnyTexture2d, |b, t| b
+            .sphere_lookup_core(c.with_tex(t), out))
+    }
+
+    fn cube_coords(&self, dirs: &[Vec3]) -> Result<Vec<CubeCoord>, Error> {
+        each!(self, |b| b.cube_coords(dirs))
+    }
+}
+
+impl Procedurals for AnyBackend {
+    fn procedural_core(&self, c: ProceduralCall<'_>, out: &mut [Vec4]) -> Result<(), Error> {
+        each!(self, |b| b.procedural_core(c, out))
+    }
+}
+
+impl Barycentrics for AnyBackend {
+    fn barycentric_core(&self, c: BaryCall<'_>) -> Result<Vec<BaryResult>, Error> {
+        each!(self, |b| b.barycentric_core(c))
+    }
+}

@@ -1,0 +1,222 @@
+//! The subcommands' arguments, and the parsers of their small values (border color, viewport,
+//! backend), checked before any file is touched.
+
+use glam::Vec4;
+use std::path::PathBuf;
+use texsample::{AnyBackend, Cpu, Error, Gpu};
+
+#[derive(clap::Args)]
+pub struct SampleArgs {
+    /// Texture: image file (png, jpg, hdr, exr) or .npy (H, W, C) for 2D; .npy (W, C) for 1D;
+    /// .npy (D, H, W, C) for 3D.
+    #[arg(long, value_name = "IMG")]
+    pub texture: PathBuf,
+    /// Queries: .npy (N, 2) float32 for 2D, (N, 1) for 1D, (N, 3) for 3D.
+    #[arg(long, value_name = "Q.npy")]
+    pub queries: PathBuf,
+    /// Output: .npy (N, 4) or (N, 1) float32.
+    #[arg(long, value_name = "OUT.npy")]
+    pub out: PathBuf,
+    /// nearest or linear.
+    #[arg(long, default_value = "linear")]
+    pub filter: String,
+    /// Wrap mode on every axis: repeat, mirror, clamp or border.
+    #[arg(long, value_name = "MODE", conflicts_with_all = ["wrap_u", "wrap_v", "wrap_w"])]
+    pub wrap: Option<String>,
+    /// Wrap mode across the width.
+    #[arg(long, value_name = "MODE")]
+    pub wrap_u: Option<String>,
+    /// Wrap mode across the height (2D, 3D).
+    #[arg(long, value_name = "MODE")]
+    pub wrap_v: Option<String>,
+    /// Wrap mode across the depth (3D).
+    #[arg(long, value_name = "MODE")]
+    pub wrap_w: Option<String>,
+    /// Border color R,G,B,A (clamp to border, and non-finite queries).
+    #[arg(long, value_name = "R,G,B,A", default_value = "0,0,0,0")]
+    pub border: String,
+    /// cpu, gpu, or auto (a hardware GPU if there is one, else the CPU).
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
+}
+
+#[derive(clap::Args)]
+pub struct BaryArgs {
+    /// Triangles: .npy (M, 3, 6) float32.
+    #[arg(long, value_name = "T.npy")]
+    pub triangles: PathBuf,
+    /// Queries: .npy (N, 3) float32 (pixel x, pixel y, triangle index).
+    #[arg(long, value_name = "Q.npy")]
+    pub queries: PathBuf,
+    /// Framebuffer size in pixels.
+    #[arg(long, value_name = "W,H")]
+    pub viewport: String,
+    /// Output: .npy (N, 7) float32.
+    #[arg(long, value_name = "OUT.npy")]
+    pub out: PathBuf,
+    /// Screen-linear interpolation instead of perspective-correct.
+    #[arg(long)]
+    pub affine: bool,
+    /// cpu, gpu, or auto (a hardware GPU if there is one, else the CPU).
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
+}
+
+#[derive(clap::Args)]
+pub struct CubeArgs {
+    /// Six face images, comma-separated, in the order +X,-X,+Y,-Y,+Z,-Z.
+    #[arg(
+        long,
+        value_name = "PX,NX,PY,NY,PZ,NZ",
+        conflicts_with = "cross",
+        required_unless_present = "cross"
+    )]
+    pub faces: Option<String>,
+    /// One image in the horizontal-cross layout.
+    #[arg(long, value_name = "IMG")]
+    pub cross: Option<PathBuf>,
+    /// Directions: .npy (N, 3) float32.
+    #[arg(long, value_name = "D.npy")]
+    pub dirs: PathBuf,
+    /// Output: .npy (N, 4) float32.
+    #[arg(long, value_name = "OUT.npy")]
+    pub out: PathBuf,
+    /// nearest or linear.
+    #[arg(long, default_value = "linear")]
+    pub filter: String,
+    /// Filter across face edges (linear only).
+    #[arg(long)]
+    pub seamless: bool,
+    /// cpu, gpu, or auto (a hardware GPU if there is one, else the CPU).
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
+}
+
+#[derive(clap::Args)]
+pub struct SphereArgs {
+    /// Sphere-map image: png, jpg, hdr, exr, or .npy (H, W, C).
+    #[arg(long, value_name = "IMG")]
+    pub texture: PathBuf,
+    /// Normals: .npy (N, 3) float32.
+    #[arg(long, value_name = "N.npy")]
+    pub normals: PathBuf,
+    /// View directions, eye to point: .npy (N, 3) float32 (view-dependent form).
+    #[arg(long, value_name = "V.npy")]
+    pub view: Option<PathBuf>,
+    /// Output: .npy (N, 4) or (N, 1) float32.
+    #[arg(long, value_name = "OUT.npy")]
+    pub out: PathBuf,
+    /// nearest or linear.
+    #[arg(long, default_value = "linear")]
+    pub filter: String,
+    /// cpu, gpu, or auto (a hardware GPU if there is one, else the CPU).
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
+}
+
+#[derive(clap::Args)]
+pub struct ProceduralArgs {
+    /// stripes, checker or noise.
+    #[arg(long)]
+    pub kind: String,
+    /// The frequency: stripes' omega (bright where sin(omega x) > 0), cells per unit for
+    /// checker and noise.
+    #[arg(long, value_name = "W", default_value_t = 1.0)]
+    pub omega: f32,
+    /// The stripes' axis: x, y or z.
+    #[arg(long, default_value = "x")]
+    pub axis: String,
+    /// The noise's seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u32,
+    /// Points: .npy (N, 3) float32.
+    #[arg(long, value_name = "Q.npy")]
+    pub queries: PathBuf,
+    /// Output: .npy (N, 4) float32.
+    #[arg(long, value_name = "OUT.npy")]
+    pub out: PathBuf,
+    /// cpu, gpu, or auto (a hardware GPU if there is one, else the CPU).
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
+}
+
+pub fn parse_border(s: &str) -> Result<Vec4, Error> {
+    let bad = || Error::UnknownName {
+        what: "border color",
+        got: s.to_string(),
+        expected: "four comma-separated numbers R,G,B,A, e.g. 0,0,0,1",
+    };
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| bad())?;
+    if v.len() != 4 {
+        return Err(bad());
+    }
+    Ok(Vec4::from_slice(&v))
+}
+
+pub fn parse_viewport(s: &str) -> Result<texsample::Viewport, Error> {
+    let bad = || Error::UnknownName {
+        what: "viewport",
+        got: s.to_string(),
+        expected: "W,H in pixels, e.g. 1920,1080",
+    };
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| bad())?;
+    match v[..] {
+        [w, h] if w.is_finite() && h.is_finite() && w > 0.0 && h > 0.0 => Ok(texsample::Viewport {
+            width: w,
+            height: h,
+        }),
+        _ => Err(bad()),
+    }
+}
+
+/// `--backend`, parsed before any file is touched.
+#[derive(Clone, Copy)]
+pub enum BackendChoice {
+    Cpu,
+    Gpu,
+    Auto,
+}
+
+impl std::str::FromStr for BackendChoice {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self, Error> {
+        match s {
+            "cpu" => Ok(BackendChoice::Cpu),
+            "gpu" => Ok(BackendChoice::Gpu),
+            "auto" => Ok(BackendChoice::Auto),
+            other => Err(Error::UnknownName {
+                what: "backend",
+                got: other.to_string(),
+                expected: "cpu, gpu or auto",
+            }),
+        }
+    }
+}
+
+/// The backend `--backend` names: `auto` takes a hardware GPU when there is one, else the CPU
+/// (a software GPU is slower than the CPU backend).
+pub fn choose_backend(choice: BackendChoice) -> Result<AnyBackend, Error> {
+    match choice {
+        BackendChoice::Cpu => Ok(AnyBackend::Cpu(Cpu::new())),
+        BackendChoice::Gpu => Ok(AnyBackend::Gpu(Gpu::new()?)),
+        BackendChoice::Auto => match Gpu::new() {
+            Ok(g) if !g.adapter().software => Ok(AnyBackend::Gpu(g)),
+            Ok(g) => {
+                eprintln!(
+                    "auto: only a software GPU ({}) is present; the CPU backend is faster, using it",
+                    g.adapter().name
+                );
+                Ok(AnyBackend::Cpu(Cpu::new()))
+            }
+            Err(_) => Ok(AnyBackend::Cpu(Cpu::new())),
+        },
+    }
+}

@@ -1,0 +1,114 @@
+//! The `texsample` command line: one module per subcommand, on the library's public API only.
+//! `texsample sample ...` samples a texture at a file of queries; `texsample demo` (also what
+//! plain `cargo run --release` runs) shows both backends at work.
+
+mod args;
+mod barycentric;
+mod cube;
+mod demo;
+mod io;
+mod npy;
+mod procedural;
+mod sample;
+mod spheremap;
+
+use args::{BaryArgs, CubeArgs, ProceduralArgs, SampleArgs, SphereArgs};
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "texsample",
+    version,
+    about = "Bulk texture queries on the GPU (wgpu) or the CPU, with the same math on both.",
+    after_help = "With no command, runs `texsample demo`."
+)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Option<Cmd>,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Sample a 1D, 2D or 3D texture at queries; the queries' shape says which.
+    ///
+    /// 2D: IMG is a png, jpg, hdr or exr file, or a .npy (H, W, C); Q.npy is (N, 2) (u, v).
+    /// 1D: IMG is a .npy (W, C); Q.npy is (N, 1) (u). 3D: IMG is a .npy (D, H, W, C) (slice
+    /// z = 0 first); Q.npy is (N, 3) (u, v, w). Arrays are float32 or uint8, C in {1, 4}
+    /// (a 2D array may leave the channel axis out for C = 1). OUT.npy: (N, 4) float32, or
+    /// (N, 1) for one channel.
+    Sample(SampleArgs),
+    /// Evaluate a procedural texture at 3D points (no texture memory).
+    ///
+    /// stripes: (1,1,1,1) where sin(omega x) > 0, else (0.1,0.1,0.1,1), x the coordinate on
+    /// --axis, decided exactly for any |x|. checker: white/0.1 gray cubes of side 1/omega.
+    /// noise: value noise from 0 to 1 with smoothstep blending, omega cells per unit, period
+    /// 256 cells. Q.npy: (N, 3) float32. OUT.npy: (N, 4) float32. NaN/Inf points read 0,0,0,0.
+    Procedural(ProceduralArgs),
+    /// Perspective-correct (or affine) barycentrics and interpolated uv for pixels.
+    ///
+    /// T.npy: (M, 3, 6) float32, per vertex clip-space x, y, z, w, then u, v.
+    /// Q.npy: (N, 3) float32: pixel x, pixel y (y down), triangle index (a whole number).
+    /// Clip space maps to pixels as WebGPU does: px = (x/w + 1)/2 W, py = (1 - y/w)/2 H.
+    /// OUT.npy: (N, 7) float32: b0, b1, b2, u, v, valid (1 inside, 0 not), reason
+    /// (0 inside, 1 outside: extrapolated values, 2 degenerate triangle, 3 behind the eye,
+    /// 4 NaN/Inf input, 5 no such triangle; 2 to 5 come with zeros).
+    Barycentric(BaryArgs),
+    /// Cube-map lookup by direction.
+    ///
+    /// Faces: six images (png, jpg, hdr, exr, or .npy (S, S, C)) in the order +X,-X,+Y,-Y,+Z,-Z,
+    /// or one horizontal cross (4S x 3S: +Y above +Z; -X, +Z, +X, -Z in a row; -Y below +Z).
+    /// D.npy: (N, 3) float32 directions (need not be normalized). OUT.npy: (N, 4) float32, alpha
+    /// from the texture. Zero or NaN/Inf directions read 0,0,0,0.
+    Cube(CubeArgs),
+    /// Sphere-map lookup: normals (and, for the view-dependent form, view directions) to colors.
+    ///
+    /// IMG: png, jpg, hdr or exr file, or a .npy (H, W, C) float32/uint8 array, C in {1, 4}.
+    /// N.npy, V.npy: (N, 3) float32. OUT.npy: (N, 4) float32, alpha from the texture
+    /// (one-channel maps give (r, 0, 0, 1)).
+    /// Without --view: uv = ((1 + nx)/2, (1 + ny)/2). With it: OpenGL's sphere map of the view
+    /// direction (eye to point) reflected about the normal. Inputs are normalized first; the
+    /// singular reflection and zero/NaN inputs read the map's center.
+    Spheremap(SphereArgs),
+    /// Make a texture and queries in memory, sample on both backends, write a PNG of the
+    /// result, print each backend's throughput and their largest difference.
+    Demo {
+        /// Where to write the PNG.
+        #[arg(long, default_value = "texsample-demo.png")]
+        out: PathBuf,
+        /// Side of the square query grid (side x side queries).
+        #[arg(long, default_value_t = 1024)]
+        side: u32,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    let result = match cli.cmd {
+        None => demo::demo(Path::new("texsample-demo.png"), 1024),
+        Some(Cmd::Demo { out, side }) => demo::demo(&out, side),
+        Some(Cmd::Sample(args)) => sample::sample(args),
+        Some(Cmd::Barycentric(args)) => barycentric::barycentric(args),
+        Some(Cmd::Spheremap(args)) => spheremap::spheremap(args),
+        Some(Cmd::Cube(args)) => cube::cube(args),
+        Some(Cmd::Procedural(args)) => procedural::procedural(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("texsample: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

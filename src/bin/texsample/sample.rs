@@ -1,0 +1,104 @@
+//! `texsample sample`: a 1D, 2D or 3D lookup at a file of queries; the queries' shape says which.
+
+use crate::args::{choose_backend, parse_border, BackendChoice, SampleArgs};
+use crate::io::{keep_channels, load_texture};
+use crate::npy;
+use glam::{Vec2, Vec3};
+use std::time::Instant;
+use texsample::prelude::*;
+use texsample::{Error, Filter, Sampler, Sampler3d, Wrap};
+
+pub fn sample(a: SampleArgs) -> Result<(), Error> {
+    let t0 = Instant::now();
+    // Check every argument before touching a file.
+    let filter: Filter = a.filter.parse()?;
+    let wrap_of = |axis: &Option<String>| -> Result<Wrap, Error> {
+        a.wrap
+            .as_deref()
+            .or(axis.as_deref())
+            .unwrap_or("repeat")
+            .parse::<Wrap>()
+    };
+    let wraps = [
+        wrap_of(&a.wrap_u)?,
+        wrap_of(&a.wrap_v)?,
+        wrap_of(&a.wrap_w)?,
+    ];
+    let border = parse_border(&a.border)?;
+    let choice: BackendChoice = a.backend.parse()?;
+    let (shape, q) = npy::read_f32(
+        &a.queries,
+        "queries",
+        |s| s.len() == 2 && (1..=3).contains(&s[1]),
+        "an (N, 2) float32 array of (u, v) for a 2D texture, (N, 1) for 1D or (N, 3) for 3D",
+    )?;
+    let dims = shape[1] as usize;
+    let sampler = Sampler::new(filter, wraps[0])
+        .with_wrap_v(wraps[1])
+        .with_border(border);
+    let (out, secs, name, channels, what) = match dims {
+        2 => {
+            let tex = load_texture(&a.texture)?;
+            let queries: Vec<Vec2> = q.chunks_exact(2).map(Vec2::from_slice).collect();
+            let b = choose_backend(choice)?;
+            let t = Instant::now();
+            let prepared = b.upload_2d(&tex)?;
+            let mut o = vec![0.0f32; queries.len() * tex.format().channels()];
+            b.sample_2d_into(&prepared, &sampler, &queries, &mut o)?;
+            let (s, name) = (t.elapsed().as_secs_f64(), b.describe());
+            let what = format!("{}x{} {}", tex.width(), tex.height(), tex.format().name());
+            (o, s, name, tex.format().channels(), what)
+        }
+        1 => {
+            let tex = npy::read_texture_1d(&a.texture)?;
+            let b = choose_backend(choice)?;
+            let t = Instant::now();
+            let o = b.sample_1d(&b.upload_1d(&tex)?, &sampler, &q)?;
+            let name = b.describe();
+            let ch = tex.format().channels();
+            let what = format!("1D {} {}", tex.width(), tex.format().name());
+            (
+                keep_channels(&o, ch),
+                t.elapsed().as_secs_f64(),
+                name,
+                ch,
+                what,
+            )
+        }
+        _ => {
+            let tex = npy::read_texture_3d(&a.texture)?;
+            let mut s3 = Sampler3d::new(filter, wraps[0]).with_border(border);
+            s3.wrap = wraps;
+            let queries: Vec<Vec3> = q.chunks_exact(3).map(Vec3::from_slice).collect();
+            let b = choose_backend(choice)?;
+            let t = Instant::now();
+            let o = b.sample_3d(&b.upload_3d(&tex)?, &s3, &queries)?;
+            let name = b.describe();
+            let ch = tex.format().channels();
+            let what = format!(
+                "{}x{}x{} {}",
+                tex.width(),
+                tex.height(),
+                tex.depth(),
+                tex.format().name()
+            );
+            (
+                keep_channels(&o, ch),
+                t.elapsed().as_secs_f64(),
+                name,
+                ch,
+                what,
+            )
+        }
+    };
+    let n = out.len() / channels;
+    npy::write_f32(&a.out, &out, channels)?;
+    eprintln!("backend: {name}");
+    eprintln!("texture: {what}; queries: N = {n}");
+    eprintln!(
+        "sampling: {secs:.6} s ({:.1} M queries/s, texture upload included); total: {:.6} s",
+        n as f64 / secs / 1e6,
+        t0.elapsed().as_secs_f64()
+    );
+    Ok(())
+}

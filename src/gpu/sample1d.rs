@@ -1,0 +1,77 @@
+//! The host code of `kernels/sample1d.wgsl`: 1D textures on the GPU (a `width x 1` 2D texture)
+//! and their lookups.
+
+use super::dispatch::{vec4s_into, Bind, Pass};
+use super::{Gpu, GpuTexture2d};
+use crate::backend::{check, Lookup1dCall, TexInfo};
+use crate::kernels::{result_stride, sample1d};
+use crate::{Error, Format, Sampler, Texture1d};
+use glam::Vec4;
+
+/// A 1D texture uploaded to a [`Gpu`] (a `width x 1` 2D texture).
+#[derive(Debug)]
+pub struct GpuTexture1d(pub(super) GpuTexture2d);
+
+impl GpuTexture1d {
+    /// Width in texels.
+    pub fn width(&self) -> u32 {
+        self.0.width()
+    }
+    /// Storage format.
+    pub fn format(&self) -> Format {
+        self.0.format()
+    }
+}
+
+impl Gpu {
+    /// Uploads a 1D texture (as a `width x 1` 2D texture: its width may reach
+    /// [`Gpu::max_texture_size`]).
+    pub(super) fn upload_texture_1d(&self, tex: &Texture1d) -> Result<GpuTexture1d, Error> {
+        self.upload_texture_2d(tex.as_2d()).map(GpuTexture1d)
+    }
+
+    /// Records a 1D lookup of `count` coordinates on caller-owned buffers: `coords` holds one
+    /// `f32` per query from byte 0 (a transfer function's input computed by an earlier kernel,
+    /// say), `results` receives `channels` f32 per query (4, or 1 for one-channel formats); both
+    /// need `STORAGE` usage. Nothing is submitted.
+    pub fn record_sample_1d<'a>(
+        &self,
+        pass: impl Into<Pass<'a>>,
+        tex: &GpuTexture1d,
+        s: &Sampler,
+        coords: &wgpu::Buffer,
+        results: &wgpu::Buffer,
+        count: u64,
+    ) -> Result<(), Error> {
+        use crate::Volumes;
+        let d = check::sample_1d_desc(self.info_1d(tex)?, s)?;
+        let pipeline = self.pipeline(d.key)?;
+        let ub = self.uniform_buffer(bytemuck::bytes_of(&d.uniforms));
+        let binds = [Bind::Uniforms(&ub), Bind::Texture(&tex.0.view)];
+        let out = (results, result_stride(tex.format()));
+        let input = (coords, sample1d::QUERY_STRIDE);
+        self.record_bulk(pass.into(), &pipeline, &binds, input, out, count)
+    }
+
+    pub(super) fn sample_1d_run(
+        &self,
+        c: Lookup1dCall<'_, GpuTexture1d>,
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        let pipeline = self.pipeline(c.desc.key)?;
+        let ub = self.uniform_buffer(bytemuck::bytes_of(&c.desc.uniforms));
+        let binds = [Bind::Uniforms(&ub), Bind::Texture(&c.tex.0.view)];
+        let ch = c.tex.format().channels();
+        self.bulk(
+            &pipeline,
+            &binds,
+            c.queries,
+            4 * ch,
+            &mut vec4s_into(ch, out),
+        )
+    }
+
+    pub(super) fn info_texture_1d(&self, tex: &GpuTexture1d) -> Result<TexInfo, Error> {
+        self.info_texture_2d(&tex.0)
+    }
+}
