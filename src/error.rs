@@ -277,10 +277,13 @@ impl GpuError {
 
 impl fmt::Display for GpuError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match &self.source {
-            Some(s) => write!(f, "GPU error while {}: {s}", self.during),
-            None => write!(f, "GPU error: {}", self.during),
-        }
+        let Some(s) = &self.source else {
+            return write!(f, "GPU error: {}", self.during);
+        };
+        // wgpu's message spans lines ("Validation Error\n\nCaused by: ..."): one line here.
+        let text = s.to_string();
+        let one_line: Vec<&str> = text.split_whitespace().collect();
+        write!(f, "GPU error while {}: {}", self.during, one_line.join(" "))
     }
 }
 

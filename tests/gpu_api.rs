@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use glam::{Mat3, Vec2};
 use texsample::prelude::*;
-use texsample::{Cpu, Error, Filter, Format, GpuOptions, Sampler, Texture2d, Wrap};
+use texsample::{AnyBackend, Cpu, Error, Filter, Format, GpuOptions, Sampler, Texture2d, Wrap};
 
 fn cpu_flat(tex: &Texture2d, s: &Sampler, q: &[Vec2]) -> Vec<f32> {
     let mut out = vec![0.0; q.len() * tex.format().channels()];
@@ -270,4 +270,74 @@ fn bad_textures_are_typed_errors() {
         .unwrap()
         .texel(1, 0)
         .is_none());
+}
+
+/// `AnyBackend` (the command line's run-time choice): a texture of the other backend is
+/// `WrongDevice`; the CPU inside it is the CPU, bit for bit; the GPU inside it agrees with the
+/// CPU within the tolerance of `sample2d_equivalence` (2e-6 on texels in [0, 1]: a device may
+/// fuse the blend's multiply-adds; lavapipe gives 0).
+#[test]
+fn any_backend_holds_either_and_refuses_the_others_textures() {
+    let Some(g) = gpu_with(GpuOptions::default()) else {
+        return;
+    };
+    let tex = random_texture(Format::Rgba32Float, 9, 5, 3);
+    let q = random_queries(1000, -1.0, 2.0, 4);
+    let s = Sampler::new(Filter::Linear, Wrap::Mirror);
+    let (on_cpu, on_gpu) = (AnyBackend::Cpu(Cpu::new()), AnyBackend::Gpu(g));
+    let (tc, tg) = (
+        on_cpu.upload_2d(&tex).unwrap(),
+        on_gpu.upload_2d(&tex).unwrap(),
+    );
+    assert_eq!(on_cpu.sample_2d(&tg, &s, &q), Err(Error::WrongDevice));
+    assert_eq!(on_gpu.sample_2d(&tc, &s, &q), Err(Error::WrongDevice));
+    let a = on_cpu.sample_2d(&tc, &s, &q).unwrap();
+    let b = on_gpu.sample_2d(&tg, &s, &q).unwrap();
+    assert_eq!(a, Cpu::new().sample_2d(&tex, &s, &q).unwrap());
+    let d = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (*x - *y).abs().max_element())
+        .fold(0.0f32, f32::max);
+    println!("AnyBackend gpu vs cpu: max diff {d:e} (tolerance 2e-6)");
+    assert!(d <= 2e-6);
+}
+
+/// A device failure is `Error::Gpu`, and keeps wgpu's error as its source: here a query buffer
+/// destroyed before the call (wgpu's validation refuses the bind group).
+#[test]
+fn gpu_failures_keep_the_wgpu_error_as_source() {
+    let Some(g) = gpu_with(GpuOptions::default()) else {
+        return;
+    };
+    let tex = g
+        .upload_2d(&Texture2d::from_r32f(2, 2, &[0.0; 4]).unwrap())
+        .unwrap();
+    let mk = |size| {
+        g.device().create_buffer(&wgpu::BufferDescriptor {
+            label: None,
+            size,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        })
+    };
+    let (q, r) = (mk(8 * 64), mk(4 * 64));
+    q.destroy();
+    let mut enc = g.device().create_command_encoder(&Default::default());
+    let e = g
+        .record_sample_2d(&mut enc, &tex, &Sampler::default(), &q, &r, 64)
+        .unwrap_err();
+    println!("{e}");
+    let Error::Gpu(ge) = &e else {
+        panic!("expected Error::Gpu, got {e:?}")
+    };
+    use std::error::Error as _;
+    assert!(e.source().is_some(), "Error::Gpu names its GpuError");
+    let wgpu_error = ge.source().expect("the GpuError keeps wgpu's error");
+    println!("source: {wgpu_error:?}");
+    // The context still works afterwards.
+    let out = g
+        .sample_2d(&tex, &Sampler::default(), &[glam::Vec2::ZERO])
+        .unwrap();
+    assert_eq!(out[0].x, 0.0);
 }

@@ -109,7 +109,7 @@ pub(crate) fn finish_linear(
 const TASK: usize = 4096;
 
 /// One task's queries, one at a time (the baseline path, and the tail of the AVX2 path in
-/// `simd.rs`, which computes the same bits eight queries at a time).
+/// `avx2` module below, which computes the same bits eight queries at a time).
 #[inline(always)]
 pub(crate) fn chunk<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
     p: &Params,

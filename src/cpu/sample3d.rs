@@ -193,7 +193,7 @@ fn prefetch3<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, r: &Prep) {
 const BATCH: usize = 16;
 
 /// Prepares (and prefetches) one batch: eight queries at a time through the AVX2 lanes when
-/// `LANES` (same bits, `simd.rs`), the rest one by one.
+/// `LANES` (same bits, the `avx2` module below), the rest one by one.
 #[inline(always)]
 fn fill3<const FILTER: u32, const LANES: bool>(
     p: &Params3,

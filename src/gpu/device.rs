@@ -133,7 +133,7 @@ impl Gpu {
         device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
             sink.lock()
                 .unwrap()
-                .push(GpuError::wgpu("running a kernel", e));
+                .push(GpuError::wgpu("recording or running a kernel", e));
         }));
         let lost = errors.clone();
         device.set_device_lost_callback(move |reason, msg| {

@@ -174,8 +174,9 @@ pub fn compare_backends(
     }
 }
 
-/// Instantiates a test body, generic over the backend, for the CPU and for the GPU.
-/// The body is `fn name<B: Backend>(b: &B)`.
+/// Instantiates a test body, generic over the backend, for the CPU, for the GPU, and for
+/// `AnyBackend` holding each (the command line's run-time choice goes through the same checks
+/// and cores, so it must give the same answers). The body is `fn name<B: Backend>(b: &B)`.
 #[macro_export]
 macro_rules! on_both_backends {
     ($($name:ident),* $(,)?) => {
@@ -185,6 +186,14 @@ macro_rules! on_both_backends {
         mod gpu_backend {
             $(#[test] fn $name() {
                 if let Some(g) = $crate::common::gpu() { super::$name(g); }
+            })*
+        }
+        mod any_backend {
+            $(#[test] fn $name() {
+                super::$name(&texsample::AnyBackend::Cpu(texsample::Cpu::new()));
+                if let Some(g) = $crate::common::gpu_with(Default::default()) {
+                    super::$name(&texsample::AnyBackend::Gpu(g));
+                }
             })*
         }
     };
