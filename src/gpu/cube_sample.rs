@@ -2,7 +2,7 @@
 //! array texture) and their lookups; and the [`crate::Environments`] family on the GPU (with
 //! `cube_face.rs` and `sphere_map.rs`).
 
-use super::dispatch::{vec4s_into, Bind, Pass};
+use super::dispatch::{vec4s_into, Pass};
 use super::transfer::Shape;
 use super::Gpu;
 use crate::backend::{check, CubeCall, SphereUvCall, TexInfo};
@@ -90,11 +90,16 @@ impl Gpu {
         count: u64,
     ) -> Result<(), Error> {
         let d = check::sample_cube_desc(self.info_texture_cube(cube)?, filter, seamless, none);
-        let pipeline = self.pipeline(d.key)?;
-        let ub = self.uniform_buffer(bytemuck::bytes_of(&d.uniforms));
-        let binds = [Bind::Uniforms(&ub), Bind::Texture(&cube.view)];
         let io = ((dirs, QUERY_STRIDE), (results, RESULT_STRIDE));
-        self.record_bulk(pass.into(), &pipeline, &binds, io.0, io.1, count)
+        self.record_described(
+            pass.into(),
+            d.key,
+            bytemuck::bytes_of(&d.uniforms),
+            Some(&cube.view),
+            io.0,
+            io.1,
+            count,
+        )
     }
 }
 
@@ -140,13 +145,11 @@ impl crate::Environments for Gpu {
         c: CubeCall<'_, GpuTextureCube>,
         out: &mut [Vec4],
     ) -> Result<(), Error> {
-        let pipeline = self.pipeline(c.desc.key)?;
-        let ub = self.uniform_buffer(bytemuck::bytes_of(&c.desc.uniforms));
-        let binds = [Bind::Uniforms(&ub), Bind::Texture(&c.tex.view)];
         let stride = RESULT_STRIDE as usize;
-        self.bulk(
-            &pipeline,
-            &binds,
+        self.bulk_described(
+            c.desc.key,
+            bytemuck::bytes_of(&c.desc.uniforms),
+            Some(&c.tex.view),
             c.queries,
             stride,
             &mut vec4s_into(4, out),

@@ -10,7 +10,7 @@
 
 use super::transfer::{check_storage, range};
 use super::Gpu;
-use crate::kernels::WORKGROUP_SIZE;
+use crate::kernels::{KernelKey, WORKGROUP_SIZE};
 use crate::Error;
 use glam::{Vec2, Vec3, Vec4};
 use std::sync::mpsc;
@@ -309,6 +309,44 @@ impl Gpu {
             slots.0.clear();
         }
         result
+    }
+
+    /// The one-shot core of a kernel described by `key` and `uniforms`, reading `view` (when
+    /// it has a texture): [`Gpu::bulk`] with bindings 0 and 1.
+    pub(crate) fn bulk_described<S: BulkSource + ?Sized>(
+        &self,
+        key: impl Into<KernelKey>,
+        uniforms: &[u8],
+        view: Option<&wgpu::TextureView>,
+        input: &S,
+        out_stride: usize,
+        take: &mut dyn FnMut(usize, &[u8]),
+    ) -> Result<(), Error> {
+        let pipeline = self.pipeline(key)?;
+        let ub = self.uniform_buffer(uniforms);
+        let mut binds = vec![Bind::Uniforms(&ub)];
+        binds.extend(view.map(Bind::Texture));
+        self.bulk(&pipeline, &binds, input, out_stride, take)
+    }
+
+    /// The `record_*` form of a kernel described by `key` and `uniforms`, reading `view` (when
+    /// it has a texture): [`Gpu::record_bulk`] with bindings 0 and 1.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn record_described(
+        &self,
+        pass: Pass<'_>,
+        key: impl Into<KernelKey>,
+        uniforms: &[u8],
+        view: Option<&wgpu::TextureView>,
+        input: (&wgpu::Buffer, u64),
+        output: (&wgpu::Buffer, u64),
+        count: u64,
+    ) -> Result<(), Error> {
+        let pipeline = self.pipeline(key)?;
+        let ub = self.uniform_buffer(uniforms);
+        let mut binds = vec![Bind::Uniforms(&ub)];
+        binds.extend(view.map(Bind::Texture));
+        self.record_bulk(pass, &pipeline, &binds, input, output, count)
     }
 
     fn grow_slots(&self, slots: &mut Slots, need_in: u64, need_out: u64) {

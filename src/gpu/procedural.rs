@@ -1,6 +1,6 @@
 //! The host code of `kernels/procedural.wgsl`: procedural textures on the GPU.
 
-use super::dispatch::{vec4s_into, Bind, Pass};
+use super::dispatch::{vec4s_into, Pass};
 use super::Gpu;
 use crate::backend::{check, ProceduralCall};
 use crate::kernels::procedural::{QUERY_STRIDE, RESULT_STRIDE};
@@ -21,13 +21,12 @@ impl Gpu {
         count: u64,
     ) -> Result<(), Error> {
         let d = check::procedural_desc(proc)?;
-        let pipeline = self.pipeline(d.key)?;
-        let ub = self.uniform_buffer(bytemuck::bytes_of(&d.uniforms));
         let io = ((points, QUERY_STRIDE), (results, RESULT_STRIDE));
-        self.record_bulk(
+        self.record_described(
             pass.into(),
-            &pipeline,
-            &[Bind::Uniforms(&ub)],
+            d.key,
+            bytemuck::bytes_of(&d.uniforms),
+            None,
             io.0,
             io.1,
             count,
@@ -37,9 +36,13 @@ impl Gpu {
 
 impl crate::Procedurals for Gpu {
     fn procedural_core(&self, c: ProceduralCall<'_>, out: &mut [Vec4]) -> Result<(), Error> {
-        let pipeline = self.pipeline(c.desc.key)?;
-        let ub = self.uniform_buffer(bytemuck::bytes_of(&c.desc.uniforms));
-        let binds = [Bind::Uniforms(&ub)];
-        self.bulk(&pipeline, &binds, c.queries, 16, &mut vec4s_into(4, out))
+        self.bulk_described(
+            c.desc.key,
+            bytemuck::bytes_of(&c.desc.uniforms),
+            None,
+            c.queries,
+            16,
+            &mut vec4s_into(4, out),
+        )
     }
 }

@@ -1,7 +1,7 @@
 //! The host code of `kernels/sample1d.wgsl`: 1D textures on the GPU (a `width x 1` 2D texture)
 //! and their lookups.
 
-use super::dispatch::{vec4s_into, Bind, Pass};
+use super::dispatch::{vec4s_into, Pass};
 use super::{Gpu, GpuTexture2d};
 use crate::backend::{check, Lookup1dCall, TexInfo};
 use crate::kernels::{result_stride, sample1d};
@@ -45,26 +45,30 @@ impl Gpu {
     ) -> Result<(), Error> {
         use crate::Volumes;
         let d = check::sample_1d_desc(self.info_1d(tex)?, s)?;
-        let pipeline = self.pipeline(d.key)?;
-        let ub = self.uniform_buffer(bytemuck::bytes_of(&d.uniforms));
-        let binds = [Bind::Uniforms(&ub), Bind::Texture(&tex.0.view)];
         let out = (results, result_stride(tex.format()));
         let input = (coords, sample1d::QUERY_STRIDE);
-        self.record_bulk(pass.into(), &pipeline, &binds, input, out, count)
+        self.record_described(
+            pass.into(),
+            d.key,
+            bytemuck::bytes_of(&d.uniforms),
+            Some(&tex.0.view),
+            input,
+            out,
+            count,
+        )
     }
 
+    /// The checked one-shot 1D lookup (the [`crate::Volumes`] core, in `sample3d.rs`, calls it).
     pub(super) fn sample_1d_run(
         &self,
         c: Lookup1dCall<'_, GpuTexture1d>,
         out: &mut [Vec4],
     ) -> Result<(), Error> {
-        let pipeline = self.pipeline(c.desc.key)?;
-        let ub = self.uniform_buffer(bytemuck::bytes_of(&c.desc.uniforms));
-        let binds = [Bind::Uniforms(&ub), Bind::Texture(&c.tex.0.view)];
         let ch = c.tex.format().channels();
-        self.bulk(
-            &pipeline,
-            &binds,
+        self.bulk_described(
+            c.desc.key,
+            bytemuck::bytes_of(&c.desc.uniforms),
+            Some(&c.tex.0.view),
             c.queries,
             4 * ch,
             &mut vec4s_into(ch, out),

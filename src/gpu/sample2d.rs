@@ -1,6 +1,6 @@
 //! The host code of `kernels/sample2d.wgsl`: 2D textures on the GPU and their lookups.
 
-use super::dispatch::{f32s_into, Bind, Pass};
+use super::dispatch::{f32s_into, Pass};
 use super::transfer::Shape;
 use super::Gpu;
 use crate::backend::{check, Lookup2dCall, TexInfo};
@@ -105,38 +105,16 @@ impl Gpu {
         count: u64,
     ) -> Result<(), Error> {
         let d = check::sample_2d_desc(self.info_texture_2d(tex)?, sampler)?;
-        let pipeline = self.pipeline(d.key)?;
-        let ub = self.uniform_buffer(bytemuck::bytes_of(&d.uniforms));
-        let binds = [Bind::Uniforms(&ub), Bind::Texture(&tex.view)];
         let stride = result_stride(tex.format);
         let input = (queries, sample2d::QUERY_STRIDE);
-        self.record_bulk(
+        self.record_described(
             pass.into(),
-            &pipeline,
-            &binds,
+            d.key,
+            bytemuck::bytes_of(&d.uniforms),
+            Some(&tex.view),
             input,
             (results, stride),
             count,
-        )
-    }
-
-    /// The checked one-shot lookup: uploads, computes and downloads chunk by chunk on two sets of
-    /// reused buffers, so that one chunk's download overlaps the next chunk's upload and compute.
-    pub(super) fn sample_2d_run(
-        &self,
-        c: Lookup2dCall<'_, GpuTexture2d>,
-        out: &mut [f32],
-    ) -> Result<(), Error> {
-        let pipeline = self.pipeline(c.desc.key)?;
-        let ub = self.uniform_buffer(bytemuck::bytes_of(&c.desc.uniforms));
-        let binds = [Bind::Uniforms(&ub), Bind::Texture(&c.tex.view)];
-        let ch = c.tex.format.channels();
-        self.bulk(
-            &pipeline,
-            &binds,
-            c.queries,
-            4 * ch,
-            &mut f32s_into(ch, out),
         )
     }
 }
@@ -156,11 +134,21 @@ impl crate::Lookup2d for Gpu {
         self.info_texture_2d(tex)
     }
 
+    /// Uploads, computes and downloads chunk by chunk on two sets of reused buffers, so that one
+    /// chunk's download overlaps the next chunk's upload and compute.
     fn sample_2d_core(
         &self,
         c: Lookup2dCall<'_, GpuTexture2d>,
         out: &mut [f32],
     ) -> Result<(), Error> {
-        self.sample_2d_run(c, out)
+        let ch = c.tex.format.channels();
+        self.bulk_described(
+            c.desc.key,
+            bytemuck::bytes_of(&c.desc.uniforms),
+            Some(&c.tex.view),
+            c.queries,
+            4 * ch,
+            &mut f32s_into(ch, out),
+        )
     }
 }

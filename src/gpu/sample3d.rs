@@ -1,7 +1,7 @@
 //! The host code of `kernels/sample3d.wgsl`: 3D textures on the GPU, their lookups and
 //! volumetric carving; and the [`crate::Volumes`] family on the GPU (with `sample1d.rs`).
 
-use super::dispatch::{vec4s_into, Bind, Pass};
+use super::dispatch::{vec4s_into, Pass};
 use super::transfer::Shape;
 use super::Gpu;
 use crate::backend::{check, Lookup1dCall, Lookup3dCall, TexInfo};
@@ -88,12 +88,17 @@ impl Gpu {
         count: u64,
     ) -> Result<(), Error> {
         let d = check::sample_3d_desc(self.info_texture_3d(tex)?, s, bounds)?;
-        let pipeline = self.pipeline(d.key)?;
-        let ub = self.uniform_buffer(bytemuck::bytes_of(&d.uniforms));
-        let binds = [Bind::Uniforms(&ub), Bind::Texture(&tex.view)];
         let out = (results, result_stride(tex.format));
         let input = (queries, sample3d::QUERY_STRIDE);
-        self.record_bulk(pass.into(), &pipeline, &binds, input, out, count)
+        self.record_described(
+            pass.into(),
+            d.key,
+            bytemuck::bytes_of(&d.uniforms),
+            Some(&tex.view),
+            input,
+            out,
+            count,
+        )
     }
 }
 
@@ -130,13 +135,11 @@ impl crate::Volumes for Gpu {
         c: Lookup3dCall<'_, GpuTexture3d>,
         out: &mut [Vec4],
     ) -> Result<(), Error> {
-        let pipeline = self.pipeline(c.desc.key)?;
-        let ub = self.uniform_buffer(bytemuck::bytes_of(&c.desc.uniforms));
-        let binds = [Bind::Uniforms(&ub), Bind::Texture(&c.tex.view)];
         let ch = c.tex.format.channels();
-        self.bulk(
-            &pipeline,
-            &binds,
+        self.bulk_described(
+            c.desc.key,
+            bytemuck::bytes_of(&c.desc.uniforms),
+            Some(&c.tex.view),
             c.queries,
             4 * ch,
             &mut vec4s_into(ch, out),
