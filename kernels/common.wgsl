@@ -6,9 +6,10 @@
 //
 // Why fixed point: the texel position u * n - 0.5 is a multiply followed by a subtract, and GPU
 // compilers may or may not fuse that into one fma (Vulkan allows either), so an f32 position would
-// round differently on different devices and on the CPU. Instead the period-reduced coordinate is
-// turned into an integer with 29 fraction bits (exact), and the position, the texel index and the
-// filter weight come from integer arithmetic, which every device computes the same way.
+// round differently on different devices and on the CPU. Instead the exact product of the
+// period-reduced coordinate and n is formed in integers (two u32 words: WGSL has no 64-bit
+// integers), and the texel index and the filter weight come from it: every device computes the
+// same bits, and they are those of the exact real number u * n - 0.5.
 
 // Wrap modes. Keep in sync with `Wrap` in src/sampler.rs (discriminants).
 const WRAP_REPEAT: u32 = 0u;
@@ -20,7 +21,7 @@ const WRAP_BORDER: u32 = 3u;
 const FILTER_NEAREST: u32 = 0u;
 const FILTER_LINEAR: u32 = 1u;
 
-// Fixed point: a coordinate c in [-2, 2] becomes floor(c * 2^29), an i32.
+// Fixed point: a texel position carries 29 fraction bits (units of 2^-29 texel).
 const FIX_SCALE: f32 = 536870912.0f; // 2^29
 // Half a texel in fixed point: the "- 0.5" of x = u * n - 0.5.
 const FIX_HALF: i32 = 268435456; // 2^28
@@ -66,24 +67,62 @@ fn reduce_period(u: f32, mode: u32) -> f32 {
     return clamp(u, -1.0f, 2.0f);
 }
 
-// floor(c * 2^29) for c in [-2, 2]: exact (a power-of-two scale, then an integral value).
-fn to_fixed(c: f32) -> i32 {
-    return i32(floor(c * FIX_SCALE));
-}
-
 // A texel position: integer index and the fraction above it, in units of 2^-29 texel.
 struct TexelPos {
     i: i32,
     frac: i32,
 }
 
-// floor((fx * n - half) / 2^29) and its remainder, without overflow, for |fx| <= 2^30 and
-// 1 <= n <= 2^15. fx * n needs 46 bits, so it is split into a high and a low 16-bit half.
-fn texel_pos(fx: i32, n: i32, half: i32) -> TexelPos {
-    let h = (fx >> 16u) * n;
-    let l = (fx & 65535) * n;
-    let s = ((h & 8191) << 16u) + (l & FIX_MASK) - half;
-    return TexelPos((h >> 13u) + (l >> 29u) + (s >> 29u), s & FIX_MASK);
+// The exact texel position of a coordinate: y = floor(c * n * 2^29) - half, as i = floor(y / 2^29)
+// and frac = y mod 2^29, for c in [-2, 2] (finite; a subnormal reads as 0) and 1 <= n <= 2^15.
+// c = m * 2^(e - 150) with a 24-bit m, so c * n * 2^29 = m * n * 2^(e - 121): the 40-bit m * n is
+// formed in two u32 words and shifted, with the bits shifted out remembered for the floor of a
+// negative c. No bit of the coordinate is lost (below 2^-6 an f32 has bits finer than 2^-29).
+fn texel_pos(c: f32, n: i32, half: i32) -> TexelPos {
+    let b = bitcast<u32>(c);
+    let e = i32((b >> 23u) & 255u);
+    let m = select((b & 0x7fffffu) | 0x800000u, 0u, e == 0);
+    let nn = u32(n);
+    // m * n = lo + hi * 2^32, from the 16-bit halves of m.
+    let low = (m & 0xffffu) * nn;
+    let high = (m >> 16u) * nn;
+    let lo = low + (high << 16u);
+    let hi = (high >> 16u) + select(0u, 1u, lo < low);
+    // q = floor(m * n * 2^sh) for the magnitude, sh = e - 121 <= 7; inexact: bits shifted out.
+    let sh = e - 121;
+    var ql = 0u;
+    var qh = 0u;
+    var inexact = false;
+    if (sh >= 0) {
+        let s = u32(sh);
+        ql = lo << s;
+        qh = (hi << s) | select(lo >> (32u - s), 0u, s == 0u);
+    } else if (sh > -32) {
+        let s = u32(-sh);
+        ql = (lo >> s) | (hi << (32u - s));
+        qh = hi >> s;
+        inexact = (lo << (32u - s)) != 0u;
+    } else if (sh > -64) {
+        let s = u32(-sh - 32);
+        ql = hi >> s;
+        inexact = lo != 0u || (s != 0u && (hi << (32u - s)) != 0u);
+    } else {
+        inexact = lo != 0u || hi != 0u;
+    }
+    // A negative c: floor(-x) = -q, or -q - 1 when bits were shifted out (two's complement).
+    if ((b >> 31u) != 0u) {
+        ql = ~ql;
+        qh = ~qh;
+        if (!inexact) {
+            ql = ql + 1u;
+            qh = qh + select(0u, 1u, ql == 0u);
+        }
+    }
+    // y = q - half; |y| < 2^46, so y >> 29 and y mod 2^29 fit an i32 each.
+    let hu = u32(half);
+    let yl = ql - hu;
+    let yh = qh - select(0u, 1u, ql < hu);
+    return TexelPos((bitcast<i32>(yh) << 3u) | i32(yl >> 29u), i32(yl & 0x1fffffffu));
 }
 
 // Filter weight of the upper texel: the fraction rounded to `bits` bits (1 to 24; 24 is f32's
@@ -120,7 +159,7 @@ fn wrap_index(i: i32, n: i32, mode: u32) -> i32 {
 
 // Nearest: texel index floor(u * n), wrapped.
 fn axis_nearest(u: f32, n: i32, mode: u32) -> i32 {
-    let p = texel_pos(to_fixed(reduce_period(u, mode)), n, 0);
+    let p = texel_pos(reduce_period(u, mode), n, 0);
     return wrap_index(p.i, n, mode);
 }
 
@@ -132,7 +171,7 @@ struct AxisLinear {
 }
 
 fn axis_linear(u: f32, n: i32, mode: u32, bits: u32) -> AxisLinear {
-    let p = texel_pos(to_fixed(reduce_period(u, mode)), n, FIX_HALF);
+    let p = texel_pos(reduce_period(u, mode), n, FIX_HALF);
     return AxisLinear(wrap_index(p.i, n, mode), wrap_index(p.i + 1, n, mode), weight(p.frac, bits));
 }
 

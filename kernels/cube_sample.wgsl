@@ -55,8 +55,8 @@ fn cube_sample(d: vec3<f32>) -> vec4<f32> {
     }
     if (SEAMLESS) {
         // Unwrapped indices: i0 in [-1, n - 1], i1 = i0 + 1 in [0, n].
-        let px = texel_pos(to_fixed(c.s), cp.size, FIX_HALF);
-        let py = texel_pos(to_fixed(c.t), cp.size, FIX_HALF);
+        let px = texel_pos(c.s, cp.size, FIX_HALF);
+        let py = texel_pos(c.t, cp.size, FIX_HALF);
         let xs = vec2<i32>(px.i, px.i + 1);
         let ys = vec2<i32>(py.i, py.i + 1);
         var t: array<vec4<f32>, 4>;

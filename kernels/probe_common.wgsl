@@ -2,7 +2,8 @@
 // tests/common_math.rs can hold them bit for bit against src/cpu/common.rs. Not a public kernel.
 // The registry builds it as common.wgsl + this file.
 
-// Keep in sync with `ProbeInput` in src/gpu/kernels.rs.
+// Keep in sync with `ProbeInput` in src/kernels/probe_common.rs. `fx` holds the bits of a
+// coordinate in [-2, 2] for `texel_pos`.
 struct ProbeInput {
     u: f32,
     n: i32,
@@ -14,8 +15,8 @@ struct ProbeInput {
     bits: u32,
 }
 
-// Keep in sync with `PROBE_OUTPUTS` in src/gpu/kernels.rs.
-const PROBE_OUTPUTS: u32 = 22u;
+// Keep in sync with `PROBE_OUTPUTS` in src/kernels/probe_common.rs.
+const PROBE_OUTPUTS: u32 = 23u;
 
 @group(0) @binding(0) var<storage, read> inputs: array<ProbeInput>;
 @group(0) @binding(1) var<storage, read_write> outputs: array<u32>;
@@ -30,8 +31,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let o = k * PROBE_OUTPUTS;
     outputs[o + 0u] = select(0u, 1u, is_nonfinite(a.u));
     outputs[o + 1u] = bitcast<u32>(flush_subnormal(a.u));
-    let tp0 = texel_pos(a.fx, a.n, 0);
-    let tp1 = texel_pos(a.fx, a.n, FIX_HALF);
+    let tp0 = texel_pos(bitcast<f32>(a.fx), a.n, 0);
+    let tp1 = texel_pos(bitcast<f32>(a.fx), a.n, FIX_HALF);
     outputs[o + 2u] = bitcast<u32>(tp0.i);
     outputs[o + 3u] = bitcast<u32>(tp0.frac);
     outputs[o + 4u] = bitcast<u32>(tp1.i);
@@ -50,7 +51,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (!is_nonfinite(u)) {
         let r = reduce_period(u, a.mode);
         outputs[o + 13u] = bitcast<u32>(r);
-        outputs[o + 14u] = bitcast<u32>(to_fixed(r));
+        let tr = texel_pos(r, a.n, FIX_HALF);
+        outputs[o + 14u] = bitcast<u32>(tr.i);
+        outputs[o + 22u] = bitcast<u32>(tr.frac);
         outputs[o + 15u] = bitcast<u32>(axis_nearest(u, a.n, a.mode));
         let al = axis_linear(u, a.n, a.mode, a.bits);
         outputs[o + 16u] = bitcast<u32>(al.i0);

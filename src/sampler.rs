@@ -99,8 +99,9 @@ impl std::str::FromStr for Filter {
 ///    [`border`](Sampler::border) color, in every wrap mode. Set the border to NaN to have NaN
 ///    queries come back as NaN.
 /// 4. Whole periods are taken off for repeat (period 1) and mirror (period 2), exactly; then
-///    the texel position is computed in fixed point with 29 fraction bits, and the integer
-///    indices are wrapped.
+///    the texel position is exact: the index and the fraction (29 bits, from which the weight
+///    is rounded to [`weight_bits`](Sampler::weight_bits)) of the real number `u * n - 0.5`
+///    (linear) or `u * n` (nearest), computed in integers; then the integer indices are wrapped.
 ///
 /// ```
 /// use texsample::{Filter, Sampler, Wrap};

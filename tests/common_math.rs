@@ -20,8 +20,8 @@ fn cpu_probe(a: &ProbeInput) -> [u32; PROBE_OUTPUTS] {
     let mut o = [0u32; PROBE_OUTPUTS];
     o[0] = is_nonfinite(a.u) as u32;
     o[1] = flush_subnormal(a.u).to_bits();
-    let tp0 = texel_pos(a.fx, a.n, 0);
-    let tp1 = texel_pos(a.fx, a.n, FIX_HALF);
+    let tp0 = texel_pos(f32::from_bits(a.fx as u32), a.n, 0);
+    let tp1 = texel_pos(f32::from_bits(a.fx as u32), a.n, FIX_HALF);
     o[2] = tp0.i as u32;
     o[3] = tp0.frac as u32;
     o[4] = tp1.i as u32;
@@ -39,7 +39,9 @@ fn cpu_probe(a: &ProbeInput) -> [u32; PROBE_OUTPUTS] {
     if !is_nonfinite(u) {
         let r = reduce_period(u, a.mode);
         o[13] = r.to_bits();
-        o[14] = to_fixed(r) as u32;
+        let tr = texel_pos(r, a.n, FIX_HALF);
+        o[14] = tr.i as u32;
+        o[22] = tr.frac as u32;
         o[15] = axis_nearest(u, a.n, a.mode) as u32;
         let al = axis_linear(u, a.n, a.mode, a.bits);
         o[16] = al.i0 as u32;
@@ -57,8 +59,41 @@ fn cpu_probe(a: &ProbeInput) -> [u32; PROBE_OUTPUTS] {
     o
 }
 
+/// A coordinate for `texel_pos` (finite, flushed, in [-2, 2]): every exponent, the ends of the
+/// range, coordinates below 2^-6 (bits finer than 2^-29), values next to texel boundaries.
+fn position_coordinate(rng: &mut fastrand::Rng, k: usize) -> f32 {
+    let c = match k % 6 {
+        0 => f32::from_bits(rng.u32(..) & 0x807f_ffff | (rng.u32(1..=128) << 23)), // any exponent up to 2
+        1 => (rng.f32() - 0.5) * 4.0,
+        2 => (rng.f32() - 0.5) * 2f32.powi(-rng.i32(6..40)),
+        3 => [
+            0.0,
+            2.0,
+            -2.0,
+            1.0,
+            -1.0,
+            0.5,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+        ][k / 6 % 8],
+        4 => {
+            // A few ulps from a multiple of 1/64 (texel boundaries of small textures).
+            let v = rng.i32(-127..128) as f32 / 64.0;
+            let d = rng.i32(-3..=3);
+            if v == 0.0 {
+                v
+            } else {
+                f32::from_bits((v.to_bits() as i32 + d) as u32)
+            }
+        }
+        _ => 1e-9 * (rng.f32() - 0.5),
+    };
+    let c = if c.is_finite() { c } else { 0.5 };
+    flush_subnormal(c.clamp(-2.0, 2.0))
+}
+
 /// Inputs that reach every branch: coordinates near 0, +-1, +-2, period edges, large values,
-/// subnormals, -0.0, NaN, Inf; sizes 1 to 2^15; every mode; fixed-point values up to +-2^30.
+/// subnormals, -0.0, NaN, Inf; sizes 1 to 2^15; every mode; position coordinates of every exponent.
 fn inputs() -> Vec<ProbeInput> {
     let mut rng = fastrand::Rng::with_seed(7);
     let special: Vec<f32> = vec![
@@ -119,7 +154,7 @@ fn inputs() -> Vec<ProbeInput> {
             u,
             n,
             mode: (k / sizes.len() % 4) as u32,
-            fx: rng.i32(-(1 << 30)..=(1 << 30)),
+            fx: position_coordinate(&mut rng, k).to_bits() as i32,
             i: rng.i32(-2 * n..2 * n), // wrap_index's precondition for repeat
             packed: rng.u32(..),
             m: rng.f32() * 4.0 - 2.0,
@@ -149,7 +184,7 @@ fn wgsl_common_functions_equal_rust_mirror_bit_for_bit() {
         "unpack.a",
         "INV_255",
         "reduce_period",
-        "to_fixed",
+        "texel_pos(reduced).i",
         "axis_nearest",
         "axis_linear.i0",
         "axis_linear.i1",
@@ -157,6 +192,7 @@ fn wgsl_common_functions_equal_rust_mirror_bit_for_bit() {
         "apply_matrix",
         "unpack_unorm8",
         "unit_square",
+        "texel_pos(reduced).frac",
     ];
     let mut mismatches = [0usize; PROBE_OUTPUTS];
     let mut worst_matrix = 0f32; // difference as a fraction of the tolerance
@@ -209,14 +245,8 @@ fn wgsl_common_functions_equal_rust_mirror_bit_for_bit() {
 fn common_functions_meet_their_definitions() {
     let mut rng = fastrand::Rng::with_seed(11);
     for _ in 0..1_000_000 {
+        // texel_pos against its definition: `texel_pos_is_the_exact_position` below.
         let n = rng.i32(1..=32768);
-        let fx = rng.i32(-(1 << 30)..=(1 << 30));
-        for half in [0, FIX_HALF] {
-            let p = texel_pos(fx, n, half);
-            let exact = fx as i64 * n as i64 - half as i64;
-            assert_eq!(p.i as i64, exact.div_euclid(1 << 29), "fx {fx} n {n}");
-            assert_eq!(p.frac as i64, exact.rem_euclid(1 << 29), "fx {fx} n {n}");
-        }
         let frac = rng.i32(0..1 << 29);
         for bits in [1, 8, 12, 24] {
             let q = 2f64.powi(bits);
@@ -245,7 +275,7 @@ fn common_functions_meet_their_definitions() {
             let uu = flush_subnormal(uu);
             for (mode, lo, hi) in [(WRAP_REPEAT, -2 * n, 2 * n), (WRAP_MIRROR, -4 * n, 4 * n)] {
                 for half in [0, FIX_HALF] {
-                    let p = texel_pos(to_fixed(reduce_period(uu, mode)), n, half);
+                    let p = texel_pos(reduce_period(uu, mode), n, half);
                     assert!(
                         p.i >= lo && p.i + 1 < hi,
                         "u {uu} n {n} mode {mode}: {}",
@@ -264,4 +294,58 @@ fn common_functions_meet_their_definitions() {
             assert!(r > -period && r < period, "u {u} -> {r}");
         }
     }
+}
+
+/// `texel_pos` is exact: the index and the 29-bit fraction of floor(c n 2^29) - half for the real
+/// product, checked against integer arithmetic on the coordinate's bits (i128, independent of
+/// the f64 product the CPU uses and of the two u32 words of the WGSL), for coordinates of every
+/// exponent in [-2, 2], sizes 1 to 2^15, both halves. No tolerance: integers.
+#[test]
+fn texel_pos_is_the_exact_position() {
+    fn exact(c: f32, n: i32, half: i32) -> (i32, i32) {
+        let b = c.to_bits();
+        let e = ((b >> 23) & 255) as i32;
+        if e == 0 {
+            let y = -(half as i128);
+            return ((y >> 29) as i32, (y & ((1 << 29) - 1)) as i32);
+        }
+        let m = ((b & 0x7f_ffff) | 0x80_0000) as i128 * n as i128;
+        let sh = e - 121; // c n 2^29 = m n 2^(e - 150 + 29)
+        let mag = if sh >= 0 {
+            m << sh
+        } else {
+            m >> (-sh).min(100)
+        };
+        let inexact = sh < 0 && (mag << (-sh).min(100)) != m;
+        let x = if b >> 31 == 1 {
+            -mag - inexact as i128
+        } else {
+            mag
+        };
+        let y = x - half as i128;
+        ((y >> 29) as i32, (y & ((1 << 29) - 1)) as i32)
+    }
+    let mut rng = fastrand::Rng::with_seed(11);
+    let sizes = [1, 2, 3, 7, 1000, 1024, 4099, 16384, 32767, 32768];
+    let (mut checked, mut fine) = (0usize, 0usize);
+    for k in 0..2_000_000usize {
+        let c = position_coordinate(&mut rng, k);
+        let n = sizes[k % sizes.len()];
+        for half in [0, FIX_HALF] {
+            let got = texel_pos(c, n, half);
+            assert_eq!(
+                (got.i, got.frac),
+                exact(c, n, half),
+                "c = {c:e} ({:#x}), n = {n}, half = {half}",
+                c.to_bits()
+            );
+            checked += 1;
+        }
+        // The case the 29-bit truncation of c got wrong: bits of c below 2^-29.
+        if c != 0.0 && c.abs() < 2f32.powi(-6) {
+            fine += 1;
+        }
+    }
+    println!("{checked} positions exact, {fine} of them from coordinates below 2^-6");
+    assert!(fine > 100_000);
 }

@@ -1,17 +1,17 @@
 //! CPU (f32) vs the f64 reference, with the error bound derived from the algorithm.
 //!
 //! Where the f32 path loses accuracy, and by how much:
-//! - the coordinate, after an exact period reduction, is truncated to 29 fraction bits: the
-//!   texel position is low by less than n * 2^-29 texel (n: texels on that axis);
-//! - the filter weight keeps 24 of those bits: low by less than 2^-24;
-//! - so each axis' weight errs by less than n * 2^-29 + 2^-24, which moves a linear result by
-//!   at most that times the largest difference between neighbouring texels (1 for values in
-//!   [0, 1]);
-//! - the blend (4 products, 3 sums, weights from 1 - a) and, for rgba8unorm, the unpacking
-//!   multiply round: at most 12 roundings of 2^-24 each, relative to values <= 1.
+//! - the texel position is exact: index and 29-bit fraction of the real u * n - 0.5, whatever
+//!   the coordinate (`texel_pos`, tests/common_math.rs);
+//! - the filter weight keeps 24 of those bits, rounded: off by at most 2^-25 per axis, which
+//!   moves a linear result by at most that times the largest difference between neighbouring
+//!   texels (1 for values in [0, 1]);
+//! - the blend (4 products of weights, 4 products with texels, 3 sums) and, for rgba8unorm, the
+//!   unpacking multiply round: at most 12 roundings of 2^-24 each, relative to values <= 1.
 //!
-//! Nearest returns the reference's texel except within n * 2^-29 texel of a texel boundary,
-//! where the truncated position can fall on the other side.
+//! So the bound no longer grows with the texture's size (it did while the coordinate was
+//! truncated to 29 fraction bits: n * 2^-29 texel). Nearest returns the reference's texel for
+//! every query.
 
 mod common;
 
@@ -19,18 +19,15 @@ use common::*;
 use texsample::prelude::*;
 use texsample::{reference, Cpu, Filter, Format, Sampler, Texture2d, Wrap};
 
-fn linear_bound(w: u32, h: u32) -> f64 {
-    let axis = |n: u32| n as f64 * 2f64.powi(-29) + 2f64.powi(-24);
-    axis(w) + axis(h) + 12.0 * 2f64.powi(-24)
-}
+/// The derived bound for values in [0, 1]: two weights off by 2^-25 each, 12 roundings.
+const LINEAR_BOUND: f64 = 2.0 * 1.0 / (1u64 << 25) as f64 + 12.0 / (1u64 << 24) as f64;
 
 fn check_against_reference(tex: &Texture2d, s: &Sampler, q: &[glam::Vec2], name: &str) {
     let ch = tex.format().channels();
     let mut out = vec![0.0f32; q.len() * ch];
     Cpu::new().sample_2d_into(tex, s, q, &mut out).unwrap();
     let exact = reference::sample_2d_all(tex, s, q);
-    let (mut max_err, mut sum_sq, mut mismatches) = (0.0f64, 0.0f64, 0usize);
-    let nearest_slack = tex.width().max(tex.height()) as f64 * 2f64.powi(-29);
+    let (mut max_err, mut sum_sq) = (0.0f64, 0.0f64);
     for (i, e) in exact.iter().enumerate() {
         let got = &out[i * ch..(i + 1) * ch];
         let err = got
@@ -50,34 +47,28 @@ fn check_against_reference(tex: &Texture2d, s: &Sampler, q: &[glam::Vec2], name:
                 if err <= 2f64.powi(-22) {
                     max_err = max_err.max(err);
                 } else {
-                    mismatches += 1;
                     let p = s.matrix.map_or(q[i], |m| m.transform_point2(q[i]));
                     let d = boundary_distance(p.x, tex.width(), s.filter).min(boundary_distance(
                         p.y,
                         tex.height(),
                         s.filter,
                     ));
-                    assert!(
-                        d <= nearest_slack,
-                        "{name}: query {:?} picks another texel {d} texel from a boundary",
+                    panic!(
+                        "{name}: query {:?} picks another texel than the exact position, {d} texel from a boundary",
                         q[i]
                     );
                 }
             }
         }
     }
-    let bound = linear_bound(tex.width(), tex.height());
+    let bound = LINEAR_BOUND;
     println!(
-        "{name:<40} max err {max_err:.3e}, rms {:.3e} (bound {bound:.3e}); nearest mismatches {mismatches}",
+        "{name:<40} max err {max_err:.3e}, rms {:.3e} (bound {bound:.3e}); nearest: the reference's texel for every query",
         (sum_sq / q.len() as f64).sqrt()
     );
     assert!(
         max_err <= bound,
         "{name}: error {max_err} above the bound {bound}"
-    );
-    assert!(
-        mismatches as f64 <= 1e-4 * q.len() as f64,
-        "{name}: {mismatches} mismatches"
     );
 }
 
@@ -158,4 +149,63 @@ fn naive_f32_picks_wrong_texels_where_we_do_not() {
         "the naive formula should visibly fail here"
     );
     assert_eq!(ours_wrong, 0);
+}
+
+/// A noisy texture (a smooth field plus uniform noise of +-0.1 per texel, in [0, 1]), where
+/// neighbours differ by up to 0.2: any error in the texel position shows in the value. With exact
+/// positions the bilinear error is the blend's rounding: at most 2e-7 measured (the derived bound
+/// is `LINEAR_BOUND`), in every wrap mode, at 1024^2 and at a size that is no power of two, over
+/// random queries and over queries within 2^-6 of u = 0 or v = 0 (where the coordinate has bits
+/// finer than 2^-29: the truncated position erred by up to n * 2^-29 texel there, 6.4e-7 in
+/// value at 1024 texels).
+#[test]
+fn noisy_texture_bilinear_is_at_the_rounding_floor() {
+    const FLOOR: f64 = 2e-7;
+    for (w, h) in [(1024u32, 1024u32), (1000, 999)] {
+        let mut rng = fastrand::Rng::with_seed(21);
+        for format in [Format::Rgba32Float, Format::R32Float] {
+            let texels: Vec<f32> = (0..w * h * format.channels() as u32)
+                .map(|k| {
+                    let t = k as f32 / (w * h) as f32;
+                    let smooth = 0.5 + 0.3 * (t * 40.0).sin();
+                    (smooth + (rng.f32() - 0.5) * 0.2).clamp(0.0, 1.0)
+                })
+                .collect();
+            let tex = match format {
+                Format::R32Float => Texture2d::from_r32f(w, h, &texels).unwrap(),
+                _ => Texture2d::from_rgba32f_flat(w, h, &texels).unwrap(),
+            };
+            let mut q = random_queries(1 << 18, -0.5, 1.5, 22);
+            q.extend((0..1 << 16).map(|_| {
+                let small = |r: &mut fastrand::Rng| (r.f32() - 0.5) * 2f32.powi(-r.i32(6..30));
+                if rng.bool() {
+                    glam::Vec2::new(small(&mut rng), rng.f32())
+                } else {
+                    glam::Vec2::new(rng.f32(), small(&mut rng))
+                }
+            }));
+            for wrap in Wrap::ALL {
+                let s = Sampler::new(Filter::Linear, wrap).with_border(glam::Vec4::splat(0.25));
+                let ch = format.channels();
+                let mut out = vec![0.0f32; q.len() * ch];
+                Cpu::new().sample_2d_into(&tex, &s, &q, &mut out).unwrap();
+                let exact = reference::sample_2d_all(&tex, &s, &q);
+                let max_err = exact
+                    .iter()
+                    .enumerate()
+                    .flat_map(|(i, e)| {
+                        let e = e.to_array();
+                        (0..ch).map(move |c| (i, c, e[c]))
+                    })
+                    .map(|(i, c, e)| (out[i * ch + c] as f64 - e).abs())
+                    .fold(0.0, f64::max);
+                println!(
+                    "noisy {} {w}x{h} {}: max err {max_err:.3e} (floor {FLOOR:e}, bound {LINEAR_BOUND:.3e})",
+                    format.name(),
+                    wrap.name()
+                );
+                assert!(max_err <= FLOOR, "{w}x{h} {}: {max_err}", wrap.name());
+            }
+        }
+    }
 }

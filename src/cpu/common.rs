@@ -50,25 +50,24 @@ pub fn reduce_period(u: f32, mode: u32) -> f32 {
     u.clamp(-1.0, 2.0)
 }
 
-#[inline(always)]
-pub fn to_fixed(c: f32) -> i32 {
-    (c * FIX_SCALE).floor() as i32
-}
-
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TexelPos {
     pub i: i32,
     pub frac: i32,
 }
 
+/// As `texel_pos` in the WGSL: y = floor(c n 2^29) - half, i = floor(y / 2^29), frac = y mod 2^29,
+/// exact. The WGSL forms the 40-bit product m n in two u32 words (it has no 64-bit types); here
+/// it is an f64 product, exact as well (24 + 16 significant bits), so the integers are the same.
 #[inline(always)]
-pub fn texel_pos(fx: i32, n: i32, half: i32) -> TexelPos {
-    let h = (fx >> 16) * n;
-    let l = (fx & 65535) * n;
-    let s = ((h & 8191) << 16) + (l & FIX_MASK) - half;
+pub fn texel_pos(c: f32, n: i32, half: i32) -> TexelPos {
+    let x = flush_subnormal(c) as f64 * (n as f64 * FIX_SCALE as f64);
+    // floor without a libm call: truncate, then step down where that rounded up.
+    let t = x as i64;
+    let y = t - ((t as f64) > x) as i64 - half as i64;
     TexelPos {
-        i: (h >> 13) + (l >> 29) + (s >> 29),
-        frac: s & FIX_MASK,
+        i: (y >> 29) as i32,
+        frac: (y & FIX_MASK as i64) as i32,
     }
 }
 
@@ -108,7 +107,7 @@ pub fn wrap_index(i: i32, n: i32, mode: u32) -> i32 {
 
 #[inline(always)]
 pub fn axis_nearest(u: f32, n: i32, mode: u32) -> i32 {
-    let p = texel_pos(to_fixed(reduce_period(u, mode)), n, 0);
+    let p = texel_pos(reduce_period(u, mode), n, 0);
     wrap_index(p.i, n, mode)
 }
 
@@ -121,7 +120,7 @@ pub struct AxisLinear {
 
 #[inline(always)]
 pub fn axis_linear(u: f32, n: i32, mode: u32, bits: u32) -> AxisLinear {
-    let p = texel_pos(to_fixed(reduce_period(u, mode)), n, FIX_HALF);
+    let p = texel_pos(reduce_period(u, mode), n, FIX_HALF);
     AxisLinear {
         i0: wrap_index(p.i, n, mode),
         i1: wrap_index(p.i + 1, n, mode),

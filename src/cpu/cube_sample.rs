@@ -59,8 +59,8 @@ fn cube_sample<T: LoadTexel>(
         );
     }
     if seamless {
-        let px = texel_pos(to_fixed(c.s), n, FIX_HALF);
-        let py = texel_pos(to_fixed(c.t), n, FIX_HALF);
+        let px = texel_pos(c.s, n, FIX_HALF);
+        let py = texel_pos(c.t, n, FIX_HALF);
         let (xs, ys) = ([px.i, px.i + 1], [py.i, py.i + 1]);
         let outside = |i: i32| i < 0 || i >= n;
         let mut t = [Vec4::ZERO; 4];
@@ -143,8 +143,8 @@ pub(crate) fn prepare_cube<const MODE: u32>(n: i32, d: Vec3) -> CubePrep {
         r.i = [ax.i0, ax.i1, ay.i0, ay.i1];
         r.w = [ax.w, ay.w];
     } else {
-        let px = texel_pos(to_fixed(c.s), n, FIX_HALF);
-        let py = texel_pos(to_fixed(c.t), n, FIX_HALF);
+        let px = texel_pos(c.s, n, FIX_HALF);
+        let py = texel_pos(c.t, n, FIX_HALF);
         r.i = [px.i, px.i + 1, py.i, py.i + 1];
         r.w = [
             weight(px.frac, WEIGHT_BITS_MAX),
@@ -428,7 +428,6 @@ mod avx2 {
         let t = _mm256_mul_ps(_mm256_add_ps(_mm256_div_ps(tc, ma), one), half);
         let s = _mm256_blendv_ps(s, half, _mm256_castsi256_ps(none));
         let t = _mm256_blendv_ps(t, half, _mm256_castsi256_ps(none));
-        let nn = splat_i(n);
         let mut idx = [[0i32; 8]; 4];
         let mut w = [[0.0f32; 8]; 2];
         let mut faces = [0u32; 8];
@@ -439,10 +438,10 @@ mod avx2 {
         let mut edge = 0;
         if MODE == MODE_NEAREST {
             for (a, c) in [s, t].into_iter().enumerate() {
-                let f = to_fixed8(reduce_period8(c, WRAP_CLAMP));
+                let f = reduce_period8(c, WRAP_CLAMP);
                 store(
                     &mut idx[2 * a],
-                    wrap_index8(texel_pos8(f, nn, 0).0, n, WRAP_CLAMP),
+                    wrap_index8(texel_pos8(f, n, 0).0, n, WRAP_CLAMP),
                 );
             }
         } else {
@@ -453,7 +452,7 @@ mod avx2 {
                 } else {
                     c
                 };
-                let (pos, frac) = texel_pos8(to_fixed8(c), nn, FIX_HALF);
+                let (pos, frac) = texel_pos8(c, n, FIX_HALF);
                 let pos1 = _mm256_add_epi32(pos, splat_i(1));
                 if MODE == MODE_LINEAR {
                     store(&mut idx[2 * a], wrap_index8(pos, n, WRAP_CLAMP));

@@ -92,28 +92,26 @@ mod x86 {
         _mm256_min_ps(_mm256_max_ps(u, splat_f(-1.0)), splat_f(2.0))
     }
 
+    /// `texel_pos` of eight coordinates (finite, in [-2, 2]): y = floor(c n 2^29) - half in f64,
+    /// where the product is exact (24 + 16 significant bits), then i = floor(y / 2^29) and
+    /// frac = y - i 2^29, exact integers converted to i32: the scalar path's bits.
     #[inline(always)]
-    pub(crate) unsafe fn to_fixed8(c: __m256) -> __m256i {
-        _mm256_cvttps_epi32(_mm256_floor_ps(_mm256_mul_ps(c, splat_f(FIX_SCALE))))
+    pub(crate) unsafe fn texel_pos8(c: __m256, n: i32, half: i32) -> (__m256i, __m256i) {
+        let c = flush_subnormal8(c);
+        let scale = _mm256_set1_pd(n as f64 * FIX_SCALE as f64);
+        let (i0, f0) = texel_pos4(_mm256_castps256_ps128(c), scale, half);
+        let (i1, f1) = texel_pos4(_mm256_extractf128_ps::<1>(c), scale, half);
+        (_mm256_set_m128i(i1, i0), _mm256_set_m128i(f1, f0))
     }
 
-    /// `texel_pos`: (index, frac).
+    /// Four lanes of `texel_pos8`, in f64.
     #[inline(always)]
-    pub(crate) unsafe fn texel_pos8(fx: __m256i, n: __m256i, half: i32) -> (__m256i, __m256i) {
-        let h = _mm256_mullo_epi32(_mm256_srai_epi32::<16>(fx), n);
-        let l = _mm256_mullo_epi32(_mm256_and_si256(fx, splat_i(65535)), n);
-        let s = _mm256_sub_epi32(
-            _mm256_add_epi32(
-                _mm256_slli_epi32::<16>(_mm256_and_si256(h, splat_i(8191))),
-                _mm256_and_si256(l, splat_i(FIX_MASK)),
-            ),
-            splat_i(half),
-        );
-        let i = _mm256_add_epi32(
-            _mm256_add_epi32(_mm256_srai_epi32::<13>(h), _mm256_srai_epi32::<29>(l)),
-            _mm256_srai_epi32::<29>(s),
-        );
-        (i, _mm256_and_si256(s, splat_i(FIX_MASK)))
+    unsafe fn texel_pos4(c: __m128, scale: __m256d, half: i32) -> (__m128i, __m128i) {
+        let x = _mm256_mul_pd(_mm256_cvtps_pd(c), scale);
+        let y = _mm256_sub_pd(_mm256_floor_pd(x), _mm256_set1_pd(half as f64));
+        let i = _mm256_floor_pd(_mm256_mul_pd(y, _mm256_set1_pd(1.0 / FIX_SCALE as f64)));
+        let frac = _mm256_sub_pd(y, _mm256_mul_pd(i, _mm256_set1_pd(FIX_SCALE as f64)));
+        (_mm256_cvtpd_epi32(i), _mm256_cvtpd_epi32(frac))
     }
 
     #[inline(always)]

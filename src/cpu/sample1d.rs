@@ -156,18 +156,15 @@ mod avx2 {
     ) -> (i32, [i32; 8], [i32; 8], [f32; 8]) {
         let x = flush_subnormal8(_mm256_loadu_ps(u.as_ptr()));
         let bad = _mm256_castsi256_ps(nonfinite8(x));
-        let f = to_fixed8(reduce_period8(_mm256_andnot_ps(bad, x), mode));
+        let f = reduce_period8(_mm256_andnot_ps(bad, x), mode);
         let (mut i0, mut i1, mut w) = ([0i32; 8], [0i32; 8], [0.0f32; 8]);
         let store = |dst: &mut [i32; 8], v: __m256i| {
             _mm256_storeu_si256(dst.as_mut_ptr() as *mut __m256i, v)
         };
         if FILTER == FILTER_NEAREST {
-            store(
-                &mut i0,
-                wrap_index8(texel_pos8(f, splat_i(n), 0).0, n, mode),
-            );
+            store(&mut i0, wrap_index8(texel_pos8(f, n, 0).0, n, mode));
         } else {
-            let (pos, frac) = texel_pos8(f, splat_i(n), FIX_HALF);
+            let (pos, frac) = texel_pos8(f, n, FIX_HALF);
             store(&mut i0, wrap_index8(pos, n, mode));
             store(
                 &mut i1,

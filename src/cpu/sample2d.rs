@@ -252,25 +252,24 @@ mod avx2 {
         x = _mm256_andnot_ps(badf, x);
         y = _mm256_andnot_ps(badf, y);
         b.bad = _mm256_movemask_ps(badf);
-        let (nx, ny) = (splat_i(p.size[0]), splat_i(p.size[1]));
-        let fx = to_fixed8(reduce_period8(x, WRAP_U));
-        let fy = to_fixed8(reduce_period8(y, WRAP_V));
+        let fx = reduce_period8(x, WRAP_U);
+        let fy = reduce_period8(y, WRAP_V);
         let store = |dst: &mut [i32; 8], v: __m256i| {
             _mm256_storeu_si256(dst.as_mut_ptr() as *mut __m256i, v)
         };
         if FILTER == FILTER_NEAREST {
             store(
                 &mut b.idx[0],
-                wrap_index8(texel_pos8(fx, nx, 0).0, p.size[0], WRAP_U),
+                wrap_index8(texel_pos8(fx, p.size[0], 0).0, p.size[0], WRAP_U),
             );
             store(
                 &mut b.idx[2],
-                wrap_index8(texel_pos8(fy, ny, 0).0, p.size[1], WRAP_V),
+                wrap_index8(texel_pos8(fy, p.size[1], 0).0, p.size[1], WRAP_V),
             );
             return;
         }
-        let (px, fracx) = texel_pos8(fx, nx, FIX_HALF);
-        let (py, fracy) = texel_pos8(fy, ny, FIX_HALF);
+        let (px, fracx) = texel_pos8(fx, p.size[0], FIX_HALF);
+        let (py, fracy) = texel_pos8(fy, p.size[1], FIX_HALF);
         let one = splat_i(1);
         store(&mut b.idx[0], wrap_index8(px, p.size[0], WRAP_U));
         store(

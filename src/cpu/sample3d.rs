@@ -365,13 +365,13 @@ mod avx2 {
         };
         for a in 0..3 {
             let (n, mode) = (p.size[a], p.wrap[a]);
-            let f = to_fixed8(reduce_period8(_mm256_andnot_ps(badf, c[a]), mode));
+            let f = reduce_period8(_mm256_andnot_ps(badf, c[a]), mode);
             if FILTER == FILTER_NEAREST {
-                let i = wrap_index8(texel_pos8(f, splat_i(n), 0).0, n, mode);
+                let i = wrap_index8(texel_pos8(f, n, 0).0, n, mode);
                 store(&mut idx[2 * a], i);
                 store(&mut idx[2 * a + 1], i);
             } else {
-                let (pos, frac) = texel_pos8(f, splat_i(n), FIX_HALF);
+                let (pos, frac) = texel_pos8(f, n, FIX_HALF);
                 store(&mut idx[2 * a], wrap_index8(pos, n, mode));
                 store(
                     &mut idx[2 * a + 1],

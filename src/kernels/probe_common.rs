@@ -45,4 +45,4 @@ impl ProbeInput {
 }
 
 /// u32 outputs per probe input (`PROBE_OUTPUTS` in the WGSL).
-pub const PROBE_OUTPUTS: usize = 22;
+pub const PROBE_OUTPUTS: usize = 23;
