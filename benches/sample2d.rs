@@ -76,6 +76,27 @@ fn random_queries(n: usize, seed: u64) -> Vec<Vec2> {
         .collect()
 }
 
+/// The peers' errors are measured on every DUMP_STRIDE-th query (2^18 of 2^22).
+const DUMP_STRIDE: usize = 16;
+
+/// A C-ordered .npy of `shape`.
+fn write_npy<T: npyz::Serialize + npyz::AutoSerialize + Copy>(
+    path: &std::path::Path,
+    shape: &[u64],
+    data: &[T],
+) {
+    use npyz::WriterBuilder;
+    let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    let mut w = npyz::WriteOptions::new()
+        .default_dtype()
+        .shape(shape)
+        .writer(file)
+        .begin_nd()
+        .unwrap();
+    w.extend(data.iter().copied()).unwrap();
+    w.finish().unwrap();
+}
+
 // ---------------------------------------------------------------- timing
 
 struct Measured {
@@ -770,6 +791,19 @@ fn main() {
     );
     let mut rows = Vec::new();
     let mut out = vec![0.0f32; n * 4];
+    // TEXSAMPLE_BENCH_DUMP=DIR: the texture, the queries and the f64 reference (every
+    // DUMP_STRIDE-th query) as .npy, for the peers script (benches/peers/peers.py).
+    let dump = std::env::var("TEXSAMPLE_BENCH_DUMP")
+        .ok()
+        .filter(|s| !s.is_empty())
+        .map(std::path::PathBuf::from);
+    if let Some(d) = &dump {
+        std::fs::create_dir_all(d).unwrap();
+        let flat: Vec<f32> = field.iter().flat_map(|c| c.to_array()).collect();
+        let side = SIDE as u64;
+        write_npy(&d.join("texture.npy"), &[side, side, 4], &flat);
+        write_npy(&d.join("texture8.npy"), &[side, side, 4], &bytes);
+    }
     for (workload, q) in [
         ("coherent", coherent_queries(n)),
         ("random", random_queries(n, 2)),
@@ -777,8 +811,25 @@ fn main() {
         if let Some(b) = &gb {
             b.set_queries(&q);
         }
+        if let Some(d) = &dump {
+            let flat: Vec<f32> = q.iter().flat_map(|p| p.to_array()).collect();
+            write_npy(
+                &d.join(format!("queries_{workload}.npy")),
+                &[n as u64, 2],
+                &flat,
+            );
+        }
         for wrap in [Wrap::Clamp, Wrap::Repeat] {
             let ideal = reference::sample_2d_all(&tex32, &Sampler::new(Filter::Linear, wrap), &q);
+            if let Some(d) = &dump {
+                let every: Vec<f64> = ideal
+                    .iter()
+                    .step_by(DUMP_STRIDE)
+                    .flat_map(|c| c.to_array())
+                    .collect();
+                let name = format!("reference_{workload}_{}.npy", wrap.name());
+                write_npy(&d.join(name), &[(every.len() / 4) as u64, 4], &every);
+            }
             for filter in Filter::ALL {
                 for (storage, tex) in [("rgba32float", &tex32), ("rgba8unorm", &tex8)] {
                     let mut push = |variant: String,

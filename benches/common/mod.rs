@@ -266,14 +266,14 @@ pub fn flag(name: &str) -> bool {
     std::env::var(name).is_ok_and(|v| !v.is_empty() && v != "0")
 }
 
-/// Where a benchmark writes its files: `bench-results/` (full mode) or `target/bench-quick/`
-/// (quick mode), created if missing.
+/// Where a benchmark writes its files: `TEXSAMPLE_BENCH_OUT` if set, else `bench-results/` (full
+/// mode) or `target/bench-quick/` (quick mode), created if missing.
 pub fn out_dir(quick: bool) -> std::path::PathBuf {
-    let dir = std::path::PathBuf::from(if quick {
-        "target/bench-quick"
-    } else {
-        "bench-results"
-    });
+    let dir = match std::env::var("TEXSAMPLE_BENCH_OUT") {
+        Ok(d) if !d.is_empty() => std::path::PathBuf::from(d),
+        _ if quick => "target/bench-quick".into(),
+        _ => "bench-results".into(),
+    };
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }

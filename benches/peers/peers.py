@@ -1,0 +1,235 @@
+#!/usr/bin/env python3
+"""The peers on exactly the data of our 2D benchmark, timed as ours are, with their errors.
+
+Run through benches/peers/run.sh, which first runs `cargo bench --bench sample2d` with
+TEXSAMPLE_BENCH_DUMP set, so that the bench writes its texture, its queries and the f64 reference
+(every 16th query) as .npy beside its own rows (bench-results/sample2d.json). This script then
+creates its own venv (target/peers-venv), installs what it can of drjit, opencv-python-headless
+and torch (a peer that cannot be installed is skipped with a line saying so), and measures, on the
+same 1024x1024 texture and the same 2^22 queries over [-0.5, 1.5]^2 (coherent: a rotated grid;
+random: uniform), bilinear lookups of:
+
+- Dr.Jit `Texture2f` (rgba32float) and `Texture2f8u` (rgba8unorm), LLVM backend;
+- OpenCV `remap` with float maps (x = u W - 0.5, y = v H - 0.5), INTER_LINEAR, BORDER_REPLICATE
+  (clamp) or BORDER_WRAP (repeat); float32 or uint8 source;
+- torch `grid_sample` (align_corners=False, padding_mode='border': clamp only; torch has no
+  repeat), float32 only.
+
+Timing as the bench's CPU rows: warm (one call first: JIT compiles, allocations), the call only
+(inputs converted beforehand; results forced: `dr.eval` and `dr.sync_thread`), host wall time, median of 5 (min, max
+beside), on TEXSAMPLE_PEERS_THREADS threads (default: every core, as our "cpu, N threads" rows).
+Errors: max and RMS over all channels against our f64 reference of the float texels (the same
+`ideal` as the bench's "max err" column), on every 16th query.
+"""
+
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+import venv
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+VENV = os.path.join(ROOT, "target", "peers-venv")
+DATA = os.environ.get("TEXSAMPLE_PEERS_DATA", os.path.join(ROOT, "target", "peers-data"))
+RUNS = 5
+STRIDE = 16
+
+
+def in_venv():
+    return os.path.abspath(sys.prefix) == os.path.abspath(VENV)
+
+
+def bootstrap():
+    """Creates the venv, installs each peer if it can, and re-runs this script inside it."""
+    py = os.path.join(VENV, "bin", "python")
+    if not os.path.exists(py):
+        print(f"peers: creating {VENV}", flush=True)
+        venv.create(VENV, with_pip=True)
+    pip = [py, "-m", "pip", "install", "-q", "--disable-pip-version-check"]
+    subprocess.run(pip + ["numpy"], check=True)
+    for pkg in ["drjit", "opencv-python-headless", "torch"]:
+        r = subprocess.run(pip + [pkg], capture_output=True, text=True)
+        if r.returncode != 0:
+            last = (r.stderr.strip().splitlines() or ["?"])[-1]
+            print(f"peers: {pkg} could not be installed ({last}): its rows are skipped", flush=True)
+    os.execv(py, [py] + sys.argv)
+
+
+def median_timing(call):
+    call()
+    t = []
+    for _ in range(RUNS):
+        s = time.perf_counter()
+        call()
+        t.append(time.perf_counter() - s)
+    t.sort()
+    return t[RUNS // 2], t[0], t[-1]
+
+
+def errors(got, ref):
+    import numpy as np
+
+    d = np.abs(got[::STRIDE].astype(np.float64) - ref)
+    return float(d.max()), float(np.sqrt((d * d).mean()))
+
+
+def peers(threads):
+    """(name, version, storage, wraps, setup) for each peer that imports; setup(tex, q, wrap)
+    returns the timed call and a function that gives its (N, 4) float results."""
+    import numpy as np
+
+    found = []
+    try:
+        import drjit as dr
+        from drjit.llvm import Array2f, Float, TensorXf, TensorXu8, Texture2f, Texture2f8u
+
+        dr.set_thread_count(threads)
+
+        def drjit_setup(tex, q, wrap, storage):
+            mode = {"clamp": dr.WrapMode.Clamp, "repeat": dr.WrapMode.Repeat}[wrap]
+            kind, tensor = (Texture2f, TensorXf) if storage == "rgba32float" else (Texture2f8u, TensorXu8)
+            t = kind(tensor(tex), filter_mode=dr.FilterMode.Linear, wrap_mode=mode)
+            pos = Array2f(Float(np.ascontiguousarray(q[:, 0])), Float(np.ascontiguousarray(q[:, 1])))
+            dr.eval(pos)
+            box = {}
+
+            def call():
+                r = t.eval(pos)
+                dr.eval(r)
+                dr.sync_thread()  # the LLVM backend runs kernels asynchronously
+                box["r"] = r
+
+            def result():
+                return np.stack([np.array(c) for c in box["r"]], axis=1)
+
+            return call, result
+
+        found.append(("Dr.Jit Texture2f / Texture2f8u (LLVM)", dr.__version__, ("rgba32float", "rgba8unorm"), ("clamp", "repeat"), drjit_setup))
+    except Exception as e:  # noqa: BLE001
+        print(f"peers: drjit unavailable ({e}): skipped", flush=True)
+    try:
+        import cv2
+
+        cv2.setNumThreads(threads)
+
+        def cv2_setup(tex, q, wrap, storage):
+            h, w = tex.shape[:2]
+            side = int(round(len(q) ** 0.5))
+            mx = (q[:, 0] * w - 0.5).astype(np.float32).reshape(side, -1)
+            my = (q[:, 1] * h - 0.5).astype(np.float32).reshape(side, -1)
+            border = {"clamp": cv2.BORDER_REPLICATE, "repeat": cv2.BORDER_WRAP}[wrap]
+            box = {}
+
+            def call():
+                box["r"] = cv2.remap(tex, mx, my, cv2.INTER_LINEAR, borderMode=border)
+
+            def result():
+                r = box["r"].reshape(-1, 4)
+                return r.astype(np.float32) / 255.0 if r.dtype == np.uint8 else r
+
+            return call, result
+
+        found.append(("OpenCV remap (float maps)", cv2.__version__, ("rgba32float", "rgba8unorm"), ("clamp", "repeat"), cv2_setup))
+    except Exception as e:  # noqa: BLE001
+        print(f"peers: opencv unavailable ({e}): skipped", flush=True)
+    try:
+        import torch
+
+        torch.set_num_threads(threads)
+
+        def torch_setup(tex, q, wrap, storage):
+            side = int(round(len(q) ** 0.5))
+            inp = torch.from_numpy(np.ascontiguousarray(tex.transpose(2, 0, 1)))[None]
+            grid = torch.from_numpy((q * 2.0 - 1.0).astype(np.float32).reshape(1, side, -1, 2))
+            box = {}
+
+            def call():
+                with torch.no_grad():
+                    box["r"] = torch.nn.functional.grid_sample(
+                        inp, grid, mode="bilinear", padding_mode="border", align_corners=False
+                    )
+
+            def result():
+                return box["r"][0].permute(1, 2, 0).reshape(-1, 4).numpy()
+
+            return call, result
+
+        found.append(("torch grid_sample", torch.__version__, ("rgba32float",), ("clamp",), torch_setup))
+    except Exception as e:  # noqa: BLE001
+        print(f"peers: torch unavailable ({e}): skipped", flush=True)
+    return found
+
+
+def ours(results_dir):
+    """Our CPU rows of the same run (linear, all threads, 24-bit weights), by (workload, wrap,
+    storage)."""
+    path = os.path.join(results_dir, "sample2d.json")
+    rows = {}
+    with open(path) as f:
+        for r in json.load(f)["rows"]:
+            v = r["variant"]
+            if r["filter"] == "linear" and v.startswith("cpu,") and "threads" in v and "bit" not in v:
+                rows[(r["workload"], r["wrap"], r["storage"])] = r
+    return rows
+
+
+def main():
+    if not in_venv():
+        bootstrap()
+    import numpy as np
+
+    threads = int(os.environ.get("TEXSAMPLE_PEERS_THREADS", os.cpu_count() or 1))
+    results_dir = os.environ.get("TEXSAMPLE_PEERS_RESULTS", os.path.join(ROOT, "bench-results"))
+    tex = {
+        "rgba32float": np.load(os.path.join(DATA, "texture.npy")),
+        "rgba8unorm": np.load(os.path.join(DATA, "texture8.npy")),
+    }
+    mine = ours(os.environ.get("TEXSAMPLE_PEERS_OURS", results_dir))
+    found = peers(threads)
+    lines = [
+        f"Peers on the 2D benchmark's data: {tex['rgba32float'].shape[1]}x{tex['rgba32float'].shape[0]} texture, "
+        f"bilinear, {threads} threads, host wall time, median of {RUNS} after a warm-up (the call only). "
+        f"Errors: max / RMS over all channels against our f64 reference, every {STRIDE}th query. "
+        "'texsample' is the CPU row (linear, all threads) of the same benchmark run, on the same data; ratio = texsample / peer.",
+        "",
+        "| workload | wrap | storage | library | version | Mq/s (min - max) | max error | RMS error | texsample Mq/s | texsample max error | ratio |",
+        "|---|---|---|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    out = []
+    for workload in ["coherent", "random"]:
+        q = np.load(os.path.join(DATA, f"queries_{workload}.npy"))
+        n = len(q)
+        for wrap in ["clamp", "repeat"]:
+            ref = np.load(os.path.join(DATA, f"reference_{workload}_{wrap}.npy"))
+            for name, version, storages, wraps, setup in found:
+                for storage in storages:
+                    if wrap not in wraps:
+                        continue
+                    call, result = setup(tex[storage], q, wrap, storage)
+                    med, lo, hi = median_timing(call)
+                    emax, erms = errors(result(), ref)
+                    m = mine.get((workload, wrap, storage))
+                    ours_mq = m["mqps_median"] if m else float("nan")
+                    ours_err = m["max_err"] if m else float("nan")
+                    mq = n / med / 1e6
+                    row = dict(workload=workload, wrap=wrap, storage=storage, library=name, version=version,
+                               mqps=mq, mqps_min=n / hi / 1e6, mqps_max=n / lo / 1e6, max_error=emax, rms_error=erms,
+                               texsample_mqps=ours_mq, texsample_max_error=ours_err, ratio=ours_mq / mq)
+                    out.append(row)
+                    lines.append(
+                        f"| {workload} | {wrap} | {storage} | {name} | {version} | {mq:.1f} ({row['mqps_min']:.1f} - {row['mqps_max']:.1f}) "
+                        f"| {emax:.1e} | {erms:.1e} | {ours_mq:.1f} | {ours_err:.1e} | {row['ratio']:.2f}x |"
+                    )
+                    print(lines[-1], flush=True)
+    os.makedirs(results_dir, exist_ok=True)
+    with open(os.path.join(results_dir, "peers.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    with open(os.path.join(results_dir, "peers.json"), "w") as f:
+        json.dump({"threads": threads, "runs": RUNS, "error_stride": STRIDE, "rows": out}, f, indent=1)
+    print(f"wrote {results_dir}/peers.md and peers.json")
+
+
+if __name__ == "__main__":
+    main()
