@@ -9,6 +9,10 @@
 //! | `transfer.rs` | textures (2D, 3D, layered cube) and buffers, mapped reads, buffer checks |
 //! | `dispatch.rs` | the chunked dispatch (`record_bulk`, with [`Pass`] for timestamps) and the double-buffered one-shot path (`bulk`) |
 //!
+//! The `record_*` calls take buffers the caller made with this context's [`Gpu::device`]; their
+//! sizes and usages are checked (typed errors), but not their device: a `wgpu::Buffer` does not
+//! say which device made it, and wgpu panics on a buffer of another context.
+//!
 //! ## Adding a kernel
 //!
 //! 1. `kernels/NAME.wgsl`: the kernel, after `common.wgsl` (bindings 0 uniforms, 1 texture,
