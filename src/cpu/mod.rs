@@ -9,6 +9,8 @@ pub(crate) mod cube_sample;
 #[doc(hidden)]
 pub mod lanes;
 #[doc(hidden)]
+pub mod probe_common;
+#[doc(hidden)]
 pub mod procedural;
 pub(crate) mod sample1d;
 pub(crate) mod sample2d;
