@@ -28,13 +28,6 @@ pub struct Call<T, D, Q> {
     pub(crate) queries: Q,
 }
 
-impl<T, D: Copy, Q> Call<T, D, Q> {
-    /// The kernel description this call runs (for inspection and tests).
-    pub fn description(&self) -> D {
-        self.desc
-    }
-}
-
 /// A checked 2D lookup, as a backend's core receives it.
 pub type Lookup2dCall<'a, T> = Call<&'a T, Sample2d, &'a [Vec2]>;
 /// A checked 1D lookup.

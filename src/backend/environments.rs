@@ -2,7 +2,6 @@
 
 use super::check::{self, Call, CubeCall, MirrorCall, SphereLookupCall, SphereUvCall, TexInfo};
 use super::lookup2d::Lookup2d;
-use crate::kernels::sphere_map;
 use crate::{CubeCoord, Error, Filter, TextureCube};
 use glam::{Vec2, Vec3, Vec4};
 
@@ -62,13 +61,7 @@ pub trait Environments: Lookup2d {
         out: &mut [Vec4],
     ) -> Result<(), Error> {
         let (normals, views) = call.queries;
-        let uv = self.sphere_uv_core(Call {
-            tex: (),
-            desc: sphere_map::Key {
-                view_dependent: views.is_some(),
-            },
-            queries: (normals, views),
-        })?;
+        let uv = self.sphere_uv_core(check::sphere_uv(normals, views)?)?;
         let lookup = Call {
             tex: call.tex,
             desc: call.desc,

@@ -47,14 +47,7 @@ impl Gpu {
     ) -> Result<(), Error> {
         check::viewport_ok(viewport)?;
         let tris = triangles.max(1) as u64;
-        let vbytes = tris * 3 * VERTEX;
-        if vbytes > self.max_binding_bytes {
-            return Err(Error::BufferTooLarge {
-                buffer: "vertex",
-                needed: vbytes,
-                max: self.max_binding_bytes,
-            });
-        }
+        let vbytes = self.vertex_bytes(tris)?;
         check_storage(vertices, "vertex", 3 * VERTEX, tris)?;
         check_storage(uvs, "uv", UV, count)?;
         let pipeline = self.pipeline(Key { interp })?;
@@ -73,6 +66,20 @@ impl Gpu {
             (results, RESULT),
             count,
         )
+    }
+
+    /// Bytes of the vertices of `tris` triangles, bound whole: within one binding of this
+    /// device, else a typed error.
+    fn vertex_bytes(&self, tris: u64) -> Result<u64, Error> {
+        let needed = tris * 3 * VERTEX;
+        if needed > self.max_binding_bytes {
+            return Err(Error::BufferTooLarge {
+                buffer: "vertex",
+                needed,
+                max: self.max_binding_bytes,
+            });
+        }
+        Ok(needed)
     }
 
     fn bary_uniforms(&self, viewport: Viewport, triangles: u32) -> wgpu::Buffer {
@@ -97,14 +104,7 @@ impl crate::Barycentrics for Gpu {
             // A binding may not be empty; no query can name a triangle anyway.
             verts.resize(3, GpuVertex::default());
         }
-        let vbytes = verts.len() as u64 * VERTEX;
-        if vbytes > self.max_binding_bytes {
-            return Err(Error::BufferTooLarge {
-                buffer: "vertex",
-                needed: vbytes,
-                max: self.max_binding_bytes,
-            });
-        }
+        let vbytes = self.vertex_bytes(verts.len() as u64 / 3)?;
         let vb = self
             .device
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {

@@ -3,7 +3,6 @@
 //! `cube_face.rs` and `sphere_map.rs`).
 
 use super::dispatch::{vec4s_into, Pass};
-use super::transfer::Shape;
 use super::Gpu;
 use crate::backend::{check, CubeCall, SphereUvCall, TexInfo};
 use crate::kernels::cube_sample::{QUERY_STRIDE, RESULT_STRIDE};
@@ -120,9 +119,10 @@ impl crate::Environments for Gpu {
             });
         }
         let format = cube.format();
-        let texture = self.create_texture([n, n, 6], Shape::Layers, format, |layer| {
-            cube.face(CubeFace::ALL[layer as usize]).as_bytes()
-        })?;
+        let texture =
+            self.create_texture([n, n, 6], wgpu::TextureDimension::D2, format, |layer| {
+                cube.face(CubeFace::ALL[layer as usize]).as_bytes()
+            })?;
         let view = texture.create_view(&wgpu::TextureViewDescriptor {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()

@@ -43,8 +43,7 @@ impl Gpu {
         results: &wgpu::Buffer,
         count: u64,
     ) -> Result<(), Error> {
-        use crate::Volumes;
-        let d = check::sample_1d_desc(self.info_1d(tex)?, s)?;
+        let d = check::sample_1d_desc(self.info_texture_1d(tex)?, s)?;
         let out = (results, result_stride(tex.format()));
         let input = (coords, sample1d::QUERY_STRIDE);
         self.record_described(

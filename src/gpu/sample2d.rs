@@ -1,7 +1,6 @@
 //! The host code of `kernels/sample2d.wgsl`: 2D textures on the GPU and their lookups.
 
 use super::dispatch::{f32s_into, Pass};
-use super::transfer::Shape;
 use super::Gpu;
 use crate::backend::{check, Lookup2dCall, TexInfo};
 use crate::kernels::{result_stride, sample2d};
@@ -54,7 +53,12 @@ impl Gpu {
         }
         let format = tex.format();
         let bytes = tex.as_bytes();
-        let texture = self.create_texture([width, height, 1], Shape::D2, format, |_| bytes)?;
+        let texture = self.create_texture(
+            [width, height, 1],
+            wgpu::TextureDimension::D2,
+            format,
+            |_| bytes,
+        )?;
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         Ok(GpuTexture2d {
             texture,

@@ -2,7 +2,6 @@
 //! volumetric carving; and the [`crate::Volumes`] family on the GPU (with `sample1d.rs`).
 
 use super::dispatch::{vec4s_into, Pass};
-use super::transfer::Shape;
 use super::Gpu;
 use crate::backend::{check, Lookup1dCall, Lookup3dCall, TexInfo};
 use crate::kernels::{result_stride, sample3d};
@@ -49,7 +48,7 @@ impl Gpu {
         let format = tex.format();
         let bytes = tex.as_bytes();
         let slice = w as usize * h as usize * format.texel_bytes();
-        let texture = self.create_texture([w, h, d], Shape::D3, format, |z| {
+        let texture = self.create_texture([w, h, d], wgpu::TextureDimension::D3, format, |z| {
             &bytes[z as usize * slice..(z as usize + 1) * slice]
         })?;
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());

@@ -10,33 +10,19 @@ use wgpu::util::DeviceExt;
 /// Bytes of one `write_texture` at most: no single staging copy is huge.
 const PIECE: usize = 64 << 20;
 
-/// How a texture is laid out on the device.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Shape {
-    /// `width x height`.
-    D2,
-    /// `width x height x depth`.
-    D3,
-    /// `width x height`, `layers` layers of a 2D array (a cube: 6).
-    Layers,
-}
-
 impl Gpu {
-    /// Creates a texture of `size` (width, height, depth or layers) holding `format` and writes
+    /// Creates a texture of `size` (width, height, and depth for D3 or layers for D2: a cube is
+    /// six) holding `format` and writes
     /// slice (or layer) `z` from `slice(z)` (tightly packed rows, x fastest), in bands of at
     /// most 64 MiB.
     pub(crate) fn create_texture<'a>(
         &self,
         size: [u32; 3],
-        shape: Shape,
+        dimension: wgpu::TextureDimension,
         format: Format,
         slice: impl Fn(u32) -> &'a [u8],
     ) -> Result<wgpu::Texture, Error> {
         let [w, h, d] = size;
-        let dimension = match shape {
-            Shape::D3 => wgpu::TextureDimension::D3,
-            Shape::D2 | Shape::Layers => wgpu::TextureDimension::D2,
-        };
         let texture = self.scoped("creating a texture", || {
             self.device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("texsample texture"),

@@ -17,15 +17,6 @@ pub fn spheremap(a: SphereArgs) -> Result<(), Error> {
         Some(p) => Some(read_vec3s(p, "view directions")?),
         None => None,
     };
-    if let Some(v) = &views {
-        if v.len() != normals.len() {
-            return Err(Error::Npy(format!(
-                "{} view directions for {} normals: give one view direction per normal",
-                v.len(),
-                normals.len()
-            )));
-        }
-    }
     let b = choose_backend(choice)?;
     let t1 = Instant::now();
     let prepared = b.upload_2d(&tex)?;
