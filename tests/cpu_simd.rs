@@ -1,12 +1,13 @@
-//! The CPU's AVX2 lanes (src/cpu/simd.rs) against its one-query-at-a-time path: bit-identical
-//! results for every format, filter, wrap pair, matrix and weight precision, on inputs that
-//! include every special value. (On a CPU without AVX2 both sides run the scalar path and the
-//! test says so.)
+//! The CPU's vector lanes (AVX2: src/cpu/lanes.rs, AVX-512: src/cpu/lanes512.rs, used by the
+//! twins) against its one-query-at-a-time path: bit-identical results for every format, filter,
+//! wrap pair, matrix and weight precision, on inputs that include every special value. (On a CPU
+//! without a path, that side runs the next narrower one and the test says so.)
 
 mod common;
 
 use common::*;
 use glam::{Mat3, Vec2, Vec4};
+use texsample::cpu::Lanes;
 use texsample::prelude::*;
 use texsample::{Cpu, Filter, Format, Sampler, Wrap};
 
@@ -51,21 +52,40 @@ fn queries() -> Vec<Vec2> {
     q
 }
 
+/// The 2D lookup on each path: AVX-512 (sixteen lanes), AVX2 (eight) and scalar.
+fn paths_2d() -> [(&'static str, Cpu); 3] {
+    [
+        ("avx512", Cpu::new().with_lanes_at_most(Lanes::Avx512)),
+        ("avx2", Cpu::new().with_lanes_at_most(Lanes::Avx2)),
+        ("scalar", Cpu::new().without_simd()),
+    ]
+}
+
+fn say_paths() {
+    println!(
+        "on this CPU: avx512 path {:?}, avx2 path {:?}",
+        Lanes::Avx512.widest(),
+        Lanes::Avx2.widest()
+    );
+}
+
+/// Queries (of 16 results each) whose bits differ between two outputs.
+fn differing(a: &[f32], b: &[f32], per_query: usize) -> usize {
+    a.chunks(per_query)
+        .zip(b.chunks(per_query))
+        .filter(|(x, y)| {
+            x.iter()
+                .zip(y.iter())
+                .any(|(x, y)| x.to_bits() != y.to_bits())
+        })
+        .count()
+}
+
 #[test]
-fn avx2_lanes_equal_the_scalar_path_bit_for_bit() {
-    let avx2 = cfg!(target_arch = "x86_64") && {
-        #[cfg(target_arch = "x86_64")]
-        {
-            std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        {
-            false
-        }
-    };
-    println!("AVX2 + FMA on this CPU: {avx2}");
+fn vector_lanes_of_the_2d_lookup_equal_the_scalar_path_bit_for_bit() {
+    say_paths();
     let q = queries();
-    let (lanes, scalar) = (Cpu::new(), Cpu::new().without_simd());
+    let paths = paths_2d();
     let matrix = Mat3::from_scale_angle_translation(Vec2::new(1.3, 0.7), 0.4, Vec2::new(0.1, -0.2));
     let mut cases = 0;
     for format in Format::ALL {
@@ -80,21 +100,22 @@ fn avx2_lanes_equal_the_scalar_path_bit_for_bit() {
                                 .with_weight_bits(bits);
                             s.border = Vec4::new(0.1, 0.2, 0.3, 0.4);
                             s.matrix = m;
-                            let a = lanes.sample_2d(&tex, &s, &q).unwrap();
-                            let b = scalar.sample_2d(&tex, &s, &q).unwrap();
-                            let diff = a
-                                .iter()
-                                .zip(&b)
-                                .filter(|(x, y)| {
-                                    x.to_array().map(f32::to_bits) != y.to_array().map(f32::to_bits)
-                                })
-                                .count();
-                            assert_eq!(
-                                diff,
-                                0,
-                                "{} {w}x{h} {s:?}: {diff} queries differ",
-                                format.name()
-                            );
+                            let ch = format.channels();
+                            let run = |cpu: &Cpu| {
+                                let mut out = vec![0.0f32; q.len() * ch];
+                                cpu.sample_2d_into(&tex, &s, &q, &mut out).unwrap();
+                                out
+                            };
+                            let scalar = run(&paths[2].1);
+                            for (name, cpu) in &paths[..2] {
+                                let diff = differing(&run(cpu), &scalar, ch);
+                                assert_eq!(
+                                    diff,
+                                    0,
+                                    "{name}: {} {w}x{h} {s:?}: {diff} queries differ",
+                                    format.name()
+                                );
+                            }
                             cases += 1;
                         }
                     }
@@ -103,9 +124,60 @@ fn avx2_lanes_equal_the_scalar_path_bit_for_bit() {
         }
     }
     println!(
-        "{cases} sampler/texture cases x {} queries: identical",
+        "{cases} sampler/texture cases x {} queries: avx512, avx2 and scalar identical",
         q.len()
     );
+}
+
+/// Outputs of 8 MiB and more take streaming stores on the AVX-512 path, from the first 64-byte
+/// aligned result on (the ones before it through the scalar path): bit-identical too, at every
+/// offset of the output from a 64-byte boundary, one- and four-channel.
+#[test]
+fn large_and_misaligned_outputs_of_the_2d_lookup_equal_the_scalar_path() {
+    say_paths();
+    let n = (1 << 21) + 13; // 8 MiB of one-channel results
+    let mut q = random_queries(n, -0.7, 1.9, 31);
+    q[77] = Vec2::new(f32::NAN, 0.5);
+    let paths = paths_2d();
+    let mut cases = 0;
+    for format in [
+        Format::Rgba32Float,
+        Format::Rgba8Unorm,
+        Format::R32Float,
+        Format::R8Unorm,
+    ] {
+        let tex = random_texture(format, 300, 200, 6);
+        let ch = format.channels();
+        for (filter, wrap) in [
+            (Filter::Linear, Wrap::Repeat),
+            (Filter::Nearest, Wrap::Clamp),
+        ] {
+            let s = Sampler::new(filter, wrap);
+            let mut buf = vec![0.0f32; (n + 16) * ch + 16];
+            let mut want = vec![0.0f32; n * ch];
+            paths[2].1.sample_2d_into(&tex, &s, &q, &mut want).unwrap();
+            for offset in [0usize, 1, 3, 4, 7] {
+                let at = buf.as_ptr() as usize;
+                // Start `offset` floats past a 64-byte boundary (4-channel results stay 16-byte
+                // aligned only for offsets of 4; the others take plain stores).
+                let start = ((64 - at % 64) % 64) / 4 + offset;
+                let out = &mut buf[start..start + n * ch];
+                for (name, cpu) in &paths[..2] {
+                    out.fill(-1.0);
+                    cpu.sample_2d_into(&tex, &s, &q, out).unwrap();
+                    let diff = differing(out, &want, ch);
+                    assert_eq!(
+                        diff,
+                        0,
+                        "{name} {} {s:?} offset {offset}: {diff} differ",
+                        format.name()
+                    );
+                }
+                cases += 1;
+            }
+        }
+    }
+    println!("{cases} cases x {n} queries: identical on every path");
 }
 
 #[test]
@@ -371,34 +443,56 @@ fn avx2_lanes_of_the_sphere_map_equal_the_scalar_path_bit_for_bit() {
 }
 
 /// Soundness of the run-time dispatch: every `target_feature` that a function under `src/cpu/`
-/// enables is one that `lanes::has_avx2` checks before any AVX2 path runs. A feature enabled but
-/// not checked would let the compiler use instructions the CPU may lack (undefined behaviour).
+/// enables is one that `lanes::has_avx2` (or, for the AVX-512 features, `lanes512::has_avx512`)
+/// checks before any such path runs, and the functions that enable AVX-512 features are named
+/// `*_avx512` (they run only where `Lanes::widest` gave `Avx512`). A feature enabled but not
+/// checked would let the compiler use instructions the CPU may lack (undefined behaviour).
 #[test]
 fn every_enabled_target_feature_is_checked_at_run_time() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/cpu");
-    let checked = texsample::cpu::lanes::CHECKED_FEATURES;
-    let (mut sites, mut unchecked) = (0, Vec::new());
+    let avx2 = texsample::cpu::lanes::CHECKED_FEATURES;
+    let avx512 = texsample::cpu::lanes512::CHECKED_FEATURES;
+    let (mut sites, mut wide, mut wrong) = (0, 0, Vec::new());
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
         let src = std::fs::read_to_string(&path).unwrap();
-        for (at, _) in src.match_indices("target_feature(enable = \"") {
-            let rest = &src[at + "target_feature(enable = \"".len()..];
+        for (at, _) in src.match_indices("target_feature(") {
+            let rest = &src[at + "target_feature(".len()..];
+            let open = rest.find('"').unwrap();
+            assert!(
+                rest[..open].split_whitespace().collect::<String>() == "enable=",
+                "{}: unexpected target_feature form {:?}",
+                path.display(),
+                &rest[..open]
+            );
+            let rest = &rest[open + 1..];
             let list = &rest[..rest.find('"').unwrap()];
+            let after = &rest[rest.find(" fn ").unwrap() + 4..];
+            let name = &after[..after.find(['<', '(']).unwrap()];
             sites += 1;
-            for f in list.split(',') {
-                if !checked.contains(&f.trim()) {
-                    unchecked.push(format!("{}: {f}", path.display()));
+            let mut uses_512 = false;
+            for f in list.split(',').map(str::trim) {
+                if avx512.contains(&f) {
+                    uses_512 = true;
+                } else if !avx2.contains(&f) {
+                    wrong.push(format!("{}: {name}: {f} is never checked", path.display()));
+                }
+            }
+            if uses_512 {
+                wide += 1;
+                if !name.ends_with("_avx512") {
+                    wrong.push(format!(
+                        "{}: {name} enables AVX-512 but is not *_avx512",
+                        path.display()
+                    ));
                 }
             }
         }
     }
-    println!("{sites} target_feature sites under src/cpu, checked features {checked:?}");
+    println!("{sites} target_feature sites under src/cpu ({wide} with AVX-512), checked features {avx2:?} + {avx512:?}");
     assert!(
         sites >= 10,
         "found only {sites} sites: has the layout moved?"
     );
-    assert!(
-        unchecked.is_empty(),
-        "enabled but never checked: {unchecked:?}"
-    );
+    assert!(wrong.is_empty(), "{wrong:?}");
 }

@@ -9,6 +9,8 @@ pub(crate) mod cube_sample;
 #[doc(hidden)]
 pub mod lanes;
 #[doc(hidden)]
+pub mod lanes512;
+#[doc(hidden)]
 pub mod probe_common;
 #[doc(hidden)]
 pub mod procedural;
@@ -25,6 +27,7 @@ use crate::backend::{
 };
 use crate::{Error, Texture2d};
 use glam::{Vec2, Vec3, Vec4};
+pub use lanes::Lanes;
 use rayon::prelude::*;
 
 /// Queries per task of the fused two-step calls (`mirror_cube`, `sphere_lookup`): the
@@ -46,6 +49,8 @@ const FUSED: usize = 2048;
 #[derive(Debug)]
 pub struct Cpu {
     pool: Option<rayon::ThreadPool>,
+    lanes: Lanes,
+    /// `lanes` is not `Lanes::Scalar`: the twins with one vector path (AVX2) take it.
     simd: bool,
 }
 
@@ -60,6 +65,7 @@ impl Cpu {
     pub fn new() -> Self {
         Cpu {
             pool: None,
+            lanes: Lanes::Avx512,
             simd: true,
         }
     }
@@ -72,15 +78,24 @@ impl Cpu {
             .map_err(|e| Error::Io(format!("cannot start {threads} CPU threads: {e}")))?;
         Ok(Cpu {
             pool: Some(pool),
+            lanes: Lanes::Avx512,
             simd: true,
         })
     }
 
-    /// The same backend with the AVX2 lanes switched off: one query at a time. Results are
+    /// The same backend with the vector lanes switched off: one query at a time. Results are
     /// bit-identical either way; this exists to test exactly that.
     #[doc(hidden)]
-    pub fn without_simd(mut self) -> Self {
-        self.simd = false;
+    pub fn without_simd(self) -> Self {
+        self.with_lanes_at_most(Lanes::Scalar)
+    }
+
+    /// The same backend with its vector paths limited to `lanes` (the CPU's own features still
+    /// decide below that): to test each path against the others on one machine.
+    #[doc(hidden)]
+    pub fn with_lanes_at_most(mut self, lanes: Lanes) -> Self {
+        self.lanes = self.lanes.min(lanes);
+        self.simd = self.lanes != Lanes::Scalar;
         self
     }
 
@@ -127,7 +142,7 @@ impl crate::Lookup2d for Cpu {
     }
 
     fn sample_2d_core(&self, c: Lookup2dCall<'_, Texture2d>, out: &mut [f32]) -> Result<(), Error> {
-        self.install(|| sample2d::sample_2d(c.tex, &c.desc, c.queries, out, self.simd));
+        self.install(|| sample2d::sample_2d(c.tex, &c.desc, c.queries, out, self.lanes));
         Ok(())
     }
 }
@@ -246,7 +261,7 @@ impl crate::Environments for Cpu {
         out: &mut [Vec4],
     ) -> Result<(), Error> {
         let (normals, views) = c.queries;
-        let simd = self.simd;
+        let (simd, lanes) = (self.simd, self.lanes);
         let one = c.tex.format().channels() == 1;
         self.install(|| {
             out.par_chunks_mut(FUSED).enumerate().for_each(|(k, o)| {
@@ -257,12 +272,12 @@ impl crate::Environments for Cpu {
                 let uv = &*uv;
                 if one {
                     let mut red = [0.0f32; FUSED];
-                    sample2d::sample_2d(c.tex, &c.desc, uv, &mut red[..o.len()], simd);
+                    sample2d::sample_2d(c.tex, &c.desc, uv, &mut red[..o.len()], lanes);
                     for (o, r) in o.iter_mut().zip(red) {
                         *o = Vec4::new(r, 0.0, 0.0, 1.0);
                     }
                 } else {
-                    sample2d::sample_2d(c.tex, &c.desc, uv, bytemuck::cast_slice_mut(o), simd);
+                    sample2d::sample_2d(c.tex, &c.desc, uv, bytemuck::cast_slice_mut(o), lanes);
                 }
             })
         });

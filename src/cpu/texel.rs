@@ -9,6 +9,9 @@ use glam::Vec4;
 /// The format prelude's `load_texel`: one implementation per storage format.
 pub(crate) trait LoadTexel: Sync {
     fn load_texel(&self, x: i32, y: i32) -> Vec4;
+    /// `load_texel` at the flat index `y * width + x` (in range: the wrapped indices of a mode
+    /// other than border).
+    fn load_flat(&self, i: usize) -> Vec4;
     /// The prelude's `to_out`, for the kernels whose results are RGBA on the host (1D, 3D):
     /// one-channel formats keep red only, `(r, 0, 0, 1)`, so a border color (or a blend with
     /// it) keeps only its red channel, as on the GPU.
@@ -26,6 +29,35 @@ pub(crate) trait LoadTexel: Sync {
     unsafe fn load_texel_sse41(&self, x: i32, y: i32) -> Vec4 {
         self.load_texel(x, y)
     }
+    /// The AVX-512 path's loads: the texels at sixteen flat indices (in range), as four vectors
+    /// of four RGBA texels (queries 4g..4g + 4 in vector g); the same bits as `load_texel`.
+    /// Formats override it with wide loads; this default loads one texel at a time.
+    ///
+    /// # Safety
+    /// Call only where the CPU has AVX-512 F and BW (the AVX-512 path), with every index below
+    /// the number of texels.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn quads16(&self, at: &[u32; 16]) -> [std::arch::x86_64::__m512; 4] {
+        let mut v = [[0.0f32; 16]; 4];
+        for (k, &i) in at.iter().enumerate() {
+            v[k / 4][k % 4 * 4..k % 4 * 4 + 4]
+                .copy_from_slice(&self.load_flat(i as usize).to_array());
+        }
+        v.map(|v| std::arch::x86_64::_mm512_loadu_ps(v.as_ptr()))
+    }
+    /// The AVX-512 path's loads of one-channel formats: the red channel of the texels at sixteen
+    /// flat indices (in range). The default loads one texel at a time.
+    ///
+    /// # Safety
+    /// Call only where the CPU has AVX-512 F (the AVX-512 path), with every index below the
+    /// number of texels.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn red16(&self, at: &[u32; 16]) -> std::arch::x86_64::__m512 {
+        let v = at.map(|i| self.load_flat(i as usize).x);
+        std::arch::x86_64::_mm512_loadu_ps(v.as_ptr())
+    }
 }
 
 pub(crate) struct Rgba8<'a>(pub(crate) &'a [u32], pub(crate) usize);
@@ -37,6 +69,10 @@ impl LoadTexel for Rgba8<'_> {
     #[inline(always)]
     fn load_texel(&self, x: i32, y: i32) -> Vec4 {
         unpack_rgba8(self.0[y as usize * self.1 + x as usize])
+    }
+    #[inline(always)]
+    fn load_flat(&self, i: usize) -> Vec4 {
+        unpack_rgba8(self.0[i])
     }
     #[inline(always)]
     fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
@@ -54,11 +90,50 @@ impl LoadTexel for Rgba8<'_> {
         let v = _mm_cvtepu8_epi32(_mm_cvtsi32_si128(p as i32));
         Vec4::from(_mm_mul_ps(_mm_cvtepi32_ps(v), _mm_set1_ps(INV_255)))
     }
+    /// One 16-lane gather of the packed texels, then per vector g the four of queries
+    /// 4g..4g + 4 zero-extended, converted (exact for 0..255) and multiplied by INV_255.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn quads16(&self, at: &[u32; 16]) -> [std::arch::x86_64::__m512; 4] {
+        use std::arch::x86_64::*;
+        let idx = _mm512_loadu_si512(at.as_ptr() as *const _);
+        let packed = _mm512_i32gather_epi32::<4>(idx, self.0.as_ptr() as *const i32);
+        let unpack = |v: __m128i| {
+            _mm512_mul_ps(
+                _mm512_cvtepi32_ps(_mm512_cvtepu8_epi32(v)),
+                _mm512_set1_ps(INV_255),
+            )
+        };
+        [
+            unpack(_mm512_castsi512_si128(packed)),
+            unpack(_mm512_extracti32x4_epi32::<1>(packed)),
+            unpack(_mm512_extracti32x4_epi32::<2>(packed)),
+            unpack(_mm512_extracti32x4_epi32::<3>(packed)),
+        ]
+    }
 }
 impl LoadTexel for Rgba32F<'_> {
     #[inline(always)]
     fn load_texel(&self, x: i32, y: i32) -> Vec4 {
         self.0[y as usize * self.1 + x as usize]
+    }
+    #[inline(always)]
+    fn load_flat(&self, i: usize) -> Vec4 {
+        self.0[i]
+    }
+    /// Four 16-byte loads a vector.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn quads16(&self, at: &[u32; 16]) -> [std::arch::x86_64::__m512; 4] {
+        use std::arch::x86_64::*;
+        let p = |k: usize| self.0.as_ptr().add(at[k] as usize) as *const f32;
+        let quad = |k: usize| {
+            let v = _mm512_castps128_ps512(_mm_loadu_ps(p(k)));
+            let v = _mm512_insertf32x4::<1>(v, _mm_loadu_ps(p(k + 1)));
+            let v = _mm512_insertf32x4::<2>(v, _mm_loadu_ps(p(k + 2)));
+            _mm512_insertf32x4::<3>(v, _mm_loadu_ps(p(k + 3)))
+        };
+        [quad(0), quad(4), quad(8), quad(12)]
     }
     #[inline(always)]
     fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
@@ -71,6 +146,18 @@ impl LoadTexel for R32F<'_> {
     #[inline(always)]
     fn load_texel(&self, x: i32, y: i32) -> Vec4 {
         Vec4::new(self.0[y as usize * self.1 + x as usize], 0.0, 0.0, 1.0)
+    }
+    #[inline(always)]
+    fn load_flat(&self, i: usize) -> Vec4 {
+        Vec4::new(self.0[i], 0.0, 0.0, 1.0)
+    }
+    /// One 16-lane gather.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn red16(&self, at: &[u32; 16]) -> std::arch::x86_64::__m512 {
+        use std::arch::x86_64::*;
+        let idx = _mm512_loadu_si512(at.as_ptr() as *const _);
+        _mm512_i32gather_ps::<4>(idx, self.0.as_ptr())
     }
     #[inline(always)]
     fn to_out(&self, v: Vec4) -> Vec4 {
@@ -95,6 +182,10 @@ impl LoadTexel for R8<'_> {
         )
     }
     #[inline(always)]
+    fn load_flat(&self, i: usize) -> Vec4 {
+        Vec4::new(unpack_unorm8(self.0[i]), 0.0, 0.0, 1.0)
+    }
+    #[inline(always)]
     fn to_out(&self, v: Vec4) -> Vec4 {
         Vec4::new(v.x, 0.0, 0.0, 1.0)
     }
@@ -117,6 +208,10 @@ impl<T: LoadTexel> LoadTexel for Sse41<'_, T> {
     fn load_texel(&self, x: i32, y: i32) -> Vec4 {
         // SAFETY: Sse41 exists only on the AVX2 path (see chunk_avx2).
         unsafe { self.0.load_texel_sse41(x, y) }
+    }
+    #[inline(always)]
+    fn load_flat(&self, i: usize) -> Vec4 {
+        self.0.load_flat(i)
     }
     #[inline(always)]
     fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
