@@ -503,8 +503,7 @@ mod avx512 {
     /// Asks for the cache lines of a batch's footprint (rows y0 and y1 at x0) ahead of use.
     #[inline(always)]
     unsafe fn prefetch16<T: LoadTexel>(t: &T, b: &Batch, linear: bool) {
-        let w = t.texel_addr(1, 0) as usize - t.texel_addr(0, 0) as usize;
-        let base = t.texel_addr(0, 0);
+        let (w, base) = (T::TEXEL_BYTES, t.texel_addr(0, 0));
         for k in 0..16 {
             _mm_prefetch::<_MM_HINT_T0>(base.wrapping_add(b.at[0][k] as usize * w) as *const i8);
             if linear {
@@ -609,7 +608,7 @@ mod avx512 {
         let batches = q.len() / 16;
         // Software pipeline: the coordinates of batch k + AHEAD are computed, and its texels
         // prefetched, before batch k's texels are loaded and blended.
-        const AHEAD: usize = 2;
+        const AHEAD: usize = 3;
         let mut ring: [Batch; AHEAD + 1] = Default::default();
         for k in 0..batches.min(AHEAD) {
             coords16::<FILTER, WRAP_U, WRAP_V>(p, &q[k * 16..k * 16 + 16], &mut ring[k]);

@@ -8,6 +8,8 @@ use glam::Vec4;
 
 /// The format prelude's `load_texel`: one implementation per storage format.
 pub(crate) trait LoadTexel: Sync {
+    /// Bytes per stored texel.
+    const TEXEL_BYTES: usize;
     fn load_texel(&self, x: i32, y: i32) -> Vec4;
     /// `load_texel` at the flat index `y * width + x` (in range: the wrapped indices of a mode
     /// other than border).
@@ -66,6 +68,7 @@ pub(crate) struct R32F<'a>(pub(crate) &'a [f32], pub(crate) usize);
 pub(crate) struct R8<'a>(pub(crate) &'a [u8], pub(crate) usize);
 
 impl LoadTexel for Rgba8<'_> {
+    const TEXEL_BYTES: usize = 4;
     #[inline(always)]
     fn load_texel(&self, x: i32, y: i32) -> Vec4 {
         unpack_rgba8(self.0[y as usize * self.1 + x as usize])
@@ -113,6 +116,7 @@ impl LoadTexel for Rgba8<'_> {
     }
 }
 impl LoadTexel for Rgba32F<'_> {
+    const TEXEL_BYTES: usize = 16;
     #[inline(always)]
     fn load_texel(&self, x: i32, y: i32) -> Vec4 {
         self.0[y as usize * self.1 + x as usize]
@@ -143,6 +147,7 @@ impl LoadTexel for Rgba32F<'_> {
     }
 }
 impl LoadTexel for R32F<'_> {
+    const TEXEL_BYTES: usize = 4;
     #[inline(always)]
     fn load_texel(&self, x: i32, y: i32) -> Vec4 {
         Vec4::new(self.0[y as usize * self.1 + x as usize], 0.0, 0.0, 1.0)
@@ -172,6 +177,7 @@ impl LoadTexel for R32F<'_> {
 }
 
 impl LoadTexel for R8<'_> {
+    const TEXEL_BYTES: usize = 1;
     #[inline(always)]
     fn load_texel(&self, x: i32, y: i32) -> Vec4 {
         Vec4::new(
@@ -204,6 +210,7 @@ pub(crate) struct Sse41<'a, T>(pub(crate) &'a T);
 
 #[cfg(target_arch = "x86_64")]
 impl<T: LoadTexel> LoadTexel for Sse41<'_, T> {
+    const TEXEL_BYTES: usize = T::TEXEL_BYTES;
     #[inline(always)]
     fn load_texel(&self, x: i32, y: i32) -> Vec4 {
         // SAFETY: Sse41 exists only on the AVX2 path (see chunk_avx2).
