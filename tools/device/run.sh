@@ -11,8 +11,8 @@ if [ -f /usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json ]; then
 fi
 export TEXSAMPLE_REQUIRE_GPU=1 XDG_RUNTIME_DIR=/tmp/xdg
 mkdir -p "$XDG_RUNTIME_DIR" "${OUT:=/tmp/out}"
-# At most 8 files come back from $OUT: info.txt, tests.txt, bench.md, bench.log, sample2d.json
-# and the two pictures.
+# At most 8 files come back from $OUT: info.txt, tests.txt, bench.md, bench.log, sample2d.json,
+# peers.md and the two pictures.
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv 2>&1 | tee "$OUT/info.txt"
 ./device-bin/texsample demo --side 2048 --out /tmp/demo.png 2>&1 | tee -a "$OUT/info.txt"
 for t in device-bin/tests/*; do
@@ -21,8 +21,17 @@ for t in device-bin/tests/*; do
   echo "rc=$? $t" | tee -a "$OUT/tests.txt"
 done
 mkdir -p bench-results
-timeout 300 ./device-bin/bench-sample2d --bench > "$OUT/bench.md" 2> "$OUT/bench.log"
+# The 2D bench also writes its data for the peers (TEXSAMPLE_BENCH_DUMP), which then run on
+# whatever this machine's python has of them (no network here: nothing is installed), CUDA rows
+# beside our GPU kernel rows, CPU rows beside our CPU rows.
+TEXSAMPLE_BENCH_DUMP=/tmp/peers-data timeout 300 ./device-bin/bench-sample2d --bench > "$OUT/bench.md" 2> "$OUT/bench.log"
 echo "bench rc=$?"
+if command -v python3 > /dev/null; then
+  TEXSAMPLE_PEERS_SYSTEM=1 TEXSAMPLE_PEERS_DATA=/tmp/peers-data TEXSAMPLE_PEERS_OURS=bench-results \
+    TEXSAMPLE_PEERS_RESULTS=/tmp/peers-results timeout 240 python3 benches/peers/peers.py >> "$OUT/bench.log" 2>&1
+  echo "peers rc=$?"
+  cp /tmp/peers-results/peers.md "$OUT/" 2>/dev/null
+fi
 timeout 60 ./device-bin/bench-barycentric --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
 timeout 150 ./device-bin/bench-envmap --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
 timeout 120 ./device-bin/bench-volume --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
