@@ -100,8 +100,11 @@ fn write_npy<T: npyz::Serialize + npyz::AutoSerialize + Copy>(
 // ---------------------------------------------------------------- timing
 
 struct Measured {
-    /// Seconds per run.
+    /// Seconds per run (each run alternating with the bounds' runs).
     secs: Stats,
+    /// Median seconds of `RUNS` runs back to back after those (warm caches: how the peers
+    /// script times the peers, so the comparison with them uses this one).
+    secs_consecutive: f64,
     /// Median over runs of (bound time / row time): the row's throughput as a fraction of each bound.
     frac_stream: f64,
     frac_gather: f64,
@@ -125,8 +128,10 @@ fn measure(
         fs.push(s / r);
         fg.push(g / r);
     }
+    let consecutive: Vec<f64> = (0..RUNS).map(|_| row()).collect();
     Measured {
         secs: stats(t),
+        secs_consecutive: stats(consecutive).median,
         frac_stream: stats(fs).median,
         frac_gather: stats(fg).median,
     }
@@ -558,6 +563,8 @@ struct Row {
     variant: String,
     clock: &'static str,
     mqps: Stats,
+    /// Median Mq/s of runs back to back (`Measured::secs_consecutive`).
+    mqps_consecutive: f64,
     frac_stream: f64,
     frac_gather: f64,
     /// Copy bandwidth of the row's device (and thread count), GB/s, and the card's data-sheet
@@ -636,10 +643,10 @@ fn json(rows: &[Row], meta: &[(&str, String)]) -> String {
         write!(
             s,
             "    {{\"workload\": \"{}\", \"wrap\": \"{}\", \"filter\": \"{}\", \"storage\": \"{}\", \"variant\": \"{}\", \"clock\": \"{}\", \
-             \"mqps_median\": {}, \"mqps_min\": {}, \"mqps_max\": {}, \"bytes_per_query\": {}, \"gbps\": {}, \"copy_gbps\": {}, \"frac_copy_bw\": {}, \"nominal_gbps\": {}, \"frac_nominal_bw\": {}, \"frac_stream_bound\": {}, \"frac_gather_bound\": {}, \
+             \"mqps_median\": {}, \"mqps_min\": {}, \"mqps_max\": {}, \"mqps_consecutive_median\": {}, \"bytes_per_query\": {}, \"gbps\": {}, \"copy_gbps\": {}, \"frac_copy_bw\": {}, \"nominal_gbps\": {}, \"frac_nominal_bw\": {}, \"frac_stream_bound\": {}, \"frac_gather_bound\": {}, \
              \"max_err\": {}, \"rms_err\": {}, \"max_err_vs_own_reference\": {}}}",
             r.workload, r.wrap, r.filter, r.storage, r.variant, r.clock, num(r.mqps.median), num(r.mqps.min), num(r.mqps.max),
-            num(bytes_per_query(r)), num(gbps(r)), num(r.copy_gbps), num(gbps(r) / r.copy_gbps),
+            num(r.mqps_consecutive), num(bytes_per_query(r)), num(gbps(r)), num(r.copy_gbps), num(gbps(r) / r.copy_gbps),
             num(r.nominal_gbps.unwrap_or(f64::NAN)), num(r.nominal_gbps.map_or(f64::NAN, |b| gbps(r) / b)), num(r.frac_stream), num(r.frac_gather), num(r.err.max), num(r.err.rms), num(r.err.own_max)
         )
         .unwrap();
@@ -850,6 +857,7 @@ fn main() {
                                 min: mq(n, m.secs.max),
                                 max: mq(n, m.secs.min),
                             },
+                            mqps_consecutive: mq(n, m.secs_consecutive),
                             frac_stream: m.frac_stream,
                             frac_gather: m.frac_gather,
                             copy_gbps: bw.0,

@@ -17,7 +17,10 @@ random: uniform), bilinear lookups of:
 
 Timing as the bench's CPU rows: warm (one call first: JIT compiles, allocations), the call only
 (inputs converted beforehand; results forced: `dr.eval` and `dr.sync_thread`), host wall time, median of 5 (min, max
-beside), on TEXSAMPLE_PEERS_THREADS threads (default: every core, as our "cpu, N threads" rows).
+beside), on TEXSAMPLE_PEERS_THREADS threads (default: every core, as our "cpu, N threads" rows);
+ours beside them is the bench's back-to-back median of the same row (`mqps_consecutive_median`:
+the bench's table alternates each of its runs with the bounds' runs, which leaves the caches
+cold, and the peers here run back to back).
 Errors: max and RMS over all channels against our f64 reference of the float texels (the same
 `ideal` as the bench's "max err" column), on every 16th query.
 """
@@ -240,7 +243,7 @@ def main():
         f"Peers on the 2D benchmark's data: {tex['rgba32float'].shape[1]}x{tex['rgba32float'].shape[0]} texture, "
         f"bilinear, {threads} threads, host wall time, median of {RUNS} after a warm-up (the call only). "
         f"Errors: max / RMS over all channels against our f64 reference, every {STRIDE}th query. "
-        "'texsample' is the CPU row (linear, all threads; for CUDA peers the GPU kernel row) of the same benchmark run, on the same data; ratio = texsample / peer.",
+        "'texsample' is the CPU row (linear, all threads; for CUDA peers the GPU kernel row) of the same benchmark run, on the same data, timed as the peers are (median of 5 runs back to back, after the row's warm-up and measured runs); ratio = texsample / peer.",
         "",
         "| workload | wrap | storage | library | version | Mq/s (min - max) | max error | RMS error | texsample Mq/s | texsample max error | ratio |",
         "|---|---|---|---|---|---:|---:|---:|---:|---:|---:|",
@@ -263,7 +266,9 @@ def main():
                         print(f"peers: {name} {workload} {wrap} {storage} failed ({e}): skipped", flush=True)
                         continue
                     m = mine.get((workload, wrap, storage, device))
-                    ours_mq = m["mqps_median"] if m else float("nan")
+                    # Ours timed as the peers are: runs back to back, warm (the bench's own
+                    # median alternates each run with its bounds' runs, which evict the caches).
+                    ours_mq = m.get("mqps_consecutive_median", m["mqps_median"]) if m else float("nan")
                     ours_err = m["max_err"] if m else float("nan")
                     mq = n / med / 1e6
                     row = dict(workload=workload, wrap=wrap, storage=storage, library=name, version=version,
@@ -283,5 +288,61 @@ def main():
     print(f"wrote {results_dir}/peers.md and peers.json")
 
 
+def combine(out_dir, round_dirs):
+    """One table from several rounds (benches/peers/run.sh: bench, peers, bench, peers, ...): per
+    row the median over rounds of the peer's and our Mq/s and of the per-round ratio, with the
+    ratio's range. The machine's noise moves whole phases of a run (tens of seconds); the ratio of
+    each round, whose two sides are timed about a minute apart at most, and its median over rounds
+    are what to read."""
+    rounds = []
+    for d in round_dirs:
+        with open(os.path.join(d, "peers.json")) as f:
+            rounds.append(json.load(f))
+    keys, by = [], {}
+    for k, rnd in enumerate(rounds):
+        for r in rnd["rows"]:
+            key = (r["workload"], r["wrap"], r["storage"], r["library"])
+            if key not in by:
+                keys.append(key)
+                by[key] = []
+            by[key].append(r)
+    med = statistics.median
+    lines = [
+        f"Peers on the 2D benchmark's data, {len(rounds)} rounds (each: our bench, then the peers), "
+        f"{rounds[0]['threads']} threads, host wall time, median of {rounds[0]['runs']} after a warm-up per round. "
+        f"Errors: max / RMS over all channels against our f64 reference, every {rounds[0]['error_stride']}th query. "
+        "'texsample' is the CPU row (linear, all threads; for CUDA peers the GPU kernel row) of each round's benchmark, timed as "
+        "the peers are (runs back to back); Mq/s are medians over rounds; ratio = texsample / peer per round, median (min - max) over rounds.",
+        "",
+        "| workload | wrap | storage | library | version | Mq/s | max error | RMS error | texsample Mq/s | texsample max error | ratio (min - max) |",
+        "|---|---|---|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    out = []
+    for key in keys:
+        rs = by[key]
+        ratios = [r["ratio"] for r in rs]
+        row = dict(workload=key[0], wrap=key[1], storage=key[2], library=key[3], version=rs[0]["version"],
+                   mqps=med([r["mqps"] for r in rs]), texsample_mqps=med([r["texsample_mqps"] for r in rs]),
+                   max_error=rs[0]["max_error"], rms_error=rs[0]["rms_error"],
+                   texsample_max_error=rs[0]["texsample_max_error"], ratio=med(ratios),
+                   ratio_min=min(ratios), ratio_max=max(ratios), rounds=rs)
+        out.append(row)
+        lines.append(
+            f"| {key[0]} | {key[1]} | {key[2]} | {key[3]} | {row['version']} | {row['mqps']:.1f} | {row['max_error']:.1e} "
+            f"| {row['rms_error']:.1e} | {row['texsample_mqps']:.1f} | {row['texsample_max_error']:.1e} "
+            f"| {row['ratio']:.2f}x ({row['ratio_min']:.2f} - {row['ratio_max']:.2f}) |"
+        )
+    os.makedirs(out_dir, exist_ok=True)
+    with open(os.path.join(out_dir, "peers.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    with open(os.path.join(out_dir, "peers.json"), "w") as f:
+        json.dump({"rounds": len(rounds), "rows": out}, f, indent=1)
+    print("\n".join(lines))
+    print(f"wrote {out_dir}/peers.md and peers.json")
+
+
 if __name__ == "__main__":
-    main()
+    if len(sys.argv) > 2 and sys.argv[1] == "combine":
+        combine(sys.argv[2], sys.argv[3:])
+    else:
+        main()
