@@ -45,6 +45,21 @@ pub enum Error {
         /// Who sets the limit: texsample, or the GPU.
         limit: &'static str,
     },
+    /// A mip level handed in whose size or format is not the one its place in the chain needs
+    /// (level k of a `w x h` base: `max(1, w >> k) x max(1, h >> k)`, the base's format), or a
+    /// chain of more levels than down to 1x1, or of none.
+    MipLevel {
+        /// The level's index (0: the base).
+        level: usize,
+        /// The size it must have (`[0, 0]`: there must be no such level).
+        expected: [u32; 2],
+        /// Its size.
+        got: [u32; 2],
+        /// The base's format.
+        format: crate::Format,
+        /// Its format.
+        got_format: crate::Format,
+    },
     /// An output slice whose length does not match the queries.
     OutputLength {
         /// `queries * channels`.
@@ -166,6 +181,32 @@ impl fmt::Display for Error {
                 "output slice holds {got} floats, but the queries need {expected} \
                  (queries x channels): pass a slice of length {expected}"
             ),
+            Error::MipLevel {
+                level,
+                expected,
+                got,
+                format,
+                got_format,
+            } => {
+                if *expected == [0, 0] {
+                    write!(
+                        f,
+                        "mip level {level} ({}x{}) is past the 1x1 level: give at most {level} levels",
+                        got[0], got[1]
+                    )
+                } else {
+                    write!(
+                        f,
+                        "mip level {level} is {}x{} {}: it must be {}x{} {} (max(1, side >> {level}), the base's format)",
+                        got[0],
+                        got[1],
+                        got_format.name(),
+                        expected[0],
+                        expected[1],
+                        format.name()
+                    )
+                }
+            }
             Error::InputLength {
                 what,
                 expected,

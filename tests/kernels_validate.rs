@@ -22,9 +22,9 @@ fn parse(name: &str, src: &str) -> naga::Module {
 #[test]
 fn every_kernel_validates() {
     let sources = kernels::all_sources();
-    // sample2d, cube_sample, sample1d, sample3d per format; probe_common, barycentric, cube_face,
-    // sphere_map, procedural once.
-    assert_eq!(sources.len(), 4 * Format::ALL.len() + 5);
+    // sample2d, cube_sample, sample1d, sample3d, mipmap2d per format; probe_common, barycentric,
+    // cube_face, sphere_map, procedural once.
+    assert_eq!(sources.len(), 5 * Format::ALL.len() + 5);
     for (name, src) in &sources {
         let m = parse(name, src);
         let entry: Vec<_> = m.entry_points.iter().map(|e| e.name.as_str()).collect();
@@ -279,5 +279,24 @@ fn volume_and_procedural_kernels_match_rust() {
     for k in texsample::ProceduralKind::ALL {
         let name = ["PROC_STRIPES", "PROC_CHECKER", "PROC_NOISE"][k as usize];
         assert_eq!(const_value(&m, name), k as u32 as f64, "{name}");
+    }
+}
+
+#[test]
+fn mipmap_kernel_matches_rust() {
+    for f in Format::ALL {
+        let m = parse("mipmap2d", &kernels::mipmap2d::source(f));
+        check_layout(
+            &m,
+            "Params",
+            &kernels::mipmap2d::Uniforms::layout(),
+            std::mem::size_of::<kernels::mipmap2d::Uniforms>(),
+        );
+        check_layout(
+            &m,
+            "Tap",
+            &kernels::mipmap2d::Tap::layout(),
+            std::mem::size_of::<kernels::mipmap2d::Tap>(),
+        );
     }
 }

@@ -10,6 +10,7 @@ pub(crate) mod cube_sample;
 pub mod lanes;
 #[doc(hidden)]
 pub mod lanes512;
+pub(crate) mod mipmap2d;
 #[doc(hidden)]
 pub mod probe_common;
 #[doc(hidden)]
@@ -97,6 +98,13 @@ impl Cpu {
         self.lanes = self.lanes.min(lanes);
         self.simd = self.lanes != Lanes::Scalar;
         self
+    }
+
+    /// The mip chain of `base` down to 1x1 (`kernels/mipmap2d.wgsl`'s area-weighted box filter,
+    /// levels in the base's format), on this backend's threads: the same bits as
+    /// [`Gpu::mip_chain_2d`](crate::Gpu::mip_chain_2d).
+    pub fn mip_chain_2d(&self, base: &Texture2d) -> crate::MipChain2d {
+        self.install(|| mipmap2d::mip_chain_2d(base))
     }
 
     /// Threads this backend uses.

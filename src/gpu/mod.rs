@@ -33,6 +33,7 @@ mod cube_face;
 mod cube_sample;
 mod device;
 mod dispatch;
+mod mipmap2d;
 mod pipelines;
 mod probe_common;
 mod procedural;

@@ -11,6 +11,7 @@
 pub mod barycentric;
 pub mod cube_face;
 pub mod cube_sample;
+pub mod mipmap2d;
 pub mod probe_common;
 pub mod procedural;
 pub mod sample1d;
@@ -51,6 +52,8 @@ pub enum KernelKey {
     Barycentric(barycentric::Key),
     /// `probe_common.wgsl` (tests of `common.wgsl`).
     ProbeCommon,
+    /// `mipmap2d.wgsl`.
+    Mipmap2d(mipmap2d::Key),
 }
 
 impl KernelKey {
@@ -66,6 +69,7 @@ impl KernelKey {
             KernelKey::Procedural(_) => "procedural",
             KernelKey::Barycentric(_) => "barycentric",
             KernelKey::ProbeCommon => "probe_common",
+            KernelKey::Mipmap2d(_) => "mipmap2d",
         }
     }
 
@@ -77,6 +81,7 @@ impl KernelKey {
             KernelKey::Sample1d(k) => Some(k.format),
             KernelKey::Sample3d(k) => Some(k.format),
             KernelKey::CubeSample(k) => Some(k.format),
+            KernelKey::Mipmap2d(k) => Some(k.format),
             _ => None,
         }
     }
@@ -93,6 +98,7 @@ impl KernelKey {
             KernelKey::Procedural(_) => procedural::source(),
             KernelKey::Barycentric(_) => barycentric::source(),
             KernelKey::ProbeCommon => probe_common::source(),
+            KernelKey::Mipmap2d(k) => mipmap2d::source(k.format),
         }
     }
 
@@ -106,7 +112,7 @@ impl KernelKey {
             KernelKey::SphereMap(k) => k.constants(),
             KernelKey::Procedural(k) => k.constants(),
             KernelKey::Barycentric(k) => k.constants(),
-            KernelKey::CubeFace | KernelKey::ProbeCommon => Vec::new(),
+            KernelKey::CubeFace | KernelKey::ProbeCommon | KernelKey::Mipmap2d(_) => Vec::new(),
         }
     }
 }
@@ -120,6 +126,7 @@ pub fn all_sources() -> Vec<(String, String)> {
         v.push((format!("cube_sample/{n}"), cube_sample::source(f)));
         v.push((format!("sample1d/{n}"), sample1d::source(f)));
         v.push((format!("sample3d/{n}"), sample3d::source(f)));
+        v.push((format!("mipmap2d/{n}"), mipmap2d::source(f)));
     }
     v.push(("probe_common".into(), probe_common::source()));
     v.push(("barycentric".into(), barycentric::source()));
@@ -259,5 +266,6 @@ into_key!(
     cube_sample => CubeSample,
     sphere_map => SphereMap,
     procedural => Procedural,
-    barycentric => Barycentric
+    barycentric => Barycentric,
+    mipmap2d => Mipmap2d
 );

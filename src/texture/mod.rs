@@ -5,7 +5,9 @@ use glam::Vec4;
 use std::path::Path;
 use std::sync::Arc;
 
+mod mip;
 mod volume;
+pub use mip::MipChain2d;
 pub use volume::{Texture1d, Texture3d};
 
 /// The largest width or height this library accepts (2^15). The fixed-point texel arithmetic

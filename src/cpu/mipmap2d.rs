@@ -1,0 +1,52 @@
+//! The CPU twin of `kernels/mipmap2d.wgsl`: one level of a 2D mip chain from the level above it,
+//! the same steps in the same order, reading the same tap table (`kernels::mipmap2d`).
+
+use super::texel::{with_loader, LoadTexel};
+use crate::kernels::mipmap2d::{level_count, Mipmap2d};
+use crate::{MipChain2d, Texture2d};
+use glam::Vec4;
+use rayon::prelude::*;
+
+/// One destination texel, as `filtered` in the WGSL: rows of taps along x, weighted along y.
+#[inline(always)]
+fn filtered(t: &impl LoadTexel, d: &Mipmap2d, x: usize, y: usize) -> Vec4 {
+    let w = d.uniforms.dst[0] as usize;
+    let (tx, ty) = (&d.taps[x], &d.taps[w + y]);
+    let mut acc = Vec4::ZERO;
+    for ky in 0..ty.count as usize {
+        let mut row = Vec4::ZERO;
+        for kx in 0..tx.count as usize {
+            row += t.load_texel(tx.start + kx as i32, ty.start + ky as i32) * tx.w[kx];
+        }
+        acc += row * ty.w[ky];
+    }
+    acc
+}
+
+/// The filtered RGBA f32 values of the level below `src` (row-major), rows in parallel.
+pub(crate) fn level(src: &Texture2d, d: &Mipmap2d) -> Vec<Vec4> {
+    let w = d.uniforms.dst[0] as usize;
+    let h = d.uniforms.dst[1] as usize;
+    let mut out = vec![Vec4::ZERO; w * h];
+    with_loader!(&src.texels, src.width() as usize, |t| {
+        out.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
+            for (x, o) in row.iter_mut().enumerate() {
+                *o = filtered(t, d, x, y);
+            }
+        })
+    });
+    out
+}
+
+/// The full chain of `base`, each level from the one above, stored in the base's format.
+pub(crate) fn mip_chain_2d(base: &Texture2d) -> MipChain2d {
+    let mut levels = vec![base.clone()];
+    for _ in 1..level_count(base.width(), base.height()) {
+        let src = levels.last().expect("the base is there");
+        let d = Mipmap2d::new(src.format(), src.width(), src.height());
+        let v = level(src, &d);
+        let [w, h] = d.uniforms.dst.map(|s| s as u32);
+        levels.push(Texture2d::from_filtered(src.format(), w, h, &v));
+    }
+    MipChain2d::from_built(levels)
+}

@@ -1,0 +1,65 @@
+//! The host code of `kernels/mipmap2d.wgsl`: 2D mip chains built on the GPU, level by level.
+
+use super::dispatch::{vec4s_into, Bind, BulkSource};
+use super::Gpu;
+use crate::kernels::mipmap2d::{level_count, Mipmap2d, RESULT_STRIDE};
+use crate::{Error, MipChain2d, Texture2d};
+use glam::Vec4;
+use wgpu::util::DeviceExt;
+
+/// The kernel's queries: destination texel indices `0..n`.
+struct Indices(usize);
+
+impl BulkSource for Indices {
+    const STRIDE: usize = 4;
+    fn count(&self) -> usize {
+        self.0
+    }
+    fn write(&self, first: usize, dst: &mut [u8]) {
+        for (k, d) in dst.chunks_exact_mut(4).enumerate() {
+            d.copy_from_slice(&((first + k) as u32).to_le_bytes());
+        }
+    }
+}
+
+impl Gpu {
+    /// The mip chain of `base` down to 1x1, each level made on the GPU from the one above
+    /// (`kernels/mipmap2d.wgsl`, the area-weighted box filter of
+    /// [`kernels::mipmap2d`](crate::kernels::mipmap2d)) and stored in the base's format: the
+    /// same bits as [`Cpu::mip_chain_2d`](crate::Cpu::mip_chain_2d). Each level is read back to
+    /// the host (8-bit levels are quantized there, by the CPU's own function) and uploaded as
+    /// the source of the next.
+    pub fn mip_chain_2d(&self, base: &Texture2d) -> Result<MipChain2d, Error> {
+        let mut levels = vec![base.clone()];
+        for _ in 1..level_count(base.width(), base.height()) {
+            let src = levels.last().expect("the base is there");
+            let d = Mipmap2d::new(src.format(), src.width(), src.height());
+            let gt = self.upload_texture_2d(src)?;
+            let taps = self
+                .device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("texsample mip taps"),
+                    contents: bytemuck::cast_slice(&d.taps),
+                    usage: wgpu::BufferUsages::STORAGE,
+                });
+            let pipeline = self.pipeline(d.key)?;
+            let ub = self.uniform_buffer(bytemuck::bytes_of(&d.uniforms));
+            let binds = [
+                Bind::Uniforms(&ub),
+                Bind::Texture(&gt.view),
+                Bind::Whole(4, &taps, taps.size()),
+            ];
+            let [w, h] = d.uniforms.dst.map(|s| s as u32);
+            let mut v = vec![Vec4::ZERO; w as usize * h as usize];
+            self.bulk(
+                &pipeline,
+                &binds,
+                &Indices(v.len()),
+                RESULT_STRIDE as usize,
+                &mut vec4s_into(4, &mut v),
+            )?;
+            levels.push(Texture2d::from_filtered(src.format(), w, h, &v));
+        }
+        Ok(MipChain2d::from_built(levels))
+    }
+}
