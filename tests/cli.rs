@@ -627,3 +627,46 @@ fn procedural_from_the_command_line() {
     );
     assert!(!out.exists());
 }
+
+#[test]
+fn mipmap_from_the_command_line() {
+    let d = dir("mipmap");
+    let (h, w) = (3u64, 5u64);
+    let v: Vec<f32> = (0..h * w * 4)
+        .map(|i| (i as f32 * 0.37).sin() * 0.5 + 0.5)
+        .collect();
+    let t = d.join("t.npy");
+    write_npy(&t, &[h, w, 4], &v);
+    let lib = texsample::Cpu::new()
+        .mip_chain_2d(&texsample::Texture2d::from_rgba32f_flat(w as u32, h as u32, &v).unwrap());
+    let mut backends = vec!["cpu"];
+    if common::gpu().is_some() {
+        backends.push("gpu");
+    }
+    for backend in backends {
+        let out = d.join(format!("levels-{backend}"));
+        let (ok, _, err) = texsample(&[
+            "mipmap",
+            "--texture",
+            t.to_str().unwrap(),
+            "--out-dir",
+            out.to_str().unwrap(),
+            "--backend",
+            backend,
+        ]);
+        println!("{err}");
+        assert!(ok && err.contains("3 levels"), "{err}");
+        for (k, l) in lib.levels().iter().enumerate() {
+            let (shape, got) = read_npy(&out.join(format!("level_{k}.npy")));
+            assert_eq!(shape, [l.height() as u64, l.width() as u64, 4], "level {k}");
+            let want: Vec<f32> = (0..l.height())
+                .flat_map(|y| (0..l.width()).map(move |x| (x, y)))
+                .flat_map(|(x, y)| l.texel(x, y).unwrap().to_array())
+                .collect();
+            assert_eq!(got, want, "{backend} level {k}: the library's levels");
+        }
+        assert!(!out.join("level_3.npy").exists());
+    }
+    let (ok, _, err) = texsample(&["mipmap", "--texture", "missing.png", "--out-dir", "x"]);
+    assert!(!ok && err.lines().count() == 1, "{err}");
+}

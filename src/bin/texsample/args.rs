@@ -140,6 +140,19 @@ pub struct ProceduralArgs {
     pub backend: String,
 }
 
+#[derive(clap::Args)]
+pub struct MipmapArgs {
+    /// Texture: image file (png, jpg, hdr, exr) or .npy (H, W, C).
+    #[arg(long, value_name = "IMG")]
+    pub texture: PathBuf,
+    /// Directory for level_0.npy, level_1.npy, ... (made if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out_dir: PathBuf,
+    /// cpu, gpu, or auto (a hardware GPU if there is one, else the CPU).
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
+}
+
 pub fn parse_border(s: &str) -> Result<Vec4, Error> {
     let bad = || Error::UnknownName {
         what: "border color",

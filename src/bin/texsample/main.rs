@@ -7,12 +7,13 @@ mod barycentric;
 mod cube;
 mod demo;
 mod io;
+mod mipmap;
 mod npy;
 mod procedural;
 mod sample;
 mod spheremap;
 
-use args::{BaryArgs, CubeArgs, ProceduralArgs, SampleArgs, SphereArgs};
+use args::{BaryArgs, CubeArgs, MipmapArgs, ProceduralArgs, SampleArgs, SphereArgs};
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -71,6 +72,13 @@ enum Cmd {
     /// direction (eye to point) reflected about the normal. Inputs are normalized first; the
     /// singular reflection and zero/NaN inputs read the map's center.
     Spheremap(SphereArgs),
+    /// Write the mip chain of a 2D texture: levels down to 1x1, each max(1, W >> k) x
+    /// max(1, H >> k), made from the one above by the area-weighted box filter (exact area
+    /// weights for odd sides) and stored in the texture's format (8-bit levels rounded to a step).
+    ///
+    /// IMG: png, jpg, hdr or exr file, or a .npy (H, W, C) float32/uint8 array, C in {1, 4}.
+    /// DIR/level_K.npy: (H_k, W_k, C) float32, the stored values (8-bit: step / 255).
+    Mipmap(MipmapArgs),
     /// Make a texture and queries in memory, sample on both backends, write a PNG of the
     /// result, print each backend's throughput and their largest difference.
     Demo {
@@ -103,6 +111,7 @@ fn main() -> ExitCode {
         Some(Cmd::Spheremap(args)) => spheremap::spheremap(args),
         Some(Cmd::Cube(args)) => cube::cube(args),
         Some(Cmd::Procedural(args)) => procedural::procedural(args),
+        Some(Cmd::Mipmap(args)) => mipmap::mipmap(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -134,12 +134,17 @@ pub fn read_texture_3d(path: &Path) -> Result<texsample::Texture3d, Error> {
 /// so a failure leaves no partial file.
 pub fn write_f32(path: &Path, data: &[f32], cols: usize) -> Result<(), Error> {
     let rows = data.len() / cols.max(1);
+    write_f32_shaped(path, data, &[rows as u64, cols as u64])
+}
+
+/// Writes a float32 array of `shape` (C order), atomically as [`write_f32`].
+pub fn write_f32_shaped(path: &Path, data: &[f32], shape: &[u64]) -> Result<(), Error> {
     let tmp = path.with_extension(format!("npy.tmp{}", std::process::id()));
     let result = (|| -> std::io::Result<()> {
         let f = std::fs::File::create(&tmp)?;
         let mut w = npyz::WriteOptions::new()
             .default_dtype()
-            .shape(&[rows as u64, cols as u64])
+            .shape(shape)
             .writer(std::io::BufWriter::new(f))
             .begin_nd()?;
         w.extend(data.iter().copied())?;
