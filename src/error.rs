@@ -46,15 +46,16 @@ pub enum Error {
         limit: &'static str,
     },
     /// A mip level handed in whose size or format is not the one its place in the chain needs
-    /// (level k of a `w x h` base: `max(1, w >> k) x max(1, h >> k)`, the base's format), or a
-    /// chain of more levels than down to 1x1, or of none.
+    /// (level k of a `w x h (x d)` base: `max(1, side >> k)` per axis, the base's format), or a
+    /// chain of more levels than down to 1x1(x1), or of none.
     MipLevel {
         /// The level's index (0: the base).
         level: usize,
-        /// The size it must have (`[0, 0]`: there must be no such level).
-        expected: [u32; 2],
+        /// The size it must have, width, height, depth (1 for 2D and cube levels; `[0, 0, 0]`:
+        /// there must be no such level).
+        expected: [u32; 3],
         /// Its size.
-        got: [u32; 2],
+        got: [u32; 3],
         /// The base's format.
         format: crate::Format,
         /// Its format.
@@ -188,21 +189,26 @@ impl fmt::Display for Error {
                 format,
                 got_format,
             } => {
-                if *expected == [0, 0] {
+                let size = |s: &[u32; 3]| {
+                    if s[2] == 1 {
+                        format!("{}x{}", s[0], s[1])
+                    } else {
+                        format!("{}x{}x{}", s[0], s[1], s[2])
+                    }
+                };
+                if *expected == [0, 0, 0] {
                     write!(
                         f,
-                        "mip level {level} ({}x{}) is past the 1x1 level: give at most {level} levels",
-                        got[0], got[1]
+                        "mip level {level} ({}) is past the last (1x1) level: give at most {level} levels",
+                        size(got)
                     )
                 } else {
                     write!(
                         f,
-                        "mip level {level} is {}x{} {}: it must be {}x{} {} (max(1, side >> {level}), the base's format)",
-                        got[0],
-                        got[1],
+                        "mip level {level} is {} {}: it must be {} {} (max(1, side >> {level}) per axis, the base's format)",
+                        size(got),
                         got_format.name(),
-                        expected[0],
-                        expected[1],
+                        size(expected),
                         format.name()
                     )
                 }

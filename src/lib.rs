@@ -76,7 +76,9 @@ pub use gpu::{
 };
 pub use procedural::{Along, Procedural, ProceduralKind};
 pub use sampler::{Filter, Sampler, Sampler3d, Wrap};
-pub use texture::{Format, MipChain2d, Texture1d, Texture2d, Texture3d, MAX_TEXTURE_SIZE};
+pub use texture::{
+    Format, MipChain2d, MipChain3d, MipChainCube, Texture1d, Texture2d, Texture3d, MAX_TEXTURE_SIZE,
+};
 pub use volume::Bounds;
 
 /// The family traits, for `use texsample::prelude::*;`: every backend method in scope.

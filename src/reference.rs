@@ -572,3 +572,39 @@ pub fn mip_chain_2d(tex: &Texture2d) -> Vec<(u32, u32, Vec<DVec4>)> {
     }
     out
 }
+
+/// The f64 mip cascade of a 3D texture, as [`mip_chain_2d`] on three axes: levels as
+/// ([width, height, depth], texels x fastest).
+pub fn mip_chain_3d(tex: &crate::Texture3d) -> Vec<([u32; 3], Vec<DVec4>)> {
+    let mut size = [tex.width(), tex.height(), tex.depth()];
+    let n = size.iter().map(|&s| s as usize).product::<usize>();
+    let mut out = vec![(
+        size,
+        (0..n).map(|i| texel_at(&tex.texels, i)).collect::<Vec<_>>(),
+    )];
+    while size.iter().any(|&s| s > 1) {
+        let next_size = size.map(|s| (s / 2).max(1));
+        let [wx, wy, wz] = [0, 1, 2].map(|a| box_weights(size[a], next_size[a]));
+        let cur = &out.last().expect("level 0 is there").1;
+        let (w, h) = (size[0] as usize, size[1] as usize);
+        let mut next = Vec::with_capacity(next_size.iter().map(|&s| s as usize).product());
+        for tz in &wz {
+            for ty in &wy {
+                for tx in &wx {
+                    let mut s = DVec4::ZERO;
+                    for &(k, c) in tz {
+                        for &(j, b) in ty {
+                            for &(i, a) in tx {
+                                s += cur[(k * h + j) * w + i] * (a * b * c);
+                            }
+                        }
+                    }
+                    next.push(s);
+                }
+            }
+        }
+        out.push((next_size, next));
+        size = next_size;
+    }
+    out
+}

@@ -22,9 +22,9 @@ fn parse(name: &str, src: &str) -> naga::Module {
 #[test]
 fn every_kernel_validates() {
     let sources = kernels::all_sources();
-    // sample2d, cube_sample, sample1d, sample3d, mipmap2d per format; probe_common, barycentric,
-    // cube_face, sphere_map, procedural once.
-    assert_eq!(sources.len(), 5 * Format::ALL.len() + 5);
+    // sample2d, cube_sample, sample1d, sample3d, mipmap2d, mipmap3d per format; probe_common,
+    // barycentric, cube_face, sphere_map, procedural once.
+    assert_eq!(sources.len(), 6 * Format::ALL.len() + 5);
     for (name, src) in &sources {
         let m = parse(name, src);
         let entry: Vec<_> = m.entry_points.iter().map(|e| e.name.as_str()).collect();
@@ -291,6 +291,19 @@ fn mipmap_kernel_matches_rust() {
             "Params",
             &kernels::mipmap2d::Uniforms::layout(),
             std::mem::size_of::<kernels::mipmap2d::Uniforms>(),
+        );
+        check_layout(
+            &m,
+            "Tap",
+            &kernels::mipmap2d::Tap::layout(),
+            std::mem::size_of::<kernels::mipmap2d::Tap>(),
+        );
+        let m = parse("mipmap3d", &kernels::mipmap3d::source(f));
+        check_layout(
+            &m,
+            "Params",
+            &kernels::mipmap3d::Uniforms::layout(),
+            std::mem::size_of::<kernels::mipmap3d::Uniforms>(),
         );
         check_layout(
             &m,

@@ -231,8 +231,8 @@ fn user_levels_are_checked() {
             e,
             Error::MipLevel {
                 level: 1,
-                expected: [2, 1],
-                got: [1, 1],
+                expected: [2, 1, 1],
+                got: [1, 1, 1],
                 ..
             }
         ),
@@ -258,7 +258,7 @@ fn user_levels_are_checked() {
             e,
             Error::MipLevel {
                 level: 3,
-                expected: [0, 0],
+                expected: [0, 0, 0],
                 ..
             }
         ),

@@ -3,7 +3,7 @@
 
 use super::texel::{with_loader, LoadTexel};
 use crate::kernels::mipmap2d::{level_count, Mipmap2d};
-use crate::{MipChain2d, Texture2d};
+use crate::{MipChain2d, MipChainCube, Texture2d, TextureCube};
 use glam::Vec4;
 use rayon::prelude::*;
 
@@ -49,4 +49,9 @@ pub(crate) fn mip_chain_2d(base: &Texture2d) -> MipChain2d {
         levels.push(Texture2d::from_filtered(src.format(), w, h, &v));
     }
     MipChain2d::from_built(levels)
+}
+
+/// The chain of a cube map: each face's 2D chain (no filtering across the face edges).
+pub(crate) fn mip_chain_cube(base: &TextureCube) -> MipChainCube {
+    MipChainCube::from_faces(crate::CubeFace::ALL.map(|f| mip_chain_2d(base.face(f))))
 }

@@ -11,6 +11,7 @@ pub mod lanes;
 #[doc(hidden)]
 pub mod lanes512;
 pub(crate) mod mipmap2d;
+pub(crate) mod mipmap3d;
 #[doc(hidden)]
 pub mod probe_common;
 #[doc(hidden)]
@@ -105,6 +106,20 @@ impl Cpu {
     /// [`Gpu::mip_chain_2d`](crate::Gpu::mip_chain_2d).
     pub fn mip_chain_2d(&self, base: &Texture2d) -> crate::MipChain2d {
         self.install(|| mipmap2d::mip_chain_2d(base))
+    }
+
+    /// The mip chain of a cube map: each face's chain as [`Cpu::mip_chain_2d`] makes it (no
+    /// filtering across the face edges); the same bits as
+    /// [`Gpu::mip_chain_cube`](crate::Gpu::mip_chain_cube).
+    pub fn mip_chain_cube(&self, base: &crate::TextureCube) -> crate::MipChainCube {
+        self.install(|| mipmap2d::mip_chain_cube(base))
+    }
+
+    /// The mip chain of a 3D texture down to 1x1x1 (`kernels/mipmap3d.wgsl`: the 2D filter's
+    /// taps on three axes), levels in the base's format; the same bits as
+    /// [`Gpu::mip_chain_3d`](crate::Gpu::mip_chain_3d).
+    pub fn mip_chain_3d(&self, base: &crate::Texture3d) -> crate::MipChain3d {
+        self.install(|| mipmap3d::mip_chain_3d(base))
     }
 
     /// Threads this backend uses.

@@ -3,12 +3,12 @@
 use super::dispatch::{vec4s_into, Bind, BulkSource};
 use super::Gpu;
 use crate::kernels::mipmap2d::{level_count, Mipmap2d, RESULT_STRIDE};
-use crate::{Error, MipChain2d, Texture2d};
+use crate::{Error, MipChain2d, MipChainCube, Texture2d, TextureCube};
 use glam::Vec4;
 use wgpu::util::DeviceExt;
 
-/// The kernel's queries: destination texel indices `0..n`.
-struct Indices(usize);
+/// The kernel's queries (and `mipmap3d`'s): destination texel indices `0..n`.
+pub(super) struct Indices(pub(super) usize);
 
 impl BulkSource for Indices {
     const STRIDE: usize = 4;
@@ -61,5 +61,17 @@ impl Gpu {
             levels.push(Texture2d::from_filtered(src.format(), w, h, &v));
         }
         Ok(MipChain2d::from_built(levels))
+    }
+
+    /// The mip chain of a cube map, each face's levels made as [`Gpu::mip_chain_2d`] makes them
+    /// (face by face: no filtering across the face edges): the same bits as
+    /// [`Cpu::mip_chain_cube`](crate::Cpu::mip_chain_cube).
+    pub fn mip_chain_cube(&self, base: &TextureCube) -> Result<MipChainCube, Error> {
+        let faces: Vec<MipChain2d> = crate::CubeFace::ALL
+            .iter()
+            .map(|&f| self.mip_chain_2d(base.face(f)))
+            .collect::<Result<_, _>>()?;
+        let faces: [MipChain2d; 6] = faces.try_into().expect("six faces");
+        Ok(MipChainCube::from_faces(faces))
     }
 }

@@ -34,6 +34,7 @@ mod cube_sample;
 mod device;
 mod dispatch;
 mod mipmap2d;
+mod mipmap3d;
 mod pipelines;
 mod probe_common;
 mod procedural;

@@ -13,7 +13,7 @@ use glam::Vec4;
 pub struct GpuTexture3d {
     #[allow(dead_code)]
     texture: wgpu::Texture,
-    view: wgpu::TextureView,
+    pub(super) view: wgpu::TextureView,
     size: [u32; 3],
     format: Format,
     context: u64,
@@ -33,7 +33,7 @@ impl GpuTexture3d {
 impl Gpu {
     /// Uploads a 3D texture. Fails with [`Error::TooLarge`] when a side exceeds the device's
     /// `max_texture_dimension_3d` (2048 on most).
-    fn upload_texture_3d(&self, tex: &Texture3d) -> Result<GpuTexture3d, Error> {
+    pub(super) fn upload_texture_3d(&self, tex: &Texture3d) -> Result<GpuTexture3d, Error> {
         let (w, h, d) = (tex.width(), tex.height(), tex.depth());
         let max = self.max_texture_size_3d();
         if w > max || h > max || d > max {

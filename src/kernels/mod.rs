@@ -12,6 +12,7 @@ pub mod barycentric;
 pub mod cube_face;
 pub mod cube_sample;
 pub mod mipmap2d;
+pub mod mipmap3d;
 pub mod probe_common;
 pub mod procedural;
 pub mod sample1d;
@@ -54,6 +55,8 @@ pub enum KernelKey {
     ProbeCommon,
     /// `mipmap2d.wgsl`.
     Mipmap2d(mipmap2d::Key),
+    /// `mipmap3d.wgsl`.
+    Mipmap3d(mipmap3d::Key),
 }
 
 impl KernelKey {
@@ -70,6 +73,7 @@ impl KernelKey {
             KernelKey::Barycentric(_) => "barycentric",
             KernelKey::ProbeCommon => "probe_common",
             KernelKey::Mipmap2d(_) => "mipmap2d",
+            KernelKey::Mipmap3d(_) => "mipmap3d",
         }
     }
 
@@ -82,6 +86,7 @@ impl KernelKey {
             KernelKey::Sample3d(k) => Some(k.format),
             KernelKey::CubeSample(k) => Some(k.format),
             KernelKey::Mipmap2d(k) => Some(k.format),
+            KernelKey::Mipmap3d(k) => Some(k.format),
             _ => None,
         }
     }
@@ -99,6 +104,7 @@ impl KernelKey {
             KernelKey::Barycentric(_) => barycentric::source(),
             KernelKey::ProbeCommon => probe_common::source(),
             KernelKey::Mipmap2d(k) => mipmap2d::source(k.format),
+            KernelKey::Mipmap3d(k) => mipmap3d::source(k.format),
         }
     }
 
@@ -112,7 +118,10 @@ impl KernelKey {
             KernelKey::SphereMap(k) => k.constants(),
             KernelKey::Procedural(k) => k.constants(),
             KernelKey::Barycentric(k) => k.constants(),
-            KernelKey::CubeFace | KernelKey::ProbeCommon | KernelKey::Mipmap2d(_) => Vec::new(),
+            KernelKey::CubeFace
+            | KernelKey::ProbeCommon
+            | KernelKey::Mipmap2d(_)
+            | KernelKey::Mipmap3d(_) => Vec::new(),
         }
     }
 }
@@ -127,6 +136,7 @@ pub fn all_sources() -> Vec<(String, String)> {
         v.push((format!("sample1d/{n}"), sample1d::source(f)));
         v.push((format!("sample3d/{n}"), sample3d::source(f)));
         v.push((format!("mipmap2d/{n}"), mipmap2d::source(f)));
+        v.push((format!("mipmap3d/{n}"), mipmap3d::source(f)));
     }
     v.push(("probe_common".into(), probe_common::source()));
     v.push(("barycentric".into(), barycentric::source()));
@@ -267,5 +277,6 @@ into_key!(
     sphere_map => SphereMap,
     procedural => Procedural,
     barycentric => Barycentric,
-    mipmap2d => Mipmap2d
+    mipmap2d => Mipmap2d,
+    mipmap3d => Mipmap3d
 );

@@ -1,8 +1,8 @@
-//! Mip chains of 2D textures: the levels, each in the base's storage format.
+//! Mip chains of 2D, cube and 3D textures: the levels, each in the base's storage format.
 
-use super::{Format, Texels, Texture2d};
+use super::{Format, Texels, Texture2d, Texture3d};
 use crate::kernels::mipmap2d::{level_count, level_size};
-use crate::Error;
+use crate::{Error, TextureCube};
 use glam::Vec4;
 
 /// A 2D texture and its mip levels down to 1x1: level k is `max(1, w >> k) x max(1, h >> k)`
@@ -28,49 +28,69 @@ pub struct MipChain2d {
     levels: Vec<Texture2d>,
 }
 
+/// A cube map and its mip levels down to 1x1 faces, each face filtered on its own (the 2D chain
+/// of each face: a level's texels near a face edge average only that face's texels, so coarse
+/// levels do not blend across edges; a lookup that should, blends at lookup time).
+#[derive(Clone, Debug)]
+pub struct MipChainCube {
+    levels: Vec<TextureCube>,
+}
+
+/// A 3D texture and its mip levels down to 1x1x1: level k is `max(1, side >> k)` on each axis,
+/// made by the box filter of [`kernels::mipmap3d`](crate::kernels::mipmap3d) (the 2D filter's
+/// taps on all three axes), in the base's format.
+#[derive(Clone, Debug)]
+pub struct MipChain3d {
+    levels: Vec<Texture3d>,
+}
+
+/// Checks user levels of sizes `sizes` (width, height, depth) and formats against a base's.
+fn check_levels(sizes: &[([u32; 3], Format)]) -> Result<(), Error> {
+    let Some(&(base, format)) = sizes.first() else {
+        return Err(Error::MipLevel {
+            level: 0,
+            expected: [1, 1, 1],
+            got: [0, 0, 0],
+            format: Format::Rgba32Float,
+            got_format: Format::Rgba32Float,
+        });
+    };
+    let full = base.iter().map(|&s| level_count(s, 1)).max().unwrap_or(1) as usize;
+    for (k, &(got, got_format)) in sizes.iter().enumerate() {
+        let expected = if k < full {
+            base.map(|s| level_size(s, k as u32))
+        } else {
+            [0, 0, 0]
+        };
+        if got != expected || got_format != format {
+            return Err(Error::MipLevel {
+                level: k,
+                expected,
+                got,
+                format,
+                got_format,
+            });
+        }
+    }
+    Ok(())
+}
+
 impl MipChain2d {
     /// A chain from levels the user made: `levels[0]` is the base; every level must have the
     /// size its index gives and the base's format. Fewer levels than down to 1x1 are allowed
     /// (lookups then stop at the last one); more, or none, are an error.
     pub fn from_levels(levels: Vec<Texture2d>) -> Result<Self, Error> {
-        let Some(base) = levels.first() else {
-            return Err(Error::MipLevel {
-                level: 0,
-                expected: [1, 1],
-                got: [0, 0],
-                format: Format::Rgba32Float,
-                got_format: Format::Rgba32Float,
-            });
-        };
-        let (w, h, format) = (base.width(), base.height(), base.format());
-        let full = level_count(w, h) as usize;
-        for (k, l) in levels.iter().enumerate() {
-            let expected = if k < full {
-                [level_size(w, k as u32), level_size(h, k as u32)]
-            } else {
-                [0, 0]
-            };
-            if [l.width(), l.height()] != expected || l.format() != format {
-                return Err(Error::MipLevel {
-                    level: k,
-                    expected,
-                    got: [l.width(), l.height()],
-                    format,
-                    got_format: l.format(),
-                });
-            }
-        }
+        let sizes: Vec<_> = levels
+            .iter()
+            .map(|l| ([l.width(), l.height(), 1], l.format()))
+            .collect();
+        check_levels(&sizes)?;
         Ok(MipChain2d { levels })
     }
 
     /// The levels, the base first.
     pub fn levels(&self) -> &[Texture2d] {
         &self.levels
-    }
-
-    /// The base level.
-    pub fn base(&self) -> &Texture2d {
-        &self.levels[0]
     }
 
     /// Bytes of texel storage of all levels (about 4/3 of the base).
@@ -83,28 +103,89 @@ impl MipChain2d {
     }
 }
 
+impl MipChainCube {
+    /// A chain from cube maps the user made, the base first: sizes `max(1, size >> k)`, the
+    /// base's format.
+    pub fn from_levels(levels: Vec<TextureCube>) -> Result<Self, Error> {
+        let sizes: Vec<_> = levels
+            .iter()
+            .map(|l| ([l.size(), l.size(), 1], l.format()))
+            .collect();
+        check_levels(&sizes)?;
+        Ok(MipChainCube { levels })
+    }
+
+    /// The levels, the base first.
+    pub fn levels(&self) -> &[TextureCube] {
+        &self.levels
+    }
+
+    /// From the 2D chains of the six faces (+X, -X, +Y, -Y, +Z, -Z), of one length.
+    pub(crate) fn from_faces(faces: [MipChain2d; 6]) -> Self {
+        let levels = (0..faces[0].levels.len())
+            .map(|k| {
+                TextureCube::from_faces(std::array::from_fn(|f| faces[f].levels[k].clone()))
+                    .expect("the faces' levels are square, of one size and format")
+            })
+            .collect();
+        MipChainCube { levels }
+    }
+}
+
+impl MipChain3d {
+    /// A chain from volumes the user made, the base first: sizes `max(1, side >> k)` per axis,
+    /// the base's format.
+    pub fn from_levels(levels: Vec<Texture3d>) -> Result<Self, Error> {
+        let sizes: Vec<_> = levels
+            .iter()
+            .map(|l| ([l.width(), l.height(), l.depth()], l.format()))
+            .collect();
+        check_levels(&sizes)?;
+        Ok(MipChain3d { levels })
+    }
+
+    /// The levels, the base first.
+    pub fn levels(&self) -> &[Texture3d] {
+        &self.levels
+    }
+
+    pub(crate) fn from_built(levels: Vec<Texture3d>) -> Self {
+        MipChain3d { levels }
+    }
+}
+
 /// An 8-bit unorm channel from a filtered f32 value: `floor(clamp(v, 0, 1) * 255 + 0.5)`, the
 /// f32 operations in that order (a value exactly halfway rounds up; NaN gives 0).
-pub(crate) fn quantize_unorm8(v: f32) -> u8 {
+fn quantize_unorm8(v: f32) -> u8 {
     (v.clamp(0.0, 1.0) * 255.0 + 0.5).floor() as u8
 }
 
+/// A level's storage from its filtered RGBA f32 values: float formats keep them (one-channel
+/// formats the red), 8-bit formats quantize with [`quantize_unorm8`].
+fn filtered_texels(format: Format, v: &[Vec4]) -> Texels {
+    match format {
+        Format::Rgba32Float => Texels::rgba32f(v),
+        Format::R32Float => Texels::R32F(super::texel_storage(v.iter().map(|c| c.x))),
+        Format::R8Unorm => Texels::R8(super::texel_storage(v.iter().map(|c| quantize_unorm8(c.x)))),
+        Format::Rgba8Unorm => Texels::Rgba8(super::texel_storage(
+            v.iter()
+                .map(|c| u32::from_le_bytes(c.to_array().map(quantize_unorm8))),
+        )),
+    }
+}
+
 impl Texture2d {
-    /// A level of `format` from its filtered RGBA f32 values (row-major): float formats keep
-    /// them (one-channel formats the red), 8-bit formats quantize with [`quantize_unorm8`].
+    /// A level of `format` from its filtered RGBA f32 values (row-major).
     pub(crate) fn from_filtered(format: Format, width: u32, height: u32, v: &[Vec4]) -> Self {
         debug_assert_eq!(v.len(), width as usize * height as usize);
-        let texels = match format {
-            Format::Rgba32Float => Texels::rgba32f(v),
-            Format::R32Float => Texels::R32F(super::texel_storage(v.iter().map(|c| c.x))),
-            Format::R8Unorm => {
-                Texels::R8(super::texel_storage(v.iter().map(|c| quantize_unorm8(c.x))))
-            }
-            Format::Rgba8Unorm => Texels::Rgba8(super::texel_storage(
-                v.iter()
-                    .map(|c| u32::from_le_bytes(c.to_array().map(quantize_unorm8))),
-            )),
-        };
-        Texture2d::new(width, height, texels)
+        Texture2d::new(width, height, filtered_texels(format, v))
+    }
+}
+
+impl Texture3d {
+    /// A level of `format` from its filtered RGBA f32 values (x fastest, then y, then z).
+    pub(crate) fn from_filtered(format: Format, size: [u32; 3], v: &[Vec4]) -> Self {
+        debug_assert_eq!(v.len(), size.iter().map(|&s| s as usize).product::<usize>());
+        Texture3d::new(size[0], size[1], size[2], filtered_texels(format, v))
     }
 }

@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 mod mip;
 mod volume;
-pub use mip::MipChain2d;
+pub use mip::{MipChain2d, MipChain3d, MipChainCube};
 pub use volume::{Texture1d, Texture3d};
 
 /// The largest width or height this library accepts (2^15). The fixed-point texel arithmetic

@@ -96,7 +96,7 @@ pub struct Texture3d {
 }
 
 impl Texture3d {
-    fn new(width: u32, height: u32, depth: u32, texels: Texels) -> Self {
+    pub(super) fn new(width: u32, height: u32, depth: u32, texels: Texels) -> Self {
         Texture3d {
             width,
             height,
