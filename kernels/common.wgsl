@@ -330,3 +330,15 @@ fn cube_dir(face: u32, sc: f32, tc: f32) -> vec3<f32> {
         default: { return vec3<f32>(-sc, -tc, -1.0f); }
     }
 }
+
+// One destination index's taps along one axis of a mip level (mipmap2d.wgsl, mipmap3d.wgsl):
+// `count` (1 to 3) source texels from `start`, with weights w[0..count] (their overlaps with the
+// destination texel over its width). Keep in sync with `Tap` in src/kernels/mipmap2d.rs
+// (tests/kernels_validate.rs checks the offsets).
+struct Tap {
+    start: i32,
+    count: u32,
+    pad0: u32,
+    pad1: u32,
+    w: vec4<f32>,
+}

@@ -14,22 +14,12 @@ struct Params {
     dst: vec2<i32>,
 }
 
-// One destination index's taps along one axis: `count` (1 to 3) source texels from `start`, with
-// weights w[0..count] (their overlaps with the destination texel over its width).
-struct Tap {
-    start: i32,
-    count: u32,
-    pad0: u32,
-    pad1: u32,
-    w: vec4<f32>,
-}
-
 @group(0) @binding(0) var<uniform> params: Params;
 // Query k is the destination texel's index, y * dst.x + x.
 @group(0) @binding(2) var<storage, read> queries: array<u32>;
 @group(0) @binding(3) var<storage, read_write> results: array<vec4<f32>>;
 // dst.x taps for x, then dst.y taps for y.
-@group(0) @binding(4) var<storage, read> taps: array<Tap>;
+@group(0) @binding(4) var<storage, read> taps: array<Tap>; // `Tap`: common.wgsl
 
 fn filtered(d: u32) -> vec4<f32> {
     let w = u32(params.dst.x);

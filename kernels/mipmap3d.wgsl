@@ -13,21 +13,12 @@ struct Params {
     dst: vec4<i32>,
 }
 
-// As in mipmap2d.wgsl.
-struct Tap {
-    start: i32,
-    count: u32,
-    pad0: u32,
-    pad1: u32,
-    w: vec4<f32>,
-}
-
 @group(0) @binding(0) var<uniform> params: Params;
 // Query k is the destination texel's index, (z * dst.y + y) * dst.x + x.
 @group(0) @binding(2) var<storage, read> queries: array<u32>;
 @group(0) @binding(3) var<storage, read_write> results: array<vec4<f32>>;
 // dst.x taps for x, then dst.y for y, then dst.z for z.
-@group(0) @binding(4) var<storage, read> taps: array<Tap>;
+@group(0) @binding(4) var<storage, read> taps: array<Tap>; // `Tap`: common.wgsl
 
 fn filtered(d: u32) -> vec4<f32> {
     let w = u32(params.dst.x);

@@ -2,8 +2,7 @@
 //! it, the same steps in the same order, reading the same tap table (`kernels::mipmap3d`).
 
 use super::texel::{with_loader, LoadTexel};
-use crate::kernels::mipmap2d::level_count;
-use crate::kernels::mipmap3d::Mipmap3d;
+use crate::kernels::mipmap3d::{level_count_3d, Mipmap3d};
 use crate::{MipChain3d, Texture3d};
 use glam::Vec4;
 use rayon::prelude::*;
@@ -49,9 +48,7 @@ pub(crate) fn level(src: &Texture3d, d: &Mipmap3d) -> Vec<Vec4> {
 /// The full chain of `base`, each level from the one above, stored in the base's format.
 pub(crate) fn mip_chain_3d(base: &Texture3d) -> MipChain3d {
     let mut levels = vec![base.clone()];
-    let size = [base.width(), base.height(), base.depth()];
-    let count = size.iter().map(|&s| level_count(s, 1)).max().unwrap_or(1);
-    for _ in 1..count {
+    for _ in 1..level_count_3d([base.width(), base.height(), base.depth()]) {
         let src = levels.last().expect("the base is there");
         let d = Mipmap3d::new(src.format(), [src.width(), src.height(), src.depth()]);
         let v = level(src, &d);

@@ -2,13 +2,13 @@
 
 use super::dispatch::{vec4s_into, Bind, BulkSource};
 use super::Gpu;
-use crate::kernels::mipmap2d::{level_count, Mipmap2d, RESULT_STRIDE};
+use crate::kernels::mipmap2d::{level_count, Mipmap2d, Tap, RESULT_STRIDE};
 use crate::{Error, MipChain2d, MipChainCube, Texture2d, TextureCube};
 use glam::Vec4;
 use wgpu::util::DeviceExt;
 
 /// The kernel's queries (and `mipmap3d`'s): destination texel indices `0..n`.
-pub(super) struct Indices(pub(super) usize);
+struct Indices(usize);
 
 impl BulkSource for Indices {
     const STRIDE: usize = 4;
@@ -35,32 +35,52 @@ impl Gpu {
             let src = levels.last().expect("the base is there");
             let d = Mipmap2d::new(src.format(), src.width(), src.height());
             let gt = self.upload_texture_2d(src)?;
-            let taps = self
-                .device
-                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("texsample mip taps"),
-                    contents: bytemuck::cast_slice(&d.taps),
-                    usage: wgpu::BufferUsages::STORAGE,
-                });
-            let pipeline = self.pipeline(d.key)?;
-            let ub = self.uniform_buffer(bytemuck::bytes_of(&d.uniforms));
-            let binds = [
-                Bind::Uniforms(&ub),
-                Bind::Texture(&gt.view),
-                Bind::Whole(4, &taps, taps.size()),
-            ];
             let [w, h] = d.uniforms.dst.map(|s| s as u32);
-            let mut v = vec![Vec4::ZERO; w as usize * h as usize];
-            self.bulk(
-                &pipeline,
-                &binds,
-                &Indices(v.len()),
-                RESULT_STRIDE as usize,
-                &mut vec4s_into(4, &mut v),
+            let v = self.mip_level(
+                d.key,
+                bytemuck::bytes_of(&d.uniforms),
+                &gt.view,
+                &d.taps,
+                w as usize * h as usize,
             )?;
             levels.push(Texture2d::from_filtered(src.format(), w, h, &v));
         }
         Ok(MipChain2d::from_built(levels))
+    }
+
+    /// One level's filtered RGBA f32 values (`n` of them) from the level above, bound as `view`:
+    /// the kernel of `key` (`mipmap2d` or `mipmap3d`) with its uniforms and tap table.
+    pub(super) fn mip_level(
+        &self,
+        key: impl Into<crate::kernels::KernelKey>,
+        uniforms: &[u8],
+        view: &wgpu::TextureView,
+        taps: &[Tap],
+        n: usize,
+    ) -> Result<Vec<Vec4>, Error> {
+        let taps = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("texsample mip taps"),
+                contents: bytemuck::cast_slice(taps),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
+        let pipeline = self.pipeline(key)?;
+        let ub = self.uniform_buffer(uniforms);
+        let binds = [
+            Bind::Uniforms(&ub),
+            Bind::Texture(view),
+            Bind::Whole(4, &taps, taps.size()),
+        ];
+        let mut v = vec![Vec4::ZERO; n];
+        self.bulk(
+            &pipeline,
+            &binds,
+            &Indices(n),
+            RESULT_STRIDE as usize,
+            &mut vec4s_into(4, &mut v),
+        )?;
+        Ok(v)
     }
 
     /// The mip chain of a cube map, each face's levels made as [`Gpu::mip_chain_2d`] makes them

@@ -3,7 +3,7 @@
 //! query in (the destination texel's index, `u32`), one RGBA f32 result out; binding 4 holds the
 //! taps along x, then y, then z.
 
-use super::mipmap2d::{axis_taps, level_size, Tap};
+use super::mipmap2d::{axis_taps, level_count, level_size, Tap};
 use super::{layout_of, with_prelude, D3};
 use crate::Format;
 use bytemuck::{Pod, Zeroable};
@@ -33,6 +33,12 @@ pub struct Uniforms {
     pub dst: [i32; 4],
 }
 layout_of!(Uniforms, src, dst);
+
+/// Levels of a full chain for a base of `size` (width, height, depth): down to 1x1x1,
+/// `1 + floor(log2(longest side))`.
+pub fn level_count_3d(size: [u32; 3]) -> u32 {
+    size.iter().map(|&s| level_count(s, 1)).max().unwrap_or(1)
+}
 
 /// One level made from the one above, described once for both backends.
 #[derive(Clone, Debug)]
