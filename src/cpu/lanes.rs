@@ -9,31 +9,6 @@
 //! of [`CHECKED_FEATURES`], and is called only after [`has_avx2`] found all of them at run time
 //! (`tests/cpu_simd.rs` reads the sources and holds every `target_feature` list to this one).
 
-/// The vector paths of the CPU twins, narrowest first. [`Lanes::widest`] is the one a call takes:
-/// the widest the CPU has, at most the one asked for (tests ask for each in turn).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Lanes {
-    /// One query at a time.
-    Scalar,
-    /// Eight lanes (AVX2, FMA and the features of [`CHECKED_FEATURES`]).
-    Avx2,
-    /// Sixteen lanes (AVX-512 F, BW, DQ, VL on top of AVX2: `lanes512::CHECKED_FEATURES`).
-    Avx512,
-}
-
-impl Lanes {
-    /// The widest path this CPU runs, at most `self`.
-    pub fn widest(self) -> Lanes {
-        if self >= Lanes::Avx512 && super::lanes512::has_avx512() {
-            Lanes::Avx512
-        } else if self >= Lanes::Avx2 && has_avx2() {
-            Lanes::Avx2
-        } else {
-            Lanes::Scalar
-        }
-    }
-}
-
 /// The features the AVX2 paths may enable; [`has_avx2`] checks every one before any is used.
 pub const CHECKED_FEATURES: [&str; 8] = [
     "avx2", "fma", "bmi1", "bmi2", "lzcnt", "popcnt", "sse4.1", "sse4.2",

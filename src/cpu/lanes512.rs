@@ -9,6 +9,31 @@
 //! called only after [`has_avx512`] found all of them at run time (`tests/cpu_simd.rs` reads the
 //! sources and holds every `target_feature` list to these).
 
+/// The vector paths of the CPU twins, narrowest first. [`Lanes::widest`] is the one a call takes:
+/// the widest the CPU has, at most the one asked for (tests ask for each in turn).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Lanes {
+    /// One query at a time.
+    Scalar,
+    /// Eight lanes (AVX2, FMA and the features of `lanes::CHECKED_FEATURES`).
+    Avx2,
+    /// Sixteen lanes (AVX-512 F, BW, DQ, VL on top of AVX2: [`CHECKED_FEATURES`]).
+    Avx512,
+}
+
+impl Lanes {
+    /// The widest path this CPU runs, at most `self`.
+    pub fn widest(self) -> Lanes {
+        if self >= Lanes::Avx512 && has_avx512() {
+            Lanes::Avx512
+        } else if self >= Lanes::Avx2 && super::lanes::has_avx2() {
+            Lanes::Avx2
+        } else {
+            Lanes::Scalar
+        }
+    }
+}
+
 /// The features the AVX-512 paths may enable on top of the AVX2 ones; [`has_avx512`] checks every
 /// one of both lists.
 pub const CHECKED_FEATURES: [&str; 4] = ["avx512f", "avx512bw", "avx512dq", "avx512vl"];

@@ -29,7 +29,7 @@ use crate::backend::{
 };
 use crate::{Error, Texture2d};
 use glam::{Vec2, Vec3, Vec4};
-pub use lanes::Lanes;
+pub use lanes512::Lanes;
 use rayon::prelude::*;
 
 /// Queries per task of the fused two-step calls (`mirror_cube`, `sphere_lookup`): the

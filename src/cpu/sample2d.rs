@@ -1,7 +1,7 @@
 //! The CPU twin of `kernels/sample2d.wgsl`: bulk 2D lookup, the same steps in the same order.
 
 use super::common::*;
-use super::lanes::Lanes;
+use super::lanes512::Lanes;
 use super::texel::{with_loader, LoadTexel};
 use crate::kernels::sample2d::Sample2d;
 use crate::Texture2d;
