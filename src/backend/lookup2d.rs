@@ -30,6 +30,10 @@ pub trait Lookup2d {
 
     /// Samples at every query into `out`, which holds `queries.len() * channels` floats
     /// (4 per query, or 1 for the one-channel formats [`Format::R32Float`], [`Format::R8Unorm`]).
+    ///
+    /// The fast path for repeated calls: a buffer used again has its pages mapped already,
+    /// while a fresh allocation pays a page fault per 4 KiB on first write (on the CPU backend,
+    /// 1M queries: 101-240 Mq/s into a reused buffer, 59-181 allocating, same run).
     fn sample_2d_into(
         &self,
         tex: &Self::Texture2d,
@@ -41,7 +45,8 @@ pub trait Lookup2d {
         self.sample_2d_core(call, out)
     }
 
-    /// Samples at every query; single-channel results come back as `(r, 0, 0, 1)`.
+    /// Samples at every query; single-channel results come back as `(r, 0, 0, 1)`. Allocates
+    /// the result: for repeated calls, [`Lookup2d::sample_2d_into`] a buffer of your own.
     fn sample_2d(
         &self,
         tex: &Self::Texture2d,
