@@ -19,8 +19,8 @@ Timing as the bench's CPU rows: warm (one call first: JIT compiles, allocations)
 (inputs converted beforehand; results forced: `dr.eval` and `dr.sync_thread`), host wall time, median of 5 (min, max
 beside), on TEXSAMPLE_PEERS_THREADS threads (default: every core, as our "cpu, N threads" rows);
 ours beside them is the bench's back-to-back median of the same row (`mqps_consecutive_median`:
-the bench's table alternates each of its runs with the bounds' runs, which leaves the caches
-cold, and the peers here run back to back).
+the bench's table alternates each of its runs with the bounds' runs, and the peers here run
+back to back).
 Errors: max and RMS over all channels against our f64 reference of the float texels (the same
 `ideal` as the bench's "max err" column), on every 16th query.
 """
@@ -267,7 +267,7 @@ def main():
                         continue
                     m = mine.get((workload, wrap, storage, device))
                     # Ours timed as the peers are: runs back to back, warm (the bench's own
-                    # median alternates each run with its bounds' runs, which evict the caches).
+                    # median alternates each run with its bounds' runs).
                     ours_mq = m.get("mqps_consecutive_median", m["mqps_median"]) if m else float("nan")
                     ours_err = m["max_err"] if m else float("nan")
                     mq = n / med / 1e6
