@@ -137,15 +137,19 @@ fn run<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
     out: &mut [f32],
     channels: usize,
 ) {
-    let mut lanes = p.lanes.widest();
-    if lanes == Lanes::Avx512 && (WRAP_U == WRAP_BORDER || WRAP_V == WRAP_BORDER) {
-        // The sixteen-lane loads take in-range indices only; border lookups stay on eight.
-        lanes = Lanes::Avx2;
+    let lanes = p.lanes.widest();
+    // The sixteen-query paths take in-range indices only: border lookups take the AVX2 path of
+    // `mod avx2`, one query's loads and blend at a time.
+    let border = WRAP_U == WRAP_BORDER || WRAP_V == WRAP_BORDER;
+    #[cfg(target_arch = "x86_64")]
+    if !border && lanes == Lanes::Avx512 {
+        return avx512::run::<true, FILTER, WRAP_U, WRAP_V, T>(p, t, queries, out, channels);
     }
     #[cfg(target_arch = "x86_64")]
-    if lanes == Lanes::Avx512 {
-        return avx512::run::<FILTER, WRAP_U, WRAP_V, T>(p, t, queries, out, channels);
+    if !border && lanes == Lanes::Avx2 {
+        return avx512::run::<false, FILTER, WRAP_U, WRAP_V, T>(p, t, queries, out, channels);
     }
+    let _ = border;
     out.par_chunks_mut(TASK * channels)
         .zip(queries.par_chunks(TASK))
         .for_each(|(o, q)| {
@@ -395,7 +399,9 @@ mod avx2 {
     }
 }
 
-/// The AVX-512 path of the 2D lookup (wrap modes other than border): sixteen queries at a time
+/// The sixteen-query paths of the 2D lookup (wrap modes other than border), in AVX-512 or, on
+/// CPUs without it, the same pipeline in AVX2 (`W512 = false`: two halves of eight lanes, two
+/// queries' RGBA a vector). The AVX-512 form: sixteen queries at a time
 /// through the same steps as `sample`, each the same IEEE or integer operation
 /// (`lanes512.rs`), so the indices and weights are bit-identical to the scalar path's
 /// (tests/cpu_simd.rs); then the footprint's texels of four queries at a time in one vector
@@ -428,8 +434,29 @@ mod avx512 {
         bad: u16,
     }
 
+    /// A batch's coordinates: in 16 lanes (`W512`) or as two halves of 8 (AVX2), the same bits.
     #[inline(always)]
-    unsafe fn coords16<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
+    unsafe fn coords16<
+        const W512: bool,
+        const FILTER: u32,
+        const WRAP_U: u32,
+        const WRAP_V: u32,
+    >(
+        p: &Params,
+        q: &[Vec2],
+        b: &mut Batch,
+    ) {
+        if W512 {
+            coords16_512::<FILTER, WRAP_U, WRAP_V>(p, q, b)
+        } else {
+            for half in 0..2 {
+                coords8_256::<FILTER, WRAP_U, WRAP_V>(p, &q[8 * half..8 * half + 8], b, half);
+            }
+        }
+    }
+
+    #[inline(always)]
+    unsafe fn coords16_512<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
         p: &Params,
         q: &[Vec2],
         b: &mut Batch,
@@ -500,6 +527,75 @@ mod avx512 {
         _mm512_store_ps(b.w[3].as_mut_ptr(), _mm512_mul_ps(a, c));
     }
 
+    /// Half `half` (queries 8 half .. 8 half + 8) of a batch in AVX2 lanes (`lanes.rs`), the
+    /// same steps as `coords16_512`.
+    #[inline(always)]
+    unsafe fn coords8_256<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
+        p: &Params,
+        q: &[Vec2],
+        b: &mut Batch,
+        half: usize,
+    ) {
+        use crate::cpu::lanes as l;
+        let (x, y) = l::load_xy(q);
+        let mut x = l::flush_subnormal8(x);
+        let mut y = l::flush_subnormal8(y);
+        let mut bad = _mm256_or_si256(l::nonfinite8(x), l::nonfinite8(y));
+        if p.use_matrix {
+            let m = &p.m;
+            let f = l::splat_f;
+            let nx = _mm256_fmadd_ps(f(m[0].x), x, _mm256_fmadd_ps(f(m[1].x), y, f(m[2].x)));
+            let ny = _mm256_fmadd_ps(f(m[0].y), x, _mm256_fmadd_ps(f(m[1].y), y, f(m[2].y)));
+            x = l::flush_subnormal8(nx);
+            y = l::flush_subnormal8(ny);
+            bad = _mm256_or_si256(bad, _mm256_or_si256(l::nonfinite8(x), l::nonfinite8(y)));
+        }
+        let badf = _mm256_castsi256_ps(bad);
+        x = _mm256_andnot_ps(badf, x);
+        y = _mm256_andnot_ps(badf, y);
+        b.bad |= ((_mm256_movemask_ps(badf) & 0xff) as u16) << (8 * half);
+        let fx = l::reduce_period8(x, WRAP_U);
+        let fy = l::reduce_period8(y, WRAP_V);
+        let (w, h) = (p.size[0], p.size[1]);
+        let last = l::splat_i(w * h - 1);
+        let flat = |x: __m256i, y: __m256i| {
+            _mm256_min_epu32(
+                _mm256_add_epi32(_mm256_mullo_epi32(y, l::splat_i(w)), x),
+                last,
+            )
+        };
+        let at = 8 * half;
+        let store = |dst: &mut [u32; 16], v: __m256i| {
+            _mm256_storeu_si256(dst[at..].as_mut_ptr() as *mut __m256i, v)
+        };
+        if FILTER == FILTER_NEAREST {
+            let ix = l::wrap_index8(l::texel_pos8(fx, w, 0).0, w, WRAP_U);
+            let iy = l::wrap_index8(l::texel_pos8(fy, h, 0).0, h, WRAP_V);
+            store(&mut b.at[0], flat(ix, iy));
+            return;
+        }
+        let (px, fracx) = l::texel_pos8(fx, w, FIX_HALF);
+        let (py, fracy) = l::texel_pos8(fy, h, FIX_HALF);
+        let one = l::splat_i(1);
+        let x0 = l::wrap_index8(px, w, WRAP_U);
+        let x1 = l::wrap_index8(_mm256_add_epi32(px, one), w, WRAP_U);
+        let y0 = l::wrap_index8(py, h, WRAP_V);
+        let y1 = l::wrap_index8(_mm256_add_epi32(py, one), h, WRAP_V);
+        store(&mut b.at[0], flat(x0, y0));
+        store(&mut b.at[1], flat(x0, y1));
+        store(&mut b.at[2], flat(x1, y0));
+        store(&mut b.at[3], flat(x1, y1));
+        let a = l::weight8(fracx, p.weight_bits);
+        let c = l::weight8(fracy, p.weight_bits);
+        let one = l::splat_f(1.0);
+        let (na, nc) = (_mm256_sub_ps(one, a), _mm256_sub_ps(one, c));
+        let mut put = |s: usize, v: __m256| _mm256_storeu_ps(b.w[s][at..].as_mut_ptr(), v);
+        put(0, _mm256_mul_ps(na, nc));
+        put(1, _mm256_mul_ps(na, c));
+        put(2, _mm256_mul_ps(a, nc));
+        put(3, _mm256_mul_ps(a, c));
+    }
+
     /// Asks for the cache lines of a batch's footprint (rows y0 and y1 at x0) ahead of use.
     #[inline(always)]
     unsafe fn prefetch16<T: LoadTexel>(t: &T, b: &Batch, linear: bool) {
@@ -522,14 +618,38 @@ mod avx512 {
         }
     }
 
-    /// The texels and the blend of a batch, written to `o` (16 queries' results).
+    /// The texels and the blend of a batch, written to `o` (16 queries' results): four queries
+    /// a vector (`W512`) or two (AVX2), the same products and sums.
+    #[inline(always)]
+    unsafe fn finish16<const W512: bool, const FILTER: u32, const STREAM: bool, T: LoadTexel>(
+        p: &Params,
+        t: &T,
+        b: &Batch,
+        o: &mut [f32],
+        channels: usize,
+    ) {
+        if W512 {
+            finish16_512::<FILTER, STREAM, T>(p, t, b, o, channels)
+        } else {
+            finish16_256::<FILTER, STREAM, T>(p, t, b, o, channels)
+        }
+        if b.bad != 0 {
+            for k in 0..16 {
+                if b.bad & (1 << k) != 0 {
+                    let r = &mut o[k * channels..(k + 1) * channels];
+                    r.copy_from_slice(&p.border.to_array()[..channels]);
+                }
+            }
+        }
+    }
+
     #[inline(always)]
     #[expect(
         clippy::needless_range_loop,
         reason = "vector g of each footprint texel, as the spread of the weights for g"
     )]
-    unsafe fn finish16<const FILTER: u32, const STREAM: bool, T: LoadTexel>(
-        p: &Params,
+    unsafe fn finish16_512<const FILTER: u32, const STREAM: bool, T: LoadTexel>(
+        _p: &Params,
         t: &T,
         b: &Batch,
         o: &mut [f32],
@@ -574,17 +694,113 @@ mod avx512 {
                 put::<STREAM>(o.as_mut_ptr().add(16 * g), acc);
             }
         }
-        if b.bad != 0 {
-            for k in 0..16 {
-                if b.bad & (1 << k) != 0 {
-                    let r = &mut o[k * channels..(k + 1) * channels];
-                    r.copy_from_slice(&p.border.to_array()[..channels]);
-                }
+    }
+
+    #[inline(always)]
+    unsafe fn put8<const STREAM: bool>(o: *mut f32, v: __m256) {
+        if STREAM {
+            _mm256_stream_ps(o, v)
+        } else {
+            _mm256_storeu_ps(o, v)
+        }
+    }
+
+    /// `finish16_512` in AVX2: eight reds, or two queries' RGBA, a vector.
+    #[inline(always)]
+    unsafe fn finish16_256<const FILTER: u32, const STREAM: bool, T: LoadTexel>(
+        _p: &Params,
+        t: &T,
+        b: &Batch,
+        o: &mut [f32],
+        channels: usize,
+    ) {
+        debug_assert!(o.len() >= 16 * channels);
+        if channels == 1 {
+            for half in 0..2 {
+                let at = 8 * half;
+                let w = |s: usize| _mm256_loadu_ps(b.w[s][at..].as_ptr());
+                let r = |s: usize| t.red8(&b.at[s], at);
+                let v = if FILTER == FILTER_NEAREST {
+                    r(0)
+                } else {
+                    let mut acc = _mm256_mul_ps(r(0), w(0));
+                    acc = _mm256_add_ps(acc, _mm256_mul_ps(r(1), w(1)));
+                    acc = _mm256_add_ps(acc, _mm256_mul_ps(r(2), w(2)));
+                    _mm256_add_ps(acc, _mm256_mul_ps(r(3), w(3)))
+                };
+                put8::<STREAM>(o.as_mut_ptr().add(at), v);
             }
+            return;
+        }
+        for g in 0..8 {
+            let k = 2 * g;
+            let c = |s: usize| t.pair8(&b.at[s], k);
+            let v = if FILTER == FILTER_NEAREST {
+                c(0)
+            } else {
+                // Each of the two queries' weight in its four channels.
+                let wg =
+                    |s: usize| _mm256_set_m128(_mm_set1_ps(b.w[s][k + 1]), _mm_set1_ps(b.w[s][k]));
+                let mut acc = _mm256_mul_ps(c(0), wg(0));
+                acc = _mm256_add_ps(acc, _mm256_mul_ps(c(1), wg(1)));
+                acc = _mm256_add_ps(acc, _mm256_mul_ps(c(2), wg(2)));
+                _mm256_add_ps(acc, _mm256_mul_ps(c(3), wg(3)))
+            };
+            put8::<STREAM>(o.as_mut_ptr().add(8 * g), v);
         }
     }
 
     /// One task's queries: sixteen at a time, the remainder through the scalar path.
+    #[inline(always)]
+    unsafe fn pipeline<
+        const W512: bool,
+        const FILTER: u32,
+        const WRAP_U: u32,
+        const WRAP_V: u32,
+        const STREAM: bool,
+        T: LoadTexel,
+    >(
+        p: &Params,
+        t: &T,
+        q: &[Vec2],
+        o: &mut [f32],
+        channels: usize,
+    ) {
+        let batches = q.len() / 16;
+        // Software pipeline: the coordinates of batch k + AHEAD are computed, and its texels
+        // prefetched, before batch k's texels are loaded and blended.
+        const AHEAD: usize = 3;
+        let mut ring: [Batch; AHEAD + 1] = Default::default();
+        for k in 0..batches.min(AHEAD) {
+            ring[k].bad = 0;
+            coords16::<W512, FILTER, WRAP_U, WRAP_V>(p, &q[k * 16..k * 16 + 16], &mut ring[k]);
+            prefetch16(t, &ring[k], FILTER == FILTER_LINEAR);
+        }
+        for k in 0..batches {
+            let ahead = k + AHEAD;
+            if ahead < batches {
+                // The query stream too (two lines a batch): random texel misses can crowd out
+                // the hardware prefetcher.
+                let next = q.as_ptr().wrapping_add((k + 16) * 16) as *const i8;
+                _mm_prefetch::<_MM_HINT_T0>(next);
+                _mm_prefetch::<_MM_HINT_T0>(next.wrapping_add(64));
+                let b = &mut ring[ahead % (AHEAD + 1)];
+                b.bad = 0;
+                coords16::<W512, FILTER, WRAP_U, WRAP_V>(p, &q[ahead * 16..ahead * 16 + 16], b);
+                prefetch16(t, b, FILTER == FILTER_LINEAR);
+            }
+            let o = &mut o[k * 16 * channels..(k + 1) * 16 * channels];
+            finish16::<W512, FILTER, STREAM, T>(p, t, &ring[k % (AHEAD + 1)], o, channels);
+        }
+        if STREAM {
+            // Streaming stores are weakly ordered: make them visible before the task ends.
+            _mm_sfence();
+        }
+        let whole = batches * 16;
+        chunk::<FILTER, WRAP_U, WRAP_V, _>(p, t, &q[whole..], &mut o[whole * channels..], channels);
+    }
+
+    /// [`pipeline`] in AVX-512.
     ///
     /// # Safety
     /// The CPU must have every feature of `lanes512::CHECKED_FEATURES` and
@@ -605,41 +821,40 @@ mod avx512 {
         o: &mut [f32],
         channels: usize,
     ) {
-        let batches = q.len() / 16;
-        // Software pipeline: the coordinates of batch k + AHEAD are computed, and its texels
-        // prefetched, before batch k's texels are loaded and blended.
-        const AHEAD: usize = 3;
-        let mut ring: [Batch; AHEAD + 1] = Default::default();
-        for k in 0..batches.min(AHEAD) {
-            coords16::<FILTER, WRAP_U, WRAP_V>(p, &q[k * 16..k * 16 + 16], &mut ring[k]);
-            prefetch16(t, &ring[k], FILTER == FILTER_LINEAR);
-        }
-        for k in 0..batches {
-            let ahead = k + AHEAD;
-            if ahead < batches {
-                // The query stream too (two lines a batch): random texel misses can crowd out
-                // the hardware prefetcher.
-                let next = q.as_ptr().wrapping_add((k + 16) * 16) as *const i8;
-                _mm_prefetch::<_MM_HINT_T0>(next);
-                _mm_prefetch::<_MM_HINT_T0>(next.wrapping_add(64));
-                let b = &mut ring[ahead % (AHEAD + 1)];
-                coords16::<FILTER, WRAP_U, WRAP_V>(p, &q[ahead * 16..ahead * 16 + 16], b);
-                prefetch16(t, b, FILTER == FILTER_LINEAR);
-            }
-            let o = &mut o[k * 16 * channels..(k + 1) * 16 * channels];
-            finish16::<FILTER, STREAM, T>(p, t, &ring[k % (AHEAD + 1)], o, channels);
-        }
-        if STREAM {
-            // Streaming stores are weakly ordered: make them visible before the task ends.
-            _mm_sfence();
-        }
-        let whole = batches * 16;
-        chunk::<FILTER, WRAP_U, WRAP_V, _>(p, t, &q[whole..], &mut o[whole * channels..], channels);
+        pipeline::<true, FILTER, WRAP_U, WRAP_V, STREAM, T>(p, t, q, o, channels)
+    }
+
+    /// [`pipeline`] in AVX2 (CPUs without AVX-512, or a test's choice).
+    ///
+    /// # Safety
+    /// The CPU must have every feature of `lanes::CHECKED_FEATURES`; with `STREAM`, `o` must be
+    /// 64-byte aligned.
+    #[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt,sse4.1,sse4.2")]
+    unsafe fn chunk16_avx2<
+        const FILTER: u32,
+        const WRAP_U: u32,
+        const WRAP_V: u32,
+        const STREAM: bool,
+        T: LoadTexel,
+    >(
+        p: &Params,
+        t: &T,
+        q: &[Vec2],
+        o: &mut [f32],
+        channels: usize,
+    ) {
+        pipeline::<false, FILTER, WRAP_U, WRAP_V, STREAM, T>(p, t, q, o, channels)
     }
 
     /// All queries: the leading ones (up to the first 64-byte aligned result) through the scalar
     /// path, then tasks of `TASK` queries in parallel, with streaming stores for large outputs.
-    pub(super) fn run<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
+    pub(super) fn run<
+        const W512: bool,
+        const FILTER: u32,
+        const WRAP_U: u32,
+        const WRAP_V: u32,
+        T: LoadTexel,
+    >(
         p: &Params,
         t: &T,
         queries: &[Vec2],
@@ -662,13 +877,23 @@ mod avx512 {
         out.par_chunks_mut(TASK * channels)
             .zip(queries.par_chunks(TASK))
             .for_each(|(o, q)| {
-                // SAFETY: `Lanes::widest` found every feature; with `stream`, every task's
-                // results start 64-byte aligned (TASK * 4 bytes a channel is a multiple of 64).
+                // SAFETY: `Lanes::widest` found every feature of the path taken; with
+                // `stream`, every task's results start 64-byte aligned (TASK * 4 bytes a
+                // channel is a multiple of 64).
                 unsafe {
-                    if stream {
-                        chunk_avx512::<FILTER, WRAP_U, WRAP_V, true, T>(p, t, q, o, channels)
-                    } else {
-                        chunk_avx512::<FILTER, WRAP_U, WRAP_V, false, T>(p, t, q, o, channels)
+                    match (W512, stream) {
+                        (true, true) => {
+                            chunk_avx512::<FILTER, WRAP_U, WRAP_V, true, T>(p, t, q, o, channels)
+                        }
+                        (true, false) => {
+                            chunk_avx512::<FILTER, WRAP_U, WRAP_V, false, T>(p, t, q, o, channels)
+                        }
+                        (false, true) => {
+                            chunk16_avx2::<FILTER, WRAP_U, WRAP_V, true, T>(p, t, q, o, channels)
+                        }
+                        (false, false) => {
+                            chunk16_avx2::<FILTER, WRAP_U, WRAP_V, false, T>(p, t, q, o, channels)
+                        }
                     }
                 }
             });

@@ -48,6 +48,36 @@ pub(crate) trait LoadTexel: Sync {
         }
         v.map(|v| std::arch::x86_64::_mm512_loadu_ps(v.as_ptr()))
     }
+    /// The AVX2 sixteen-query path's loads: texels `at[k]` and `at[k + 1]` as RGBA f32 in one
+    /// vector (the lower half first); the same bits as `load_texel`. Formats override it with
+    /// wide loads; this default loads one texel at a time.
+    ///
+    /// # Safety
+    /// Call only where the CPU has AVX2, with `k + 1 < 16` and every index below the number of
+    /// texels.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn pair8(&self, at: &[u32; 16], k: usize) -> std::arch::x86_64::__m256 {
+        use std::arch::x86_64::*;
+        let lo = self.load_flat(at[k] as usize).to_array();
+        let hi = self.load_flat(at[k + 1] as usize).to_array();
+        _mm256_set_m128(_mm_loadu_ps(hi.as_ptr()), _mm_loadu_ps(lo.as_ptr()))
+    }
+    /// The AVX2 sixteen-query path's loads of one-channel formats: the red channel of the
+    /// texels `at[from..from + 8]`. The default loads one texel at a time.
+    ///
+    /// # Safety
+    /// Call only where the CPU has AVX2, with `from + 8 <= 16` and every index below the
+    /// number of texels.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn red8(&self, at: &[u32; 16], from: usize) -> std::arch::x86_64::__m256 {
+        let mut v = [0.0f32; 8];
+        for (v, &i) in v.iter_mut().zip(&at[from..from + 8]) {
+            *v = self.load_flat(i as usize).x;
+        }
+        std::arch::x86_64::_mm256_loadu_ps(v.as_ptr())
+    }
     /// The AVX-512 path's loads of one-channel formats: the red channel of the texels at sixteen
     /// flat indices (in range). The default loads one texel at a time.
     ///
@@ -114,6 +144,19 @@ impl LoadTexel for Rgba8<'_> {
             unpack(_mm512_extracti32x4_epi32::<3>(packed)),
         ]
     }
+    /// The two packed texels zero-extended, converted (exact for 0..255) and multiplied by
+    /// INV_255, eight lanes at once.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn pair8(&self, at: &[u32; 16], k: usize) -> std::arch::x86_64::__m256 {
+        use std::arch::x86_64::*;
+        let (lo, hi) = (self.0[at[k] as usize], self.0[at[k + 1] as usize]);
+        let v = _mm_set_epi32(0, 0, hi as i32, lo as i32);
+        _mm256_mul_ps(
+            _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(v)),
+            _mm256_set1_ps(INV_255),
+        )
+    }
 }
 impl LoadTexel for Rgba32F<'_> {
     const TEXEL_BYTES: usize = 16;
@@ -139,6 +182,14 @@ impl LoadTexel for Rgba32F<'_> {
         };
         [quad(0), quad(4), quad(8), quad(12)]
     }
+    /// Two 16-byte loads.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn pair8(&self, at: &[u32; 16], k: usize) -> std::arch::x86_64::__m256 {
+        use std::arch::x86_64::*;
+        let p = |k: usize| self.0.as_ptr().add(at[k] as usize) as *const f32;
+        _mm256_loadu2_m128(p(k + 1), p(k))
+    }
     #[inline(always)]
     fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
         self.0
@@ -163,6 +214,14 @@ impl LoadTexel for R32F<'_> {
         use std::arch::x86_64::*;
         let idx = _mm512_loadu_si512(at.as_ptr() as *const _);
         _mm512_i32gather_ps::<4>(idx, self.0.as_ptr())
+    }
+    /// One 8-lane gather.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn red8(&self, at: &[u32; 16], from: usize) -> std::arch::x86_64::__m256 {
+        use std::arch::x86_64::*;
+        let idx = _mm256_loadu_si256(at[from..].as_ptr() as *const __m256i);
+        _mm256_i32gather_ps::<4>(self.0.as_ptr(), idx)
     }
     #[inline(always)]
     fn to_out(&self, v: Vec4) -> Vec4 {
