@@ -453,8 +453,20 @@ fn every_enabled_target_feature_is_checked_at_run_time() {
     let avx2 = texsample::cpu::lanes::CHECKED_FEATURES;
     let avx512 = texsample::cpu::lanes512::CHECKED_FEATURES;
     let (mut sites, mut wide, mut wrong) = (0, 0, Vec::new());
-    for entry in std::fs::read_dir(&dir).unwrap() {
-        let path = entry.unwrap().path();
+    // Every .rs file below src/cpu, sub-folders (src/cpu/sample2d/) included.
+    let mut files = Vec::new();
+    let mut dirs = vec![dir];
+    while let Some(d) = dirs.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                dirs.push(path);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                files.push(path);
+            }
+        }
+    }
+    for path in files {
         let src = std::fs::read_to_string(&path).unwrap();
         for (at, _) in src.match_indices("target_feature(") {
             let rest = &src[at + "target_feature(".len()..];
