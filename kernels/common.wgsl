@@ -342,3 +342,145 @@ struct Tap {
     pad1: u32,
     w: vec4<f32>,
 }
+
+// ---- Level of detail (the mip-mapped lookups) ----
+//
+// A lod is an integer in units of 2^-8 of a level (LOD_FRAC_BITS: the fraction bits of the
+// blend between two levels, as hardware keeps them), computed from the footprint with integer
+// operations and correctly rounded f32 products only, so that every device and the CPU pick the
+// same levels, taps and blend weights.
+const LOD_FRAC_BITS: u32 = 8u;
+const LOD_ONE: i32 = 256;
+// 2^-8: a lod fraction to a blend weight, exactly.
+const LOD_STEP: f32 = 0.00390625f;
+// The lod of a footprint of zero or of infinite size: below and above any level.
+const LOD_NEG_INF: i32 = -16777216; // -2^24
+const LOD_POS_INF: i32 = 16777216; // 2^24
+// Explicit lods, the bias and the clamps are clamped to +-4096 levels first.
+const LOD_LIMIT: f32 = 4096.0f;
+// The most anisotropic taps.
+const MAX_ANISO: i32 = 16;
+
+// True for NaN only, read from the bits.
+fn is_nan(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7fffffffu) > 0x7f800000u;
+}
+
+// log2(sqrt(x^2 + y^2)) in units of 2^-8 for finite, flushed x and y; LOD_NEG_INF for (0, 0).
+// In integers: the two magnitudes' top 16 mantissa bits squared (exact in u32), the smaller
+// shifted to the larger's exponent, summed; the sum normalized to 16 bits m in [2^15, 2^16);
+// then the fraction bits of log2(m / 2^15) one at a time by squaring (m^2 >= 2^31: the bit is
+// 1 and m^2 / 2 carries on). Every step truncates: the result is at most 2^-8 + 2e-4 below
+// the exact value, never above it (tests/sample2d_mip.rs measures it against f64).
+fn log2_length(x: f32, y: f32) -> i32 {
+    let ax = bitcast<u32>(x) & 0x7fffffffu;
+    let ay = bitcast<u32>(y) & 0x7fffffffu;
+    let hi = max(ax, ay);
+    let lo = min(ax, ay);
+    if (hi == 0u) {
+        return LOD_NEG_INF;
+    }
+    let eh = i32(hi >> 23u);
+    let d = u32(2 * (eh - i32(lo >> 23u)));
+    let mh = ((hi & 0x7fffffu) | 0x800000u) >> 8u;
+    let ml = ((lo & 0x7fffffu) | 0x800000u) >> 8u;
+    let sl = select(0u, (ml * ml) >> min(d, 31u), lo != 0u && d < 32u);
+    let s = ((mh * mh) >> 1u) + (sl >> 1u);
+    let lz = countLeadingZeros(s);
+    var m = (s << lz) >> 16u;
+    var f = 0u;
+    for (var k = 0u; k < 9u; k = k + 1u) {
+        let sq = m * m;
+        let top = sq >> 31u;
+        f = (f << 1u) | top;
+        m = sq >> (15u + top);
+    }
+    // x^2 + y^2 = (m / 2^15) * 2^(2 eh - 252 - lz), and f holds 9 fraction bits of log2(m / 2^15):
+    // log2(x^2 + y^2) in units of 2^-9 is 4 times 256 log2|v|.
+    return ((2 * eh - 252 - i32(lz)) * 512 + i32(f)) >> 2u;
+}
+
+// A user's f32 lod (explicit level, bias, clamps) in units of 2^-8, rounded to nearest: NaN
+// reads as 0, +-Inf and anything beyond +-4096 levels as +-4096.
+fn lod_fixed(lod: f32) -> i32 {
+    if (is_nan(lod)) {
+        return 0;
+    }
+    if (is_nonfinite(lod)) {
+        return select(-4096 * LOD_ONE, 4096 * LOD_ONE, lod > 0.0f);
+    }
+    return i32(floor(clamp(lod, -LOD_LIMIT, LOD_LIMIT) * 256.0f + 0.5f));
+}
+
+// 1 / n for the tap counts 1 to 16, as f32 (both languages read these literals: no division,
+// which WGSL does not round correctly).
+fn inv_taps(n: i32) -> f32 {
+    switch n {
+        case 1: { return 1.0f; }
+        case 2: { return 0.5f; }
+        case 3: { return 0.33333334f; }
+        case 4: { return 0.25f; }
+        case 5: { return 0.2f; }
+        case 6: { return 0.16666667f; }
+        case 7: { return 0.14285715f; }
+        case 8: { return 0.125f; }
+        case 9: { return 0.11111111f; }
+        case 10: { return 0.1f; }
+        case 11: { return 0.09090909f; }
+        case 12: { return 0.083333336f; }
+        case 13: { return 0.07692308f; }
+        case 14: { return 0.071428575f; }
+        case 15: { return 0.06666667f; }
+        default: { return 0.0625f; }
+    }
+}
+
+// The footprint of one query: its lod (units of 2^-8, before bias and clamps), the number of
+// anisotropic taps and the axis they are spread along (texture coordinates).
+struct Footprint {
+    lod: i32,
+    taps: i32,
+    axis: vec2<f32>,
+}
+
+// Vulkan's footprint of the derivatives dx = (du/dx, dv/dx), dy = (du/dy, dv/dy) on a level-0
+// size of `size` texels: Px = |(dx.x w, dx.y h)|, Py = |(dy.x w, dy.y h)|. Isotropic
+// (max_aniso 1): lod = log2(max(Px, Py)), one tap. Anisotropic: N = min(ceil(Pmax / Pmin),
+// max_aniso) taps along the longer derivative, lod = log2(Pmax / N), with the ratio and log2(N)
+// from `log2_length` (N is the smallest count with log2_length(N) >= log2 Pmax - log2 Pmin).
+// Signs do not matter; a zero derivative is a zero-size footprint (LOD_NEG_INF: the base level
+// after the clamps); an infinite or overflowing one, LOD_POS_INF (the last level), one tap; a
+// NaN anywhere: lod 0, one tap (a documented choice: NaN never reaches the result).
+fn footprint(dx: vec2<f32>, dy: vec2<f32>, size: vec2<i32>, max_aniso: i32) -> Footprint {
+    let n = vec2<f32>(size);
+    let px = vec2<f32>(flush_subnormal(dx.x * n.x), flush_subnormal(dx.y * n.y));
+    let py = vec2<f32>(flush_subnormal(dy.x * n.x), flush_subnormal(dy.y * n.y));
+    if (is_nan(px.x) || is_nan(px.y) || is_nan(py.x) || is_nan(py.y)) {
+        return Footprint(0, 1, vec2<f32>(0.0f));
+    }
+    var lx = LOD_POS_INF;
+    if (!is_nonfinite(px.x) && !is_nonfinite(px.y)) {
+        lx = log2_length(px.x, px.y);
+    }
+    var ly = LOD_POS_INF;
+    if (!is_nonfinite(py.x) && !is_nonfinite(py.y)) {
+        ly = log2_length(py.x, py.y);
+    }
+    let major = max(lx, ly);
+    let minor = min(lx, ly);
+    let axis = select(dy, dx, lx >= ly);
+    if (max_aniso <= 1 || major >= LOD_POS_INF || major <= LOD_NEG_INF) {
+        return Footprint(major, 1, axis);
+    }
+    let d = major - minor;
+    var taps = 1;
+    var log_taps = 0;
+    loop {
+        if (taps >= max_aniso || log_taps >= d) {
+            break;
+        }
+        taps = taps + 1;
+        log_taps = log2_length(f32(taps), 0.0f);
+    }
+    return Footprint(major - log_taps, taps, axis);
+}

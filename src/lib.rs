@@ -47,6 +47,7 @@ mod error;
 pub mod gpu;
 #[doc(hidden)]
 pub mod kernels;
+mod lod;
 pub mod procedural;
 pub mod reference;
 mod sampler;
@@ -54,15 +55,15 @@ mod texture;
 pub mod volume;
 
 pub use backend::{
-    AnyBackend, AnyTexture1d, AnyTexture2d, AnyTexture3d, AnyTextureCube, Backend, Barycentrics,
-    Environments, Lookup2d, Procedurals, Volumes, MAX_BAKE_TEXELS,
+    AnyBackend, AnyMipTexture2d, AnyTexture1d, AnyTexture2d, AnyTexture3d, AnyTextureCube, Backend,
+    Barycentrics, Environments, Lookup2d, LookupMip2d, Procedurals, Volumes, MAX_BAKE_TEXELS,
 };
 /// The checked calls the backends' cores receive (made only by the families' checks).
 #[doc(hidden)]
 pub mod calls {
     pub use crate::backend::{
-        BaryCall, Call, CubeCall, Lookup1dCall, Lookup2dCall, Lookup3dCall, MirrorCall,
-        ProceduralCall, SphereLookupCall, SphereUvCall, TexInfo,
+        BaryCall, Call, CubeCall, Lookup1dCall, Lookup2dCall, Lookup3dCall, MipLookup2dCall,
+        MirrorCall, ProceduralCall, SphereLookupCall, SphereUvCall, TexInfo,
     };
 }
 pub use barycentric::{
@@ -72,8 +73,10 @@ pub use cpu::Cpu;
 pub use cube::{CubeCoord, CubeFace, TextureCube};
 pub use error::{Error, GpuError};
 pub use gpu::{
-    AdapterReport, Gpu, GpuOptions, GpuTexture1d, GpuTexture2d, GpuTexture3d, GpuTextureCube, Pass,
+    AdapterReport, Gpu, GpuMipTexture2d, GpuOptions, GpuTexture1d, GpuTexture2d, GpuTexture3d,
+    GpuTextureCube, Pass,
 };
+pub use lod::{ConeQuery, GradQuery, LevelQuery, LodFrom, MipQueries, MipSampler, LOD_RANGE};
 pub use procedural::{Along, Procedural, ProceduralKind};
 pub use sampler::{Filter, Sampler, Sampler3d, Wrap};
 pub use texture::{
@@ -83,7 +86,9 @@ pub use volume::Bounds;
 
 /// The family traits, for `use texsample::prelude::*;`: every backend method in scope.
 pub mod prelude {
-    pub use crate::{Backend, Barycentrics, Environments, Lookup2d, Procedurals, Volumes};
+    pub use crate::{
+        Backend, Barycentrics, Environments, Lookup2d, LookupMip2d, Procedurals, Volumes,
+    };
 }
 
 /// README.md's Rust examples run as doc tests.

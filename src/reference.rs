@@ -8,7 +8,9 @@ use crate::texture::Texels;
 use crate::{Filter, Sampler, Texture2d, Wrap};
 use glam::{DVec2, DVec4, Vec2};
 
+mod lod;
 mod mip;
+pub use lod::{footprint_2d, sample_2d_mip, sample_2d_mip_at, Footprint2d, MipQuery};
 pub use mip::{mip_chain_2d, mip_chain_3d};
 
 /// Wraps integer texel index `i` for a texture `n` texels wide; `None` means "outside"
@@ -53,9 +55,17 @@ fn periods_off(u: f64, mode: Wrap) -> f64 {
 
 /// One query, in f64. Non-finite coordinates (before or after the matrix) give the border color.
 pub fn sample_2d(tex: &Texture2d, s: &Sampler, q: Vec2) -> DVec4 {
-    let border = s.border.as_dvec4();
+    match matrix_2d(s, q) {
+        Some(p) => sample_2d_uv(tex, s, p),
+        None => s.border.as_dvec4(),
+    }
+}
+
+/// The query after the sampler's matrix, in f64; `None` when it is not finite (before or
+/// after).
+pub fn matrix_2d(s: &Sampler, q: Vec2) -> Option<DVec2> {
     if !q.is_finite() {
-        return border;
+        return None;
     }
     let mut p = q.as_dvec2();
     if let Some(m) = s.matrix {
@@ -64,10 +74,13 @@ pub fn sample_2d(tex: &Texture2d, s: &Sampler, q: Vec2) -> DVec4 {
             m.x_axis.x * p.x + m.y_axis.x * p.y + m.z_axis.x,
             m.x_axis.y * p.x + m.y_axis.y * p.y + m.z_axis.y,
         );
-        if !p.is_finite() {
-            return border;
-        }
     }
+    p.is_finite().then_some(p)
+}
+
+/// The lookup at finite f64 coordinates `p` (after any matrix: the sampler's is not applied).
+pub fn sample_2d_uv(tex: &Texture2d, s: &Sampler, p: DVec2) -> DVec4 {
+    let border = s.border.as_dvec4();
     let (w, h) = (tex.width() as i64, tex.height() as i64);
     let fetch = |x: i64, y: i64| match (wrap(x, w, s.wrap_u), wrap(y, h, s.wrap_v)) {
         (Some(x), Some(y)) => texel(tex, x, y),

@@ -22,9 +22,9 @@ fn parse(name: &str, src: &str) -> naga::Module {
 #[test]
 fn every_kernel_validates() {
     let sources = kernels::all_sources();
-    // sample2d, cube_sample, sample1d, sample3d, mipmap2d, mipmap3d per format; probe_common,
-    // barycentric, cube_face, sphere_map, procedural once.
-    assert_eq!(sources.len(), 6 * Format::ALL.len() + 5);
+    // sample2d, cube_sample, sample1d, sample3d, mipmap2d, mipmap3d, sample2d_mip per format;
+    // probe_common, barycentric, cube_face, sphere_map, procedural once.
+    assert_eq!(sources.len(), 7 * Format::ALL.len() + 5);
     for (name, src) in &sources {
         let m = parse(name, src);
         let entry: Vec<_> = m.entry_points.iter().map(|e| e.name.as_str()).collect();
@@ -311,5 +311,74 @@ fn mipmap_kernel_matches_rust() {
             &kernels::mipmap2d::Tap::layout(),
             std::mem::size_of::<kernels::mipmap2d::Tap>(),
         );
+    }
+}
+
+#[test]
+fn sample2d_mip_kernel_matches_rust() {
+    use texsample::kernels::sample2d_mip;
+    use texsample::{LodFrom, MipSampler};
+    for f in Format::ALL {
+        let m = parse("sample2d_mip", &sample2d_mip::source(f));
+        check_layout(
+            &m,
+            "Params",
+            &sample2d_mip::Uniforms::layout(),
+            std::mem::size_of::<sample2d_mip::Uniforms>(),
+        );
+    }
+    let m = parse("sample2d_mip", &sample2d_mip::source(Format::Rgba32Float));
+    let mut wgsl: Vec<String> = m
+        .overrides
+        .iter()
+        .filter_map(|(_, o)| o.name.clone())
+        .collect();
+    let d = sample2d_mip::Sample2dMip::new(
+        Format::Rgba32Float,
+        [4, 4],
+        3,
+        &MipSampler::new(Default::default()),
+        LodFrom::Grad,
+    );
+    let mut rust: Vec<String> = d
+        .key
+        .constants()
+        .iter()
+        .map(|(n, _)| n.to_string())
+        .collect();
+    wgsl.sort();
+    rust.sort();
+    println!("overrides: wgsl {wgsl:?}, rust {rust:?}");
+    assert_eq!(wgsl, rust);
+    // The lod constants of common.wgsl and their Rust twins, and the query forms' discriminants.
+    let pairs: [(&str, f64); 8] = [
+        ("LOD_FRAC_BITS", common::LOD_FRAC_BITS as f64),
+        ("LOD_ONE", common::LOD_ONE as f64),
+        ("LOD_STEP", common::LOD_STEP as f64),
+        ("LOD_NEG_INF", common::LOD_NEG_INF as f64),
+        ("LOD_POS_INF", common::LOD_POS_INF as f64),
+        ("LOD_LIMIT", common::LOD_LIMIT as f64),
+        ("MAX_ANISO", common::MAX_ANISO as f64),
+        ("LOD_FROM_CONE", LodFrom::Cone as u32 as f64),
+    ];
+    for (name, rust) in &pairs {
+        let wgsl = const_value(&m, name);
+        println!("{name}: wgsl {wgsl} rust {rust}");
+        assert_eq!(wgsl, *rust, "{name} differs between the WGSL and Rust");
+    }
+    assert_eq!(
+        const_value(&m, "LOD_FROM_GRAD"),
+        LodFrom::Grad as u32 as f64
+    );
+    assert_eq!(
+        const_value(&m, "LOD_FROM_LEVEL"),
+        LodFrom::Level as u32 as f64
+    );
+    assert_eq!(common::LOD_ONE, 1 << common::LOD_FRAC_BITS);
+    assert_eq!(common::LOD_STEP, 1.0 / common::LOD_ONE as f32);
+    assert_eq!(common::LOD_LIMIT, texsample::LOD_RANGE);
+    // inv_taps: the literals are 1 / n correctly rounded, in both languages.
+    for n in 1..=16 {
+        assert_eq!(common::inv_taps(n), 1.0f32 / n as f32, "inv_taps({n})");
     }
 }

@@ -3,8 +3,8 @@
 
 use super::{
     BaryCall, Barycentrics, CubeCall, Environments, Lookup1dCall, Lookup2d, Lookup2dCall,
-    Lookup3dCall, MirrorCall, ProceduralCall, Procedurals, SphereLookupCall, SphereUvCall, TexInfo,
-    Volumes,
+    Lookup3dCall, LookupMip2d, MipLookup2dCall, MirrorCall, ProceduralCall, Procedurals,
+    SphereLookupCall, SphereUvCall, TexInfo, Volumes,
 };
 use crate::gpu::{GpuTexture1d, GpuTexture2d, GpuTexture3d, GpuTextureCube};
 use crate::{BaryResult, Cpu, CubeCoord, Error, Format, Gpu};
@@ -44,6 +44,15 @@ pub enum AnyTexture2d {
     Cpu(Texture2d),
     /// Uploaded to the GPU.
     Gpu(GpuTexture2d),
+}
+
+/// A mip chain of an [`AnyBackend`].
+#[derive(Debug)]
+pub enum AnyMipTexture2d {
+    /// Held by the CPU.
+    Cpu(crate::MipChain2d),
+    /// Uploaded to the GPU.
+    Gpu(crate::GpuMipTexture2d),
 }
 
 /// A 1D texture of an [`AnyBackend`].
@@ -138,6 +147,30 @@ impl Lookup2d for AnyBackend {
     ) -> Result<(), Error> {
         pair!(self, c.tex, AnyTexture2d, |b, t| b
             .sample_2d_core(c.with_tex(t), out))
+    }
+}
+
+impl LookupMip2d for AnyBackend {
+    type MipTexture2d = AnyMipTexture2d;
+
+    fn upload_mip_2d(&self, chain: &crate::MipChain2d) -> Result<AnyMipTexture2d, Error> {
+        match self {
+            AnyBackend::Cpu(b) => b.upload_mip_2d(chain).map(AnyMipTexture2d::Cpu),
+            AnyBackend::Gpu(b) => b.upload_mip_2d(chain).map(AnyMipTexture2d::Gpu),
+        }
+    }
+
+    fn info_mip_2d(&self, tex: &AnyMipTexture2d) -> Result<(TexInfo, u32), Error> {
+        pair!(self, tex, AnyMipTexture2d, |b, t| b.info_mip_2d(t))
+    }
+
+    fn sample_2d_mip_core(
+        &self,
+        c: MipLookup2dCall<'_, AnyMipTexture2d>,
+        out: &mut [f32],
+    ) -> Result<(), Error> {
+        pair!(self, c.tex, AnyMipTexture2d, |b, t| b
+            .sample_2d_mip_core(c.with_tex(t), out))
     }
 }
 

@@ -5,8 +5,11 @@
 //! with checked input only.
 
 use crate::kernels::{cube_sample::CubeSample, procedural::ProceduralEval, sample1d::Sample1d};
-use crate::kernels::{sample2d::Sample2d, sample3d::Sample3d, sphere_map};
+use crate::kernels::{
+    sample2d::Sample2d, sample2d_mip::Sample2dMip, sample3d::Sample3d, sphere_map,
+};
 use crate::{BaryQuery, Bounds, Error, Filter, Format, Interpolation, Procedural, Sampler};
+use crate::{MipQueries, MipSampler};
 use crate::{Sampler3d, Triangle, Viewport, Wrap};
 use glam::{Vec2, Vec3, Vec4};
 
@@ -30,6 +33,8 @@ pub struct Call<T, D, Q> {
 
 /// A checked 2D lookup, as a backend's core receives it.
 pub type Lookup2dCall<'a, T> = Call<&'a T, Sample2d, &'a [Vec2]>;
+/// A checked mip-mapped 2D lookup.
+pub type MipLookup2dCall<'a, T> = Call<&'a T, Sample2dMip, MipQueries<'a>>;
 /// A checked 1D lookup.
 pub type Lookup1dCall<'a, T> = Call<&'a T, Sample1d, &'a [f32]>;
 /// A checked 3D lookup or carving.
@@ -91,6 +96,32 @@ pub(crate) fn sample_2d<'a, T>(
     out: usize,
 ) -> Result<Lookup2dCall<'a, T>, Error> {
     let desc = sample_2d_desc(info, s)?;
+    out_floats(info.format, queries.len(), out)?;
+    Ok(Call { tex, desc, queries })
+}
+
+/// The mip-mapped 2D lookup's description: the sampler checked, for queries of `form`.
+pub(crate) fn sample_2d_mip_desc(
+    info: TexInfo,
+    levels: u32,
+    s: &MipSampler,
+    form: crate::LodFrom,
+) -> Result<Sample2dMip, Error> {
+    s.validate()?;
+    let [w, h, _] = info.size;
+    Ok(Sample2dMip::new(info.format, [w, h], levels, s, form))
+}
+
+/// A mip-mapped 2D lookup into an output of `out` floats.
+pub(crate) fn sample_2d_mip<'a, T>(
+    info: TexInfo,
+    levels: u32,
+    tex: &'a T,
+    s: &MipSampler,
+    queries: MipQueries<'a>,
+    out: usize,
+) -> Result<MipLookup2dCall<'a, T>, Error> {
+    let desc = sample_2d_mip_desc(info, levels, s, queries.form())?;
     out_floats(info.format, queries.len(), out)?;
     Ok(Call { tex, desc, queries })
 }

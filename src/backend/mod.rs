@@ -24,22 +24,28 @@ mod barycentrics;
 pub(crate) mod check;
 mod environments;
 mod lookup2d;
+mod lookup_mip2d;
 mod procedurals;
 mod volumes;
 
-pub use any::{AnyBackend, AnyTexture1d, AnyTexture2d, AnyTexture3d, AnyTextureCube};
+pub use any::{
+    AnyBackend, AnyMipTexture2d, AnyTexture1d, AnyTexture2d, AnyTexture3d, AnyTextureCube,
+};
 pub use barycentrics::Barycentrics;
 pub use check::{
-    BaryCall, Call, CubeCall, Lookup1dCall, Lookup2dCall, Lookup3dCall, MirrorCall, ProceduralCall,
-    SphereLookupCall, SphereUvCall, TexInfo,
+    BaryCall, Call, CubeCall, Lookup1dCall, Lookup2dCall, Lookup3dCall, MipLookup2dCall,
+    MirrorCall, ProceduralCall, SphereLookupCall, SphereUvCall, TexInfo,
 };
 pub use environments::Environments;
 pub use lookup2d::Lookup2d;
+pub use lookup_mip2d::LookupMip2d;
 pub use procedurals::{Procedurals, MAX_BAKE_TEXELS};
 pub use volumes::Volumes;
 
 /// Every family: what tests, benchmarks and the command line are written against.
-pub trait Backend: Lookup2d + Volumes + Environments + Procedurals + Barycentrics {
+pub trait Backend:
+    Lookup2d + LookupMip2d + Volumes + Environments + Procedurals + Barycentrics
+{
     /// A one-line description: backend, adapter, threads.
     fn describe(&self) -> String;
 }

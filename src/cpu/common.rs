@@ -305,3 +305,137 @@ pub fn reflect_dir(n_in: Vec3, v: Vec3) -> Vec3 {
     let n = normalize_safe(n_in);
     v - 2.0 * n.dot(v) * n
 }
+
+// ---- Level of detail (the mip-mapped lookups) ----
+
+pub const LOD_FRAC_BITS: u32 = 8;
+pub const LOD_ONE: i32 = 256;
+pub const LOD_STEP: f32 = 0.00390625;
+pub const LOD_NEG_INF: i32 = -16777216;
+pub const LOD_POS_INF: i32 = 16777216;
+pub const LOD_LIMIT: f32 = 4096.0;
+pub const MAX_ANISO: i32 = 16;
+
+#[inline(always)]
+pub fn is_nan(x: f32) -> bool {
+    (x.to_bits() & 0x7fffffff) > 0x7f800000
+}
+
+#[inline(always)]
+pub fn log2_length(x: f32, y: f32) -> i32 {
+    let ax = x.to_bits() & 0x7fffffff;
+    let ay = y.to_bits() & 0x7fffffff;
+    let hi = ax.max(ay);
+    let lo = ax.min(ay);
+    if hi == 0 {
+        return LOD_NEG_INF;
+    }
+    let eh = (hi >> 23) as i32;
+    let d = (2 * (eh - (lo >> 23) as i32)) as u32;
+    let mh = ((hi & 0x7fffff) | 0x800000) >> 8;
+    let ml = ((lo & 0x7fffff) | 0x800000) >> 8;
+    let sl = if lo != 0 && d < 32 {
+        (ml * ml) >> d.min(31)
+    } else {
+        0
+    };
+    let s = ((mh * mh) >> 1) + (sl >> 1);
+    let lz = s.leading_zeros();
+    let mut m = (s << lz) >> 16;
+    let mut f = 0u32;
+    for _ in 0..9 {
+        let sq = m * m;
+        let top = sq >> 31;
+        f = (f << 1) | top;
+        m = sq >> (15 + top);
+    }
+    ((2 * eh - 252 - lz as i32) * 512 + f as i32) >> 2
+}
+
+#[inline(always)]
+pub fn lod_fixed(lod: f32) -> i32 {
+    if is_nan(lod) {
+        return 0;
+    }
+    if is_nonfinite(lod) {
+        return if lod > 0.0 {
+            4096 * LOD_ONE
+        } else {
+            -4096 * LOD_ONE
+        };
+    }
+    (lod.clamp(-LOD_LIMIT, LOD_LIMIT) * 256.0 + 0.5).floor() as i32
+}
+
+#[inline(always)]
+pub fn inv_taps(n: i32) -> f32 {
+    match n {
+        1 => 1.0,
+        2 => 0.5,
+        3 => 0.33333334,
+        4 => 0.25,
+        5 => 0.2,
+        6 => 0.16666667,
+        7 => 0.14285715,
+        8 => 0.125,
+        9 => 0.11111111,
+        10 => 0.1,
+        11 => 0.09090909,
+        12 => 0.083333336,
+        13 => 0.07692308,
+        14 => 0.071428575,
+        15 => 0.06666667,
+        _ => 0.0625,
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Footprint {
+    pub lod: i32,
+    pub taps: i32,
+    pub axis: Vec2,
+}
+
+#[inline(always)]
+pub fn footprint(dx: Vec2, dy: Vec2, size: [i32; 2], max_aniso: i32) -> Footprint {
+    let n = Vec2::new(size[0] as f32, size[1] as f32);
+    let px = Vec2::new(flush_subnormal(dx.x * n.x), flush_subnormal(dx.y * n.y));
+    let py = Vec2::new(flush_subnormal(dy.x * n.x), flush_subnormal(dy.y * n.y));
+    if is_nan(px.x) || is_nan(px.y) || is_nan(py.x) || is_nan(py.y) {
+        return Footprint {
+            lod: 0,
+            taps: 1,
+            axis: Vec2::ZERO,
+        };
+    }
+    let mut lx = LOD_POS_INF;
+    if !is_nonfinite(px.x) && !is_nonfinite(px.y) {
+        lx = log2_length(px.x, px.y);
+    }
+    let mut ly = LOD_POS_INF;
+    if !is_nonfinite(py.x) && !is_nonfinite(py.y) {
+        ly = log2_length(py.x, py.y);
+    }
+    let major = lx.max(ly);
+    let minor = lx.min(ly);
+    let axis = if lx >= ly { dx } else { dy };
+    if max_aniso <= 1 || major >= LOD_POS_INF || major <= LOD_NEG_INF {
+        return Footprint {
+            lod: major,
+            taps: 1,
+            axis,
+        };
+    }
+    let d = major - minor;
+    let mut taps = 1;
+    let mut log_taps = 0;
+    while !(taps >= max_aniso || log_taps >= d) {
+        taps += 1;
+        log_taps = log2_length(taps as f32, 0.0);
+    }
+    Footprint {
+        lod: major - log_taps,
+        taps,
+        axis,
+    }
+}

@@ -18,6 +18,7 @@ pub mod probe_common;
 pub mod procedural;
 pub(crate) mod sample1d;
 pub(crate) mod sample2d;
+pub(crate) mod sample2d_mip;
 #[doc(hidden)]
 pub mod sample3d;
 pub(crate) mod sphere_map;
@@ -166,6 +167,32 @@ impl crate::Lookup2d for Cpu {
 
     fn sample_2d_core(&self, c: Lookup2dCall<'_, Texture2d>, out: &mut [f32]) -> Result<(), Error> {
         self.install(|| sample2d::sample_2d(c.tex, &c.desc, c.queries, out, self.lanes));
+        Ok(())
+    }
+}
+
+impl crate::LookupMip2d for Cpu {
+    type MipTexture2d = crate::MipChain2d;
+
+    fn upload_mip_2d(&self, chain: &crate::MipChain2d) -> Result<crate::MipChain2d, Error> {
+        Ok(chain.clone())
+    }
+
+    fn info_mip_2d(&self, chain: &crate::MipChain2d) -> Result<(TexInfo, u32), Error> {
+        let base = &chain.levels()[0];
+        let levels = chain.levels().len() as u32;
+        Ok((
+            info(base.format(), [base.width(), base.height(), 1])?,
+            levels,
+        ))
+    }
+
+    fn sample_2d_mip_core(
+        &self,
+        c: crate::calls::MipLookup2dCall<'_, crate::MipChain2d>,
+        out: &mut [f32],
+    ) -> Result<(), Error> {
+        self.install(|| sample2d_mip::sample_2d_mip(c.tex, &c.desc, c.queries, out));
         Ok(())
     }
 }

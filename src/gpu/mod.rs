@@ -40,6 +40,7 @@ mod probe_common;
 mod procedural;
 mod sample1d;
 mod sample2d;
+mod sample2d_mip;
 mod sample3d;
 mod sphere_map;
 mod transfer;
@@ -49,6 +50,7 @@ pub use device::{AdapterReport, Gpu, GpuOptions};
 pub use dispatch::Pass;
 pub use sample1d::GpuTexture1d;
 pub use sample2d::GpuTexture2d;
+pub use sample2d_mip::GpuMipTexture2d;
 pub use sample3d::GpuTexture3d;
 
 impl crate::Backend for Gpu {

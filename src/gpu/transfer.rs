@@ -12,9 +12,8 @@ const PIECE: usize = 64 << 20;
 
 impl Gpu {
     /// Creates a texture of `size` (width, height, and depth for D3 or layers for D2: a cube is
-    /// six) holding `format` and writes
-    /// slice (or layer) `z` from `slice(z)` (tightly packed rows, x fastest), in bands of at
-    /// most 64 MiB.
+    /// six) holding `format` and writes slice (or layer) `z` from `slice(z)` (tightly packed
+    /// rows, x fastest), in bands of at most 64 MiB.
     pub(crate) fn create_texture<'a>(
         &self,
         size: [u32; 3],
@@ -22,16 +21,29 @@ impl Gpu {
         format: Format,
         slice: impl Fn(u32) -> &'a [u8],
     ) -> Result<wgpu::Texture, Error> {
-        let [w, h, d] = size;
+        self.create_texture_levels(size, dimension, format, 1, |_, z| slice(z))
+    }
+
+    /// [`Gpu::create_texture`] with `levels` mip levels: level k is `max(1, side >> k)` on each
+    /// axis (layers stay), written from `slice(k, z)`.
+    pub(crate) fn create_texture_levels<'a>(
+        &self,
+        size: [u32; 3],
+        dimension: wgpu::TextureDimension,
+        format: Format,
+        levels: u32,
+        slice: impl Fn(u32, u32) -> &'a [u8],
+    ) -> Result<wgpu::Texture, Error> {
+        let [w0, h0, d0] = size;
         let texture = self.scoped("creating a texture", || {
             self.device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("texsample texture"),
                 size: wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: d,
+                    width: w0,
+                    height: h0,
+                    depth_or_array_layers: d0,
                 },
-                mip_level_count: 1,
+                mip_level_count: levels,
                 sample_count: 1,
                 dimension,
                 format: crate::kernels::texture_format(format),
@@ -39,38 +51,46 @@ impl Gpu {
                 view_formats: &[],
             })
         })?;
-        let row = w as usize * format.texel_bytes();
-        let rows_per_band = (PIECE / row).max(1);
         self.scoped("uploading texels", || {
-            for z in 0..d {
-                let bytes = slice(z);
-                let mut y = 0;
-                while y < h as usize {
-                    let rows = rows_per_band.min(h as usize - y);
-                    self.queue.write_texture(
-                        wgpu::TexelCopyTextureInfo {
-                            texture: &texture,
-                            mip_level: 0,
-                            origin: wgpu::Origin3d {
-                                x: 0,
-                                y: y as u32,
-                                z,
+            for level in 0..levels {
+                let side = |s: u32| (s >> level).max(1);
+                let (w, h) = (side(w0), side(h0));
+                let d = match dimension {
+                    wgpu::TextureDimension::D3 => side(d0),
+                    _ => d0,
+                };
+                let row = w as usize * format.texel_bytes();
+                let rows_per_band = (PIECE / row).max(1);
+                for z in 0..d {
+                    let bytes = slice(level, z);
+                    let mut y = 0;
+                    while y < h as usize {
+                        let rows = rows_per_band.min(h as usize - y);
+                        self.queue.write_texture(
+                            wgpu::TexelCopyTextureInfo {
+                                texture: &texture,
+                                mip_level: level,
+                                origin: wgpu::Origin3d {
+                                    x: 0,
+                                    y: y as u32,
+                                    z,
+                                },
+                                aspect: wgpu::TextureAspect::All,
                             },
-                            aspect: wgpu::TextureAspect::All,
-                        },
-                        &bytes[y * row..(y + rows) * row],
-                        wgpu::TexelCopyBufferLayout {
-                            offset: 0,
-                            bytes_per_row: Some(row as u32),
-                            rows_per_image: Some(rows as u32),
-                        },
-                        wgpu::Extent3d {
-                            width: w,
-                            height: rows as u32,
-                            depth_or_array_layers: 1,
-                        },
-                    );
-                    y += rows;
+                            &bytes[y * row..(y + rows) * row],
+                            wgpu::TexelCopyBufferLayout {
+                                offset: 0,
+                                bytes_per_row: Some(row as u32),
+                                rows_per_image: Some(rows as u32),
+                            },
+                            wgpu::Extent3d {
+                                width: w,
+                                height: rows as u32,
+                                depth_or_array_layers: 1,
+                            },
+                        );
+                        y += rows;
+                    }
                 }
             }
         })?;

@@ -17,6 +17,7 @@ pub mod probe_common;
 pub mod procedural;
 pub mod sample1d;
 pub mod sample2d;
+pub mod sample2d_mip;
 pub mod sample3d;
 pub mod sphere_map;
 
@@ -57,6 +58,8 @@ pub enum KernelKey {
     Mipmap2d(mipmap2d::Key),
     /// `mipmap3d.wgsl`.
     Mipmap3d(mipmap3d::Key),
+    /// `sample2d_mip.wgsl`.
+    Sample2dMip(sample2d_mip::Key),
 }
 
 impl KernelKey {
@@ -74,6 +77,7 @@ impl KernelKey {
             KernelKey::ProbeCommon => "probe_common",
             KernelKey::Mipmap2d(_) => "mipmap2d",
             KernelKey::Mipmap3d(_) => "mipmap3d",
+            KernelKey::Sample2dMip(_) => "sample2d_mip",
         }
     }
 
@@ -87,6 +91,7 @@ impl KernelKey {
             KernelKey::CubeSample(k) => Some(k.format),
             KernelKey::Mipmap2d(k) => Some(k.format),
             KernelKey::Mipmap3d(k) => Some(k.format),
+            KernelKey::Sample2dMip(k) => Some(k.format),
             _ => None,
         }
     }
@@ -105,6 +110,7 @@ impl KernelKey {
             KernelKey::ProbeCommon => probe_common::source(),
             KernelKey::Mipmap2d(k) => mipmap2d::source(k.format),
             KernelKey::Mipmap3d(k) => mipmap3d::source(k.format),
+            KernelKey::Sample2dMip(k) => sample2d_mip::source(k.format),
         }
     }
 
@@ -118,6 +124,7 @@ impl KernelKey {
             KernelKey::SphereMap(k) => k.constants(),
             KernelKey::Procedural(k) => k.constants(),
             KernelKey::Barycentric(k) => k.constants(),
+            KernelKey::Sample2dMip(k) => k.constants(),
             KernelKey::CubeFace
             | KernelKey::ProbeCommon
             | KernelKey::Mipmap2d(_)
@@ -137,6 +144,7 @@ pub fn all_sources() -> Vec<(String, String)> {
         v.push((format!("sample3d/{n}"), sample3d::source(f)));
         v.push((format!("mipmap2d/{n}"), mipmap2d::source(f)));
         v.push((format!("mipmap3d/{n}"), mipmap3d::source(f)));
+        v.push((format!("sample2d_mip/{n}"), sample2d_mip::source(f)));
     }
     v.push(("probe_common".into(), probe_common::source()));
     v.push(("barycentric".into(), barycentric::source()));
@@ -172,6 +180,8 @@ struct Dim {
     args: &'static str,
     /// The `textureLoad` coordinate built from them.
     coord: &'static str,
+    /// The `textureLoad` mip level.
+    level: &'static str,
 }
 
 const D2: Dim = Dim {
@@ -179,18 +189,29 @@ const D2: Dim = Dim {
     load: "load_texel",
     args: "x: i32, y: i32",
     coord: "vec2<i32>(x, y)",
+    level: "0",
+};
+/// A 2D texture with its mip levels.
+const D2_MIP: Dim = Dim {
+    texture: "2d",
+    load: "load_texel_level",
+    args: "x: i32, y: i32, level: i32",
+    coord: "vec2<i32>(x, y)",
+    level: "level",
 };
 const D3: Dim = Dim {
     texture: "3d",
     load: "load_texel3",
     args: "x: i32, y: i32, z: i32",
     coord: "vec3<i32>(x, y, z)",
+    level: "0",
 };
 const CUBE: Dim = Dim {
     texture: "2d_array",
     load: "load_face_texel",
     args: "x: i32, y: i32, face: i32",
     coord: "vec2<i32>(x, y), face",
+    level: "0",
 };
 
 /// How a texel of a format is read in WGSL: the texture's sample type, the expression that turns
@@ -219,11 +240,12 @@ fn prelude(format: Format, dim: Dim) -> String {
         load,
         args,
         coord,
+        level,
     } = dim;
     format!(
         "@group(0) @binding(1) var tex: texture_{texture}<{ty}>;\n\
          alias Out = {out};\n\
-         fn {load}({args}) -> vec4<f32> {{ let t = textureLoad(tex, {coord}, 0); return {unpack}; }}\n\
+         fn {load}({args}) -> vec4<f32> {{ let t = textureLoad(tex, {coord}, {level}); return {unpack}; }}\n\
          fn to_out(v: vec4<f32>) -> Out {{ return {to_out}; }}\n"
     )
 }
@@ -278,5 +300,6 @@ into_key!(
     procedural => Procedural,
     barycentric => Barycentric,
     mipmap2d => Mipmap2d,
-    mipmap3d => Mipmap3d
+    mipmap3d => Mipmap3d,
+    sample2d_mip => Sample2dMip
 );

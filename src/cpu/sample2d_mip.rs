@@ -1,0 +1,261 @@
+//! The CPU twin of `kernels/sample2d_mip.wgsl`: bulk mip-mapped 2D lookup, the same steps in
+//! the same order, one query at a time on every core.
+
+use super::common::*;
+use super::texel::{LoadTexel, Rgba32F, Rgba8, R32F, R8};
+use crate::kernels::sample2d_mip::Sample2dMip;
+use crate::lod::{ConeQuery, GradQuery, LevelQuery, LodFrom, MipQueries};
+use crate::texture::Texels;
+use crate::MipChain2d;
+use glam::{Vec2, Vec3, Vec4};
+use rayon::prelude::*;
+
+/// The kernel's uniforms and override constants as the CPU reads them.
+#[derive(Clone, Copy, Debug)]
+struct Params {
+    size: [i32; 2],
+    levels: i32,
+    max_aniso: i32,
+    lod_bias: i32,
+    min_lod: i32,
+    max_lod: i32,
+    cone_scale: f32,
+    border: Vec4,
+    m: [Vec3; 3],
+    filter: u32,
+    wrap_u: u32,
+    wrap_v: u32,
+    use_matrix: bool,
+    weight_bits: u32,
+    mip_filter: u32,
+    aniso: bool,
+}
+
+impl Params {
+    fn new(d: &Sample2dMip) -> Self {
+        let (u, k) = (&d.uniforms, &d.key);
+        let col = |c: &[f32; 4]| Vec3::new(c[0], c[1], c[2]);
+        Params {
+            size: u.size,
+            levels: u.levels,
+            max_aniso: u.max_aniso,
+            lod_bias: u.lod_bias,
+            min_lod: u.min_lod,
+            max_lod: u.max_lod,
+            cone_scale: u.cone_scale,
+            border: Vec4::from_array(u.border),
+            m: [col(&u.m0), col(&u.m1), col(&u.m2)],
+            filter: k.filter as u32,
+            wrap_u: k.wrap_u as u32,
+            wrap_v: k.wrap_v as u32,
+            use_matrix: k.use_matrix,
+            weight_bits: k.weight_bits,
+            mip_filter: k.mip_filter as u32,
+            aniso: k.aniso,
+        }
+    }
+}
+
+/// One query's input as the WGSL reads it from the packed array: (u, v) and the rest.
+trait MipQuery: Sync {
+    const FROM: LodFrom;
+    fn uv(&self) -> Vec2;
+    /// The derivatives (grads, cones) before the matrix.
+    fn derivatives(&self, _p: &Params) -> (Vec2, Vec2) {
+        (Vec2::ZERO, Vec2::ZERO)
+    }
+    /// The explicit lod (level queries).
+    fn lod(&self) -> f32 {
+        0.0
+    }
+}
+
+impl MipQuery for LevelQuery {
+    const FROM: LodFrom = LodFrom::Level;
+    fn uv(&self) -> Vec2 {
+        self.uv
+    }
+    fn lod(&self) -> f32 {
+        self.lod
+    }
+}
+
+impl MipQuery for GradQuery {
+    const FROM: LodFrom = LodFrom::Grad;
+    fn uv(&self) -> Vec2 {
+        self.uv
+    }
+    fn derivatives(&self, _p: &Params) -> (Vec2, Vec2) {
+        (self.dx, self.dy)
+    }
+}
+
+impl MipQuery for ConeQuery {
+    const FROM: LodFrom = LodFrom::Cone;
+    fn uv(&self) -> Vec2 {
+        self.uv
+    }
+    fn derivatives(&self, p: &Params) -> (Vec2, Vec2) {
+        let w = (self.spread * self.distance).abs() * p.cone_scale;
+        (Vec2::new(w, 0.0), Vec2::new(0.0, w))
+    }
+}
+
+#[inline(always)]
+fn texel_or_border<T: LoadTexel>(p: &Params, t: &[T], x: i32, y: i32, level: i32) -> Vec4 {
+    if x < 0 || y < 0 {
+        return p.border;
+    }
+    t[level as usize].load_texel(x, y)
+}
+
+#[inline(always)]
+fn sample_level<T: LoadTexel>(p: &Params, t: &[T], q: Vec2, level: i32) -> Vec4 {
+    let n = [(p.size[0] >> level).max(1), (p.size[1] >> level).max(1)];
+    if p.filter == FILTER_NEAREST {
+        let x = axis_nearest(q.x, n[0], p.wrap_u);
+        let y = axis_nearest(q.y, n[1], p.wrap_v);
+        return texel_or_border(p, t, x, y, level);
+    }
+    let ax = axis_linear(q.x, n[0], p.wrap_u, p.weight_bits);
+    let ay = axis_linear(q.y, n[1], p.wrap_v, p.weight_bits);
+    bilerp(
+        texel_or_border(p, t, ax.i0, ay.i0, level),
+        texel_or_border(p, t, ax.i1, ay.i0, level),
+        texel_or_border(p, t, ax.i0, ay.i1, level),
+        texel_or_border(p, t, ax.i1, ay.i1, level),
+        ax.w,
+        ay.w,
+    )
+}
+
+#[inline(always)]
+fn sample_lod<T: LoadTexel>(p: &Params, t: &[T], q: Vec2, lod: i32) -> Vec4 {
+    if p.mip_filter == FILTER_NEAREST {
+        return sample_level(p, t, q, (lod + LOD_ONE / 2 - 1) >> LOD_FRAC_BITS);
+    }
+    let l0 = lod >> LOD_FRAC_BITS;
+    let f = lod & (LOD_ONE - 1);
+    let a = sample_level(p, t, q, l0);
+    if f == 0 {
+        return a;
+    }
+    lerp(a, sample_level(p, t, q, l0 + 1), f as f32 * LOD_STEP)
+}
+
+#[inline(always)]
+fn matrix_linear(p: &Params, d: Vec2) -> Vec2 {
+    Vec2::new(
+        p.m[0].x * d.x + p.m[1].x * d.y,
+        p.m[0].y * d.x + p.m[1].y * d.y,
+    )
+}
+
+#[inline(always)]
+fn sample<T: LoadTexel, Q: MipQuery>(p: &Params, t: &[T], query: &Q) -> Vec4 {
+    let uv = query.uv();
+    let mut q = Vec2::new(flush_subnormal(uv.x), flush_subnormal(uv.y));
+    if is_nonfinite(q.x) || is_nonfinite(q.y) {
+        return p.border;
+    }
+    let (mut dx, mut dy) = query.derivatives(p);
+    if p.use_matrix {
+        q = apply_matrix(p.m[0], p.m[1], p.m[2], q);
+        q = Vec2::new(flush_subnormal(q.x), flush_subnormal(q.y));
+        if is_nonfinite(q.x) || is_nonfinite(q.y) {
+            return p.border;
+        }
+        dx = matrix_linear(p, dx);
+        dy = matrix_linear(p, dy);
+    }
+    let fp = if Q::FROM == LodFrom::Level {
+        Footprint {
+            lod: lod_fixed(query.lod()),
+            taps: 1,
+            axis: Vec2::ZERO,
+        }
+    } else {
+        footprint(dx, dy, p.size, if p.aniso { p.max_aniso } else { 1 })
+    };
+    let biased = (fp.lod + p.lod_bias).max(p.min_lod).min(p.max_lod);
+    let lod = biased.max(0).min((p.levels - 1) * LOD_ONE);
+    if !p.aniso || fp.taps == 1 {
+        return sample_lod(p, t, q, lod);
+    }
+    let inv = inv_taps(fp.taps);
+    let half_inv = 0.5 * inv;
+    let mut acc = Vec4::ZERO;
+    for i in 0..fp.taps {
+        let s = (2 * i + 1 - fp.taps) as f32 * half_inv;
+        let pt = Vec2::new(
+            flush_subnormal(q.x + fp.axis.x * s),
+            flush_subnormal(q.y + fp.axis.y * s),
+        );
+        if is_nonfinite(pt.x) || is_nonfinite(pt.y) {
+            acc += p.border;
+        } else {
+            acc += sample_lod(p, t, pt, lod);
+        }
+    }
+    acc * inv
+}
+
+/// Queries per rayon task.
+const TASK: usize = 1024;
+
+fn run<T: LoadTexel, Q: MipQuery>(p: &Params, t: &[T], q: &[Q], out: &mut [f32], ch: usize) {
+    out.par_chunks_mut(TASK * ch)
+        .zip(q.par_chunks(TASK))
+        .for_each(|(o, q)| {
+            if ch == 4 {
+                for (o, q) in o.chunks_exact_mut(4).zip(q) {
+                    o.copy_from_slice(&sample(p, t, q).to_array());
+                }
+            } else {
+                for (o, q) in o.iter_mut().zip(q) {
+                    *o = sample(p, t, q).x;
+                }
+            }
+        });
+}
+
+fn by_form<T: LoadTexel>(p: &Params, t: &[T], q: MipQueries<'_>, out: &mut [f32], ch: usize) {
+    match q {
+        MipQueries::Level(q) => run(p, t, q, out, ch),
+        MipQueries::Grad(q) => run(p, t, q, out, ch),
+        MipQueries::Cone(q) => run(p, t, q, out, ch),
+    }
+}
+
+/// One loader per level of `chain` (all levels share the base's format).
+macro_rules! level_loaders {
+    ($chain:expr, $variant:ident, $loader:ident) => {
+        $chain
+            .levels()
+            .iter()
+            .map(|l| match &l.texels {
+                Texels::$variant(d) => $loader(d, l.width() as usize),
+                _ => unreachable!("every level of a chain has the base's format"),
+            })
+            .collect::<Vec<_>>()
+    };
+}
+
+/// Samples `chain` at every query into `out` (`queries.len() * channels` floats, checked by the
+/// caller, as the description).
+pub(crate) fn sample_2d_mip(
+    chain: &MipChain2d,
+    d: &Sample2dMip,
+    q: MipQueries<'_>,
+    out: &mut [f32],
+) {
+    let p = Params::new(d);
+    let base = &chain.levels()[0];
+    let ch = base.format().channels();
+    match &base.texels {
+        Texels::Rgba8(_) => by_form(&p, &level_loaders!(chain, Rgba8, Rgba8), q, out, ch),
+        Texels::Rgba32F(_) => by_form(&p, &level_loaders!(chain, Rgba32F, Rgba32F), q, out, ch),
+        Texels::R32F(_) => by_form(&p, &level_loaders!(chain, R32F, R32F), q, out, ch),
+        Texels::R8(_) => by_form(&p, &level_loaders!(chain, R8, R8), q, out, ch),
+    }
+}

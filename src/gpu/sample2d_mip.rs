@@ -1,0 +1,119 @@
+//! The host code of `kernels/sample2d_mip.wgsl`: mip chains on the GPU (one texture holding
+//! every level) and their lookups by level of detail.
+
+use super::dispatch::{f32s_into, BulkSource};
+use super::Gpu;
+use crate::backend::{MipLookup2dCall, TexInfo};
+use crate::lod::{ConeQuery, GradQuery, LevelQuery};
+use crate::{Error, Format, MipChain2d, MipQueries};
+
+/// A 2D mip chain uploaded to a [`Gpu`]: one texture, a mip level for each level of the chain.
+#[derive(Debug)]
+pub struct GpuMipTexture2d {
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    size: [u32; 2],
+    levels: u32,
+    format: Format,
+    context: u64,
+}
+
+impl GpuMipTexture2d {
+    /// Width and height of the base level.
+    pub fn size(&self) -> [u32; 2] {
+        self.size
+    }
+    /// Levels held.
+    pub fn levels(&self) -> u32 {
+        self.levels
+    }
+    /// Storage format.
+    pub fn format(&self) -> Format {
+        self.format
+    }
+    /// The wgpu texture (for interop; texsample only reads it).
+    pub fn texture(&self) -> &wgpu::Texture {
+        &self.texture
+    }
+}
+
+/// The three query forms, packed as the kernel's `array<f32>` reads them.
+macro_rules! pod_source {
+    ($($t:ty => $stride:expr),*) => {$(
+        impl BulkSource for [$t] {
+            const STRIDE: usize = $stride;
+            fn count(&self) -> usize {
+                self.len()
+            }
+            fn write(&self, first: usize, dst: &mut [u8]) {
+                let n = dst.len() / $stride;
+                dst.copy_from_slice(bytemuck::cast_slice(&self[first..first + n]));
+            }
+        }
+    )*};
+}
+pod_source!(LevelQuery => 12, GradQuery => 24, ConeQuery => 16);
+
+impl crate::LookupMip2d for Gpu {
+    type MipTexture2d = GpuMipTexture2d;
+
+    /// Uploads every level into one texture. Fails with [`Error::TooLarge`] when a side exceeds
+    /// [`Gpu::max_texture_size`].
+    fn upload_mip_2d(&self, chain: &MipChain2d) -> Result<GpuMipTexture2d, Error> {
+        let levels = chain.levels();
+        let base = &levels[0];
+        let (width, height) = (base.width(), base.height());
+        let max = self.max_texture_size();
+        if width > max || height > max {
+            return Err(Error::TooLarge {
+                width,
+                height,
+                depth: 1,
+                max,
+                limit: "this GPU (max_texture_dimension_2d)",
+            });
+        }
+        let format = base.format();
+        let texture = self.create_texture_levels(
+            [width, height, 1],
+            wgpu::TextureDimension::D2,
+            format,
+            levels.len() as u32,
+            |k, _| levels[k as usize].as_bytes(),
+        )?;
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        Ok(GpuMipTexture2d {
+            texture,
+            view,
+            size: [width, height],
+            levels: levels.len() as u32,
+            format,
+            context: self.context,
+        })
+    }
+
+    fn info_mip_2d(&self, tex: &GpuMipTexture2d) -> Result<(TexInfo, u32), Error> {
+        self.check_context(tex.context)?;
+        let info = TexInfo {
+            format: tex.format,
+            size: [tex.size[0], tex.size[1], 1],
+        };
+        Ok((info, tex.levels))
+    }
+
+    fn sample_2d_mip_core(
+        &self,
+        c: MipLookup2dCall<'_, GpuMipTexture2d>,
+        out: &mut [f32],
+    ) -> Result<(), Error> {
+        let ch = c.tex.format.channels();
+        let (key, u) = (c.desc.key, bytemuck::bytes_of(&c.desc.uniforms));
+        let view = Some(&c.tex.view);
+        let take = &mut f32s_into(ch, out);
+        match c.queries {
+            MipQueries::Level(q) => self.bulk_described(key, u, view, q, 4 * ch, take),
+            MipQueries::Grad(q) => self.bulk_described(key, u, view, q, 4 * ch, take),
+            MipQueries::Cone(q) => self.bulk_described(key, u, view, q, 4 * ch, take),
+        }
+    }
+}
