@@ -214,7 +214,8 @@ fn sample<B: LookupMip2d>(b: &B, c: &MipChain2d, s: &MipSampler, q: MipQueries) 
 
 /// GPU = CPU bit for bit: integer lods, taps and levels; the same f32 operations in the same
 /// order (lavapipe neither fuses nor splits them). Every filter x mip filter x wrap x format,
-/// each query form, isotropic and anisotropic (4 and 16 taps).
+/// each query form, isotropic and anisotropic (4 and 16 taps). (With a texture matrix, see
+/// `texture_matrix_within_the_fma_bound`.)
 #[test]
 fn gpu_equals_cpu_bit_for_bit() {
     let Some(gpu) = gpu() else { return };
@@ -266,6 +267,51 @@ fn gpu_equals_cpu_bit_for_bit() {
         }
     }
     println!("GPU = CPU bit for bit: {cases} cases, {queries} queries, max |diff| 0");
+}
+
+/// With a texture matrix the coordinate may round differently (Vulkan lets a device split the
+/// matrix's fma; lavapipe does: tests/common_math.rs bounds the difference by EPSILON times the
+/// terms, du). The derivatives go through the matrix with plain products and sums, so the lod,
+/// the taps and their axis are the same bits; each tap's coordinate moves by du at most (its
+/// offset along the axis is the same), which moves a linear lookup by at most du times the
+/// level's size on each axis (neighbours differ by <= 1), and both sides round their blends:
+/// 2 TRILINEAR_BOUND.
+#[test]
+fn texture_matrix_within_the_fma_bound() {
+    let Some(gpu) = gpu() else { return };
+    let cpu = Cpu::new();
+    let (w, h) = (61u32, 37u32);
+    let c = chain(Format::Rgba32Float, (w, h), 8);
+    let m =
+        glam::Mat3::from_scale_angle_translation(Vec2::new(1.7, 0.6), 0.7, Vec2::new(-0.3, 0.25));
+    let terms = m.x_axis.abs().max(m.y_axis.abs()) * 4.0 + m.z_axis.abs();
+    let du = (f32::EPSILON * terms.x.max(terms.y)) as f64;
+    let tol = du * (w + h) as f64 + 2.0 * TRILINEAR_BOUND;
+    let gr: Vec<GradQuery> = gradients(2000, 6)
+        .into_iter()
+        .filter(|g| g.uv.abs().max_element() <= 2.0)
+        .collect();
+    let lv = levels(2000, c.levels().len(), 7);
+    for wrap in Wrap::ALL {
+        for (aniso, q) in [
+            (1, MipQueries::Level(&lv)),
+            (1, MipQueries::Grad(&gr)),
+            (8, MipQueries::Grad(&gr)),
+        ] {
+            let s =
+                MipSampler::new(sampler(Filter::Linear, wrap).with_matrix(m)).with_max_aniso(aniso);
+            let (d, _) = max_abs_diff(&sample(&cpu, &c, &s, q), &sample(gpu, &c, &s, q));
+            println!(
+                "matrix {wrap:?} {:?} aniso {aniso}: max |gpu - cpu| {d:.3e} (tolerance {tol:.3e})",
+                q.form()
+            );
+            assert!(
+                (d as f64) <= tol,
+                "{wrap:?} {:?} aniso {aniso}: {d:e} > {tol:e}",
+                q.form()
+            );
+        }
+    }
 }
 
 /// The f32 blend of one level for values in [0, 1] (tests/sample2d_reference.rs): two weights
