@@ -670,3 +670,113 @@ fn mipmap_from_the_command_line() {
     let (ok, _, err) = texsample(&["mipmap", "--texture", "missing.png", "--out-dir", "x"]);
     assert!(!ok && err.lines().count() == 1, "{err}");
 }
+
+/// `sample --mipmap`: alone it reads level 0 (the plain lookup's bits); with `--lod` of whole
+/// levels it reads those levels exactly as `sample` of the level files `mipmap` writes; with
+/// `--grads` the library's answer, on both backends the same bits; bad shapes and values are
+/// one-line errors naming what to give.
+#[test]
+fn sample_with_mipmaps_from_the_command_line() {
+    let d = dir("sample-mipmap");
+    let (h, w) = (12u64, 20u64);
+    let v: Vec<f32> = (0..h * w * 4)
+        .map(|i| (i as f32 * 0.71).sin() * 0.5 + 0.5)
+        .collect();
+    let t = d.join("t.npy");
+    write_npy(&t, &[h, w, 4], &v);
+    let n = 500u64;
+    let mut rng = fastrand::Rng::with_seed(3);
+    let q: Vec<f32> = (0..2 * n).map(|_| rng.f32() * 2.0 - 0.5).collect();
+    let qp = d.join("q.npy");
+    write_npy(&qp, &[n, 2], &q);
+    let p = |name: &str| d.join(name).to_str().unwrap().to_string();
+    let (ts, qs) = (p("t.npy"), p("q.npy"));
+    let run = |out: &str, extra: &[&str]| {
+        let (ok, _, err) = sample(&ts, &qs, &p(out), extra);
+        assert!(ok, "{err}");
+        read_npy(&d.join(out)).1
+    };
+    let plain = run("plain.npy", &["--wrap", "mirror", "--backend", "cpu"]);
+    let level0 = run(
+        "l0.npy",
+        &["--wrap", "mirror", "--mipmap", "--backend", "cpu"],
+    );
+    assert_eq!(plain, level0, "--mipmap alone reads level 0");
+    // Whole lods read the levels `mipmap` writes.
+    let (ok, _, err) = texsample(&["mipmap", "--texture", &ts, "--out-dir", &p("levels")]);
+    assert!(ok, "{err}");
+    let lods: Vec<f32> = vec![2.0; n as usize];
+    write_npy(&d.join("lod.npy"), &[n, 1], &lods);
+    let lp = p("lod.npy");
+    let at2 = run(
+        "at2.npy",
+        &[
+            "--wrap",
+            "mirror",
+            "--mipmap",
+            "--lod",
+            &lp,
+            "--backend",
+            "cpu",
+        ],
+    );
+    let lvl2 = p("levels/level_2.npy");
+    let (ok, _, err) = sample(
+        &lvl2,
+        &qs,
+        &p("lvl2.npy"),
+        &["--wrap", "mirror", "--backend", "cpu"],
+    );
+    assert!(ok, "{err}");
+    assert_eq!(at2, read_npy(&d.join("lvl2.npy")).1, "lod 2 reads level 2");
+    // Derivatives, anisotropic, biased: the library's answer, and the GPU's the same bits.
+    let g: Vec<f32> = (0..4 * n).map(|_| (rng.f32() - 0.5) * 0.2).collect();
+    write_npy(&d.join("g.npy"), &[n, 4], &g);
+    let gp = p("g.npy");
+    let extra = [
+        "--mipmap",
+        "--grads",
+        &gp,
+        "--max-aniso",
+        "8",
+        "--lod-bias",
+        "-0.5",
+    ];
+    let cpu_out = run("g_cpu.npy", &[&extra[..], &["--backend", "cpu"]].concat());
+    let tex = texsample::Texture2d::from_rgba32f_flat(w as u32, h as u32, &v).unwrap();
+    let cpu = texsample::Cpu::new();
+    let chain = cpu.upload_mip_2d(&cpu.mip_chain_2d(&tex)).unwrap();
+    let gq: Vec<texsample::GradQuery> = (0..n as usize)
+        .map(|i| texsample::GradQuery {
+            uv: glam::Vec2::new(q[2 * i], q[2 * i + 1]),
+            dx: glam::Vec2::new(g[4 * i], g[4 * i + 1]),
+            dy: glam::Vec2::new(g[4 * i + 2], g[4 * i + 3]),
+        })
+        .collect();
+    let ms = texsample::MipSampler::new(texsample::Sampler::default())
+        .with_max_aniso(8)
+        .with_lod_bias(-0.5);
+    let lib = cpu
+        .sample_2d_mip(&chain, &ms, texsample::MipQueries::Grad(&gq))
+        .unwrap();
+    assert_eq!(cpu_out, common::flat(&lib), "the library's answer");
+    if common::gpu().is_some() {
+        let gpu_out = run("g_gpu.npy", &[&extra[..], &["--backend", "gpu"]].concat());
+        assert_eq!(cpu_out, gpu_out, "GPU = CPU");
+    }
+    // Errors: one line each, naming what to give.
+    write_npy(&d.join("bad.npy"), &[n - 1, 1], &lods[1..]);
+    let bad = p("bad.npy");
+    for (extra, says) in [
+        (vec!["--mipmap", "--lod", bad.as_str()], "(500, 1)"),
+        (vec!["--mipmap", "--max-aniso", "17"], "max_aniso"),
+        (
+            vec!["--mipmap", "--mip-filter", "cubic"],
+            "nearest or linear",
+        ),
+        (vec!["--lod", lp.as_str()], "--mipmap"),
+    ] {
+        let (ok, _, err) = sample(&ts, &qs, &p("x.npy"), &extra);
+        assert!(!ok && err.contains(says), "{extra:?}: {err}");
+    }
+}

@@ -38,6 +38,42 @@ pub struct SampleArgs {
     /// cpu, gpu, or auto (a hardware GPU if there is one, else the CPU).
     #[arg(long, default_value = "auto")]
     pub backend: String,
+    /// 2D: build the texture's mip chain and sample it by level of detail (level 0 unless
+    /// --lod or --grads give one).
+    #[arg(long)]
+    pub mipmap: bool,
+    /// Between levels: nearest or linear (trilinear).
+    #[arg(
+        long,
+        value_name = "FILTER",
+        default_value = "linear",
+        requires = "mipmap"
+    )]
+    pub mip_filter: String,
+    /// Levels of detail: .npy (N, 1) float32, one per query.
+    #[arg(
+        long,
+        value_name = "L.npy",
+        requires = "mipmap",
+        conflicts_with = "grads"
+    )]
+    pub lod: Option<PathBuf>,
+    /// Screen derivatives: .npy (N, 4) float32 (du/dx, dv/dx, du/dy, dv/dy) in texture
+    /// coordinates per pixel.
+    #[arg(long, value_name = "G.npy", requires = "mipmap")]
+    pub grads: Option<PathBuf>,
+    /// Anisotropic taps at most, 1 to 16 (with --grads).
+    #[arg(long, value_name = "K", default_value_t = 1, requires = "mipmap")]
+    pub max_aniso: u32,
+    /// Added to every lod (levels).
+    #[arg(
+        long,
+        value_name = "B",
+        default_value_t = 0.0,
+        requires = "mipmap",
+        allow_negative_numbers = true
+    )]
+    pub lod_bias: f32,
 }
 
 #[derive(clap::Args)]

@@ -4,9 +4,11 @@ use crate::args::{choose_backend, parse_border, BackendChoice, SampleArgs};
 use crate::io::{keep_channels, load_texture};
 use crate::npy;
 use glam::{Vec2, Vec3};
+use std::path::Path;
 use std::time::Instant;
 use texsample::prelude::*;
-use texsample::{Error, Filter, Sampler, Sampler3d, Wrap};
+use texsample::{AnyBackend, Error, Filter, GradQuery, LevelQuery, MipQueries, MipSampler};
+use texsample::{Sampler, Sampler3d, Wrap};
 
 pub fn sample(a: SampleArgs) -> Result<(), Error> {
     let t0 = Instant::now();
@@ -37,6 +39,75 @@ pub fn sample(a: SampleArgs) -> Result<(), Error> {
         .with_wrap_v(wraps[1])
         .with_border(border);
     let (out, secs, name, channels, what) = match dims {
+        2 if a.mipmap => {
+            let tex = load_texture(&a.texture)?;
+            let ms = MipSampler::new(sampler)
+                .with_mip_filter(a.mip_filter.parse()?)
+                .with_max_aniso(a.max_aniso)
+                .with_lod_bias(a.lod_bias);
+            ms.validate()?;
+            let n = q.len() / 2;
+            let uv = |i: usize| Vec2::new(q[2 * i], q[2 * i + 1]);
+            let (levels, grads): (Vec<LevelQuery>, Vec<GradQuery>) = match (&a.lod, &a.grads) {
+                (_, Some(g)) => {
+                    let d = per_query(g, "derivatives", 4, n, "(du/dx, dv/dx, du/dy, dv/dy)")?;
+                    let grads = (0..n)
+                        .map(|i| GradQuery {
+                            uv: uv(i),
+                            dx: Vec2::new(d[4 * i], d[4 * i + 1]),
+                            dy: Vec2::new(d[4 * i + 2], d[4 * i + 3]),
+                        })
+                        .collect();
+                    (Vec::new(), grads)
+                }
+                (Some(l), None) => {
+                    let l = per_query(l, "levels of detail", 1, n, "one lod")?;
+                    let lv = (0..n).map(|i| LevelQuery {
+                        uv: uv(i),
+                        lod: l[i],
+                    });
+                    (lv.collect(), Vec::new())
+                }
+                (None, None) => {
+                    let lv = (0..n).map(|i| LevelQuery {
+                        uv: uv(i),
+                        lod: 0.0,
+                    });
+                    (lv.collect(), Vec::new())
+                }
+            };
+            let queries = if a.grads.is_some() {
+                MipQueries::Grad(&grads)
+            } else {
+                MipQueries::Level(&levels)
+            };
+            let b = choose_backend(choice)?;
+            let t = Instant::now();
+            let chain = match &b {
+                AnyBackend::Cpu(c) => c.mip_chain_2d(&tex),
+                AnyBackend::Gpu(g) => g.mip_chain_2d(&tex)?,
+            };
+            let build = t.elapsed().as_secs_f64();
+            let prepared = b.upload_mip_2d(&chain)?;
+            let mut o = vec![0.0f32; n * tex.format().channels()];
+            b.sample_2d_mip_into(&prepared, &ms, queries, &mut o)?;
+            let (s, name) = (t.elapsed().as_secs_f64(), b.describe());
+            let what = format!(
+                "{}x{} {}, {} mip levels (built in {build:.6} s), mip filter {}, max aniso {}",
+                tex.width(),
+                tex.height(),
+                tex.format().name(),
+                chain.levels().len(),
+                ms.mip_filter.name(),
+                ms.max_aniso
+            );
+            (o, s, name, tex.format().channels(), what)
+        }
+        _ if a.mipmap => {
+            return Err(Error::BadSampler(
+                "--mipmap samples 2D textures: give (N, 2) queries".into(),
+            ))
+        }
         2 => {
             let tex = load_texture(&a.texture)?;
             let queries: Vec<Vec2> = q.chunks_exact(2).map(Vec2::from_slice).collect();
@@ -101,4 +172,16 @@ pub fn sample(a: SampleArgs) -> Result<(), Error> {
         t0.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+/// A per-query .npy of `cols` float32 columns for `n` queries.
+fn per_query(path: &Path, what: &str, cols: u64, n: usize, each: &str) -> Result<Vec<f32>, Error> {
+    let expected = format!("an ({n}, {cols}) float32 array: {each} per query");
+    let (_, v) = npy::read_f32(
+        path,
+        what,
+        |s| s.len() == 2 && s[0] == n as u64 && s[1] == cols,
+        &expected,
+    )?;
+    Ok(v)
 }
