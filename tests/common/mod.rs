@@ -1,6 +1,8 @@
 //! Helpers shared by the integration tests: the GPU context, seeded data, difference reports.
 #![allow(dead_code)]
 
+pub mod plane;
+
 use glam::{Vec2, Vec3, Vec4};
 use std::sync::OnceLock;
 use texsample::prelude::*;
