@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod plane;
+pub mod torus;
 
 use glam::{Vec2, Vec3, Vec4};
 use std::sync::OnceLock;

@@ -1,7 +1,7 @@
 //! A checkerboard ground plane seen by a pinhole camera at grazing angles: one query per pixel
 //! with its screen derivatives, and the supersampled f64 reference of each pixel's footprint
 //! integral (the mean of the texture over the pixel's square, mapped onto the plane). Shared by
-//! tests/anisotropic.rs and benches/sample2d_mip.rs (one place).
+//! tests/sample2d_mip_scenes.rs and benches/sample2d_mip.rs (one place).
 #![allow(dead_code)]
 
 use glam::{DVec2, DVec3};

@@ -1,12 +1,15 @@
-//! Anisotropic filtering measured, not assumed (issue 13 item 3): a checkerboard plane seen at
-//! grazing angles, one query per pixel, each method's RMS error against the supersampled f64
-//! reference of the pixel's footprint integral (`tests/common/plane.rs`). Anisotropic taps must
-//! beat isotropic trilinear, and both must beat bilinear without mips, at every pitch.
-//! The table this prints is README's.
+//! Scenes through the mip-mapped lookup, measured, not assumed: one query per pixel with its
+//! screen derivatives, each method's RMS error against the supersampled f64 integral of the
+//! pixel's footprint.
+//! - A checkerboard plane at grazing angles (`tests/common/plane.rs`): anisotropic taps must
+//!   beat isotropic trilinear, and both must beat bilinear without mips, at every pitch (the
+//!   table this prints is README's).
+//! - The lecture's brick torus (`tests/common/torus.rs`) against its 16x16-supersampled render.
 
 mod common;
 
 use common::plane::{checkerboard, Plane};
+use common::torus::{bricks, Torus};
 use texsample::prelude::*;
 use texsample::{Cpu, Filter, MipQueries, MipSampler, Sampler, Wrap};
 
@@ -108,4 +111,45 @@ fn aniso_beats_trilinear_beats_bilinear_at_grazing_angles() {
             "pitch {pitch}: trilinear {e:?} not below bilinear"
         );
     }
+}
+
+/// The brick torus at one sample per pixel against its 16x16-supersampled render, over the
+/// pixels the torus covers entirely (silhouette pixels mix in the background, which no texture
+/// filter can fix): RMS over RGB. Trilinear and anisotropic must beat bilinear without mips;
+/// anisotropic must beat trilinear.
+#[test]
+fn brick_torus_at_one_sample_per_pixel() {
+    let cpu = Cpu::new();
+    let tex = bricks(256);
+    let s = Sampler::new(Filter::Linear, Wrap::Repeat);
+    let chain = cpu.upload_mip_2d(&cpu.mip_chain_2d(&tex)).unwrap();
+    let base = cpu.upload_2d(&tex).unwrap();
+    let scene = Torus::seed(192, 108);
+    let (px, q) = scene.queries();
+    let exact = scene.reference(&tex, &s, 16, &px);
+    let inside: Vec<usize> = (0..q.len()).filter(|&i| exact[i].1).collect();
+    let rms = |got: &[glam::Vec4]| {
+        let sq: f64 = inside
+            .iter()
+            .map(|&i| (got[i].truncate().as_dvec3() - exact[i].0.truncate()).length_squared() / 3.0)
+            .sum();
+        (sq / inside.len() as f64).sqrt()
+    };
+    let uv: Vec<glam::Vec2> = q.iter().map(|g| g.uv).collect();
+    let bilinear = rms(&cpu.sample_2d(&base, &s, &uv).unwrap());
+    let mip = |aniso: u32| {
+        let ms = MipSampler::new(s).with_max_aniso(aniso);
+        rms(&cpu
+            .sample_2d_mip(&chain, &ms, MipQueries::Grad(&q))
+            .unwrap())
+    };
+    let (tri, a16) = (mip(1), mip(16));
+    println!(
+        "brick torus, {}x{}, {} pixels covered: RMS bilinear no mips {bilinear:.4}, trilinear {tri:.4}, aniso 16 {a16:.4}",
+        scene.width,
+        scene.height,
+        inside.len()
+    );
+    assert!(inside.len() > 3000, "{} pixels", inside.len());
+    assert!(tri < bilinear && a16 < tri, "{bilinear} {tri} {a16}");
 }
