@@ -1,10 +1,12 @@
 // cube_sample.wgsl: cube-map lookup by direction, nearest or bilinear within the selected face
-// (clamp to edge), one query per invocation. CPU mirror: src/cpu/cube.rs.
+// (clamp to edge), one query per invocation; with MIPS, at a per-query level of detail between
+// the levels of a cube mip chain (a prefiltered environment: the lod is the roughness times the
+// last level). CPU mirror: src/cpu/cube_sample.rs.
 //
 // The registry builds the module as common.wgsl + the cube format prelude + this file. The
 // prelude declares, for the faces' storage format:
-//   @group(0) @binding(1) var tex: texture_2d_array<...>;   (layer = face, Vulkan order)
-//   fn load_face_texel(x: i32, y: i32, face: i32) -> vec4<f32>;
+//   @group(0) @binding(1) var tex: texture_2d_array<...>;   (layer = face, Vulkan order; levels)
+//   fn load_face_texel(x: i32, y: i32, face: i32, level: i32) -> vec4<f32>;
 // Results are always vec4 (one-channel faces give (r, 0, 0, 1)).
 
 override FILTER: u32 = FILTER_LINEAR;
@@ -12,11 +14,14 @@ override FILTER: u32 = FILTER_LINEAR;
 // neighbouring face; at a corner, where the fourth texel does not exist, it is the average of
 // the three that do (the Vulkan rule).
 override SEAMLESS: bool = false;
+// A mip chain and a level of detail in each query's w; MIP_FILTER between levels.
+override MIPS: bool = false;
+override MIP_FILTER: u32 = FILTER_LINEAR;
 
 // Keep in sync with `CubeUniforms` in src/gpu/kernels.rs.
 struct CubeParams {
     size: i32,
-    pad0: i32,
+    levels: i32,
     pad1: i32,
     pad2: i32,
     none_color: vec4<f32>,
@@ -28,35 +33,32 @@ struct CubeParams {
 
 // Texel (x, y) of `face`, where x or y (not both) may lie one texel beyond the face: such a
 // texel is read from the neighbouring face, found by turning its center into a direction.
-fn seamless_texel(x: i32, y: i32, face: i32) -> vec4<f32> {
-    let n = cp.size;
+fn seamless_texel(x: i32, y: i32, face: i32, n: i32, level: i32) -> vec4<f32> {
     if (x >= 0 && x < n && y >= 0 && y < n) {
-        return load_face_texel(x, y, face);
+        return load_face_texel(x, y, face, level);
     }
     let inv = 2.0f / f32(n);
     let sc = (f32(x) + 0.5f) * inv - 1.0f;
     let tc = (f32(y) + 0.5f) * inv - 1.0f;
     let c = cube_face(cube_dir(u32(face), sc, tc));
-    return load_face_texel(axis_nearest(c.s, n, WRAP_CLAMP), axis_nearest(c.t, n, WRAP_CLAMP), i32(c.face));
+    return load_face_texel(axis_nearest(c.s, n, WRAP_CLAMP), axis_nearest(c.t, n, WRAP_CLAMP), i32(c.face), level);
 }
 
-fn outside(i: i32) -> bool {
-    return i < 0 || i >= cp.size;
+fn outside(i: i32, n: i32) -> bool {
+    return i < 0 || i >= n;
 }
 
-fn cube_sample(d: vec3<f32>) -> vec4<f32> {
-    let c = cube_face(d);
-    if (c.face == CUBE_NONE) {
-        return cp.none_color;
-    }
+// The lookup of face coordinates `c` (a face was selected) in one level of n texels a side.
+fn cube_sample_level(c: CubeCoord, level: i32) -> vec4<f32> {
+    let n = max(1, cp.size >> u32(level));
     let f = i32(c.face);
     if (FILTER == FILTER_NEAREST) {
-        return load_face_texel(axis_nearest(c.s, cp.size, WRAP_CLAMP), axis_nearest(c.t, cp.size, WRAP_CLAMP), f);
+        return load_face_texel(axis_nearest(c.s, n, WRAP_CLAMP), axis_nearest(c.t, n, WRAP_CLAMP), f, level);
     }
     if (SEAMLESS) {
         // Unwrapped indices: i0 in [-1, n - 1], i1 = i0 + 1 in [0, n].
-        let px = texel_pos(c.s, cp.size, FIX_HALF);
-        let py = texel_pos(c.t, cp.size, FIX_HALF);
+        let px = texel_pos(c.s, n, FIX_HALF);
+        let py = texel_pos(c.t, n, FIX_HALF);
         let xs = vec2<i32>(px.i, px.i + 1);
         let ys = vec2<i32>(py.i, py.i + 1);
         var t: array<vec4<f32>, 4>;
@@ -64,10 +66,10 @@ fn cube_sample(d: vec3<f32>) -> vec4<f32> {
         for (var k = 0; k < 4; k++) {
             let x = xs[k & 1];
             let y = ys[k >> 1u];
-            if (outside(x) && outside(y)) {
+            if (outside(x, n) && outside(y, n)) {
                 corner = k;
             } else {
-                t[k] = seamless_texel(x, y, f);
+                t[k] = seamless_texel(x, y, f, n, level);
             }
         }
         if (corner >= 0) {
@@ -82,16 +84,40 @@ fn cube_sample(d: vec3<f32>) -> vec4<f32> {
         }
         return bilerp(t[0], t[1], t[2], t[3], weight(px.frac, WEIGHT_BITS_MAX), weight(py.frac, WEIGHT_BITS_MAX));
     }
-    let ax = axis_linear(c.s, cp.size, WRAP_CLAMP, WEIGHT_BITS_MAX);
-    let ay = axis_linear(c.t, cp.size, WRAP_CLAMP, WEIGHT_BITS_MAX);
+    let ax = axis_linear(c.s, n, WRAP_CLAMP, WEIGHT_BITS_MAX);
+    let ay = axis_linear(c.t, n, WRAP_CLAMP, WEIGHT_BITS_MAX);
     return bilerp(
-        load_face_texel(ax.i0, ay.i0, f),
-        load_face_texel(ax.i1, ay.i0, f),
-        load_face_texel(ax.i0, ay.i1, f),
-        load_face_texel(ax.i1, ay.i1, f),
+        load_face_texel(ax.i0, ay.i0, f, level),
+        load_face_texel(ax.i1, ay.i0, f, level),
+        load_face_texel(ax.i0, ay.i1, f, level),
+        load_face_texel(ax.i1, ay.i1, f, level),
         ax.w,
         ay.w,
     );
+}
+
+// A direction's lookup: level 0, or (MIPS) the level(s) of `lod` as sample2d_mip.wgsl picks
+// them: lod_fixed, clamped to the chain; nearest: level ceil(lod + 0.5) - 1; linear: the blend
+// of floor(lod) and the next with the lod's fraction in 1/256.
+fn cube_sample(q: vec4<f32>) -> vec4<f32> {
+    let c = cube_face(q.xyz);
+    if (c.face == CUBE_NONE) {
+        return cp.none_color;
+    }
+    if (!MIPS) {
+        return cube_sample_level(c, 0);
+    }
+    let lod = clamp(lod_fixed(q.w), 0, (cp.levels - 1) * LOD_ONE);
+    if (MIP_FILTER == FILTER_NEAREST) {
+        return cube_sample_level(c, (lod + LOD_ONE / 2 - 1) >> LOD_FRAC_BITS);
+    }
+    let l0 = lod >> LOD_FRAC_BITS;
+    let fr = lod & (LOD_ONE - 1);
+    let a = cube_sample_level(c, l0);
+    if (fr == 0) {
+        return a;
+    }
+    return lerp(a, cube_sample_level(c, l0 + 1), f32(fr) * LOD_STEP);
 }
 
 @compute @workgroup_size(64)
@@ -100,5 +126,5 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (i >= arrayLength(&cdirs)) {
         return;
     }
-    cresults[i] = cube_sample(cdirs[i].xyz);
+    cresults[i] = cube_sample(cdirs[i]);
 }

@@ -55,15 +55,16 @@ mod texture;
 pub mod volume;
 
 pub use backend::{
-    AnyBackend, AnyMipTexture2d, AnyTexture1d, AnyTexture2d, AnyTexture3d, AnyTextureCube, Backend,
-    Barycentrics, Environments, Lookup2d, LookupMip2d, Procedurals, Volumes, MAX_BAKE_TEXELS,
+    AnyBackend, AnyMipTexture2d, AnyMipTextureCube, AnyTexture1d, AnyTexture2d, AnyTexture3d,
+    AnyTextureCube, Backend, Barycentrics, Environments, Lookup2d, LookupMip2d, Procedurals,
+    Volumes, MAX_BAKE_TEXELS,
 };
 /// The checked calls the backends' cores receive (made only by the families' checks).
 #[doc(hidden)]
 pub mod calls {
     pub use crate::backend::{
-        BaryCall, Call, CubeCall, Lookup1dCall, Lookup2dCall, Lookup3dCall, MipLookup2dCall,
-        MirrorCall, ProceduralCall, SphereLookupCall, SphereUvCall, TexInfo,
+        BaryCall, Call, CubeCall, CubeLodCall, Lookup1dCall, Lookup2dCall, Lookup3dCall,
+        MipLookup2dCall, MirrorCall, ProceduralCall, SphereLookupCall, SphereUvCall, TexInfo,
     };
 }
 pub use barycentric::{

@@ -11,7 +11,7 @@ use glam::{DVec2, DVec4, Vec2};
 mod lod;
 mod mip;
 pub use lod::{footprint_2d, sample_2d_mip, sample_2d_mip_at, Footprint2d, MipQuery};
-pub use mip::{mip_chain_2d, mip_chain_3d};
+pub use mip::{mip_chain_2d, mip_chain_3d, prefilter_cube};
 
 /// Wraps integer texel index `i` for a texture `n` texels wide; `None` means "outside"
 /// (clamp to border). Written from the Vulkan specification's formulas.

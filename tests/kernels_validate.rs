@@ -22,9 +22,10 @@ fn parse(name: &str, src: &str) -> naga::Module {
 #[test]
 fn every_kernel_validates() {
     let sources = kernels::all_sources();
-    // sample2d, cube_sample, sample1d, sample3d, mipmap2d, mipmap3d, sample2d_mip per format;
+    // sample2d, cube_sample, sample1d, sample3d, mipmap2d, mipmap3d, sample2d_mip,
+    // cube_prefilter per format;
     // probe_common, barycentric, cube_face, sphere_map, procedural once.
-    assert_eq!(sources.len(), 7 * Format::ALL.len() + 5);
+    assert_eq!(sources.len(), 8 * Format::ALL.len() + 5);
     for (name, src) in &sources {
         let m = parse(name, src);
         let entry: Vec<_> = m.entry_points.iter().map(|e| e.name.as_str()).collect();
@@ -381,4 +382,43 @@ fn sample2d_mip_kernel_matches_rust() {
     for n in 1..=16 {
         assert_eq!(common::inv_taps(n), 1.0f32 / n as f32, "inv_taps({n})");
     }
+}
+
+#[test]
+fn cube_prefilter_and_cube_lod_match_rust() {
+    use texsample::kernels::{cube_prefilter, cube_sample};
+    for f in Format::ALL {
+        let m = parse("cube_prefilter", &cube_prefilter::source(f));
+        check_layout(
+            &m,
+            "Params",
+            &cube_prefilter::Uniforms::layout(),
+            std::mem::size_of::<cube_prefilter::Uniforms>(),
+        );
+        let (_, size) = struct_layout(&m, "Sums");
+        assert_eq!(size as u64, cube_prefilter::RESULT_STRIDE);
+    }
+    let m = parse("cube_sample", &cube_sample::source(Format::Rgba8Unorm));
+    let mut wgsl: Vec<String> = m
+        .overrides
+        .iter()
+        .filter_map(|(_, o)| o.name.clone())
+        .collect();
+    let d = cube_sample::CubeSample::new(
+        Format::Rgba8Unorm,
+        4,
+        Filter::Linear,
+        true,
+        Default::default(),
+    )
+    .with_mips(3, Filter::Nearest);
+    let mut rust: Vec<String> = d
+        .key
+        .constants()
+        .iter()
+        .map(|(n, _)| n.to_string())
+        .collect();
+    wgsl.sort();
+    rust.sort();
+    assert_eq!(wgsl, rust);
 }

@@ -2,9 +2,9 @@
 //! the command line holds, where a generic function would need one copy per backend).
 
 use super::{
-    BaryCall, Barycentrics, CubeCall, Environments, Lookup1dCall, Lookup2d, Lookup2dCall,
-    Lookup3dCall, LookupMip2d, MipLookup2dCall, MirrorCall, ProceduralCall, Procedurals,
-    SphereLookupCall, SphereUvCall, TexInfo, Volumes,
+    BaryCall, Barycentrics, CubeCall, CubeLodCall, Environments, Lookup1dCall, Lookup2d,
+    Lookup2dCall, Lookup3dCall, LookupMip2d, MipLookup2dCall, MirrorCall, ProceduralCall,
+    Procedurals, SphereLookupCall, SphereUvCall, TexInfo, Volumes,
 };
 use crate::gpu::{GpuTexture1d, GpuTexture2d, GpuTexture3d, GpuTextureCube};
 use crate::{BaryResult, Cpu, CubeCoord, Error, Format, Gpu};
@@ -53,6 +53,15 @@ pub enum AnyMipTexture2d {
     Cpu(crate::MipChain2d),
     /// Uploaded to the GPU.
     Gpu(crate::GpuMipTexture2d),
+}
+
+/// A cube mip chain of an [`AnyBackend`].
+#[derive(Debug)]
+pub enum AnyMipTextureCube {
+    /// Held by the CPU.
+    Cpu(crate::MipChainCube),
+    /// Uploaded to the GPU (a cube texture with its levels).
+    Gpu(GpuTextureCube),
 }
 
 /// A 1D texture of an [`AnyBackend`].
@@ -240,6 +249,28 @@ impl Environments for AnyBackend {
     ) -> Result<(), Error> {
         pair!(self, c.tex, AnyTextureCube, |b, t| b
             .sample_cube_core(c.with_tex(t), out))
+    }
+
+    type MipTextureCube = AnyMipTextureCube;
+
+    fn upload_cube_mip(&self, chain: &crate::MipChainCube) -> Result<AnyMipTextureCube, Error> {
+        match self {
+            AnyBackend::Cpu(b) => b.upload_cube_mip(chain).map(AnyMipTextureCube::Cpu),
+            AnyBackend::Gpu(b) => b.upload_cube_mip(chain).map(AnyMipTextureCube::Gpu),
+        }
+    }
+
+    fn info_cube_mip(&self, chain: &AnyMipTextureCube) -> Result<(TexInfo, u32), Error> {
+        pair!(self, chain, AnyMipTextureCube, |b, t| b.info_cube_mip(t))
+    }
+
+    fn sample_cube_lod_core(
+        &self,
+        c: CubeLodCall<'_, AnyMipTextureCube>,
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        pair!(self, c.tex, AnyMipTextureCube, |b, t| b
+            .sample_cube_lod_core(c.with_tex(t), out))
     }
 
     fn sphere_uv_core(&self, c: SphereUvCall<'_>) -> Result<Vec<Vec2>, Error> {

@@ -41,6 +41,8 @@ pub type Lookup1dCall<'a, T> = Call<&'a T, Sample1d, &'a [f32]>;
 pub type Lookup3dCall<'a, T> = Call<&'a T, Sample3d, &'a [Vec3]>;
 /// A checked cube lookup.
 pub type CubeCall<'a, T> = Call<&'a T, CubeSample, &'a [Vec3]>;
+/// A checked cube lookup by level of detail: (direction, lod) queries.
+pub type CubeLodCall<'a, T> = Call<&'a T, CubeSample, &'a [Vec4]>;
 /// A checked mirror lookup: (normal, view) pairs.
 pub type MirrorCall<'a, T> = Call<&'a T, CubeSample, (&'a [Vec3], &'a [Vec3])>;
 /// A checked sphere-map uv call: normals and, for the view-dependent form, views.
@@ -204,6 +206,49 @@ pub(crate) fn sample_cube<T, Q>(
         desc: sample_cube_desc(info, filter, seamless, none),
         queries,
     })
+}
+
+/// A cube lookup by level of detail into a chain of `levels` levels.
+pub(crate) fn sample_cube_lod<'a, T>(
+    info: TexInfo,
+    levels: u32,
+    tex: &'a T,
+    (filter, seamless, none): (Filter, bool, Vec4),
+    mip_filter: Filter,
+    queries: &'a [Vec4],
+    out: usize,
+) -> Result<CubeLodCall<'a, T>, Error> {
+    out_len(queries.len(), out)?;
+    Ok(Call {
+        tex,
+        desc: sample_cube_desc(info, filter, seamless, none).with_mips(levels, mip_filter),
+        queries,
+    })
+}
+
+/// (direction, lod) queries of rough lookups: lod = clamp(roughness, 0, 1) * (levels - 1), NaN
+/// roughness read as 0, computed here once for both backends.
+pub(crate) fn rough_queries(
+    dirs: &[Vec3],
+    roughness: &[f32],
+    levels: u32,
+) -> Result<Vec<Vec4>, Error> {
+    if roughness.len() != dirs.len() {
+        return Err(Error::InputLength {
+            what: "roughness values",
+            expected: dirs.len(),
+            got: roughness.len(),
+        });
+    }
+    let last = (levels - 1) as f32;
+    Ok(dirs
+        .iter()
+        .zip(roughness)
+        .map(|(d, &r)| {
+            let r = if r.is_nan() { 0.0 } else { r.clamp(0.0, 1.0) };
+            d.extend(r * last)
+        })
+        .collect())
 }
 
 /// Sphere-map uv of `normals` (and `views`).

@@ -1,8 +1,9 @@
 //! The environment family: cube maps (face selection, lookups, mirrors) and sphere maps.
 
-use super::check::{self, Call, CubeCall, MirrorCall, SphereLookupCall, SphereUvCall, TexInfo};
+use super::check::{self, Call, CubeCall, CubeLodCall, MirrorCall, SphereLookupCall};
+use super::check::{SphereUvCall, TexInfo};
 use super::lookup2d::Lookup2d;
-use crate::{CubeCoord, Error, Filter, TextureCube};
+use crate::{CubeCoord, Error, Filter, MipChainCube, TextureCube};
 use glam::{Vec2, Vec3, Vec4};
 
 /// Cube maps and sphere maps (see [`crate::cube`]).
@@ -24,6 +25,88 @@ pub trait Environments: Lookup2d {
         call: CubeCall<'_, Self::TextureCube>,
         out: &mut [Vec4],
     ) -> Result<(), Error>;
+
+    /// A cube mip chain as this backend holds it (a prefiltered environment, or box levels).
+    type MipTextureCube;
+
+    /// Makes a cube mip chain ready for lookups by level of detail (the GPU uploads every
+    /// level of every face).
+    fn upload_cube_mip(&self, chain: &MipChainCube) -> Result<Self::MipTextureCube, Error>;
+
+    /// Format, face size and level count of a prepared chain, or [`Error::WrongDevice`].
+    #[doc(hidden)]
+    fn info_cube_mip(&self, chain: &Self::MipTextureCube) -> Result<(TexInfo, u32), Error>;
+
+    /// The cube lookup by level of detail, checked.
+    #[doc(hidden)]
+    fn sample_cube_lod_core(
+        &self,
+        call: CubeLodCall<'_, Self::MipTextureCube>,
+        out: &mut [Vec4],
+    ) -> Result<(), Error>;
+
+    /// Looks every query up in a cube mip chain at its level of detail: `xyz` the direction
+    /// (as [`Environments::sample_cube_into`]), `w` the lod (levels, 0 the base; NaN reads as 0,
+    /// beyond the chain as its ends; rounded to 1/256 as in [`crate::MipSampler`]);
+    /// `mip_filter` nearest reads level `ceil(lod + 0.5) - 1`, linear blends two levels. Each
+    /// level is looked up with `filter` and `seamless` as `sample_cube_into` does.
+    #[allow(clippy::too_many_arguments)]
+    fn sample_cube_lod_into(
+        &self,
+        chain: &Self::MipTextureCube,
+        filter: Filter,
+        seamless: bool,
+        mip_filter: Filter,
+        none: Vec4,
+        queries: &[Vec4],
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        let (info, levels) = self.info_cube_mip(chain)?;
+        let mode = (filter, seamless, none);
+        let call =
+            check::sample_cube_lod(info, levels, chain, mode, mip_filter, queries, out.len())?;
+        self.sample_cube_lod_core(call, out)
+    }
+
+    /// The rough-reflection lookup into a prefiltered environment
+    /// ([`crate::Cpu::prefilter_cube`]): direction `dirs[i]` at roughness `roughness[i]` in
+    /// [0, 1] (clamped; NaN reads as 0, the mirror), at lod `roughness * (levels - 1)`, seamless
+    /// bilinear within each level and linear between levels.
+    ///
+    /// ```
+    /// use glam::{Vec3, Vec4};
+    /// use texsample::prelude::*;
+    /// use texsample::{Cpu, Texture2d, TextureCube};
+    /// let faces = std::array::from_fn(|i| Texture2d::from_r32f(4, 4, &[i as f32; 16]).unwrap());
+    /// let cpu = Cpu::new();
+    /// let env = cpu.upload_cube_mip(&cpu.prefilter_cube(&TextureCube::from_faces(faces)?))?;
+    /// let dirs = [Vec3::X, Vec3::X];
+    /// let out = cpu.sample_cube_rough(&env, Vec4::ZERO, &dirs, &[0.0, 1.0])?;
+    /// assert_eq!(out[0].x, 0.0); // the mirror: face +X holds 0
+    /// assert!(out[1].x > 0.5); // fully rough: the hemisphere around +X, faces 0 to 5 mixed
+    /// # Ok::<(), texsample::Error>(())
+    /// ```
+    fn sample_cube_rough(
+        &self,
+        env: &Self::MipTextureCube,
+        none: Vec4,
+        dirs: &[Vec3],
+        roughness: &[f32],
+    ) -> Result<Vec<Vec4>, Error> {
+        let (_, levels) = self.info_cube_mip(env)?;
+        let q = check::rough_queries(dirs, roughness, levels)?;
+        let mut out = vec![Vec4::ZERO; dirs.len()];
+        self.sample_cube_lod_into(
+            env,
+            Filter::Linear,
+            true,
+            Filter::Linear,
+            none,
+            &q,
+            &mut out,
+        )?;
+        Ok(out)
+    }
 
     /// Sphere-map uv, checked.
     #[doc(hidden)]

@@ -29,12 +29,13 @@ mod procedurals;
 mod volumes;
 
 pub use any::{
-    AnyBackend, AnyMipTexture2d, AnyTexture1d, AnyTexture2d, AnyTexture3d, AnyTextureCube,
+    AnyBackend, AnyMipTexture2d, AnyMipTextureCube, AnyTexture1d, AnyTexture2d, AnyTexture3d,
+    AnyTextureCube,
 };
 pub use barycentrics::Barycentrics;
 pub use check::{
-    BaryCall, Call, CubeCall, Lookup1dCall, Lookup2dCall, Lookup3dCall, MipLookup2dCall,
-    MirrorCall, ProceduralCall, SphereLookupCall, SphereUvCall, TexInfo,
+    BaryCall, Call, CubeCall, CubeLodCall, Lookup1dCall, Lookup2dCall, Lookup3dCall,
+    MipLookup2dCall, MirrorCall, ProceduralCall, SphereLookupCall, SphereUvCall, TexInfo,
 };
 pub use environments::Environments;
 pub use lookup2d::Lookup2d;

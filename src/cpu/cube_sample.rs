@@ -38,7 +38,7 @@ fn seamless_texel<T: LoadTexel>(cube: &Faces<T>, x: i32, y: i32, face: u32) -> V
     )
 }
 
-/// One lookup, as `cube_sample` in the WGSL.
+/// One lookup, as `cube_sample` in the WGSL without `MIPS`.
 fn cube_sample<T: LoadTexel>(
     cube: &Faces<T>,
     filter: Filter,
@@ -50,6 +50,17 @@ fn cube_sample<T: LoadTexel>(
     if c.face == CUBE_NONE {
         return none;
     }
+    cube_sample_level(cube, filter, seamless, c)
+}
+
+/// One level's lookup of face coordinates `c`, as `cube_sample_level` in the WGSL (`cube` is
+/// the level: its faces and side).
+fn cube_sample_level<T: LoadTexel>(
+    cube: &Faces<T>,
+    filter: Filter,
+    seamless: bool,
+    c: CubeCoord,
+) -> Vec4 {
     let n = cube.n;
     let load = |x: i32, y: i32| load_face_texel(cube, x, y, c.face);
     if filter == Filter::Nearest {
@@ -101,6 +112,89 @@ fn cube_sample<T: LoadTexel>(
         ax.w,
         ay.w,
     )
+}
+
+/// One lookup at a lod (the query's w), as `cube_sample` in the WGSL with `MIPS`: `levels` are
+/// the chain's levels, each its faces and side.
+fn cube_sample_mip<T: LoadTexel>(
+    levels: &[Faces<T>],
+    filter: Filter,
+    seamless: bool,
+    mip_filter: Filter,
+    none: Vec4,
+    q: Vec4,
+) -> Vec4 {
+    let c = cube_face(q.truncate());
+    if c.face == CUBE_NONE {
+        return none;
+    }
+    let lod = lod_fixed(q.w)
+        .max(0)
+        .min((levels.len() as i32 - 1) * LOD_ONE);
+    let level = |l: i32| cube_sample_level(&levels[l as usize], filter, seamless, c);
+    if mip_filter == Filter::Nearest {
+        return level((lod + LOD_ONE / 2 - 1) >> LOD_FRAC_BITS);
+    }
+    let l0 = lod >> LOD_FRAC_BITS;
+    let fr = lod & (LOD_ONE - 1);
+    let a = level(l0);
+    if fr == 0 {
+        return a;
+    }
+    lerp(a, level(l0 + 1), fr as f32 * LOD_STEP)
+}
+
+/// Looks every (direction, lod) up in a cube mip chain into `out` (checked by the caller): one
+/// query at a time on every core.
+pub(crate) fn cube_sample_lod_into(
+    chain: &crate::MipChainCube,
+    d: &CubeSample,
+    queries: &[Vec4],
+    out: &mut [Vec4],
+) {
+    use crate::texture::Texels;
+    let (filter, seamless, mip) = (d.key.filter, d.key.seamless, d.key.mip_filter);
+    let none = Vec4::from_array(d.uniforms.none_color);
+    fn go<T: LoadTexel>(
+        levels: Vec<Faces<T>>,
+        (filter, seamless, mip, none): (Filter, bool, Filter, Vec4),
+        queries: &[Vec4],
+        out: &mut [Vec4],
+    ) {
+        out.par_chunks_mut(TASK)
+            .zip(queries.par_chunks(TASK))
+            .for_each(|(o, q)| {
+                for (o, q) in o.iter_mut().zip(q) {
+                    *o = cube_sample_mip(&levels, filter, seamless, mip, none, *q);
+                }
+            });
+    }
+    let mode = (filter, seamless, mip, none);
+    // Every level's six faces typed once per call, as the WGSL's format prelude.
+    macro_rules! typed {
+        ($variant:ident) => {{
+            let levels = chain
+                .levels()
+                .iter()
+                .map(|cube| {
+                    let faces = cube.faces_raw();
+                    let n = cube.size() as i32;
+                    let f = std::array::from_fn(|i| match &faces[i].texels {
+                        Texels::$variant(t) => $variant(t, n as usize),
+                        _ => unreachable!("the levels of a cube chain share one format"),
+                    });
+                    Faces { faces: f, n }
+                })
+                .collect();
+            go(levels, mode, queries, out)
+        }};
+    }
+    match &chain.levels()[0].faces_raw()[0].texels {
+        Texels::Rgba8(_) => typed!(Rgba8),
+        Texels::Rgba32F(_) => typed!(Rgba32F),
+        Texels::R32F(_) => typed!(R32F),
+        Texels::R8(_) => typed!(R8),
+    }
 }
 
 /// Lookup modes, compiled apart as the GPU compiles its override constants apart.

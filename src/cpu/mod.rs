@@ -5,6 +5,7 @@ pub(crate) mod barycentric;
 #[doc(hidden)]
 pub mod common;
 pub(crate) mod cube_face;
+pub(crate) mod cube_prefilter;
 pub(crate) mod cube_sample;
 #[doc(hidden)]
 pub mod lanes;
@@ -121,6 +122,16 @@ impl Cpu {
     /// [`Gpu::mip_chain_3d`](crate::Gpu::mip_chain_3d).
     pub fn mip_chain_3d(&self, base: &crate::Texture3d) -> crate::MipChain3d {
         self.install(|| mipmap3d::mip_chain_3d(base))
+    }
+
+    /// The prefiltered environment of `base`: a cube chain whose level 0 is `base` (the mirror)
+    /// and level k the environment convolved with the glossy lobe of roughness
+    /// `k / (levels - 1)` (`kernels::cube_prefilter`: a cosine-power lobe matched to GGX),
+    /// for [`Environments::sample_cube_rough`](crate::Environments::sample_cube_rough). The
+    /// same bits as [`Gpu::prefilter_cube`](crate::Gpu::prefilter_cube). Cost: about
+    /// 12 n^4 lobe tests for a base of side n (the base is the source of every level).
+    pub fn prefilter_cube(&self, base: &crate::TextureCube) -> crate::MipChainCube {
+        self.install(|| cube_prefilter::prefilter_cube(base))
     }
 
     /// Threads this backend uses.
@@ -268,6 +279,27 @@ impl crate::Environments for Cpu {
     ) -> Result<(), Error> {
         let simd = self.simd;
         self.install(|| cube_sample::cube_sample_into(c.tex, &c.desc, c.queries, out, simd));
+        Ok(())
+    }
+
+    type MipTextureCube = crate::MipChainCube;
+
+    fn upload_cube_mip(&self, chain: &crate::MipChainCube) -> Result<crate::MipChainCube, Error> {
+        Ok(chain.clone())
+    }
+
+    fn info_cube_mip(&self, chain: &crate::MipChainCube) -> Result<(TexInfo, u32), Error> {
+        let base = &chain.levels()[0];
+        let info = info(base.format(), [base.size(), base.size(), 1])?;
+        Ok((info, chain.levels().len() as u32))
+    }
+
+    fn sample_cube_lod_core(
+        &self,
+        c: crate::calls::CubeLodCall<'_, crate::MipChainCube>,
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        self.install(|| cube_sample::cube_sample_lod_into(c.tex, &c.desc, c.queries, out));
         Ok(())
     }
 

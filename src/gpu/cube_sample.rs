@@ -4,9 +4,9 @@
 
 use super::dispatch::{vec4s_into, Pass};
 use super::Gpu;
-use crate::backend::{check, CubeCall, SphereUvCall, TexInfo};
+use crate::backend::{check, CubeCall, CubeLodCall, SphereUvCall, TexInfo};
 use crate::kernels::cube_sample::{QUERY_STRIDE, RESULT_STRIDE};
-use crate::{CubeCoord, CubeFace, Error, Filter, Format, TextureCube};
+use crate::{CubeCoord, CubeFace, Error, Filter, Format, MipChainCube, TextureCube};
 use glam::{Vec2, Vec3, Vec4};
 
 /// A cube texture uploaded to a [`Gpu`].
@@ -14,8 +14,9 @@ use glam::{Vec2, Vec3, Vec4};
 pub struct GpuTextureCube {
     #[allow(dead_code)]
     texture: wgpu::Texture,
-    view: wgpu::TextureView,
+    pub(super) view: wgpu::TextureView,
     size: u32,
+    levels: u32,
     format: Format,
     context: u64,
 }
@@ -102,12 +103,13 @@ impl Gpu {
     }
 }
 
-impl crate::Environments for Gpu {
-    type TextureCube = GpuTextureCube;
-
-    /// Uploads a cube texture: six layers of a 2D array texture, in the Vulkan face order.
-    fn upload_cube(&self, cube: &TextureCube) -> Result<GpuTextureCube, Error> {
-        let n = cube.size();
+impl Gpu {
+    /// A cube texture of `levels.len()` mip levels (level k the six faces of `levels[k]`).
+    pub(super) fn upload_cube_levels(
+        &self,
+        levels: &[TextureCube],
+    ) -> Result<GpuTextureCube, Error> {
+        let n = levels[0].size();
         let max = self.max_texture_size();
         if n > max {
             return Err(Error::TooLarge {
@@ -118,11 +120,18 @@ impl crate::Environments for Gpu {
                 limit: "this GPU (max_texture_dimension_2d)",
             });
         }
-        let format = cube.format();
-        let texture =
-            self.create_texture([n, n, 6], wgpu::TextureDimension::D2, format, |layer| {
-                cube.face(CubeFace::ALL[layer as usize]).as_bytes()
-            })?;
+        let format = levels[0].format();
+        let texture = self.create_texture_levels(
+            [n, n, 6],
+            wgpu::TextureDimension::D2,
+            format,
+            levels.len() as u32,
+            |k, layer| {
+                levels[k as usize]
+                    .face(CubeFace::ALL[layer as usize])
+                    .as_bytes()
+            },
+        )?;
         let view = texture.create_view(&wgpu::TextureViewDescriptor {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()
@@ -131,9 +140,46 @@ impl crate::Environments for Gpu {
             texture,
             view,
             size: n,
+            levels: levels.len() as u32,
             format,
             context: self.context,
         })
+    }
+}
+
+impl crate::Environments for Gpu {
+    type TextureCube = GpuTextureCube;
+
+    /// Uploads a cube texture: six layers of a 2D array texture, in the Vulkan face order.
+    fn upload_cube(&self, cube: &TextureCube) -> Result<GpuTextureCube, Error> {
+        self.upload_cube_levels(std::slice::from_ref(cube))
+    }
+
+    type MipTextureCube = GpuTextureCube;
+
+    /// One cube texture holding every level of every face.
+    fn upload_cube_mip(&self, chain: &MipChainCube) -> Result<GpuTextureCube, Error> {
+        self.upload_cube_levels(chain.levels())
+    }
+
+    fn info_cube_mip(&self, cube: &GpuTextureCube) -> Result<(TexInfo, u32), Error> {
+        Ok((self.info_texture_cube(cube)?, cube.levels))
+    }
+
+    fn sample_cube_lod_core(
+        &self,
+        c: CubeLodCall<'_, GpuTextureCube>,
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        let stride = RESULT_STRIDE as usize;
+        self.bulk_described(
+            c.desc.key,
+            bytemuck::bytes_of(&c.desc.uniforms),
+            Some(&c.tex.view),
+            c.queries,
+            stride,
+            &mut vec4s_into(4, out),
+        )
     }
 
     fn info_cube(&self, cube: &GpuTextureCube) -> Result<TexInfo, Error> {

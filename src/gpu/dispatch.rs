@@ -116,6 +116,18 @@ impl BulkSource for [Vec3] {
     }
 }
 
+/// Directions with a level of detail in w, `vec4<f32>` each.
+impl BulkSource for [Vec4] {
+    const STRIDE: usize = 16;
+    fn count(&self) -> usize {
+        self.len()
+    }
+    fn write(&self, first: usize, dst: &mut [u8]) {
+        let n = dst.len() / 16;
+        dst.copy_from_slice(bytemuck::cast_slice(&self[first..first + n]));
+    }
+}
+
 /// Pairs of vectors (a normal and a view direction), two `vec4<f32>` each, interleaved.
 pub(crate) struct Pairs<'a>(pub &'a [Vec3], pub &'a [Vec3]);
 

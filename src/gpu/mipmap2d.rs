@@ -8,7 +8,7 @@ use glam::Vec4;
 use wgpu::util::DeviceExt;
 
 /// The kernel's queries (and `mipmap3d`'s): destination texel indices `0..n`.
-struct Indices(usize);
+pub(super) struct Indices(pub(super) usize);
 
 impl BulkSource for Indices {
     const STRIDE: usize = 4;

@@ -30,6 +30,7 @@
 
 mod barycentric;
 mod cube_face;
+mod cube_prefilter;
 mod cube_sample;
 mod device;
 mod dispatch;

@@ -1,5 +1,6 @@
-//! `kernels/cube_sample.wgsl`: cube-map lookup (six faces as layers of a 2D array texture). One
-//! direction in (`vec4<f32>`, w ignored: 16 bytes), one `vec4<f32>` out.
+//! `kernels/cube_sample.wgsl`: cube-map lookup (six faces as layers of a 2D array texture, with
+//! mip levels for the lookups by level of detail). One direction in (`vec4<f32>`, w the lod with
+//! `MIPS`, else ignored: 16 bytes), one `vec4<f32>` out.
 
 use super::{layout_of, with_prelude, CUBE};
 use crate::{Filter, Format};
@@ -29,6 +30,10 @@ pub struct Key {
     pub filter: Filter,
     /// `SEAMLESS`.
     pub seamless: bool,
+    /// `MIPS`: a chain, and a lod per query.
+    pub mips: bool,
+    /// `MIP_FILTER`: between levels (linear when `mips` is false).
+    pub mip_filter: Filter,
 }
 
 impl Key {
@@ -37,6 +42,8 @@ impl Key {
         vec![
             ("FILTER", self.filter as u32 as f64),
             ("SEAMLESS", self.seamless as u32 as f64),
+            ("MIPS", self.mips as u32 as f64),
+            ("MIP_FILTER", self.mip_filter as u32 as f64),
         ]
     }
 }
@@ -47,8 +54,8 @@ impl Key {
 pub struct Uniforms {
     /// Texels per face side.
     pub size: i32,
-    /// Padding.
-    pub pad0: i32,
+    /// Levels of the chain (1 without mips).
+    pub levels: i32,
     /// Padding.
     pub pad1: i32,
     /// Padding.
@@ -56,7 +63,7 @@ pub struct Uniforms {
     /// The result of a direction that selects no face.
     pub none_color: [f32; 4],
 }
-layout_of!(Uniforms, size, pad0, pad1, pad2, none_color);
+layout_of!(Uniforms, size, levels, pad1, pad2, none_color);
 
 /// One cube lookup, described once for both backends.
 #[derive(Clone, Copy, Debug)]
@@ -76,12 +83,24 @@ impl CubeSample {
                 format,
                 filter,
                 seamless: seamless && filter == Filter::Linear,
+                mips: false,
+                mip_filter: Filter::Linear,
             },
             uniforms: Uniforms {
                 size: size as i32,
+                levels: 1,
                 none_color: none.to_array(),
                 ..Default::default()
             },
         }
+    }
+
+    /// The same lookup into a chain of `levels` levels at each query's lod (its w), `mip_filter`
+    /// between levels.
+    pub fn with_mips(mut self, levels: u32, mip_filter: Filter) -> Self {
+        self.key.mips = true;
+        self.key.mip_filter = mip_filter;
+        self.uniforms.levels = levels as i32;
+        self
     }
 }

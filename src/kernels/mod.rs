@@ -10,6 +10,7 @@
 
 pub mod barycentric;
 pub mod cube_face;
+pub mod cube_prefilter;
 pub mod cube_sample;
 pub mod mipmap2d;
 pub mod mipmap3d;
@@ -60,6 +61,8 @@ pub enum KernelKey {
     Mipmap3d(mipmap3d::Key),
     /// `sample2d_mip.wgsl`.
     Sample2dMip(sample2d_mip::Key),
+    /// `cube_prefilter.wgsl`.
+    CubePrefilter(cube_prefilter::Key),
 }
 
 impl KernelKey {
@@ -78,6 +81,7 @@ impl KernelKey {
             KernelKey::Mipmap2d(_) => "mipmap2d",
             KernelKey::Mipmap3d(_) => "mipmap3d",
             KernelKey::Sample2dMip(_) => "sample2d_mip",
+            KernelKey::CubePrefilter(_) => "cube_prefilter",
         }
     }
 
@@ -92,6 +96,7 @@ impl KernelKey {
             KernelKey::Mipmap2d(k) => Some(k.format),
             KernelKey::Mipmap3d(k) => Some(k.format),
             KernelKey::Sample2dMip(k) => Some(k.format),
+            KernelKey::CubePrefilter(k) => Some(k.format),
             _ => None,
         }
     }
@@ -111,6 +116,7 @@ impl KernelKey {
             KernelKey::Mipmap2d(k) => mipmap2d::source(k.format),
             KernelKey::Mipmap3d(k) => mipmap3d::source(k.format),
             KernelKey::Sample2dMip(k) => sample2d_mip::source(k.format),
+            KernelKey::CubePrefilter(k) => cube_prefilter::source(k.format),
         }
     }
 
@@ -128,7 +134,8 @@ impl KernelKey {
             KernelKey::CubeFace
             | KernelKey::ProbeCommon
             | KernelKey::Mipmap2d(_)
-            | KernelKey::Mipmap3d(_) => Vec::new(),
+            | KernelKey::Mipmap3d(_)
+            | KernelKey::CubePrefilter(_) => Vec::new(),
         }
     }
 }
@@ -145,6 +152,7 @@ pub fn all_sources() -> Vec<(String, String)> {
         v.push((format!("mipmap2d/{n}"), mipmap2d::source(f)));
         v.push((format!("mipmap3d/{n}"), mipmap3d::source(f)));
         v.push((format!("sample2d_mip/{n}"), sample2d_mip::source(f)));
+        v.push((format!("cube_prefilter/{n}"), cube_prefilter::source(f)));
     }
     v.push(("probe_common".into(), probe_common::source()));
     v.push(("barycentric".into(), barycentric::source()));
@@ -209,9 +217,9 @@ const D3: Dim = Dim {
 const CUBE: Dim = Dim {
     texture: "2d_array",
     load: "load_face_texel",
-    args: "x: i32, y: i32, face: i32",
+    args: "x: i32, y: i32, face: i32, level: i32",
     coord: "vec2<i32>(x, y), face",
-    level: "0",
+    level: "level",
 };
 
 /// How a texel of a format is read in WGSL: the texture's sample type, the expression that turns
@@ -301,5 +309,6 @@ into_key!(
     barycentric => Barycentric,
     mipmap2d => Mipmap2d,
     mipmap3d => Mipmap3d,
-    sample2d_mip => Sample2dMip
+    sample2d_mip => Sample2dMip,
+    cube_prefilter => CubePrefilter
 );

@@ -4,6 +4,7 @@
 use super::texel_at;
 use crate::Texture2d;
 use glam::DVec4;
+use rayon::prelude::*;
 
 /// The weights of a box filter from `n` texels to `m`, from the areas themselves: destination
 /// texel i covers [i n / m, (i + 1) n / m) and source texel j weighs its overlap with that
@@ -88,6 +89,75 @@ pub fn mip_chain_3d(tex: &crate::Texture3d) -> Vec<([u32; 3], Vec<DVec4>)> {
         }
         out.push((next_size, next));
         size = next_size;
+    }
+    out
+}
+
+/// The f64 prefiltered environment of a cube map (`kernels::cube_prefilter`'s lobe with the
+/// same integer exponent, no cone: every texel of the base weighs in), written from the
+/// formulas with no table shared with the f32 path: level 0 the base's texels, level k the
+/// normalized sum of texel * max(0, d . l)^p * omega. Levels as (side, texels face by face, rows
+/// top to bottom).
+pub fn prefilter_cube(base: &crate::TextureCube) -> Vec<(u32, Vec<DVec4>)> {
+    use crate::kernels::cube_prefilter::{face_dir, power};
+    use glam::DVec3;
+    let n = base.size();
+    let levels = crate::kernels::mipmap2d::level_count(n, n);
+    let texels: Vec<DVec4> = crate::CubeFace::ALL
+        .iter()
+        .flat_map(|&f| {
+            let t = base.face(f);
+            (0..n * n).map(move |i| texel_at(&t.texels, i as usize))
+        })
+        .collect();
+    // Center direction and solid angle of each texel of a side-m level, in f64.
+    let geometry = |m: u32| -> Vec<(DVec3, f64)> {
+        let mut g = Vec::new();
+        for f in 0..6 {
+            for y in 0..m {
+                for x in 0..m {
+                    let c = |i: u32, e: f64| (i as f64 + e) * 2.0 / m as f64 - 1.0;
+                    let d = face_dir(f, c(x, 0.5), c(y, 0.5)).normalize();
+                    // The solid angle by numerical integration of dA / (1 + s^2 + t^2)^(3/2)
+                    // over the texel's square (16 x 16 midpoints), independent of the closed
+                    // form.
+                    let (mut omega, k) = (0.0, 16);
+                    let h = 2.0 / m as f64 / k as f64;
+                    for j in 0..k {
+                        for i in 0..k {
+                            let s = c(x, 0.0) + (i as f64 + 0.5) * h;
+                            let t = c(y, 0.0) + (j as f64 + 0.5) * h;
+                            omega += h * h / (1.0 + s * s + t * t).powf(1.5);
+                        }
+                    }
+                    g.push((d, omega));
+                }
+            }
+        }
+        g
+    };
+    let src = geometry(n);
+    let mut out = vec![(n, texels.clone())];
+    for k in 1..levels {
+        let m = (n >> k).max(1);
+        let p = power(k, levels) as i32;
+        let dst = geometry(m);
+        let level = dst
+            .par_iter()
+            .map(|(d, _)| {
+                let (mut acc, mut wsum) = (DVec4::ZERO, 0.0);
+                for ((l, omega), t) in src.iter().zip(&texels) {
+                    let c = d.dot(*l);
+                    if c > 0.0 {
+                        let w = c.powi(p) * omega;
+                        acc += *t * w;
+                        wsum += w;
+                    }
+                }
+                acc / wsum
+            })
+            .collect();
+        out.push((m, level));
     }
     out
 }

@@ -120,6 +120,10 @@ impl MipChainCube {
         &self.levels
     }
 
+    pub(crate) fn from_built(levels: Vec<TextureCube>) -> Self {
+        MipChainCube { levels }
+    }
+
     /// From the 2D chains of the six faces (+X, -X, +Y, -Y, +Z, -Z), of one length.
     pub(crate) fn from_faces(faces: [MipChain2d; 6]) -> Self {
         let levels = (0..faces[0].levels.len())
