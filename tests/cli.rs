@@ -780,3 +780,89 @@ fn sample_with_mipmaps_from_the_command_line() {
         assert!(!ok && err.contains(says), "{extra:?}: {err}");
     }
 }
+
+/// `cube --mipmap [--roughness R.npy]`: roughness 0 (and `--mipmap` alone) reads the plain
+/// lookup's bits; roughness values give the library's rough lookup, GPU = CPU; a wrong shape is
+/// a one-line error.
+#[test]
+fn cube_by_roughness_from_the_command_line() {
+    let d = dir("cube-rough");
+    let n = 8u64;
+    let mut faces = Vec::new();
+    let mut lib_faces = Vec::new();
+    for f in 0..6u64 {
+        let v: Vec<f32> = (0..n * n * 4)
+            .map(|i| ((i + 7 * f) as f32 * 0.37).sin() * 0.5 + 0.5)
+            .collect();
+        let p = d.join(format!("f{f}.npy"));
+        write_npy(&p, &[n, n, 4], &v);
+        faces.push(p.to_str().unwrap().to_string());
+        lib_faces.push(texsample::Texture2d::from_rgba32f_flat(n as u32, n as u32, &v).unwrap());
+    }
+    let list = faces.join(",");
+    let m = 300u64;
+    let mut rng = fastrand::Rng::with_seed(8);
+    let dirs: Vec<f32> = (0..3 * m).map(|_| rng.f32() * 2.0 - 1.0).collect();
+    write_npy(&d.join("d.npy"), &[m, 3], &dirs);
+    let rough: Vec<f32> = (0..m).map(|_| rng.f32()).collect();
+    write_npy(&d.join("r.npy"), &[m, 1], &rough);
+    let p = |s: &str| d.join(s).to_str().unwrap().to_string();
+    let dp = p("d.npy");
+    let run = |out: &str, extra: &[&str]| {
+        let mut args = vec!["cube", "--faces", &list, "--dirs", &dp];
+        let o = p(out);
+        args.extend(["--out", o.as_str(), "--seamless"]);
+        args.extend(extra);
+        let (ok, _, err) = texsample(&args);
+        (
+            ok,
+            err,
+            if ok {
+                read_npy(&d.join(out)).1
+            } else {
+                Vec::new()
+            },
+        )
+    };
+    let (ok, err, plain) = run("plain.npy", &["--backend", "cpu"]);
+    assert!(ok, "{err}");
+    let (ok, err, mirror) = run("mirror.npy", &["--mipmap", "--backend", "cpu"]);
+    assert!(ok && err.contains("prefiltered: 4 levels"), "{err}");
+    assert_eq!(plain, mirror, "--mipmap alone: roughness 0, the mirror");
+    let rp = p("r.npy");
+    let (ok, err, cpu_out) = run(
+        "rough.npy",
+        &["--mipmap", "--roughness", &rp, "--backend", "cpu"],
+    );
+    assert!(ok, "{err}");
+    let cpu = texsample::Cpu::new();
+    let cube = texsample::TextureCube::from_faces(lib_faces.try_into().unwrap()).unwrap();
+    let env = cpu.upload_cube_mip(&cpu.prefilter_cube(&cube)).unwrap();
+    let dv: Vec<glam::Vec3> = dirs.chunks_exact(3).map(glam::Vec3::from_slice).collect();
+    let lib = cpu
+        .sample_cube_rough(
+            &env,
+            texsample::Filter::Linear,
+            true,
+            glam::Vec4::ZERO,
+            &dv,
+            &rough,
+        )
+        .unwrap();
+    assert_eq!(cpu_out, common::flat(&lib), "the library's rough lookup");
+    if common::gpu().is_some() {
+        let (ok, err, gpu_out) = run(
+            "rough_gpu.npy",
+            &["--mipmap", "--roughness", &rp, "--backend", "gpu"],
+        );
+        assert!(ok, "{err}");
+        assert_eq!(cpu_out, gpu_out, "GPU = CPU");
+    }
+    write_npy(&d.join("bad.npy"), &[m, 2], &dirs[..2 * m as usize]);
+    let bad = p("bad.npy");
+    let (ok, err, _) = run("x.npy", &["--mipmap", "--roughness", &bad]);
+    assert!(
+        !ok && err.contains("(300, 1)") && err.trim().lines().count() == 1,
+        "{err}"
+    );
+}

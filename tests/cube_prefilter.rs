@@ -191,7 +191,14 @@ fn rough_lookups() {
     let dirs = cube_directions(2000);
     let none = Vec4::new(0.1, 0.2, 0.3, 0.4);
     let mirror = cpu
-        .sample_cube_rough(&env, none, &dirs, &vec![0.0; dirs.len()])
+        .sample_cube_rough(
+            &env,
+            Filter::Linear,
+            true,
+            none,
+            &dirs,
+            &vec![0.0; dirs.len()],
+        )
         .unwrap();
     let plain = cpu
         .sample_cube(
@@ -209,7 +216,14 @@ fn rough_lookups() {
     );
     let last = chain.levels().last().unwrap().clone();
     let rough = cpu
-        .sample_cube_rough(&env, none, &dirs, &vec![1.0; dirs.len()])
+        .sample_cube_rough(
+            &env,
+            Filter::Linear,
+            true,
+            none,
+            &dirs,
+            &vec![1.0; dirs.len()],
+        )
         .unwrap();
     let at_last = cpu
         .sample_cube(
@@ -222,7 +236,7 @@ fn rough_lookups() {
         .unwrap();
     assert_eq!(flat(&rough), flat(&at_last), "roughness 1: the last level");
     let e = cpu
-        .sample_cube_rough(&env, none, &dirs, &[0.5])
+        .sample_cube_rough(&env, Filter::Linear, true, none, &dirs, &[0.5])
         .unwrap_err();
     assert!(e.to_string().contains("roughness"), "{e}");
     let Some(gpu) = gpu() else { return };

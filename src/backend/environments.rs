@@ -70,18 +70,19 @@ pub trait Environments: Lookup2d {
 
     /// The rough-reflection lookup into a prefiltered environment
     /// ([`crate::Cpu::prefilter_cube`]): direction `dirs[i]` at roughness `roughness[i]` in
-    /// [0, 1] (clamped; NaN reads as 0, the mirror), at lod `roughness * (levels - 1)`, seamless
-    /// bilinear within each level and linear between levels.
+    /// [0, 1] (clamped; NaN reads as 0, the mirror), at lod `roughness * (levels - 1)` (computed
+    /// on the host, once for both backends), `filter` and `seamless` within each level and
+    /// linear between levels.
     ///
     /// ```
     /// use glam::{Vec3, Vec4};
     /// use texsample::prelude::*;
-    /// use texsample::{Cpu, Texture2d, TextureCube};
+    /// use texsample::{Cpu, Filter, Texture2d, TextureCube};
     /// let faces = std::array::from_fn(|i| Texture2d::from_r32f(4, 4, &[i as f32; 16]).unwrap());
     /// let cpu = Cpu::new();
     /// let env = cpu.upload_cube_mip(&cpu.prefilter_cube(&TextureCube::from_faces(faces)?))?;
     /// let dirs = [Vec3::X, Vec3::X];
-    /// let out = cpu.sample_cube_rough(&env, Vec4::ZERO, &dirs, &[0.0, 1.0])?;
+    /// let out = cpu.sample_cube_rough(&env, Filter::Linear, true, Vec4::ZERO, &dirs, &[0.0, 1.0])?;
     /// assert_eq!(out[0].x, 0.0); // the mirror: face +X holds 0
     /// assert!(out[1].x > 0.5); // fully rough: the hemisphere around +X, faces 0 to 5 mixed
     /// # Ok::<(), texsample::Error>(())
@@ -89,6 +90,8 @@ pub trait Environments: Lookup2d {
     fn sample_cube_rough(
         &self,
         env: &Self::MipTextureCube,
+        filter: Filter,
+        seamless: bool,
         none: Vec4,
         dirs: &[Vec3],
         roughness: &[f32],
@@ -96,15 +99,7 @@ pub trait Environments: Lookup2d {
         let (_, levels) = self.info_cube_mip(env)?;
         let q = check::rough_queries(dirs, roughness, levels)?;
         let mut out = vec![Vec4::ZERO; dirs.len()];
-        self.sample_cube_lod_into(
-            env,
-            Filter::Linear,
-            true,
-            Filter::Linear,
-            none,
-            &q,
-            &mut out,
-        )?;
+        self.sample_cube_lod_into(env, filter, seamless, Filter::Linear, none, &q, &mut out)?;
         Ok(out)
     }
 

@@ -126,6 +126,13 @@ pub struct CubeArgs {
     /// cpu, gpu, or auto (a hardware GPU if there is one, else the CPU).
     #[arg(long, default_value = "auto")]
     pub backend: String,
+    /// Prefilter the environment for rough reflections and look it up by roughness (0, the
+    /// mirror, unless --roughness gives one per direction).
+    #[arg(long)]
+    pub mipmap: bool,
+    /// Roughness per direction, 0 (mirror) to 1: .npy (N, 1) float32.
+    #[arg(long, value_name = "R.npy", requires = "mipmap")]
+    pub roughness: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]

@@ -7,7 +7,7 @@ use glam::Vec4;
 use std::path::Path;
 use std::time::Instant;
 use texsample::prelude::*;
-use texsample::{Error, Filter, Texture2d};
+use texsample::{AnyBackend, Error, Filter, Texture2d};
 
 pub fn cube(a: CubeArgs) -> Result<(), Error> {
     let t0 = Instant::now();
@@ -33,15 +33,37 @@ pub fn cube(a: CubeArgs) -> Result<(), Error> {
         (None, None) => unreachable!("clap requires --faces or --cross"),
     };
     let dirs = read_vec3s(&a.dirs, "directions")?;
+    let roughness = match &a.roughness {
+        Some(p) => {
+            let n = dirs.len() as u64;
+            let expected = format!("an ({n}, 1) float32 array: one roughness per direction");
+            npy::read_f32(p, "roughness values", |s| s == [n, 1], &expected)?.1
+        }
+        None => vec![0.0; dirs.len()],
+    };
     let b = choose_backend(choice)?;
     let t1 = Instant::now();
-    let out = b.sample_cube(
-        &b.upload_cube(&cube)?,
-        filter,
-        a.seamless,
-        Vec4::ZERO,
-        &dirs,
-    )?;
+    let out = if a.mipmap {
+        let env = match &b {
+            AnyBackend::Cpu(c) => c.prefilter_cube(&cube),
+            AnyBackend::Gpu(g) => g.prefilter_cube(&cube)?,
+        };
+        eprintln!(
+            "prefiltered: {} levels in {:.6} s",
+            env.levels().len(),
+            t1.elapsed().as_secs_f64()
+        );
+        let env = b.upload_cube_mip(&env)?;
+        b.sample_cube_rough(&env, filter, a.seamless, Vec4::ZERO, &dirs, &roughness)?
+    } else {
+        b.sample_cube(
+            &b.upload_cube(&cube)?,
+            filter,
+            a.seamless,
+            Vec4::ZERO,
+            &dirs,
+        )?
+    };
     let name = b.describe();
     let secs = t1.elapsed().as_secs_f64();
     let flat: Vec<f32> = out.iter().flat_map(|c| c.to_array()).collect();
