@@ -59,9 +59,9 @@ impl Torus {
             major: 1.0,
             minor: 0.35,
             repeats: [6.0, 2.0],
-            eye: DVec3::new(0.0, 1.1, -3.0),
-            target: DVec3::new(0.0, -0.1, 0.35),
-            fov_deg: 42.0,
+            eye: DVec3::new(0.0, 0.9, -2.5),
+            target: DVec3::new(0.0, -0.15, 0.3),
+            fov_deg: 47.0,
         }
     }
 
