@@ -55,6 +55,14 @@ fn log2_length_is_the_floor_of_the_exact_log() {
         worst_above = worst_above.max(-below);
     }
     println!("log2_length: at most {worst_below:.4} below 256 log2|v|, {worst_above:.2e} above");
+    // The CPU reads the squaring loop's results from a table of every 16-bit mantissa.
+    let table = texsample::cpu::common::log2_fraction_bits();
+    for (i, &f) in table.iter().enumerate() {
+        assert_eq!(
+            f as u32,
+            texsample::cpu::common::log2_fraction_loop(0x8000 + i as u32)
+        );
+    }
     assert_eq!(log2_length(0.0, 0.0), LOD_NEG_INF);
     assert_eq!(log2_length(1.0, 0.0), 0);
     assert_eq!(log2_length(0.0, 8.0), 3 * 256);

@@ -341,7 +341,14 @@ pub fn log2_length(x: f32, y: f32) -> i32 {
     };
     let s = ((mh * mh) >> 1) + (sl >> 1);
     let lz = s.leading_zeros();
-    let mut m = (s << lz) >> 16;
+    let m = (s << lz) >> 16;
+    let f = log2_fraction_bits()[(m - 0x8000) as usize] as u32;
+    ((2 * eh - 252 - lz as i32) * 512 + f as i32) >> 2
+}
+
+/// The squaring loop of `log2_length` in the WGSL: 9 fraction bits of log2(m / 2^15) for a
+/// 16-bit m in [2^15, 2^16).
+pub fn log2_fraction_loop(mut m: u32) -> u32 {
     let mut f = 0u32;
     for _ in 0..9 {
         let sq = m * m;
@@ -349,7 +356,21 @@ pub fn log2_length(x: f32, y: f32) -> i32 {
         f = (f << 1) | top;
         m = sq >> (15 + top);
     }
-    ((2 * eh - 252 - lz as i32) * 512 + f as i32) >> 2
+    f
+}
+
+/// The loop's result for every m (32768 of them, 64 KiB), computed by the loop itself at first
+/// use: `log2_length` reads it instead of running 9 dependent multiplies (40% of a trilinear
+/// lookup's time), the same bits.
+pub fn log2_fraction_bits() -> &'static [u16; 32768] {
+    static TABLE: std::sync::OnceLock<Box<[u16; 32768]>> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        let mut t = Box::new([0u16; 32768]);
+        for (i, e) in t.iter_mut().enumerate() {
+            *e = log2_fraction_loop(0x8000 + i as u32) as u16;
+        }
+        t
+    })
 }
 
 #[inline(always)]
