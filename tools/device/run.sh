@@ -35,6 +35,8 @@ fi
 timeout 60 ./device-bin/bench-barycentric --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
 timeout 150 ./device-bin/bench-envmap --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
 timeout 120 ./device-bin/bench-volume --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
+# Mip-mapped lookups on the minifying plane (trilinear, aniso), GPU rows beside the CPU's.
+timeout 150 ./device-bin/bench-sample2d_mip --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
 cp bench-results/sample2d.json "$OUT/" 2>/dev/null
 cp bench-results/sample2d-*.svg "$OUT/" 2>/dev/null
 tail -3 "$OUT/bench.log"
