@@ -246,6 +246,7 @@ pub(crate) fn pack_volume(
     let [w, h, d] = size;
     match format {
         crate::Format::Rgba32Float => crate::Texture3d::from_rgba32f(w, h, d, colors),
+        crate::Format::Rgba16Float => crate::Texture3d::from_rgba16f(w, h, d, colors),
         crate::Format::R32Float => {
             let r: Vec<f32> = colors.iter().map(|c| c.x).collect();
             crate::Texture3d::from_r32f(w, h, d, &r)

@@ -336,6 +336,21 @@ fn texel_at(t: &Texels, i: usize) -> DVec4 {
         Texels::Rgba32F(t) => t[i].as_dvec4(),
         Texels::R32F(t) => DVec4::new(t[i] as f64, 0.0, 0.0, 1.0),
         Texels::R8(t) => DVec4::new(t[i] as f64 / 255.0, 0.0, 0.0, 1.0),
+        Texels::Rgba16F(t) => DVec4::from_array(t[i].map(half_to_f64)),
+    }
+}
+
+/// An IEEE binary16 bit pattern's value, from the format's definition: sign, 5 exponent bits
+/// (bias 15; 0 subnormal, 31 infinity or NaN), 10 fraction bits.
+pub fn half_to_f64(h: u16) -> f64 {
+    let sign = if h & 0x8000 != 0 { -1.0 } else { 1.0 };
+    let e = ((h >> 10) & 31) as i32;
+    let m = (h & 1023) as f64;
+    sign * match e {
+        0 => m * 2f64.powi(-24),
+        31 if m == 0.0 => f64::INFINITY,
+        31 => f64::NAN,
+        _ => (1.0 + m / 1024.0) * 2f64.powi(e - 15),
     }
 }
 

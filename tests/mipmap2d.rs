@@ -128,13 +128,16 @@ fn hand_computed_levels() {
 /// adds of the column: 8 u M, u = 2^-24), and an average (positive weights summing to 1) passes
 /// the errors of the level above on without growing them: level k is within k 8 u of the f64
 /// cascade. 8-bit formats also round every stored level to a step (1/510 at most) and unpack
-/// with one more rounding: k (1/510 + 9 u). Level 0 (the base as both read it): 2 u.
+/// with one more rounding: k (1/510 + 9 u); rgba16float rounds every stored level to the
+/// nearest half, 2^-12 at most for values below 1: k (2^-12 + 8 u). Level 0 (the base as both
+/// read it): 2 u.
 #[test]
 fn cpu_chain_is_the_f64_cascade_within_the_bound() {
     let u = f32::EPSILON as f64 / 2.0;
     for format in Format::ALL {
         let per_level = match format {
             Format::Rgba8Unorm | Format::R8Unorm => 0.5 / 255.0 + 9.0 * u,
+            Format::Rgba16Float => 2f64.powi(-12) + 8.0 * u,
             _ => 8.0 * u,
         };
         let mut worst = vec![0.0f64; level_count(1000, 999) as usize];

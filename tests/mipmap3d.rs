@@ -55,6 +55,7 @@ fn cpu_3d_chain_is_the_f64_cascade_within_the_bound() {
     for format in Format::ALL {
         let per_level = match format {
             Format::Rgba8Unorm | Format::R8Unorm => 0.5 / 255.0 + 12.0 * u,
+            Format::Rgba16Float => 2f64.powi(-12) + 11.0 * u,
             _ => 11.0 * u,
         };
         let mut worst = 0.0f64;

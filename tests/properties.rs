@@ -93,6 +93,12 @@ fn texture(format: Format, w: u32, h: u32, seed: u64) -> Texture2d {
             let b: Vec<u8> = (0..n).map(|_| rng.u8(..)).collect();
             Texture2d::from_r8(w, h, &b).unwrap()
         }
+        Format::Rgba16Float => {
+            let v: Vec<Vec4> = (0..n)
+                .map(|_| Vec4::from_array([0; 4].map(|_| rng.f32() * 200.0 - 100.0)))
+                .collect();
+            Texture2d::from_rgba16f(w, h, &v).unwrap()
+        }
     }
 }
 

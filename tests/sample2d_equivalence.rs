@@ -92,6 +92,11 @@ fn r8unorm_every_filter_and_wrap() {
 }
 
 #[test]
+fn rgba16float_every_filter_and_wrap() {
+    every_combination(Format::Rgba16Float);
+}
+
+#[test]
 fn different_wrap_modes_per_axis() {
     let Some(gpu) = gpu() else { return };
     let tex = random_texture(Format::Rgba32Float, 17, 5, 9);

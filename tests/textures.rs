@@ -67,3 +67,81 @@ fn exr_and_hdr_become_rgba32float() {
         "{c}"
     );
 }
+
+/// rgba16float storage: every one of the 65536 half bit patterns reads back (as the kernels
+/// read it) exactly as the format's definition gives it (`reference::half_to_f64`, written from
+/// the definition); and storing rounds to the nearest half, ties to even, checked against the
+/// two neighbouring halves of 120,008 random and edge values in f64.
+#[test]
+fn rgba16float_reads_exactly_and_rounds_to_nearest_even() {
+    use glam::Vec4;
+    use texsample::reference::half_to_f64;
+    let bits: Vec<u16> = (0..=u16::MAX).collect();
+    let values: Vec<Vec4> = bits
+        .chunks(4)
+        .map(|c| Vec4::from_array([c[0], c[1], c[2], c[3]].map(|b| half_to_f64(b) as f32)))
+        .collect();
+    // Storing a half's own value is exact: the round trip keeps every finite half (and infinity).
+    let t = Texture2d::from_rgba16f(values.len() as u32, 1, &values).unwrap();
+    for (i, v) in values.iter().enumerate() {
+        let got = t.texel(i as u32, 0).unwrap();
+        for c in 0..4 {
+            let (g, w) = (got[c], v[c]);
+            assert!(
+                g == w || (g.is_nan() && w.is_nan()),
+                "half {:#06x}",
+                bits[4 * i + c]
+            );
+        }
+    }
+    let mut rng = fastrand::Rng::with_seed(16);
+    let mut inputs: Vec<f32> = (0..120_000)
+        .map(|k| match k % 4 {
+            0 => rng.f32() * 2.0 - 1.0,
+            1 => (rng.f32() - 0.5) * 1.4e5,
+            2 => (rng.f32() - 0.5) * 2f32.powi(-rng.i32(10..26)),
+            _ => {
+                // Exactly halfway between two neighbouring halves (ties).
+                let b = rng.u16(0..0x7bff);
+                ((half_to_f64(b) + half_to_f64(b + 1)) / 2.0) as f32
+            }
+        })
+        .collect();
+    inputs.extend([
+        65504.0,
+        65519.99,
+        65520.0,
+        -65520.0,
+        1e-8,
+        -0.0,
+        2f32.powi(-25),
+        0.1,
+    ]);
+    let v: Vec<Vec4> = inputs.chunks(4).map(Vec4::from_slice).collect();
+    let t = Texture2d::from_rgba16f(v.len() as u32, 1, &v).unwrap();
+    for (i, x) in inputs.iter().enumerate() {
+        let got = t.texel(i as u32 / 4, 0).unwrap()[i % 4] as f64;
+        let x = *x as f64;
+        if got.is_infinite() {
+            // Beyond 65504 + half an ulp (65520): infinity, as IEEE rounding gives.
+            assert!(
+                x.abs() >= 65520.0 && got.signum() == x.signum(),
+                "{x} -> {got}"
+            );
+            continue;
+        }
+        // No half is nearer; at a tie, the even one (its last fraction bit clear).
+        let hb = half::f16::from_f64(got).to_bits();
+        let err = (got - x).abs();
+        for nb in [hb.wrapping_add(1), hb.wrapping_sub(1)] {
+            let n = half_to_f64(nb);
+            if n.is_finite() {
+                let en = (n - x).abs();
+                assert!(
+                    err < en || (err == en && hb & 1 == 0),
+                    "{x} -> {got}, but {n} is nearer"
+                );
+            }
+        }
+    }
+}

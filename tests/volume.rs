@@ -31,6 +31,12 @@ fn random_volume(format: Format, w: u32, h: u32, d: u32, seed: u64) -> Texture3d
             let b: Vec<u8> = (0..n).map(|_| rng.u8(..)).collect();
             Texture3d::from_r8(w, h, d, &b).unwrap()
         }
+        Format::Rgba16Float => {
+            let v: Vec<Vec4> = (0..n)
+                .map(|_| Vec4::new(rng.f32(), rng.f32(), rng.f32(), rng.f32()))
+                .collect();
+            Texture3d::from_rgba16f(w, h, d, &v).unwrap()
+        }
     }
 }
 
@@ -170,6 +176,13 @@ fn gpu_1d_matches_cpu_over_1m_queries_per_combination() {
         .unwrap();
         let tex = match format {
             Format::Rgba32Float => tex,
+            Format::Rgba16Float => Texture1d::from_rgba16f(
+                37,
+                &(0..37)
+                    .map(|i| Vec4::new(i as f32 / 37.0, 0.5, 1.0 - i as f32 / 37.0, 1.0))
+                    .collect::<Vec<_>>(),
+            )
+            .unwrap(),
             Format::Rgba8Unorm => Texture1d::from_rgba8(
                 37,
                 &(0..37 * 4)

@@ -161,6 +161,12 @@ pub fn unpack_rgba8(p: u32) -> Vec4 {
     ) * INV_255
 }
 
+/// Four binary16 bit patterns as f32, exactly (every half is an f32).
+#[inline(always)]
+pub fn unpack_half4(h: [u16; 4]) -> Vec4 {
+    Vec4::from_array(h.map(|b| half::f16::from_bits(b).to_f32()))
+}
+
 #[inline(always)]
 pub fn bilerp(c00: Vec4, c10: Vec4, c01: Vec4, c11: Vec4, a: f32, b: f32) -> Vec4 {
     c00 * ((1.0 - a) * (1.0 - b)) + c01 * ((1.0 - a) * b) + c10 * (a * (1.0 - b)) + c11 * (a * b)

@@ -72,6 +72,7 @@ fn level_sums(base: &TextureCube, d: &CubePrefilter) -> Vec<(Vec4, f32)> {
         crate::texture::Texels::Rgba32F(_) => typed!(Rgba32F),
         crate::texture::Texels::R32F(_) => typed!(R32F),
         crate::texture::Texels::R8(_) => typed!(R8),
+        crate::texture::Texels::Rgba16F(_) => typed!(Rgba16F),
     }
 }
 

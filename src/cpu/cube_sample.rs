@@ -3,7 +3,7 @@
 
 use super::common::*;
 use super::lanes::has_avx2;
-use super::texel::{LoadTexel, Rgba32F, Rgba8, R32F, R8};
+use super::texel::{LoadTexel, Rgba16F, Rgba32F, Rgba8, R32F, R8};
 use crate::cube::TextureCube;
 use crate::kernels::cube_sample::CubeSample;
 use crate::Filter;
@@ -194,6 +194,7 @@ pub(crate) fn cube_sample_lod_into(
         Texels::Rgba32F(_) => typed!(Rgba32F),
         Texels::R32F(_) => typed!(R32F),
         Texels::R8(_) => typed!(R8),
+        Texels::Rgba16F(_) => typed!(Rgba16F),
     }
 }
 
@@ -454,6 +455,7 @@ pub(crate) fn cube_sample_into(
         Texels::Rgba32F(_) => typed!(Rgba32F),
         Texels::R32F(_) => typed!(R32F),
         Texels::R8(_) => typed!(R8),
+        Texels::Rgba16F(_) => typed!(Rgba16F),
     }
 }
 

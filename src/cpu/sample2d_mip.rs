@@ -2,7 +2,7 @@
 //! the same order, one query at a time on every core.
 
 use super::common::*;
-use super::texel::{LoadTexel, Rgba32F, Rgba8, R32F, R8};
+use super::texel::{LoadTexel, Rgba16F, Rgba32F, Rgba8, R32F, R8};
 use crate::kernels::sample2d_mip::Sample2dMip;
 use crate::lod::{ConeQuery, GradQuery, LevelQuery, LodFrom, MipQueries};
 use crate::texture::Texels;
@@ -257,5 +257,6 @@ pub(crate) fn sample_2d_mip(
         Texels::Rgba32F(_) => by_form(&p, &level_loaders!(chain, Rgba32F, Rgba32F), q, out, ch),
         Texels::R32F(_) => by_form(&p, &level_loaders!(chain, R32F, R32F), q, out, ch),
         Texels::R8(_) => by_form(&p, &level_loaders!(chain, R8, R8), q, out, ch),
+        Texels::Rgba16F(_) => by_form(&p, &level_loaders!(chain, Rgba16F, Rgba16F), q, out, ch),
     }
 }

@@ -96,6 +96,7 @@ pub(crate) struct Rgba8<'a>(pub(crate) &'a [u32], pub(crate) usize);
 pub(crate) struct Rgba32F<'a>(pub(crate) &'a [Vec4], pub(crate) usize);
 pub(crate) struct R32F<'a>(pub(crate) &'a [f32], pub(crate) usize);
 pub(crate) struct R8<'a>(pub(crate) &'a [u8], pub(crate) usize);
+pub(crate) struct Rgba16F<'a>(pub(crate) &'a [[u16; 4]], pub(crate) usize);
 
 impl LoadTexel for Rgba8<'_> {
     const TEXEL_BYTES: usize = 4;
@@ -262,6 +263,24 @@ impl LoadTexel for R8<'_> {
     }
 }
 
+impl LoadTexel for Rgba16F<'_> {
+    const TEXEL_BYTES: usize = 8;
+    #[inline(always)]
+    fn load_texel(&self, x: i32, y: i32) -> Vec4 {
+        unpack_half4(self.0[y as usize * self.1 + x as usize])
+    }
+    #[inline(always)]
+    fn load_flat(&self, i: usize) -> Vec4 {
+        unpack_half4(self.0[i])
+    }
+    #[inline(always)]
+    fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
+        self.0
+            .as_ptr()
+            .wrapping_add(y as usize * self.1 + x as usize) as *const u8
+    }
+}
+
 /// The texel loads of the AVX2 path: the format's SSE4.1 loader where it has one. Built only
 /// on the AVX2 paths, which run after `lanes::has_avx2` found SSE4.1.
 #[cfg(target_arch = "x86_64")]
@@ -308,6 +327,10 @@ macro_rules! with_loader {
             }
             $crate::texture::Texels::R8(d) => {
                 let $t = &$crate::cpu::texel::R8(d, $width);
+                $body
+            }
+            $crate::texture::Texels::Rgba16F(d) => {
+                let $t = &$crate::cpu::texel::Rgba16F(d, $width);
                 $body
             }
         }

@@ -230,6 +230,7 @@ fn format_wgsl(format: Format) -> (&'static str, &'static str, &'static str, &'s
         Format::Rgba8Unorm => ("u32", "unpack_rgba8(t.x)", "vec4<f32>", "v"),
         Format::Rgba32Float => ("f32", "t", "vec4<f32>", "v"),
         Format::R32Float => ("f32", "vec4<f32>(t.x, 0.0f, 0.0f, 1.0f)", "f32", "v.x"),
+        Format::Rgba16Float => ("f32", "t", "vec4<f32>", "v"),
         Format::R8Unorm => (
             "u32",
             "vec4<f32>(unpack_unorm8(t.x), 0.0f, 0.0f, 1.0f)",
@@ -273,6 +274,7 @@ pub fn texture_format(format: Format) -> wgpu::TextureFormat {
         Format::Rgba32Float => wgpu::TextureFormat::Rgba32Float,
         Format::R32Float => wgpu::TextureFormat::R32Float,
         Format::R8Unorm => wgpu::TextureFormat::R8Uint,
+        Format::Rgba16Float => wgpu::TextureFormat::Rgba16Float,
     }
 }
 

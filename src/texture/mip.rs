@@ -164,11 +164,13 @@ fn quantize_unorm8(v: f32) -> u8 {
     (v.clamp(0.0, 1.0) * 255.0 + 0.5).floor() as u8
 }
 
-/// A level's storage from its filtered RGBA f32 values: float formats keep them (one-channel
-/// formats the red), 8-bit formats quantize with [`quantize_unorm8`].
+/// A level's storage from its filtered RGBA f32 values: f32 formats keep them (one-channel
+/// formats the red), rgba16float rounds each to the nearest half (ties to even), 8-bit formats
+/// quantize with [`quantize_unorm8`].
 fn filtered_texels(format: Format, v: &[Vec4]) -> Texels {
     match format {
         Format::Rgba32Float => Texels::rgba32f(v),
+        Format::Rgba16Float => Texels::rgba16f(v),
         Format::R32Float => Texels::R32F(super::texel_storage(v.iter().map(|c| c.x))),
         Format::R8Unorm => Texels::R8(super::texel_storage(v.iter().map(|c| quantize_unorm8(c.x)))),
         Format::Rgba8Unorm => Texels::Rgba8(super::texel_storage(

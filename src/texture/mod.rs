@@ -29,21 +29,26 @@ pub enum Format {
     /// as `byte * (1/255)` like each channel of [`Format::Rgba8Unorm`]. 1 byte a texel; results
     /// have one channel.
     R8Unorm,
+    /// Four IEEE 754 half-precision channels (binary16: 11 significant bits, largest finite
+    /// 65504), read exactly as f32 by the kernels. Values are rounded to nearest, ties to even,
+    /// when the texture is made (beyond 65504: infinity). 8 bytes a texel.
+    Rgba16Float,
 }
 
 impl Format {
     /// All formats.
-    pub const ALL: [Format; 4] = [
+    pub const ALL: [Format; 5] = [
         Format::Rgba8Unorm,
         Format::Rgba32Float,
         Format::R32Float,
         Format::R8Unorm,
+        Format::Rgba16Float,
     ];
 
     /// Channels in a sampled result: 4, or 1 for [`Format::R32Float`] and [`Format::R8Unorm`].
     pub fn channels(self) -> usize {
         match self {
-            Format::Rgba8Unorm | Format::Rgba32Float => 4,
+            Format::Rgba8Unorm | Format::Rgba32Float | Format::Rgba16Float => 4,
             Format::R32Float | Format::R8Unorm => 1,
         }
     }
@@ -54,16 +59,19 @@ impl Format {
             Format::Rgba8Unorm | Format::R32Float => 4,
             Format::Rgba32Float => 16,
             Format::R8Unorm => 1,
+            Format::Rgba16Float => 8,
         }
     }
 
-    /// Lower-case name, as in WebGPU: `rgba8unorm`, `rgba32float`, `r32float`, `r8unorm`.
+    /// Lower-case name, as in WebGPU: `rgba8unorm`, `rgba32float`, `r32float`, `r8unorm`,
+    /// `rgba16float`.
     pub fn name(self) -> &'static str {
         match self {
             Format::Rgba8Unorm => "rgba8unorm",
             Format::Rgba32Float => "rgba32float",
             Format::R32Float => "r32float",
             Format::R8Unorm => "r8unorm",
+            Format::Rgba16Float => "rgba16float",
         }
     }
 }
@@ -75,6 +83,14 @@ pub(crate) enum Texels {
     Rgba32F(Arc<[Vec4]>),
     R32F(Arc<[f32]>),
     R8(Arc<[u8]>),
+    /// Four binary16 bit patterns a texel.
+    Rgba16F(Arc<[[u16; 4]]>),
+}
+
+/// An f32 as binary16 bits, rounded to nearest, ties to even (IEEE 754; beyond 65504: infinity,
+/// NaN stays NaN).
+pub(crate) fn to_half(v: f32) -> u16 {
+    half::f16::from_f32(v).to_bits()
 }
 
 /// A 2D texture in host memory. Cloning is cheap (the texels are shared).
@@ -204,10 +220,25 @@ impl Texels {
         Texels::R8(texel_storage(bytes.iter().copied()))
     }
 
-    /// From the stored bytes of `format` (4-byte words, little-endian; bytes for r8unorm).
+    pub(crate) fn rgba16f(texels: &[Vec4]) -> Texels {
+        Texels::Rgba16F(texel_storage(
+            texels.iter().map(|c| c.to_array().map(to_half)),
+        ))
+    }
+
+    /// From the stored bytes of `format` (4-byte words, little-endian; bytes for r8unorm; 2-byte
+    /// halves for rgba16float).
     pub(crate) fn from_bytes(format: Format, bytes: &[u8]) -> Texels {
         if format == Format::R8Unorm {
             return Texels::r8(bytes);
+        }
+        if format == Format::Rgba16Float {
+            let h = |b: &[u8]| u16::from_le_bytes([b[0], b[1]]);
+            return Texels::Rgba16F(texel_storage(
+                bytes
+                    .chunks_exact(8)
+                    .map(|t| [h(&t[0..2]), h(&t[2..4]), h(&t[4..6]), h(&t[6..8])]),
+            ));
         }
         let words = bytes
             .chunks_exact(4)
@@ -215,7 +246,7 @@ impl Texels {
         match format {
             Format::Rgba8Unorm => Texels::rgba8_packed(words.collect()),
             Format::R32Float => Texels::R32F(texel_storage(words.map(f32::from_bits))),
-            Format::R8Unorm => unreachable!("handled above"),
+            Format::R8Unorm | Format::Rgba16Float => unreachable!("handled above"),
             Format::Rgba32Float => {
                 let v: Vec<f32> = words.map(f32::from_bits).collect();
                 Texels::rgba32f_flat(&v)
@@ -229,6 +260,7 @@ impl Texels {
             Texels::Rgba32F(_) => Format::Rgba32Float,
             Texels::R32F(_) => Format::R32Float,
             Texels::R8(_) => Format::R8Unorm,
+            Texels::Rgba16F(_) => Format::Rgba16Float,
         }
     }
 
@@ -239,6 +271,7 @@ impl Texels {
             Texels::Rgba32F(t) => t[i],
             Texels::R32F(t) => Vec4::new(t[i], 0.0, 0.0, 1.0),
             Texels::R8(t) => Vec4::new(crate::cpu::common::unpack_unorm8(t[i]), 0.0, 0.0, 1.0),
+            Texels::Rgba16F(t) => crate::cpu::common::unpack_half4(t[i]),
         }
     }
 
@@ -248,6 +281,7 @@ impl Texels {
             Texels::Rgba32F(t) => bytemuck::cast_slice(t),
             Texels::R32F(t) => bytemuck::cast_slice(t),
             Texels::R8(t) => t,
+            Texels::Rgba16F(t) => bytemuck::cast_slice(t),
         }
     }
 }
@@ -298,6 +332,24 @@ impl Texture2d {
     pub fn from_rgba32f_flat(width: u32, height: u32, values: &[f32]) -> Result<Self, Error> {
         check_size(width, height, 1, 4, values.len())?;
         Ok(Texture2d::new(width, height, Texels::rgba32f_flat(values)))
+    }
+
+    /// From RGBA f32 texels, row-major, stored as [`Format::Rgba16Float`]: each channel rounded
+    /// to the nearest half (ties to even), half the memory of rgba32float.
+    ///
+    /// ```
+    /// use glam::Vec4;
+    /// use texsample::{Format, Texture2d};
+    /// let t = Texture2d::from_rgba16f(1, 1, &[Vec4::new(0.1, 1.0, 65504.0, 1e6)])?;
+    /// assert_eq!(t.format(), Format::Rgba16Float);
+    /// let v = t.texel(0, 0).unwrap();
+    /// assert_eq!(v.x, 0.0999755859375); // 0.1 to 11 significant bits
+    /// assert_eq!((v.y, v.z, v.w), (1.0, 65504.0, f32::INFINITY));
+    /// # Ok::<(), texsample::Error>(())
+    /// ```
+    pub fn from_rgba16f(width: u32, height: u32, texels: &[Vec4]) -> Result<Self, Error> {
+        check_size(width, height, 1, 1, texels.len())?;
+        Ok(Texture2d::new(width, height, Texels::rgba16f(texels)))
     }
 
     /// From single-channel f32 texels, row-major.

@@ -40,6 +40,10 @@ impl Texture1d {
     pub fn from_rgba32f(width: u32, texels: &[Vec4]) -> Result<Self, Error> {
         Texture2d::from_rgba32f(width, 1, texels).map(Texture1d)
     }
+    /// From RGBA f32 texels stored as [`crate::Format::Rgba16Float`] (rounded to nearest even).
+    pub fn from_rgba16f(width: u32, texels: &[Vec4]) -> Result<Self, Error> {
+        Texture2d::from_rgba16f(width, 1, texels).map(Texture1d)
+    }
     /// From interleaved RGBA f32 values, 4 per texel.
     pub fn from_rgba32f_flat(width: u32, values: &[f32]) -> Result<Self, Error> {
         Texture2d::from_rgba32f_flat(width, 1, values).map(Texture1d)
@@ -144,6 +148,13 @@ impl Texture3d {
     pub fn from_rgba32f(width: u32, height: u32, depth: u32, t: &[Vec4]) -> Result<Self, Error> {
         check_size(width, height, depth, 1, t.len())?;
         Ok(Texture3d::new(width, height, depth, Texels::rgba32f(t)))
+    }
+
+    /// From RGBA f32 texels stored as [`crate::Format::Rgba16Float`] (rounded to nearest even),
+    /// (z * height + y) * width + x.
+    pub fn from_rgba16f(width: u32, height: u32, depth: u32, t: &[Vec4]) -> Result<Self, Error> {
+        check_size(width, height, depth, 1, t.len())?;
+        Ok(Texture3d::new(width, height, depth, Texels::rgba16f(t)))
     }
 
     /// From interleaved RGBA f32 values, 4 per texel.

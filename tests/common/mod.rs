@@ -59,6 +59,12 @@ pub fn random_texture(format: Format, w: u32, h: u32, seed: u64) -> Texture2d {
             let b: Vec<u8> = (0..n).map(|_| rng.u8(..)).collect();
             Texture2d::from_r8(w, h, &b).unwrap()
         }
+        Format::Rgba16Float => {
+            let v: Vec<Vec4> = (0..n)
+                .map(|_| Vec4::new(rng.f32(), rng.f32(), rng.f32(), rng.f32()))
+                .collect();
+            Texture2d::from_rgba16f(w, h, &v).unwrap()
+        }
     }
 }
 
