@@ -2,7 +2,7 @@
 //! array texture) and their lookups; and the [`crate::Environments`] family on the GPU (with
 //! `cube_face.rs` and `sphere_map.rs`).
 
-use super::dispatch::{vec4s_into, Pass};
+use super::dispatch::{vec4s_into, BulkSource, Pass};
 use super::Gpu;
 use crate::backend::{check, CubeCall, CubeLodCall, SphereUvCall, TexInfo};
 use crate::kernels::cube_sample::{QUERY_STRIDE, RESULT_STRIDE};
@@ -110,16 +110,7 @@ impl Gpu {
         levels: &[TextureCube],
     ) -> Result<GpuTextureCube, Error> {
         let n = levels[0].size();
-        let max = self.max_texture_size();
-        if n > max {
-            return Err(Error::TooLarge {
-                width: n,
-                height: n,
-                depth: 1,
-                max,
-                limit: "this GPU (max_texture_dimension_2d)",
-            });
-        }
+        self.check_size_2d(n, n)?;
         let format = levels[0].format();
         let texture = self.create_texture_levels(
             [n, n, 6],
@@ -147,6 +138,26 @@ impl Gpu {
     }
 }
 
+impl Gpu {
+    /// The one-shot cube lookup (plain or by lod) described by `desc`, RGBA results into `out`.
+    fn cube_bulk<S: BulkSource + ?Sized>(
+        &self,
+        desc: &crate::kernels::cube_sample::CubeSample,
+        tex: &GpuTextureCube,
+        queries: &S,
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        self.bulk_described(
+            desc.key,
+            bytemuck::bytes_of(&desc.uniforms),
+            Some(&tex.view),
+            queries,
+            RESULT_STRIDE as usize,
+            &mut vec4s_into(4, out),
+        )
+    }
+}
+
 impl crate::Environments for Gpu {
     type TextureCube = GpuTextureCube;
 
@@ -171,15 +182,7 @@ impl crate::Environments for Gpu {
         c: CubeLodCall<'_, GpuTextureCube>,
         out: &mut [Vec4],
     ) -> Result<(), Error> {
-        let stride = RESULT_STRIDE as usize;
-        self.bulk_described(
-            c.desc.key,
-            bytemuck::bytes_of(&c.desc.uniforms),
-            Some(&c.tex.view),
-            c.queries,
-            stride,
-            &mut vec4s_into(4, out),
-        )
+        self.cube_bulk(&c.desc, c.tex, c.queries, out)
     }
 
     fn info_cube(&self, cube: &GpuTextureCube) -> Result<TexInfo, Error> {
@@ -191,15 +194,7 @@ impl crate::Environments for Gpu {
         c: CubeCall<'_, GpuTextureCube>,
         out: &mut [Vec4],
     ) -> Result<(), Error> {
-        let stride = RESULT_STRIDE as usize;
-        self.bulk_described(
-            c.desc.key,
-            bytemuck::bytes_of(&c.desc.uniforms),
-            Some(&c.tex.view),
-            c.queries,
-            stride,
-            &mut vec4s_into(4, out),
-        )
+        self.cube_bulk(&c.desc, c.tex, c.queries, out)
     }
 
     fn sphere_uv_core(&self, c: SphereUvCall<'_>) -> Result<Vec<Vec2>, Error> {

@@ -41,16 +41,7 @@ impl Gpu {
     /// [`Gpu::max_texture_size`], and with [`Error::Gpu`] when the device is out of memory.
     pub(super) fn upload_texture_2d(&self, tex: &Texture2d) -> Result<GpuTexture2d, Error> {
         let (width, height) = (tex.width(), tex.height());
-        let max = self.max_texture_size();
-        if width > max || height > max {
-            return Err(Error::TooLarge {
-                width,
-                height,
-                depth: 1,
-                max,
-                limit: "this GPU (max_texture_dimension_2d)",
-            });
-        }
+        self.check_size_2d(width, height)?;
         let format = tex.format();
         let bytes = tex.as_bytes();
         let texture = self.create_texture(
@@ -68,6 +59,21 @@ impl Gpu {
             format,
             context: self.context,
         })
+    }
+
+    /// [`Error::TooLarge`] when a side exceeds [`Gpu::max_texture_size`].
+    pub(super) fn check_size_2d(&self, width: u32, height: u32) -> Result<(), Error> {
+        let max = self.max_texture_size();
+        if width > max || height > max {
+            return Err(Error::TooLarge {
+                width,
+                height,
+                depth: 1,
+                max,
+                limit: "this GPU (max_texture_dimension_2d)",
+            });
+        }
+        Ok(())
     }
 
     pub(super) fn info_texture_2d(&self, tex: &GpuTexture2d) -> Result<TexInfo, Error> {

@@ -63,16 +63,7 @@ impl crate::LookupMip2d for Gpu {
         let levels = chain.levels();
         let base = &levels[0];
         let (width, height) = (base.width(), base.height());
-        let max = self.max_texture_size();
-        if width > max || height > max {
-            return Err(Error::TooLarge {
-                width,
-                height,
-                depth: 1,
-                max,
-                limit: "this GPU (max_texture_dimension_2d)",
-            });
-        }
+        self.check_size_2d(width, height)?;
         let format = base.format();
         let texture = self.create_texture_levels(
             [width, height, 1],
