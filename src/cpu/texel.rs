@@ -273,6 +273,17 @@ impl LoadTexel for Rgba16F<'_> {
     fn load_flat(&self, i: usize) -> Vec4 {
         unpack_half4(self.0[i])
     }
+    /// Four 8-byte loads a vector, widened by one `vcvtph2ps` (exact, as `unpack_half4`).
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn quads16(&self, at: &[u32; 16]) -> [std::arch::x86_64::__m512; 4] {
+        use std::arch::x86_64::*;
+        let p = |k: usize| (self.0.as_ptr().add(at[k] as usize) as *const i64).read_unaligned();
+        let quad = |k: usize| {
+            _mm512_cvtph_ps(_mm256_set_epi64x(p(k + 3), p(k + 2), p(k + 1), p(k)))
+        };
+        [quad(0), quad(4), quad(8), quad(12)]
+    }
     #[inline(always)]
     fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
         self.0
