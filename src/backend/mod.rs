@@ -1,7 +1,8 @@
 //! What every backend does, as families of operations, one trait each: [`Lookup2d`],
-//! [`Volumes`] (1D, 3D, carving), [`Environments`] (cube and sphere maps), [`Procedurals`],
-//! [`Barycentrics`]; [`Backend`] is all of them. Two implementations: [`Cpu`](crate::Cpu) and
-//! [`Gpu`](crate::Gpu), and [`AnyBackend`], either of them chosen at run time.
+//! [`LookupMip2d`] (mip-mapped 2D lookups), [`Volumes`] (1D, 3D, carving), [`Environments`]
+//! (cube and sphere maps, prefiltered environments), [`Procedurals`], [`Barycentrics`];
+//! [`Backend`] is all of them. Two implementations: [`Cpu`](crate::Cpu) and [`Gpu`](crate::Gpu),
+//! and [`AnyBackend`], either of them chosen at run time.
 //!
 //! Each family's public methods check their input once, here (`check.rs`), and hand a checked
 //! call to the backend's core (a `*_core` method, reachable with checked input only). A new

@@ -279,9 +279,8 @@ impl LoadTexel for Rgba16F<'_> {
     unsafe fn quads16(&self, at: &[u32; 16]) -> [std::arch::x86_64::__m512; 4] {
         use std::arch::x86_64::*;
         let p = |k: usize| (self.0.as_ptr().add(at[k] as usize) as *const i64).read_unaligned();
-        let quad = |k: usize| {
-            _mm512_cvtph_ps(_mm256_set_epi64x(p(k + 3), p(k + 2), p(k + 1), p(k)))
-        };
+        let quad =
+            |k: usize| _mm512_cvtph_ps(_mm256_set_epi64x(p(k + 3), p(k + 2), p(k + 1), p(k)));
         [quad(0), quad(4), quad(8), quad(12)]
     }
     #[inline(always)]
