@@ -617,3 +617,73 @@ fn known_answers() {
         .unwrap_err();
     assert!(e.to_string().contains("min_lod"), "{e}");
 }
+
+/// The `record_*` form on the caller's buffers: the same bits as the one-shot call, for each
+/// query form; a short buffer is a typed error.
+#[test]
+fn recorded_lookups_equal_the_one_shot_ones() {
+    let Some(gpu) = gpu() else { return };
+    use wgpu::util::DeviceExt;
+    let c = chain(Format::Rgba32Float, (37, 19), 12);
+    let tex = gpu.upload_mip_2d(&c).unwrap();
+    let (lv, gr, co) = (
+        levels(1000, c.levels().len(), 13),
+        gradients(1000, 14),
+        cones(1000, 15),
+    );
+    let s = MipSampler::new(sampler(Filter::Linear, Wrap::Mirror)).with_max_aniso(8);
+    let dev = gpu.device();
+    use wgpu::BufferUsages as U;
+    for (q, bytes) in [
+        (
+            MipQueries::Level(&lv),
+            bytemuck::cast_slice::<_, u8>(&lv).to_vec(),
+        ),
+        (
+            MipQueries::Grad(&gr),
+            bytemuck::cast_slice::<_, u8>(&gr).to_vec(),
+        ),
+        (
+            MipQueries::Cone(&co),
+            bytemuck::cast_slice::<_, u8>(&co).to_vec(),
+        ),
+    ] {
+        let n = q.len() as u64;
+        let qb = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: None,
+            contents: &bytes,
+            usage: U::STORAGE,
+        });
+        let mk = |size, usage| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: None,
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let r = mk(16 * n, U::STORAGE | U::COPY_SRC);
+        let m = mk(16 * n, U::MAP_READ | U::COPY_DST);
+        let mut enc = dev.create_command_encoder(&Default::default());
+        gpu.record_sample_2d_mip(&mut enc, &tex, &s, q.form(), &qb, &r, n)
+            .unwrap();
+        enc.copy_buffer_to_buffer(&r, 0, &m, 0, None);
+        gpu.queue().submit([enc.finish()]);
+        let got: Vec<u32> = gpu.read_buffer(&m).unwrap();
+        let want: Vec<u32> = sample(gpu, &c, &s, q).iter().map(|v| v.to_bits()).collect();
+        assert_eq!(got, want, "{:?}", q.form());
+        let small = mk(64, U::STORAGE);
+        let mut enc = dev.create_command_encoder(&Default::default());
+        let e = gpu.record_sample_2d_mip(&mut enc, &tex, &s, q.form(), &qb, &small, n);
+        assert!(
+            matches!(
+                e,
+                Err(texsample::Error::BufferTooSmall {
+                    buffer: "result",
+                    ..
+                })
+            ),
+            "{e:?}"
+        );
+    }
+}

@@ -54,6 +54,56 @@ macro_rules! pod_source {
 }
 pod_source!(LevelQuery => 12, GradQuery => 24, ConeQuery => 16);
 
+impl Gpu {
+    /// Records the mip-mapped lookup of `count` queries of form `form`, read from `queries`
+    /// (packed from byte 0 as [`LevelQuery`], [`GradQuery`] or [`ConeQuery`]: 12, 24 or 16
+    /// bytes) into `results` (`count * channels` f32 from byte 0), on buffers the caller owns
+    /// (`STORAGE` usage). Nothing is submitted, as [`Gpu::record_sample_2d`].
+    ///
+    /// ```
+    /// # fn main() -> Result<(), texsample::Error> {
+    /// use texsample::prelude::*;
+    /// use texsample::{Gpu, LodFrom, MipSampler, Sampler, Texture2d};
+    /// let Ok(gpu) = Gpu::new() else { return Ok(()) };
+    /// let base = Texture2d::from_r32f(4, 4, &[0.5; 16])?;
+    /// let tex = gpu.upload_mip_2d(&gpu.mip_chain_2d(&base)?)?;
+    /// let dev = gpu.device();
+    /// let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+    /// let q = dev.create_buffer(&wgpu::BufferDescriptor { label: None, size: 24 * 256, usage, mapped_at_creation: false });
+    /// let r = dev.create_buffer(&wgpu::BufferDescriptor { label: None, size: 4 * 256, usage, mapped_at_creation: false });
+    /// let mut enc = dev.create_command_encoder(&Default::default());
+    /// let s = MipSampler::new(Sampler::default()).with_max_aniso(4);
+    /// gpu.record_sample_2d_mip(&mut enc, &tex, &s, LodFrom::Grad, &q, &r, 256)?;
+    /// gpu.queue().submit([enc.finish()]);
+    /// # Ok(()) }
+    /// ```
+    #[allow(clippy::too_many_arguments)]
+    pub fn record_sample_2d_mip<'a>(
+        &self,
+        pass: impl Into<super::Pass<'a>>,
+        tex: &GpuMipTexture2d,
+        sampler: &crate::MipSampler,
+        form: crate::LodFrom,
+        queries: &wgpu::Buffer,
+        results: &wgpu::Buffer,
+        count: u64,
+    ) -> Result<(), Error> {
+        use crate::LookupMip2d;
+        let (info, levels) = self.info_mip_2d(tex)?;
+        let d = crate::backend::check::sample_2d_mip_desc(info, levels, sampler, form)?;
+        let stride = crate::kernels::result_stride(tex.format);
+        self.record_described(
+            pass.into(),
+            d.key,
+            bytemuck::bytes_of(&d.uniforms),
+            Some(&tex.view),
+            (queries, 4 * form.floats() as u64),
+            (results, stride),
+            count,
+        )
+    }
+}
+
 impl crate::LookupMip2d for Gpu {
     type MipTexture2d = GpuMipTexture2d;
 
