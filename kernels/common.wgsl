@@ -412,6 +412,21 @@ fn lod_fixed(lod: f32) -> i32 {
     return i32(floor(clamp(lod, -LOD_LIMIT, LOD_LIMIT) * 256.0f + 0.5f));
 }
 
+// The level(s) a lod in [0, (levels - 1) * 256] reads (Vulkan): mip filter nearest, level
+// ceil(lod + 0.5) - 1 (ties to the finer level), alone; linear, floor(lod) blended with the next
+// by the lod's fraction t (t = 0 at a whole lod: that level alone, exactly).
+struct MipPick {
+    level: i32,
+    t: f32,
+}
+
+fn mip_pick(lod: i32, mip_filter: u32) -> MipPick {
+    if (mip_filter == FILTER_NEAREST) {
+        return MipPick((lod + LOD_ONE / 2 - 1) >> LOD_FRAC_BITS, 0.0f);
+    }
+    return MipPick(lod >> LOD_FRAC_BITS, f32(lod & (LOD_ONE - 1)) * LOD_STEP);
+}
+
 // 1 / n for the tap counts 1 to 16, as f32 (both languages read these literals: no division,
 // which WGSL does not round correctly).
 fn inv_taps(n: i32) -> f32 {

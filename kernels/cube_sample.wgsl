@@ -96,9 +96,8 @@ fn cube_sample_level(c: CubeCoord, level: i32) -> vec4<f32> {
     );
 }
 
-// A direction's lookup: level 0, or (MIPS) the level(s) of `lod` as sample2d_mip.wgsl picks
-// them: lod_fixed, clamped to the chain; nearest: level ceil(lod + 0.5) - 1; linear: the blend
-// of floor(lod) and the next with the lod's fraction in 1/256.
+// A direction's lookup: level 0, or (MIPS) the level(s) `mip_pick` gives for the query's lod
+// (lod_fixed, clamped to the chain), as sample2d_mip.wgsl reads them.
 fn cube_sample(q: vec4<f32>) -> vec4<f32> {
     let c = cube_face(q.xyz);
     if (c.face == CUBE_NONE) {
@@ -108,16 +107,12 @@ fn cube_sample(q: vec4<f32>) -> vec4<f32> {
         return cube_sample_level(c, 0);
     }
     let lod = clamp(lod_fixed(q.w), 0, (cp.levels - 1) * LOD_ONE);
-    if (MIP_FILTER == FILTER_NEAREST) {
-        return cube_sample_level(c, (lod + LOD_ONE / 2 - 1) >> LOD_FRAC_BITS);
-    }
-    let l0 = lod >> LOD_FRAC_BITS;
-    let fr = lod & (LOD_ONE - 1);
-    let a = cube_sample_level(c, l0);
-    if (fr == 0) {
+    let m = mip_pick(lod, MIP_FILTER);
+    let a = cube_sample_level(c, m.level);
+    if (m.t == 0.0f) {
         return a;
     }
-    return lerp(a, cube_sample_level(c, l0 + 1), f32(fr) * LOD_STEP);
+    return lerp(a, cube_sample_level(c, m.level + 1), m.t);
 }
 
 @compute @workgroup_size(64)

@@ -83,19 +83,14 @@ fn sample_level(q: vec2<f32>, level: i32) -> vec4<f32> {
     );
 }
 
-// Between levels, for a lod in [0, (levels - 1) * 256]: nearest reads level ceil(lod + 0.5) - 1
-// (ties to the finer level); linear blends floor(lod) and the next with the lod's fraction.
+// Between levels, for a lod in [0, (levels - 1) * 256]: the level(s) of `mip_pick`.
 fn sample_lod(q: vec2<f32>, lod: i32) -> vec4<f32> {
-    if (MIP_FILTER == FILTER_NEAREST) {
-        return sample_level(q, (lod + LOD_ONE / 2 - 1) >> LOD_FRAC_BITS);
-    }
-    let l0 = lod >> LOD_FRAC_BITS;
-    let f = lod & (LOD_ONE - 1);
-    let a = sample_level(q, l0);
-    if (f == 0) {
+    let m = mip_pick(lod, MIP_FILTER);
+    let a = sample_level(q, m.level);
+    if (m.t == 0.0f) {
         return a;
     }
-    return lerp(a, sample_level(q, l0 + 1), f32(f) * LOD_STEP);
+    return lerp(a, sample_level(q, m.level + 1), m.t);
 }
 
 // The linear part of the texture matrix applied to a derivative (no translation).

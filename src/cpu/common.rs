@@ -394,6 +394,26 @@ pub fn lod_fixed(lod: f32) -> i32 {
     (lod.clamp(-LOD_LIMIT, LOD_LIMIT) * 256.0 + 0.5).floor() as i32
 }
 
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MipPick {
+    pub level: i32,
+    pub t: f32,
+}
+
+#[inline(always)]
+pub fn mip_pick(lod: i32, mip_filter: u32) -> MipPick {
+    if mip_filter == FILTER_NEAREST {
+        return MipPick {
+            level: (lod + LOD_ONE / 2 - 1) >> LOD_FRAC_BITS,
+            t: 0.0,
+        };
+    }
+    MipPick {
+        level: lod >> LOD_FRAC_BITS,
+        t: (lod & (LOD_ONE - 1)) as f32 * LOD_STEP,
+    }
+}
+
 #[inline(always)]
 pub fn inv_taps(n: i32) -> f32 {
     match n {

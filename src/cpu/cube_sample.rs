@@ -132,16 +132,12 @@ fn cube_sample_mip<T: LoadTexel>(
         .max(0)
         .min((levels.len() as i32 - 1) * LOD_ONE);
     let level = |l: i32| cube_sample_level(&levels[l as usize], filter, seamless, c);
-    if mip_filter == Filter::Nearest {
-        return level((lod + LOD_ONE / 2 - 1) >> LOD_FRAC_BITS);
-    }
-    let l0 = lod >> LOD_FRAC_BITS;
-    let fr = lod & (LOD_ONE - 1);
-    let a = level(l0);
-    if fr == 0 {
+    let m = mip_pick(lod, mip_filter as u32);
+    let a = level(m.level);
+    if m.t == 0.0 {
         return a;
     }
-    lerp(a, level(l0 + 1), fr as f32 * LOD_STEP)
+    lerp(a, level(m.level + 1), m.t)
 }
 
 /// Looks every (direction, lod) up in a cube mip chain into `out` (checked by the caller): one

@@ -131,16 +131,12 @@ fn sample_level<T: LoadTexel>(p: &Params, t: &[T], q: Vec2, level: i32) -> Vec4 
 
 #[inline(always)]
 fn sample_lod<T: LoadTexel>(p: &Params, t: &[T], q: Vec2, lod: i32) -> Vec4 {
-    if p.mip_filter == FILTER_NEAREST {
-        return sample_level(p, t, q, (lod + LOD_ONE / 2 - 1) >> LOD_FRAC_BITS);
-    }
-    let l0 = lod >> LOD_FRAC_BITS;
-    let f = lod & (LOD_ONE - 1);
-    let a = sample_level(p, t, q, l0);
-    if f == 0 {
+    let m = mip_pick(lod, p.mip_filter);
+    let a = sample_level(p, t, q, m.level);
+    if m.t == 0.0 {
         return a;
     }
-    lerp(a, sample_level(p, t, q, l0 + 1), f as f32 * LOD_STEP)
+    lerp(a, sample_level(p, t, q, m.level + 1), m.t)
 }
 
 #[inline(always)]
