@@ -100,6 +100,20 @@ pub enum Error {
     },
     /// No GPU adapter (hardware or software) could be opened.
     NoAdapter(String),
+    /// An error budget that no candidate of a [`Planner`](crate::Planner) meets on the
+    /// queries it measured (sample or held-out).
+    Budget {
+        /// The metric: "max" or "rms".
+        metric: &'static str,
+        /// The budget asked for.
+        budget: f64,
+        /// The smallest error a candidate reached on both the sample and the held-out queries.
+        best: f64,
+        /// That candidate, in words.
+        best_variant: String,
+    },
+    /// A plan that does not fit the call it is applied to (another texture, a bad file).
+    BadPlan(String),
     /// The GPU failed (out of memory, device lost, an error inside wgpu), with wgpu's error as
     /// the source where it gave one.
     Gpu(GpuError),
@@ -238,6 +252,19 @@ impl fmt::Display for Error {
                 "no GPU adapter: {msg}. Install a Vulkan driver (for software rendering: \
                  apt-get install mesa-vulkan-drivers libvulkan1) or use the CPU backend"
             ),
+            Error::Budget {
+                metric,
+                budget,
+                best,
+                best_variant,
+            } => write!(
+                f,
+                "no candidate keeps the {metric} error within {budget:.2e}: the best reachable \
+                 is {best:.2e} ({best_variant}); give a budget of at least {:.2e}",
+                // 1% up: the three digits shown never fall below the best.
+                best * 1.01
+            ),
+            Error::BadPlan(msg) => write!(f, "bad plan: {msg}"),
             Error::Gpu(e) => write!(f, "{e}"),
             Error::BufferTooSmall {
                 buffer,

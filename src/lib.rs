@@ -48,6 +48,7 @@ pub mod gpu;
 #[doc(hidden)]
 pub mod kernels;
 mod lod;
+pub mod plan;
 pub mod procedural;
 pub mod reference;
 mod sampler;
@@ -78,6 +79,9 @@ pub use gpu::{
     GpuTextureCube, Pass,
 };
 pub use lod::{ConeQuery, GradQuery, LevelQuery, LodFrom, MipQueries, MipSampler, LOD_RANGE};
+pub use plan::{
+    BackendKind, Candidate, Metric, Plan, PlanTable, PlannedTexture2d, Planner, Variant,
+};
 pub use procedural::{Along, Procedural, ProceduralKind};
 pub use sampler::{Filter, Sampler, Sampler3d, Wrap};
 pub use texture::{

@@ -49,6 +49,22 @@ impl Gpu {
         Ok(p)
     }
 
+    /// The pipelines compiled so far, by kernel name and override constants (for tests: a
+    /// plan applied on a fresh context compiles only the one it uses).
+    #[doc(hidden)]
+    pub fn compiled_pipelines(&self) -> Vec<String> {
+        let mut v: Vec<String> = self
+            .pipelines
+            .pipelines
+            .lock()
+            .unwrap()
+            .keys()
+            .map(|k| format!("{} {:?} {:?}", k.name(), k.format(), k.constants()))
+            .collect();
+        v.sort();
+        v
+    }
+
     fn module(&self, key: &KernelKey) -> Result<wgpu::ShaderModule, Error> {
         let id = (key.name(), key.format());
         if let Some(m) = self.pipelines.modules.lock().unwrap().get(&id) {

@@ -76,6 +76,20 @@ impl Format {
     }
 }
 
+impl std::str::FromStr for Format {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self, Error> {
+        Format::ALL
+            .into_iter()
+            .find(|f| f.name() == s)
+            .ok_or_else(|| Error::UnknownName {
+                what: "format",
+                got: s.to_string(),
+                expected: "rgba8unorm, rgba32float, r32float, r8unorm or rgba16float",
+            })
+    }
+}
+
 /// Texel storage, row-major, first row (v = 0) first.
 #[derive(Clone, Debug)]
 pub(crate) enum Texels {
@@ -433,6 +447,18 @@ impl Texture2d {
             self.texels
                 .get(y as usize * self.width as usize + x as usize),
         )
+    }
+
+    /// Every texel as RGBA f32 (one-channel formats as `(r, 0, 0, 1)`), row-major.
+    pub(crate) fn texels_rgba(&self) -> Vec<Vec4> {
+        let n = self.width as usize * self.height as usize;
+        (0..n).map(|i| self.texels.get(i)).collect()
+    }
+
+    /// The same texture stored in `format` (its values rounded or quantized as the format's
+    /// constructor does; a one-channel format keeps the red).
+    pub(crate) fn to_format(&self, format: Format) -> Texture2d {
+        Texture2d::from_filtered(format, self.width, self.height, &self.texels_rgba())
     }
 
     /// The stored texels as bytes, row-major (what the GPU uploads).
