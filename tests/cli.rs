@@ -866,3 +866,106 @@ fn cube_by_roughness_from_the_command_line() {
         "{err}"
     );
 }
+
+/// `texsample plan` writes the JSON and prints the table; `sample --plan` applies it
+/// with the bits of the library's applied plan; bad budgets and a texture the plan was not
+/// made for are one-line errors.
+#[test]
+fn plan_and_sample_with_the_plan() {
+    let d = dir("plan");
+    let (h, w) = (24u64, 32u64);
+    let texels: Vec<f32> = (0..h * w * 4)
+        .map(|i| {
+            let x = ((i / 4) % w) as f32 / w as f32;
+            0.5 + 0.4 * (6.0 * x + (i % 4) as f32).sin()
+        })
+        .collect();
+    let tex_path = d.join("tex.npy");
+    write_npy(&tex_path, &[h, w, 4], &texels);
+    let (q_path, q) = queries(&d, 3000);
+    let plan_path = d.join("plan.json");
+    let (ok, stdout, err) = texsample(&[
+        "plan",
+        "--texture",
+        tex_path.to_str().unwrap(),
+        "--queries",
+        q_path.to_str().unwrap(),
+        "--max-error",
+        "1e-2",
+        "--metric",
+        "rms",
+        "--wrap",
+        "mirror",
+        "--calibration-ms",
+        "2",
+        "--no-cache",
+        "--backends",
+        "cpu",
+        "--out",
+        plan_path.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    eprintln!("{stdout}");
+    assert!(stdout.contains("<- chosen") && stdout.contains("held-out"));
+    let text = std::fs::read_to_string(&plan_path).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["metric"], "rms");
+    assert!(v["candidates"].as_array().unwrap().len() >= 3 * 3 * 4);
+    let plan = texsample::Plan::from_json(&text).unwrap();
+    assert!(plan.chosen().holdout_error <= 1e-2);
+
+    let out = d.join("out.npy");
+    let (ok, _, err) = sample(
+        tex_path.to_str().unwrap(),
+        q_path.to_str().unwrap(),
+        out.to_str().unwrap(),
+        &["--plan", plan_path.to_str().unwrap()],
+    );
+    assert!(ok, "{err}");
+    assert!(err.contains("plan: "), "{err}");
+    let (shape, got) = read_npy(&out);
+    assert_eq!(shape, vec![3000, 4]);
+    let tex = texsample::Texture2d::from_rgba32f_flat(w as u32, h as u32, &texels).unwrap();
+    let backend = texsample::AnyBackend::Cpu(texsample::Cpu::new());
+    let qs: Vec<glam::Vec2> = q.chunks_exact(2).map(glam::Vec2::from_slice).collect();
+    let want = plan
+        .prepare(&backend, &tex)
+        .unwrap()
+        .sample_2d(&qs)
+        .unwrap();
+    assert_eq!(got, common::flat(&want));
+
+    // A texture of another size, a negative budget, --plan with --filter: one-line errors.
+    let small = d.join("small.npy");
+    write_npy(&small, &[2, 2, 4], &[0.5f32; 16]);
+    let (ok, _, err) = sample(
+        small.to_str().unwrap(),
+        q_path.to_str().unwrap(),
+        out.to_str().unwrap(),
+        &["--plan", plan_path.to_str().unwrap()],
+    );
+    assert!(
+        !ok && err.contains("plan again") && err.trim().lines().count() == 1,
+        "{err}"
+    );
+    let (ok, _, err) = texsample(&[
+        "plan",
+        "--texture",
+        tex_path.to_str().unwrap(),
+        "--queries",
+        q_path.to_str().unwrap(),
+        "--max-error",
+        "-1",
+        "--out",
+        plan_path.to_str().unwrap(),
+        "--no-cache",
+    ]);
+    assert!(!ok && err.contains("--max-error"), "{err}");
+    let (ok, _, err) = sample(
+        tex_path.to_str().unwrap(),
+        q_path.to_str().unwrap(),
+        out.to_str().unwrap(),
+        &["--plan", plan_path.to_str().unwrap(), "--filter", "nearest"],
+    );
+    assert!(!ok && err.contains("--plan"), "{err}");
+}

@@ -74,6 +74,60 @@ pub struct SampleArgs {
         allow_negative_numbers = true
     )]
     pub lod_bias: f32,
+    /// Apply a plan (from `texsample plan`): its format, level, filter, weight bits, wraps,
+    /// border and backend; the texture must be the one it was made for.
+    #[arg(
+        long,
+        value_name = "PLAN.json",
+        conflicts_with_all = ["mipmap", "filter", "wrap", "wrap_u", "wrap_v", "wrap_w", "border", "backend"]
+    )]
+    pub plan: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+pub struct PlanArgs {
+    /// Texture (the full-precision truth): image file (png, jpg, hdr, exr) or .npy (H, W, C).
+    #[arg(long, value_name = "IMG")]
+    pub texture: PathBuf,
+    /// The query sample: .npy (N, 2) float32 (u, v).
+    #[arg(long, value_name = "Q.npy")]
+    pub queries: PathBuf,
+    /// The error budget.
+    #[arg(long, value_name = "E")]
+    pub max_error: f64,
+    /// max (largest absolute difference) or rms, over every channel of every query.
+    #[arg(long, default_value = "max")]
+    pub metric: String,
+    /// Wrap mode on both axes: repeat, mirror, clamp or border.
+    #[arg(long, value_name = "MODE", conflicts_with_all = ["wrap_u", "wrap_v"])]
+    pub wrap: Option<String>,
+    /// Wrap mode across the width.
+    #[arg(long, value_name = "MODE")]
+    pub wrap_u: Option<String>,
+    /// Wrap mode across the height.
+    #[arg(long, value_name = "MODE")]
+    pub wrap_v: Option<String>,
+    /// Border color R,G,B,A.
+    #[arg(long, value_name = "R,G,B,A", default_value = "0,0,0,0")]
+    pub border: String,
+    /// Held-out queries: .npy (N, 2) float32 (default: every fourth query of the sample).
+    #[arg(long, value_name = "H.npy")]
+    pub holdout: Option<PathBuf>,
+    /// cpu, or all (the CPU and the GPU when one opens).
+    #[arg(long, default_value = "all")]
+    pub backends: String,
+    /// Time each variant on this many queries (the sample repeated): the scene's size.
+    #[arg(long, value_name = "N")]
+    pub scene_queries: Option<usize>,
+    /// Milliseconds of timing per variant.
+    #[arg(long, value_name = "MS", default_value_t = 30)]
+    pub calibration_ms: u64,
+    /// Time every variant again instead of reading ~/.cache/texsample/calibration.json.
+    #[arg(long)]
+    pub no_cache: bool,
+    /// Where to write the plan (JSON).
+    #[arg(long, value_name = "PLAN.json")]
+    pub out: PathBuf,
 }
 
 #[derive(clap::Args)]

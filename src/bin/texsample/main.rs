@@ -9,11 +9,12 @@ mod demo;
 mod io;
 mod mipmap;
 mod npy;
+mod plan;
 mod procedural;
 mod sample;
 mod spheremap;
 
-use args::{BaryArgs, CubeArgs, MipmapArgs, ProceduralArgs, SampleArgs, SphereArgs};
+use args::{BaryArgs, CubeArgs, MipmapArgs, PlanArgs, ProceduralArgs, SampleArgs, SphereArgs};
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -79,6 +80,13 @@ enum Cmd {
     /// IMG: png, jpg, hdr or exr file, or a .npy (H, W, C) float32/uint8 array, C in {1, 4}.
     /// DIR/level_K.npy: (H_k, W_k, C) float32, the stored values (8-bit: step / 255).
     Mipmap(MipmapArgs),
+    /// Plan a 2D lookup under an error budget: measure every variant (storage rgba32float,
+    /// rgba16float, rgba8unorm, or r32float/r8unorm for one channel; a coarser mip level as the
+    /// stored base; nearest or bilinear with 8- or 24-bit weights; CPU or GPU) on the queries,
+    /// print the table (closed-form bound, error on the sample and on held-out queries against
+    /// the f64 bilinear lookup of the texture as given, Mq/s, bytes) and write the fastest
+    /// within the budget as JSON, for `texsample sample --plan`.
+    Plan(PlanArgs),
     /// Make a texture and queries in memory, sample on both backends, write a PNG of the
     /// result, print each backend's throughput and their largest difference.
     Demo {
@@ -112,6 +120,7 @@ fn main() -> ExitCode {
         Some(Cmd::Cube(args)) => cube::cube(args),
         Some(Cmd::Procedural(args)) => procedural::procedural(args),
         Some(Cmd::Mipmap(args)) => mipmap::mipmap(args),
+        Some(Cmd::Plan(args)) => plan::plan(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -11,6 +11,9 @@ use texsample::{AnyBackend, Error, Filter, GradQuery, LevelQuery, MipQueries, Mi
 use texsample::{Sampler, Sampler3d, Wrap};
 
 pub fn sample(a: SampleArgs) -> Result<(), Error> {
+    if let Some(plan) = &a.plan {
+        return sample_planned(&a, plan);
+    }
     let t0 = Instant::now();
     // Check every argument before touching a file.
     let filter: Filter = a.filter.parse()?;
@@ -184,4 +187,47 @@ fn per_query(path: &Path, what: &str, cols: u64, n: usize, each: &str) -> Result
         &expected,
     )?;
     Ok(v)
+}
+
+/// `sample --plan`: the texture stored and sampled as the plan says, on its backend.
+fn sample_planned(a: &SampleArgs, path: &Path) -> Result<(), Error> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::Io(format!("cannot read the plan {}: {e}", path.display())))?;
+    let plan = texsample::Plan::from_json(&text)?;
+    let (_, q) = npy::read_f32(
+        &a.queries,
+        "queries",
+        |s| s.len() == 2 && s[1] == 2,
+        "an (N, 2) float32 array of (u, v): plans are for 2D lookups",
+    )?;
+    let queries: Vec<Vec2> = q.chunks_exact(2).map(Vec2::from_slice).collect();
+    let tex = load_texture(&a.texture)?;
+    let b = match plan.choice.backend {
+        texsample::BackendKind::Cpu => AnyBackend::Cpu(texsample::Cpu::new()),
+        texsample::BackendKind::Gpu => AnyBackend::Gpu(texsample::Gpu::new()?),
+    };
+    let t = Instant::now();
+    let planned = plan.prepare(&b, &tex)?;
+    let channels = tex.format().channels();
+    let mut out = vec![0.0f32; queries.len() * channels];
+    planned.sample_2d_into(&queries, &mut out)?;
+    let secs = t.elapsed().as_secs_f64();
+    npy::write_f32(&a.out, &out, channels)?;
+    eprintln!("backend: {}", b.describe());
+    eprintln!(
+        "plan: {} ({} bytes stored of {} as given){}",
+        plan.choice,
+        planned.texture_bytes(),
+        plan.source_bytes,
+        if planned.fallbacks() > 0 {
+            "; a query left [0, 1]: the wraps ran as given"
+        } else {
+            ""
+        }
+    );
+    eprintln!(
+        "sampling: {secs:.6} s ({:.1} M queries/s, texture preparation included)",
+        queries.len() as f64 / secs / 1e6
+    );
+    Ok(())
 }
