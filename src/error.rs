@@ -114,6 +114,9 @@ pub enum Error {
     },
     /// A plan that does not fit the call it is applied to (another texture, a bad file).
     BadPlan(String),
+    /// A scene file that cannot be rendered (a TOML error, an unknown texture name, a bad
+    /// size).
+    BadScene(String),
     /// The GPU failed (out of memory, device lost, an error inside wgpu), with wgpu's error as
     /// the source where it gave one.
     Gpu(GpuError),
@@ -265,6 +268,7 @@ impl fmt::Display for Error {
                 best * 1.01
             ),
             Error::BadPlan(msg) => write!(f, "bad plan: {msg}"),
+            Error::BadScene(msg) => write!(f, "bad scene: {msg}"),
             Error::Gpu(e) => write!(f, "{e}"),
             Error::BufferTooSmall {
                 buffer,

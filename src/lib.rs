@@ -52,6 +52,7 @@ pub mod plan;
 pub mod procedural;
 pub mod reference;
 mod sampler;
+pub mod scene;
 mod texture;
 pub mod volume;
 

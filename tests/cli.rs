@@ -969,3 +969,50 @@ fn plan_and_sample_with_the_plan() {
     );
     assert!(!ok && err.contains("--plan"), "{err}");
 }
+
+/// `texsample render` writes a PNG of the scene's size; with --max-error it prints each
+/// material's plan; a bad scene file is a one-line error.
+#[test]
+fn render_from_the_command_line() {
+    let d = dir("render");
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/brick_torus.toml");
+    let png = d.join("torus.png");
+    let (ok, _, err) = texsample(&[
+        "render",
+        scene,
+        "--out",
+        png.to_str().unwrap(),
+        "--backend",
+        "cpu",
+    ]);
+    assert!(ok, "{err}");
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (480, 270));
+    let (ok, stdout, err) = texsample(&[
+        "render",
+        scene,
+        "--out",
+        png.to_str().unwrap(),
+        "--max-error",
+        "1e-2",
+        "--backend",
+        "cpu",
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        stdout.contains("<- chosen") && stdout.contains("image error vs full precision"),
+        "{stdout}"
+    );
+    let bad = d.join("bad.toml");
+    std::fs::write(&bad, "[camera]\nwidth = 3\n").unwrap();
+    let (ok, _, err) = texsample(&[
+        "render",
+        bad.to_str().unwrap(),
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && err.contains("bad scene") && err.trim().lines().count() == 1,
+        "{err}"
+    );
+}

@@ -134,7 +134,7 @@ impl Plan {
 
 /// Level `level` of `texture`'s box-filtered chain (built from its values at full precision),
 /// stored in `format`.
-pub(super) fn stored_texture(texture: &Texture2d, format: Format, level: u32) -> Texture2d {
+pub(crate) fn stored_texture(texture: &Texture2d, format: Format, level: u32) -> Texture2d {
     if level == 0 {
         return texture.to_format(format);
     }

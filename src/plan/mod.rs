@@ -51,6 +51,7 @@ mod bounds;
 mod calibrate;
 mod names;
 
+pub(crate) use apply::stored_texture;
 pub use apply::PlannedTexture2d;
 
 use crate::{Cpu, Error, Filter, Format, Gpu, Lookup2d, Sampler, Texture2d, Wrap};

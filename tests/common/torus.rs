@@ -8,32 +8,9 @@ use glam::{DVec2, DVec3, DVec4};
 use rayon::prelude::*;
 use texsample::{GradQuery, Sampler, Texture2d};
 
-/// A `size x size` rgba8 brick wall that tiles: 8 bricks a row, 16 rows, every other row
-/// shifted by half a brick, 2-texel mortar lines, each brick its own shade.
+/// The lecture's brick wall (`size x size` rgba8, tileable): the scene module's, one place.
 pub fn bricks(size: u32) -> Texture2d {
-    let (bw, bh) = (size / 8, size / 16);
-    let mut rng = fastrand::Rng::with_seed(11);
-    let shades: Vec<f32> = (0..8 * 16 * 2).map(|_| 0.75 + 0.25 * rng.f32()).collect();
-    let mut b = Vec::with_capacity((size * size * 4) as usize);
-    for y in 0..size {
-        let row = y / bh;
-        let shift = if row % 2 == 1 { bw / 2 } else { 0 };
-        for x in 0..size {
-            let xs = (x + shift) % size;
-            let mortar = y % bh < 2 || xs % bw < 2;
-            let rgb = if mortar {
-                [0.85, 0.85, 0.8]
-            } else {
-                let s = shades[((row * 8 + xs / bw) % 256) as usize];
-                [0.7 * s, 0.25 * s, 0.15 * s]
-            };
-            for c in rgb {
-                b.push((c * 255.0f32).round() as u8);
-            }
-            b.push(255);
-        }
-    }
-    Texture2d::from_rgba8(size, size, &b).unwrap()
+    texsample::scene::bricks(size)
 }
 
 /// A torus around the y axis (tube radius `minor` at distance `major`), the texture repeated

@@ -131,6 +131,26 @@ pub struct PlanArgs {
 }
 
 #[derive(clap::Args)]
+pub struct RenderArgs {
+    /// The scene file (TOML; see scenes/ for the lecture's scenes).
+    pub scene: PathBuf,
+    /// Where to write the image (PNG).
+    #[arg(long, value_name = "IMG.png")]
+    pub out: PathBuf,
+    /// Plan every material's lookup under this error (measured in the image against the
+    /// full-precision render) and print the plans.
+    #[arg(long, value_name = "E")]
+    pub max_error: Option<f64>,
+    /// max or rms (with --max-error).
+    #[arg(long, default_value = "max")]
+    pub metric: String,
+    /// cpu, gpu, or auto. With --max-error: cpu plans CPU variants only, auto adds the GPU's
+    /// where one opens, gpu requires one.
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
+}
+
+#[derive(clap::Args)]
 pub struct BaryArgs {
     /// Triangles: .npy (M, 3, 6) float32.
     #[arg(long, value_name = "T.npy")]
@@ -288,7 +308,7 @@ pub fn parse_viewport(s: &str) -> Result<texsample::Viewport, Error> {
 }
 
 /// `--backend`, parsed before any file is touched.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, PartialEq, Eq)]
 pub enum BackendChoice {
     Cpu,
     Gpu,

@@ -11,10 +11,13 @@ mod mipmap;
 mod npy;
 mod plan;
 mod procedural;
+mod render;
 mod sample;
 mod spheremap;
 
-use args::{BaryArgs, CubeArgs, MipmapArgs, PlanArgs, ProceduralArgs, SampleArgs, SphereArgs};
+use args::{
+    BaryArgs, CubeArgs, MipmapArgs, PlanArgs, ProceduralArgs, RenderArgs, SampleArgs, SphereArgs,
+};
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -87,6 +90,12 @@ enum Cmd {
     /// the f64 bilinear lookup of the texture as given, Mq/s, bytes) and write the fastest
     /// within the budget as JSON, for `texsample sample --plan`.
     Plan(PlanArgs),
+    /// Render a scene file (TOML: textures, objects with materials, camera, image size): rays
+    /// cast on the CPU, every material's queries gathered into one bulk lookup, an 8-bit PNG
+    /// written. With --max-error, each material's lookup is planned: every variant renders the
+    /// material's pixels and the fastest whose RGB error against the full-precision render
+    /// (three pixels in four to choose, every fourth held out) is within budget is used.
+    Render(RenderArgs),
     /// Make a texture and queries in memory, sample on both backends, write a PNG of the
     /// result, print each backend's throughput and their largest difference.
     Demo {
@@ -121,6 +130,7 @@ fn main() -> ExitCode {
         Some(Cmd::Procedural(args)) => procedural::procedural(args),
         Some(Cmd::Mipmap(args)) => mipmap::mipmap(args),
         Some(Cmd::Plan(args)) => plan::plan(args),
+        Some(Cmd::Render(args)) => render::render(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,53 @@
+//! `texsample render`: a scene file cast on the CPU, its materials looked up in bulk, the image
+//! written; with `--max-error`, each material's lookup planned under the budget.
+
+use crate::args::{choose_backend, BackendChoice, RenderArgs};
+use std::time::Instant;
+use texsample::scene::Scene;
+use texsample::{AnyBackend, Backend, Cpu, Error, Gpu, Metric};
+
+pub fn render(a: RenderArgs) -> Result<(), Error> {
+    let metric: Metric = a.metric.parse()?;
+    let choice: BackendChoice = a.backend.parse()?;
+    let t0 = Instant::now();
+    let scene = Scene::load(&a.scene)?;
+    let made = t0.elapsed().as_secs_f64();
+    let Some(budget) = a.max_error else {
+        let b = choose_backend(choice)?;
+        let t = Instant::now();
+        let image = scene.render(&b)?;
+        let secs = t.elapsed().as_secs_f64();
+        image.save_png(&a.out)?;
+        eprintln!("backend: {}", b.describe());
+        eprintln!(
+            "{}x{}: textures made in {made:.3} s, rendered in {secs:.3} s; written to {}",
+            image.width,
+            image.height,
+            a.out.display()
+        );
+        return Ok(());
+    };
+    // Planning: the CPU, and the GPU where one opens unless --backend cpu.
+    let mut backends = vec![AnyBackend::Cpu(Cpu::new())];
+    if choice != BackendChoice::Cpu {
+        match Gpu::new() {
+            Ok(g) => backends.push(AnyBackend::Gpu(g)),
+            Err(e) if choice == BackendChoice::Gpu => return Err(e),
+            Err(_) => {}
+        }
+    }
+    if choice == BackendChoice::Gpu {
+        backends.swap(0, 1);
+    }
+    let t = Instant::now();
+    let r = scene.render_planned(&backends, budget, metric)?;
+    let secs = t.elapsed().as_secs_f64();
+    print!("{}", r.table());
+    r.image.save_png(&a.out)?;
+    eprintln!(
+        "{} budget {budget:e}: planned in {secs:.3} s (textures made in {made:.3} s); written to {}",
+        metric.name(),
+        a.out.display()
+    );
+    Ok(())
+}

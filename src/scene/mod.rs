@@ -1,0 +1,350 @@
+//! Scenes rendered through the library: a TOML file names textures, objects with their
+//! materials, a camera and an image size; [`Scene::render`] casts one ray a pixel on the CPU
+//! (in f64), gathers every material's queries into one bulk lookup on a backend, shades, and
+//! returns the image. With a budget, [`Scene::render_planned`] plans each material's lookup:
+//! every variant (format, filter, weight bits, level, seamless, backend) renders the material's
+//! pixels, and the fastest whose error against the full-precision render (rgba32float,
+//! bilinear, 24-bit weights, level 0, seamless) stays within budget on both the pixels it chose
+//! by (three in four) and the held-out pixels (every fourth) is used.
+//!
+//! The error is measured in the rendered image: per pixel, the difference of the shaded RGB
+//! (linear values, before 8-bit output) to the full-precision render's, max or RMS over the
+//! material's pixels and channels. The materials cover disjoint pixels, so each within budget
+//! keeps the whole image within it (max: the largest of the materials'; RMS: a weighted mean
+//! of their squares).
+//!
+//! ```
+//! use texsample::scene::Scene;
+//! let scene = Scene::from_toml(r#"
+//!     [camera]
+//!     eye = [0.0, 0.0, -3.0]
+//!     target = [0.0, 0.0, 0.0]
+//!     fov_deg = 40.0
+//!     width = 32
+//!     height = 24
+//!
+//!     [textures.checks]
+//!     kind = "checker"
+//!     size = 64
+//!     cells = 8
+//!
+//!     [[objects]]
+//!     shape = "sphere"
+//!     radius = 1.0
+//!     material = { kind = "texture", texture = "checks" }
+//! "#, std::path::Path::new("."))?;
+//! let backend = texsample::AnyBackend::Cpu(texsample::Cpu::new());
+//! let image = scene.render(&backend)?;
+//! assert_eq!(image.pixels.len(), 32 * 24);
+//! # Ok::<(), texsample::Error>(())
+//! ```
+
+mod render;
+mod shapes;
+mod textures;
+
+pub use render::{Image, MaterialPlan, PlannedRender, SceneCandidate, SceneVariant};
+pub use textures::bricks;
+
+use crate::Error;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The pinhole camera.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Camera {
+    /// Where the eye is.
+    pub eye: [f64; 3],
+    /// The point at the image's center.
+    pub target: [f64; 3],
+    /// Up (default +y).
+    #[serde(default = "up")]
+    pub up: [f64; 3],
+    /// Vertical field of view, degrees.
+    pub fov_deg: f64,
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+}
+
+fn up() -> [f64; 3] {
+    [0.0, 1.0, 0.0]
+}
+
+/// One directional light and an ambient term: albedo materials shade as
+/// `albedo * (ambient + (1 - ambient) max(0, n . l))`; reflections are not lit.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Light {
+    /// Towards the light (normalized when used).
+    #[serde(default = "light_dir")]
+    pub direction: [f64; 3],
+    /// 0 to 1.
+    #[serde(default = "ambient")]
+    pub ambient: f64,
+}
+
+fn light_dir() -> [f64; 3] {
+    [0.4, 1.0, -0.3]
+}
+
+fn ambient() -> f64 {
+    0.3
+}
+
+impl Default for Light {
+    fn default() -> Self {
+        Light {
+            direction: light_dir(),
+            ambient: ambient(),
+        }
+    }
+}
+
+/// A texture a scene names: a file, or one made procedurally.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum TextureDesc {
+    /// A 2D image file (png, jpg, hdr, exr), relative to the scene file.
+    File {
+        /// The path.
+        path: PathBuf,
+    },
+    /// The lecture's tileable brick wall, `size x size` rgba8.
+    Bricks {
+        /// Side in texels.
+        size: u32,
+    },
+    /// A checkerboard of `cells x cells` squares, `size x size` rgba8.
+    Checker {
+        /// Side in texels.
+        size: u32,
+        /// Squares across.
+        cells: u32,
+    },
+    /// A 3D wood texture (rings around the z axis with noise), `size^3` rgba32float.
+    Wood {
+        /// Side in texels.
+        size: u32,
+    },
+    /// A cube-map room (tiled walls, a bright window, floor and ceiling), faces `size^2`
+    /// rgba32float.
+    Room {
+        /// Face side in texels.
+        size: u32,
+    },
+    /// A sphere map of a lit ball (key and rim light), `size^2` rgba32float.
+    Studio {
+        /// Side in texels.
+        size: u32,
+    },
+}
+
+/// How an object's surface is colored.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum Material {
+    /// A 2D texture through the shape's uv mapping and a texture matrix
+    /// `uv' = R(rotate) (uv * repeat) + offset`.
+    Texture {
+        /// The texture's name.
+        texture: String,
+        /// Repeats across u and v (default 1, 1).
+        #[serde(default = "ones")]
+        repeat: [f32; 2],
+        /// Added after the repeat.
+        #[serde(default)]
+        offset: [f32; 2],
+        /// Rotation of the texture, degrees.
+        #[serde(default)]
+        rotate_deg: f32,
+        /// Wrap mode (default repeat).
+        #[serde(default = "repeat_wrap")]
+        wrap: String,
+    },
+    /// A 3D texture carved: the object-space point mapped into [0, 1]^3 by the shape's box.
+    Volume {
+        /// The 3D texture's name.
+        texture: String,
+    },
+    /// The procedural stripes at the object-space point (exact, no texture memory).
+    Stripes {
+        /// Angular frequency.
+        omega: f32,
+        /// x, y or z.
+        #[serde(default = "axis_x")]
+        axis: String,
+    },
+    /// A mirror reflecting a cube environment.
+    Mirror {
+        /// The cube texture's name.
+        environment: String,
+    },
+    /// A rough reflection: the prefiltered cube environment at this roughness (0 to 1).
+    Rough {
+        /// The cube texture's name.
+        environment: String,
+        /// 0 (mirror) to 1.
+        roughness: f32,
+    },
+    /// A sphere-mapped object: the sphere map looked up by the eye-space normal (the
+    /// lecture's lit-sphere material).
+    Spheremap {
+        /// The sphere map's name.
+        texture: String,
+    },
+}
+
+fn ones() -> [f32; 2] {
+    [1.0, 1.0]
+}
+
+fn repeat_wrap() -> String {
+    "repeat".into()
+}
+
+fn axis_x() -> String {
+    "x".into()
+}
+
+/// An analytic shape in object space.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(tag = "shape", rename_all = "lowercase")]
+pub enum Shape {
+    /// A sphere at the origin; uv: longitude, latitude.
+    Sphere {
+        /// Radius.
+        radius: f64,
+    },
+    /// A torus around the y axis; uv: around the ring, around the tube.
+    Torus {
+        /// Distance of the tube's center from the axis.
+        major: f64,
+        /// Tube radius.
+        minor: f64,
+    },
+    /// A square in the y = 0 plane, `size[0]` along x, `size[1]` along z; uv across it.
+    Plane {
+        /// Extent along x and z.
+        size: [f64; 2],
+    },
+    /// A box centered at the origin; uv across each face.
+    Box {
+        /// Extent along x, y, z.
+        size: [f64; 3],
+    },
+}
+
+/// A shape placed in the world with a material.
+#[derive(Clone, Debug, Deserialize)]
+pub struct Object {
+    /// The shape.
+    #[serde(flatten)]
+    pub shape: Shape,
+    /// World position of the object's origin.
+    #[serde(default)]
+    pub translate: [f64; 3],
+    /// Rotation about x, then y, then z, degrees.
+    #[serde(default)]
+    pub rotate_deg: [f64; 3],
+    /// Uniform scale.
+    #[serde(default = "one")]
+    pub scale: f64,
+    /// Its material.
+    pub material: Material,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// What rays that hit nothing see: a color, or a cube environment.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum Background {
+    /// Linear RGB.
+    Color([f32; 3]),
+    /// A cube texture's name.
+    Environment {
+        /// The cube texture's name.
+        environment: String,
+    },
+}
+
+impl Default for Background {
+    fn default() -> Self {
+        Background::Color([0.05, 0.05, 0.07])
+    }
+}
+
+/// A scene file's contents.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Background (default a dark gray).
+    #[serde(default)]
+    pub background: Background,
+    /// The camera and image size.
+    pub camera: Camera,
+    /// The light.
+    #[serde(default)]
+    pub light: Light,
+    /// Textures by name.
+    #[serde(default)]
+    pub textures: BTreeMap<String, TextureDesc>,
+    /// The objects.
+    pub objects: Vec<Object>,
+}
+
+/// A scene ready to render: the file's description with its textures made.
+pub struct Scene {
+    /// The description.
+    pub file: SceneFile,
+    textures: textures::Textures,
+    /// Prefiltered environments (rgba32float), made on first use by a rough material.
+    prefiltered: std::sync::Mutex<BTreeMap<String, crate::MipChainCube>>,
+}
+
+impl Scene {
+    /// Reads a scene file (paths inside relative to its folder).
+    pub fn load(path: &Path) -> Result<Scene, Error> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::Io(format!("cannot read the scene {}: {e}", path.display())))?;
+        Scene::from_toml(&text, path.parent().unwrap_or(Path::new(".")))
+    }
+
+    /// A scene from TOML text, texture paths relative to `dir`.
+    pub fn from_toml(text: &str, dir: &Path) -> Result<Scene, Error> {
+        let file: SceneFile = toml::from_str(text).map_err(|e| {
+            let at = e.span().map_or(String::new(), |r| {
+                let before = &text[..r.start.min(text.len())];
+                let line = before.lines().count().max(1);
+                let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+                format!("line {line}, column {col}: ")
+            });
+            Error::BadScene(format!("{at}{}", e.message().trim()))
+        })?;
+        let c = &file.camera;
+        if c.width == 0 || c.height == 0 || c.width > 8192 || c.height > 8192 {
+            return Err(Error::BadScene(format!(
+                "the image is {}x{}: give 1 to 8192 pixels a side",
+                c.width, c.height
+            )));
+        }
+        if !(c.fov_deg > 0.0 && c.fov_deg < 180.0) {
+            return Err(Error::BadScene(format!(
+                "fov_deg is {}: give 0 < fov < 180",
+                c.fov_deg
+            )));
+        }
+        let textures = textures::Textures::make(&file, dir)?;
+        Ok(Scene {
+            file,
+            textures,
+            prefiltered: Default::default(),
+        })
+    }
+}

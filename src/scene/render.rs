@@ -1,0 +1,762 @@
+//! Rendering a scene: rays on the CPU, one bulk lookup a material, shading; and planning each
+//! material's lookup against the full-precision render.
+
+use super::shapes::{cast, local_bounds, Placed, Rays};
+use super::{Background, Material, Scene};
+use crate::plan::{BackendKind, Metric, Variant};
+use crate::prelude::*;
+use crate::{
+    AnyBackend, Bounds, Error, Filter, Format, MipChainCube, Procedural, Sampler, Sampler3d,
+    Texture3d, TextureCube, Wrap,
+};
+use glam::{DVec3, Mat3, Vec2, Vec3, Vec4};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// A rendered image: linear RGB, row-major, top row first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// One linear RGB value a pixel.
+    pub pixels: Vec<Vec3>,
+}
+
+impl Image {
+    /// Max and RMS of the per-channel difference to `other` (same size).
+    pub fn error(&self, other: &Image) -> (f64, f64) {
+        let (mut max, mut sum) = (0.0f64, 0.0f64);
+        for (a, b) in self.pixels.iter().zip(&other.pixels) {
+            for c in 0..3 {
+                let d = (a[c] as f64 - b[c] as f64).abs();
+                max = max.max(d);
+                sum += d * d;
+            }
+        }
+        (max, (sum / (3 * self.pixels.len().max(1)) as f64).sqrt())
+    }
+
+    /// Writes an 8-bit PNG (values clamped to [0, 1], no gamma: what the lookups returned).
+    pub fn save_png(&self, path: &std::path::Path) -> Result<(), Error> {
+        let bytes: Vec<u8> = self
+            .pixels
+            .iter()
+            .flat_map(|p| {
+                p.to_array()
+                    .map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8)
+            })
+            .collect();
+        image::RgbImage::from_raw(self.width, self.height, bytes)
+            .expect("width * height pixels")
+            .save(path)
+            .map_err(|e| Error::Image(format!("cannot write {}: {e}", path.display())))
+    }
+}
+
+/// A lookup variant of one material: the 2D planner's [`Variant`] and, for cube
+/// environments, seamless filtering.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SceneVariant {
+    /// Format, filter, weight bits, backend, stored level.
+    pub variant: Variant,
+    /// Cube maps: filter across face edges (linear only).
+    pub seamless: bool,
+}
+
+impl std::fmt::Display for SceneVariant {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}{}",
+            self.variant,
+            if self.seamless { " seamless" } else { "" }
+        )
+    }
+}
+
+/// One row of a material's plan table.
+#[derive(Clone, Debug)]
+pub struct SceneCandidate {
+    /// The variant.
+    pub variant: SceneVariant,
+    /// Image error on the pixels chosen by (three in four), in the plan's metric.
+    pub error: f64,
+    /// Image error on the held-out pixels (every fourth).
+    pub holdout_error: f64,
+    /// Millions of lookups a second (the bulk call only).
+    pub mq_per_s: f64,
+    /// Bytes of texture memory the variant stores.
+    pub texture_bytes: u64,
+}
+
+/// The plan of one material's lookup.
+#[derive(Clone, Debug)]
+pub struct MaterialPlan {
+    /// Which object (or the background) and material, in words.
+    pub name: String,
+    /// Its pixels (lookups).
+    pub queries: usize,
+    /// The variant chosen; `None` for a procedural material (exact, nothing to choose).
+    pub choice: Option<SceneVariant>,
+    /// Every variant, fastest first.
+    pub candidates: Vec<SceneCandidate>,
+}
+
+/// [`Scene::render_planned`]'s answer.
+#[derive(Clone, Debug)]
+pub struct PlannedRender {
+    /// The image with every material's planned lookup.
+    pub image: Image,
+    /// The full-precision render it is measured against.
+    pub full: Image,
+    /// One plan a material.
+    pub plans: Vec<MaterialPlan>,
+    /// The whole image's error against the full render: max and RMS.
+    pub image_error: (f64, f64),
+    /// Seconds in the lookups: planned, full precision (the same backends, measured alike).
+    pub lookup_secs: (f64, f64),
+    /// Bytes of texture memory: planned, full precision.
+    pub texture_bytes: (u64, u64),
+}
+
+impl PlannedRender {
+    /// Every material's table as text.
+    pub fn table(&self) -> String {
+        let mut s = String::new();
+        for p in &self.plans {
+            s += &format!("{} ({} lookups)\n", p.name, p.queries);
+            if p.choice.is_none() {
+                s += "  procedural: exact, nothing to choose\n";
+                continue;
+            }
+            s += &format!(
+                "  {:<12} {:<8} {:>4} {:<4} {:>5} {:<8} {:>10} {:>10} {:>8} {:>9}\n",
+                "format",
+                "filter",
+                "bits",
+                "on",
+                "level",
+                "seamless",
+                "error",
+                "held-out",
+                "Mq/s",
+                "bytes"
+            );
+            for c in &p.candidates {
+                let v = &c.variant.variant;
+                let mark = if Some(c.variant) == p.choice {
+                    " <- chosen"
+                } else {
+                    ""
+                };
+                s += &format!(
+                    "  {:<12} {:<8} {:>4} {:<4} {:>5} {:<8} {:>10.2e} {:>10.2e} {:>8.1} {:>9}{mark}\n",
+                    v.format.name(),
+                    v.filter.name(),
+                    v.weight_bits,
+                    v.backend.name(),
+                    v.level,
+                    c.variant.seamless,
+                    c.error,
+                    c.holdout_error,
+                    c.mq_per_s,
+                    c.texture_bytes
+                );
+            }
+        }
+        s += &format!(
+            "image error vs full precision: max {:.2e}, rms {:.2e}; lookups {:.4} s planned, \
+             {:.4} s full; texture memory {} bytes planned, {} full\n",
+            self.image_error.0,
+            self.image_error.1,
+            self.lookup_secs.0,
+            self.lookup_secs.1,
+            self.texture_bytes.0,
+            self.texture_bytes.1
+        );
+        s
+    }
+}
+
+/// What the rays gave one material (or the background): its pixels and their inputs.
+struct Group {
+    /// `None`: the background.
+    object: Option<usize>,
+    pixels: Vec<usize>,
+    uv: Vec<Vec2>,
+    local: Vec<Vec3>,
+    normal: Vec<DVec3>,
+    view: Vec<DVec3>,
+}
+
+impl Group {
+    fn new(object: Option<usize>) -> Self {
+        Group {
+            object,
+            pixels: Vec::new(),
+            uv: Vec::new(),
+            local: Vec::new(),
+            normal: Vec::new(),
+            view: Vec::new(),
+        }
+    }
+
+    /// Mirror directions `v - 2 (n.v) n`, or the view itself for the background.
+    fn reflected(&self) -> Vec<Vec3> {
+        if self.object.is_none() {
+            return self.view.iter().map(|v| v.as_vec3()).collect();
+        }
+        self.normal
+            .iter()
+            .zip(&self.view)
+            .map(|(n, v)| (*v - *n * (2.0 * n.dot(*v))).as_vec3())
+            .collect()
+    }
+}
+
+/// A stored texture of one variant, on one backend.
+fn cube_to(cube: &TextureCube, format: Format) -> Result<TextureCube, Error> {
+    let faces = [0, 1, 2, 3, 4, 5].map(|i| {
+        let f = crate::CubeFace::from_layer(i).expect("six faces");
+        cube.face(f).to_format(format)
+    });
+    TextureCube::from_faces(faces)
+}
+
+fn volume_to(t: &Texture3d, format: Format) -> Texture3d {
+    let size = [t.width(), t.height(), t.depth()];
+    let mut v = Vec::with_capacity(size.iter().map(|&s| s as usize).product());
+    for z in 0..size[2] {
+        for y in 0..size[1] {
+            for x in 0..size[0] {
+                v.push(t.texel(x, y, z).expect("inside"));
+            }
+        }
+    }
+    Texture3d::from_filtered(format, size, &v)
+}
+
+impl Scene {
+    /// Renders with every lookup at full precision (rgba32float or r32float as made, bilinear,
+    /// 24-bit weights, level 0, seamless cube filtering) on `backend`.
+    pub fn render(&self, backend: &AnyBackend) -> Result<Image, Error> {
+        let groups = self.cast();
+        let mut pixels = vec![Vec3::ZERO; self.pixel_count()];
+        for g in &groups {
+            let v = self.full_variant(g, backend);
+            let (colors, _, _) = self.lookup(g, &v, backend)?;
+            for (p, c) in g.pixels.iter().zip(self.shade(g, &colors)) {
+                pixels[*p] = c;
+            }
+        }
+        Ok(self.image(pixels))
+    }
+
+    /// Plans each material's lookup under `max_error` (see the [module](super) documentation
+    /// for how the error is measured) over the variants each backend of `backends` offers, and
+    /// renders with the plans; the full render runs on `backends[0]`.
+    pub fn render_planned(
+        &self,
+        backends: &[AnyBackend],
+        max_error: f64,
+        metric: Metric,
+    ) -> Result<PlannedRender, Error> {
+        let first = backends
+            .first()
+            .ok_or_else(|| Error::BadPlan("no backend to plan for: give at least one".into()))?;
+        if max_error.is_nan() || max_error < 0.0 {
+            return Err(Error::BadPlan(format!(
+                "the error budget is {max_error}: give a number >= 0"
+            )));
+        }
+        let groups = self.cast();
+        let n = self.pixel_count();
+        let (mut full, mut planned) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
+        let (mut secs_full, mut secs_planned) = (0.0, 0.0);
+        let (mut bytes_full, mut bytes_planned) = (0u64, 0u64);
+        let mut plans = Vec::new();
+        for g in &groups {
+            let fv = self.full_variant(g, first);
+            let (colors, s, full_bytes) = self.lookup(g, &fv, first)?;
+            secs_full += s;
+            bytes_full += full_bytes;
+            let truth = self.shade(g, &colors);
+            for (p, c) in g.pixels.iter().zip(&truth) {
+                full[*p] = *c;
+            }
+            let name = self.group_name(g);
+            let variants = self.variants(g, backends);
+            if variants.is_empty() {
+                for (p, c) in g.pixels.iter().zip(&truth) {
+                    planned[*p] = *c;
+                }
+                secs_planned += s;
+                bytes_planned += full_bytes;
+                plans.push(MaterialPlan {
+                    name,
+                    queries: g.pixels.len(),
+                    choice: None,
+                    candidates: Vec::new(),
+                });
+                continue;
+            }
+            let mut rows = Vec::new();
+            let mut images = Vec::new();
+            for (v, bi) in &variants {
+                let (colors, secs, bytes) = self.lookup(g, v, &backends[*bi])?;
+                let shaded = self.shade(g, &colors);
+                let (seen, held) = split_errors(&shaded, &truth, metric);
+                rows.push(SceneCandidate {
+                    variant: *v,
+                    error: seen,
+                    holdout_error: held,
+                    mq_per_s: g.pixels.len() as f64 / secs.max(1e-9) / 1e6,
+                    texture_bytes: bytes,
+                });
+                images.push((secs, shaded));
+            }
+            let mut order: Vec<usize> = (0..rows.len()).collect();
+            order.sort_by(|&a, &b| {
+                rows[b]
+                    .mq_per_s
+                    .total_cmp(&rows[a].mq_per_s)
+                    .then(rows[a].texture_bytes.cmp(&rows[b].texture_bytes))
+            });
+            let pick = order
+                .iter()
+                .copied()
+                .find(|&i| rows[i].error <= max_error && rows[i].holdout_error <= max_error);
+            let Some(pick) = pick else {
+                let best = order
+                    .iter()
+                    .copied()
+                    .min_by(|&a, &b| {
+                        let w = |i: usize| rows[i].error.max(rows[i].holdout_error);
+                        w(a).total_cmp(&w(b))
+                    })
+                    .expect("variants exist");
+                return Err(Error::Budget {
+                    metric: metric.name(),
+                    budget: max_error,
+                    best: rows[best].error.max(rows[best].holdout_error),
+                    best_variant: format!("{name}: {}", rows[best].variant),
+                });
+            };
+            let (secs, shaded) = &images[pick];
+            secs_planned += secs;
+            bytes_planned += rows[pick].texture_bytes;
+            for (p, c) in g.pixels.iter().zip(shaded) {
+                planned[*p] = *c;
+            }
+            plans.push(MaterialPlan {
+                name,
+                queries: g.pixels.len(),
+                choice: Some(rows[pick].variant),
+                candidates: order.iter().map(|&i| rows[i].clone()).collect(),
+            });
+        }
+        let (image, full) = (self.image(planned), self.image(full));
+        Ok(PlannedRender {
+            image_error: image.error(&full),
+            image,
+            full,
+            plans,
+            lookup_secs: (secs_planned, secs_full),
+            texture_bytes: (bytes_planned, bytes_full),
+        })
+    }
+
+    fn pixel_count(&self) -> usize {
+        self.file.camera.width as usize * self.file.camera.height as usize
+    }
+
+    fn image(&self, pixels: Vec<Vec3>) -> Image {
+        Image {
+            width: self.file.camera.width,
+            height: self.file.camera.height,
+            pixels,
+        }
+    }
+
+    /// One ray a pixel center; the pixels grouped by the object they hit (the rest: the
+    /// background).
+    fn cast(&self) -> Vec<Group> {
+        let c = &self.file.camera;
+        let rays = Rays::new(c);
+        let placed: Vec<Placed> = self.file.objects.iter().map(Placed::new).collect();
+        let hits: Vec<_> = (0..self.pixel_count())
+            .into_par_iter()
+            .map(|i| {
+                let (x, y) = (
+                    (i % c.width as usize) as f64 + 0.5,
+                    (i / c.width as usize) as f64 + 0.5,
+                );
+                let d = rays.ray(x, y);
+                (d, cast(&self.file.objects, &placed, rays.eye(), d))
+            })
+            .collect();
+        let mut groups: Vec<Group> = (0..self.file.objects.len())
+            .map(|o| Group::new(Some(o)))
+            .chain(std::iter::once(Group::new(None)))
+            .collect();
+        let bg = groups.len() - 1;
+        for (i, (d, h)) in hits.into_iter().enumerate() {
+            let g = &mut groups[h.map_or(bg, |h| h.object)];
+            g.pixels.push(i);
+            g.view.push(d);
+            match h {
+                Some(h) => {
+                    g.uv.push(h.uv.as_vec2());
+                    g.local.push(h.local.as_vec3());
+                    g.normal.push(h.normal);
+                }
+                None => {
+                    g.uv.push(Vec2::ZERO);
+                    g.local.push(Vec3::ZERO);
+                    g.normal.push(DVec3::ZERO);
+                }
+            }
+        }
+        groups.retain(|g| !g.pixels.is_empty());
+        groups
+    }
+
+    fn material(&self, g: &Group) -> Option<&Material> {
+        g.object.map(|o| &self.file.objects[o].material)
+    }
+
+    fn group_name(&self, g: &Group) -> String {
+        match (g.object, self.material(g)) {
+            (Some(o), Some(m)) => {
+                let obj = &self.file.objects[o];
+                let shape = match obj.shape {
+                    super::Shape::Sphere { .. } => "sphere",
+                    super::Shape::Torus { .. } => "torus",
+                    super::Shape::Plane { .. } => "plane",
+                    super::Shape::Box { .. } => "box",
+                };
+                let what = match m {
+                    Material::Texture { texture, .. } => format!("texture {texture}"),
+                    Material::Volume { texture } => format!("volume {texture}"),
+                    Material::Stripes { .. } => "stripes".into(),
+                    Material::Mirror { environment } => format!("mirror of {environment}"),
+                    Material::Rough {
+                        environment,
+                        roughness,
+                    } => format!("rough {roughness} reflection of {environment}"),
+                    Material::Spheremap { texture } => format!("sphere map {texture}"),
+                };
+                format!("object {o} ({shape}): {what}")
+            }
+            _ => match &self.file.background {
+                Background::Environment { environment } => format!("background: {environment}"),
+                Background::Color(_) => "background: color".into(),
+            },
+        }
+    }
+
+    /// The variants a material offers on each backend (none: procedural or a plain color).
+    fn variants(&self, g: &Group, backends: &[AnyBackend]) -> Vec<(SceneVariant, usize)> {
+        #[derive(PartialEq)]
+        enum Kind {
+            Flat { levels: u32, bits: bool },
+            Volume,
+            Cube,
+            None,
+        }
+        let (kind, channels) = match self.material(g) {
+            Some(Material::Texture { texture, .. }) => (
+                Kind::Flat {
+                    levels: 3,
+                    bits: true,
+                },
+                self.textures.flat[texture].format().channels(),
+            ),
+            Some(Material::Spheremap { texture }) => (
+                Kind::Flat {
+                    levels: 3,
+                    bits: false,
+                },
+                self.textures.flat[texture].format().channels(),
+            ),
+            Some(Material::Volume { texture }) => (
+                Kind::Volume,
+                self.textures.volumes[texture].format().channels(),
+            ),
+            Some(Material::Mirror { environment } | Material::Rough { environment, .. }) => (
+                Kind::Cube,
+                self.textures.cubes[environment].format().channels(),
+            ),
+            Some(Material::Stripes { .. }) => (Kind::None, 4),
+            None => match &self.file.background {
+                Background::Environment { environment } => (
+                    Kind::Cube,
+                    self.textures.cubes[environment].format().channels(),
+                ),
+                Background::Color(_) => (Kind::None, 4),
+            },
+        };
+        if kind == Kind::None {
+            return Vec::new();
+        }
+        let formats = if channels == 4 {
+            vec![Format::Rgba32Float, Format::Rgba16Float, Format::Rgba8Unorm]
+        } else {
+            vec![Format::R32Float, Format::R8Unorm]
+        };
+        let mut out = Vec::new();
+        for (bi, b) in backends.iter().enumerate() {
+            let backend = match b {
+                AnyBackend::Cpu(_) => BackendKind::Cpu,
+                AnyBackend::Gpu(_) => BackendKind::Gpu,
+            };
+            for &format in &formats {
+                let mut push = |filter, weight_bits, level, seamless| {
+                    let variant = Variant {
+                        format,
+                        filter,
+                        weight_bits,
+                        backend,
+                        level,
+                    };
+                    out.push((SceneVariant { variant, seamless }, bi));
+                };
+                match kind {
+                    Kind::Flat { levels, bits } => {
+                        for level in 0..levels {
+                            push(Filter::Nearest, 24, level, false);
+                            if bits {
+                                push(Filter::Linear, 8, level, false);
+                            }
+                            push(Filter::Linear, 24, level, false);
+                        }
+                    }
+                    Kind::Volume => {
+                        push(Filter::Nearest, 24, 0, false);
+                        push(Filter::Linear, 8, 0, false);
+                        push(Filter::Linear, 24, 0, false);
+                    }
+                    Kind::Cube => {
+                        push(Filter::Nearest, 24, 0, false);
+                        push(Filter::Linear, 24, 0, false);
+                        push(Filter::Linear, 24, 0, true);
+                    }
+                    Kind::None => {}
+                }
+            }
+        }
+        out
+    }
+
+    fn full_variant(&self, g: &Group, b: &AnyBackend) -> SceneVariant {
+        let format = match self.material(g) {
+            Some(Material::Texture { texture, .. } | Material::Spheremap { texture })
+                if self.textures.flat[texture].format().channels() == 1 =>
+            {
+                Format::R32Float
+            }
+            _ => Format::Rgba32Float,
+        };
+        SceneVariant {
+            variant: Variant {
+                format,
+                filter: Filter::Linear,
+                weight_bits: 24,
+                backend: match b {
+                    AnyBackend::Cpu(_) => BackendKind::Cpu,
+                    AnyBackend::Gpu(_) => BackendKind::Gpu,
+                },
+                level: 0,
+            },
+            seamless: true,
+        }
+    }
+
+    /// The material's lookup under `v` on `b`: colors, seconds in the bulk call (the fastest
+    /// of three; storing and uploading the texture not counted), bytes stored.
+    fn lookup(
+        &self,
+        g: &Group,
+        sv: &SceneVariant,
+        b: &AnyBackend,
+    ) -> Result<(Vec<Vec4>, f64, u64), Error> {
+        let v = &sv.variant;
+        let n = g.pixels.len();
+        let mut out = vec![Vec4::ZERO; n];
+        // The fastest run after a warm-up, over at least 3 runs and 20 ms (at most 1000 runs):
+        // a single short run is mostly noise on a shared machine.
+        let timed = |out: &mut Vec<Vec4>, f: &mut dyn FnMut(&mut [Vec4]) -> Result<(), Error>| {
+            f(out)?;
+            let (start, mut best, mut runs) = (Instant::now(), f64::MAX, 0);
+            while runs < 3 || (start.elapsed().as_secs_f64() < 0.02 && runs < 1000) {
+                let t = Instant::now();
+                f(out)?;
+                best = best.min(t.elapsed().as_secs_f64());
+                runs += 1;
+            }
+            Ok::<f64, Error>(best)
+        };
+        let none = Vec4::ZERO;
+        let (secs, bytes) = match self.material(g) {
+            Some(Material::Texture {
+                texture,
+                repeat,
+                offset,
+                rotate_deg,
+                wrap,
+            }) => {
+                let wrap: Wrap = wrap.parse()?;
+                let m = Mat3::from_translation(Vec2::from_array(*offset))
+                    * Mat3::from_angle(rotate_deg.to_radians())
+                    * Mat3::from_scale(Vec2::from_array(*repeat));
+                let mut s = Sampler::new(v.filter, wrap).with_weight_bits(v.weight_bits);
+                if m != Mat3::IDENTITY {
+                    s = s.with_matrix(m);
+                }
+                let stored =
+                    crate::plan::stored_texture(&self.textures.flat[texture], v.format, v.level);
+                let t = b.upload_2d(&stored)?;
+                let secs = timed(&mut out, &mut |o| b.sample_2d_vec4_into(&t, &s, &g.uv, o))?;
+                (secs, stored.as_bytes().len() as u64)
+            }
+            Some(Material::Spheremap { texture }) => {
+                let rays = Rays::new(&self.file.camera);
+                let normals: Vec<Vec3> =
+                    g.normal.iter().map(|n| rays.to_eye(*n).as_vec3()).collect();
+                let stored =
+                    crate::plan::stored_texture(&self.textures.flat[texture], v.format, v.level);
+                let t = b.upload_2d(&stored)?;
+                let secs = timed(&mut out, &mut |o| {
+                    b.sphere_lookup_into(&t, v.filter, &normals, None, o)
+                })?;
+                (secs, stored.as_bytes().len() as u64)
+            }
+            Some(Material::Volume { texture }) => {
+                let obj = &self.file.objects[g.object.expect("an object's material")];
+                let (lo, hi) = local_bounds(&obj.shape);
+                let bounds = Bounds::new(lo.as_vec3(), hi.as_vec3());
+                let s = Sampler3d::new(v.filter, Wrap::Clamp).with_weight_bits(v.weight_bits);
+                let stored = volume_to(&self.textures.volumes[texture], v.format);
+                let t = b.upload_3d(&stored)?;
+                let secs = timed(&mut out, &mut |o| b.carve_into(&t, &s, bounds, &g.local, o))?;
+                (secs, stored.as_bytes().len() as u64)
+            }
+            Some(Material::Stripes { omega, axis }) => {
+                let p = Procedural::stripes(*omega, axis.parse()?);
+                let secs = timed(&mut out, &mut |o| b.procedural_into(&p, &g.local, o))?;
+                (secs, 0)
+            }
+            Some(Material::Rough {
+                environment,
+                roughness,
+            }) => {
+                let chain = self.prefiltered(environment, v.format)?;
+                let bytes = chain.levels().iter().map(cube_bytes).sum();
+                let t = b.upload_cube_mip(&chain)?;
+                let dirs = g.reflected();
+                let r = vec![*roughness; n];
+                let secs = timed(&mut out, &mut |o| {
+                    let c = b.sample_cube_rough(&t, v.filter, sv.seamless, none, &dirs, &r)?;
+                    o.copy_from_slice(&c);
+                    Ok(())
+                })?;
+                (secs, bytes)
+            }
+            Some(Material::Mirror { .. }) | None => {
+                let environment = match (self.material(g), &self.file.background) {
+                    (Some(Material::Mirror { environment }), _) => environment,
+                    (_, Background::Environment { environment }) => environment,
+                    _ => {
+                        let Background::Color(c) = self.file.background else {
+                            unreachable!("an environment background is matched above")
+                        };
+                        out.fill(Vec3::from_array(c).extend(1.0));
+                        return Ok((out, 0.0, 0));
+                    }
+                };
+                let cube = cube_to(&self.textures.cubes[environment], v.format)?;
+                let t = b.upload_cube(&cube)?;
+                let dirs = g.reflected();
+                let secs = timed(&mut out, &mut |o| {
+                    b.sample_cube_into(&t, v.filter, sv.seamless, none, &dirs, o)
+                })?;
+                (secs, cube_bytes(&cube))
+            }
+        };
+        Ok((out, secs, bytes))
+    }
+
+    /// The environment prefiltered at full precision (CPU), its levels stored in `format`.
+    fn prefiltered(&self, environment: &str, format: Format) -> Result<MipChainCube, Error> {
+        let full = {
+            let mut cache = self.prefiltered.lock().expect("not poisoned");
+            cache
+                .entry(environment.to_string())
+                .or_insert_with(|| {
+                    crate::Cpu::new().prefilter_cube(&self.textures.cubes[environment])
+                })
+                .clone()
+        };
+        let levels = full
+            .levels()
+            .iter()
+            .map(|l| cube_to(l, format))
+            .collect::<Result<Vec<_>, _>>()?;
+        MipChainCube::from_levels(levels)
+    }
+
+    /// Lit albedo, or the reflection as looked up.
+    fn shade(&self, g: &Group, colors: &[Vec4]) -> Vec<Vec3> {
+        let lit = matches!(
+            self.material(g),
+            Some(Material::Texture { .. } | Material::Volume { .. } | Material::Stripes { .. })
+        );
+        let gray = match self.material(g) {
+            Some(Material::Texture { texture, .. } | Material::Spheremap { texture }) => {
+                self.textures.flat[texture].format().channels() == 1
+            }
+            _ => false,
+        };
+        let l = DVec3::from_array(self.file.light.direction).normalize_or_zero();
+        let amb = self.file.light.ambient;
+        colors
+            .iter()
+            .zip(&g.normal)
+            .map(|(c, n)| {
+                let rgb = if gray { Vec3::splat(c.x) } else { c.truncate() };
+                if lit {
+                    rgb * (amb + (1.0 - amb) * n.dot(l).max(0.0)) as f32
+                } else {
+                    rgb
+                }
+            })
+            .collect()
+    }
+}
+
+fn cube_bytes(c: &TextureCube) -> u64 {
+    6 * (c.size() as u64).pow(2) * c.format().texel_bytes() as u64
+}
+
+/// The error of `got` against `truth` on the pixels chosen by (index not 3 mod 4) and on the
+/// held-out ones (3 mod 4), over RGB.
+fn split_errors(got: &[Vec3], truth: &[Vec3], metric: Metric) -> (f64, f64) {
+    let mut acc = [(0.0f64, 0.0f64, 0usize); 2];
+    for (i, (a, b)) in got.iter().zip(truth).enumerate() {
+        let k = (i % 4 == 3) as usize;
+        for c in 0..3 {
+            let d = (a[c] as f64 - b[c] as f64).abs();
+            let d = if d.is_nan() { f64::INFINITY } else { d };
+            acc[k].0 = acc[k].0.max(d);
+            acc[k].1 += d * d;
+            acc[k].2 += 1;
+        }
+    }
+    let get = |(max, sum, n): (f64, f64, usize)| match metric {
+        Metric::Max => max,
+        Metric::Rms => (sum / n.max(1) as f64).sqrt(),
+    };
+    (get(acc[0]), get(acc[1]))
+}
