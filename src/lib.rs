@@ -81,7 +81,7 @@ pub use gpu::{
 };
 pub use lod::{ConeQuery, GradQuery, LevelQuery, LodFrom, MipQueries, MipSampler, LOD_RANGE};
 pub use plan::{
-    BackendKind, Candidate, Metric, Plan, PlanTable, PlannedTexture2d, Planner, Variant,
+    BackendKind, Candidate, Metric, Plan, PlanTable, PlannedTexture2d, Planner, Variant, SPEED_STEP,
 };
 pub use procedural::{Along, Procedural, ProceduralKind};
 pub use sampler::{Filter, Sampler, Sampler3d, Wrap};

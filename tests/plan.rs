@@ -144,12 +144,13 @@ fn budgets_choose_within_and_faster_when_looser() {
                     c.holdout_error
                 );
                 assert!(again <= budget + 1e-6);
-                // Looser budgets are visited in increasing order: never slower.
-                assert!(c.mq_per_s >= last_speed.min(c.mq_per_s));
+                // Looser budgets are visited in increasing order: never slower, to within the
+                // step of the speed ladder that counts as equal (5%: this machine's noise).
                 if last_speed != f64::MAX {
                     assert!(
-                        c.mq_per_s >= last_speed,
-                        "{name}: a looser budget chose slower"
+                        c.mq_per_s * texsample::SPEED_STEP >= last_speed,
+                        "{name}: a looser budget chose slower: {} < {last_speed}",
+                        c.mq_per_s
                     );
                 }
                 last_speed = c.mq_per_s;

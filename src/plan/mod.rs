@@ -252,7 +252,9 @@ pub struct Plan {
     pub metric: Metric,
     /// The budget.
     pub max_error: f64,
-    /// The variant chosen: the fastest whose sample and held-out errors are within budget.
+    /// The variant chosen: the cheapest whose sample and held-out errors are within budget
+    /// (fastest, throughputs within [`SPEED_STEP`] counting as equal; then fewest bytes; then
+    /// smallest error).
     pub choice: Variant,
     /// Every query of the sample and the held-out set lay in [0, 1] (no matrix): the plan runs
     /// mirror wraps as clamp (the same bits there), after checking the queries at run time;
@@ -343,6 +345,24 @@ pub struct Planner<'a> {
     calibration_ms: u64,
     cache: Option<PathBuf>,
     max_level: u32,
+}
+
+/// Throughputs within one step of this ratio count as equal when choosing: the run-to-run noise
+/// of a shared machine (5%).
+pub const SPEED_STEP: f64 = 1.05;
+
+/// The step of a throughput on the [`SPEED_STEP`] ladder: equal steps are equally fast.
+pub(crate) fn speed_step(mq_per_s: f64) -> i64 {
+    (mq_per_s.max(1e-12).ln() / SPEED_STEP.ln()).floor() as i64
+}
+
+/// The order candidates are chosen in: faster steps first, then fewer bytes, then the smaller
+/// error (what equal speed buys for free).
+pub(crate) fn cheaper(a: (f64, u64, f64), b: (f64, u64, f64)) -> std::cmp::Ordering {
+    speed_step(b.0)
+        .cmp(&speed_step(a.0))
+        .then(a.1.cmp(&b.1))
+        .then(a.2.total_cmp(&b.2))
 }
 
 /// The most queries a calibration run times (the sample repeated up to the scene's size).
@@ -604,8 +624,10 @@ fn errors(out: &[f32], truth: &[DVec4], channels: usize) -> Errors {
 }
 
 impl PlanTable {
-    /// The fastest candidate whose sample and held-out errors (in `metric`) are at most
-    /// `max_error`; [`Error::Budget`] (naming the best error reachable) when none is.
+    /// The cheapest candidate whose sample and held-out errors (in `metric`) are at most
+    /// `max_error`: the fastest, throughputs on one step of the [`SPEED_STEP`] ladder (5%)
+    /// counting as equal, then the fewest bytes, then the smallest error; [`Error::Budget`]
+    /// (naming the best error reachable) when none is.
     pub fn choose(&self, max_error: f64, metric: Metric) -> Result<Plan, Error> {
         if max_error.is_nan() || max_error < 0.0 {
             return Err(Error::BadPlan(format!(
@@ -614,7 +636,12 @@ impl PlanTable {
         }
         let mut rejected = Vec::new();
         let mut choice = None;
-        for r in &self.rows {
+        let mut order: Vec<&Row> = self.rows.iter().collect();
+        order.sort_by(|a, b| {
+            let key = |r: &Row| (r.mq_per_s, r.texture_bytes, worst(r, metric));
+            cheaper(key(a), key(b))
+        });
+        for r in order {
             if r.sample.get(metric) > max_error {
                 continue;
             }

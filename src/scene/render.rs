@@ -318,11 +318,12 @@ impl Scene {
                 images.push((secs, shaded));
             }
             let mut order: Vec<usize> = (0..rows.len()).collect();
+            // The planner's order: faster (5% steps), fewer bytes, smaller error.
             order.sort_by(|&a, &b| {
-                rows[b]
-                    .mq_per_s
-                    .total_cmp(&rows[a].mq_per_s)
-                    .then(rows[a].texture_bytes.cmp(&rows[b].texture_bytes))
+                let key = |r: &SceneCandidate| {
+                    (r.mq_per_s, r.texture_bytes, r.error.max(r.holdout_error))
+                };
+                crate::plan::cheaper(key(&rows[a]), key(&rows[b]))
             });
             let pick = order
                 .iter()
