@@ -99,7 +99,7 @@ fn main() {
                 .iter()
                 .map(|p| match p.choice {
                     Some(c) => {
-                        let v = c.variant;
+                        let v = c;
                         format!(
                             "{}: {} {}{} L{} {}{}",
                             p.name.split(':').next().unwrap_or(""),

@@ -928,11 +928,7 @@ fn plan_and_sample_with_the_plan() {
     let tex = texsample::Texture2d::from_rgba32f_flat(w as u32, h as u32, &texels).unwrap();
     let backend = texsample::AnyBackend::Cpu(texsample::Cpu::new());
     let qs: Vec<glam::Vec2> = q.chunks_exact(2).map(glam::Vec2::from_slice).collect();
-    let want = plan
-        .prepare(&backend, &tex)
-        .unwrap()
-        .sample_2d(&qs)
-        .unwrap();
+    let want = plan.prepare(&backend, &tex).unwrap().sample(&qs).unwrap();
     assert_eq!(got, common::flat(&want));
 
     // A texture of another size, a negative budget, --plan with --filter: one-line errors.

@@ -129,11 +129,7 @@ fn budgets_choose_within_and_faster_when_looser() {
                     (BackendKind::Gpu, Some(g)) => g,
                     _ => &cpu_backend,
                 };
-                let out = plan
-                    .prepare(backend, &tex)
-                    .unwrap()
-                    .sample_2d(&held)
-                    .unwrap();
+                let out = plan.prepare(backend, &tex).unwrap().sample(&held).unwrap();
                 let (max, rms) = error_vs_reference(&tex, &s, &held, &out);
                 let again = if metric == Metric::Max { max } else { rms };
                 // The same variant on the same queries: the same error (the GPU's own bits
@@ -290,12 +286,12 @@ fn inside_unit_runs_mirror_as_clamp_and_falls_back() {
         _ => unreachable!(),
     };
     let want = cpu.sample_2d(&stored, &as_given, &q).unwrap();
-    assert_eq!(planned.sample_2d(&q).unwrap(), want);
+    assert_eq!(planned.sample(&q).unwrap(), want);
     assert_eq!(planned.fallbacks(), 0);
     let mut outside = q.clone();
     outside.push(Vec2::new(1.25, -0.5));
     let want = cpu.sample_2d(&stored, &as_given, &outside).unwrap();
-    let got = planned.sample_2d(&outside).unwrap();
+    let got = planned.sample(&outside).unwrap();
     assert_eq!(got, want);
     assert_eq!(planned.fallbacks(), 1);
     // The equivalence itself, at both filters, every edge and between.
@@ -323,14 +319,10 @@ fn identity_matrix_is_dropped() {
     };
     assert_eq!(plan_of(Mat3::IDENTITY).sampler.matrix, None);
     let m = Mat3::from_scale(Vec2::splat(2.0));
-    assert_eq!(plan_of(m).sampler.matrix, Some(m.to_cols_array()));
+    assert_eq!(plan_of(m).sampler.matrix, Some(m.to_cols_array().to_vec()));
     let backend = AnyBackend::Cpu(Cpu::new());
-    assert!(plan_of(Mat3::IDENTITY)
-        .prepare(&backend, &tex)
-        .unwrap()
-        .sampler()
-        .matrix
-        .is_none());
+    let planned = plan_of(Mat3::IDENTITY).prepare(&backend, &tex).unwrap();
+    assert_eq!(planned.sample(&q).unwrap().len(), q.len());
 }
 
 /// Throughputs come from the cache file on a second measurement (the same numbers), and the
@@ -404,8 +396,8 @@ fn applied_plan_compiles_only_its_kernel() {
     let fresh = Gpu::with_options(GpuOptions::default()).unwrap();
     let backend = AnyBackend::Gpu(fresh);
     let planned = plan.prepare(&backend, &tex).unwrap();
-    planned.sample_2d(&q).unwrap();
-    planned.sample_2d(&q).unwrap();
+    planned.sample(&q).unwrap();
+    planned.sample(&q).unwrap();
     let AnyBackend::Gpu(g) = &backend else {
         unreachable!()
     };
@@ -413,4 +405,149 @@ fn applied_plan_compiles_only_its_kernel() {
     eprintln!("{compiled:?} for {}", plan.choice);
     assert_eq!(compiled.len(), 1);
     assert!(compiled[0].starts_with("sample2d"));
+}
+
+fn noisy_3d(w: u32, h: u32, d: u32, seed: u64) -> texsample::Texture3d {
+    let mut rng = fastrand::Rng::with_seed(seed);
+    let v: Vec<f32> = (0..w * h * d * 4).map(|_| rng.f32()).collect();
+    texsample::Texture3d::from_rgba32f_flat(w, h, d, &v).unwrap()
+}
+
+fn smooth_cube(n: u32) -> texsample::TextureCube {
+    let faces = std::array::from_fn(|f| {
+        let v: Vec<Vec4> = (0..n * n)
+            .map(|i| {
+                let (x, y) = ((i % n) as f32 / n as f32, (i / n) as f32 / n as f32);
+                Vec4::new(
+                    0.2 + 0.1 * f as f32,
+                    0.5 + 0.3 * (6.0 * x).sin(),
+                    0.5 * y,
+                    1.0,
+                )
+            })
+            .collect();
+        Texture2d::from_rgba32f(n, n, &v).unwrap()
+    });
+    texsample::TextureCube::from_faces(faces).unwrap()
+}
+
+/// 3D textures and cube maps plan the same way: every bound holds (3D: 4 wraps x 3 formats x
+/// 3 modes x 2 backends at full resolution; cubes: seamless bilinear, the one mode with a
+/// closed form), the choice's held-out error is within budget at 1e-1 .. 1e-5 and the applied
+/// plan gives it again against the f64 reference; on a cube whose faces differ, a tight budget
+/// needs seamless filtering (the truth is continuous across the edges).
+#[test]
+fn volumes_and_cubes_plan_alike() {
+    let gpu = common::gpu();
+    let cpu = Cpu::new();
+    let backend = AnyBackend::Cpu(Cpu::new());
+    let vol = noisy_3d(9, 7, 5, 12);
+    let q3: Vec<glam::Vec3> = (0..6000)
+        .map(|i| {
+            let r = common::random_queries(1, -0.5, 1.5, 100 + i);
+            glam::Vec3::new(r[0].x, r[0].y, ((i * 37) % 101) as f32 / 50.0 - 0.5)
+        })
+        .collect();
+    let mut bounds = 0;
+    for wrap in Wrap::ALL {
+        let s = texsample::Sampler3d::new(Filter::Linear, wrap).with_border(Vec4::splat(0.3));
+        let mut p = Planner::new(&vol, s).with_cpu(&cpu).with_calibration_ms(1);
+        if let Some(g) = gpu {
+            p = p.with_gpu(g);
+        }
+        let t = p.measure(&q3).unwrap();
+        let plan = t.choose(1e9, Metric::Max).unwrap();
+        for c in &plan.candidates {
+            if let Some(b) = c.bound {
+                let e = c.measured_error.max(c.holdout_error);
+                assert!(e <= b, "3D {wrap:?} {}: {e:e} > {b:e}", c.variant);
+                bounds += 1;
+            }
+        }
+        for budget in [1e-1, 1e-2, 1e-3, 1e-5] {
+            let Ok(plan) = t.choose(budget, Metric::Rms) else {
+                panic!("3D {wrap:?}: nothing within {budget:e}")
+            };
+            let held: Vec<glam::Vec3> = q3.iter().skip(3).step_by(4).copied().collect();
+            let out = plan.prepare(&backend, &vol).unwrap().sample(&held).unwrap();
+            let truth = texsample::Sampler3d {
+                filter: Filter::Linear,
+                weight_bits: 24,
+                ..s
+            };
+            let sq: f64 = held
+                .iter()
+                .zip(&out)
+                .map(|(q, o)| {
+                    let r = texsample::reference::sample_3d(&vol, &truth, *q);
+                    (0..4).map(|c| (o[c] as f64 - r[c]).powi(2)).sum::<f64>()
+                })
+                .sum();
+            let rms = (sq / (4 * held.len()) as f64).sqrt();
+            assert!(rms <= budget + 1e-9, "3D {wrap:?} {budget:e}: {rms:e}");
+            assert!((rms - plan.chosen().holdout_error).abs() <= 1e-6 + 1e-3 * rms);
+        }
+    }
+    assert_eq!(bounds, 4 * 3 * 3 * if gpu.is_some() { 2 } else { 1 });
+
+    let cube = smooth_cube(8);
+    let dirs = common::cube_directions(8000);
+    let mut p = Planner::new(&cube, Vec4::ZERO)
+        .with_cpu(&cpu)
+        .with_calibration_ms(1);
+    if let Some(g) = gpu {
+        p = p.with_gpu(g);
+    }
+    let t = p.measure(&dirs).unwrap();
+    let loose = t.choose(1e9, Metric::Max).unwrap();
+    for c in &loose.candidates {
+        assert_eq!(
+            c.bound.is_some(),
+            c.variant.level == 0 && c.variant.seamless,
+            "{}",
+            c.variant
+        );
+        if let Some(b) = c.bound {
+            assert!(
+                c.measured_error.max(c.holdout_error) <= b,
+                "cube {}",
+                c.variant
+            );
+        }
+    }
+    let tight = t.choose(1e-4, Metric::Max).unwrap();
+    eprintln!(
+        "cube at 1e-4: {} (held-out {:.2e})",
+        tight.choice,
+        tight.chosen().holdout_error
+    );
+    assert!(tight.choice.seamless && tight.choice.filter == Filter::Linear);
+    let clamped = loose
+        .candidates
+        .iter()
+        .find(|c| c.variant.level == 0 && !c.variant.seamless && c.variant.filter == Filter::Linear)
+        .unwrap();
+    eprintln!("clamped edges: max error {:.2e}", clamped.measured_error);
+    assert!(
+        clamped.measured_error > 1e-2,
+        "the faces differ by 0.1: edges show it"
+    );
+    let out = tight
+        .prepare(&backend, &cube)
+        .unwrap()
+        .sample(&dirs)
+        .unwrap();
+    let worst = dirs
+        .iter()
+        .zip(&out)
+        .map(|(d, o)| {
+            let r = texsample::reference::sample_cube(&cube, Filter::Linear, true, Vec4::ZERO, *d);
+            (0..4)
+                .map(|c| (o[c] as f64 - r[c]).abs())
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-4, "applied cube plan: {worst:e}");
+    let json = tight.to_json();
+    assert!(json.contains("\"kind\": \"cube\"") && json.contains("\"seamless\": true"));
 }

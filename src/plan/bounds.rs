@@ -3,29 +3,28 @@
 //!
 //! [`Candidate::bound`]: super::Candidate::bound
 
-use super::{PlanSampler, Variant};
-use crate::{Filter, Texture2d, Wrap};
+use super::Variant;
+use crate::{Filter, Wrap};
 use glam::Vec4;
 
 /// What the bounds read of the full-precision texture.
-pub(super) struct Stats {
+pub struct Stats {
     /// Largest `|t|` over texels and channels (and the border, where border wraps read it).
     max_abs: f64,
-    /// Largest difference between horizontal neighbours (the wrap's pairs included), over
-    /// channels.
-    dx: f64,
-    /// The same between vertical neighbours.
-    dy: f64,
+    /// The largest neighbour difference along each axis (wrap pairs included), over channels.
+    d: Vec<f64>,
+    /// A cube map: only seamless bilinear has a bound.
+    cube: bool,
 }
 
 /// The largest per-channel difference of two texels (NaN when either is not finite).
-fn diff(a: Vec4, b: Vec4) -> f64 {
+pub(crate) fn diff(a: Vec4, b: Vec4) -> f64 {
     (a - b).abs().max_element() as f64
 }
 
 /// Largest neighbour difference along one axis of `n` texels read by `at(i)`, with the pairs
 /// the wrap adds: repeat the last with the first, border both ends with the border color.
-fn axis_max(n: u32, wrap: Wrap, border: Vec4, at: impl Fn(u32) -> Vec4) -> f64 {
+pub(crate) fn axis_max(n: u32, wrap: Wrap, border: Vec4, at: impl Fn(u32) -> Vec4) -> f64 {
     let mut d = 0.0f64;
     for i in 1..n {
         d = d.max(diff(at(i), at(i - 1)));
@@ -39,61 +38,47 @@ fn axis_max(n: u32, wrap: Wrap, border: Vec4, at: impl Fn(u32) -> Vec4) -> f64 {
 }
 
 impl Stats {
-    pub(super) fn new(tex: &Texture2d, s: &PlanSampler) -> Stats {
-        let (w, h) = (tex.width(), tex.height());
-        let t = tex.texels_rgba();
-        let at = |x: u32, y: u32| t[y as usize * w as usize + x as usize];
-        let mut max_abs = t
-            .iter()
-            .map(|v| v.abs().max_element() as f64)
-            .fold(0.0, f64::max);
-        if s.wrap_u == Wrap::Border || s.wrap_v == Wrap::Border {
-            max_abs = max_abs.max(s.border.abs().max_element() as f64);
+    /// A 2D or 3D texture's: its largest value and one neighbour difference an axis.
+    pub(crate) fn new(max_abs: f64, d: &[f64]) -> Stats {
+        Stats {
+            max_abs,
+            d: d.to_vec(),
+            cube: false,
         }
-        let mut dx = 0.0f64;
-        for y in 0..h {
-            dx = dx.max(axis_max(w, s.wrap_u, s.border, |x| at(x, y)));
+    }
+
+    /// A cube map's: its largest value and the range of its values (standing in for the
+    /// neighbour differences on both face axes).
+    pub(crate) fn cube(max_abs: f64, range: f64) -> Stats {
+        Stats {
+            max_abs,
+            d: vec![range, range],
+            cube: true,
         }
-        let mut dy = 0.0f64;
-        for x in 0..w {
-            dy = dy.max(axis_max(h, s.wrap_v, s.border, |y| at(x, y)));
-        }
-        Stats { max_abs, dx, dy }
     }
 
     /// The bound of a full-resolution variant whose stored texels differ from the source's by
-    /// at most `storage` (`None` when the texture or the border is not finite).
-    pub(super) fn bound(&self, v: &Variant, storage: f64) -> Option<f64> {
-        let d = self.dx + self.dy;
+    /// at most `storage` (`None` when the texture or the border is not finite, or the variant
+    /// has no closed form).
+    pub(crate) fn bound(&self, v: &Variant, storage: f64) -> Option<f64> {
+        let d: f64 = self.d.iter().sum();
         if !(self.max_abs.is_finite() && d.is_finite() && storage.is_finite()) {
             return None;
         }
+        if self.cube && !(v.filter == Filter::Linear && v.seamless) {
+            return None;
+        }
         // f32 arithmetic: a few roundings of values up to max|t|, and 24-bit weights (the
-        // reference's are exact) off by at most 2^-25 per axis.
+        // reference's are exact) off by at most 2^-25 an axis.
         let mut e = 2f64.powi(-20) * self.max_abs + 2f64.powi(-24) * d + storage;
+        let axes = self.d.len() as f64;
         match v.filter {
             Filter::Nearest => e += 0.5 * d,
             Filter::Linear if v.weight_bits < 24 => {
-                e += 2f64.powi(-(v.weight_bits as i32) - 1) * (d + 4.0 * storage)
+                e += 2f64.powi(-(v.weight_bits as i32) - 1) * (d + 2.0 * axes * storage)
             }
             Filter::Linear => {}
         }
         Some(e)
     }
-}
-
-/// The largest `|source - stored|` over texels and channels: the storage term of the bound.
-pub(super) fn storage_error(source: &Texture2d, stored: &Texture2d) -> f64 {
-    let (a, b) = (source.texels_rgba(), stored.texels_rgba());
-    a.iter()
-        .zip(&b)
-        .map(|(a, b)| {
-            let d = diff(*a, *b);
-            if d.is_nan() && a.abs().max_element().is_nan() && b.abs().max_element().is_nan() {
-                0.0
-            } else {
-                d
-            }
-        })
-        .fold(0.0, |m, d| if d.is_nan() { f64::NAN } else { m.max(d) })
 }

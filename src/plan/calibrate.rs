@@ -2,9 +2,8 @@
 //! the fastest of at least two runs after a warm-up; cached per machine and adapter in a JSON
 //! file when the planner has one.
 
-use super::Variant;
-use crate::{Cpu, Error, Gpu, Texture2d};
-use glam::Vec2;
+use super::{PlanSource, Variant};
+use crate::{Cpu, Error, Gpu};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -17,7 +16,7 @@ struct CacheFile {
 }
 
 /// Times candidates, reading and filling the cache.
-pub(super) struct Timer<'a> {
+pub(super) struct Timer<'a, Q> {
     path: Option<PathBuf>,
     cache: CacheFile,
     dirty: bool,
@@ -26,7 +25,7 @@ pub(super) struct Timer<'a> {
     gpu_name: Option<String>,
     /// Texture size and queries' fingerprint: the part of the key the variant does not give.
     scene: String,
-    queries: &'a [Vec2],
+    queries: &'a [Q],
     out: Vec<f32>,
 }
 
@@ -45,24 +44,24 @@ pub(super) fn cpu_name(cpu: &Cpu) -> String {
 }
 
 /// FNV-1a over the queries' bits and their count.
-fn fingerprint(q: &[Vec2]) -> u64 {
+fn fingerprint<Q: bytemuck::Pod>(q: &[Q]) -> u64 {
     let mut h = 0xcbf2_9ce4_8422_2325u64 ^ q.len() as u64;
-    for v in q {
-        for b in [v.x.to_bits(), v.y.to_bits()] {
-            h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
-        }
+    for b in bytemuck::cast_slice::<Q, u8>(q).chunks(4) {
+        let w = b.iter().fold(0u32, |w, &x| (w << 8) | x as u32);
+        h = (h ^ w as u64).wrapping_mul(0x0000_0100_0000_01b3);
     }
     h
 }
 
-impl<'a> Timer<'a> {
+impl<'a, Q: bytemuck::Pod> Timer<'a, Q> {
     pub(super) fn new(
         path: Option<PathBuf>,
         ms: u64,
         cpu: &Cpu,
         gpu: Option<&Gpu>,
-        tex: &Texture2d,
-        queries: &'a [Vec2],
+        source: &PlanSource,
+        queries: &'a [Q],
+        channels: usize,
     ) -> Self {
         let cache = path
             .as_ref()
@@ -77,15 +76,17 @@ impl<'a> Timer<'a> {
             cpu_name: cpu_name(cpu),
             gpu_name: gpu.map(|g| format!("gpu: {}", g.adapter())),
             scene: format!(
-                "{}x{} {} | {} queries {:016x}",
-                tex.width(),
-                tex.height(),
-                tex.format().name(),
+                "{:?} {}x{}x{} {} | {} queries {:016x}",
+                source.kind,
+                source.width,
+                source.height,
+                source.depth,
+                source.format.name(),
                 queries.len(),
                 fingerprint(queries)
             ),
             queries,
-            out: vec![0.0; queries.len() * tex.format().channels()],
+            out: vec![0.0; queries.len() * channels],
         }
     }
 
@@ -110,7 +111,7 @@ impl<'a> Timer<'a> {
         &mut self,
         v: &Variant,
         inside: bool,
-        mut run: impl FnMut(&[Vec2], &mut [f32]) -> Result<(), Error>,
+        mut run: impl FnMut(&[Q], &mut [f32]) -> Result<(), Error>,
     ) -> Result<f64, Error> {
         let key = self.key(v, inside);
         if let Some(&m) = self.cache.entries.get(&key) {

@@ -49,13 +49,18 @@
 mod apply;
 mod bounds;
 mod calibrate;
+mod kinds;
 mod names;
 
 pub(crate) use apply::stored_texture;
-pub use apply::PlannedTexture2d;
+pub use apply::{PlannedTexture, PlannedTexture2d};
+pub(crate) use kinds::cube_to;
+pub use kinds::Plannable;
 
-use crate::{Cpu, Error, Filter, Format, Gpu, Lookup2d, Sampler, Texture2d, Wrap};
-use glam::{DVec4, Vec2, Vec4};
+use crate::{Cpu, Error, Filter, Format, Gpu, Texture2d, Wrap};
+use apply::BackendRef;
+use glam::{DVec4, Vec4};
+pub(crate) use kinds::sealed::Kind;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -131,18 +136,41 @@ pub struct Variant {
     /// The mip level stored as the base: 0 the texture itself, k its box-filtered level k
     /// (`max(1, side >> k)`), read at the same coordinates.
     pub level: u32,
+    /// Cube maps: bilinear across face edges (Vulkan's seamless rule); false otherwise.
+    #[serde(default)]
+    pub seamless: bool,
+}
+
+impl Variant {
+    /// What the errors are measured against: full precision (rgba32float, or r32float for
+    /// one channel), bilinear, 24-bit weights, level 0, seamless (the CPU's).
+    pub fn truth(format: Format) -> Variant {
+        Variant {
+            format: if format.channels() == 4 {
+                Format::Rgba32Float
+            } else {
+                Format::R32Float
+            },
+            filter: Filter::Linear,
+            weight_bits: 24,
+            backend: BackendKind::Cpu,
+            level: 0,
+            seamless: true,
+        }
+    }
 }
 
 impl std::fmt::Display for Variant {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{} {} {}-bit {} level {}",
+            "{} {} {}-bit {} level {}{}",
             self.format.name(),
             self.filter.name(),
             self.weight_bits,
             self.backend.name(),
-            self.level
+            self.level,
+            if self.seamless { " seamless" } else { "" }
         )
     }
 }
@@ -154,18 +182,19 @@ pub struct Candidate {
     #[serde(flatten)]
     pub variant: Variant,
     /// The closed-form bound on the largest error against the full-precision bilinear lookup,
-    /// `None` where there is none (a coarser level: its error depends on the detail it drops).
-    /// The sum of the terms that apply, each computed from the texture itself:
-    /// - f32 arithmetic: `2^-21 max|t|` (a handful of roundings of values up to `max|t|`) plus
-    ///   `2^-28 (Dx + Dy)` (positions exact to 2^-29 of a texel), with `Dx`, `Dy` the largest
-    ///   difference between horizontal and vertical neighbours (wrap pairs included), over
-    ///   channels;
+    /// `None` where there is none (a coarser level: its error depends on the detail it drops;
+    /// a cube map read with nearest or clamped at the face edges). The sum of the terms that
+    /// apply, each computed from the texture itself:
+    /// - f32 arithmetic: `2^-20 max|t|` (a handful of roundings of values up to `max|t|`) plus
+    ///   `2^-24 (Dx + Dy (+ Dz))` (24-bit weights, which the reference takes as exact), with
+    ///   `Dx`, `Dy`, `Dz` the largest difference between neighbours along each axis (wrap pairs
+    ///   included), over channels (cube maps: the range of their values);
     /// - storage: the largest `|t - stored(t)|` over the texels (half and 8-bit rounding: a
     ///   bilinear blend is a convex combination, so its error is at most its texels' largest);
-    /// - 8-bit weights: each weight is off by at most 2^-9, so `2^-9 (Dx + Dy)` (plus the
-    ///   storage error twice per axis, the neighbours having been rounded);
+    /// - 8-bit weights: each weight is off by at most 2^-9, so `2^-9 (Dx + Dy (+ Dz))` (plus
+    ///   the storage error twice per axis, the neighbours having been rounded);
     /// - nearest against bilinear: the nearest texel is the corner whose weights are >= 1/2 on
-    ///   both axes, so `(Dx + Dy) / 2`.
+    ///   every axis, so `(Dx + Dy (+ Dz)) / 2`.
     #[serde(with = "names::finite_or_null")]
     pub bound: Option<f64>,
     /// The error on the sample the planner chose by, in the plan's metric.
@@ -180,66 +209,65 @@ pub struct Candidate {
     pub texture_bytes: u64,
 }
 
-/// The sampler settings a plan keeps from the user's sampler (the planner chooses the filter
-/// and weight bits).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// The sampler settings a plan keeps from the user's (the planner chooses the filter, the
+/// weight bits and, for cubes, seamless).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlanSampler {
-    /// Wrap across the width.
-    #[serde(with = "names::wrap")]
-    pub wrap_u: Wrap,
-    /// Wrap across the height.
-    #[serde(with = "names::wrap")]
-    pub wrap_v: Wrap,
-    /// Border color (NaN written as null).
+    /// Wrap modes, u, v (, w); none for cube maps.
+    #[serde(with = "names::wraps")]
+    pub wrap: Vec<Wrap>,
+    /// Border color, and for cube maps the color of directions that select no face (NaN
+    /// written as null).
     #[serde(with = "names::vec4_nan_null")]
     pub border: Vec4,
-    /// The texture matrix, columns first; `None` also when the user's was the identity.
-    pub matrix: Option<[f32; 9]>,
+    /// The texture matrix, columns first (9 or 16 numbers); `None` also when the user's was
+    /// the identity (no matrix path).
+    pub matrix: Option<Vec<f32>>,
 }
 
 impl PlanSampler {
-    fn from_sampler(s: &Sampler) -> Self {
-        let matrix = s
-            .matrix
-            .filter(|m| *m != glam::Mat3::IDENTITY)
-            .map(|m| m.to_cols_array());
-        PlanSampler {
-            wrap_u: s.wrap_u,
-            wrap_v: s.wrap_v,
-            border: s.border,
-            matrix,
-        }
-    }
-
-    /// The sampler of `v` (and, with `inside`, the wraps that give the same bits on [0, 1]).
-    fn sampler(&self, v: &Variant, inside: bool) -> Sampler {
-        let cheap = |w: Wrap| if inside { inside_wrap(w) } else { w };
-        let mut s = Sampler::new(v.filter, cheap(self.wrap_u))
-            .with_wrap_v(cheap(self.wrap_v))
-            .with_border(self.border)
-            .with_weight_bits(v.weight_bits);
-        s.matrix = self.matrix.map(|m| glam::Mat3::from_cols_array(&m));
-        s
+    /// Some wrap runs cheaper when every query is in [0, 1].
+    fn inside_changes(&self) -> bool {
+        self.wrap.iter().any(|w| wrap_for(*w, true) != *w)
     }
 }
 
-/// The wrap mode that reads the same texels as `w` for every coordinate in [0, 1]: mirror's
-/// index arithmetic (a period of 2n, a reflection) gives clamp's indices there (-1 -> 0,
-/// n -> n - 1, the rest unchanged), so it becomes clamp; the others stay.
-pub(crate) fn inside_wrap(w: Wrap) -> Wrap {
+/// The wrap mode to run for `w`; with `inside` (every coordinate in [0, 1]) the one that reads
+/// the same texels for such coordinates: mirror's index arithmetic (a period of 2n, a
+/// reflection) gives clamp's indices there (-1 -> 0, n -> n - 1, the rest unchanged), so it
+/// becomes clamp; the others stay.
+pub(crate) fn wrap_for(w: Wrap, inside: bool) -> Wrap {
     match w {
-        Wrap::Mirror => Wrap::Clamp,
+        Wrap::Mirror if inside => Wrap::Clamp,
         w => w,
     }
+}
+
+/// Which kind of texture a plan is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TextureKind {
+    /// [`Texture2d`], queries (u, v).
+    #[serde(rename = "2d")]
+    D2,
+    /// [`crate::Texture3d`], queries (u, v, w).
+    #[serde(rename = "3d")]
+    D3,
+    /// [`crate::TextureCube`], queries are directions.
+    #[serde(rename = "cube")]
+    Cube,
 }
 
 /// The texture a plan was made for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct PlanSource {
-    /// Width in texels.
+    /// 2D, 3D or cube.
+    pub kind: TextureKind,
+    /// Width in texels (cube maps: the face side).
     pub width: u32,
     /// Height in texels.
     pub height: u32,
+    /// Depth in texels (1 for 2D, 6 faces for cube maps).
+    pub depth: u32,
     /// Its format.
     #[serde(with = "names::format")]
     pub format: Format,
@@ -256,9 +284,9 @@ pub struct Plan {
     /// (fastest, throughputs within [`SPEED_STEP`] counting as equal; then fewest bytes; then
     /// smallest error).
     pub choice: Variant,
-    /// Every query of the sample and the held-out set lay in [0, 1] (no matrix): the plan runs
-    /// mirror wraps as clamp (the same bits there), after checking the queries at run time;
-    /// a call with a query outside runs the wraps as given.
+    /// Every coordinate of every query of the sample and the held-out set lay in [0, 1] (no
+    /// matrix) and a wrap is mirror: the plan runs mirror as clamp (the same bits there), after
+    /// checking the queries at run time; a call with a query outside runs the wraps as given.
     pub inside_unit: bool,
     /// Candidates whose sample error was within budget but whose held-out error was not, in
     /// the order the planner stepped past them.
@@ -326,21 +354,23 @@ pub struct PlanTable {
 
 /// Where the held-out queries come from.
 #[derive(Clone, Copy, Debug)]
-enum Holdout<'a> {
+enum Holdout<'a, Q> {
     /// Every fourth query of the sample (index 3 mod 4) is held out.
     Split,
     /// The caller's.
-    Given(&'a [Vec2]),
+    Given(&'a [Q]),
 }
 
-/// Measures the candidates of a 2D lookup on a sample of queries and plans under a budget; see
-/// the [module](crate::plan) documentation.
-pub struct Planner<'a> {
-    texture: &'a Texture2d,
-    sampler: Sampler,
+/// Measures the candidates of a lookup on a sample of queries and plans under a budget; see
+/// the [module](crate::plan) documentation. `T` is [`Texture2d`] (queries `Vec2`, a
+/// [`crate::Sampler`]), [`crate::Texture3d`] (`Vec3`, a [`crate::Sampler3d`]) or
+/// [`crate::TextureCube`] (directions `Vec3`, the color of directions that select no face).
+pub struct Planner<'a, T: Plannable = Texture2d> {
+    texture: &'a T,
+    sampler: T::UserSampler,
     cpu: Option<&'a Cpu>,
     gpu: Option<&'a Gpu>,
-    holdout: Holdout<'a>,
+    holdout: Holdout<'a, T::Query>,
     scene_queries: Option<usize>,
     calibration_ms: u64,
     cache: Option<PathBuf>,
@@ -368,12 +398,12 @@ pub(crate) fn cheaper(a: (f64, u64, f64), b: (f64, u64, f64)) -> std::cmp::Order
 /// The most queries a calibration run times (the sample repeated up to the scene's size).
 pub const MAX_CALIBRATION_QUERIES: usize = 1 << 22;
 
-impl<'a> Planner<'a> {
+impl<'a, T: Plannable> Planner<'a, T> {
     /// A planner for lookups of `texture` (the truth the errors are measured against) with
     /// `sampler`'s wrap modes, border and matrix (its filter and weight bits are what the
-    /// planner chooses). Without [`Planner::with_cpu`] or [`Planner::with_gpu`] it plans for a
-    /// [`Cpu::new`] of its own.
-    pub fn new(texture: &'a Texture2d, sampler: Sampler) -> Self {
+    /// planner chooses). Without [`Planner::with_cpu`] it plans for a [`Cpu::new`] of its own;
+    /// GPU candidates come with [`Planner::with_gpu`].
+    pub fn new(texture: &'a T, sampler: T::UserSampler) -> Self {
         Planner {
             texture,
             sampler,
@@ -400,7 +430,7 @@ impl<'a> Planner<'a> {
     }
 
     /// Validates on `holdout` instead of every fourth query of the sample.
-    pub fn with_holdout(mut self, holdout: &'a [Vec2]) -> Self {
+    pub fn with_holdout(mut self, holdout: &'a [T::Query]) -> Self {
         self.holdout = Holdout::Given(holdout);
         self
     }
@@ -434,9 +464,9 @@ impl<'a> Planner<'a> {
     }
 
     /// Measures every candidate on `queries` (and the held-out set).
-    pub fn measure(&self, queries: &[Vec2]) -> Result<PlanTable, Error> {
-        self.sampler.validate()?;
-        let (seen, held): (Vec<Vec2>, Vec<Vec2>) = match self.holdout {
+    pub fn measure(&self, queries: &[T::Query]) -> Result<PlanTable, Error> {
+        let sampler = T::plan_sampler(&self.sampler)?;
+        let (seen, held): (Vec<T::Query>, Vec<T::Query>) = match self.holdout {
             Holdout::Split => {
                 let seen = queries
                     .iter()
@@ -464,83 +494,66 @@ impl<'a> Planner<'a> {
                 &own_cpu
             }
         };
-        let sampler = PlanSampler::from_sampler(&self.sampler);
         let inside_unit = sampler.matrix.is_none()
-            && apply::all_inside(&seen)
-            && apply::all_inside(&held)
-            && (inside_wrap(sampler.wrap_u) != sampler.wrap_u
-                || inside_wrap(sampler.wrap_v) != sampler.wrap_v);
-        let truth = Sampler {
-            filter: Filter::Linear,
-            weight_bits: Sampler::MAX_WEIGHT_BITS,
-            ..self.sampler
-        };
-        let ref_seen = crate::reference::sample_2d_all(self.texture, &truth, &seen);
-        let ref_held = crate::reference::sample_2d_all(self.texture, &truth, &held);
-        let stats = bounds::Stats::new(self.texture, &sampler);
+            && sampler.inside_changes()
+            && T::inside(&seen)
+            && T::inside(&held);
+        let ref_seen = self.texture.truth(&sampler, &seen);
+        let ref_held = self.texture.truth(&sampler, &held);
+        let stats = self.texture.stats(&sampler);
         let n_cal = self
             .scene_queries
             .unwrap_or(seen.len())
             .clamp(1, MAX_CALIBRATION_QUERIES);
-        let calib: Vec<Vec2> = seen.iter().copied().cycle().take(n_cal).collect();
+        let calib: Vec<T::Query> = seen.iter().copied().cycle().take(n_cal).collect();
+        let source = self.texture.source();
+        let channels = self.texture.out_channels();
         let mut timer = calibrate::Timer::new(
             self.cache.clone(),
             self.calibration_ms,
             cpu,
             self.gpu,
-            self.texture,
+            &source,
             &calib,
+            channels,
         );
-        let channels = self.texture.format().channels();
         let mut rows = Vec::new();
-        for (level, base) in self.levels(cpu).into_iter().enumerate() {
-            for format in formats_for(self.texture.format()) {
+        let mut backends = vec![(BackendKind::Cpu, BackendRef::Cpu(cpu))];
+        backends.extend(self.gpu.map(|g| (BackendKind::Gpu, BackendRef::Gpu(g))));
+        for (level, base) in self.texture.levels(self.max_level).into_iter().enumerate() {
+            for format in formats_for(source.format) {
                 let stored = base.to_format(format);
                 // Closed forms exist at full resolution only.
-                let store_err = (level == 0).then(|| bounds::storage_error(self.texture, &stored));
-                let bound_of = |v: &Variant| store_err.and_then(|e| stats.bound(v, e));
-                let mut backends: Vec<(BackendKind, crate::AnyTexture2d)> =
-                    vec![(BackendKind::Cpu, crate::AnyTexture2d::Cpu(stored.clone()))];
-                if let Some(g) = self.gpu {
-                    backends.push((
-                        BackendKind::Gpu,
-                        crate::AnyTexture2d::Gpu(g.upload_2d(&stored)?),
-                    ));
-                }
-                for (backend, tex) in &backends {
-                    let any = apply::BackendRef::new(*backend, cpu, self.gpu);
-                    for (filter, weight_bits) in [
-                        (Filter::Nearest, 24),
-                        (Filter::Linear, 8),
-                        (Filter::Linear, 24),
-                    ] {
+                let store_err = (level == 0).then(|| self.texture.storage_error(&stored));
+                for &(kind, b) in &backends {
+                    let tex = T::upload(b, &stored)?;
+                    for &(filter, weight_bits, seamless) in T::modes() {
                         let variant = Variant {
                             format,
                             filter,
                             weight_bits,
-                            backend: *backend,
+                            backend: kind,
                             level: level as u32,
+                            seamless,
                         };
-                        let s = sampler.sampler(&variant, false);
-                        let fast = sampler.sampler(&variant, inside_unit);
-                        let err_seen =
-                            errors(&any.sample(tex, &s, &seen, channels)?, &ref_seen, channels);
-                        let err_held =
-                            errors(&any.sample(tex, &s, &held, channels)?, &ref_held, channels);
+                        let run = |q: &[T::Query]| -> Result<Vec<f32>, Error> {
+                            let mut out = vec![0.0; q.len() * channels];
+                            T::sample_into(b, &tex, &sampler, &variant, false, q, &mut out)?;
+                            Ok(out)
+                        };
+                        let err_seen = errors(&run(&seen)?, &ref_seen, channels);
+                        let err_held = errors(&run(&held)?, &ref_held, channels);
                         let mq_per_s = timer.mq_per_s(&variant, inside_unit, |q, out| {
-                            if inside_unit && !apply::all_inside(q) {
-                                any.sample_into(tex, &s, q, out)
-                            } else {
-                                any.sample_into(tex, &fast, q, out)
-                            }
+                            let inside = inside_unit && T::inside(q);
+                            T::sample_into(b, &tex, &sampler, &variant, inside, q, out)
                         })?;
                         rows.push(Row {
                             variant,
-                            bound: bound_of(&variant),
+                            bound: store_err.and_then(|e| stats.bound(&variant, e)),
                             sample: err_seen,
                             holdout: err_held,
                             mq_per_s,
-                            texture_bytes: stored.as_bytes().len() as u64,
+                            texture_bytes: stored.bytes(),
                         });
                     }
                 }
@@ -555,11 +568,7 @@ impl<'a> Planner<'a> {
         Ok(PlanTable {
             rows,
             inside_unit,
-            source: PlanSource {
-                width: self.texture.width(),
-                height: self.texture.height(),
-                format: self.texture.format(),
-            },
+            source,
             sampler,
             devices: timer.devices(),
             sample_queries: seen.len(),
@@ -569,24 +578,13 @@ impl<'a> Planner<'a> {
     }
 
     /// [`Planner::measure`], then [`PlanTable::choose`].
-    pub fn plan(&self, queries: &[Vec2], max_error: f64, metric: Metric) -> Result<Plan, Error> {
+    pub fn plan(
+        &self,
+        queries: &[T::Query],
+        max_error: f64,
+        metric: Metric,
+    ) -> Result<Plan, Error> {
         self.measure(queries)?.choose(max_error, metric)
-    }
-
-    /// The stored bases the candidates read: level 0 (the texture, at full precision) and the
-    /// coarser levels of its box-filtered chain, up to `max_level`.
-    fn levels(&self, cpu: &Cpu) -> Vec<Texture2d> {
-        let full = match self.texture.format().channels() {
-            4 => self.texture.to_format(Format::Rgba32Float),
-            _ => self.texture.to_format(Format::R32Float),
-        };
-        let chain = cpu.mip_chain_2d(&full);
-        chain
-            .levels()
-            .iter()
-            .take(self.max_level as usize + 1)
-            .cloned()
-            .collect()
     }
 }
 
@@ -672,7 +670,7 @@ impl PlanTable {
             inside_unit: self.inside_unit,
             holdout_rejected: rejected,
             source: self.source,
-            sampler: self.sampler,
+            sampler: self.sampler.clone(),
             devices: self.devices.clone(),
             sample_queries: self.sample_queries,
             holdout_queries: self.holdout_queries,
@@ -680,6 +678,7 @@ impl PlanTable {
             texture_bytes: choice.texture_bytes,
             source_bytes: (self.source.width as u64)
                 * (self.source.height as u64)
+                * (self.source.depth as u64)
                 * self.source.format.texel_bytes() as u64,
             candidates: self
                 .rows

@@ -20,7 +20,23 @@ macro_rules! by_name {
 
 by_name!(format, crate::Format);
 by_name!(filter, crate::Filter);
-by_name!(wrap, crate::Wrap);
+
+/// Wrap modes by name, a list.
+pub(super) mod wraps {
+    use super::*;
+    use crate::Wrap;
+    use serde::Serialize;
+    pub fn serialize<S: Serializer>(v: &[Wrap], s: S) -> Result<S::Ok, S::Error> {
+        v.iter().map(|w| w.name()).collect::<Vec<_>>().serialize(s)
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Wrap>, D::Error> {
+        let names = Vec::<String>::deserialize(d)?;
+        names
+            .iter()
+            .map(|n| n.parse().map_err(serde::de::Error::custom))
+            .collect()
+    }
+}
 
 /// An error that may be infinite (a NaN where the truth is a number): null in JSON.
 pub(super) mod inf_as_null {

@@ -43,7 +43,7 @@ mod render;
 mod shapes;
 mod textures;
 
-pub use render::{Image, MaterialPlan, PlannedRender, SceneCandidate, SceneVariant};
+pub use render::{Image, MaterialPlan, PlannedRender, SceneCandidate};
 pub use textures::bricks;
 
 use crate::Error;

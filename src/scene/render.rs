@@ -3,11 +3,11 @@
 
 use super::shapes::{cast, local_bounds, Placed, Rays};
 use super::{Background, Material, Scene};
-use crate::plan::{BackendKind, Metric, Variant};
+use crate::plan::{cube_to, BackendKind, Kind as _, Metric, Variant};
 use crate::prelude::*;
 use crate::{
     AnyBackend, Bounds, Error, Filter, Format, MipChainCube, Procedural, Sampler, Sampler3d,
-    Texture3d, TextureCube, Wrap,
+    TextureCube, Wrap,
 };
 use glam::{DVec3, Mat3, Vec2, Vec3, Vec4};
 use rayon::prelude::*;
@@ -55,32 +55,11 @@ impl Image {
     }
 }
 
-/// A lookup variant of one material: the 2D planner's [`Variant`] and, for cube
-/// environments, seamless filtering.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct SceneVariant {
-    /// Format, filter, weight bits, backend, stored level.
-    pub variant: Variant,
-    /// Cube maps: filter across face edges (linear only).
-    pub seamless: bool,
-}
-
-impl std::fmt::Display for SceneVariant {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "{}{}",
-            self.variant,
-            if self.seamless { " seamless" } else { "" }
-        )
-    }
-}
-
 /// One row of a material's plan table.
 #[derive(Clone, Debug)]
 pub struct SceneCandidate {
     /// The variant.
-    pub variant: SceneVariant,
+    pub variant: Variant,
     /// Image error on the pixels chosen by (three in four), in the plan's metric.
     pub error: f64,
     /// Image error on the held-out pixels (every fourth).
@@ -99,7 +78,7 @@ pub struct MaterialPlan {
     /// Its pixels (lookups).
     pub queries: usize,
     /// The variant chosen; `None` for a procedural material (exact, nothing to choose).
-    pub choice: Option<SceneVariant>,
+    pub choice: Option<Variant>,
     /// Every variant, fastest first.
     pub candidates: Vec<SceneCandidate>,
 }
@@ -145,7 +124,7 @@ impl PlannedRender {
                 "bytes"
             );
             for c in &p.candidates {
-                let v = &c.variant.variant;
+                let v = &c.variant;
                 let mark = if Some(c.variant) == p.choice {
                     " <- chosen"
                 } else {
@@ -214,28 +193,6 @@ impl Group {
             .map(|(n, v)| (*v - *n * (2.0 * n.dot(*v))).as_vec3())
             .collect()
     }
-}
-
-/// A stored texture of one variant, on one backend.
-fn cube_to(cube: &TextureCube, format: Format) -> Result<TextureCube, Error> {
-    let faces = [0, 1, 2, 3, 4, 5].map(|i| {
-        let f = crate::CubeFace::from_layer(i).expect("six faces");
-        cube.face(f).to_format(format)
-    });
-    TextureCube::from_faces(faces)
-}
-
-fn volume_to(t: &Texture3d, format: Format) -> Texture3d {
-    let size = [t.width(), t.height(), t.depth()];
-    let mut v = Vec::with_capacity(size.iter().map(|&s| s as usize).product());
-    for z in 0..size[2] {
-        for y in 0..size[1] {
-            for x in 0..size[0] {
-                v.push(t.texel(x, y, z).expect("inside"));
-            }
-        }
-    }
-    Texture3d::from_filtered(format, size, &v)
 }
 
 impl Scene {
@@ -459,7 +416,7 @@ impl Scene {
     }
 
     /// The variants a material offers on each backend (none: procedural or a plain color).
-    fn variants(&self, g: &Group, backends: &[AnyBackend]) -> Vec<(SceneVariant, usize)> {
+    fn variants(&self, g: &Group, backends: &[AnyBackend]) -> Vec<(Variant, usize)> {
         #[derive(PartialEq)]
         enum Kind {
             Flat { levels: u32, bits: bool },
@@ -521,8 +478,9 @@ impl Scene {
                         weight_bits,
                         backend,
                         level,
+                        seamless,
                     };
-                    out.push((SceneVariant { variant, seamless }, bi));
+                    out.push((variant, bi));
                 };
                 match kind {
                     Kind::Flat { levels, bits } => {
@@ -551,27 +509,19 @@ impl Scene {
         out
     }
 
-    fn full_variant(&self, g: &Group, b: &AnyBackend) -> SceneVariant {
+    fn full_variant(&self, g: &Group, b: &AnyBackend) -> Variant {
         let format = match self.material(g) {
-            Some(Material::Texture { texture, .. } | Material::Spheremap { texture })
-                if self.textures.flat[texture].format().channels() == 1 =>
-            {
-                Format::R32Float
+            Some(Material::Texture { texture, .. } | Material::Spheremap { texture }) => {
+                self.textures.flat[texture].format()
             }
             _ => Format::Rgba32Float,
         };
-        SceneVariant {
-            variant: Variant {
-                format,
-                filter: Filter::Linear,
-                weight_bits: 24,
-                backend: match b {
-                    AnyBackend::Cpu(_) => BackendKind::Cpu,
-                    AnyBackend::Gpu(_) => BackendKind::Gpu,
-                },
-                level: 0,
+        Variant {
+            backend: match b {
+                AnyBackend::Cpu(_) => BackendKind::Cpu,
+                AnyBackend::Gpu(_) => BackendKind::Gpu,
             },
-            seamless: true,
+            ..Variant::truth(format)
         }
     }
 
@@ -580,10 +530,9 @@ impl Scene {
     fn lookup(
         &self,
         g: &Group,
-        sv: &SceneVariant,
+        v: &Variant,
         b: &AnyBackend,
     ) -> Result<(Vec<Vec4>, f64, u64), Error> {
-        let v = &sv.variant;
         let n = g.pixels.len();
         let mut out = vec![Vec4::ZERO; n];
         // The fastest run after a warm-up, over at least 3 runs and 20 ms (at most 1000 runs):
@@ -639,7 +588,7 @@ impl Scene {
                 let (lo, hi) = local_bounds(&obj.shape);
                 let bounds = Bounds::new(lo.as_vec3(), hi.as_vec3());
                 let s = Sampler3d::new(v.filter, Wrap::Clamp).with_weight_bits(v.weight_bits);
-                let stored = volume_to(&self.textures.volumes[texture], v.format);
+                let stored = self.textures.volumes[texture].to_format(v.format);
                 let t = b.upload_3d(&stored)?;
                 let secs = timed(&mut out, &mut |o| b.carve_into(&t, &s, bounds, &g.local, o))?;
                 (secs, stored.as_bytes().len() as u64)
@@ -659,7 +608,7 @@ impl Scene {
                 let dirs = g.reflected();
                 let r = vec![*roughness; n];
                 let secs = timed(&mut out, &mut |o| {
-                    let c = b.sample_cube_rough(&t, v.filter, sv.seamless, none, &dirs, &r)?;
+                    let c = b.sample_cube_rough(&t, v.filter, v.seamless, none, &dirs, &r)?;
                     o.copy_from_slice(&c);
                     Ok(())
                 })?;
@@ -677,11 +626,11 @@ impl Scene {
                         return Ok((out, 0.0, 0));
                     }
                 };
-                let cube = cube_to(&self.textures.cubes[environment], v.format)?;
+                let cube = cube_to(&self.textures.cubes[environment], v.format);
                 let t = b.upload_cube(&cube)?;
                 let dirs = g.reflected();
                 let secs = timed(&mut out, &mut |o| {
-                    b.sample_cube_into(&t, v.filter, sv.seamless, none, &dirs, o)
+                    b.sample_cube_into(&t, v.filter, v.seamless, none, &dirs, o)
                 })?;
                 (secs, cube_bytes(&cube))
             }
@@ -700,11 +649,7 @@ impl Scene {
                 })
                 .clone()
         };
-        let levels = full
-            .levels()
-            .iter()
-            .map(|l| cube_to(l, format))
-            .collect::<Result<Vec<_>, _>>()?;
+        let levels = full.levels().iter().map(|l| cube_to(l, format)).collect();
         MipChainCube::from_levels(levels)
     }
 

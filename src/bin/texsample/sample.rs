@@ -210,7 +210,7 @@ fn sample_planned(a: &SampleArgs, path: &Path) -> Result<(), Error> {
     let planned = plan.prepare(&b, &tex)?;
     let channels = tex.format().channels();
     let mut out = vec![0.0f32; queries.len() * channels];
-    planned.sample_2d_into(&queries, &mut out)?;
+    planned.sample_into(&queries, &mut out)?;
     let secs = t.elapsed().as_secs_f64();
     npy::write_f32(&a.out, &out, channels)?;
     eprintln!("backend: {}", b.describe());
