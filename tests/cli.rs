@@ -1012,3 +1012,131 @@ fn render_from_the_command_line() {
         "{err}"
     );
 }
+
+/// `plan` with (N, 3) queries plans a 3D texture, with `--faces` a cube map; `sample --plan`
+/// and `cube --plan` apply them (the 3D one with the library's bits).
+#[test]
+fn plan_3d_and_cube_from_the_command_line() {
+    let d = dir("plan3d");
+    let (w, h, z) = (6u64, 5u64, 4u64);
+    let texels: Vec<f32> = (0..w * h * z * 4)
+        .map(|i| 0.5 + 0.4 * ((i as f32) * 0.37).sin())
+        .collect();
+    let tex_path = d.join("vol.npy");
+    write_npy(&tex_path, &[z, h, w, 4], &texels);
+    let q: Vec<f32> = (0..3000 * 3)
+        .map(|i| ((i * 7919) % 1000) as f32 / 1000.0)
+        .collect();
+    let q_path = d.join("q3.npy");
+    write_npy(&q_path, &[3000, 3], &q);
+    let plan_path = d.join("plan3d.json");
+    let args = |extra: &[&str]| {
+        let mut v = vec![
+            "plan",
+            "--queries",
+            q_path.to_str().unwrap(),
+            "--out",
+            plan_path.to_str().unwrap(),
+        ];
+        v.extend_from_slice(&[
+            "--max-error",
+            "1e-2",
+            "--calibration-ms",
+            "1",
+            "--no-cache",
+            "--backends",
+            "cpu",
+        ]);
+        v.extend_from_slice(extra);
+        v.into_iter().map(String::from).collect::<Vec<_>>()
+    };
+    let run = |v: Vec<String>| texsample(&v.iter().map(String::as_str).collect::<Vec<_>>());
+    let (ok, stdout, err) = run(args(&[
+        "--texture",
+        tex_path.to_str().unwrap(),
+        "--wrap",
+        "mirror",
+    ]));
+    assert!(ok, "{err}");
+    assert!(stdout.contains("<- chosen"));
+    let plan = texsample::Plan::from_json(&std::fs::read_to_string(&plan_path).unwrap()).unwrap();
+    assert_eq!(plan.source.kind, texsample::TextureKind::D3);
+    assert!(plan.chosen().holdout_error <= 1e-2);
+    let out = d.join("out3d.npy");
+    let (ok, _, err) = sample(
+        tex_path.to_str().unwrap(),
+        q_path.to_str().unwrap(),
+        out.to_str().unwrap(),
+        &["--plan", plan_path.to_str().unwrap()],
+    );
+    assert!(ok, "{err}");
+    let (shape, got) = read_npy(&out);
+    assert_eq!(shape, vec![3000, 4]);
+    let vol =
+        texsample::Texture3d::from_rgba32f_flat(w as u32, h as u32, z as u32, &texels).unwrap();
+    let qs: Vec<glam::Vec3> = q.chunks_exact(3).map(glam::Vec3::from_slice).collect();
+    let backend = texsample::AnyBackend::Cpu(texsample::Cpu::new());
+    let want = plan.prepare(&backend, &vol).unwrap().sample(&qs).unwrap();
+    assert_eq!(got, common::flat(&want));
+
+    // A cube map from six .npy faces.
+    let faces: Vec<String> = (0..6)
+        .map(|f| {
+            let p = d.join(format!("face{f}.npy"));
+            let v: Vec<f32> = (0..4 * 4 * 4)
+                .map(|i| 0.1 * f as f32 + 0.01 * (i % 7) as f32)
+                .collect();
+            write_npy(&p, &[4, 4, 4], &v);
+            p.to_str().unwrap().to_string()
+        })
+        .collect();
+    let faces = faces.join(",");
+    let dirs: Vec<f32> = common::cube_directions(2000)
+        .iter()
+        .flat_map(|v| v.to_array())
+        .collect();
+    let dirs_path = d.join("dirs.npy");
+    write_npy(&dirs_path, &[2000, 3], &dirs);
+    let cube_plan = d.join("plancube.json");
+    let (ok, _, err) = texsample(&[
+        "plan",
+        "--faces",
+        &faces,
+        "--queries",
+        dirs_path.to_str().unwrap(),
+        "--max-error",
+        "1e-3",
+        "--calibration-ms",
+        "1",
+        "--no-cache",
+        "--backends",
+        "cpu",
+        "--out",
+        cube_plan.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let text = std::fs::read_to_string(&cube_plan).unwrap();
+    assert!(text.contains("\"kind\": \"cube\""));
+    let out = d.join("outcube.npy");
+    let (ok, _, err) = texsample(&[
+        "cube",
+        "--faces",
+        &faces,
+        "--dirs",
+        dirs_path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--plan",
+        cube_plan.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(read_npy(&out).0, vec![2000, 4]);
+    // A cube plan given to `sample`: a clear error.
+    let (ok, _, err) = sample(
+        tex_path.to_str().unwrap(),
+        q_path.to_str().unwrap(),
+        out.to_str().unwrap(),
+        &["--plan", cube_plan.to_str().unwrap()],
+    );
+    assert!(!ok && err.contains("cube --plan"), "{err}");
+}

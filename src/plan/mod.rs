@@ -541,8 +541,9 @@ impl<'a, T: Plannable> Planner<'a, T> {
                             T::sample_into(b, &tex, &sampler, &variant, false, q, &mut out)?;
                             Ok(out)
                         };
-                        let err_seen = errors(&run(&seen)?, &ref_seen, channels);
-                        let err_held = errors(&run(&held)?, &ref_held, channels);
+                        let ch = source.format.channels();
+                        let err_seen = errors(&run(&seen)?, &ref_seen, channels, ch);
+                        let err_held = errors(&run(&held)?, &ref_held, channels, ch);
                         let mq_per_s = timer.mq_per_s(&variant, inside_unit, |q, out| {
                             let inside = inside_unit && T::inside(q);
                             T::sample_into(b, &tex, &sampler, &variant, inside, q, out)
@@ -597,12 +598,13 @@ fn formats_for(source: Format) -> Vec<Format> {
     }
 }
 
-/// Max and RMS of `|out - truth|` over every channel of every query (a NaN where the truth is
-/// NaN counts as no error; anywhere else as an infinite one).
-fn errors(out: &[f32], truth: &[DVec4], channels: usize) -> Errors {
+/// Max and RMS of `|out - truth|` over the first `channels` floats of each `stride` (the
+/// texture's channels) of every query (a NaN where the truth is NaN counts as no error;
+/// anywhere else as an infinite one).
+fn errors(out: &[f32], truth: &[DVec4], stride: usize, channels: usize) -> Errors {
     let (mut max, mut sum) = (0.0f64, 0.0f64);
-    for (o, t) in out.chunks_exact(channels).zip(truth) {
-        for (c, &v) in o.iter().enumerate() {
+    for (o, t) in out.chunks_exact(stride).zip(truth) {
+        for (c, &v) in o.iter().take(channels).enumerate() {
             let t = t[c];
             let d = match (t.is_nan(), v.is_nan()) {
                 (true, true) => 0.0,

@@ -86,10 +86,23 @@ pub struct SampleArgs {
 
 #[derive(clap::Args)]
 pub struct PlanArgs {
-    /// Texture (the full-precision truth): image file (png, jpg, hdr, exr) or .npy (H, W, C).
+    /// Texture (the full-precision truth): image file (png, jpg, hdr, exr) or .npy (H, W, C)
+    /// for 2D, .npy (D, H, W, C) for 3D.
+    #[arg(
+        long,
+        value_name = "IMG",
+        required_unless_present_any = ["faces", "cross"],
+        conflicts_with_all = ["faces", "cross"]
+    )]
+    pub texture: Option<PathBuf>,
+    /// A cube map: six face images +X,-X,+Y,-Y,+Z,-Z (the queries are directions).
+    #[arg(long, value_name = "PX,NX,PY,NY,PZ,NZ", conflicts_with = "cross")]
+    pub faces: Option<String>,
+    /// A cube map as one horizontal cross.
     #[arg(long, value_name = "IMG")]
-    pub texture: PathBuf,
-    /// The query sample: .npy (N, 2) float32 (u, v).
+    pub cross: Option<PathBuf>,
+    /// The query sample: .npy (N, 2) float32 (u, v) for 2D, (N, 3) (u, v, w) for 3D,
+    /// directions (N, 3) for a cube map.
     #[arg(long, value_name = "Q.npy")]
     pub queries: PathBuf,
     /// The error budget.
@@ -98,8 +111,8 @@ pub struct PlanArgs {
     /// max (largest absolute difference) or rms, over every channel of every query.
     #[arg(long, default_value = "max")]
     pub metric: String,
-    /// Wrap mode on both axes: repeat, mirror, clamp or border.
-    #[arg(long, value_name = "MODE", conflicts_with_all = ["wrap_u", "wrap_v"])]
+    /// Wrap mode on every axis: repeat, mirror, clamp or border.
+    #[arg(long, value_name = "MODE", conflicts_with_all = ["wrap_u", "wrap_v", "wrap_w"])]
     pub wrap: Option<String>,
     /// Wrap mode across the width.
     #[arg(long, value_name = "MODE")]
@@ -107,10 +120,13 @@ pub struct PlanArgs {
     /// Wrap mode across the height.
     #[arg(long, value_name = "MODE")]
     pub wrap_v: Option<String>,
-    /// Border color R,G,B,A.
+    /// Wrap mode across the depth (3D).
+    #[arg(long, value_name = "MODE")]
+    pub wrap_w: Option<String>,
+    /// Border color R,G,B,A (cube maps: the color of directions that select no face).
     #[arg(long, value_name = "R,G,B,A", default_value = "0,0,0,0")]
     pub border: String,
-    /// Held-out queries: .npy (N, 2) float32 (default: every fourth query of the sample).
+    /// Held-out queries, shaped as the sample (default: every fourth query of the sample).
     #[arg(long, value_name = "H.npy")]
     pub holdout: Option<PathBuf>,
     /// cpu, or all (the CPU and the GPU when one opens).
@@ -188,6 +204,14 @@ pub struct CubeArgs {
     /// Directions: .npy (N, 3) float32.
     #[arg(long, value_name = "D.npy")]
     pub dirs: PathBuf,
+    /// Apply a plan (from `texsample plan --faces|--cross`): its format, level, filter,
+    /// seamless and backend.
+    #[arg(
+        long,
+        value_name = "PLAN.json",
+        conflicts_with_all = ["filter", "seamless", "backend", "mipmap"]
+    )]
+    pub plan: Option<PathBuf>,
     /// Output: .npy (N, 4) float32.
     #[arg(long, value_name = "OUT.npy")]
     pub out: PathBuf,

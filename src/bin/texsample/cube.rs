@@ -1,37 +1,22 @@
 //! `texsample cube`: cube-map lookups by direction.
 
 use crate::args::{choose_backend, BackendChoice, CubeArgs};
-use crate::io::{load_texture, read_vec3s};
+use crate::io::{load_cube, read_vec3s};
 use crate::npy;
 use glam::Vec4;
 use std::path::Path;
 use std::time::Instant;
 use texsample::prelude::*;
-use texsample::{AnyBackend, Error, Filter, Texture2d};
+use texsample::{AnyBackend, Error, Filter};
 
 pub fn cube(a: CubeArgs) -> Result<(), Error> {
     let t0 = Instant::now();
     let filter: Filter = a.filter.parse()?;
     let choice: BackendChoice = a.backend.parse()?;
-    let cube = match (&a.faces, &a.cross) {
-        (Some(list), _) => {
-            let paths: Vec<&str> = list.split(',').map(str::trim).collect();
-            if paths.len() != 6 {
-                return Err(Error::UnknownName {
-                    what: "face list",
-                    got: list.clone(),
-                    expected: "six comma-separated images, +X,-X,+Y,-Y,+Z,-Z",
-                });
-            }
-            let faces: Vec<Texture2d> = paths
-                .iter()
-                .map(|p| load_texture(Path::new(p)))
-                .collect::<Result<_, _>>()?;
-            texsample::TextureCube::from_faces(faces.try_into().expect("six faces"))?
-        }
-        (None, Some(p)) => texsample::TextureCube::from_cross(&load_texture(p)?)?,
-        (None, None) => unreachable!("clap requires --faces or --cross"),
-    };
+    let cube = load_cube(a.faces.as_ref(), a.cross.as_ref())?;
+    if let Some(plan) = &a.plan {
+        return cube_planned(&a, &cube, plan);
+    }
     let dirs = read_vec3s(&a.dirs, "directions")?;
     let roughness = match &a.roughness {
         Some(p) => {
@@ -79,6 +64,27 @@ pub fn cube(a: CubeArgs) -> Result<(), Error> {
     eprintln!(
         "sampling: {secs:.6} s; total: {:.6} s",
         t0.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// `cube --plan`: the cube stored and looked up as the plan says, on its backend.
+fn cube_planned(a: &CubeArgs, cube: &texsample::TextureCube, path: &Path) -> Result<(), Error> {
+    let plan = crate::plan::read_plan(path)?;
+    let dirs = read_vec3s(&a.dirs, "directions")?;
+    let b = crate::plan::backend_of(&plan)?;
+    let t = Instant::now();
+    let planned = plan.prepare(&b, cube)?;
+    let out = planned.sample(&dirs)?;
+    let secs = t.elapsed().as_secs_f64();
+    let flat: Vec<f32> = out.iter().flat_map(|c| c.to_array()).collect();
+    npy::write_f32(&a.out, &flat, 4)?;
+    eprintln!("backend: {}", b.describe());
+    eprintln!(
+        "plan: {} ({} bytes stored of {} as given); sampling: {secs:.6} s",
+        plan.choice,
+        planned.texture_bytes(),
+        plan.source_bytes
     );
     Ok(())
 }

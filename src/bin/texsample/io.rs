@@ -16,6 +16,34 @@ pub fn load_texture(path: &Path) -> Result<Texture2d, Error> {
     }
 }
 
+/// A cube map from six face images (`PX,NX,PY,NY,PZ,NZ`) or one horizontal cross.
+pub fn load_cube(
+    faces: Option<&String>,
+    cross: Option<&std::path::PathBuf>,
+) -> Result<texsample::TextureCube, Error> {
+    match (faces, cross) {
+        (Some(list), _) => {
+            let paths: Vec<&str> = list.split(',').map(str::trim).collect();
+            if paths.len() != 6 {
+                return Err(Error::UnknownName {
+                    what: "face list",
+                    got: list.clone(),
+                    expected: "six comma-separated images, +X,-X,+Y,-Y,+Z,-Z",
+                });
+            }
+            let faces: Vec<Texture2d> = paths
+                .iter()
+                .map(|p| load_texture(Path::new(p)))
+                .collect::<Result<_, _>>()?;
+            texsample::TextureCube::from_faces(faces.try_into().expect("six faces"))
+        }
+        (None, Some(p)) => texsample::TextureCube::from_cross(&load_texture(p)?),
+        (None, None) => Err(Error::BadTexture(
+            "no cube map: give --faces PX,NX,PY,NY,PZ,NZ or --cross IMG".into(),
+        )),
+    }
+}
+
 pub fn read_vec3s(path: &Path, what: &str) -> Result<Vec<glam::Vec3>, Error> {
     let (_, v) = npy::read_f32(
         path,

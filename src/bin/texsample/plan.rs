@@ -1,12 +1,15 @@
-//! `texsample plan`: measure the variants of a 2D lookup on a file of queries, print the table,
-//! write the cheapest within the budget as JSON (`texsample sample --plan` applies it).
+//! `texsample plan`: measure the variants of a 2D, 3D or cube lookup on a file of queries,
+//! print the table, write the cheapest within the budget as JSON (`texsample sample --plan`
+//! and `texsample cube --plan` apply it).
 
 use crate::args::{parse_border, PlanArgs};
-use crate::io::load_texture;
+use crate::io::{load_cube, load_texture};
 use crate::npy;
-use glam::Vec2;
-use std::path::PathBuf;
-use texsample::{Cpu, Error, Gpu, Metric, Planner, Sampler, Wrap};
+use std::path::{Path, PathBuf};
+use texsample::{
+    AnyBackend, BackendKind, Cpu, Error, Gpu, Metric, Plan, Plannable, Planner, Sampler, Sampler3d,
+    Wrap,
+};
 
 /// Where throughputs are cached: `$XDG_CACHE_HOME/texsample/calibration.json`, else
 /// `$HOME/.cache/texsample/calibration.json`.
@@ -17,35 +20,53 @@ fn cache_path() -> Option<PathBuf> {
     Some(base.join("texsample").join("calibration.json"))
 }
 
-fn read_queries(path: &std::path::Path, what: &str) -> Result<Vec<Vec2>, Error> {
-    let (_, q) = npy::read_f32(
-        path,
-        what,
-        |s| s.len() == 2 && s[1] == 2,
-        "an (N, 2) float32 array of (u, v): the planner plans 2D lookups",
-    )?;
-    Ok(q.chunks_exact(2).map(Vec2::from_slice).collect())
+/// A plan file.
+pub fn read_plan(path: &Path) -> Result<Plan, Error> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::Io(format!("cannot read the plan {}: {e}", path.display())))?;
+    Plan::from_json(&text)
 }
 
-pub fn plan(a: PlanArgs) -> Result<(), Error> {
-    let metric: Metric = a.metric.parse()?;
-    let wrap_of = |axis: &Option<String>| -> Result<Wrap, Error> {
-        a.wrap
-            .as_deref()
-            .or(axis.as_deref())
-            .unwrap_or("repeat")
-            .parse::<Wrap>()
-    };
-    let sampler = Sampler::default()
-        .with_wrap_u(wrap_of(&a.wrap_u)?)
-        .with_wrap_v(wrap_of(&a.wrap_v)?)
-        .with_border(parse_border(&a.border)?);
-    if a.max_error.is_nan() || a.max_error < 0.0 {
-        return Err(Error::BadPlan(format!(
-            "--max-error is {}: give a number >= 0",
-            a.max_error
-        )));
-    }
+/// The backend the plan chose (a GPU plan needs a GPU).
+pub fn backend_of(plan: &Plan) -> Result<AnyBackend, Error> {
+    Ok(match plan.choice.backend {
+        BackendKind::Cpu => AnyBackend::Cpu(Cpu::new()),
+        BackendKind::Gpu => AnyBackend::Gpu(Gpu::new()?),
+    })
+}
+
+/// (N, cols) float32 queries as `cols`-float records.
+fn read_queries<Q: bytemuck::Pod>(path: &Path, what: &str, cols: u64) -> Result<Vec<Q>, Error> {
+    let expected =
+        format!("an (N, {cols}) float32 array: (N, 2) uv for 2D, (N, 3) for 3D and cubes");
+    let (_, q) = npy::read_f32(path, what, |s| s.len() == 2 && s[1] == cols, &expected)?;
+    Ok(bytemuck::cast_slice(&q).to_vec())
+}
+
+/// Columns of a query file.
+fn columns(path: &Path) -> Result<u64, Error> {
+    let (shape, _) = npy::read_f32(
+        path,
+        "queries",
+        |s| s.len() == 2 && (2..=3).contains(&s[1]),
+        "an (N, 2) float32 array of (u, v) for 2D, (N, 3) for 3D textures and cube maps",
+    )?;
+    Ok(shape[1])
+}
+
+fn run<T: Plannable>(
+    a: &PlanArgs,
+    tex: &T,
+    sampler: T::UserSampler,
+    cols: u64,
+    metric: Metric,
+) -> Result<Plan, Error> {
+    let queries: Vec<T::Query> = read_queries(&a.queries, "queries", cols)?;
+    let holdout: Option<Vec<T::Query>> = a
+        .holdout
+        .as_ref()
+        .map(|h| read_queries(h, "held-out queries", cols))
+        .transpose()?;
     let use_gpu = match a.backends.as_str() {
         "cpu" => false,
         "all" => true,
@@ -57,13 +78,6 @@ pub fn plan(a: PlanArgs) -> Result<(), Error> {
             })
         }
     };
-    let tex = load_texture(&a.texture)?;
-    let queries = read_queries(&a.queries, "queries")?;
-    let holdout = a
-        .holdout
-        .as_ref()
-        .map(|h| read_queries(h, "held-out queries"))
-        .transpose()?;
     let cpu = Cpu::new();
     let gpu = match use_gpu.then(Gpu::new) {
         Some(Ok(g)) => Some(g),
@@ -73,7 +87,7 @@ pub fn plan(a: PlanArgs) -> Result<(), Error> {
         }
         None => None,
     };
-    let mut p = Planner::new(&tex, sampler)
+    let mut p = Planner::new(tex, sampler)
         .with_cpu(&cpu)
         .with_calibration_ms(a.calibration_ms);
     if let Some(g) = &gpu {
@@ -90,8 +104,56 @@ pub fn plan(a: PlanArgs) -> Result<(), Error> {
             p = p.with_cache_file(c);
         }
     }
-    let table = p.measure(&queries)?;
-    let plan = table.choose(a.max_error, metric)?;
+    p.plan(&queries, a.max_error, metric)
+}
+
+pub fn plan(a: PlanArgs) -> Result<(), Error> {
+    let metric: Metric = a.metric.parse()?;
+    let wrap_of = |axis: &Option<String>| -> Result<Wrap, Error> {
+        a.wrap
+            .as_deref()
+            .or(axis.as_deref())
+            .unwrap_or("repeat")
+            .parse::<Wrap>()
+    };
+    let wraps = [
+        wrap_of(&a.wrap_u)?,
+        wrap_of(&a.wrap_v)?,
+        wrap_of(&a.wrap_w)?,
+    ];
+    let border = parse_border(&a.border)?;
+    if a.max_error.is_nan() || a.max_error < 0.0 {
+        return Err(Error::BadPlan(format!(
+            "--max-error is {}: give a number >= 0",
+            a.max_error
+        )));
+    }
+    let cols = columns(&a.queries)?;
+    let plan = match (&a.texture, cols) {
+        (None, _) => {
+            if cols != 3 {
+                return Err(Error::BadPlan(
+                    "a cube map's queries are directions: give an (N, 3) array".into(),
+                ));
+            }
+            let cube = load_cube(a.faces.as_ref(), a.cross.as_ref())?;
+            run(&a, &cube, border, 3, metric)?
+        }
+        (Some(t), 2) => {
+            let tex = load_texture(t)?;
+            let s = Sampler::default()
+                .with_wrap_u(wraps[0])
+                .with_wrap_v(wraps[1])
+                .with_border(border);
+            run(&a, &tex, s, 2, metric)?
+        }
+        (Some(t), _) => {
+            let tex = npy::read_texture_3d(t)?;
+            let mut s = Sampler3d::default().with_border(border);
+            s.wrap = wraps;
+            run(&a, &tex, s, 3, metric)?
+        }
+    };
     print!("{}", plan.table());
     std::fs::write(&a.out, plan.to_json())
         .map_err(|e| Error::Io(format!("cannot write {}: {e}", a.out.display())))?;

@@ -191,35 +191,58 @@ fn per_query(path: &Path, what: &str, cols: u64, n: usize, each: &str) -> Result
 
 /// `sample --plan`: the texture stored and sampled as the plan says, on its backend.
 fn sample_planned(a: &SampleArgs, path: &Path) -> Result<(), Error> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Error::Io(format!("cannot read the plan {}: {e}", path.display())))?;
-    let plan = texsample::Plan::from_json(&text)?;
-    let (_, q) = npy::read_f32(
-        &a.queries,
-        "queries",
-        |s| s.len() == 2 && s[1] == 2,
-        "an (N, 2) float32 array of (u, v): plans are for 2D lookups",
-    )?;
-    let queries: Vec<Vec2> = q.chunks_exact(2).map(Vec2::from_slice).collect();
-    let tex = load_texture(&a.texture)?;
-    let b = match plan.choice.backend {
-        texsample::BackendKind::Cpu => AnyBackend::Cpu(texsample::Cpu::new()),
-        texsample::BackendKind::Gpu => AnyBackend::Gpu(texsample::Gpu::new()?),
-    };
+    let plan = crate::plan::read_plan(path)?;
+    let b = crate::plan::backend_of(&plan)?;
     let t = Instant::now();
-    let planned = plan.prepare(&b, &tex)?;
-    let channels = tex.format().channels();
-    let mut out = vec![0.0f32; queries.len() * channels];
-    planned.sample_into(&queries, &mut out)?;
+    let (out, channels, bytes, fallbacks) = match plan.source.kind {
+        texsample::TextureKind::D2 => {
+            let (_, q) = npy::read_f32(
+                &a.queries,
+                "queries",
+                |s| s.len() == 2 && s[1] == 2,
+                "an (N, 2) float32 array of (u, v): the plan is for a 2D texture",
+            )?;
+            let queries: Vec<Vec2> = q.chunks_exact(2).map(Vec2::from_slice).collect();
+            let planned = plan.prepare(&b, &load_texture(&a.texture)?)?;
+            let mut out = vec![0.0f32; queries.len() * planned.channels()];
+            planned.sample_into(&queries, &mut out)?;
+            let c = planned.channels();
+            (out, c, planned.texture_bytes(), planned.fallbacks())
+        }
+        texsample::TextureKind::D3 => {
+            let (_, q) = npy::read_f32(
+                &a.queries,
+                "queries",
+                |s| s.len() == 2 && s[1] == 3,
+                "an (N, 3) float32 array of (u, v, w): the plan is for a 3D texture",
+            )?;
+            let queries: Vec<Vec3> = q.chunks_exact(3).map(Vec3::from_slice).collect();
+            let planned = plan.prepare(&b, &npy::read_texture_3d(&a.texture)?)?;
+            let mut out = vec![0.0f32; queries.len() * 4];
+            planned.sample_into(&queries, &mut out)?;
+            let ch = plan.source.format.channels();
+            let kept = if ch == 4 {
+                out
+            } else {
+                out.chunks_exact(4).map(|c| c[0]).collect()
+            };
+            (kept, ch, planned.texture_bytes(), planned.fallbacks())
+        }
+        texsample::TextureKind::Cube => {
+            return Err(Error::BadPlan(
+                "the plan is for a cube map: apply it with texsample cube --plan".into(),
+            ))
+        }
+    };
     let secs = t.elapsed().as_secs_f64();
+    let n = out.len() / channels;
     npy::write_f32(&a.out, &out, channels)?;
     eprintln!("backend: {}", b.describe());
     eprintln!(
-        "plan: {} ({} bytes stored of {} as given){}",
+        "plan: {} ({bytes} bytes stored of {} as given){}",
         plan.choice,
-        planned.texture_bytes(),
         plan.source_bytes,
-        if planned.fallbacks() > 0 {
+        if fallbacks > 0 {
             "; a query left [0, 1]: the wraps ran as given"
         } else {
             ""
@@ -227,7 +250,7 @@ fn sample_planned(a: &SampleArgs, path: &Path) -> Result<(), Error> {
     );
     eprintln!(
         "sampling: {secs:.6} s ({:.1} M queries/s, texture preparation included)",
-        queries.len() as f64 / secs / 1e6
+        n as f64 / secs / 1e6
     );
     Ok(())
 }
