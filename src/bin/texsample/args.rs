@@ -5,6 +5,37 @@ use glam::Vec4;
 use std::path::PathBuf;
 use texsample::{AnyBackend, Cpu, Error, Gpu};
 
+/// The wrap modes of `sample` and `plan`: one for every axis, or one an axis.
+#[derive(clap::Args)]
+pub struct WrapArgs {
+    /// Wrap mode on every axis: repeat, mirror, clamp or border.
+    #[arg(long, value_name = "MODE", conflicts_with_all = ["wrap_u", "wrap_v", "wrap_w"])]
+    pub wrap: Option<String>,
+    /// Wrap mode across the width.
+    #[arg(long, value_name = "MODE")]
+    pub wrap_u: Option<String>,
+    /// Wrap mode across the height (2D, 3D).
+    #[arg(long, value_name = "MODE")]
+    pub wrap_v: Option<String>,
+    /// Wrap mode across the depth (3D).
+    #[arg(long, value_name = "MODE")]
+    pub wrap_w: Option<String>,
+}
+
+impl WrapArgs {
+    /// u, v, w (default repeat), parsed.
+    pub fn parse(&self) -> Result<[texsample::Wrap; 3], Error> {
+        let of = |axis: &Option<String>| {
+            self.wrap
+                .as_deref()
+                .or(axis.as_deref())
+                .unwrap_or("repeat")
+                .parse::<texsample::Wrap>()
+        };
+        Ok([of(&self.wrap_u)?, of(&self.wrap_v)?, of(&self.wrap_w)?])
+    }
+}
+
 #[derive(clap::Args)]
 pub struct SampleArgs {
     /// Texture: image file (png, jpg, hdr, exr) or .npy (H, W, C) for 2D; .npy (W, C) for 1D;
@@ -20,18 +51,8 @@ pub struct SampleArgs {
     /// nearest or linear.
     #[arg(long, default_value = "linear")]
     pub filter: String,
-    /// Wrap mode on every axis: repeat, mirror, clamp or border.
-    #[arg(long, value_name = "MODE", conflicts_with_all = ["wrap_u", "wrap_v", "wrap_w"])]
-    pub wrap: Option<String>,
-    /// Wrap mode across the width.
-    #[arg(long, value_name = "MODE")]
-    pub wrap_u: Option<String>,
-    /// Wrap mode across the height (2D, 3D).
-    #[arg(long, value_name = "MODE")]
-    pub wrap_v: Option<String>,
-    /// Wrap mode across the depth (3D).
-    #[arg(long, value_name = "MODE")]
-    pub wrap_w: Option<String>,
+    #[command(flatten)]
+    pub wraps: WrapArgs,
     /// Border color R,G,B,A (clamp to border, and non-finite queries).
     #[arg(long, value_name = "R,G,B,A", default_value = "0,0,0,0")]
     pub border: String,
@@ -111,18 +132,8 @@ pub struct PlanArgs {
     /// max (largest absolute difference) or rms, over every channel of every query.
     #[arg(long, default_value = "max")]
     pub metric: String,
-    /// Wrap mode on every axis: repeat, mirror, clamp or border.
-    #[arg(long, value_name = "MODE", conflicts_with_all = ["wrap_u", "wrap_v", "wrap_w"])]
-    pub wrap: Option<String>,
-    /// Wrap mode across the width.
-    #[arg(long, value_name = "MODE")]
-    pub wrap_u: Option<String>,
-    /// Wrap mode across the height.
-    #[arg(long, value_name = "MODE")]
-    pub wrap_v: Option<String>,
-    /// Wrap mode across the depth (3D).
-    #[arg(long, value_name = "MODE")]
-    pub wrap_w: Option<String>,
+    #[command(flatten)]
+    pub wraps: WrapArgs,
     /// Border color R,G,B,A (cube maps: the color of directions that select no face).
     #[arg(long, value_name = "R,G,B,A", default_value = "0,0,0,0")]
     pub border: String,

@@ -8,7 +8,6 @@ use crate::npy;
 use std::path::{Path, PathBuf};
 use texsample::{
     AnyBackend, BackendKind, Cpu, Error, Gpu, Metric, Plan, Plannable, Planner, Sampler, Sampler3d,
-    Wrap,
 };
 
 /// Where throughputs are cached: `$XDG_CACHE_HOME/texsample/calibration.json`, else
@@ -109,18 +108,7 @@ fn run<T: Plannable>(
 
 pub fn plan(a: PlanArgs) -> Result<(), Error> {
     let metric: Metric = a.metric.parse()?;
-    let wrap_of = |axis: &Option<String>| -> Result<Wrap, Error> {
-        a.wrap
-            .as_deref()
-            .or(axis.as_deref())
-            .unwrap_or("repeat")
-            .parse::<Wrap>()
-    };
-    let wraps = [
-        wrap_of(&a.wrap_u)?,
-        wrap_of(&a.wrap_v)?,
-        wrap_of(&a.wrap_w)?,
-    ];
+    let wraps = a.wraps.parse()?;
     let border = parse_border(&a.border)?;
     if a.max_error.is_nan() || a.max_error < 0.0 {
         return Err(Error::BadPlan(format!(

@@ -8,7 +8,7 @@ use std::path::Path;
 use std::time::Instant;
 use texsample::prelude::*;
 use texsample::{AnyBackend, Error, Filter, GradQuery, LevelQuery, MipQueries, MipSampler};
-use texsample::{Sampler, Sampler3d, Wrap};
+use texsample::{Sampler, Sampler3d};
 
 pub fn sample(a: SampleArgs) -> Result<(), Error> {
     if let Some(plan) = &a.plan {
@@ -17,18 +17,7 @@ pub fn sample(a: SampleArgs) -> Result<(), Error> {
     let t0 = Instant::now();
     // Check every argument before touching a file.
     let filter: Filter = a.filter.parse()?;
-    let wrap_of = |axis: &Option<String>| -> Result<Wrap, Error> {
-        a.wrap
-            .as_deref()
-            .or(axis.as_deref())
-            .unwrap_or("repeat")
-            .parse::<Wrap>()
-    };
-    let wraps = [
-        wrap_of(&a.wrap_u)?,
-        wrap_of(&a.wrap_v)?,
-        wrap_of(&a.wrap_w)?,
-    ];
+    let wraps = a.wraps.parse()?;
     let border = parse_border(&a.border)?;
     let choice: BackendChoice = a.backend.parse()?;
     let (shape, q) = npy::read_f32(
