@@ -191,10 +191,14 @@ pub enum Material {
         roughness: f32,
     },
     /// A sphere-mapped object: the sphere map looked up by the eye-space normal (the
-    /// lecture's lit-sphere material).
+    /// lecture's lit-sphere material), or with `reflect` a mirror of the sphere-map
+    /// environment (OpenGL's sphere map of the eye-space view reflected about the normal).
     Spheremap {
         /// The sphere map's name.
         texture: String,
+        /// Mirror the environment instead of reading the lit sphere by normal.
+        #[serde(default)]
+        reflect: bool,
     },
 }
 

@@ -404,7 +404,10 @@ impl Scene {
                         environment,
                         roughness,
                     } => format!("rough {roughness} reflection of {environment}"),
-                    Material::Spheremap { texture } => format!("sphere map {texture}"),
+                    Material::Spheremap { texture, reflect } => {
+                        let how = if *reflect { "mirror of" } else { "lit by" };
+                        format!("sphere map: {how} {texture}")
+                    }
                 };
                 format!("object {o} ({shape}): {what}")
             }
@@ -432,7 +435,7 @@ impl Scene {
                 },
                 self.textures.flat[texture].format().channels(),
             ),
-            Some(Material::Spheremap { texture }) => (
+            Some(Material::Spheremap { texture, .. }) => (
                 Kind::Flat {
                     levels: 3,
                     bits: false,
@@ -511,7 +514,7 @@ impl Scene {
 
     fn full_variant(&self, g: &Group, b: &AnyBackend) -> Variant {
         let format = match self.material(g) {
-            Some(Material::Texture { texture, .. } | Material::Spheremap { texture }) => {
+            Some(Material::Texture { texture, .. } | Material::Spheremap { texture, .. }) => {
                 self.textures.flat[texture].format()
             }
             _ => Format::Rgba32Float,
@@ -571,15 +574,17 @@ impl Scene {
                 let secs = timed(&mut out, &mut |o| b.sample_2d_vec4_into(&t, &s, &g.uv, o))?;
                 (secs, stored.as_bytes().len() as u64)
             }
-            Some(Material::Spheremap { texture }) => {
+            Some(Material::Spheremap { texture, reflect }) => {
                 let rays = Rays::new(&self.file.camera);
                 let normals: Vec<Vec3> =
                     g.normal.iter().map(|n| rays.to_eye(*n).as_vec3()).collect();
+                let views: Vec<Vec3> = g.view.iter().map(|v| rays.to_eye(*v).as_vec3()).collect();
+                let views = reflect.then_some(&views[..]);
                 let stored =
                     crate::plan::stored_texture(&self.textures.flat[texture], v.format, v.level);
                 let t = b.upload_2d(&stored)?;
                 let secs = timed(&mut out, &mut |o| {
-                    b.sphere_lookup_into(&t, v.filter, &normals, None, o)
+                    b.sphere_lookup_into(&t, v.filter, &normals, views, o)
                 })?;
                 (secs, stored.as_bytes().len() as u64)
             }
@@ -660,7 +665,7 @@ impl Scene {
             Some(Material::Texture { .. } | Material::Volume { .. } | Material::Stripes { .. })
         );
         let gray = match self.material(g) {
-            Some(Material::Texture { texture, .. } | Material::Spheremap { texture }) => {
+            Some(Material::Texture { texture, .. } | Material::Spheremap { texture, .. }) => {
                 self.textures.flat[texture].format().channels() == 1
             }
             _ => false,

@@ -197,7 +197,7 @@ impl Textures {
         };
         for o in &file.objects {
             match &o.material {
-                Material::Texture { texture, .. } | Material::Spheremap { texture } => {
+                Material::Texture { texture, .. } | Material::Spheremap { texture, .. } => {
                     need(t.flat.contains_key(texture), texture, "2D")?
                 }
                 Material::Volume { texture } => {
