@@ -81,8 +81,8 @@ pub use gpu::{
 };
 pub use lod::{ConeQuery, GradQuery, LevelQuery, LodFrom, MipQueries, MipSampler, LOD_RANGE};
 pub use plan::{
-    BackendKind, Candidate, Metric, Plan, PlanTable, Plannable, PlannedTexture, PlannedTexture2d,
-    Planner, TextureKind, Variant, SPEED_STEP,
+    BackendKind, Candidate, Metric, Minified2d, Plan, PlanTable, Plannable, PlannedTexture,
+    PlannedTexture2d, Planner, TextureKind, Variant, SPEED_STEP,
 };
 pub use procedural::{Along, Procedural, ProceduralKind};
 pub use sampler::{Filter, Sampler, Sampler3d, Wrap};

@@ -551,3 +551,82 @@ fn volumes_and_cubes_plan_alike() {
     let json = tight.to_json();
     assert!(json.contains("\"kind\": \"cube\"") && json.contains("\"seamless\": true"));
 }
+
+/// Lookups by footprint (`Minified2d`, queries with derivatives) on the checkerboard plane at
+/// 5 degrees (`tests/common/plane.rs`, the README's anisotropy table): the planner's truth is
+/// the footprint's box integral; a tight RMS budget needs anisotropic taps, a loose one takes
+/// no mips at all, and the chosen variant's error against the plane's own supersampled
+/// integral over each pixel (perspective, not the planner's linearized parallelogram) is within
+/// the budget to 25% (the two references differ by the footprint's linearization and the
+/// planner's cap of 32 x 32 samples).
+#[test]
+fn footprints_plan_mip_mapped_lookups() {
+    use common::plane::{checkerboard, Plane};
+    let tex = checkerboard(256, 16);
+    let plane = Plane {
+        width: 160,
+        height: 90,
+        pitch_deg: 5.0,
+        fov_deg: 60.0,
+        uv_per_unit: 0.25,
+    };
+    let (px, q) = plane.queries();
+    let keep: Vec<usize> = (0..q.len())
+        .filter(|&i| Plane::major_texels(&q[i], 256) <= 64.0)
+        .collect();
+    let q: Vec<_> = keep.iter().map(|&i| q[i]).collect();
+    let px: Vec<usize> = keep.iter().map(|&i| px[i]).collect();
+    let s = Sampler::new(Filter::Linear, Wrap::Repeat);
+    let m = texsample::Minified2d(tex.clone());
+    let t = Planner::new(&m, s)
+        .with_calibration_ms(2)
+        .measure(&q)
+        .unwrap();
+    let loose = t.choose(1.0, Metric::Rms).unwrap();
+    for c in &loose.candidates {
+        assert!(c.bound.is_none());
+        eprintln!(
+            "{:<60} held-out rms {:.4}",
+            c.variant.to_string(),
+            c.holdout_error
+        );
+    }
+    let tight = t.choose(0.05, Metric::Rms).unwrap();
+    eprintln!("rms 0.05: {}", tight.choice);
+    assert!(tight.choice.max_aniso > 1, "{}", tight.choice);
+    let tri = loose
+        .candidates
+        .iter()
+        .find(|c| {
+            c.variant.level == 0
+                && c.variant.max_aniso == 1
+                && c.variant.mip_filter == Some(Filter::Linear)
+                && c.variant.weight_bits == 24
+                && c.variant.format == Format::R32Float
+        })
+        .unwrap();
+    let no_mips = loose
+        .candidates
+        .iter()
+        .find(|c| {
+            c.variant.level == 0
+                && c.variant.mip_filter.is_none()
+                && c.variant.filter == Filter::Linear
+                && c.variant.format == Format::R32Float
+        })
+        .unwrap();
+    assert!(tight.chosen().holdout_error < tri.holdout_error);
+    assert!(tri.holdout_error < no_mips.holdout_error);
+    let backend = AnyBackend::Cpu(Cpu::new());
+    let out = tight.prepare(&backend, &m).unwrap().sample(&q).unwrap();
+    let exact = plane.reference(&tex, &s, 32, &px);
+    let rms = (out
+        .iter()
+        .zip(&exact)
+        .map(|(o, e)| (o.x as f64 - e).powi(2))
+        .sum::<f64>()
+        / out.len() as f64)
+        .sqrt();
+    eprintln!("chosen vs the plane's supersampled pixels: rms {rms:.4}");
+    assert!(rms <= 0.05 * 1.25, "{rms}");
+}

@@ -47,6 +47,15 @@ impl Stats {
         }
     }
 
+    /// No closed form for any variant (mip-mapped lookups: their error is the filter's).
+    pub(crate) fn none() -> Stats {
+        Stats {
+            max_abs: f64::NAN,
+            d: Vec::new(),
+            cube: false,
+        }
+    }
+
     /// A cube map's: its largest value and the range of its values (standing in for the
     /// neighbour differences on both face axes).
     pub(crate) fn cube(max_abs: f64, range: f64) -> Stats {

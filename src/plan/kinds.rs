@@ -32,8 +32,9 @@ pub mod sealed {
         fn levels(&self, max_level: u32) -> Vec<Self>;
         fn to_format(&self, f: Format) -> Self;
         fn bytes(&self) -> u64;
-        /// (filter, weight bits, seamless) of the candidates.
-        fn modes() -> &'static [(Filter, u32, bool)];
+        /// The candidates' filter, weight bits, seamless, mip filter and taps (format, level
+        /// and backend are the planner's loops).
+        fn modes() -> &'static [Variant];
         /// Floats a result has.
         fn out_channels(&self) -> usize;
         /// Its meaning: the f64 bilinear (trilinear, seamless) lookup at full precision.
@@ -103,10 +104,30 @@ fn full_format(f: Format) -> Format {
     }
 }
 
-const FLAT_MODES: &[(Filter, u32, bool)] = &[
-    (Filter::Nearest, 24, false),
-    (Filter::Linear, 8, false),
-    (Filter::Linear, 24, false),
+/// A mode: what `Variant` says besides format, level and backend.
+const fn mode(
+    filter: Filter,
+    weight_bits: u32,
+    seamless: bool,
+    mip: Option<Filter>,
+    aniso: u32,
+) -> Variant {
+    Variant {
+        format: Format::Rgba32Float,
+        filter,
+        weight_bits,
+        backend: super::BackendKind::Cpu,
+        level: 0,
+        seamless,
+        mip_filter: mip,
+        max_aniso: aniso,
+    }
+}
+
+const FLAT_MODES: &[Variant] = &[
+    mode(Filter::Nearest, 24, false, None, 1),
+    mode(Filter::Linear, 8, false, None, 1),
+    mode(Filter::Linear, 24, false, None, 1),
 ];
 
 impl sealed::Kind for Texture2d {
@@ -156,7 +177,7 @@ impl sealed::Kind for Texture2d {
         self.as_bytes().len() as u64
     }
 
-    fn modes() -> &'static [(Filter, u32, bool)] {
+    fn modes() -> &'static [Variant] {
         FLAT_MODES
     }
 
@@ -279,7 +300,7 @@ impl sealed::Kind for Texture3d {
         self.as_bytes().len() as u64
     }
 
-    fn modes() -> &'static [(Filter, u32, bool)] {
+    fn modes() -> &'static [Variant] {
         FLAT_MODES
     }
 
@@ -366,10 +387,10 @@ pub(crate) fn cube_to(c: &TextureCube, f: Format) -> TextureCube {
     TextureCube::from_faces(faces(c).map(|t| t.to_format(f))).expect("six faces of one size")
 }
 
-const CUBE_MODES: &[(Filter, u32, bool)] = &[
-    (Filter::Nearest, 24, false),
-    (Filter::Linear, 24, false),
-    (Filter::Linear, 24, true),
+const CUBE_MODES: &[Variant] = &[
+    mode(Filter::Nearest, 24, false, None, 1),
+    mode(Filter::Linear, 24, false, None, 1),
+    mode(Filter::Linear, 24, true, None, 1),
 ];
 
 impl sealed::Kind for TextureCube {
@@ -414,7 +435,7 @@ impl sealed::Kind for TextureCube {
         6 * (self.size() as u64).pow(2) * self.format().texel_bytes() as u64
     }
 
-    fn modes() -> &'static [(Filter, u32, bool)] {
+    fn modes() -> &'static [Variant] {
         CUBE_MODES
     }
 
@@ -510,5 +531,165 @@ impl PlanSampler {
             .filter(|m| m.len() == 16)
             .map(|m| Mat4::from_cols_slice(m));
         s
+    }
+}
+
+/// A 2D texture looked up by footprint: queries are [`GradQuery`] (uv and its screen
+/// derivatives), candidates add mip-mapped lookups (nearest mip, trilinear, anisotropic 4 and 16
+/// taps) to the plain ones (the stored base only), and the truth is the footprint's box
+/// integral: the mean of the f64 bilinear lookup of the full-precision texture over a k x k
+/// grid of the pixel's parallelogram `uv + a dx + b dy`, `a, b` in (-1/2, 1/2), k = 2 samples a
+/// texel of the footprint's longer side, 1 to 32. No candidate has a closed-form bound (their
+/// error is the filter's). Cheap to make (the texels are shared).
+#[derive(Clone, Debug)]
+pub struct Minified2d(pub Texture2d);
+
+impl Plannable for Minified2d {}
+
+const MIP_MODES: &[Variant] = &[
+    mode(Filter::Nearest, 24, false, None, 1),
+    mode(Filter::Linear, 24, false, None, 1),
+    mode(Filter::Linear, 24, false, Some(Filter::Nearest), 1),
+    mode(Filter::Linear, 24, false, Some(Filter::Linear), 1),
+    mode(Filter::Linear, 8, false, Some(Filter::Linear), 1),
+    mode(Filter::Linear, 24, false, Some(Filter::Linear), 4),
+    mode(Filter::Linear, 24, false, Some(Filter::Linear), 16),
+];
+
+impl PlanSampler {
+    /// The mip sampler of `v`: no mips reads level 0 only (max lod 0).
+    pub(crate) fn mip_sampler(&self, v: &Variant) -> crate::MipSampler {
+        let ms = crate::MipSampler::new(self.sampler_2d(v, false))
+            .with_mip_filter(v.mip_filter.unwrap_or(Filter::Nearest))
+            .with_max_aniso(v.max_aniso);
+        if v.mip_filter.is_none() {
+            ms.with_lod_range(0.0, 0.0)
+        } else {
+            ms
+        }
+    }
+}
+
+impl sealed::Kind for Minified2d {
+    type Query = crate::GradQuery;
+    type UserSampler = Sampler;
+    type Any = crate::AnyMipTexture2d;
+
+    fn source(&self) -> PlanSource {
+        PlanSource {
+            kind: TextureKind::Minified2d,
+            ..self.0.source()
+        }
+    }
+
+    fn plan_sampler(s: &Sampler) -> Result<PlanSampler, Error> {
+        <Texture2d as sealed::Kind>::plan_sampler(s)
+    }
+
+    fn levels(&self, max_level: u32) -> Vec<Self> {
+        self.0
+            .levels(max_level)
+            .into_iter()
+            .map(Minified2d)
+            .collect()
+    }
+
+    fn to_format(&self, f: Format) -> Self {
+        Minified2d(self.0.to_format(f))
+    }
+
+    fn bytes(&self) -> u64 {
+        // The chain a mip-mapped variant stores: about 4/3 of the base.
+        crate::cpu::mipmap2d::mip_chain_2d(&self.0).bytes() as u64
+    }
+
+    fn modes() -> &'static [Variant] {
+        MIP_MODES
+    }
+
+    fn out_channels(&self) -> usize {
+        self.0.format().channels()
+    }
+
+    fn truth(&self, s: &PlanSampler, q: &[crate::GradQuery]) -> Vec<DVec4> {
+        let truth = s.sampler_2d(&Variant::truth(self.0.format()), false);
+        let n = self.0.width().max(self.0.height()) as f64;
+        q.par_iter()
+            .map(|g| {
+                let Some(uv) = crate::reference::matrix_2d(&truth, g.uv) else {
+                    return truth.border.as_dvec4();
+                };
+                let (dx, dy) = (g.dx.as_dvec2(), g.dy.as_dvec2());
+                if !(dx.is_finite() && dy.is_finite()) {
+                    return crate::reference::sample_2d_uv(&self.0, &truth, uv);
+                }
+                // Derivatives through the matrix's linear part, as the lookup does.
+                let m = truth.matrix.map(|m| m.as_dmat3());
+                let lin = |d: glam::DVec2| match m {
+                    Some(m) => glam::DVec2::new(
+                        m.x_axis.x * d.x + m.y_axis.x * d.y,
+                        m.x_axis.y * d.x + m.y_axis.y * d.y,
+                    ),
+                    None => d,
+                };
+                let (dx, dy) = (lin(dx), lin(dy));
+                let long = dx.length().max(dy.length()) * n;
+                let k = (2.0 * long).ceil().clamp(1.0, 32.0) as u32;
+                let mut acc = DVec4::ZERO;
+                for j in 0..k {
+                    for i in 0..k {
+                        let a = (i as f64 + 0.5) / k as f64 - 0.5;
+                        let b = (j as f64 + 0.5) / k as f64 - 0.5;
+                        acc +=
+                            crate::reference::sample_2d_uv(&self.0, &truth, uv + dx * a + dy * b);
+                    }
+                }
+                acc / (k * k) as f64
+            })
+            .collect()
+    }
+
+    fn inside(_: &[crate::GradQuery]) -> bool {
+        false
+    }
+
+    fn upload(b: BackendRef<'_>, t: &Self) -> Result<crate::AnyMipTexture2d, Error> {
+        Ok(match b {
+            BackendRef::Cpu(c) => crate::AnyMipTexture2d::Cpu(c.mip_chain_2d(&t.0)),
+            BackendRef::Gpu(g) => {
+                let chain = g.mip_chain_2d(&t.0)?;
+                crate::AnyMipTexture2d::Gpu(g.upload_mip_2d(&chain)?)
+            }
+        })
+    }
+
+    fn sample_into(
+        b: BackendRef<'_>,
+        t: &crate::AnyMipTexture2d,
+        s: &PlanSampler,
+        v: &Variant,
+        _: bool,
+        q: &[crate::GradQuery],
+        out: &mut [f32],
+    ) -> Result<(), Error> {
+        let ms = s.mip_sampler(v);
+        let q = crate::MipQueries::Grad(q);
+        match (b, t) {
+            (BackendRef::Cpu(c), crate::AnyMipTexture2d::Cpu(t)) => {
+                c.sample_2d_mip_into(t, &ms, q, out)
+            }
+            (BackendRef::Gpu(g), crate::AnyMipTexture2d::Gpu(t)) => {
+                g.sample_2d_mip_into(t, &ms, q, out)
+            }
+            _ => Err(Error::WrongDevice),
+        }
+    }
+
+    fn stats(&self, _: &PlanSampler) -> Stats {
+        Stats::none()
+    }
+
+    fn storage_error(&self, stored: &Self) -> f64 {
+        self.0.storage_error(&stored.0)
     }
 }

@@ -55,7 +55,7 @@ mod names;
 pub(crate) use apply::stored_texture;
 pub use apply::{PlannedTexture, PlannedTexture2d};
 pub(crate) use kinds::cube_to;
-pub use kinds::Plannable;
+pub use kinds::{Minified2d, Plannable};
 
 use crate::{Cpu, Error, Filter, Format, Gpu, Texture2d, Wrap};
 use apply::BackendRef;
@@ -139,6 +139,17 @@ pub struct Variant {
     /// Cube maps: bilinear across face edges (Vulkan's seamless rule); false otherwise.
     #[serde(default)]
     pub seamless: bool,
+    /// Mip-mapped lookups ([`Minified2d`]): between levels nearest or linear (trilinear);
+    /// `None` reads the stored base only (no mips), as every other kind does.
+    #[serde(default, with = "names::opt_filter")]
+    pub mip_filter: Option<Filter>,
+    /// Anisotropic taps at most (1: isotropic).
+    #[serde(default = "one_tap")]
+    pub max_aniso: u32,
+}
+
+fn one_tap() -> u32 {
+    1
 }
 
 impl Variant {
@@ -156,6 +167,8 @@ impl Variant {
             backend: BackendKind::Cpu,
             level: 0,
             seamless: true,
+            mip_filter: None,
+            max_aniso: 1,
         }
     }
 }
@@ -164,13 +177,23 @@ impl std::fmt::Display for Variant {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{} {} {}-bit {} level {}{}",
+            "{} {} {}-bit {} level {}{}{}{}",
             self.format.name(),
             self.filter.name(),
             self.weight_bits,
             self.backend.name(),
             self.level,
-            if self.seamless { " seamless" } else { "" }
+            if self.seamless { " seamless" } else { "" },
+            match self.mip_filter {
+                Some(Filter::Linear) => " trilinear",
+                Some(Filter::Nearest) => " nearest-mip",
+                None => "",
+            },
+            if self.max_aniso > 1 {
+                format!(" aniso {}", self.max_aniso)
+            } else {
+                String::new()
+            }
         )
     }
 }
@@ -255,6 +278,9 @@ pub enum TextureKind {
     /// [`crate::TextureCube`], queries are directions.
     #[serde(rename = "cube")]
     Cube,
+    /// [`Minified2d`]: a 2D texture looked up by footprint, queries (u, v) and derivatives.
+    #[serde(rename = "2d-footprint")]
+    Minified2d,
 }
 
 /// The texture a plan was made for.
@@ -527,14 +553,12 @@ impl<'a, T: Plannable> Planner<'a, T> {
                 let store_err = (level == 0).then(|| self.texture.storage_error(&stored));
                 for &(kind, b) in &backends {
                     let tex = T::upload(b, &stored)?;
-                    for &(filter, weight_bits, seamless) in T::modes() {
+                    for m in T::modes() {
                         let variant = Variant {
                             format,
-                            filter,
-                            weight_bits,
                             backend: kind,
                             level: level as u32,
-                            seamless,
+                            ..*m
                         };
                         let run = |q: &[T::Query]| -> Result<Vec<f32>, Error> {
                             let mut out = vec![0.0; q.len() * channels];

@@ -21,6 +21,23 @@ macro_rules! by_name {
 by_name!(format, crate::Format);
 by_name!(filter, crate::Filter);
 
+/// An optional filter by name (null: none).
+pub(super) mod opt_filter {
+    use super::*;
+    use crate::Filter;
+    pub fn serialize<S: Serializer>(v: &Option<Filter>, s: S) -> Result<S::Ok, S::Error> {
+        match v {
+            Some(f) => s.serialize_str(f.name()),
+            None => s.serialize_none(),
+        }
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Filter>, D::Error> {
+        Option::<String>::deserialize(d)?
+            .map(|n| n.parse().map_err(serde::de::Error::custom))
+            .transpose()
+    }
+}
+
 /// Wrap modes by name, a list.
 pub(super) mod wraps {
     use super::*;

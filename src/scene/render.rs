@@ -482,6 +482,8 @@ impl Scene {
                         backend,
                         level,
                         seamless,
+                        mip_filter: None,
+                        max_aniso: 1,
                     };
                     out.push((variant, bi));
                 };

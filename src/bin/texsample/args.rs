@@ -80,8 +80,8 @@ pub struct SampleArgs {
     )]
     pub lod: Option<PathBuf>,
     /// Screen derivatives: .npy (N, 4) float32 (du/dx, dv/dx, du/dy, dv/dy) in texture
-    /// coordinates per pixel.
-    #[arg(long, value_name = "G.npy", requires = "mipmap")]
+    /// coordinates per pixel (with --mipmap, or with a footprint --plan).
+    #[arg(long, value_name = "G.npy")]
     pub grads: Option<PathBuf>,
     /// Anisotropic taps at most, 1 to 16 (with --grads).
     #[arg(long, value_name = "K", default_value_t = 1, requires = "mipmap")]
@@ -137,6 +137,11 @@ pub struct PlanArgs {
     /// Border color R,G,B,A (cube maps: the color of directions that select no face).
     #[arg(long, value_name = "R,G,B,A", default_value = "0,0,0,0")]
     pub border: String,
+    /// 2D: screen derivatives of the queries, .npy (N, 4) float32 (du/dx, dv/dx, du/dy, dv/dy):
+    /// plans lookups by footprint, with mip-mapped candidates (nearest mip, trilinear,
+    /// anisotropic) measured against the footprint's box integral.
+    #[arg(long, value_name = "G.npy", conflicts_with = "holdout")]
+    pub grads: Option<PathBuf>,
     /// Held-out queries, shaped as the sample (default: every fourth query of the sample).
     #[arg(long, value_name = "H.npy")]
     pub holdout: Option<PathBuf>,

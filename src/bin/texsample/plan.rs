@@ -66,6 +66,17 @@ fn run<T: Plannable>(
         .as_ref()
         .map(|h| read_queries(h, "held-out queries", cols))
         .transpose()?;
+    run_with(a, tex, sampler, queries, holdout, metric)
+}
+
+fn run_with<T: Plannable>(
+    a: &PlanArgs,
+    tex: &T,
+    sampler: T::UserSampler,
+    queries: Vec<T::Query>,
+    holdout: Option<Vec<T::Query>>,
+    metric: Metric,
+) -> Result<Plan, Error> {
     let use_gpu = match a.backends.as_str() {
         "cpu" => false,
         "all" => true,
@@ -133,7 +144,19 @@ pub fn plan(a: PlanArgs) -> Result<(), Error> {
                 .with_wrap_u(wraps[0])
                 .with_wrap_v(wraps[1])
                 .with_border(border);
-            run(&a, &tex, s, 2, metric)?
+            match &a.grads {
+                None => run(&a, &tex, s, 2, metric)?,
+                Some(g) => {
+                    let (_, uv) = npy::read_f32(&a.queries, "queries", |_| true, "")?;
+                    let n = uv.len() / 2;
+                    let expected =
+                        format!("an ({n}, 4) float32 array: (du/dx, dv/dx, du/dy, dv/dy)");
+                    let (_, d) =
+                        npy::read_f32(g, "derivatives", |s| s == [n as u64, 4], &expected)?;
+                    let queries = crate::sample::grad_queries(&uv, &d);
+                    run_with(&a, &texsample::Minified2d(tex), s, queries, None, metric)?
+                }
+            }
         }
         (Some(t), _) => {
             let tex = npy::read_texture_3d(t)?;

@@ -14,6 +14,11 @@ pub fn sample(a: SampleArgs) -> Result<(), Error> {
     if let Some(plan) = &a.plan {
         return sample_planned(&a, plan);
     }
+    if a.grads.is_some() && !a.mipmap {
+        return Err(Error::BadSampler(
+            "--grads reads a mip chain: give --mipmap too (or a footprint --plan)".into(),
+        ));
+    }
     let t0 = Instant::now();
     // Check every argument before touching a file.
     let filter: Filter = a.filter.parse()?;
@@ -217,6 +222,28 @@ fn sample_planned(a: &SampleArgs, path: &Path) -> Result<(), Error> {
             };
             (kept, ch, planned.texture_bytes(), planned.fallbacks())
         }
+        texsample::TextureKind::Minified2d => {
+            let (_, q) = npy::read_f32(
+                &a.queries,
+                "queries",
+                |s| s.len() == 2 && s[1] == 2,
+                "an (N, 2) float32 array of (u, v): the plan is for a 2D texture",
+            )?;
+            let n = q.len() / 2;
+            let Some(g) = &a.grads else {
+                return Err(Error::BadPlan(
+                    "the plan reads footprints: give --grads G.npy (N, 4) with the queries".into(),
+                ));
+            };
+            let d = per_query(g, "derivatives", 4, n, "(du/dx, dv/dx, du/dy, dv/dy)")?;
+            let queries = grad_queries(&q, &d);
+            let tex = texsample::Minified2d(load_texture(&a.texture)?);
+            let planned = plan.prepare(&b, &tex)?;
+            let mut out = vec![0.0f32; n * planned.channels()];
+            planned.sample_into(&queries, &mut out)?;
+            let c = planned.channels();
+            (out, c, planned.texture_bytes(), planned.fallbacks())
+        }
         texsample::TextureKind::Cube => {
             return Err(Error::BadPlan(
                 "the plan is for a cube map: apply it with texsample cube --plan".into(),
@@ -242,4 +269,16 @@ fn sample_planned(a: &SampleArgs, path: &Path) -> Result<(), Error> {
         n as f64 / secs / 1e6
     );
     Ok(())
+}
+
+/// Queries with their derivatives, from (N, 2) uv and (N, 4) (du/dx, dv/dx, du/dy, dv/dy).
+pub fn grad_queries(uv: &[f32], d: &[f32]) -> Vec<GradQuery> {
+    uv.chunks_exact(2)
+        .zip(d.chunks_exact(4))
+        .map(|(q, d)| GradQuery {
+            uv: Vec2::new(q[0], q[1]),
+            dx: Vec2::new(d[0], d[1]),
+            dy: Vec2::new(d[2], d[3]),
+        })
+        .collect()
 }
