@@ -41,7 +41,7 @@
 //! // Apply it: the texture stored once as the plan says, then lookups as usual.
 //! let backend = texsample::AnyBackend::Cpu(cpu);
 //! let planned = plan.prepare(&backend, &tex)?;
-//! let out = planned.sample_2d(&queries)?;
+//! let out = planned.sample(&queries)?;
 //! assert_eq!(out.len(), queries.len());
 //! # Ok::<(), texsample::Error>(())
 //! ```
