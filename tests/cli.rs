@@ -1131,6 +1131,31 @@ fn plan_3d_and_cube_from_the_command_line() {
     ]);
     assert!(ok, "{err}");
     assert_eq!(read_npy(&out).0, vec![2000, 4]);
+    // `plan --cube --texture CROSS`: the cross layout (4S x 3S).
+    let cross = d.join("cross.npy");
+    let v: Vec<f32> = (0..12 * 16 * 4).map(|i| (i % 13) as f32 / 13.0).collect();
+    write_npy(&cross, &[12, 16, 4], &v);
+    let (ok, _, err) = texsample(&[
+        "plan",
+        "--cube",
+        "--texture",
+        cross.to_str().unwrap(),
+        "--queries",
+        dirs_path.to_str().unwrap(),
+        "--max-error",
+        "1e-1",
+        "--calibration-ms",
+        "1",
+        "--no-cache",
+        "--backends",
+        "cpu",
+        "--out",
+        cube_plan.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(std::fs::read_to_string(&cube_plan)
+        .unwrap()
+        .contains("\"kind\": \"cube\""));
     // A cube plan given to `sample`: a clear error.
     let (ok, _, err) = sample(
         tex_path.to_str().unwrap(),

@@ -122,6 +122,9 @@ pub struct PlanArgs {
     /// A cube map as one horizontal cross.
     #[arg(long, value_name = "IMG")]
     pub cross: Option<PathBuf>,
+    /// --texture is a cube map in the horizontal-cross layout (the same as --cross IMG).
+    #[arg(long, requires = "texture")]
+    pub cube: bool,
     /// The query sample: .npy (N, 2) float32 (u, v) for 2D, (N, 3) (u, v, w) for 3D,
     /// directions (N, 3) for a cube map.
     #[arg(long, value_name = "Q.npy")]

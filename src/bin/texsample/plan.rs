@@ -128,14 +128,20 @@ pub fn plan(a: PlanArgs) -> Result<(), Error> {
         )));
     }
     let cols = columns(&a.queries)?;
-    let plan = match (&a.texture, cols) {
+    let cross = if a.cube {
+        a.texture.as_ref()
+    } else {
+        a.cross.as_ref()
+    };
+    let texture = if a.cube { None } else { a.texture.as_ref() };
+    let plan = match (texture, cols) {
         (None, _) => {
             if cols != 3 {
                 return Err(Error::BadPlan(
                     "a cube map's queries are directions: give an (N, 3) array".into(),
                 ));
             }
-            let cube = load_cube(a.faces.as_ref(), a.cross.as_ref())?;
+            let cube = load_cube(a.faces.as_ref(), cross)?;
             run(&a, &cube, border, 3, metric)?
         }
         (Some(t), 2) => {
