@@ -17,8 +17,17 @@ const SCENES: [&str; 5] = [
     "spheremap",
 ];
 
+/// A file of `scenes/`: from the source tree, or (a test binary carried to another machine,
+/// tools/device/) from the working directory.
 fn shipped(name: &str) -> Scene {
-    Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenes/{name}.toml"))).unwrap()
+    let file = format!("scenes/{name}.toml");
+    let built = Path::new(env!("CARGO_MANIFEST_DIR")).join(&file);
+    Scene::load(if built.exists() {
+        &built
+    } else {
+        Path::new(&file)
+    })
+    .unwrap()
 }
 
 /// Every shipped scene renders on the CPU with objects in view (fewer than 95% background

@@ -2,17 +2,11 @@
 //! the plan uses.
 
 use super::kinds::sealed::Kind;
+use super::kinds::BackendRef;
 use super::{Plan, PlanSampler, Plannable, Variant};
-use crate::{AnyBackend, Cpu, Error, Format, Gpu, Texture2d};
+use crate::{AnyBackend, Error, Format, Texture2d};
 use glam::Vec4;
 use std::sync::atomic::{AtomicU64, Ordering};
-
-/// A backend by reference, whichever kind.
-#[derive(Clone, Copy)]
-pub enum BackendRef<'a> {
-    Cpu(&'a Cpu),
-    Gpu(&'a Gpu),
-}
 
 /// A texture prepared by [`Plan::prepare`]: stored once at the plan's format and level on the
 /// backend, read with the plan's filter, weight bits and seamless flag.

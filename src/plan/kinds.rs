@@ -1,7 +1,6 @@
 //! What the planner needs of each kind of texture it plans for (2D, 3D, cube): its stored
 //! variants, its f64 truth, its lookup on a backend, its closed-form bounds.
 
-use super::apply::BackendRef;
 use super::bounds::{axis_max, diff, Stats};
 use super::{PlanSampler, PlanSource, TextureKind, Variant};
 use crate::prelude::*;
@@ -11,6 +10,13 @@ use crate::{
 };
 use glam::{DVec4, Mat3, Mat4, Vec2, Vec3, Vec4};
 use rayon::prelude::*;
+
+/// A backend by reference, whichever kind.
+#[derive(Clone, Copy)]
+pub enum BackendRef<'a> {
+    Cpu(&'a crate::Cpu),
+    Gpu(&'a crate::Gpu),
+}
 
 pub mod sealed {
     use super::*;

@@ -58,9 +58,9 @@ pub(crate) use kinds::cube_to;
 pub use kinds::{Minified2d, Plannable};
 
 use crate::{Cpu, Error, Filter, Format, Gpu, Texture2d, Wrap};
-use apply::BackendRef;
 use glam::{DVec4, Vec4};
 pub(crate) use kinds::sealed::Kind;
+use kinds::BackendRef;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 

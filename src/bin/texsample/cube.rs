@@ -70,9 +70,9 @@ pub fn cube(a: CubeArgs) -> Result<(), Error> {
 
 /// `cube --plan`: the cube stored and looked up as the plan says, on its backend.
 fn cube_planned(a: &CubeArgs, cube: &texsample::TextureCube, path: &Path) -> Result<(), Error> {
-    let plan = crate::plan::read_plan(path)?;
+    let plan = crate::io::read_plan(path)?;
     let dirs = read_vec3s(&a.dirs, "directions")?;
-    let b = crate::plan::backend_of(&plan)?;
+    let b = crate::io::backend_of(&plan)?;
     let t = Instant::now();
     let planned = plan.prepare(&b, cube)?;
     let out = planned.sample(&dirs)?;

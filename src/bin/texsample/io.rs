@@ -62,3 +62,30 @@ pub fn keep_channels(v: &[Vec4], channels: usize) -> Vec<f32> {
         v.iter().map(|c| c.x).collect()
     }
 }
+
+/// A plan file.
+pub fn read_plan(path: &Path) -> Result<texsample::Plan, Error> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::Io(format!("cannot read the plan {}: {e}", path.display())))?;
+    texsample::Plan::from_json(&text)
+}
+
+/// The backend the plan chose (a GPU plan needs a GPU).
+pub fn backend_of(plan: &texsample::Plan) -> Result<texsample::AnyBackend, Error> {
+    Ok(match plan.choice.backend {
+        texsample::BackendKind::Cpu => texsample::AnyBackend::Cpu(texsample::Cpu::new()),
+        texsample::BackendKind::Gpu => texsample::AnyBackend::Gpu(texsample::Gpu::new()?),
+    })
+}
+
+/// Queries with their derivatives, from (N, 2) uv and (N, 4) (du/dx, dv/dx, du/dy, dv/dy).
+pub fn grad_queries(uv: &[f32], d: &[f32]) -> Vec<texsample::GradQuery> {
+    uv.chunks_exact(2)
+        .zip(d.chunks_exact(4))
+        .map(|(q, d)| texsample::GradQuery {
+            uv: glam::Vec2::new(q[0], q[1]),
+            dx: glam::Vec2::new(d[0], d[1]),
+            dy: glam::Vec2::new(d[2], d[3]),
+        })
+        .collect()
+}

@@ -6,9 +6,7 @@ use crate::args::{parse_border, PlanArgs};
 use crate::io::{load_cube, load_texture};
 use crate::npy;
 use std::path::{Path, PathBuf};
-use texsample::{
-    AnyBackend, BackendKind, Cpu, Error, Gpu, Metric, Plan, Plannable, Planner, Sampler, Sampler3d,
-};
+use texsample::{Cpu, Error, Gpu, Metric, Plan, Plannable, Planner, Sampler, Sampler3d};
 
 /// Where throughputs are cached: `$XDG_CACHE_HOME/texsample/calibration.json`, else
 /// `$HOME/.cache/texsample/calibration.json`.
@@ -17,21 +15,6 @@ fn cache_path() -> Option<PathBuf> {
         .map(PathBuf::from)
         .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))?;
     Some(base.join("texsample").join("calibration.json"))
-}
-
-/// A plan file.
-pub fn read_plan(path: &Path) -> Result<Plan, Error> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Error::Io(format!("cannot read the plan {}: {e}", path.display())))?;
-    Plan::from_json(&text)
-}
-
-/// The backend the plan chose (a GPU plan needs a GPU).
-pub fn backend_of(plan: &Plan) -> Result<AnyBackend, Error> {
-    Ok(match plan.choice.backend {
-        BackendKind::Cpu => AnyBackend::Cpu(Cpu::new()),
-        BackendKind::Gpu => AnyBackend::Gpu(Gpu::new()?),
-    })
 }
 
 /// (N, cols) float32 queries as `cols`-float records.
@@ -159,7 +142,7 @@ pub fn plan(a: PlanArgs) -> Result<(), Error> {
                         format!("an ({n}, 4) float32 array: (du/dx, dv/dx, du/dy, dv/dy)");
                     let (_, d) =
                         npy::read_f32(g, "derivatives", |s| s == [n as u64, 4], &expected)?;
-                    let queries = crate::sample::grad_queries(&uv, &d);
+                    let queries = crate::io::grad_queries(&uv, &d);
                     run_with(&a, &texsample::Minified2d(tex), s, queries, None, metric)?
                 }
             }

@@ -185,8 +185,8 @@ fn per_query(path: &Path, what: &str, cols: u64, n: usize, each: &str) -> Result
 
 /// `sample --plan`: the texture stored and sampled as the plan says, on its backend.
 fn sample_planned(a: &SampleArgs, path: &Path) -> Result<(), Error> {
-    let plan = crate::plan::read_plan(path)?;
-    let b = crate::plan::backend_of(&plan)?;
+    let plan = crate::io::read_plan(path)?;
+    let b = crate::io::backend_of(&plan)?;
     let t = Instant::now();
     let (out, channels, bytes, fallbacks) = match plan.source.kind {
         texsample::TextureKind::D2 => {
@@ -236,7 +236,7 @@ fn sample_planned(a: &SampleArgs, path: &Path) -> Result<(), Error> {
                 ));
             };
             let d = per_query(g, "derivatives", 4, n, "(du/dx, dv/dx, du/dy, dv/dy)")?;
-            let queries = grad_queries(&q, &d);
+            let queries = crate::io::grad_queries(&q, &d);
             let tex = texsample::Minified2d(load_texture(&a.texture)?);
             let planned = plan.prepare(&b, &tex)?;
             let mut out = vec![0.0f32; n * planned.channels()];
@@ -269,16 +269,4 @@ fn sample_planned(a: &SampleArgs, path: &Path) -> Result<(), Error> {
         n as f64 / secs / 1e6
     );
     Ok(())
-}
-
-/// Queries with their derivatives, from (N, 2) uv and (N, 4) (du/dx, dv/dx, du/dy, dv/dy).
-pub fn grad_queries(uv: &[f32], d: &[f32]) -> Vec<GradQuery> {
-    uv.chunks_exact(2)
-        .zip(d.chunks_exact(4))
-        .map(|(q, d)| GradQuery {
-            uv: Vec2::new(q[0], q[1]),
-            dx: Vec2::new(d[0], d[1]),
-            dy: Vec2::new(d[2], d[3]),
-        })
-        .collect()
 }
