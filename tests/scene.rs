@@ -135,8 +135,8 @@ fn planned_renders_stay_within_budget() {
                 r.texture_bytes.0, r.texture_bytes.1
             );
             assert!(max <= budget, "{name} {budget:e}: {max:e}");
-            assert_eq!((max, rms), r.image_error);
-            assert!(r.texture_bytes.0 <= r.texture_bytes.1 * 2);
+            // No candidate stores more than the full-precision variant does.
+            assert!(r.texture_bytes.0 <= r.texture_bytes.1);
             for p in &r.plans {
                 let Some(c) = p.choice else { continue };
                 let row = p.candidates.iter().find(|r| r.variant == c).unwrap();

@@ -8,6 +8,25 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+/// The fastest of `f`'s runs after a warm-up (pages mapped, pipelines compiled): at least
+/// `min_runs`, and on until `budget` has passed (at most 1000 runs). The planner's timing and
+/// the scenes'.
+pub(crate) fn fastest_run(
+    budget: Duration,
+    min_runs: u32,
+    mut f: impl FnMut() -> Result<(), Error>,
+) -> Result<Duration, Error> {
+    f()?;
+    let (start, mut best, mut runs) = (Instant::now(), Duration::MAX, 0);
+    while runs < min_runs || (start.elapsed() < budget && runs < 1000) {
+        let t = Instant::now();
+        f()?;
+        best = best.min(t.elapsed());
+        runs += 1;
+    }
+    Ok(best)
+}
+
 /// The cache file's contents.
 #[derive(Default, serde::Serialize, serde::Deserialize)]
 struct CacheFile {
@@ -117,17 +136,8 @@ impl<'a, Q: bytemuck::Pod> Timer<'a, Q> {
         if let Some(&m) = self.cache.entries.get(&key) {
             return Ok(m);
         }
-        let out = &mut self.out[..];
-        run(self.queries, out)?; // warm-up: pages mapped, pipeline compiled
-        let start = Instant::now();
-        let mut best = Duration::MAX;
-        let mut runs = 0;
-        while runs < 2 || start.elapsed() < self.budget {
-            let t = Instant::now();
-            run(self.queries, out)?;
-            best = best.min(t.elapsed());
-            runs += 1;
-        }
+        let (q, out) = (self.queries, &mut self.out[..]);
+        let best = fastest_run(self.budget, 2, || run(q, out))?;
         let m = self.queries.len() as f64 / best.as_secs_f64().max(1e-9) / 1e6;
         self.cache.entries.insert(key, m);
         self.dirty = true;

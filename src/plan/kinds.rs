@@ -130,7 +130,7 @@ const fn mode(
     }
 }
 
-const FLAT_MODES: &[Variant] = &[
+pub(crate) const FLAT_MODES: &[Variant] = &[
     mode(Filter::Nearest, 24, false, None, 1),
     mode(Filter::Linear, 8, false, None, 1),
     mode(Filter::Linear, 24, false, None, 1),
@@ -393,7 +393,7 @@ pub(crate) fn cube_to(c: &TextureCube, f: Format) -> TextureCube {
     TextureCube::from_faces(faces(c).map(|t| t.to_format(f))).expect("six faces of one size")
 }
 
-const CUBE_MODES: &[Variant] = &[
+pub(crate) const CUBE_MODES: &[Variant] = &[
     mode(Filter::Nearest, 24, false, None, 1),
     mode(Filter::Linear, 24, false, None, 1),
     mode(Filter::Linear, 24, true, None, 1),

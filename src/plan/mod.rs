@@ -48,13 +48,13 @@
 
 mod apply;
 mod bounds;
-mod calibrate;
+pub(crate) mod calibrate;
 mod kinds;
 mod names;
 
 pub(crate) use apply::stored_texture;
 pub use apply::{PlannedTexture, PlannedTexture2d};
-pub(crate) use kinds::cube_to;
+pub(crate) use kinds::{cube_to, CUBE_MODES, FLAT_MODES};
 pub use kinds::{Minified2d, Plannable};
 
 use crate::{Cpu, Error, Filter, Format, Gpu, Texture2d, Wrap};
@@ -412,13 +412,72 @@ pub(crate) fn speed_step(mq_per_s: f64) -> i64 {
     (mq_per_s.max(1e-12).ln() / SPEED_STEP.ln()).floor() as i64
 }
 
-/// The order candidates are chosen in: faster steps first, then fewer bytes, then the smaller
+/// What the choice reads of a candidate: its throughput, its bytes, and its errors on the
+/// sample and on the held-out set, in the budget's metric.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Cost {
+    pub mq_per_s: f64,
+    pub bytes: u64,
+    pub seen: f64,
+    pub held: f64,
+}
+
+impl Cost {
+    fn worst(&self) -> f64 {
+        self.seen.max(self.held)
+    }
+}
+
+/// The order candidates are tried in: faster steps first, then fewer bytes, then the smaller
 /// error (what equal speed buys for free).
-pub(crate) fn cheaper(a: (f64, u64, f64), b: (f64, u64, f64)) -> std::cmp::Ordering {
-    speed_step(b.0)
-        .cmp(&speed_step(a.0))
-        .then(a.1.cmp(&b.1))
-        .then(a.2.total_cmp(&b.2))
+pub(crate) fn order(costs: &[Cost]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..costs.len()).collect();
+    order.sort_by(|&a, &b| {
+        let (a, b) = (&costs[a], &costs[b]);
+        speed_step(b.mq_per_s)
+            .cmp(&speed_step(a.mq_per_s))
+            .then(a.bytes.cmp(&b.bytes))
+            .then(a.worst().total_cmp(&b.worst()))
+    });
+    order
+}
+
+/// The choice under a budget, for the 2D/3D/cube planner and the scenes' alike.
+pub(crate) enum Pick {
+    /// The first candidate in [`order`] within budget on both sets, and those before it that
+    /// only the held-out set rejected.
+    Chosen { index: usize, rejected: Vec<usize> },
+    /// None is: the one with the smallest error on either set.
+    Nothing { best: usize },
+}
+
+/// Picks under `max_error` (at least one candidate).
+pub(crate) fn pick(costs: &[Cost], max_error: f64) -> Pick {
+    let mut rejected = Vec::new();
+    for i in order(costs) {
+        if costs[i].seen > max_error {
+            continue;
+        }
+        if costs[i].held > max_error {
+            rejected.push(i);
+            continue;
+        }
+        return Pick::Chosen { index: i, rejected };
+    }
+    let best = (0..costs.len())
+        .min_by(|&a, &b| costs[a].worst().total_cmp(&costs[b].worst()))
+        .expect("at least one candidate");
+    Pick::Nothing { best }
+}
+
+/// A budget must be a number >= 0.
+pub(crate) fn check_budget(max_error: f64) -> Result<(), Error> {
+    if max_error.is_nan() || max_error < 0.0 {
+        return Err(Error::BadPlan(format!(
+            "the error budget is {max_error}: give a number >= 0"
+        )));
+    }
+    Ok(())
 }
 
 /// The most queries a calibration run times (the sample repeated up to the scene's size).
@@ -614,7 +673,7 @@ impl<'a, T: Plannable> Planner<'a, T> {
 }
 
 /// The storage formats with the source's channel count.
-fn formats_for(source: Format) -> Vec<Format> {
+pub(crate) fn formats_for(source: Format) -> Vec<Format> {
     if source.channels() == 4 {
         vec![Format::Rgba32Float, Format::Rgba16Float, Format::Rgba8Unorm]
     } else {
@@ -653,41 +712,30 @@ impl PlanTable {
     /// counting as equal, then the fewest bytes, then the smallest error; [`Error::Budget`]
     /// (naming the best error reachable) when none is.
     pub fn choose(&self, max_error: f64, metric: Metric) -> Result<Plan, Error> {
-        if max_error.is_nan() || max_error < 0.0 {
-            return Err(Error::BadPlan(format!(
-                "the error budget is {max_error}: give a number >= 0"
-            )));
-        }
-        let mut rejected = Vec::new();
-        let mut choice = None;
-        let mut order: Vec<&Row> = self.rows.iter().collect();
-        order.sort_by(|a, b| {
-            let key = |r: &Row| (r.mq_per_s, r.texture_bytes, worst(r, metric));
-            cheaper(key(a), key(b))
-        });
-        for r in order {
-            if r.sample.get(metric) > max_error {
-                continue;
+        check_budget(max_error)?;
+        let costs: Vec<Cost> = self
+            .rows
+            .iter()
+            .map(|r| Cost {
+                mq_per_s: r.mq_per_s,
+                bytes: r.texture_bytes,
+                seen: r.sample.get(metric),
+                held: r.holdout.get(metric),
+            })
+            .collect();
+        let (choice, rejected) = match pick(&costs, max_error) {
+            Pick::Chosen { index, rejected } => (
+                &self.rows[index],
+                rejected.iter().map(|&i| self.rows[i].variant).collect(),
+            ),
+            Pick::Nothing { best } => {
+                return Err(Error::Budget {
+                    metric: metric.name(),
+                    budget: max_error,
+                    best: costs[best].worst(),
+                    best_variant: self.rows[best].variant.to_string(),
+                })
             }
-            if r.holdout.get(metric) > max_error {
-                rejected.push(r.variant);
-                continue;
-            }
-            choice = Some(r);
-            break;
-        }
-        let Some(choice) = choice else {
-            let best = self
-                .rows
-                .iter()
-                .min_by(|a, b| worst(a, metric).total_cmp(&worst(b, metric)))
-                .expect("the table has a row per candidate");
-            return Err(Error::Budget {
-                metric: metric.name(),
-                budget: max_error,
-                best: worst(best, metric),
-                best_variant: best.variant.to_string(),
-            });
         };
         Ok(Plan {
             metric,
@@ -720,11 +768,6 @@ impl PlanTable {
                 .collect(),
         })
     }
-}
-
-/// The larger of a row's sample and held-out errors.
-fn worst(r: &Row, m: Metric) -> f64 {
-    r.sample.get(m).max(r.holdout.get(m))
 }
 
 impl Plan {

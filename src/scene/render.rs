@@ -3,15 +3,17 @@
 
 use super::shapes::{cast, local_bounds, Placed, Rays};
 use super::{Background, Material, Scene};
-use crate::plan::{cube_to, BackendKind, Kind as _, Metric, Variant};
+use crate::plan::{
+    cube_to, formats_for, order, pick, BackendKind, Cost, Kind as _, Metric, Pick, Variant,
+    CUBE_MODES, FLAT_MODES,
+};
 use crate::prelude::*;
 use crate::{
-    AnyBackend, Bounds, Error, Filter, Format, MipChainCube, Procedural, Sampler, Sampler3d,
-    TextureCube, Wrap,
+    AnyBackend, Bounds, Error, Format, MipChainCube, Procedural, Sampler, Sampler3d, TextureCube,
+    Wrap,
 };
 use glam::{DVec3, Mat3, Vec2, Vec3, Vec4};
 use rayon::prelude::*;
-use std::time::Instant;
 
 /// A rendered image: linear RGB, row-major, top row first.
 #[derive(Clone, Debug, PartialEq)]
@@ -223,11 +225,7 @@ impl Scene {
         let first = backends
             .first()
             .ok_or_else(|| Error::BadPlan("no backend to plan for: give at least one".into()))?;
-        if max_error.is_nan() || max_error < 0.0 {
-            return Err(Error::BadPlan(format!(
-                "the error budget is {max_error}: give a number >= 0"
-            )));
-        }
+        crate::plan::check_budget(max_error)?;
         let groups = self.cast();
         let n = self.pixel_count();
         let (mut full, mut planned) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
@@ -274,33 +272,26 @@ impl Scene {
                 });
                 images.push((secs, shaded));
             }
-            let mut order: Vec<usize> = (0..rows.len()).collect();
-            // The planner's order: faster (5% steps), fewer bytes, smaller error.
-            order.sort_by(|&a, &b| {
-                let key = |r: &SceneCandidate| {
-                    (r.mq_per_s, r.texture_bytes, r.error.max(r.holdout_error))
-                };
-                crate::plan::cheaper(key(&rows[a]), key(&rows[b]))
-            });
-            let pick = order
+            // The planner's choice: faster (5% steps), fewer bytes, smaller error.
+            let costs: Vec<Cost> = rows
                 .iter()
-                .copied()
-                .find(|&i| rows[i].error <= max_error && rows[i].holdout_error <= max_error);
-            let Some(pick) = pick else {
-                let best = order
-                    .iter()
-                    .copied()
-                    .min_by(|&a, &b| {
-                        let w = |i: usize| rows[i].error.max(rows[i].holdout_error);
-                        w(a).total_cmp(&w(b))
+                .map(|r| Cost {
+                    mq_per_s: r.mq_per_s,
+                    bytes: r.texture_bytes,
+                    seen: r.error,
+                    held: r.holdout_error,
+                })
+                .collect();
+            let pick = match pick(&costs, max_error) {
+                Pick::Chosen { index, .. } => index,
+                Pick::Nothing { best } => {
+                    return Err(Error::Budget {
+                        metric: metric.name(),
+                        budget: max_error,
+                        best: rows[best].error.max(rows[best].holdout_error),
+                        best_variant: format!("{name}: {}", rows[best].variant),
                     })
-                    .expect("variants exist");
-                return Err(Error::Budget {
-                    metric: metric.name(),
-                    budget: max_error,
-                    best: rows[best].error.max(rows[best].holdout_error),
-                    best_variant: format!("{name}: {}", rows[best].variant),
-                });
+                }
             };
             let (secs, shaded) = &images[pick];
             secs_planned += secs;
@@ -312,7 +303,7 @@ impl Scene {
                 name,
                 queries: g.pixels.len(),
                 choice: Some(rows[pick].variant),
-                candidates: order.iter().map(|&i| rows[i].clone()).collect(),
+                candidates: order(&costs).iter().map(|&i| rows[i].clone()).collect(),
             });
         }
         let (image, full) = (self.image(planned), self.image(full));
@@ -418,54 +409,33 @@ impl Scene {
         }
     }
 
-    /// The variants a material offers on each backend (none: procedural or a plain color).
+    /// The variants a material offers on each backend (none: procedural or a plain color):
+    /// the planner's formats and modes for its kind of lookup (2D: levels 0 to 2; sphere maps
+    /// have no weight bits; 3D and cubes: level 0).
     fn variants(&self, g: &Group, backends: &[AnyBackend]) -> Vec<(Variant, usize)> {
-        #[derive(PartialEq)]
-        enum Kind {
-            Flat { levels: u32, bits: bool },
-            Volume,
-            Cube,
-            None,
-        }
-        let (kind, channels) = match self.material(g) {
-            Some(Material::Texture { texture, .. }) => (
-                Kind::Flat {
-                    levels: 3,
-                    bits: true,
-                },
-                self.textures.flat[texture].format().channels(),
-            ),
-            Some(Material::Spheremap { texture, .. }) => (
-                Kind::Flat {
-                    levels: 3,
-                    bits: false,
-                },
-                self.textures.flat[texture].format().channels(),
-            ),
-            Some(Material::Volume { texture }) => (
-                Kind::Volume,
-                self.textures.volumes[texture].format().channels(),
-            ),
+        let flat = |t: &String, bits| (FLAT_MODES, 3, bits, self.textures.flat[t].format());
+        let (modes, levels, bits, format) = match self.material(g) {
+            Some(Material::Texture { texture, .. }) => flat(texture, true),
+            Some(Material::Spheremap { texture, .. }) => flat(texture, false),
+            Some(Material::Volume { texture }) => {
+                (FLAT_MODES, 1, true, self.textures.volumes[texture].format())
+            }
             Some(Material::Mirror { environment } | Material::Rough { environment, .. }) => (
-                Kind::Cube,
-                self.textures.cubes[environment].format().channels(),
+                CUBE_MODES,
+                1,
+                true,
+                self.textures.cubes[environment].format(),
             ),
-            Some(Material::Stripes { .. }) => (Kind::None, 4),
             None => match &self.file.background {
                 Background::Environment { environment } => (
-                    Kind::Cube,
-                    self.textures.cubes[environment].format().channels(),
+                    CUBE_MODES,
+                    1,
+                    true,
+                    self.textures.cubes[environment].format(),
                 ),
-                Background::Color(_) => (Kind::None, 4),
+                Background::Color(_) => return Vec::new(),
             },
-        };
-        if kind == Kind::None {
-            return Vec::new();
-        }
-        let formats = if channels == 4 {
-            vec![Format::Rgba32Float, Format::Rgba16Float, Format::Rgba8Unorm]
-        } else {
-            vec![Format::R32Float, Format::R8Unorm]
+            Some(Material::Stripes { .. }) => return Vec::new(),
         };
         let mut out = Vec::new();
         for (bi, b) in backends.iter().enumerate() {
@@ -473,41 +443,17 @@ impl Scene {
                 AnyBackend::Cpu(_) => BackendKind::Cpu,
                 AnyBackend::Gpu(_) => BackendKind::Gpu,
             };
-            for &format in &formats {
-                let mut push = |filter, weight_bits, level, seamless| {
-                    let variant = Variant {
-                        format,
-                        filter,
-                        weight_bits,
-                        backend,
-                        level,
-                        seamless,
-                        mip_filter: None,
-                        max_aniso: 1,
-                    };
-                    out.push((variant, bi));
-                };
-                match kind {
-                    Kind::Flat { levels, bits } => {
-                        for level in 0..levels {
-                            push(Filter::Nearest, 24, level, false);
-                            if bits {
-                                push(Filter::Linear, 8, level, false);
-                            }
-                            push(Filter::Linear, 24, level, false);
-                        }
+            for format in formats_for(format) {
+                for level in 0..levels {
+                    for m in modes.iter().filter(|m| bits || m.weight_bits == 24) {
+                        let v = Variant {
+                            format,
+                            backend,
+                            level,
+                            ..*m
+                        };
+                        out.push((v, bi));
                     }
-                    Kind::Volume => {
-                        push(Filter::Nearest, 24, 0, false);
-                        push(Filter::Linear, 8, 0, false);
-                        push(Filter::Linear, 24, 0, false);
-                    }
-                    Kind::Cube => {
-                        push(Filter::Nearest, 24, 0, false);
-                        push(Filter::Linear, 24, 0, false);
-                        push(Filter::Linear, 24, 0, true);
-                    }
-                    Kind::None => {}
                 }
             }
         }
@@ -540,18 +486,10 @@ impl Scene {
     ) -> Result<(Vec<Vec4>, f64, u64), Error> {
         let n = g.pixels.len();
         let mut out = vec![Vec4::ZERO; n];
-        // The fastest run after a warm-up, over at least 3 runs and 20 ms (at most 1000 runs):
-        // a single short run is mostly noise on a shared machine.
+        // The planner's timing: the fastest run after a warm-up, at least 3 runs over 20 ms.
         let timed = |out: &mut Vec<Vec4>, f: &mut dyn FnMut(&mut [Vec4]) -> Result<(), Error>| {
-            f(out)?;
-            let (start, mut best, mut runs) = (Instant::now(), f64::MAX, 0);
-            while runs < 3 || (start.elapsed().as_secs_f64() < 0.02 && runs < 1000) {
-                let t = Instant::now();
-                f(out)?;
-                best = best.min(t.elapsed().as_secs_f64());
-                runs += 1;
-            }
-            Ok::<f64, Error>(best)
+            let budget = std::time::Duration::from_millis(20);
+            crate::plan::calibrate::fastest_run(budget, 3, || f(out)).map(|d| d.as_secs_f64())
         };
         let none = Vec4::ZERO;
         let (secs, bytes) = match self.material(g) {
