@@ -49,20 +49,26 @@
 mod apply;
 mod bounds;
 pub(crate) mod calibrate;
+mod choose;
+mod footprint;
 mod kinds;
 mod names;
+mod planner;
 
 pub(crate) use apply::stored_texture;
 pub use apply::{PlannedTexture, PlannedTexture2d};
+pub use choose::SPEED_STEP;
+pub(crate) use choose::{check_budget, order, pick, Cost, Pick};
+pub use footprint::Minified2d;
+pub use kinds::Plannable;
 pub(crate) use kinds::{cube_to, CUBE_MODES, FLAT_MODES};
-pub use kinds::{Minified2d, Plannable};
+pub(crate) use planner::formats_for;
+pub use planner::{Planner, MAX_CALIBRATION_QUERIES};
 
-use crate::{Cpu, Error, Filter, Format, Gpu, Texture2d, Wrap};
-use glam::{DVec4, Vec4};
+use crate::{Error, Filter, Format, Wrap};
+use glam::Vec4;
 pub(crate) use kinds::sealed::Kind;
-use kinds::BackendRef;
 use serde::{Deserialize, Serialize};
-use std::path::PathBuf;
 
 /// Which error the budget limits: the largest absolute difference over every channel of every
 /// query, or the root mean square of those differences.
@@ -104,9 +110,9 @@ impl std::str::FromStr for Metric {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum BackendKind {
-    /// [`Cpu`]: all threads of its pool.
+    /// [`Cpu`](crate::Cpu): all threads of its pool.
     Cpu,
-    /// [`Gpu`]: queries uploaded, results read back (the texture is uploaded once, untimed).
+    /// [`Gpu`](crate::Gpu): queries uploaded, results read back (the texture is uploaded once, untimed).
     Gpu,
 }
 
@@ -269,7 +275,7 @@ pub(crate) fn wrap_for(w: Wrap, inside: bool) -> Wrap {
 /// Which kind of texture a plan is for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum TextureKind {
-    /// [`Texture2d`], queries (u, v).
+    /// [`crate::Texture2d`], queries (u, v).
     #[serde(rename = "2d")]
     D2,
     /// [`crate::Texture3d`], queries (u, v, w).
@@ -376,398 +382,6 @@ pub struct PlanTable {
     sample_queries: usize,
     holdout_queries: usize,
     calibration_queries: usize,
-}
-
-/// Where the held-out queries come from.
-#[derive(Clone, Copy, Debug)]
-enum Holdout<'a, Q> {
-    /// Every fourth query of the sample (index 3 mod 4) is held out.
-    Split,
-    /// The caller's.
-    Given(&'a [Q]),
-}
-
-/// Measures the candidates of a lookup on a sample of queries and plans under a budget; see
-/// the [module](crate::plan) documentation. `T` is [`Texture2d`] (queries `Vec2`, a
-/// [`crate::Sampler`]), [`crate::Texture3d`] (`Vec3`, a [`crate::Sampler3d`]) or
-/// [`crate::TextureCube`] (directions `Vec3`, the color of directions that select no face).
-pub struct Planner<'a, T: Plannable = Texture2d> {
-    texture: &'a T,
-    sampler: T::UserSampler,
-    cpu: Option<&'a Cpu>,
-    gpu: Option<&'a Gpu>,
-    holdout: Holdout<'a, T::Query>,
-    scene_queries: Option<usize>,
-    calibration_ms: u64,
-    cache: Option<PathBuf>,
-    max_level: u32,
-}
-
-/// Throughputs within one step of this ratio count as equal when choosing: the run-to-run noise
-/// of a shared machine (5%).
-pub const SPEED_STEP: f64 = 1.05;
-
-/// The step of a throughput on the [`SPEED_STEP`] ladder: equal steps are equally fast.
-pub(crate) fn speed_step(mq_per_s: f64) -> i64 {
-    (mq_per_s.max(1e-12).ln() / SPEED_STEP.ln()).floor() as i64
-}
-
-/// What the choice reads of a candidate: its throughput, its bytes, and its errors on the
-/// sample and on the held-out set, in the budget's metric.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Cost {
-    pub mq_per_s: f64,
-    pub bytes: u64,
-    pub seen: f64,
-    pub held: f64,
-}
-
-impl Cost {
-    fn worst(&self) -> f64 {
-        self.seen.max(self.held)
-    }
-}
-
-/// The order candidates are tried in: faster steps first, then fewer bytes, then the smaller
-/// error (what equal speed buys for free).
-pub(crate) fn order(costs: &[Cost]) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..costs.len()).collect();
-    order.sort_by(|&a, &b| {
-        let (a, b) = (&costs[a], &costs[b]);
-        speed_step(b.mq_per_s)
-            .cmp(&speed_step(a.mq_per_s))
-            .then(a.bytes.cmp(&b.bytes))
-            .then(a.worst().total_cmp(&b.worst()))
-    });
-    order
-}
-
-/// The choice under a budget, for the 2D/3D/cube planner and the scenes' alike.
-pub(crate) enum Pick {
-    /// The first candidate in [`order`] within budget on both sets, and those before it that
-    /// only the held-out set rejected.
-    Chosen { index: usize, rejected: Vec<usize> },
-    /// None is: the one with the smallest error on either set.
-    Nothing { best: usize },
-}
-
-/// Picks under `max_error` (at least one candidate).
-pub(crate) fn pick(costs: &[Cost], max_error: f64) -> Pick {
-    let mut rejected = Vec::new();
-    for i in order(costs) {
-        if costs[i].seen > max_error {
-            continue;
-        }
-        if costs[i].held > max_error {
-            rejected.push(i);
-            continue;
-        }
-        return Pick::Chosen { index: i, rejected };
-    }
-    let best = (0..costs.len())
-        .min_by(|&a, &b| costs[a].worst().total_cmp(&costs[b].worst()))
-        .expect("at least one candidate");
-    Pick::Nothing { best }
-}
-
-/// A budget must be a number >= 0.
-pub(crate) fn check_budget(max_error: f64) -> Result<(), Error> {
-    if max_error.is_nan() || max_error < 0.0 {
-        return Err(Error::BadPlan(format!(
-            "the error budget is {max_error}: give a number >= 0"
-        )));
-    }
-    Ok(())
-}
-
-/// The most queries a calibration run times (the sample repeated up to the scene's size).
-pub const MAX_CALIBRATION_QUERIES: usize = 1 << 22;
-
-impl<'a, T: Plannable> Planner<'a, T> {
-    /// A planner for lookups of `texture` (the truth the errors are measured against) with
-    /// `sampler`'s wrap modes, border and matrix (its filter and weight bits are what the
-    /// planner chooses). Without [`Planner::with_cpu`] it plans for a [`Cpu::new`] of its own;
-    /// GPU candidates come with [`Planner::with_gpu`].
-    pub fn new(texture: &'a T, sampler: T::UserSampler) -> Self {
-        Planner {
-            texture,
-            sampler,
-            cpu: None,
-            gpu: None,
-            holdout: Holdout::Split,
-            scene_queries: None,
-            calibration_ms: 30,
-            cache: None,
-            max_level: 3,
-        }
-    }
-
-    /// Includes CPU candidates run on `cpu`.
-    pub fn with_cpu(mut self, cpu: &'a Cpu) -> Self {
-        self.cpu = Some(cpu);
-        self
-    }
-
-    /// Includes GPU candidates run on `gpu`.
-    pub fn with_gpu(mut self, gpu: &'a Gpu) -> Self {
-        self.gpu = Some(gpu);
-        self
-    }
-
-    /// Validates on `holdout` instead of every fourth query of the sample.
-    pub fn with_holdout(mut self, holdout: &'a [T::Query]) -> Self {
-        self.holdout = Holdout::Given(holdout);
-        self
-    }
-
-    /// Times each candidate on `n` queries (the sample repeated; at most
-    /// [`MAX_CALIBRATION_QUERIES`]): the scene's size, where per-call costs (GPU transfers,
-    /// thread start-up) weigh differently than on the sample.
-    pub fn with_scene_queries(mut self, n: usize) -> Self {
-        self.scene_queries = Some(n);
-        self
-    }
-
-    /// Time spent timing each candidate (default 30 ms; at least two runs after a warm-up,
-    /// the fastest counts).
-    pub fn with_calibration_ms(mut self, ms: u64) -> Self {
-        self.calibration_ms = ms;
-        self
-    }
-
-    /// Keeps throughputs in `path` (JSON), keyed by machine, adapter, variant, texture size and
-    /// the queries' fingerprint, and reads them from there instead of timing again.
-    pub fn with_cache_file(mut self, path: impl Into<PathBuf>) -> Self {
-        self.cache = Some(path.into());
-        self
-    }
-
-    /// The coarsest mip level tried as the stored base (default 3; 0 keeps full resolution).
-    pub fn with_max_level(mut self, level: u32) -> Self {
-        self.max_level = level;
-        self
-    }
-
-    /// Measures every candidate on `queries` (and the held-out set).
-    pub fn measure(&self, queries: &[T::Query]) -> Result<PlanTable, Error> {
-        let sampler = T::plan_sampler(&self.sampler)?;
-        let (seen, held): (Vec<T::Query>, Vec<T::Query>) = match self.holdout {
-            Holdout::Split => {
-                let seen = queries
-                    .iter()
-                    .enumerate()
-                    .filter(|(i, _)| i % 4 != 3)
-                    .map(|(_, q)| *q);
-                let held = queries.iter().skip(3).step_by(4).copied();
-                (seen.collect(), held.collect())
-            }
-            Holdout::Given(h) => (queries.to_vec(), h.to_vec()),
-        };
-        if seen.is_empty() || held.is_empty() {
-            return Err(Error::BadPlan(format!(
-                "{} sample and {} held-out queries: give at least one of each (without a \
-                 held-out set, at least 4 queries, every fourth is held out)",
-                seen.len(),
-                held.len()
-            )));
-        }
-        let own_cpu;
-        let cpu = match self.cpu {
-            Some(c) => c,
-            None => {
-                own_cpu = Cpu::new();
-                &own_cpu
-            }
-        };
-        let inside_unit = sampler.matrix.is_none()
-            && sampler.inside_changes()
-            && T::inside(&seen)
-            && T::inside(&held);
-        let ref_seen = self.texture.truth(&sampler, &seen);
-        let ref_held = self.texture.truth(&sampler, &held);
-        let stats = self.texture.stats(&sampler);
-        let n_cal = self
-            .scene_queries
-            .unwrap_or(seen.len())
-            .clamp(1, MAX_CALIBRATION_QUERIES);
-        let calib: Vec<T::Query> = seen.iter().copied().cycle().take(n_cal).collect();
-        let source = self.texture.source();
-        let channels = self.texture.out_channels();
-        let mut timer = calibrate::Timer::new(
-            self.cache.clone(),
-            self.calibration_ms,
-            cpu,
-            self.gpu,
-            &source,
-            &calib,
-            channels,
-        );
-        let mut rows = Vec::new();
-        let mut backends = vec![(BackendKind::Cpu, BackendRef::Cpu(cpu))];
-        backends.extend(self.gpu.map(|g| (BackendKind::Gpu, BackendRef::Gpu(g))));
-        for (level, base) in self.texture.levels(self.max_level).into_iter().enumerate() {
-            for format in formats_for(source.format) {
-                let stored = base.to_format(format);
-                // Closed forms exist at full resolution only.
-                let store_err = (level == 0).then(|| self.texture.storage_error(&stored));
-                for &(kind, b) in &backends {
-                    let tex = T::upload(b, &stored)?;
-                    for m in T::modes() {
-                        let variant = Variant {
-                            format,
-                            backend: kind,
-                            level: level as u32,
-                            ..*m
-                        };
-                        let run = |q: &[T::Query]| -> Result<Vec<f32>, Error> {
-                            let mut out = vec![0.0; q.len() * channels];
-                            T::sample_into(b, &tex, &sampler, &variant, false, q, &mut out)?;
-                            Ok(out)
-                        };
-                        let ch = source.format.channels();
-                        let err_seen = errors(&run(&seen)?, &ref_seen, channels, ch);
-                        let err_held = errors(&run(&held)?, &ref_held, channels, ch);
-                        let mq_per_s = timer.mq_per_s(&variant, inside_unit, |q, out| {
-                            let inside = inside_unit && T::inside(q);
-                            T::sample_into(b, &tex, &sampler, &variant, inside, q, out)
-                        })?;
-                        rows.push(Row {
-                            variant,
-                            bound: store_err.and_then(|e| stats.bound(&variant, e)),
-                            sample: err_seen,
-                            holdout: err_held,
-                            mq_per_s,
-                            texture_bytes: stored.bytes(),
-                        });
-                    }
-                }
-            }
-        }
-        timer.save()?;
-        rows.sort_by(|a, b| {
-            b.mq_per_s
-                .total_cmp(&a.mq_per_s)
-                .then(a.texture_bytes.cmp(&b.texture_bytes))
-        });
-        Ok(PlanTable {
-            rows,
-            inside_unit,
-            source,
-            sampler,
-            devices: timer.devices(),
-            sample_queries: seen.len(),
-            holdout_queries: held.len(),
-            calibration_queries: n_cal,
-        })
-    }
-
-    /// [`Planner::measure`], then [`PlanTable::choose`].
-    pub fn plan(
-        &self,
-        queries: &[T::Query],
-        max_error: f64,
-        metric: Metric,
-    ) -> Result<Plan, Error> {
-        self.measure(queries)?.choose(max_error, metric)
-    }
-}
-
-/// The storage formats with the source's channel count.
-pub(crate) fn formats_for(source: Format) -> Vec<Format> {
-    if source.channels() == 4 {
-        vec![Format::Rgba32Float, Format::Rgba16Float, Format::Rgba8Unorm]
-    } else {
-        vec![Format::R32Float, Format::R8Unorm]
-    }
-}
-
-/// Max and RMS of `|out - truth|` over the first `channels` floats of each `stride` (the
-/// texture's channels) of every query (a NaN where the truth is NaN counts as no error;
-/// anywhere else as an infinite one).
-fn errors(out: &[f32], truth: &[DVec4], stride: usize, channels: usize) -> Errors {
-    let (mut max, mut sum) = (0.0f64, 0.0f64);
-    for (o, t) in out.chunks_exact(stride).zip(truth) {
-        for (c, &v) in o.iter().take(channels).enumerate() {
-            let t = t[c];
-            let d = match (t.is_nan(), v.is_nan()) {
-                (true, true) => 0.0,
-                (false, false) if t == v as f64 => 0.0,
-                (false, false) => (v as f64 - t).abs(),
-                _ => f64::INFINITY,
-            };
-            max = max.max(d);
-            sum += d * d;
-        }
-    }
-    let n = (truth.len() * channels).max(1) as f64;
-    Errors {
-        max,
-        rms: (sum / n).sqrt(),
-    }
-}
-
-impl PlanTable {
-    /// The cheapest candidate whose sample and held-out errors (in `metric`) are at most
-    /// `max_error`: the fastest, throughputs on one step of the [`SPEED_STEP`] ladder (5%)
-    /// counting as equal, then the fewest bytes, then the smallest error; [`Error::Budget`]
-    /// (naming the best error reachable) when none is.
-    pub fn choose(&self, max_error: f64, metric: Metric) -> Result<Plan, Error> {
-        check_budget(max_error)?;
-        let costs: Vec<Cost> = self
-            .rows
-            .iter()
-            .map(|r| Cost {
-                mq_per_s: r.mq_per_s,
-                bytes: r.texture_bytes,
-                seen: r.sample.get(metric),
-                held: r.holdout.get(metric),
-            })
-            .collect();
-        let (choice, rejected) = match pick(&costs, max_error) {
-            Pick::Chosen { index, rejected } => (
-                &self.rows[index],
-                rejected.iter().map(|&i| self.rows[i].variant).collect(),
-            ),
-            Pick::Nothing { best } => {
-                return Err(Error::Budget {
-                    metric: metric.name(),
-                    budget: max_error,
-                    best: costs[best].worst(),
-                    best_variant: self.rows[best].variant.to_string(),
-                })
-            }
-        };
-        Ok(Plan {
-            metric,
-            max_error,
-            choice: choice.variant,
-            inside_unit: self.inside_unit,
-            holdout_rejected: rejected,
-            source: self.source,
-            sampler: self.sampler.clone(),
-            devices: self.devices.clone(),
-            sample_queries: self.sample_queries,
-            holdout_queries: self.holdout_queries,
-            calibration_queries: self.calibration_queries,
-            texture_bytes: choice.texture_bytes,
-            source_bytes: (self.source.width as u64)
-                * (self.source.height as u64)
-                * (self.source.depth as u64)
-                * self.source.format.texel_bytes() as u64,
-            candidates: self
-                .rows
-                .iter()
-                .map(|r| Candidate {
-                    variant: r.variant,
-                    bound: r.bound,
-                    measured_error: r.sample.get(metric),
-                    holdout_error: r.holdout.get(metric),
-                    mq_per_s: r.mq_per_s,
-                    texture_bytes: r.texture_bytes,
-                })
-                .collect(),
-        })
-    }
 }
 
 impl Plan {

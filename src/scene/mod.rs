@@ -40,10 +40,11 @@
 //! ```
 
 mod render;
+mod report;
 mod shapes;
 mod textures;
 
-pub use render::{Image, MaterialPlan, PlannedRender, SceneCandidate};
+pub use report::{Image, MaterialPlan, PlannedRender, SceneCandidate};
 pub use textures::bricks;
 
 use crate::Error;

@@ -1,0 +1,260 @@
+//! The planner: candidates measured on the user's queries (errors against the kind's f64
+//! truth, bounds, throughput), into a [`PlanTable`].
+
+use super::calibrate;
+use super::kinds::BackendRef;
+use super::{BackendKind, Errors, Metric, Plan, PlanTable, Plannable, Row, Variant};
+use crate::{Cpu, Error, Format, Gpu, Texture2d};
+use glam::DVec4;
+use std::path::PathBuf;
+
+/// Where the held-out queries come from.
+#[derive(Clone, Copy, Debug)]
+enum Holdout<'a, Q> {
+    /// Every fourth query of the sample (index 3 mod 4) is held out.
+    Split,
+    /// The caller's.
+    Given(&'a [Q]),
+}
+
+/// Measures the candidates of a lookup on a sample of queries and plans under a budget; see
+/// the [module](crate::plan) documentation. `T` is [`Texture2d`] (queries `Vec2`, a
+/// [`crate::Sampler`]), [`crate::Texture3d`] (`Vec3`, a [`crate::Sampler3d`]) or
+/// [`crate::TextureCube`] (directions `Vec3`, the color of directions that select no face).
+pub struct Planner<'a, T: Plannable = Texture2d> {
+    texture: &'a T,
+    sampler: T::UserSampler,
+    cpu: Option<&'a Cpu>,
+    gpu: Option<&'a Gpu>,
+    holdout: Holdout<'a, T::Query>,
+    scene_queries: Option<usize>,
+    calibration_ms: u64,
+    cache: Option<PathBuf>,
+    max_level: u32,
+}
+
+/// The most queries a calibration run times (the sample repeated up to the scene's size).
+pub const MAX_CALIBRATION_QUERIES: usize = 1 << 22;
+
+impl<'a, T: Plannable> Planner<'a, T> {
+    /// A planner for lookups of `texture` (the truth the errors are measured against) with
+    /// `sampler`'s wrap modes, border and matrix (its filter and weight bits are what the
+    /// planner chooses). Without [`Planner::with_cpu`] it plans for a [`Cpu::new`] of its own;
+    /// GPU candidates come with [`Planner::with_gpu`].
+    pub fn new(texture: &'a T, sampler: T::UserSampler) -> Self {
+        Planner {
+            texture,
+            sampler,
+            cpu: None,
+            gpu: None,
+            holdout: Holdout::Split,
+            scene_queries: None,
+            calibration_ms: 30,
+            cache: None,
+            max_level: 3,
+        }
+    }
+
+    /// Includes CPU candidates run on `cpu`.
+    pub fn with_cpu(mut self, cpu: &'a Cpu) -> Self {
+        self.cpu = Some(cpu);
+        self
+    }
+
+    /// Includes GPU candidates run on `gpu`.
+    pub fn with_gpu(mut self, gpu: &'a Gpu) -> Self {
+        self.gpu = Some(gpu);
+        self
+    }
+
+    /// Validates on `holdout` instead of every fourth query of the sample.
+    pub fn with_holdout(mut self, holdout: &'a [T::Query]) -> Self {
+        self.holdout = Holdout::Given(holdout);
+        self
+    }
+
+    /// Times each candidate on `n` queries (the sample repeated; at most
+    /// [`MAX_CALIBRATION_QUERIES`]): the scene's size, where per-call costs (GPU transfers,
+    /// thread start-up) weigh differently than on the sample.
+    pub fn with_scene_queries(mut self, n: usize) -> Self {
+        self.scene_queries = Some(n);
+        self
+    }
+
+    /// Time spent timing each candidate (default 30 ms; at least two runs after a warm-up,
+    /// the fastest counts).
+    pub fn with_calibration_ms(mut self, ms: u64) -> Self {
+        self.calibration_ms = ms;
+        self
+    }
+
+    /// Keeps throughputs in `path` (JSON), keyed by machine, adapter, variant, texture size and
+    /// the queries' fingerprint, and reads them from there instead of timing again.
+    pub fn with_cache_file(mut self, path: impl Into<PathBuf>) -> Self {
+        self.cache = Some(path.into());
+        self
+    }
+
+    /// The coarsest mip level tried as the stored base (default 3; 0 keeps full resolution).
+    pub fn with_max_level(mut self, level: u32) -> Self {
+        self.max_level = level;
+        self
+    }
+
+    /// Measures every candidate on `queries` (and the held-out set).
+    pub fn measure(&self, queries: &[T::Query]) -> Result<PlanTable, Error> {
+        let sampler = T::plan_sampler(&self.sampler)?;
+        let (seen, held): (Vec<T::Query>, Vec<T::Query>) = match self.holdout {
+            Holdout::Split => {
+                let seen = queries
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, _)| i % 4 != 3)
+                    .map(|(_, q)| *q);
+                let held = queries.iter().skip(3).step_by(4).copied();
+                (seen.collect(), held.collect())
+            }
+            Holdout::Given(h) => (queries.to_vec(), h.to_vec()),
+        };
+        if seen.is_empty() || held.is_empty() {
+            return Err(Error::BadPlan(format!(
+                "{} sample and {} held-out queries: give at least one of each (without a \
+                 held-out set, at least 4 queries, every fourth is held out)",
+                seen.len(),
+                held.len()
+            )));
+        }
+        let own_cpu;
+        let cpu = match self.cpu {
+            Some(c) => c,
+            None => {
+                own_cpu = Cpu::new();
+                &own_cpu
+            }
+        };
+        let inside_unit = sampler.matrix.is_none()
+            && sampler.inside_changes()
+            && T::inside(&seen)
+            && T::inside(&held);
+        let ref_seen = self.texture.truth(&sampler, &seen);
+        let ref_held = self.texture.truth(&sampler, &held);
+        let stats = self.texture.stats(&sampler);
+        let n_cal = self
+            .scene_queries
+            .unwrap_or(seen.len())
+            .clamp(1, MAX_CALIBRATION_QUERIES);
+        let calib: Vec<T::Query> = seen.iter().copied().cycle().take(n_cal).collect();
+        let source = self.texture.source();
+        let channels = self.texture.out_channels();
+        let mut timer = calibrate::Timer::new(
+            self.cache.clone(),
+            self.calibration_ms,
+            cpu,
+            self.gpu,
+            &source,
+            &calib,
+            channels,
+        );
+        let mut rows = Vec::new();
+        let mut backends = vec![(BackendKind::Cpu, BackendRef::Cpu(cpu))];
+        backends.extend(self.gpu.map(|g| (BackendKind::Gpu, BackendRef::Gpu(g))));
+        for (level, base) in self.texture.levels(self.max_level).into_iter().enumerate() {
+            for format in formats_for(source.format) {
+                let stored = base.to_format(format);
+                // Closed forms exist at full resolution only.
+                let store_err = (level == 0).then(|| self.texture.storage_error(&stored));
+                for &(kind, b) in &backends {
+                    let tex = T::upload(b, &stored)?;
+                    for m in T::modes() {
+                        let variant = Variant {
+                            format,
+                            backend: kind,
+                            level: level as u32,
+                            ..*m
+                        };
+                        let run = |q: &[T::Query]| -> Result<Vec<f32>, Error> {
+                            let mut out = vec![0.0; q.len() * channels];
+                            T::sample_into(b, &tex, &sampler, &variant, false, q, &mut out)?;
+                            Ok(out)
+                        };
+                        let ch = source.format.channels();
+                        let err_seen = errors(&run(&seen)?, &ref_seen, channels, ch);
+                        let err_held = errors(&run(&held)?, &ref_held, channels, ch);
+                        let mq_per_s = timer.mq_per_s(&variant, inside_unit, |q, out| {
+                            let inside = inside_unit && T::inside(q);
+                            T::sample_into(b, &tex, &sampler, &variant, inside, q, out)
+                        })?;
+                        rows.push(Row {
+                            variant,
+                            bound: store_err.and_then(|e| stats.bound(&variant, e)),
+                            sample: err_seen,
+                            holdout: err_held,
+                            mq_per_s,
+                            texture_bytes: stored.bytes(),
+                        });
+                    }
+                }
+            }
+        }
+        timer.save()?;
+        rows.sort_by(|a, b| {
+            b.mq_per_s
+                .total_cmp(&a.mq_per_s)
+                .then(a.texture_bytes.cmp(&b.texture_bytes))
+        });
+        Ok(PlanTable {
+            rows,
+            inside_unit,
+            source,
+            sampler,
+            devices: timer.devices(),
+            sample_queries: seen.len(),
+            holdout_queries: held.len(),
+            calibration_queries: n_cal,
+        })
+    }
+
+    /// [`Planner::measure`], then [`PlanTable::choose`].
+    pub fn plan(
+        &self,
+        queries: &[T::Query],
+        max_error: f64,
+        metric: Metric,
+    ) -> Result<Plan, Error> {
+        self.measure(queries)?.choose(max_error, metric)
+    }
+}
+
+/// The storage formats with the source's channel count.
+pub(crate) fn formats_for(source: Format) -> Vec<Format> {
+    if source.channels() == 4 {
+        vec![Format::Rgba32Float, Format::Rgba16Float, Format::Rgba8Unorm]
+    } else {
+        vec![Format::R32Float, Format::R8Unorm]
+    }
+}
+
+/// Max and RMS of `|out - truth|` over the first `channels` floats of each `stride` (the
+/// texture's channels) of every query (a NaN where the truth is NaN counts as no error;
+/// anywhere else as an infinite one).
+fn errors(out: &[f32], truth: &[DVec4], stride: usize, channels: usize) -> Errors {
+    let (mut max, mut sum) = (0.0f64, 0.0f64);
+    for (o, t) in out.chunks_exact(stride).zip(truth) {
+        for (c, &v) in o.iter().take(channels).enumerate() {
+            let t = t[c];
+            let d = match (t.is_nan(), v.is_nan()) {
+                (true, true) => 0.0,
+                (false, false) if t == v as f64 => 0.0,
+                (false, false) => (v as f64 - t).abs(),
+                _ => f64::INFINITY,
+            };
+            max = max.max(d);
+            sum += d * d;
+        }
+    }
+    let n = (truth.len() * channels).max(1) as f64;
+    Errors {
+        max,
+        rms: (sum / n).sqrt(),
+    }
+}
