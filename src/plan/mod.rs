@@ -179,6 +179,29 @@ impl Variant {
     }
 }
 
+impl Variant {
+    /// What the format, filter, bits and level columns do not say: `seamless`, `trilinear`,
+    /// `nearest-mip`, with ` aniso N`; `-` for none.
+    pub fn mode(&self) -> String {
+        let mut m = String::new();
+        if self.seamless {
+            m += "seamless";
+        }
+        match self.mip_filter {
+            Some(Filter::Linear) => m += "trilinear",
+            Some(Filter::Nearest) => m += "nearest-mip",
+            None => {}
+        }
+        if self.max_aniso > 1 {
+            m += &format!(" aniso {}", self.max_aniso);
+        }
+        if m.is_empty() {
+            m.push('-');
+        }
+        m
+    }
+}
+
 impl std::fmt::Display for Variant {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
@@ -406,12 +429,13 @@ impl Plan {
     /// The table as text: one line a candidate, the choice marked.
     pub fn table(&self) -> String {
         let mut s = format!(
-            "{:<12} {:<8} {:>4} {:<4} {:>5} {:>10} {:>12} {:>12} {:>9} {:>10}\n",
+            "{:<12} {:<8} {:>4} {:<4} {:>5} {:<14} {:>10} {:>12} {:>12} {:>9} {:>10}\n",
             "format",
             "filter",
             "bits",
             "on",
             "level",
+            "mode",
             "bound",
             "sample",
             "held-out",
@@ -423,12 +447,13 @@ impl Plan {
             let bound = c.bound.map_or("none".to_string(), |b| format!("{b:.2e}"));
             let mark = if *v == self.choice { " <- chosen" } else { "" };
             s += &format!(
-                "{:<12} {:<8} {:>4} {:<4} {:>5} {:>10} {:>12.3e} {:>12.3e} {:>9.1} {:>10}{mark}\n",
+                "{:<12} {:<8} {:>4} {:<4} {:>5} {:<14} {:>10} {:>12.3e} {:>12.3e} {:>9.1} {:>10}{mark}\n",
                 v.format.name(),
                 v.filter.name(),
                 v.weight_bits,
                 v.backend.name(),
                 v.level,
+                v.mode(),
                 bound,
                 c.measured_error,
                 c.holdout_error,
