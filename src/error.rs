@@ -84,6 +84,8 @@ pub enum Error {
     BadSampler(String),
     /// Textures that do not fit together (cube faces of different sizes, say).
     BadTexture(String),
+    /// Upstream gradients that cannot be differentiated through (NaN or infinite values).
+    BadGradient(String),
     /// A bounding box that cannot map positions into [0, 1]^3 (not finite, max below min,
     /// extent out of f32's range).
     BadBounds(String),
@@ -242,6 +244,7 @@ impl fmt::Display for Error {
             | Error::BadSampler(msg)
             | Error::BadTexture(msg)
             | Error::BadBounds(msg)
+            | Error::BadGradient(msg)
             | Error::BadProcedural(msg) => {
                 f.write_str(msg)
             }

@@ -58,15 +58,16 @@ pub mod volume;
 
 pub use backend::{
     AnyBackend, AnyMipTexture2d, AnyMipTextureCube, AnyTexture1d, AnyTexture2d, AnyTexture3d,
-    AnyTextureCube, Backend, Barycentrics, Environments, Lookup2d, LookupMip2d, Procedurals,
-    Volumes, MAX_BAKE_TEXELS,
+    AnyTextureCube, Backend, Barycentrics, Environments, Grad2d, Gradients, Lookup2d, LookupMip2d,
+    Procedurals, Volumes, Wrt, MAX_BAKE_TEXELS,
 };
 /// The checked calls the backends' cores receive (made only by the families' checks).
 #[doc(hidden)]
 pub mod calls {
     pub use crate::backend::{
-        BaryCall, Call, CubeCall, CubeLodCall, Lookup1dCall, Lookup2dCall, Lookup3dCall,
-        MipLookup2dCall, MirrorCall, ProceduralCall, SphereLookupCall, SphereUvCall, TexInfo,
+        Backward2dCall, BaryCall, Call, CubeCall, CubeLodCall, Lookup1dCall, Lookup2dCall,
+        Lookup3dCall, MipLookup2dCall, MirrorCall, ProceduralCall, SphereLookupCall, SphereUvCall,
+        TexInfo,
     };
 }
 pub use barycentric::{
@@ -94,7 +95,7 @@ pub use volume::Bounds;
 /// The family traits, for `use texsample::prelude::*;`: every backend method in scope.
 pub mod prelude {
     pub use crate::{
-        Backend, Barycentrics, Environments, Lookup2d, LookupMip2d, Procedurals, Volumes,
+        Backend, Barycentrics, Environments, Gradients, Lookup2d, LookupMip2d, Procedurals, Volumes,
     };
 }
 

@@ -8,8 +8,10 @@ use crate::texture::Texels;
 use crate::{Filter, Sampler, Texture2d, Wrap};
 use glam::{DVec2, DVec4, Vec2};
 
+mod backward;
 mod lod;
 mod mip;
+pub use backward::{backward_2d, Grad2dRef};
 pub use lod::{footprint_2d, sample_2d_mip, sample_2d_mip_at, Footprint2d, MipQuery};
 pub use mip::{mip_chain_2d, mip_chain_3d, prefilter_cube};
 

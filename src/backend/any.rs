@@ -159,6 +159,16 @@ impl Lookup2d for AnyBackend {
     }
 }
 
+impl super::Gradients for AnyBackend {
+    fn backward_2d_core(
+        &self,
+        c: super::Backward2dCall<'_, AnyTexture2d>,
+    ) -> Result<crate::Grad2d, Error> {
+        pair!(self, c.tex, AnyTexture2d, |b, t| b
+            .backward_2d_core(c.with_tex(t)))
+    }
+}
+
 impl LookupMip2d for AnyBackend {
     type MipTexture2d = AnyMipTexture2d;
 

@@ -24,6 +24,7 @@ mod any;
 mod barycentrics;
 pub(crate) mod check;
 mod environments;
+mod gradients;
 mod lookup2d;
 mod lookup_mip2d;
 mod procedurals;
@@ -39,6 +40,7 @@ pub use check::{
     MipLookup2dCall, MirrorCall, ProceduralCall, SphereLookupCall, SphereUvCall, TexInfo,
 };
 pub use environments::Environments;
+pub use gradients::{Backward2dCall, Grad2d, Gradients, Wrt};
 pub use lookup2d::Lookup2d;
 pub use lookup_mip2d::LookupMip2d;
 pub use procedurals::{Procedurals, MAX_BAKE_TEXELS};
@@ -46,7 +48,7 @@ pub use volumes::Volumes;
 
 /// Every family: what tests, benchmarks and the command line are written against.
 pub trait Backend:
-    Lookup2d + LookupMip2d + Volumes + Environments + Procedurals + Barycentrics
+    Lookup2d + LookupMip2d + Volumes + Environments + Procedurals + Barycentrics + Gradients
 {
     /// A one-line description: backend, adapter, threads.
     fn describe(&self) -> String;

@@ -19,6 +19,7 @@ pub mod probe_common;
 pub mod procedural;
 pub(crate) mod sample1d;
 pub(crate) mod sample2d;
+pub(crate) mod sample2d_backward;
 pub(crate) mod sample2d_mip;
 #[doc(hidden)]
 pub mod sample3d;
@@ -56,6 +57,9 @@ pub struct Cpu {
     lanes: Lanes,
     /// `lanes` is not `Lanes::Scalar`: the twins with one vector path (AVX2) take it.
     simd: bool,
+    /// The backward passes keep per-thread accumulators up to this many bytes in all, shared
+    /// atomics above.
+    acc_bytes: usize,
 }
 
 impl Default for Cpu {
@@ -71,6 +75,7 @@ impl Cpu {
             pool: None,
             lanes: Lanes::Avx512,
             simd: true,
+            acc_bytes: sample2d_backward::PRIVATE_BYTES,
         }
     }
 
@@ -84,6 +89,7 @@ impl Cpu {
             pool: Some(pool),
             lanes: Lanes::Avx512,
             simd: true,
+            acc_bytes: sample2d_backward::PRIVATE_BYTES,
         })
     }
 
@@ -100,6 +106,14 @@ impl Cpu {
     pub fn with_lanes_at_most(mut self, lanes: Lanes) -> Self {
         self.lanes = self.lanes.min(lanes);
         self.simd = self.lanes != Lanes::Scalar;
+        self
+    }
+
+    /// The same backend with the backward passes' per-thread accumulators limited to `bytes`
+    /// in all (0: always the shared atomics): to test both accumulations against each other.
+    #[doc(hidden)]
+    pub fn with_accumulator_bytes(mut self, bytes: usize) -> Self {
+        self.acc_bytes = bytes;
         self
     }
 
@@ -179,6 +193,17 @@ impl crate::Lookup2d for Cpu {
     fn sample_2d_core(&self, c: Lookup2dCall<'_, Texture2d>, out: &mut [f32]) -> Result<(), Error> {
         self.install(|| sample2d::sample_2d(c.tex, &c.desc, c.queries, out, self.lanes));
         Ok(())
+    }
+}
+
+impl crate::Gradients for Cpu {
+    fn backward_2d_core(
+        &self,
+        c: crate::calls::Backward2dCall<'_, Texture2d>,
+    ) -> Result<crate::Grad2d, Error> {
+        let (q, g) = c.queries;
+        let acc = self.acc_bytes;
+        Ok(self.install(|| sample2d_backward::backward_2d(c.tex, &c.desc, q, g, acc)))
     }
 }
 

@@ -41,6 +41,7 @@ mod probe_common;
 mod procedural;
 mod sample1d;
 mod sample2d;
+mod sample2d_backward;
 mod sample2d_mip;
 mod sample3d;
 mod sphere_map;

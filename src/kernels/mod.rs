@@ -18,6 +18,7 @@ pub mod probe_common;
 pub mod procedural;
 pub mod sample1d;
 pub mod sample2d;
+pub mod sample2d_backward;
 pub mod sample2d_mip;
 pub mod sample3d;
 pub mod sphere_map;
@@ -63,6 +64,8 @@ pub enum KernelKey {
     Sample2dMip(sample2d_mip::Key),
     /// `cube_prefilter.wgsl`.
     CubePrefilter(cube_prefilter::Key),
+    /// `sample2d_backward.wgsl`.
+    Sample2dBackward(sample2d_backward::Key),
 }
 
 impl KernelKey {
@@ -82,6 +85,7 @@ impl KernelKey {
             KernelKey::Mipmap3d(_) => "mipmap3d",
             KernelKey::Sample2dMip(_) => "sample2d_mip",
             KernelKey::CubePrefilter(_) => "cube_prefilter",
+            KernelKey::Sample2dBackward(_) => "sample2d_backward",
         }
     }
 
@@ -97,6 +101,7 @@ impl KernelKey {
             KernelKey::Mipmap3d(k) => Some(k.format),
             KernelKey::Sample2dMip(k) => Some(k.format),
             KernelKey::CubePrefilter(k) => Some(k.format),
+            KernelKey::Sample2dBackward(k) => Some(k.lookup.format),
             _ => None,
         }
     }
@@ -117,6 +122,7 @@ impl KernelKey {
             KernelKey::Mipmap3d(k) => mipmap3d::source(k.format),
             KernelKey::Sample2dMip(k) => sample2d_mip::source(k.format),
             KernelKey::CubePrefilter(k) => cube_prefilter::source(k.format),
+            KernelKey::Sample2dBackward(k) => sample2d_backward::source(k.lookup.format),
         }
     }
 
@@ -131,6 +137,7 @@ impl KernelKey {
             KernelKey::Procedural(k) => k.constants(),
             KernelKey::Barycentric(k) => k.constants(),
             KernelKey::Sample2dMip(k) => k.constants(),
+            KernelKey::Sample2dBackward(k) => k.constants(),
             KernelKey::CubeFace
             | KernelKey::ProbeCommon
             | KernelKey::Mipmap2d(_)
@@ -153,6 +160,10 @@ pub fn all_sources() -> Vec<(String, String)> {
         v.push((format!("mipmap3d/{n}"), mipmap3d::source(f)));
         v.push((format!("sample2d_mip/{n}"), sample2d_mip::source(f)));
         v.push((format!("cube_prefilter/{n}"), cube_prefilter::source(f)));
+        v.push((
+            format!("sample2d_backward/{n}"),
+            sample2d_backward::source(f),
+        ));
     }
     v.push(("probe_common".into(), probe_common::source()));
     v.push(("barycentric".into(), barycentric::source()));
@@ -312,5 +323,6 @@ into_key!(
     mipmap2d => Mipmap2d,
     mipmap3d => Mipmap3d,
     sample2d_mip => Sample2dMip,
-    cube_prefilter => CubePrefilter
+    cube_prefilter => CubePrefilter,
+    sample2d_backward => Sample2dBackward
 );

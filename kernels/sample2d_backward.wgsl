@@ -1,0 +1,170 @@
+// sample2d_backward.wgsl: the backward pass of sample2d.wgsl, one query per invocation.
+// CPU mirror: src/cpu/sample2d_backward.rs (same steps, same order).
+//
+// For upstream gradient g (one value per channel) of the lookup's result at query q:
+//   - every tap of the forward lookup adds (its weight * g) to its texel's gradient, in fixed
+//     point with integer atomics (binding 5: two u32 words, low then high, a texel channel, then
+//     the border color's channels): integer sums are the same bits in any order;
+//   - the coordinate gradient d/dq of sum_c g_c * value_c (binding 3) is the analytic derivative
+//     of the bilinear blend, through the texture matrix. Where the blend has a kink (the texel
+//     position x = u * n - 0.5 an integer) it is the right-sided derivative: the one of the cell
+//     [floor(x), floor(x) + 1] that the forward lookup reads. Nearest, and non-finite queries:
+//     zero.
+// The texture matrix is applied by the host (src/gpu/sample2d_backward.rs), with the CPU twin's
+// own function, before the queries are uploaded: Vulkan lets a device split the matrix's fma into
+// a multiply and an add (lavapipe does), which moves a position by an ulp and can move a tap to
+// another texel; applied once on the host, the taps, and so the texel gradient, are the same bits
+// on every device. The kernel only projects the coordinate gradient back through it (USE_MATRIX).
+// The module is common.wgsl + the format prelude + this file; the filter, wraps, matrix switch,
+// channels and COORD_GRAD are override constants.
+
+override FILTER: u32 = FILTER_LINEAR;
+override WRAP_U: u32 = WRAP_REPEAT;
+override WRAP_V: u32 = WRAP_REPEAT;
+override USE_MATRIX: bool = false;
+override WEIGHT_BITS: u32 = WEIGHT_BITS_MAX;
+override CHANNELS: u32 = 4u;
+override COORD_GRAD: bool = true;
+
+// Keep in sync with `Uniforms` in src/kernels/sample2d_backward.rs (tests/kernels_validate.rs
+// checks the offsets).
+struct Params {
+    size: vec2<i32>,
+    shift: i32,
+    slots: u32,
+    border: vec4<f32>,
+    m0: vec4<f32>,
+    m1: vec4<f32>,
+    m2: vec4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(2) var<storage, read> queries: array<vec2<f32>>;
+@group(0) @binding(3) var<storage, read_write> results: array<vec2<f32>>;
+@group(0) @binding(4) var<storage, read> grads: array<f32>;
+@group(0) @binding(5) var<storage, read_write> acc: array<atomic<u32>>;
+
+fn texel_or_border(x: i32, y: i32) -> vec4<f32> {
+    if (x < 0 || y < 0) {
+        return params.border;
+    }
+    return load_texel(x, y);
+}
+
+fn grad_of(idx: u32) -> vec4<f32> {
+    if (CHANNELS == 1u) {
+        return vec4<f32>(grads[idx], 0.0f, 0.0f, 0.0f);
+    }
+    let k = 4u * idx;
+    return vec4<f32>(grads[k], grads[k + 1u], grads[k + 2u], grads[k + 3u]);
+}
+
+// sum_c g_c d_c, in channel order (no fused multiply-add).
+fn gdot(g: vec4<f32>, d: vec4<f32>) -> f32 {
+    if (CHANNELS == 1u) {
+        return g.x * d.x;
+    }
+    return ((g.x * d.x + g.y * d.y) + g.z * d.z) + g.w * d.w;
+}
+
+// Adds round(p * 2^shift) (half away from zero) to slot `slot`: p = m * 2^(e - 150), so the
+// integer is m shifted by s = e - 150 + shift (s <= 38 by the choice of shift), formed in two
+// u32 words, negated in two's complement, and added with a carry into the high word.
+fn fixed_add(slot: u32, p: f32) {
+    let b = bitcast<u32>(p);
+    let e = i32((b >> 23u) & 255u);
+    if (e == 0 || e == 255) {
+        return;
+    }
+    let m = (b & 0x7fffffu) | 0x800000u;
+    let s = e - 150 + params.shift;
+    var lo = 0u;
+    var hi = 0u;
+    if (s >= 32) {
+        hi = m << u32(s - 32);
+    } else if (s > 0) {
+        lo = m << u32(s);
+        hi = m >> u32(32 - s);
+    } else if (s == 0) {
+        lo = m;
+    } else if (s >= -24) {
+        let t = u32(-s);
+        lo = (m + (1u << (t - 1u))) >> t;
+    }
+    if (lo == 0u && hi == 0u) {
+        return;
+    }
+    if ((b >> 31u) != 0u) {
+        lo = ~lo + 1u;
+        hi = ~hi + select(0u, 1u, lo == 0u);
+    }
+    let old = atomicAdd(&acc[2u * slot], lo);
+    let h = hi + select(0u, 1u, old + lo < old);
+    if (h != 0u) {
+        atomicAdd(&acc[2u * slot + 1u], h);
+    }
+}
+
+// One tap: weight w of texel (x, y), or of the border color when x or y is -1.
+fn tap(x: i32, y: i32, w: f32, g: vec4<f32>) {
+    var slot = params.slots;
+    if (x >= 0 && y >= 0) {
+        slot = (u32(y) * u32(params.size.x) + u32(x)) * CHANNELS;
+    }
+    for (var c = 0u; c < CHANNELS; c = c + 1u) {
+        fixed_add(slot + c, flush_subnormal(w * g[c]));
+    }
+}
+
+fn backward(q_in: vec2<f32>, g: vec4<f32>) -> vec2<f32> {
+    // With a texture matrix, q_in is the query after the matrix, applied by the host.
+    let q = vec2<f32>(flush_subnormal(q_in.x), flush_subnormal(q_in.y));
+    if (is_nonfinite(q.x) || is_nonfinite(q.y)) {
+        tap(-1, -1, 1.0f, g);
+        return vec2<f32>(0.0f);
+    }
+    if (FILTER == FILTER_NEAREST) {
+        let x = axis_nearest(q.x, params.size.x, WRAP_U);
+        let y = axis_nearest(q.y, params.size.y, WRAP_V);
+        tap(x, y, 1.0f, g);
+        return vec2<f32>(0.0f);
+    }
+    let ax = axis_linear(q.x, params.size.x, WRAP_U, WEIGHT_BITS);
+    let ay = axis_linear(q.y, params.size.y, WRAP_V, WEIGHT_BITS);
+    let a = ax.w;
+    let b = ay.w;
+    // The forward blend's weights, the same f32 products (common.wgsl's bilerp).
+    tap(ax.i0, ay.i0, (1.0f - a) * (1.0f - b), g);
+    tap(ax.i0, ay.i1, (1.0f - a) * b, g);
+    tap(ax.i1, ay.i0, a * (1.0f - b), g);
+    tap(ax.i1, ay.i1, a * b, g);
+    if (!COORD_GRAD) {
+        return vec2<f32>(0.0f);
+    }
+    let c00 = texel_or_border(ax.i0, ay.i0);
+    let c10 = texel_or_border(ax.i1, ay.i0);
+    let c01 = texel_or_border(ax.i0, ay.i1);
+    let c11 = texel_or_border(ax.i1, ay.i1);
+    let dx = (c10 - c00) * (1.0f - b) + (c11 - c01) * b;
+    let dy = (c01 - c00) * (1.0f - a) + (c11 - c10) * a;
+    // x = u * n - 0.5: d/du = n d/dx.
+    let su = gdot(g, dx) * f32(params.size.x);
+    let sv = gdot(g, dy) * f32(params.size.y);
+    if (USE_MATRIX) {
+        // (u, v) = M (q, 1): d/dq = M^T (d/du, d/dv).
+        return vec2<f32>(params.m0.x * su + params.m0.y * sv, params.m1.x * su + params.m1.y * sv);
+    }
+    return vec2<f32>(su, sv);
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let idx = gid.x;
+    if (idx >= arrayLength(&queries)) {
+        return;
+    }
+    let dq = backward(queries[idx], grad_of(idx));
+    if (COORD_GRAD) {
+        results[idx] = dq;
+    }
+}

@@ -1,0 +1,182 @@
+//! The backward passes of the lookups: what a differentiable renderer or an optimizer needs
+//! from a texture lookup, deterministic on every device.
+//!
+//! For the loss `L` whose gradient with respect to each lookup's result is `g` (one value per
+//! query and channel: the upstream gradient), [`Gradients::backward_2d`] returns
+//! - `dL/dtexel`: for every texel channel, the sum over queries of (that texel's weight in the
+//!   query) * g, the forward lookup's own f32 weights (8-bit ones too when the sampler asks for
+//!   them), and `dL/dborder` apart (border taps and non-finite queries);
+//! - `dL/dq` per query (on request, [`Wrt::TexelsAndQueries`]): the analytic derivative of the
+//!   bilinear blend, `sum_c g_c d value_c / d(u, v)`, through the texture matrix when there is
+//!   one. At a texel boundary (the position `x = u * n - 0.5` an integer), where bilinear has a
+//!   kink, it is the right-sided derivative: the one of the cell `[floor(x), floor(x) + 1]` that
+//!   the forward lookup reads. Nearest is piecewise constant: its coordinate gradient is zero.
+//!   With fewer than 24 weight bits the value is a staircase; the gradient given is that of the
+//!   bilinear blend through the same texels with the rounded weights.
+//!
+//! **Determinism.** Every tap's product `weight * g` (one f32 multiply, the same on every
+//! device) is turned into a 64-bit integer `round(p * 2^shift)` and summed with integer adds
+//! (two u32 atomics with a carry on the GPU, `i64` on the CPU): integer addition does not depend
+//! on the order, so the texel gradient is the same bits at any query count, chunking, thread
+//! count, run and device. `shift` ([`Grad2d::shift`]) is the largest for which no sum can
+//! overflow (`N * max|g| * 2^shift < 2^62`); each tap is rounded by at most `2^-(shift + 1)`,
+//! i.e. `max|g| * N * 2^-62`: for 2^20 queries and `|g| <= 1`, 2.3e-13, far below the f32
+//! rounding of the result (2^-24 relative). The price: a gradient that is tiny beside the
+//! largest one keeps that absolute precision, not a relative one.
+//!
+//! ```
+//! use glam::Vec2;
+//! use texsample::prelude::*;
+//! use texsample::{Cpu, Filter, Sampler, Texture2d, Wrap, Wrt};
+//! // 2x1 texture (0, 1); one query halfway between the texel centers, upstream gradient 1.
+//! let tex = Texture2d::from_r32f(2, 1, &[0.0, 1.0])?;
+//! let s = Sampler::new(Filter::Linear, Wrap::Clamp);
+//! let cpu = Cpu::new();
+//! let g = cpu.backward_2d(&tex, &s, &[Vec2::new(0.5, 0.5)], &[1.0], Wrt::TexelsAndQueries)?;
+//! assert_eq!(g.texels, [0.5, 0.5]); // each texel weighs one half
+//! assert_eq!(g.queries[0], Vec2::new(2.0, 0.0)); // d/du of the blend: (1 - 0) * 2 texels
+//! # Ok::<(), texsample::Error>(())
+//! ```
+
+use super::check::{self, TexInfo};
+use super::Lookup2d;
+use crate::kernels::sample2d_backward::{from_fixed, Sample2dBackward};
+use crate::{Error, Sampler};
+use glam::{Vec2, Vec4};
+
+/// What to differentiate with respect to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Wrt {
+    /// The texels (and the border color) only.
+    #[default]
+    Texels,
+    /// The texels and every query's coordinates.
+    TexelsAndQueries,
+}
+
+/// The gradients of one 2D backward pass.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Grad2d {
+    /// `dL/dtexel`, in the texture's layout: `width * height * channels` f32, texel `(x, y)`
+    /// at `(y * width + x) * channels` (with respect to the decoded values: an rgba8 texel's
+    /// gradient is per unit of its [0, 1] value).
+    pub texels: Vec<f32>,
+    /// `dL/dborder`: the border color's share (border taps, non-finite queries); one-channel
+    /// formats use its red channel only, `(b, 0, 0, 0)`.
+    pub border: Vec4,
+    /// `dL/dq`, one per query; empty unless asked for with [`Wrt::TexelsAndQueries`].
+    pub queries: Vec<Vec2>,
+    /// Fraction bits of the fixed point the texel gradient was summed in: each tap's product
+    /// is rounded to a multiple of `2^-shift` (see the [module](self) notes).
+    pub shift: i32,
+}
+
+impl Grad2d {
+    /// The gradients from the integer sums (texel channels, then the border's `channels`).
+    pub(crate) fn from_fixed(
+        sums: &[i64],
+        channels: usize,
+        shift: i32,
+        queries: Vec<Vec2>,
+    ) -> Self {
+        use rayon::prelude::*;
+        let n = sums.len() - channels;
+        let texels = sums[..n]
+            .par_iter()
+            .map(|&v| from_fixed(v, shift))
+            .collect();
+        let mut border = [0.0f32; 4];
+        for (b, &v) in border.iter_mut().zip(&sums[n..]) {
+            *b = from_fixed(v, shift);
+        }
+        Grad2d {
+            texels,
+            border: Vec4::from_array(border),
+            queries,
+            shift,
+        }
+    }
+}
+
+/// A checked 2D backward pass, as a backend's core receives it.
+pub type Backward2dCall<'a, T> = check::Call<&'a T, Sample2dBackward, (&'a [Vec2], &'a [f32])>;
+
+/// Backward passes of the lookups.
+pub trait Gradients: Lookup2d {
+    /// The backward pass, checked.
+    #[doc(hidden)]
+    fn backward_2d_core(&self, call: Backward2dCall<'_, Self::Texture2d>) -> Result<Grad2d, Error>;
+
+    /// The backward pass of [`Lookup2d::sample_2d_into`] with the same texture, sampler and
+    /// queries, for upstream gradients `grad_out` laid out as that call's output
+    /// (`queries.len() * channels` floats: 4 per query, 1 for one-channel formats). Fails with
+    /// [`Error::InputLength`] for another length and [`Error::BadGradient`] for a NaN or
+    /// infinite upstream gradient. The texel gradient is the same bits on every backend.
+    fn backward_2d(
+        &self,
+        tex: &Self::Texture2d,
+        sampler: &Sampler,
+        queries: &[Vec2],
+        grad_out: &[f32],
+        wrt: Wrt,
+    ) -> Result<Grad2d, Error> {
+        let call = backward_2d_call(self.info_2d(tex)?, tex, sampler, queries, grad_out, wrt)?;
+        self.backward_2d_core(call)
+    }
+}
+
+/// The checks of [`Gradients::backward_2d`], and its description.
+fn backward_2d_call<'a, T>(
+    info: TexInfo,
+    tex: &'a T,
+    s: &Sampler,
+    queries: &'a [Vec2],
+    grads: &'a [f32],
+    wrt: Wrt,
+) -> Result<Backward2dCall<'a, T>, Error> {
+    s.validate()?;
+    let ch = info.format.channels();
+    if grads.len() != queries.len() * ch {
+        return Err(Error::InputLength {
+            what: "upstream gradient values (channels per query)",
+            expected: queries.len() * ch,
+            got: grads.len(),
+        });
+    }
+    let max_g = max_abs(grads, ch)?;
+    let [w, h, _] = info.size;
+    let coords = wrt == Wrt::TexelsAndQueries;
+    let desc = Sample2dBackward::new(info.format, [w, h], s, coords, max_g, queries.len());
+    Ok(check::Call {
+        tex,
+        desc,
+        queries: (queries, grads),
+    })
+}
+
+/// The largest magnitude, or [`Error::BadGradient`] at the first non-finite value.
+fn max_abs(g: &[f32], channels: usize) -> Result<f32, Error> {
+    use rayon::prelude::*;
+    let m = g
+        .par_chunks(1 << 16)
+        .map(|c| {
+            c.iter().fold(0.0f32, |m, v| {
+                if v.is_finite() {
+                    m.max(v.abs())
+                } else {
+                    f32::INFINITY
+                }
+            })
+        })
+        .reduce(|| 0.0, f32::max);
+    if m.is_finite() {
+        return Ok(m);
+    }
+    let i = g.iter().position(|v| !v.is_finite()).unwrap_or(0);
+    Err(Error::BadGradient(format!(
+        "upstream gradient value {i} (query {}) is {}: give finite gradients (clip or zero them \
+         where the loss is undefined)",
+        i / channels,
+        g.get(i).copied().unwrap_or(f32::NAN)
+    )))
+}
