@@ -1165,3 +1165,95 @@ fn plan_3d_and_cube_from_the_command_line() {
     );
     assert!(!ok && err.contains("cube --plan"), "{err}");
 }
+
+/// `texsample backward`: DT.npy (H, W, C) and DQ.npy (N, 2) are the library's bits, on the CPU
+/// and (when there is one) the GPU, which agree with each other; a wrong gradient shape and a
+/// 3D query file are one-line errors.
+#[test]
+fn backward_from_the_command_line() {
+    let d = dir("backward");
+    let (h, w) = (6u64, 9u64);
+    let texels: Vec<f32> = (0..h * w * 4).map(|i| (i as f32 * 0.37).sin()).collect();
+    let tp = d.join("t.npy");
+    write_npy(&tp, &[h, w, 4], &texels);
+    let n = 500;
+    let (qp, q) = queries(&d, n);
+    let g: Vec<f32> = (0..n * 4).map(|i| (i as f32 * 0.11).cos()).collect();
+    let gp = d.join("g.npy");
+    write_npy(&gp, &[n as u64, 4], &g);
+    let tex = texsample::Texture2d::from_rgba32f_flat(w as u32, h as u32, &texels).unwrap();
+    let s = texsample::Sampler::new(texsample::Filter::Linear, texsample::Wrap::Mirror);
+    let qv: Vec<glam::Vec2> = q.chunks(2).map(glam::Vec2::from_slice).collect();
+    let lib = texsample::Cpu::new()
+        .backward_2d(&tex, &s, &qv, &g, texsample::Wrt::TexelsAndQueries)
+        .unwrap();
+    let mut backends = vec!["cpu"];
+    if common::gpu().is_some() {
+        backends.push("gpu");
+    }
+    for b in backends {
+        let (dt, dq) = (d.join(format!("dt-{b}.npy")), d.join(format!("dq-{b}.npy")));
+        let (ok, _, err) = texsample(&[
+            "backward",
+            "--texture",
+            tp.to_str().unwrap(),
+            "--queries",
+            qp.to_str().unwrap(),
+            "--grad-out",
+            gp.to_str().unwrap(),
+            "--out-texture",
+            dt.to_str().unwrap(),
+            "--out-queries",
+            dq.to_str().unwrap(),
+            "--wrap",
+            "mirror",
+            "--backend",
+            b,
+        ]);
+        assert!(ok, "{err}");
+        let (shape, t) = read_npy(&dt);
+        assert_eq!(shape, [h, w, 4]);
+        assert_eq!(t, lib.texels, "{b}: texel gradient");
+        let (shape, dqv) = read_npy(&dq);
+        assert_eq!(shape, [n as u64, 2]);
+        let lq: Vec<f32> = lib.queries.iter().flat_map(|v| v.to_array()).collect();
+        assert_eq!(dqv, lq, "{b}: coordinate gradient");
+    }
+    // A gradient file of the wrong shape, and 3D queries: one line each, nothing written.
+    let bad = d.join("g1.npy");
+    write_npy(&bad, &[n as u64, 1], &vec![0.0f32; n]);
+    let out = d.join("never.npy");
+    let (ok, _, err) = texsample(&[
+        "backward",
+        "--texture",
+        tp.to_str().unwrap(),
+        "--queries",
+        qp.to_str().unwrap(),
+        "--grad-out",
+        bad.to_str().unwrap(),
+        "--out-texture",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && err.lines().count() == 1 && err.contains("(500, 4)"),
+        "{err}"
+    );
+    let q3 = d.join("q3.npy");
+    write_npy(&q3, &[2, 3], &[0.5f32; 6]);
+    let (ok, _, err) = texsample(&[
+        "backward",
+        "--texture",
+        tp.to_str().unwrap(),
+        "--queries",
+        q3.to_str().unwrap(),
+        "--grad-out",
+        gp.to_str().unwrap(),
+        "--out-texture",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && err.lines().count() == 1 && err.contains("2D lookups only"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}

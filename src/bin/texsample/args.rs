@@ -106,6 +106,36 @@ pub struct SampleArgs {
 }
 
 #[derive(clap::Args)]
+pub struct BackwardArgs {
+    /// Texture: image file (png, jpg, hdr, exr) or .npy (H, W, C).
+    #[arg(long, value_name = "IMG")]
+    pub texture: PathBuf,
+    /// Queries: .npy (N, 2) float32 (u, v).
+    #[arg(long, value_name = "Q.npy")]
+    pub queries: PathBuf,
+    /// Upstream gradients: .npy (N, C) float32, C the texture's channels (1 or 4).
+    #[arg(long, value_name = "G.npy")]
+    pub grad_out: PathBuf,
+    /// Texel gradient: .npy (H, W, C) float32.
+    #[arg(long, value_name = "DT.npy")]
+    pub out_texture: PathBuf,
+    /// Coordinate gradient: .npy (N, 2) float32 (d/du, d/dv of sum_c g_c value_c).
+    #[arg(long, value_name = "DQ.npy")]
+    pub out_queries: Option<PathBuf>,
+    /// nearest or linear.
+    #[arg(long, default_value = "linear")]
+    pub filter: String,
+    #[command(flatten)]
+    pub wraps: WrapArgs,
+    /// Border color R,G,B,A (clamp to border, and non-finite queries).
+    #[arg(long, value_name = "R,G,B,A", default_value = "0,0,0,0")]
+    pub border: String,
+    /// cpu, gpu, or auto (a hardware GPU if there is one, else the CPU).
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
+}
+
+#[derive(clap::Args)]
 pub struct PlanArgs {
     /// Texture (the full-precision truth): image file (png, jpg, hdr, exr) or .npy (H, W, C)
     /// for 2D, .npy (D, H, W, C) for 3D.

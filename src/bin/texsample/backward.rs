@@ -1,0 +1,70 @@
+//! `texsample backward`: the backward pass of a 2D lookup at a file of queries, for a file of
+//! upstream gradients: the texel gradient (and the border color's), optionally the coordinate
+//! gradient.
+
+use crate::args::{choose_backend, parse_border, BackendChoice, BackwardArgs};
+use crate::io::load_texture;
+use crate::npy;
+use glam::Vec2;
+use std::time::Instant;
+use texsample::prelude::*;
+use texsample::{Error, Filter, Sampler, Wrt};
+
+pub fn backward(a: BackwardArgs) -> Result<(), Error> {
+    // Check every argument before touching a file.
+    let filter: Filter = a.filter.parse()?;
+    let wraps = a.wraps.parse()?;
+    let border = parse_border(&a.border)?;
+    let choice: BackendChoice = a.backend.parse()?;
+    let (shape, q) = npy::read_f32(
+        &a.queries,
+        "queries",
+        |s| s.len() == 2 && (2..=3).contains(&s[1]),
+        "an (N, 2) float32 array of (u, v)",
+    )?;
+    if shape[1] != 2 {
+        return Err(Error::BadSampler(
+            "backward passes exist for 2D lookups only so far: give (N, 2) queries (3D and cube \
+             backward passes are not implemented yet)"
+                .into(),
+        ));
+    }
+    let tex = load_texture(&a.texture)?;
+    let ch = tex.format().channels();
+    let n = shape[0] as usize;
+    let (_, g) = npy::read_f32(
+        &a.grad_out,
+        "upstream gradients",
+        |s| s.len() == 2 && s[0] == n as u64 && s[1] == ch as u64,
+        &format!("an (N, C) = ({n}, {ch}) float32 array: one value per query and texture channel"),
+    )?;
+    let queries: Vec<Vec2> = q.chunks_exact(2).map(Vec2::from_slice).collect();
+    let sampler = Sampler::new(filter, wraps[0])
+        .with_wrap_v(wraps[1])
+        .with_border(border);
+    let wrt = if a.out_queries.is_some() {
+        Wrt::TexelsAndQueries
+    } else {
+        Wrt::Texels
+    };
+    let b = choose_backend(choice)?;
+    let t = Instant::now();
+    let prepared = b.upload_2d(&tex)?;
+    let r = b.backward_2d(&prepared, &sampler, &queries, &g, wrt)?;
+    let secs = t.elapsed().as_secs_f64();
+    let (w, h) = (tex.width() as u64, tex.height() as u64);
+    npy::write_f32_shaped(&a.out_texture, &r.texels, &[h, w, ch as u64])?;
+    if let Some(path) = &a.out_queries {
+        npy::write_f32(path, bytemuck::cast_slice(&r.queries), 2)?;
+    }
+    eprintln!("backend: {}", b.describe());
+    eprintln!("texture: {w}x{h} {}; queries: N = {n}", tex.format().name());
+    eprintln!(
+        "backward: {secs:.6} s ({:.1} M queries/s, texture upload included); border gradient {:?}; \
+         fixed point 2^-{} a tap",
+        n as f64 / secs / 1e6,
+        &r.border.to_array()[..ch],
+        r.shift
+    );
+    Ok(())
+}
