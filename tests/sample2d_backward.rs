@@ -539,3 +539,63 @@ fn extremes() {
         println!("{name}: extremes hold");
     }
 }
+
+/// The loop of examples/05_fit_texture.rs in small (32x32 rgba, 2^14 observations, 8 steps of
+/// plain gradient descent): the two backends' textures are the same bits after every step
+/// (texel gradients are integer sums; the forward lookups are bit-identical on lavapipe, so the
+/// upstream gradients are too).
+#[test]
+fn fitting_loop_is_identical_on_both_backends() {
+    let Some(gpu) = gpu() else { return };
+    let cpu = Cpu::new();
+    let s = Sampler::new(Filter::Linear, Wrap::Repeat);
+    let q = common::random_queries(1 << 14, 0.0, 1.0, 11);
+    let truth = random_texture(Format::Rgba32Float, 32, 32, 12);
+    let obs: Vec<f32> = common::flat(&cpu.sample_2d(&truth, &s, &q).unwrap());
+    let step = |b: &dyn Fn(&Texture2d, &mut [f32]) -> Grad2d, x: &mut Vec<f32>| {
+        let tex = Texture2d::from_rgba32f_flat(32, 32, x).unwrap();
+        let mut pred = vec![0.0; obs.len()];
+        let g = b(&tex, &mut pred);
+        for (x, g) in x.iter_mut().zip(&g.texels) {
+            *x -= 3000.0 * g;
+        }
+    };
+    let on_cpu = |t: &Texture2d, pred: &mut [f32]| {
+        cpu.sample_2d_into(t, &s, &q, pred).unwrap();
+        let g: Vec<f32> = pred
+            .iter()
+            .zip(&obs)
+            .map(|(p, o)| 2.0 * (p - o) / obs.len() as f32)
+            .collect();
+        cpu.backward_2d(t, &s, &q, &g, Wrt::Texels).unwrap()
+    };
+    let on_gpu = |t: &Texture2d, pred: &mut [f32]| {
+        let t = gpu.upload_2d(t).unwrap();
+        gpu.sample_2d_into(&t, &s, &q, pred).unwrap();
+        let g: Vec<f32> = pred
+            .iter()
+            .zip(&obs)
+            .map(|(p, o)| 2.0 * (p - o) / obs.len() as f32)
+            .collect();
+        gpu.backward_2d(&t, &s, &q, &g, Wrt::Texels).unwrap()
+    };
+    let (mut a, mut b) = (vec![0.5f32; 32 * 32 * 4], vec![0.5f32; 32 * 32 * 4]);
+    let err = |x: &[f32]| {
+        let t = Texture2d::from_rgba32f_flat(32, 32, x).unwrap();
+        let p = common::flat(&cpu.sample_2d(&t, &s, &q).unwrap());
+        p.iter()
+            .zip(&obs)
+            .map(|(p, o)| (p - o).powi(2))
+            .sum::<f32>()
+            / obs.len() as f32
+    };
+    let before = err(&a);
+    for k in 0..8 {
+        step(&on_cpu, &mut a);
+        step(&on_gpu, &mut b);
+        assert_eq!(bits(&a), bits(&b), "step {k}");
+    }
+    let after = err(&a);
+    println!("8 steps: loss {before:.5} -> {after:.5}, textures identical after each");
+    assert!(after < 0.5 * before);
+}
