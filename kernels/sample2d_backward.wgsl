@@ -107,6 +107,9 @@ fn fixed_add(slot: u32, p: f32) {
 
 // One tap: weight w of texel (x, y), or of the border color when x or y is -1.
 fn tap(x: i32, y: i32, w: f32, g: vec4<f32>) {
+    if (w == 0.0f) {
+        return;
+    }
     var slot = params.slots;
     if (x >= 0 && y >= 0) {
         slot = (u32(y) * u32(params.size.x) + u32(x)) * CHANNELS;

@@ -72,22 +72,28 @@ pub struct Grad2d {
 }
 
 impl Grad2d {
-    /// The gradients from the integer sums (texel channels, then the border's `channels`).
-    pub(crate) fn from_fixed(
-        sums: &[i64],
+    /// The gradients from integer sums (texel channels, then the border's `channels`), given
+    /// in parts (one accumulator a thread on the CPU) that are added and turned into f32 in one
+    /// pass.
+    /// `slots` entries each (no parts: all zero).
+    pub(crate) fn from_parts(
+        parts: &[Vec<i64>],
+        slots: usize,
         channels: usize,
         shift: i32,
         queries: Vec<Vec2>,
     ) -> Self {
         use rayon::prelude::*;
-        let n = sums.len() - channels;
-        let texels = sums[..n]
-            .par_iter()
-            .map(|&v| from_fixed(v, shift))
+        let sum = |i: usize| parts.iter().fold(0i64, |s, p| s.wrapping_add(p[i]));
+        let n = slots - channels;
+        let texels = (0..n)
+            .into_par_iter()
+            .with_min_len(1 << 14)
+            .map(|i| from_fixed(sum(i), shift))
             .collect();
         let mut border = [0.0f32; 4];
-        for (b, &v) in border.iter_mut().zip(&sums[n..]) {
-            *b = from_fixed(v, shift);
+        for (c, b) in border.iter_mut().enumerate().take(channels) {
+            *b = from_fixed(sum(n + c), shift);
         }
         Grad2d {
             texels,
@@ -154,23 +160,17 @@ fn backward_2d_call<'a, T>(
     })
 }
 
-/// The largest magnitude, or [`Error::BadGradient`] at the first non-finite value.
+/// The largest magnitude, or [`Error::BadGradient`] at the first non-finite value. As integers:
+/// `|v|`'s bits order as `|v|` does, and NaN and infinities are the bits from 0x7f800000 up (a
+/// max over u32 that vectorizes).
 fn max_abs(g: &[f32], channels: usize) -> Result<f32, Error> {
     use rayon::prelude::*;
     let m = g
         .par_chunks(1 << 16)
-        .map(|c| {
-            c.iter().fold(0.0f32, |m, v| {
-                if v.is_finite() {
-                    m.max(v.abs())
-                } else {
-                    f32::INFINITY
-                }
-            })
-        })
-        .reduce(|| 0.0, f32::max);
-    if m.is_finite() {
-        return Ok(m);
+        .map(|c| c.iter().fold(0u32, |m, v| m.max(v.to_bits() & 0x7fff_ffff)))
+        .reduce(|| 0, u32::max);
+    if m < 0x7f80_0000 {
+        return Ok(f32::from_bits(m));
     }
     let i = g.iter().position(|v| !v.is_finite()).unwrap_or(0);
     Err(Error::BadGradient(format!(

@@ -19,12 +19,67 @@ pub(crate) const PRIVATE_BYTES: usize = 64 << 20;
 /// Where the taps' integers go.
 trait Sink {
     fn add(&mut self, slot: usize, v: i64);
+    /// A hint that `slot` is added to soon.
+    #[inline(always)]
+    fn prefetch(&self, _slot: usize) {}
 }
 
 impl Sink for [i64] {
     #[inline(always)]
     fn add(&mut self, slot: usize, v: i64) {
         self[slot] = self[slot].wrapping_add(v);
+    }
+    #[inline(always)]
+    fn prefetch(&self, slot: usize) {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v) = self.get(slot) {
+            // SAFETY: SSE is part of x86_64; a prefetch never faults.
+            unsafe {
+                use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+                _mm_prefetch::<_MM_HINT_T0>((v as *const i64).cast());
+            }
+        }
+    }
+}
+
+/// Adds held back and their cache lines prefetched, so that the misses of many queries' taps
+/// overlap (an accumulator the size of the texture, 8 bytes a channel, outgrows the cache: one
+/// add at a time waits for each miss). The same adds, later: the same integer sums.
+struct Batch<'s, S: Sink + ?Sized> {
+    inner: &'s mut S,
+    buf: [(usize, i64); BATCH],
+    len: usize,
+}
+
+const BATCH: usize = 128;
+
+impl<'s, S: Sink + ?Sized> Batch<'s, S> {
+    fn new(inner: &'s mut S) -> Self {
+        Batch {
+            inner,
+            buf: [(0, 0); BATCH],
+            len: 0,
+        }
+    }
+
+    #[inline(always)]
+    fn flush(&mut self) {
+        for &(slot, v) in &self.buf[..self.len] {
+            self.inner.add(slot, v);
+        }
+        self.len = 0;
+    }
+}
+
+impl<S: Sink + ?Sized> Sink for Batch<'_, S> {
+    #[inline(always)]
+    fn add(&mut self, slot: usize, v: i64) {
+        if self.len == BATCH {
+            self.flush();
+        }
+        self.inner.prefetch(slot);
+        self.buf[self.len] = (slot, v);
+        self.len += 1;
     }
 }
 
@@ -63,14 +118,22 @@ fn fixed_add(sink: &mut (impl Sink + ?Sized), slot: usize, p: f32, shift: i32) {
 
 #[inline(always)]
 fn tap(b: &Bw, sink: &mut (impl Sink + ?Sized), x: i32, y: i32, w: f32, g: Vec4) {
+    if w == 0.0 {
+        // Every product would be zero and add nothing.
+        return;
+    }
     let slot = if x >= 0 && y >= 0 {
         (y as usize * b.width + x as usize) * b.channels
     } else {
         b.border_slot
     };
-    let g = g.to_array();
-    for (c, g) in g.iter().enumerate().take(b.channels) {
-        fixed_add(sink, slot + c, flush_subnormal(w * g), b.shift);
+    if b.channels == 4 {
+        let g = g.to_array();
+        for (c, g) in g.iter().enumerate() {
+            fixed_add(sink, slot + c, flush_subnormal(w * g), b.shift);
+        }
+    } else {
+        fixed_add(sink, slot, flush_subnormal(w * g.x), b.shift);
     }
 }
 
@@ -167,13 +230,15 @@ fn part<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
     grads: &[f32],
     dq: &mut [Vec2],
 ) {
+    let mut batch = Batch::new(sink);
     for (i, q) in queries.iter().enumerate() {
         let g = grad_of(grads, b.channels, i);
-        let d = backward::<FILTER, WRAP_U, WRAP_V>(p, b, t, sink, *q, g);
+        let d = backward::<FILTER, WRAP_U, WRAP_V>(p, b, t, &mut batch, *q, g);
         if let Some(o) = dq.get_mut(i) {
             *o = d;
         }
     }
+    batch.flush();
 }
 
 /// Queries per task on the shared-atomics path.
@@ -190,13 +255,13 @@ fn run<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
     grads: &[f32],
     dq: &mut [Vec2],
     private_bytes: usize,
-) -> Vec<i64> {
+) -> Vec<Vec<i64>> {
     let ch = b.channels;
     let threads = rayon::current_num_threads().max(1);
     let n = queries.len();
     if private_bytes > 0 && (slots * 8 * threads <= private_bytes || n <= TASK) {
-        // One accumulator per part, parts in a fixed split; summed in part order (integers: any
-        // order would give the same bits).
+        // One accumulator per part, parts in a fixed split; summed by the caller (integers: any
+        // order gives the same bits).
         let parts = if n <= TASK { 1 } else { threads };
         let len = n.div_ceil(parts).max(1);
         let dq_len = if dq.is_empty() { 0 } else { len };
@@ -217,13 +282,7 @@ fn run<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
                 acc
             })
             .collect();
-        let mut total = vec![0i64; slots];
-        for s in sums {
-            for (t, s) in total.iter_mut().zip(s) {
-                *t = t.wrapping_add(s);
-            }
-        }
-        return total;
+        return sums;
     }
     let shared: Vec<AtomicI64> = (0..slots).map(|_| AtomicI64::new(0)).collect();
     let dq_len = if dq.is_empty() { 0 } else { TASK };
@@ -237,7 +296,7 @@ fn run<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
             part::<FILTER, WRAP_U, WRAP_V>(p, b, t, &mut Shared(&shared), q, g, d)
         });
     }
-    shared.into_iter().map(AtomicI64::into_inner).collect()
+    vec![shared.into_iter().map(AtomicI64::into_inner).collect()]
 }
 
 /// Picks the compiled loop for the sampler's filter and wrap modes.
@@ -251,7 +310,7 @@ fn dispatch<T: LoadTexel>(
     g: &[f32],
     dq: &mut [Vec2],
     private: usize,
-) -> Vec<i64> {
+) -> Vec<Vec<i64>> {
     macro_rules! wrap_v {
         ($f:ident, $u:ident) => {
             match p.wrap_v {
@@ -307,5 +366,5 @@ pub(crate) fn backward_2d(
     let sums = with_loader!(&tex.texels, w, |t| {
         dispatch(&p, &b, t, d.slots(), queries, grads, &mut dq, private_bytes)
     });
-    Grad2d::from_fixed(&sums, channels, d.uniforms.shift, dq)
+    Grad2d::from_parts(&sums, d.slots(), channels, d.uniforms.shift, dq)
 }

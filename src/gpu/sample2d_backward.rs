@@ -24,12 +24,7 @@ impl crate::Gradients for Gpu {
         let coords = d.key.coords;
         if n == 0 {
             let dq = Vec::new();
-            return Ok(Grad2d::from_fixed(
-                &vec![0; slots],
-                ch,
-                d.uniforms.shift,
-                dq,
-            ));
+            return Ok(Grad2d::from_parts(&[], slots, ch, d.uniforms.shift, dq));
         }
         let acc_bytes = 8 * slots as u64;
         let limit = self
@@ -137,6 +132,12 @@ impl crate::Gradients for Gpu {
             })?,
             None => Vec::new(),
         };
-        Ok(Grad2d::from_fixed(&sums, ch, d.uniforms.shift, dq))
+        Ok(Grad2d::from_parts(
+            std::slice::from_ref(&sums),
+            slots,
+            ch,
+            d.uniforms.shift,
+            dq,
+        ))
     }
 }

@@ -1,0 +1,238 @@
+//! The 2D backward pass beside the forward lookup: throughput (Mq/s) of forward and backward
+//! per filter, the contention cases of the fixed-point accumulation (all queries on one texel,
+//! all in one 2x2 block, spread over the texture), each backward row with its error against the
+//! f64 adjoint (`reference::backward_2d`: the explicit f64 scatter and the analytic derivative)
+//! and whether two runs gave the same bits.
+//!
+//! Data: a 512x512 rgba32float texture of uniform noise, 2^21 queries (quick: 2^16), upstream
+//! gradients uniform in [-1, 1], clamp on both axes (what torch's `grid_sample` and Dr.Jit's
+//! `Texture2f` also have, for benches/peers/backward.py). Timing: host wall time of the whole
+//! call (the GPU's includes uploading queries and gradients and reading the gradients back; the
+//! texture is prepared once beforehand), median of 5 after a warm-up. GPU rows only where an
+//! adapter opens (lavapipe here: software, labelled so) and not with TEXSAMPLE_BENCH_CPU_ONLY=1.
+//!
+//! `cargo bench --bench backward`; writes `bench-results/backward.{md,json}`
+//! (`TEXSAMPLE_BENCH_QUICK=1`: under `target/bench-quick/`). With `TEXSAMPLE_BENCH_DUMP=DIR` it
+//! also writes the texture, queries, gradients and f64 adjoints as .npy for the peers.
+
+mod common;
+
+use glam::Vec2;
+use npyz::WriterBuilder;
+use std::fmt::Write as _;
+use texsample::prelude::*;
+use texsample::{reference, AnyBackend, Cpu, Filter, Gpu, Sampler, Texture2d, Wrap, Wrt};
+
+const SIDE: u32 = 512;
+
+fn write_npy<T: npyz::Serialize + npyz::AutoSerialize + Copy>(
+    path: &std::path::Path,
+    shape: &[u64],
+    data: &[T],
+) {
+    let f = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    let mut w = npyz::WriteOptions::new()
+        .default_dtype()
+        .shape(shape)
+        .writer(f)
+        .begin_nd()
+        .unwrap();
+    w.extend(data.iter().copied()).unwrap();
+    w.finish().unwrap();
+}
+
+/// The three workloads: spread (uniform over the texture), one 2x2 block (every query between
+/// the same four texel centers), one texel (every query on one texel's center: one tap).
+fn workloads(n: usize) -> Vec<(&'static str, Vec<Vec2>)> {
+    let mut rng = fastrand::Rng::with_seed(1);
+    let s = SIDE as f32;
+    let spread = (0..n).map(|_| Vec2::new(rng.f32(), rng.f32())).collect();
+    let block = (0..n)
+        .map(|_| Vec2::new((200.5 + rng.f32()) / s, (300.5 + rng.f32()) / s))
+        .collect();
+    let one = vec![Vec2::new(200.5 / s, 300.5 / s); n];
+    vec![("spread", spread), ("2x2 block", block), ("one texel", one)]
+}
+
+struct Row {
+    backend: String,
+    workload: &'static str,
+    op: String,
+    mqps: f64,
+    min_max: (f64, f64),
+    /// Texel gradient: max |ours - f64| / max |f64|; coordinate gradient likewise.
+    err_texels: Option<f64>,
+    err_dq: Option<f64>,
+    deterministic: Option<bool>,
+}
+
+fn rel_err(ours: &[f32], exact: &[f64]) -> f64 {
+    let m = exact.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let d = ours
+        .iter()
+        .zip(exact)
+        .fold(0.0f64, |d, (&o, &e)| d.max((o as f64 - e).abs()));
+    d / m.max(f64::MIN_POSITIVE)
+}
+
+fn main() {
+    let quick = common::flag("TEXSAMPLE_BENCH_QUICK");
+    let n = if quick { 1 << 16 } else { 1 << 21 };
+    let mut rng = fastrand::Rng::with_seed(2);
+    let texels: Vec<f32> = (0..SIDE * SIDE * 4).map(|_| rng.f32()).collect();
+    let tex = Texture2d::from_rgba32f_flat(SIDE, SIDE, &texels).unwrap();
+    let grads: Vec<f32> = (0..n * 4).map(|_| rng.f32() * 2.0 - 1.0).collect();
+    let mut backends = vec![AnyBackend::Cpu(Cpu::new())];
+    if !common::flag("TEXSAMPLE_BENCH_CPU_ONLY") {
+        if let Ok(g) = Gpu::new() {
+            backends.push(AnyBackend::Gpu(g));
+        }
+    }
+    let dump = std::env::var("TEXSAMPLE_BENCH_DUMP")
+        .ok()
+        .filter(|s| !s.is_empty())
+        .map(std::path::PathBuf::from);
+    if let Some(d) = &dump {
+        std::fs::create_dir_all(d).unwrap();
+        write_npy(
+            &d.join("texture.npy"),
+            &[SIDE as u64, SIDE as u64, 4],
+            &texels,
+        );
+        write_npy(&d.join("grads.npy"), &[n as u64, 4], &grads);
+    }
+    let mut rows: Vec<Row> = Vec::new();
+    for (workload, q) in workloads(n) {
+        let linear = Sampler::new(Filter::Linear, Wrap::Clamp);
+        let nearest = Sampler::new(Filter::Nearest, Wrap::Clamp);
+        let r_lin = reference::backward_2d(&tex, &linear, &q, &grads);
+        let r_near = reference::backward_2d(&tex, &nearest, &q, &grads);
+        if let Some(d) = &dump {
+            let tag = workload.replace(' ', "_");
+            let flat: Vec<f32> = q.iter().flat_map(|v| v.to_array()).collect();
+            write_npy(&d.join(format!("queries_{tag}.npy")), &[n as u64, 2], &flat);
+            write_npy(
+                &d.join(format!("ref_texels_{tag}.npy")),
+                &[SIDE as u64, SIDE as u64, 4],
+                &r_lin.texels,
+            );
+            let dq: Vec<f64> = r_lin.queries.iter().flat_map(|v| v.to_array()).collect();
+            write_npy(&d.join(format!("ref_dq_{tag}.npy")), &[n as u64, 2], &dq);
+        }
+        let dq_ref: Vec<f64> = r_lin.queries.iter().flat_map(|v| v.to_array()).collect();
+        for b in &backends {
+            let name = match b {
+                AnyBackend::Gpu(g) if g.adapter().software => {
+                    format!("gpu {} (software)", g.adapter().name)
+                }
+                _ => b.describe(),
+            };
+            let t = b.upload_2d(&tex).unwrap();
+            let mut out = vec![0.0f32; n * 4];
+            for (filter, s, r) in [("linear", &linear, &r_lin), ("nearest", &nearest, &r_near)] {
+                if workload != "spread" && filter == "nearest" {
+                    continue;
+                }
+                let (med, lo, hi) =
+                    common::wall_median(|| b.sample_2d_into(&t, s, &q, &mut out).unwrap());
+                let mq = |s: f64| n as f64 / s / 1e6;
+                rows.push(Row {
+                    backend: name.clone(),
+                    workload,
+                    op: format!("forward {filter}"),
+                    mqps: mq(med),
+                    min_max: (mq(hi), mq(lo)),
+                    err_texels: None,
+                    err_dq: None,
+                    deterministic: None,
+                });
+                let wrts: &[Wrt] = if filter == "linear" && workload == "spread" {
+                    &[Wrt::Texels, Wrt::TexelsAndQueries]
+                } else {
+                    &[Wrt::Texels]
+                };
+                for &wrt in wrts {
+                    let mut last = None;
+                    let (med, lo, hi) = common::wall_median(|| {
+                        last = Some(b.backward_2d(&t, s, &q, &grads, wrt).unwrap());
+                    });
+                    let first = b.backward_2d(&t, s, &q, &grads, wrt).unwrap();
+                    let last = last.unwrap();
+                    let same = first
+                        .texels
+                        .iter()
+                        .zip(&last.texels)
+                        .all(|(a, b)| a.to_bits() == b.to_bits());
+                    let dq: Vec<f32> = last.queries.iter().flat_map(|v| v.to_array()).collect();
+                    rows.push(Row {
+                        backend: name.clone(),
+                        workload,
+                        op: match wrt {
+                            Wrt::Texels => format!("backward {filter}, texels"),
+                            Wrt::TexelsAndQueries => format!("backward {filter}, texels + dq"),
+                        },
+                        mqps: mq(med),
+                        min_max: (mq(hi), mq(lo)),
+                        err_texels: Some(rel_err(&last.texels, &r.texels)),
+                        err_dq: (wrt == Wrt::TexelsAndQueries).then(|| rel_err(&dq, &dq_ref)),
+                        deterministic: Some(same),
+                    });
+                }
+            }
+            eprintln!("{name}: {workload} done");
+        }
+    }
+    let cpu = common::cpu_name();
+    let mut md = String::new();
+    writeln!(md, "# 2D backward pass: throughput and error\n").unwrap();
+    writeln!(
+        md,
+        "{SIDE}x{SIDE} rgba32float noise, {n} queries, clamp; CPU: {cpu}. Mq/s: median of 5 host \
+         wall-time runs (min..max); errors: max |ours - f64 adjoint| / max |f64 adjoint| over the \
+         texel gradient and the coordinate gradient; \"same bits\": two runs of the call compared.\n"
+    )
+    .unwrap();
+    writeln!(
+        md,
+        "| backend | workload | op | Mq/s | range | texel grad err | dq err | same bits |"
+    )
+    .unwrap();
+    writeln!(md, "|---|---|---|---:|---|---:|---:|---|").unwrap();
+    let opt = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.1e}"));
+    for r in &rows {
+        writeln!(
+            md,
+            "| {} | {} | {} | {:.1} | {:.1}..{:.1} | {} | {} | {} |",
+            r.backend,
+            r.workload,
+            r.op,
+            r.mqps,
+            r.min_max.0,
+            r.min_max.1,
+            opt(r.err_texels),
+            opt(r.err_dq),
+            r.deterministic
+                .map_or("-", |d| if d { "yes" } else { "NO" })
+        )
+        .unwrap();
+    }
+    let json: Vec<serde_json::Value> = rows
+        .iter()
+        .map(|r| {
+            serde_json::json!({
+                "backend": r.backend, "workload": r.workload, "op": r.op, "mqps": r.mqps,
+                "mqps_min": r.min_max.0, "mqps_max": r.min_max.1, "err_texels": r.err_texels,
+                "err_dq": r.err_dq, "deterministic": r.deterministic,
+            })
+        })
+        .collect();
+    let dir = common::out_dir(quick);
+    std::fs::write(dir.join("backward.md"), &md).unwrap();
+    let doc = serde_json::json!({"cpu": cpu, "side": SIDE, "queries": n, "rows": json});
+    std::fs::write(
+        dir.join("backward.json"),
+        serde_json::to_string_pretty(&doc).unwrap(),
+    )
+    .unwrap();
+    print!("{md}");
+}
