@@ -15,15 +15,15 @@
 // a multiply and an add (lavapipe does), which moves a position by an ulp and can move a tap to
 // another texel; applied once on the host, the taps, and so the texel gradient, are the same bits
 // on every device. The kernel only projects the coordinate gradient back through it (USE_MATRIX).
-// The module is common.wgsl + the format prelude + this file; the filter, wraps, matrix switch,
-// channels and COORD_GRAD are override constants.
+// The module is common.wgsl + the format prelude + backward_common.wgsl (the upstream gradients,
+// the accumulator, the fixed point) + this file; the filter, wraps, matrix switch, channels and
+// COORD_GRAD are override constants.
 
 override FILTER: u32 = FILTER_LINEAR;
 override WRAP_U: u32 = WRAP_REPEAT;
 override WRAP_V: u32 = WRAP_REPEAT;
 override USE_MATRIX: bool = false;
 override WEIGHT_BITS: u32 = WEIGHT_BITS_MAX;
-override CHANNELS: u32 = 4u;
 override COORD_GRAD: bool = true;
 
 // Keep in sync with `Uniforms` in src/kernels/sample2d_backward.rs (tests/kernels_validate.rs
@@ -41,68 +41,12 @@ struct Params {
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(2) var<storage, read> queries: array<vec2<f32>>;
 @group(0) @binding(3) var<storage, read_write> results: array<vec2<f32>>;
-@group(0) @binding(4) var<storage, read> grads: array<f32>;
-@group(0) @binding(5) var<storage, read_write> acc: array<atomic<u32>>;
 
 fn texel_or_border(x: i32, y: i32) -> vec4<f32> {
     if (x < 0 || y < 0) {
         return params.border;
     }
     return load_texel(x, y);
-}
-
-fn grad_of(idx: u32) -> vec4<f32> {
-    if (CHANNELS == 1u) {
-        return vec4<f32>(grads[idx], 0.0f, 0.0f, 0.0f);
-    }
-    let k = 4u * idx;
-    return vec4<f32>(grads[k], grads[k + 1u], grads[k + 2u], grads[k + 3u]);
-}
-
-// sum_c g_c d_c, in channel order (no fused multiply-add).
-fn gdot(g: vec4<f32>, d: vec4<f32>) -> f32 {
-    if (CHANNELS == 1u) {
-        return g.x * d.x;
-    }
-    return ((g.x * d.x + g.y * d.y) + g.z * d.z) + g.w * d.w;
-}
-
-// Adds round(p * 2^shift) (half away from zero) to slot `slot`: p = m * 2^(e - 150), so the
-// integer is m shifted by s = e - 150 + shift (s <= 38 by the choice of shift), formed in two
-// u32 words, negated in two's complement, and added with a carry into the high word.
-fn fixed_add(slot: u32, p: f32) {
-    let b = bitcast<u32>(p);
-    let e = i32((b >> 23u) & 255u);
-    if (e == 0 || e == 255) {
-        return;
-    }
-    let m = (b & 0x7fffffu) | 0x800000u;
-    let s = e - 150 + params.shift;
-    var lo = 0u;
-    var hi = 0u;
-    if (s >= 32) {
-        hi = m << u32(s - 32);
-    } else if (s > 0) {
-        lo = m << u32(s);
-        hi = m >> u32(32 - s);
-    } else if (s == 0) {
-        lo = m;
-    } else if (s >= -24) {
-        let t = u32(-s);
-        lo = (m + (1u << (t - 1u))) >> t;
-    }
-    if (lo == 0u && hi == 0u) {
-        return;
-    }
-    if ((b >> 31u) != 0u) {
-        lo = ~lo + 1u;
-        hi = ~hi + select(0u, 1u, lo == 0u);
-    }
-    let old = atomicAdd(&acc[2u * slot], lo);
-    let h = hi + select(0u, 1u, old + lo < old);
-    if (h != 0u) {
-        atomicAdd(&acc[2u * slot + 1u], h);
-    }
 }
 
 // One tap: weight w of texel (x, y), or of the border color when x or y is -1.
@@ -115,7 +59,7 @@ fn tap(x: i32, y: i32, w: f32, g: vec4<f32>) {
         slot = (u32(y) * u32(params.size.x) + u32(x)) * CHANNELS;
     }
     for (var c = 0u; c < CHANNELS; c = c + 1u) {
-        fixed_add(slot + c, flush_subnormal(w * g[c]));
+        fixed_add(slot + c, flush_subnormal(w * g[c]), params.shift);
     }
 }
 

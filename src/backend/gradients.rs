@@ -40,7 +40,8 @@
 
 use super::check::{self, TexInfo};
 use super::Lookup2d;
-use crate::kernels::sample2d_backward::{from_fixed, Sample2dBackward};
+use crate::kernels::backward_common::from_fixed;
+use crate::kernels::sample2d_backward::Sample2dBackward;
 use crate::{Error, Sampler};
 use glam::{Vec2, Vec4};
 

@@ -1,6 +1,7 @@
 //! The CPU backend: every kernel's WGSL, mirrored operation for operation in f32, run in
 //! parallel over all cores with rayon.
 
+pub(crate) mod backward_common;
 pub(crate) mod barycentric;
 #[doc(hidden)]
 pub mod common;
@@ -75,7 +76,7 @@ impl Cpu {
             pool: None,
             lanes: Lanes::Avx512,
             simd: true,
-            acc_bytes: sample2d_backward::PRIVATE_BYTES,
+            acc_bytes: backward_common::PRIVATE_BYTES,
         }
     }
 
@@ -89,7 +90,7 @@ impl Cpu {
             pool: Some(pool),
             lanes: Lanes::Avx512,
             simd: true,
-            acc_bytes: sample2d_backward::PRIVATE_BYTES,
+            acc_bytes: backward_common::PRIVATE_BYTES,
         })
     }
 

@@ -8,6 +8,7 @@
 //! Every bulk kernel binds the same layout: 0 = uniforms, 1 = the texture, 2 = one range of the
 //! input array, 3 = the same range of the result array (`gpu/dispatch.rs` records it).
 
+pub mod backward_common;
 pub mod barycentric;
 pub mod cube_face;
 pub mod cube_prefilter;
