@@ -11,7 +11,7 @@ use glam::{DVec2, DVec4, Vec2};
 mod backward;
 mod lod;
 mod mip;
-pub use backward::{backward_2d, Grad2dRef};
+pub use backward::{backward_2d, backward_3d, Grad2dRef, Grad3dRef};
 pub use lod::{footprint_2d, sample_2d_mip, sample_2d_mip_at, Footprint2d, MipQuery};
 pub use mip::{mip_chain_2d, mip_chain_3d, prefilter_cube};
 
@@ -442,6 +442,11 @@ pub fn sample_1d(tex: &crate::Texture1d, s: &Sampler, u: f32) -> DVec4 {
 /// One 3D query, in f64.
 pub fn sample_3d(tex: &crate::Texture3d, s: &crate::Sampler3d, q: glam::Vec3) -> DVec4 {
     sample_3d_at(tex, s, q.is_finite().then(|| q.as_dvec3()))
+}
+
+/// One query at f64 coordinates (the sampler's matrix applied in f64): for finite differences.
+pub fn sample_3d_f64(tex: &crate::Texture3d, s: &crate::Sampler3d, q: glam::DVec3) -> DVec4 {
+    sample_3d_at(tex, s, q.is_finite().then_some(q))
 }
 
 fn sample_3d_at(tex: &crate::Texture3d, s: &crate::Sampler3d, q: Option<glam::DVec3>) -> DVec4 {

@@ -1167,8 +1167,8 @@ fn plan_3d_and_cube_from_the_command_line() {
 }
 
 /// `texsample backward`: DT.npy (H, W, C) and DQ.npy (N, 2) are the library's bits, on the CPU
-/// and (when there is one) the GPU, which agree with each other; a wrong gradient shape and a
-/// 3D query file are one-line errors.
+/// and (when there is one) the GPU, which agree with each other; a wrong gradient shape is a
+/// one-line error; (N, 3) queries run the 3D backward pass on a (D, H, W, C) volume.
 #[test]
 fn backward_from_the_command_line() {
     let d = dir("backward");
@@ -1238,22 +1238,50 @@ fn backward_from_the_command_line() {
         !ok && err.lines().count() == 1 && err.contains("(500, 4)"),
         "{err}"
     );
-    let q3 = d.join("q3.npy");
-    write_npy(&q3, &[2, 3], &[0.5f32; 6]);
+    assert!(!out.exists());
+    // 3D: a (D, H, W, C) volume and (N, 3) queries; DT (D, H, W, C), DQ (N, 3), the library's bits.
+    let (vd, vh, vw) = (3u64, 4u64, 5u64);
+    let vox: Vec<f32> = (0..vd * vh * vw).map(|i| (i as f32 * 0.21).cos()).collect();
+    let vp = d.join("v.npy");
+    write_npy(&vp, &[vd, vh, vw, 1], &vox);
+    let q3: Vec<f32> = (0..n * 3)
+        .map(|i| (i as f32 * 0.173).sin() * 1.5 + 0.5)
+        .collect();
+    let q3p = d.join("q3.npy");
+    write_npy(&q3p, &[n as u64, 3], &q3);
+    let g1: Vec<f32> = (0..n).map(|i| (i as f32 * 0.07).sin()).collect();
+    let g1p = d.join("g1v.npy");
+    write_npy(&g1p, &[n as u64, 1], &g1);
+    let (dt, dq) = (d.join("dt3.npy"), d.join("dq3.npy"));
     let (ok, _, err) = texsample(&[
         "backward",
         "--texture",
-        tp.to_str().unwrap(),
+        vp.to_str().unwrap(),
         "--queries",
-        q3.to_str().unwrap(),
+        q3p.to_str().unwrap(),
         "--grad-out",
-        gp.to_str().unwrap(),
+        g1p.to_str().unwrap(),
         "--out-texture",
-        out.to_str().unwrap(),
+        dt.to_str().unwrap(),
+        "--out-queries",
+        dq.to_str().unwrap(),
+        "--wrap",
+        "clamp",
+        "--backend",
+        "cpu",
     ]);
-    assert!(
-        !ok && err.lines().count() == 1 && err.contains("2D lookups only"),
-        "{err}"
-    );
-    assert!(!out.exists());
+    assert!(ok, "{err}");
+    let vol = texsample::Texture3d::from_r32f(vw as u32, vh as u32, vd as u32, &vox).unwrap();
+    let qv: Vec<glam::Vec3> = q3.chunks(3).map(glam::Vec3::from_slice).collect();
+    let s3 = texsample::Sampler3d::new(texsample::Filter::Linear, texsample::Wrap::Clamp);
+    let lib = texsample::Cpu::new()
+        .backward_3d(&vol, &s3, &qv, &g1, texsample::Wrt::TexelsAndQueries)
+        .unwrap();
+    let (shape, t) = read_npy(&dt);
+    assert_eq!(shape, [vd, vh, vw, 1]);
+    assert_eq!(t, lib.texels);
+    let (shape, dqv) = read_npy(&dq);
+    assert_eq!(shape, [n as u64, 3]);
+    let lq: Vec<f32> = lib.queries.iter().flat_map(|v| v.to_array()).collect();
+    assert_eq!(dqv, lq);
 }

@@ -167,6 +167,14 @@ impl super::Gradients for AnyBackend {
         pair!(self, c.tex, AnyTexture2d, |b, t| b
             .backward_2d_core(c.with_tex(t)))
     }
+
+    fn backward_3d_core(
+        &self,
+        c: super::Backward3dCall<'_, AnyTexture3d>,
+    ) -> Result<crate::Grad3d, Error> {
+        pair!(self, c.tex, AnyTexture3d, |b, t| b
+            .backward_3d_core(c.with_tex(t)))
+    }
 }
 
 impl LookupMip2d for AnyBackend {

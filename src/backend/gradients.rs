@@ -39,11 +39,12 @@
 //! ```
 
 use super::check::{self, TexInfo};
-use super::Lookup2d;
+use super::{Lookup2d, Volumes};
 use crate::kernels::backward_common::from_fixed;
 use crate::kernels::sample2d_backward::Sample2dBackward;
-use crate::{Error, Sampler};
-use glam::{Vec2, Vec4};
+use crate::kernels::sample3d_backward::Sample3dBackward;
+use crate::{Error, Sampler, Sampler3d};
+use glam::{Vec2, Vec3, Vec4};
 
 /// What to differentiate with respect to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -55,24 +56,31 @@ pub enum Wrt {
     TexelsAndQueries,
 }
 
-/// The gradients of one 2D backward pass.
+/// The gradients of one backward pass, with coordinate gradients of type `Q` ([`Grad2d`],
+/// [`Grad3d`]).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Grad2d {
+pub struct Grad<Q> {
     /// `dL/dtexel`, in the texture's layout: `width * height * channels` f32, texel `(x, y)`
-    /// at `(y * width + x) * channels` (with respect to the decoded values: an rgba8 texel's
-    /// gradient is per unit of its [0, 1] value).
+    /// at `(y * width + x) * channels` (3D: `width * height * depth * channels`, texel
+    /// `(x, y, z)` at `((z * height + y) * width + x) * channels`), with respect to the decoded
+    /// values (an rgba8 texel's gradient is per unit of its [0, 1] value).
     pub texels: Vec<f32>,
     /// `dL/dborder`: the border color's share (border taps, non-finite queries); one-channel
     /// formats use its red channel only, `(b, 0, 0, 0)`.
     pub border: Vec4,
     /// `dL/dq`, one per query; empty unless asked for with [`Wrt::TexelsAndQueries`].
-    pub queries: Vec<Vec2>,
+    pub queries: Vec<Q>,
     /// Fraction bits of the fixed point the texel gradient was summed in: each tap's product
     /// is rounded to a multiple of `2^-shift` (see the [module](self) notes).
     pub shift: i32,
 }
 
-impl Grad2d {
+/// The gradients of a 2D backward pass.
+pub type Grad2d = Grad<Vec2>;
+/// The gradients of a 3D backward pass.
+pub type Grad3d = Grad<Vec3>;
+
+impl<Q> Grad<Q> {
     /// The gradients from integer sums (texel channels, then the border's `channels`), given
     /// in parts (one accumulator a thread on the CPU) that are added and turned into f32 in one
     /// pass.
@@ -82,7 +90,7 @@ impl Grad2d {
         slots: usize,
         channels: usize,
         shift: i32,
-        queries: Vec<Vec2>,
+        queries: Vec<Q>,
     ) -> Self {
         use rayon::prelude::*;
         let sum = |i: usize| parts.iter().fold(0i64, |s, p| s.wrapping_add(p[i]));
@@ -96,7 +104,7 @@ impl Grad2d {
         for (c, b) in border.iter_mut().enumerate().take(channels) {
             *b = from_fixed(sum(n + c), shift);
         }
-        Grad2d {
+        Grad {
             texels,
             border: Vec4::from_array(border),
             queries,
@@ -107,12 +115,50 @@ impl Grad2d {
 
 /// A checked 2D backward pass, as a backend's core receives it.
 pub type Backward2dCall<'a, T> = check::Call<&'a T, Sample2dBackward, (&'a [Vec2], &'a [f32])>;
+/// A checked 3D backward pass.
+pub type Backward3dCall<'a, T> = check::Call<&'a T, Sample3dBackward, (&'a [Vec3], &'a [f32])>;
 
 /// Backward passes of the lookups.
-pub trait Gradients: Lookup2d {
+pub trait Gradients: Lookup2d + Volumes {
     /// The backward pass, checked.
     #[doc(hidden)]
     fn backward_2d_core(&self, call: Backward2dCall<'_, Self::Texture2d>) -> Result<Grad2d, Error>;
+
+    /// The 3D backward pass, checked.
+    #[doc(hidden)]
+    fn backward_3d_core(&self, call: Backward3dCall<'_, Self::Texture3d>) -> Result<Grad3d, Error>;
+
+    /// The backward pass of [`Volumes::sample_3d`] (trilinear or nearest; not carving), as
+    /// [`Gradients::backward_2d`] is of the 2D lookup: `grad_out` holds `queries.len() *
+    /// channels` floats, the texel gradient comes back in the volume's layout and the
+    /// coordinate gradient is `d/d(u, v, w)` (right-sided at kinks, through the matrix).
+    fn backward_3d(
+        &self,
+        tex: &Self::Texture3d,
+        sampler: &Sampler3d,
+        queries: &[Vec3],
+        grad_out: &[f32],
+        wrt: Wrt,
+    ) -> Result<Grad3d, Error> {
+        let info = self.info_3d(tex)?;
+        sampler.validate()?;
+        let ch = info.format.channels();
+        let max_g = upstream(grad_out, queries.len(), ch)?;
+        let coords = wrt == Wrt::TexelsAndQueries;
+        let desc = Sample3dBackward::new(
+            info.format,
+            info.size,
+            sampler,
+            coords,
+            max_g,
+            queries.len(),
+        );
+        self.backward_3d_core(check::Call {
+            tex,
+            desc,
+            queries: (queries, grad_out),
+        })
+    }
 
     /// The backward pass of [`Lookup2d::sample_2d_into`] with the same texture, sampler and
     /// queries, for upstream gradients `grad_out` laid out as that call's output
@@ -143,14 +189,7 @@ fn backward_2d_call<'a, T>(
 ) -> Result<Backward2dCall<'a, T>, Error> {
     s.validate()?;
     let ch = info.format.channels();
-    if grads.len() != queries.len() * ch {
-        return Err(Error::InputLength {
-            what: "upstream gradient values (channels per query)",
-            expected: queries.len() * ch,
-            got: grads.len(),
-        });
-    }
-    let max_g = max_abs(grads, ch)?;
+    let max_g = upstream(grads, queries.len(), ch)?;
     let [w, h, _] = info.size;
     let coords = wrt == Wrt::TexelsAndQueries;
     let desc = Sample2dBackward::new(info.format, [w, h], s, coords, max_g, queries.len());
@@ -159,6 +198,19 @@ fn backward_2d_call<'a, T>(
         desc,
         queries: (queries, grads),
     })
+}
+
+/// Upstream gradients of `channels` values a query: their largest magnitude, or
+/// [`Error::InputLength`] / [`Error::BadGradient`].
+fn upstream(grads: &[f32], queries: usize, ch: usize) -> Result<f32, Error> {
+    if grads.len() != queries * ch {
+        return Err(Error::InputLength {
+            what: "upstream gradient values (channels per query)",
+            expected: queries * ch,
+            got: grads.len(),
+        });
+    }
+    max_abs(grads, ch)
 }
 
 /// The largest magnitude, or [`Error::BadGradient`] at the first non-finite value. As integers:

@@ -24,6 +24,7 @@ pub(crate) mod sample2d_backward;
 pub(crate) mod sample2d_mip;
 #[doc(hidden)]
 pub mod sample3d;
+pub(crate) mod sample3d_backward;
 pub(crate) mod sphere_map;
 pub(crate) mod texel;
 
@@ -205,6 +206,15 @@ impl crate::Gradients for Cpu {
         let (q, g) = c.queries;
         let acc = self.acc_bytes;
         Ok(self.install(|| sample2d_backward::backward_2d(c.tex, &c.desc, q, g, acc)))
+    }
+
+    fn backward_3d_core(
+        &self,
+        c: crate::calls::Backward3dCall<'_, crate::Texture3d>,
+    ) -> Result<crate::Grad3d, Error> {
+        let (q, g) = c.queries;
+        let acc = self.acc_bytes;
+        Ok(self.install(|| sample3d_backward::backward_3d(c.tex, &c.desc, q, g, acc)))
     }
 }
 

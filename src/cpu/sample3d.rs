@@ -50,7 +50,7 @@ impl Params3 {
 }
 
 #[inline(always)]
-fn texel_or_border3(p: &Params3, t: &impl LoadTexel, x: i32, y: i32, z: i32) -> Vec4 {
+pub(crate) fn texel_or_border3(p: &Params3, t: &impl LoadTexel, x: i32, y: i32, z: i32) -> Vec4 {
     if x < 0 || y < 0 || z < 0 {
         return p.border;
     }
@@ -83,7 +83,7 @@ pub(crate) struct Prep {
 }
 
 #[inline(always)]
-fn prepare3<const FILTER: u32>(p: &Params3, q_in: Vec3) -> Prep {
+pub(crate) fn prepare3<const FILTER: u32>(p: &Params3, q_in: Vec3) -> Prep {
     let border = Prep {
         done: Some(p.border),
         ..Prep::default()

@@ -28,6 +28,7 @@
 //! 6. `tests/NAME.rs`: GPU = CPU, CPU against the f64 reference (`src/reference.rs`), known
 //!    answers, extremes; the uniform layout in `tests/kernels_validate.rs`.
 
+mod backward_common;
 mod barycentric;
 mod cube_face;
 mod cube_prefilter;
@@ -44,6 +45,7 @@ mod sample2d;
 mod sample2d_backward;
 mod sample2d_mip;
 mod sample3d;
+mod sample3d_backward;
 mod sphere_map;
 mod transfer;
 

@@ -22,6 +22,7 @@ pub mod sample2d;
 pub mod sample2d_backward;
 pub mod sample2d_mip;
 pub mod sample3d;
+pub mod sample3d_backward;
 pub mod sphere_map;
 
 use crate::Format;
@@ -67,6 +68,8 @@ pub enum KernelKey {
     CubePrefilter(cube_prefilter::Key),
     /// `sample2d_backward.wgsl`.
     Sample2dBackward(sample2d_backward::Key),
+    /// `sample3d_backward.wgsl`.
+    Sample3dBackward(sample3d_backward::Key),
 }
 
 impl KernelKey {
@@ -87,6 +90,7 @@ impl KernelKey {
             KernelKey::Sample2dMip(_) => "sample2d_mip",
             KernelKey::CubePrefilter(_) => "cube_prefilter",
             KernelKey::Sample2dBackward(_) => "sample2d_backward",
+            KernelKey::Sample3dBackward(_) => "sample3d_backward",
         }
     }
 
@@ -103,6 +107,7 @@ impl KernelKey {
             KernelKey::Sample2dMip(k) => Some(k.format),
             KernelKey::CubePrefilter(k) => Some(k.format),
             KernelKey::Sample2dBackward(k) => Some(k.lookup.format),
+            KernelKey::Sample3dBackward(k) => Some(k.lookup.format),
             _ => None,
         }
     }
@@ -124,6 +129,7 @@ impl KernelKey {
             KernelKey::Sample2dMip(k) => sample2d_mip::source(k.format),
             KernelKey::CubePrefilter(k) => cube_prefilter::source(k.format),
             KernelKey::Sample2dBackward(k) => sample2d_backward::source(k.lookup.format),
+            KernelKey::Sample3dBackward(k) => sample3d_backward::source(k.lookup.format),
         }
     }
 
@@ -139,6 +145,7 @@ impl KernelKey {
             KernelKey::Barycentric(k) => k.constants(),
             KernelKey::Sample2dMip(k) => k.constants(),
             KernelKey::Sample2dBackward(k) => k.constants(),
+            KernelKey::Sample3dBackward(k) => k.constants(),
             KernelKey::CubeFace
             | KernelKey::ProbeCommon
             | KernelKey::Mipmap2d(_)
@@ -164,6 +171,10 @@ pub fn all_sources() -> Vec<(String, String)> {
         v.push((
             format!("sample2d_backward/{n}"),
             sample2d_backward::source(f),
+        ));
+        v.push((
+            format!("sample3d_backward/{n}"),
+            sample3d_backward::source(f),
         ));
     }
     v.push(("probe_common".into(), probe_common::source()));
@@ -325,5 +336,6 @@ into_key!(
     mipmap3d => Mipmap3d,
     sample2d_mip => Sample2dMip,
     cube_prefilter => CubePrefilter,
-    sample2d_backward => Sample2dBackward
+    sample2d_backward => Sample2dBackward,
+    sample3d_backward => Sample3dBackward
 );

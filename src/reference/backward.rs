@@ -2,9 +2,9 @@
 //! derivative of the reference lookup (`sample_2d_uv`), written from the formulas, sharing no
 //! code with the kernels.
 
-use super::{matrix_2d, periods_off, position, texel, wrap};
-use crate::{Filter, Sampler, Texture2d};
-use glam::{DVec2, DVec4, Vec2};
+use super::{matrix_2d, periods_off, position, texel, texel_at, wrap};
+use crate::{Filter, Sampler, Sampler3d, Texture2d, Texture3d};
+use glam::{DVec2, DVec3, DVec4, Vec2, Vec3};
 
 /// The gradients of a 2D lookup in f64, and what bounds their error.
 #[derive(Clone, Debug)]
@@ -92,6 +92,117 @@ pub fn backward_2d(tex: &Texture2d, s: &Sampler, queries: &[Vec2], grads: &[f32]
                 m.y_axis.x * su + m.y_axis.y * sv,
             ),
             None => DVec2::new(su, sv),
+        };
+    }
+    if ch == 1 {
+        r.border = DVec4::new(r.border.x, 0.0, 0.0, 0.0);
+    }
+    r
+}
+
+/// The gradients of a 3D lookup in f64 (as [`Grad2dRef`]).
+#[derive(Clone, Debug)]
+pub struct Grad3dRef {
+    /// `dL/dtexel`, `width * height * depth * channels`, the volume's layout.
+    pub texels: Vec<f64>,
+    /// `sum |weight * g|` per texel channel.
+    pub texels_abs: Vec<f64>,
+    /// `dL/dborder`.
+    pub border: DVec4,
+    /// `dL/dq` per query.
+    pub queries: Vec<DVec3>,
+    /// Per query, the smallest distance (texels) of the linear position from an integer.
+    pub kink_distance: Vec<f64>,
+}
+
+/// The backward pass of [`super::sample_3d`] (the matrix applied in f64): the explicit scatter
+/// of the trilinear weights `Wx Wy Wz` and the derivative `sum dWx Wy Wz T` per axis.
+pub fn backward_3d(tex: &Texture3d, s: &Sampler3d, queries: &[Vec3], grads: &[f32]) -> Grad3dRef {
+    let ch = tex.format().channels();
+    let n = [tex.width() as i64, tex.height() as i64, tex.depth() as i64];
+    let count = (n[0] * n[1] * n[2]) as usize * ch;
+    let mut r = Grad3dRef {
+        texels: vec![0.0; count],
+        texels_abs: vec![0.0; count],
+        border: DVec4::ZERO,
+        queries: vec![DVec3::ZERO; queries.len()],
+        kink_distance: vec![f64::INFINITY; queries.len()],
+    };
+    let border = s.border.as_dvec4();
+    let m = s.matrix.map(|m| m.as_dmat4());
+    for (i, q) in queries.iter().enumerate() {
+        let mut g = DVec4::ZERO;
+        for c in 0..ch {
+            g[c] = grads[i * ch + c] as f64;
+        }
+        let mut p = q.as_dvec3();
+        if let Some(m) = m {
+            p = m.transform_point3(p);
+        }
+        if !q.is_finite() || !p.is_finite() {
+            r.border += g;
+            continue;
+        }
+        let index = |k: [i64; 3]| -> Option<usize> {
+            let x = wrap(k[0], n[0], s.wrap[0])?;
+            let y = wrap(k[1], n[1], s.wrap[1])?;
+            let z = wrap(k[2], n[2], s.wrap[2])?;
+            Some(((z * n[1] + y) * n[0] + x) as usize)
+        };
+        let pos: [f64; 3] =
+            std::array::from_fn(|a| position(periods_off(p[a], s.wrap[a]), n[a] as u32, s.filter));
+        if s.filter == Filter::Nearest {
+            match index(pos.map(|x| x.floor() as i64)) {
+                Some(t) => {
+                    for c in 0..ch {
+                        r.texels[t * ch + c] += g[c];
+                        r.texels_abs[t * ch + c] += g[c].abs();
+                    }
+                }
+                None => r.border += g,
+            }
+            continue;
+        }
+        let i0 = pos.map(|x| x.floor());
+        let mut f: [f64; 3] = std::array::from_fn(|a| pos[a] - i0[a]);
+        r.kink_distance[i] = f.iter().fold(f64::INFINITY, |d, &t| d.min(t).min(1.0 - t));
+        if s.weight_bits < 24 {
+            let k = 2f64.powi(s.weight_bits as i32);
+            f = f.map(|t| (t * k + 0.5).floor() / k);
+        }
+        let mut d = [0.0f64; 3];
+        for corner in 0..8 {
+            let bit = |a: usize| (corner >> a) & 1;
+            let wt = |a: usize| if bit(a) == 1 { f[a] } else { 1.0 - f[a] };
+            let dw = |a: usize| if bit(a) == 1 { 1.0 } else { -1.0 };
+            let w = wt(0) * wt(1) * wt(2);
+            let at = index(std::array::from_fn(|a| i0[a] as i64 + bit(a) as i64));
+            let value = match at {
+                Some(t) => {
+                    for c in 0..ch {
+                        r.texels[t * ch + c] += w * g[c];
+                        r.texels_abs[t * ch + c] += (w * g[c]).abs();
+                    }
+                    texel_at(&tex.texels, t)
+                }
+                None => {
+                    r.border += g * w;
+                    border
+                }
+            };
+            let gv: f64 = (0..ch).map(|c| g[c] * value[c]).sum();
+            d[0] += dw(0) * wt(1) * wt(2) * gv;
+            d[1] += wt(0) * dw(1) * wt(2) * gv;
+            d[2] += wt(0) * wt(1) * dw(2) * gv;
+        }
+        let du = DVec3::new(d[0] * n[0] as f64, d[1] * n[1] as f64, d[2] * n[2] as f64);
+        r.queries[i] = match m {
+            Some(m) => DVec3::new(
+                m.x_axis.truncate().dot(du),
+                m.y_axis.truncate().dot(du),
+                m.z_axis.truncate().dot(du),
+            ),
+            None => du,
         };
     }
     if ch == 1 {

@@ -107,19 +107,20 @@ pub struct SampleArgs {
 
 #[derive(clap::Args)]
 pub struct BackwardArgs {
-    /// Texture: image file (png, jpg, hdr, exr) or .npy (H, W, C).
+    /// Texture: image file (png, jpg, hdr, exr) or .npy (H, W, C); .npy (D, H, W, C) for 3D.
     #[arg(long, value_name = "IMG")]
     pub texture: PathBuf,
-    /// Queries: .npy (N, 2) float32 (u, v).
+    /// Queries: .npy (N, 2) float32 (u, v), or (N, 3) (u, v, w) for 3D.
     #[arg(long, value_name = "Q.npy")]
     pub queries: PathBuf,
     /// Upstream gradients: .npy (N, C) float32, C the texture's channels (1 or 4).
     #[arg(long, value_name = "G.npy")]
     pub grad_out: PathBuf,
-    /// Texel gradient: .npy (H, W, C) float32.
+    /// Texel gradient: .npy (H, W, C) float32, (D, H, W, C) for 3D.
     #[arg(long, value_name = "DT.npy")]
     pub out_texture: PathBuf,
-    /// Coordinate gradient: .npy (N, 2) float32 (d/du, d/dv of sum_c g_c value_c).
+    /// Coordinate gradient: .npy (N, 2) or (N, 3) float32 (d/du, d/dv[, d/dw] of sum_c g_c
+    /// value_c).
     #[arg(long, value_name = "DQ.npy")]
     pub out_queries: Option<PathBuf>,
     /// nearest or linear.

@@ -5,10 +5,10 @@
 use crate::args::{choose_backend, parse_border, BackendChoice, BackwardArgs};
 use crate::io::load_texture;
 use crate::npy;
-use glam::Vec2;
+use glam::{Vec2, Vec3};
 use std::time::Instant;
 use texsample::prelude::*;
-use texsample::{Error, Filter, Sampler, Wrt};
+use texsample::{Error, Filter, Sampler, Sampler3d, Wrt};
 
 pub fn backward(a: BackwardArgs) -> Result<(), Error> {
     // Check every argument before touching a file.
@@ -20,25 +20,8 @@ pub fn backward(a: BackwardArgs) -> Result<(), Error> {
         &a.queries,
         "queries",
         |s| s.len() == 2 && (2..=3).contains(&s[1]),
-        "an (N, 2) float32 array of (u, v)",
+        "an (N, 2) float32 array of (u, v) for a 2D texture, or (N, 3) of (u, v, w) for a 3D one",
     )?;
-    if shape[1] != 2 {
-        return Err(Error::BadSampler(
-            "backward passes exist for 2D lookups only so far: give (N, 2) queries (3D and cube \
-             backward passes are not implemented yet)"
-                .into(),
-        ));
-    }
-    let tex = load_texture(&a.texture)?;
-    let ch = tex.format().channels();
-    let n = shape[0] as usize;
-    let (_, g) = npy::read_f32(
-        &a.grad_out,
-        "upstream gradients",
-        |s| s.len() == 2 && s[0] == n as u64 && s[1] == ch as u64,
-        &format!("an (N, C) = ({n}, {ch}) float32 array: one value per query and texture channel"),
-    )?;
-    let queries: Vec<Vec2> = q.chunks_exact(2).map(Vec2::from_slice).collect();
     let sampler = Sampler::new(filter, wraps[0])
         .with_wrap_v(wraps[1])
         .with_border(border);
@@ -47,6 +30,23 @@ pub fn backward(a: BackwardArgs) -> Result<(), Error> {
     } else {
         Wrt::Texels
     };
+    if shape[1] == 3 {
+        return backward_3d(
+            &a,
+            &q,
+            Sampler3d {
+                wrap: wraps,
+                ..Sampler3d::new(filter, wraps[0]).with_border(border)
+            },
+            wrt,
+            choice,
+        );
+    }
+    let tex = load_texture(&a.texture)?;
+    let ch = tex.format().channels();
+    let n = shape[0] as usize;
+    let g = gradients(&a, n, ch)?;
+    let queries: Vec<Vec2> = q.chunks_exact(2).map(Vec2::from_slice).collect();
     let b = choose_backend(choice)?;
     let t = Instant::now();
     let prepared = b.upload_2d(&tex)?;
@@ -65,6 +65,54 @@ pub fn backward(a: BackwardArgs) -> Result<(), Error> {
         n as f64 / secs / 1e6,
         &r.border.to_array()[..ch],
         r.shift
+    );
+    Ok(())
+}
+
+/// G.npy: (N, C) float32.
+fn gradients(a: &BackwardArgs, n: usize, ch: usize) -> Result<Vec<f32>, Error> {
+    let (_, g) = npy::read_f32(
+        &a.grad_out,
+        "upstream gradients",
+        |s| s.len() == 2 && s[0] == n as u64 && s[1] == ch as u64,
+        &format!("an (N, C) = ({n}, {ch}) float32 array: one value per query and texture channel"),
+    )?;
+    Ok(g)
+}
+
+/// The 3D form: IMG a .npy (D, H, W, C), DT.npy (D, H, W, C), DQ.npy (N, 3).
+fn backward_3d(
+    a: &BackwardArgs,
+    q: &[f32],
+    sampler: Sampler3d,
+    wrt: Wrt,
+    choice: BackendChoice,
+) -> Result<(), Error> {
+    let tex = npy::read_texture_3d(&a.texture)?;
+    let ch = tex.format().channels();
+    let n = q.len() / 3;
+    let g = gradients(a, n, ch)?;
+    let queries: Vec<Vec3> = q.chunks_exact(3).map(Vec3::from_slice).collect();
+    let b = choose_backend(choice)?;
+    let t = Instant::now();
+    let prepared = b.upload_3d(&tex)?;
+    let r = b.backward_3d(&prepared, &sampler, &queries, &g, wrt)?;
+    let secs = t.elapsed().as_secs_f64();
+    let (w, h, d) = (tex.width() as u64, tex.height() as u64, tex.depth() as u64);
+    npy::write_f32_shaped(&a.out_texture, &r.texels, &[d, h, w, ch as u64])?;
+    if let Some(path) = &a.out_queries {
+        let flat: Vec<f32> = r.queries.iter().flat_map(|v| v.to_array()).collect();
+        npy::write_f32(path, &flat, 3)?;
+    }
+    eprintln!("backend: {}", b.describe());
+    eprintln!(
+        "texture: {w}x{h}x{d} {}; queries: N = {n}",
+        tex.format().name()
+    );
+    eprintln!(
+        "backward: {secs:.6} s ({:.1} M queries/s, texture upload included); border gradient {:?}",
+        n as f64 / secs / 1e6,
+        &r.border.to_array()[..ch]
     );
     Ok(())
 }

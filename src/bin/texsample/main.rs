@@ -98,15 +98,16 @@ enum Cmd {
     /// material's pixels and the fastest whose RGB error against the full-precision render
     /// (three pixels in four to choose, every fourth held out) is within budget is used.
     Render(RenderArgs),
-    /// The backward pass of a 2D lookup: for upstream gradients G (one per query and channel)
+    /// The backward pass of a 2D or 3D lookup: for upstream gradients G (one per query and channel)
     /// of the lookup's results, the texel gradient dL/dtexel = sum over queries of weight * g
     /// (summed in 64-bit fixed point: the same bits on every backend and run) and, with
     /// --out-queries, the coordinate gradient d/d(u, v) of sum_c g_c value_c (bilinear's
     /// right-sided derivative at texel boundaries; zero for nearest and non-finite queries).
     ///
-    /// IMG: png, jpg, hdr or exr file, or a .npy (H, W, C) float32/uint8 array, C in {1, 4}.
-    /// Q.npy: (N, 2) float32. G.npy: (N, C) float32. DT.npy: (H, W, C) float32 (gradient per
-    /// unit of the decoded texel value). DQ.npy: (N, 2) float32.
+    /// 2D: IMG is a png, jpg, hdr or exr file, or a .npy (H, W, C) float32/uint8 array, C in
+    /// {1, 4}; Q.npy (N, 2) float32; DT.npy (H, W, C) float32 (gradient per unit of the decoded
+    /// texel value); DQ.npy (N, 2). 3D (trilinear): IMG a .npy (D, H, W, C); Q.npy (N, 3);
+    /// DT.npy (D, H, W, C); DQ.npy (N, 3). G.npy: (N, C) float32.
     Backward(BackwardArgs),
     /// Make a texture and queries in memory, sample on both backends, write a PNG of the
     /// result, print each backend's throughput and their largest difference.
