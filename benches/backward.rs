@@ -5,7 +5,8 @@
 //! and whether two runs gave the same bits.
 //!
 //! Data: a 512x512 rgba32float texture of uniform noise, 2^21 queries (quick: 2^16), upstream
-//! gradients uniform in [-1, 1], clamp on both axes (what torch's `grid_sample` and Dr.Jit's
+//! gradients uniform in [-1, 1], clamp on both axes; then a 64^3 rgba32float volume with as many
+//! queries spread over it (trilinear, clamp) (what torch's `grid_sample` and Dr.Jit's
 //! `Texture2f` also have, for benches/peers/backward.py). Timing: host wall time of the whole
 //! call (the GPU's includes uploading queries and gradients and reading the gradients back; the
 //! texture is prepared once beforehand), median of 5 after a warm-up. GPU rows only where an
@@ -180,6 +181,70 @@ fn main() {
                 }
             }
             eprintln!("{name}: {workload} done");
+        }
+    }
+    // 3D: a 64^3 rgba32float volume of noise, the same number of queries spread over it,
+    // trilinear, clamp.
+    {
+        let side = 64u32;
+        let vox: Vec<f32> = (0..side * side * side * 4).map(|_| rng.f32()).collect();
+        let vol = texsample::Texture3d::from_rgba32f_flat(side, side, side, &vox).unwrap();
+        let q: Vec<glam::Vec3> = (0..n)
+            .map(|_| glam::Vec3::new(rng.f32(), rng.f32(), rng.f32()))
+            .collect();
+        let s = texsample::Sampler3d::new(Filter::Linear, Wrap::Clamp);
+        let r = reference::backward_3d(&vol, &s, &q, &grads);
+        let dq_ref: Vec<f64> = r.queries.iter().flat_map(|v| v.to_array()).collect();
+        for b in &backends {
+            let name = match b {
+                AnyBackend::Gpu(g) if g.adapter().software => {
+                    format!("gpu {} (software)", g.adapter().name)
+                }
+                _ => b.describe(),
+            };
+            let t = b.upload_3d(&vol).unwrap();
+            let mq = |s: f64| n as f64 / s / 1e6;
+            let (med, lo, hi) = common::wall_median(|| {
+                b.sample_3d(&t, &s, &q).unwrap();
+            });
+            rows.push(Row {
+                backend: name.clone(),
+                workload: "3D spread",
+                op: "forward trilinear".into(),
+                mqps: mq(med),
+                min_max: (mq(hi), mq(lo)),
+                err_texels: None,
+                err_dq: None,
+                deterministic: None,
+            });
+            for wrt in [Wrt::Texels, Wrt::TexelsAndQueries] {
+                let mut last = None;
+                let (med, lo, hi) = common::wall_median(|| {
+                    last = Some(b.backward_3d(&t, &s, &q, &grads, wrt).unwrap());
+                });
+                let first = b.backward_3d(&t, &s, &q, &grads, wrt).unwrap();
+                let last = last.unwrap();
+                let same = first
+                    .texels
+                    .iter()
+                    .zip(&last.texels)
+                    .all(|(a, b)| a.to_bits() == b.to_bits());
+                let dq: Vec<f32> = last.queries.iter().flat_map(|v| v.to_array()).collect();
+                rows.push(Row {
+                    backend: name.clone(),
+                    workload: "3D spread",
+                    op: match wrt {
+                        Wrt::Texels => "backward trilinear, texels".into(),
+                        Wrt::TexelsAndQueries => "backward trilinear, texels + dq".into(),
+                    },
+                    mqps: mq(med),
+                    min_max: (mq(hi), mq(lo)),
+                    err_texels: Some(rel_err(&last.texels, &r.texels)),
+                    err_dq: (wrt == Wrt::TexelsAndQueries).then(|| rel_err(&dq, &dq_ref)),
+                    deterministic: Some(same),
+                });
+            }
+            eprintln!("{name}: 3D done");
         }
     }
     let cpu = common::cpu_name();
