@@ -18,29 +18,13 @@
 
 mod common;
 
+use common::write_npy;
 use glam::Vec2;
-use npyz::WriterBuilder;
 use std::fmt::Write as _;
 use texsample::prelude::*;
 use texsample::{reference, AnyBackend, Cpu, Filter, Gpu, Sampler, Texture2d, Wrap, Wrt};
 
 const SIDE: u32 = 512;
-
-fn write_npy<T: npyz::Serialize + npyz::AutoSerialize + Copy>(
-    path: &std::path::Path,
-    shape: &[u64],
-    data: &[T],
-) {
-    let f = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
-    let mut w = npyz::WriteOptions::new()
-        .default_dtype()
-        .shape(shape)
-        .writer(f)
-        .begin_nd()
-        .unwrap();
-    w.extend(data.iter().copied()).unwrap();
-    w.finish().unwrap();
-}
 
 /// The three workloads: spread (uniform over the texture), one 2x2 block (every query between
 /// the same four texel centers), one texel (every query on one texel's center: one tap).

@@ -19,7 +19,9 @@
 
 mod common;
 
-use common::{cpu_copy_gbps, gpu_copy_gbps, nominal_gbps, stats, wall, KernelClock, Stats, RUNS};
+use common::{
+    cpu_copy_gbps, gpu_copy_gbps, nominal_gbps, stats, wall, write_npy, KernelClock, Stats, RUNS,
+};
 use glam::{DVec4, Vec2, Vec4};
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -78,24 +80,6 @@ fn random_queries(n: usize, seed: u64) -> Vec<Vec2> {
 
 /// The peers' errors are measured on every DUMP_STRIDE-th query (2^18 of 2^22).
 const DUMP_STRIDE: usize = 16;
-
-/// A C-ordered .npy of `shape`.
-fn write_npy<T: npyz::Serialize + npyz::AutoSerialize + Copy>(
-    path: &std::path::Path,
-    shape: &[u64],
-    data: &[T],
-) {
-    use npyz::WriterBuilder;
-    let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
-    let mut w = npyz::WriteOptions::new()
-        .default_dtype()
-        .shape(shape)
-        .writer(file)
-        .begin_nd()
-        .unwrap();
-    w.extend(data.iter().copied()).unwrap();
-    w.finish().unwrap();
-}
 
 // ---------------------------------------------------------------- timing
 

@@ -64,6 +64,31 @@ fn sample(texture: &str, queries: &str, out: &str, extra: &[&str]) -> (bool, Str
     texsample(&args)
 }
 
+/// `texsample backward --texture T --queries Q --grad-out G --out-texture DT EXTRA...`
+fn backward(
+    texture: &Path,
+    queries: &Path,
+    grads: &Path,
+    out: &Path,
+    extra: &[&str],
+) -> (bool, String, String) {
+    let p = |p: &Path| p.to_str().unwrap().to_string();
+    let (t, q, g, o) = (p(texture), p(queries), p(grads), p(out));
+    let mut args = vec![
+        "backward",
+        "--texture",
+        &t,
+        "--queries",
+        &q,
+        "--grad-out",
+        &g,
+        "--out-texture",
+        &o,
+    ];
+    args.extend_from_slice(extra);
+    texsample(&args)
+}
+
 fn queries(d: &Path, n: usize) -> (PathBuf, Vec<f32>) {
     let q: Vec<f32> = common::random_queries(n, -1.0, 2.0, 3)
         .iter()
@@ -1193,23 +1218,15 @@ fn backward_from_the_command_line() {
     }
     for b in backends {
         let (dt, dq) = (d.join(format!("dt-{b}.npy")), d.join(format!("dq-{b}.npy")));
-        let (ok, _, err) = texsample(&[
-            "backward",
-            "--texture",
-            tp.to_str().unwrap(),
-            "--queries",
-            qp.to_str().unwrap(),
-            "--grad-out",
-            gp.to_str().unwrap(),
-            "--out-texture",
-            dt.to_str().unwrap(),
+        let extra = [
             "--out-queries",
             dq.to_str().unwrap(),
             "--wrap",
             "mirror",
             "--backend",
             b,
-        ]);
+        ];
+        let (ok, _, err) = backward(&tp, &qp, &gp, &dt, &extra);
         assert!(ok, "{err}");
         let (shape, t) = read_npy(&dt);
         assert_eq!(shape, [h, w, 4]);
@@ -1219,21 +1236,11 @@ fn backward_from_the_command_line() {
         let lq: Vec<f32> = lib.queries.iter().flat_map(|v| v.to_array()).collect();
         assert_eq!(dqv, lq, "{b}: coordinate gradient");
     }
-    // A gradient file of the wrong shape, and 3D queries: one line each, nothing written.
+    // A gradient file of the wrong shape: one line, nothing written.
     let bad = d.join("g1.npy");
     write_npy(&bad, &[n as u64, 1], &vec![0.0f32; n]);
     let out = d.join("never.npy");
-    let (ok, _, err) = texsample(&[
-        "backward",
-        "--texture",
-        tp.to_str().unwrap(),
-        "--queries",
-        qp.to_str().unwrap(),
-        "--grad-out",
-        bad.to_str().unwrap(),
-        "--out-texture",
-        out.to_str().unwrap(),
-    ]);
+    let (ok, _, err) = backward(&tp, &qp, &bad, &out, &[]);
     assert!(
         !ok && err.lines().count() == 1 && err.contains("(500, 4)"),
         "{err}"
@@ -1253,23 +1260,15 @@ fn backward_from_the_command_line() {
     let g1p = d.join("g1v.npy");
     write_npy(&g1p, &[n as u64, 1], &g1);
     let (dt, dq) = (d.join("dt3.npy"), d.join("dq3.npy"));
-    let (ok, _, err) = texsample(&[
-        "backward",
-        "--texture",
-        vp.to_str().unwrap(),
-        "--queries",
-        q3p.to_str().unwrap(),
-        "--grad-out",
-        g1p.to_str().unwrap(),
-        "--out-texture",
-        dt.to_str().unwrap(),
+    let extra = [
         "--out-queries",
         dq.to_str().unwrap(),
         "--wrap",
         "clamp",
         "--backend",
         "cpu",
-    ]);
+    ];
+    let (ok, _, err) = backward(&vp, &q3p, &g1p, &dt, &extra);
     assert!(ok, "{err}");
     let vol = texsample::Texture3d::from_r32f(vw as u32, vh as u32, vd as u32, &vox).unwrap();
     let qv: Vec<glam::Vec3> = q3.chunks(3).map(glam::Vec3::from_slice).collect();

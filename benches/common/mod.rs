@@ -284,3 +284,21 @@ pub fn wall_median(mut f: impl FnMut()) -> (f64, f64, f64) {
     let s = stats((0..RUNS).map(|_| wall(&mut f)).collect());
     (s.median, s.min, s.max)
 }
+
+/// A C-ordered .npy of `shape` (the data the peers scripts read).
+pub fn write_npy<T: npyz::Serialize + npyz::AutoSerialize + Copy>(
+    path: &std::path::Path,
+    shape: &[u64],
+    data: &[T],
+) {
+    use npyz::WriterBuilder;
+    let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    let mut w = npyz::WriteOptions::new()
+        .default_dtype()
+        .shape(shape)
+        .writer(file)
+        .begin_nd()
+        .unwrap();
+    w.extend(data.iter().copied()).unwrap();
+    w.finish().unwrap();
+}

@@ -38,7 +38,7 @@
 //! # Ok::<(), texsample::Error>(())
 //! ```
 
-use super::check::{self, TexInfo};
+use super::check;
 use super::{Lookup2d, Volumes};
 use crate::kernels::backward_common::from_fixed;
 use crate::kernels::sample2d_backward::Sample2dBackward;
@@ -142,8 +142,7 @@ pub trait Gradients: Lookup2d + Volumes {
     ) -> Result<Grad3d, Error> {
         let info = self.info_3d(tex)?;
         sampler.validate()?;
-        let ch = info.format.channels();
-        let max_g = upstream(grad_out, queries.len(), ch)?;
+        let max_g = upstream(grad_out, queries.len(), info.format.channels())?;
         let coords = wrt == Wrt::TexelsAndQueries;
         let desc = Sample3dBackward::new(
             info.format,
@@ -173,31 +172,19 @@ pub trait Gradients: Lookup2d + Volumes {
         grad_out: &[f32],
         wrt: Wrt,
     ) -> Result<Grad2d, Error> {
-        let call = backward_2d_call(self.info_2d(tex)?, tex, sampler, queries, grad_out, wrt)?;
-        self.backward_2d_core(call)
+        let info = self.info_2d(tex)?;
+        sampler.validate()?;
+        let max_g = upstream(grad_out, queries.len(), info.format.channels())?;
+        let [w, h, _] = info.size;
+        let coords = wrt == Wrt::TexelsAndQueries;
+        let desc =
+            Sample2dBackward::new(info.format, [w, h], sampler, coords, max_g, queries.len());
+        self.backward_2d_core(check::Call {
+            tex,
+            desc,
+            queries: (queries, grad_out),
+        })
     }
-}
-
-/// The checks of [`Gradients::backward_2d`], and its description.
-fn backward_2d_call<'a, T>(
-    info: TexInfo,
-    tex: &'a T,
-    s: &Sampler,
-    queries: &'a [Vec2],
-    grads: &'a [f32],
-    wrt: Wrt,
-) -> Result<Backward2dCall<'a, T>, Error> {
-    s.validate()?;
-    let ch = info.format.channels();
-    let max_g = upstream(grads, queries.len(), ch)?;
-    let [w, h, _] = info.size;
-    let coords = wrt == Wrt::TexelsAndQueries;
-    let desc = Sample2dBackward::new(info.format, [w, h], s, coords, max_g, queries.len());
-    Ok(check::Call {
-        tex,
-        desc,
-        queries: (queries, grads),
-    })
 }
 
 /// Upstream gradients of `channels` values a query: their largest magnitude, or
