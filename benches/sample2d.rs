@@ -472,9 +472,10 @@ impl<'a> GpuBench<'a> {
             Wrap::Clamp => wgpu::AddressMode::ClampToEdge,
             Wrap::Border => wgpu::AddressMode::ClampToBorder,
         };
+        // The hardware sampler has nearest and linear; the rows that come here are of those.
         let filter = match s.filter {
             Filter::Nearest => wgpu::FilterMode::Nearest,
-            Filter::Linear => wgpu::FilterMode::Linear,
+            _ => wgpu::FilterMode::Linear,
         };
         let sampler = dev.create_sampler(&wgpu::SamplerDescriptor {
             address_mode_u: mode(s.wrap_u),
@@ -821,7 +822,7 @@ fn main() {
                 let name = format!("reference_{workload}_{}.npy", wrap.name());
                 write_npy(&d.join(name), &[(every.len() / 4) as u64, 4], &every);
             }
-            for filter in Filter::ALL {
+            for filter in Filter::HARDWARE {
                 for (storage, tex) in [("rgba32float", &tex32), ("rgba8unorm", &tex8)] {
                     let mut push = |variant: String,
                                     clock: &'static str,

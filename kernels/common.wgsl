@@ -20,6 +20,9 @@ const WRAP_BORDER: u32 = 3u;
 // Filters. Keep in sync with `Filter` in src/sampler.rs (discriminants).
 const FILTER_NEAREST: u32 = 0u;
 const FILTER_LINEAR: u32 = 1u;
+const FILTER_CUBIC_BSPLINE: u32 = 2u;
+const FILTER_CATMULL_ROM: u32 = 3u;
+const FILTER_CUBIC_A75: u32 = 4u;
 
 // Fixed point: a texel position carries 29 fraction bits (units of 2^-29 texel).
 const FIX_SCALE: f32 = 536870912.0f; // 2^29
@@ -74,7 +77,7 @@ struct TexelPos {
 }
 
 // The exact texel position of a coordinate: y = floor(c * n * 2^29) - half, as i = floor(y / 2^29)
-// and frac = y mod 2^29, for c in [-2, 2] (finite; a subnormal reads as 0) and 1 <= n <= 2^15.
+// and frac = y mod 2^29, for c in (-4, 4) (finite; a subnormal reads as 0) and 1 <= n <= 2^15.
 // c = m * 2^(e - 150) with a 24-bit m, so c * n * 2^29 = m * n * 2^(e - 121): the 40-bit m * n is
 // formed in two u32 words and shifted, with the bits shifted out remembered for the floor of a
 // negative c. No bit of the coordinate is lost (below 2^-6 an f32 has bits finer than 2^-29).
@@ -88,7 +91,8 @@ fn texel_pos(c: f32, n: i32, half: i32) -> TexelPos {
     let high = (m >> 16u) * nn;
     let lo = low + (high << 16u);
     let hi = (high >> 16u) + select(0u, 1u, lo < low);
-    // q = floor(m * n * 2^sh) for the magnitude, sh = e - 121 <= 7; inexact: bits shifted out.
+    // q = floor(m * n * 2^sh) for the magnitude, sh = e - 121 <= 7 (|c| < 4); inexact: bits
+    // shifted out.
     let sh = e - 121;
     var ql = 0u;
     var qh = 0u;
@@ -173,6 +177,88 @@ struct AxisLinear {
 fn axis_linear(u: f32, n: i32, mode: u32, bits: u32) -> AxisLinear {
     let p = texel_pos(reduce_period(u, mode), n, FIX_HALF);
     return AxisLinear(wrap_index(p.i, n, mode), wrap_index(p.i + 1, n, mode), weight(p.frac, bits));
+}
+
+// ---- Cubic filters (FILTER_CUBIC_BSPLINE, FILTER_CATMULL_ROM, FILTER_CUBIC_A75) ----
+//
+// Per axis: x = u * n - 0.5 as for linear, taps floor(x) - 1 ..= floor(x) + 2, each index
+// wrapped, and t = x - floor(x) rounded to `bits` bits (as the linear weight). The weights are
+// cubic polynomials in t, w = ((C3 t + C2) t + C1) t + C0 per tap, by Horner's rule in f32 with
+// the same operations on every device (no fused multiply-add on the CPU; a GPU compiler that
+// fuses changes an ulp). B-spline: the coefficients times 6 are integers, the sum is scaled by
+// 1/6 last. Keys cubic convolution with parameter a: C3 = (a, a + 2, -a - 2, -a),
+// C2 = (-2a, -a - 3, 2a + 3, a), C1 = (a, 0, -a, 0), C0 = (0, 1, 0, 0): exact in f32 for
+// a = -1/2 (Catmull-Rom) and a = -3/4 (PyTorch's and OpenCV's bicubic).
+const ONE_SIXTH: f32 = 0.16666667f;
+
+struct AxisCubic {
+    i: vec4<i32>,
+    t: f32,
+}
+
+// A cubic tap's index wrapped. Repeat folds with a remainder: the taps reach floor(x) + 2, past
+// the compare fold's range for n = 1. Mirror's taps stay within [-2n - 2, 2n + 1], inside its fold.
+fn wrap_tap(i: i32, n: i32, mode: u32) -> i32 {
+    if (mode == WRAP_REPEAT) {
+        let r = i % n;
+        return r + select(0, n, r < 0);
+    }
+    return wrap_index(i, n, mode);
+}
+
+// The coordinate a cubic axis reads: reduce_period's, but clamp and border clamp to [-2, 3]
+// (the footprint reaches 2 texels out, so [-1, 2] would let a 1-texel axis's texel into the
+// taps at u = 2), which changes no result; texel_pos is exact on (-4, 4) too.
+fn reduce_cubic(u: f32, mode: u32) -> f32 {
+    if (mode == WRAP_CLAMP || mode == WRAP_BORDER) {
+        return clamp(u, -2.0f, 3.0f);
+    }
+    return reduce_period(u, mode);
+}
+
+fn axis_cubic(u: f32, n: i32, mode: u32, bits: u32) -> AxisCubic {
+    let p = texel_pos(reduce_cubic(u, mode), n, FIX_HALF);
+    let i = vec4<i32>(
+        wrap_tap(p.i - 1, n, mode),
+        wrap_tap(p.i, n, mode),
+        wrap_tap(p.i + 1, n, mode),
+        wrap_tap(p.i + 2, n, mode),
+    );
+    return AxisCubic(i, weight(p.frac, bits));
+}
+
+// Keys' parameter a of a cubic convolution filter.
+fn keys_a(kind: u32) -> f32 {
+    return select(-0.75f, -0.5f, kind == FILTER_CATMULL_ROM);
+}
+
+// The four taps' weights at t.
+fn cubic_weights(t: f32, kind: u32) -> vec4<f32> {
+    if (kind == FILTER_CUBIC_BSPLINE) {
+        let p = ((vec4<f32>(-1.0f, 3.0f, -3.0f, 1.0f) * t + vec4<f32>(3.0f, -6.0f, 3.0f, 0.0f)) * t
+            + vec4<f32>(-3.0f, 0.0f, 3.0f, 0.0f)) * t + vec4<f32>(1.0f, 4.0f, 1.0f, 0.0f);
+        return p * ONE_SIXTH;
+    }
+    let a = keys_a(kind);
+    return ((vec4<f32>(a, a + 2.0f, -a - 2.0f, -a) * t + vec4<f32>(-2.0f * a, -a - 3.0f, 2.0f * a + 3.0f, a)) * t
+        + vec4<f32>(a, 0.0f, -a, 0.0f)) * t + vec4<f32>(0.0f, 1.0f, 0.0f, 0.0f);
+}
+
+// d/dt of the four weights at t: (3 C3 t + 2 C2) t + C1.
+fn cubic_slopes(t: f32, kind: u32) -> vec4<f32> {
+    if (kind == FILTER_CUBIC_BSPLINE) {
+        // The B-spline's slope coefficients are halves: exact, no 1/6 to scale by.
+        return (vec4<f32>(-0.5f, 1.5f, -1.5f, 0.5f) * t + vec4<f32>(1.0f, -2.0f, 1.0f, 0.0f)) * t
+            + vec4<f32>(-0.5f, 0.0f, 0.5f, 0.0f);
+    }
+    let a = keys_a(kind);
+    return (vec4<f32>(3.0f * a, 3.0f * a + 6.0f, -3.0f * a - 6.0f, -3.0f * a) * t
+        + vec4<f32>(-4.0f * a, -2.0f * a - 6.0f, 4.0f * a + 6.0f, 2.0f * a)) * t + vec4<f32>(a, 0.0f, -a, 0.0f);
+}
+
+// One axis of a cubic blend: ((c0 w0 + c1 w1) + c2 w2) + c3 w3, in that order.
+fn cubic_row(c0: vec4<f32>, c1: vec4<f32>, c2: vec4<f32>, c3: vec4<f32>, w: vec4<f32>) -> vec4<f32> {
+    return ((c0 * w.x + c1 * w.y) + c2 * w.z) + c3 * w.w;
 }
 
 // An affine texture matrix (columns m0, m1, m2 of a glam Mat3; the third row is (0, 0, 1)).

@@ -6,7 +6,8 @@
 //     point with integer atomics (binding 5: two u32 words, low then high, a texel channel, then
 //     the border color's channels): integer sums are the same bits in any order;
 //   - the coordinate gradient d/dq of sum_c g_c * value_c (binding 3) is the analytic derivative
-//     of the bilinear blend, through the texture matrix. Where the blend has a kink (the texel
+//     of the bilinear blend (of the cubic weights, for the cubic filters), through the texture
+//     matrix. Where the blend has a kink (the texel
 //     position x = u * n - 0.5 an integer) it is the right-sided derivative: the one of the cell
 //     [floor(x), floor(x) + 1] that the forward lookup reads. Nearest, and non-finite queries:
 //     zero.
@@ -63,13 +64,53 @@ fn tap(x: i32, y: i32, w: f32, g: vec4<f32>) {
     }
 }
 
-fn backward(q_in: vec2<f32>, g: vec4<f32>) -> vec2<f32> {
-    // With a texture matrix, q_in is the query after the matrix, applied by the host.
-    let q = vec2<f32>(flush_subnormal(q_in.x), flush_subnormal(q_in.y));
-    if (is_nonfinite(q.x) || is_nonfinite(q.y)) {
-        tap(-1, -1, 1.0f, g);
+// Row y of the 4 x 4 cubic footprint blended across x with weights w (sample2d.wgsl's).
+fn cubic_line(ix: vec4<i32>, y: i32, w: vec4<f32>) -> vec4<f32> {
+    return cubic_row(
+        texel_or_border(ix.x, y),
+        texel_or_border(ix.y, y),
+        texel_or_border(ix.z, y),
+        texel_or_border(ix.w, y),
+        w,
+    );
+}
+
+// The cubic filters: 16 taps of weight wx[i] * wy[j]; the coordinate gradient from the weights'
+// slopes, per texture axis (d/du, d/dv) of sum_c g_c value_c.
+fn backward_cubic(q: vec2<f32>, g: vec4<f32>) -> vec2<f32> {
+    let ax = axis_cubic(q.x, params.size.x, WRAP_U, WEIGHT_BITS);
+    let ay = axis_cubic(q.y, params.size.y, WRAP_V, WEIGHT_BITS);
+    let wx = cubic_weights(ax.t, FILTER);
+    let wy = cubic_weights(ay.t, FILTER);
+    for (var j = 0; j < 4; j = j + 1) {
+        for (var i = 0; i < 4; i = i + 1) {
+            tap(ax.i[i], ay.i[j], wx[i] * wy[j], g);
+        }
+    }
+    if (!COORD_GRAD) {
         return vec2<f32>(0.0f);
     }
+    let sx = cubic_slopes(ax.t, FILTER);
+    let sy = cubic_slopes(ay.t, FILTER);
+    let dx = cubic_row(
+        cubic_line(ax.i, ay.i.x, sx),
+        cubic_line(ax.i, ay.i.y, sx),
+        cubic_line(ax.i, ay.i.z, sx),
+        cubic_line(ax.i, ay.i.w, sx),
+        wy,
+    );
+    let dy = cubic_row(
+        cubic_line(ax.i, ay.i.x, wx),
+        cubic_line(ax.i, ay.i.y, wx),
+        cubic_line(ax.i, ay.i.z, wx),
+        cubic_line(ax.i, ay.i.w, wx),
+        sy,
+    );
+    return vec2<f32>(gdot(g, dx) * f32(params.size.x), gdot(g, dy) * f32(params.size.y));
+}
+
+// Nearest and linear: the taps of the forward's bilerp; the bilinear blend's derivative.
+fn backward_linear(q: vec2<f32>, g: vec4<f32>) -> vec2<f32> {
     if (FILTER == FILTER_NEAREST) {
         let x = axis_nearest(q.x, params.size.x, WRAP_U);
         let y = axis_nearest(q.y, params.size.y, WRAP_V);
@@ -95,13 +136,27 @@ fn backward(q_in: vec2<f32>, g: vec4<f32>) -> vec2<f32> {
     let dx = (c10 - c00) * (1.0f - b) + (c11 - c01) * b;
     let dy = (c01 - c00) * (1.0f - a) + (c11 - c10) * a;
     // x = u * n - 0.5: d/du = n d/dx.
-    let su = gdot(g, dx) * f32(params.size.x);
-    let sv = gdot(g, dy) * f32(params.size.y);
+    return vec2<f32>(gdot(g, dx) * f32(params.size.x), gdot(g, dy) * f32(params.size.y));
+}
+
+fn backward(q_in: vec2<f32>, g: vec4<f32>) -> vec2<f32> {
+    // With a texture matrix, q_in is the query after the matrix, applied by the host.
+    let q = vec2<f32>(flush_subnormal(q_in.x), flush_subnormal(q_in.y));
+    if (is_nonfinite(q.x) || is_nonfinite(q.y)) {
+        tap(-1, -1, 1.0f, g);
+        return vec2<f32>(0.0f);
+    }
+    var s = vec2<f32>(0.0f);
+    if (FILTER >= FILTER_CUBIC_BSPLINE) {
+        s = backward_cubic(q, g);
+    } else {
+        s = backward_linear(q, g);
+    }
     if (USE_MATRIX) {
         // (u, v) = M (q, 1): d/dq = M^T (d/du, d/dv).
-        return vec2<f32>(params.m0.x * su + params.m0.y * sv, params.m1.x * su + params.m1.y * sv);
+        return vec2<f32>(params.m0.x * s.x + params.m0.y * s.y, params.m1.x * s.x + params.m1.y * s.y);
     }
-    return vec2<f32>(su, sv);
+    return s;
 }
 
 @compute @workgroup_size(64)

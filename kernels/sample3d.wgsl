@@ -51,6 +51,44 @@ fn nonfinite3(q: vec3<f32>) -> bool {
     return is_nonfinite(q.x) || is_nonfinite(q.y) || is_nonfinite(q.z);
 }
 
+// Row (y, z) of the 4 x 4 x 4 cubic footprint, blended across x with weights w.
+fn cubic_line3(ix: vec4<i32>, y: i32, z: i32, w: vec4<f32>) -> vec4<f32> {
+    return cubic_row(
+        texel_or_border3(ix.x, y, z),
+        texel_or_border3(ix.y, y, z),
+        texel_or_border3(ix.z, y, z),
+        texel_or_border3(ix.w, y, z),
+        w,
+    );
+}
+
+// Slice z of the footprint, blended across x (weights wx) then y (weights wy).
+fn cubic_slice3(ix: vec4<i32>, iy: vec4<i32>, z: i32, wx: vec4<f32>, wy: vec4<f32>) -> vec4<f32> {
+    return cubic_row(
+        cubic_line3(ix, iy.x, z, wx),
+        cubic_line3(ix, iy.y, z, wx),
+        cubic_line3(ix, iy.z, z, wx),
+        cubic_line3(ix, iy.w, z, wx),
+        wy,
+    );
+}
+
+// The tricubic blend: across x, then y, then z (the cubic filters of common.wgsl).
+fn tricubic(q: vec3<f32>) -> vec4<f32> {
+    let ax = axis_cubic(q.x, params.size.x, WRAP_U, WEIGHT_BITS);
+    let ay = axis_cubic(q.y, params.size.y, WRAP_V, WEIGHT_BITS);
+    let az = axis_cubic(q.z, params.size.z, WRAP_W, WEIGHT_BITS);
+    let wx = cubic_weights(ax.t, FILTER);
+    let wy = cubic_weights(ay.t, FILTER);
+    return cubic_row(
+        cubic_slice3(ax.i, ay.i, az.i.x, wx, wy),
+        cubic_slice3(ax.i, ay.i, az.i.y, wx, wy),
+        cubic_slice3(ax.i, ay.i, az.i.z, wx, wy),
+        cubic_slice3(ax.i, ay.i, az.i.w, wx, wy),
+        cubic_weights(az.t, FILTER),
+    );
+}
+
 fn sample(q_in: vec3<f32>) -> vec4<f32> {
     var q = flush3(q_in);
     if (nonfinite3(q)) {
@@ -68,6 +106,9 @@ fn sample(q_in: vec3<f32>) -> vec4<f32> {
         if (nonfinite3(q)) {
             return params.border;
         }
+    }
+    if (FILTER >= FILTER_CUBIC_BSPLINE) {
+        return tricubic(q);
     }
     if (FILTER == FILTER_NEAREST) {
         let x = axis_nearest(q.x, params.size.x, WRAP_U);

@@ -59,11 +59,80 @@ fn tap3(x: i32, y: i32, z: i32, w: f32, g: vec4<f32>) {
     }
 }
 
+// Row (y, z) of the 4 x 4 x 4 cubic footprint blended across x (sample3d.wgsl's).
+fn cubic_line3(ix: vec4<i32>, y: i32, z: i32, w: vec4<f32>) -> vec4<f32> {
+    return cubic_row(
+        texel_or_border3(ix.x, y, z),
+        texel_or_border3(ix.y, y, z),
+        texel_or_border3(ix.z, y, z),
+        texel_or_border3(ix.w, y, z),
+        w,
+    );
+}
+
+// The tricubic blend with per-axis weights wx, wy, wz (weights or slopes): x, then y, then z.
+fn tricubic_with(ix: vec4<i32>, iy: vec4<i32>, iz: vec4<i32>, wx: vec4<f32>, wy: vec4<f32>, wz: vec4<f32>) -> vec4<f32> {
+    var s: array<vec4<f32>, 4>;
+    for (var k = 0; k < 4; k = k + 1) {
+        s[k] = cubic_row(
+            cubic_line3(ix, iy.x, iz[k], wx),
+            cubic_line3(ix, iy.y, iz[k], wx),
+            cubic_line3(ix, iy.z, iz[k], wx),
+            cubic_line3(ix, iy.w, iz[k], wx),
+            wy,
+        );
+    }
+    return cubic_row(s[0], s[1], s[2], s[3], wz);
+}
+
+// The cubic filters: 64 taps of weight (wx[i] * wy[j]) * wz[k]; the coordinate gradient
+// (d/du, d/dv, d/dw, before the matrix) from the weights' slopes.
+fn backward_cubic(q: vec3<f32>, g: vec4<f32>) -> vec3<f32> {
+    let ax = axis_cubic(q.x, params.size.x, WRAP_U, WEIGHT_BITS);
+    let ay = axis_cubic(q.y, params.size.y, WRAP_V, WEIGHT_BITS);
+    let az = axis_cubic(q.z, params.size.z, WRAP_W, WEIGHT_BITS);
+    let wx = cubic_weights(ax.t, FILTER);
+    let wy = cubic_weights(ay.t, FILTER);
+    let wz = cubic_weights(az.t, FILTER);
+    for (var k = 0; k < 4; k = k + 1) {
+        for (var j = 0; j < 4; j = j + 1) {
+            for (var i = 0; i < 4; i = i + 1) {
+                tap3(ax.i[i], ay.i[j], az.i[k], (wx[i] * wy[j]) * wz[k], g);
+            }
+        }
+    }
+    if (!COORD_GRAD) {
+        return vec3<f32>(0.0f);
+    }
+    let sx = cubic_slopes(ax.t, FILTER);
+    let sy = cubic_slopes(ay.t, FILTER);
+    let sz = cubic_slopes(az.t, FILTER);
+    let dx = tricubic_with(ax.i, ay.i, az.i, sx, wy, wz);
+    let dy = tricubic_with(ax.i, ay.i, az.i, wx, sy, wz);
+    let dz = tricubic_with(ax.i, ay.i, az.i, wx, wy, sz);
+    return vec3<f32>(
+        gdot(g, dx) * f32(params.size.x),
+        gdot(g, dy) * f32(params.size.y),
+        gdot(g, dz) * f32(params.size.z),
+    );
+}
+
 fn backward(q_in: vec3<f32>, g: vec4<f32>) -> vec3<f32> {
     let q = vec3<f32>(flush_subnormal(q_in.x), flush_subnormal(q_in.y), flush_subnormal(q_in.z));
     if (is_nonfinite(q.x) || is_nonfinite(q.y) || is_nonfinite(q.z)) {
         tap3(-1, -1, -1, 1.0f, g);
         return vec3<f32>(0.0f);
+    }
+    if (FILTER >= FILTER_CUBIC_BSPLINE) {
+        let s = backward_cubic(q, g);
+        if (USE_MATRIX) {
+            return vec3<f32>(
+                params.m0.x * s.x + params.m0.y * s.y + params.m0.z * s.z,
+                params.m1.x * s.x + params.m1.y * s.y + params.m1.z * s.z,
+                params.m2.x * s.x + params.m2.y * s.y + params.m2.z * s.z,
+            );
+        }
+        return s;
     }
     if (FILTER == FILTER_NEAREST) {
         let x = axis_nearest(q.x, params.size.x, WRAP_U);

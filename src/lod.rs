@@ -115,6 +115,8 @@ impl MipSampler {
     /// `min_lod <= max_lod` (neither NaN).
     pub fn validate(&self) -> Result<(), Error> {
         self.sampler.validate()?;
+        self.sampler.filter.hardware_only("mip-mapped lookups")?;
+        self.mip_filter.hardware_only("mip filters")?;
         if !(1..=16).contains(&self.max_aniso) {
             return Err(Error::BadSampler(format!(
                 "max_aniso is {}: give 1 (isotropic) to 16",

@@ -9,6 +9,7 @@ use crate::{Filter, Sampler, Texture2d, Wrap};
 use glam::{DVec2, DVec4, Vec2};
 
 mod backward;
+pub mod cubic;
 mod lod;
 mod mip;
 pub use backward::{backward_2d, backward_3d, Grad2dRef, Grad3dRef};
@@ -36,11 +37,11 @@ fn texel(tex: &Texture2d, x: i64, y: i64) -> DVec4 {
 }
 
 /// The exact texel position of coordinate `u` on an axis of `n` texels (no wrapping):
-/// `u * n` for nearest, `u * n - 0.5` for linear.
+/// `u * n` for nearest, `u * n - 0.5` for linear and the cubic filters.
 pub fn position(u: f64, n: u32, filter: Filter) -> f64 {
     match filter {
         Filter::Nearest => u * n as f64,
-        Filter::Linear => u * n as f64 - 0.5,
+        _ => u * n as f64 - 0.5,
     }
 }
 
@@ -107,6 +108,17 @@ pub fn sample_2d_uv(tex: &Texture2d, s: &Sampler, p: DVec2) -> DVec4 {
                 + fetch(i0, j0 + 1) * ((1.0 - a) * b)
                 + fetch(i0 + 1, j0) * (a * (1.0 - b))
                 + fetch(i0 + 1, j0 + 1) * (a * b)
+        }
+        _ => {
+            let tx = cubic::axis_taps(s.filter, x, s.weight_bits);
+            let ty = cubic::axis_taps(s.filter, y, s.weight_bits);
+            let mut sum = DVec4::ZERO;
+            for &(j, wy, _) in &ty {
+                for &(i, wx, _) in &tx {
+                    sum += fetch(i, j) * (wx * wy);
+                }
+            }
+            sum
         }
     }
 }
@@ -389,28 +401,23 @@ fn sample_grid(
             let idx: Vec<i64> = pos.iter().map(|x| x.floor() as i64).collect();
             fetch(&idx)
         }
-        Filter::Linear => {
-            let base: Vec<i64> = pos.iter().map(|x| x.floor() as i64).collect();
-            let frac: Vec<f64> = pos
+        _ => {
+            // Per axis its taps (2 linear, 4 cubic), then every combination, product weights.
+            let taps: Vec<_> = pos
                 .iter()
-                .map(|x| {
-                    let a = x - x.floor();
-                    if weight_bits < 24 {
-                        let q = 2f64.powi(weight_bits as i32);
-                        (a * q + 0.5).floor() / q
-                    } else {
-                        a
-                    }
-                })
+                .map(|&x| cubic::axis_taps(filter, x, weight_bits))
                 .collect();
             let mut sum = DVec4::ZERO;
-            for corner in 0..1usize << dims.len() {
+            let combos: usize = taps.iter().map(|t| t.len()).product();
+            for mut c in 0..combos {
                 let mut w = 1.0;
-                let idx: Vec<i64> = (0..dims.len())
-                    .map(|a| {
-                        let up = (corner >> a) & 1 == 1;
-                        w *= if up { frac[a] } else { 1.0 - frac[a] };
-                        base[a] + up as i64
+                let idx: Vec<i64> = taps
+                    .iter()
+                    .map(|t| {
+                        let (i, wk, _) = t[c % t.len()];
+                        c /= t.len();
+                        w *= wk;
+                        i
                     })
                     .collect();
                 if w != 0.0 {

@@ -8,6 +8,26 @@ use glam::{Mat3, Mat4, Vec4};
 /// Conventions (Vulkan's): texel `i` spans `[i, i + 1) / n`, its center is `(i + 0.5) / n`.
 /// Nearest reads texel `floor(u * n)`; linear blends texels `floor(x)` and `floor(x) + 1` with
 /// `x = u * n - 0.5`.
+///
+/// The cubic filters (2D and 3D lookups and their backward passes only: the others, and the
+/// mip-mapped, cube and sphere-map lookups, answer [`Error::BadSampler`]) blend the 4 texels
+/// `floor(x) - 1 ..= floor(x) + 2` per axis (16 in 2D, 64 in 3D) with weights `w_k(t)`,
+/// `t = x - floor(x)` (rounded to [`Sampler::weight_bits`]), the product of the axes' weights,
+/// on the raw texels (no prefilter): each wrap mode wraps each tap's index. The weights are
+/// cubic polynomials in `t`, evaluated in f32 by Horner's rule in the same order on every
+/// device (`kernels/common.wgsl`, `cubic_weights`).
+///
+/// | filter | kernel | interpolates texels | continuity | weights |
+/// |---|---|---|---|---|
+/// | [`CubicBSpline`](Filter::CubicBSpline) | uniform cubic B-spline (Dr.Jit's `eval_cubic`) | no (smooths) | C2 | >= 0, sum 1 |
+/// | [`CatmullRom`](Filter::CatmullRom) | Keys cubic convolution, a = -0.5 | yes | C1 | some < 0, sum 1 |
+/// | [`CubicA75`](Filter::CubicA75) | Keys cubic convolution, a = -0.75 (PyTorch `grid_sample` bicubic, OpenCV `INTER_CUBIC`) | yes | C1 | some < 0, sum 1 |
+///
+/// Catmull-Rom (a = -0.5) is the one cubic convolution that reproduces quadratics exactly
+/// (third-order accurate, Keys 1981). a = -0.75 reproduces constants only: a ramp of slope s
+/// comes back off by `s (2a + 1) t (2t - 1)(1 - t)`, up to 0.048 s; it overshoots more at edges
+/// (it sharpens), and is offered to match PyTorch and OpenCV. The B-spline reproduces lines
+/// and smooths (x^2 comes back as x^2 + 1/3). `tests/cubic.rs` checks each of these.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 #[repr(u32)]
 pub enum Filter {
@@ -16,6 +36,12 @@ pub enum Filter {
     /// Bilinear blend of the 2x2 texels around the query point (the lecture's weights).
     #[default]
     Linear = 1,
+    /// Uniform cubic B-spline over 4 texels per axis: C2, not interpolating.
+    CubicBSpline = 2,
+    /// Catmull-Rom: cubic convolution with a = -0.5 over 4 texels per axis; interpolating, C1.
+    CatmullRom = 3,
+    /// Cubic convolution with a = -0.75 (PyTorch's and OpenCV's bicubic); interpolating, C1.
+    CubicA75 = 4,
 }
 
 /// What happens to a texel index outside `[0, n)`. Applied to integer indices after the floor,
@@ -50,15 +76,58 @@ impl Wrap {
 }
 
 impl Filter {
-    /// Both filters.
-    pub const ALL: [Filter; 2] = [Filter::Nearest, Filter::Linear];
+    /// Every filter, in discriminant order.
+    pub const ALL: [Filter; 5] = [
+        Filter::Nearest,
+        Filter::Linear,
+        Filter::CubicBSpline,
+        Filter::CatmullRom,
+        Filter::CubicA75,
+    ];
 
-    /// The name used on the command line: `nearest`, `linear`.
+    /// The filters of a hardware texture unit, nearest and linear: the only ones of the 1D,
+    /// mip-mapped, cube and sphere-map lookups (and of the mip filter).
+    pub const HARDWARE: [Filter; 2] = [Filter::Nearest, Filter::Linear];
+
+    /// The cubic filters (2D and 3D lookups).
+    pub const CUBIC: [Filter; 3] = [Filter::CubicBSpline, Filter::CatmullRom, Filter::CubicA75];
+
+    /// The name used on the command line: `nearest`, `linear`, `cubic-bspline`,
+    /// `catmull-rom`, `cubic-a75`.
     pub fn name(self) -> &'static str {
         match self {
             Filter::Nearest => "nearest",
             Filter::Linear => "linear",
+            Filter::CubicBSpline => "cubic-bspline",
+            Filter::CatmullRom => "catmull-rom",
+            Filter::CubicA75 => "cubic-a75",
         }
+    }
+
+    /// True for the three cubic filters.
+    pub fn is_cubic(self) -> bool {
+        Filter::CUBIC.contains(&self)
+    }
+
+    /// Texels read per axis: 1, 2 or 4.
+    pub fn taps(self) -> u32 {
+        match self {
+            Filter::Nearest => 1,
+            Filter::Linear => 2,
+            _ => 4,
+        }
+    }
+
+    /// [`Error::BadSampler`] for a cubic filter in a lookup (`what`) that has nearest and
+    /// linear only.
+    pub(crate) fn hardware_only(self, what: &str) -> Result<(), Error> {
+        if self.is_cubic() {
+            return Err(Error::BadSampler(format!(
+                "{what} take nearest or linear filtering, not {}: the cubic filters are for 2D and 3D lookups",
+                self.name()
+            )));
+        }
+        Ok(())
     }
 }
 
@@ -85,7 +154,7 @@ impl std::str::FromStr for Filter {
             .ok_or_else(|| Error::UnknownName {
                 what: "filter",
                 got: s.to_string(),
-                expected: "nearest or linear",
+                expected: "nearest, linear, cubic-bspline, catmull-rom or cubic-a75",
             })
     }
 }
@@ -111,7 +180,7 @@ impl std::str::FromStr for Filter {
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sampler {
-    /// Nearest or linear.
+    /// Nearest, linear or one of the cubic filters.
     pub filter: Filter,
     /// Wrap mode across the width (u).
     pub wrap_u: Wrap,
@@ -125,7 +194,8 @@ pub struct Sampler {
     pub matrix: Option<Mat3>,
     /// Fraction bits kept in linear-filter weights, 1 to 24 (default 24: f32's full precision).
     /// 8 emulates hardware texture units (NVIDIA documents 8 fraction bits; D3D requires at
-    /// least 8). The weight is rounded to the nearest multiple of 2^-bits.
+    /// least 8). The weight is rounded to the nearest multiple of 2^-bits. For the cubic
+    /// filters it is `t` that is rounded, before the cubic weights are formed from it.
     pub weight_bits: u32,
 }
 
@@ -233,7 +303,7 @@ fn check_weight_bits(bits: u32) -> Result<(), Error> {
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sampler3d {
-    /// Nearest or (tri)linear.
+    /// Nearest, (tri)linear or one of the (tri)cubic filters.
     pub filter: Filter,
     /// Wrap modes across width (u), height (v) and depth (w).
     pub wrap: [Wrap; 3],

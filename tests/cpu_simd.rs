@@ -91,7 +91,7 @@ fn vector_lanes_of_the_2d_lookup_equal_the_scalar_path_bit_for_bit() {
     for format in Format::ALL {
         for (w, h) in [(61, 37), (1, 1), (1024, 3)] {
             let tex = random_texture(format, w, h, 5);
-            for filter in Filter::ALL {
+            for filter in Filter::HARDWARE {
                 for wu in Wrap::ALL {
                     for wv in Wrap::ALL {
                         for (m, bits) in [(None, 24), (Some(matrix), 24), (None, 8)] {
@@ -197,7 +197,7 @@ fn avx2_lanes_of_the_3d_lookup_equal_the_scalar_path_bit_for_bit() {
     for format in Format::ALL {
         let t = random_texture(format, 7, 5 * 3, 9);
         let v = Texture3d::from_bytes(7, 5, 3, format, t.as_bytes()).unwrap();
-        for filter in Filter::ALL {
+        for filter in Filter::HARDWARE {
             for wrap in Wrap::ALL {
                 for (matrix, carve) in [(false, false), (true, false), (false, true)] {
                     let mut s = Sampler3d::new(filter, wrap)
@@ -247,7 +247,7 @@ fn avx2_lanes_of_the_1d_lookup_equal_the_scalar_path_bit_for_bit() {
     for format in Format::ALL {
         let t = random_texture(format, 13, 1, 4);
         let r = Texture1d::from_bytes(13, format, t.as_bytes()).unwrap();
-        for filter in Filter::ALL {
+        for filter in Filter::HARDWARE {
             for wrap in Wrap::ALL {
                 for bits in [24, 8] {
                     let s = Sampler::new(filter, wrap)

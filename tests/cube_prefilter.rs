@@ -256,9 +256,9 @@ fn rough_lookups() {
             d.extend(lod)
         })
         .collect();
-    for filter in Filter::ALL {
+    for filter in Filter::HARDWARE {
         for seamless in [false, true] {
-            for mip in Filter::ALL {
+            for mip in Filter::HARDWARE {
                 let mut a = vec![Vec4::ZERO; q.len()];
                 let mut b = vec![Vec4::ZERO; q.len()];
                 cpu.sample_cube_lod_into(&env, filter, seamless, mip, none, &q, &mut a)

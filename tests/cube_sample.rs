@@ -49,8 +49,8 @@ fn cube_lookup_gpu_matches_cpu() {
                 dirs.len()
             );
             match filter {
-                texsample::Filter::Linear => assert!(worst <= 1e-5),
                 texsample::Filter::Nearest => assert!(differing <= dirs.len() / 10_000),
+                _ => assert!(worst <= 1e-5), // linear (cube lookups have no cubic filter)
             }
             assert!(a.iter().any(|c| *c != a[0]), "vacuous comparison");
         }
@@ -384,7 +384,7 @@ fn cpu_fused_two_step_calls_equal_their_steps() {
             );
         }
         let tex = common::random_texture(format, 16, 16, 6);
-        for filter in Filter::ALL {
+        for filter in Filter::HARDWARE {
             for v in [None, Some(&views[..])] {
                 let fused = cpu.sphere_lookup(&tex, filter, &normals, v).unwrap();
                 let uv = cpu.sphere_uv(&normals, v).unwrap();

@@ -295,7 +295,7 @@ fn inside_unit_runs_mirror_as_clamp_and_falls_back() {
     assert_eq!(got, want);
     assert_eq!(planned.fallbacks(), 1);
     // The equivalence itself, at both filters, every edge and between.
-    for filter in Filter::ALL {
+    for filter in Filter::HARDWARE {
         let m = cpu
             .sample_2d(&stored, &Sampler::new(filter, Wrap::Mirror), &q)
             .unwrap();

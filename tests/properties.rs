@@ -68,8 +68,10 @@ fn wrap() -> impl Strategy<Value = Wrap> {
     prop::sample::select(Wrap::ALL.to_vec())
 }
 
+/// Nearest and linear: the properties below are those of convex blends, and the cubic filters'
+/// weights can be negative (tests/cubic.rs has theirs).
 fn filter() -> impl Strategy<Value = Filter> {
-    prop::sample::select(Filter::ALL.to_vec())
+    prop::sample::select(Filter::HARDWARE.to_vec())
 }
 
 /// A w x h texture of `format` with texel values from the seed (floats in [-100, 100]).

@@ -56,7 +56,7 @@ fn grads(n: usize, ch: usize, seed: u64) -> Vec<f32> {
 
 fn samplers() -> Vec<Sampler> {
     let mut v = Vec::new();
-    for filter in [Filter::Nearest, Filter::Linear] {
+    for filter in Filter::ALL {
         for (i, &wu) in WRAPS.iter().enumerate() {
             let mut s = Sampler::new(filter, wu);
             s.wrap_v = WRAPS[(i + 1) % 4];
@@ -74,7 +74,31 @@ fn samplers() -> Vec<Sampler> {
     let mut b8 = Sampler::new(Filter::Linear, Wrap::Mirror);
     b8.weight_bits = 8;
     v.push(b8);
+    // The cubic filters with the matrix and with 8-bit (rounded t) weights.
+    v.push(Sampler {
+        filter: Filter::CatmullRom,
+        ..m
+    });
+    v.push(Sampler {
+        filter: Filter::CubicBSpline,
+        ..b8
+    });
     v
+}
+
+/// The texel gradient's tolerance against the f64 scatter: one f32 rounding of the result, the
+/// taps' f32 products (2^-24 each, a few: 2^-22 of sum |w g|), and for the cubic filters the
+/// weights' absolute rounding: each of Horner's 6 steps rounds intermediates up to 6 (the
+/// B-spline's, scaled by 1/6 after) or 3.25 (Keys'), 20 ulps of 1 a weight at most, a product of
+/// two (three in 3D) such weights at most 64 ulps: 2^-18 sum |g| over the taps.
+#[allow(dead_code)]
+pub fn scatter_tolerance(filter: Filter, e: f64, texels_abs: f64, taps_abs: f64) -> f64 {
+    let cubic = if filter.is_cubic() {
+        2f64.powi(-18) * taps_abs
+    } else {
+        0.0
+    };
+    2f64.powi(-22) * texels_abs + e.abs() * 2f64.powi(-24) + cubic
 }
 
 /// The f64 reference at the kernel's own f32 coordinates: with a texture matrix, the queries are
@@ -247,7 +271,7 @@ fn texel_gradient_matches_f64_scatter() {
             let ours = cpu.backward_2d(&tex, s, &q, &g, Wrt::Texels).unwrap();
             let r = reference_of(&tex, s, &q, &g);
             for (i, (&o, &e)) in ours.texels.iter().zip(&r.texels).enumerate() {
-                let tol = 2f64.powi(-22) * r.texels_abs[i] + e.abs() * 2f64.powi(-24);
+                let tol = scatter_tolerance(s.filter, e, r.texels_abs[i], r.taps_abs[i]);
                 let d = (o as f64 - e).abs();
                 worst = worst.max(d / tol.max(1e-300));
                 assert!(
@@ -292,6 +316,10 @@ fn f64_value(tex: &Texture2d, s: &Sampler, q: glam::DVec2, g: &[f32]) -> f64 {
 /// (f32 texel differences, blends and products round by 2^-24 each, a few of them, and the
 /// result is scaled by n = 8); measured about 1/7 of it. 8-bit weights are compared with the
 /// reference's same rounded weights; the FD check skips them (their lookup is a staircase).
+/// The cubic filters: 4 times that (16 taps whose slopes sum to at most 3 in magnitude, each
+/// slope from Horner's rule); their FD check skips queries within 0.01 texel of an integer
+/// position too, where the second derivative jumps (Keys) and a central difference is off by
+/// step * jump.
 #[test]
 fn coordinate_gradient_matches_f64_derivative_and_finite_differences() {
     let cpu = Cpu::new();
@@ -302,7 +330,7 @@ fn coordinate_gradient_matches_f64_derivative_and_finite_differences() {
         for (si, s) in samplers()
             .iter()
             .enumerate()
-            .filter(|(_, s)| s.filter == Filter::Linear)
+            .filter(|(_, s)| s.filter != Filter::Nearest)
         {
             let q = queries(2000, 8, 5, 40 + si as u64);
             let g = grads(q.len(), ch, 50 + si as u64);
@@ -319,7 +347,8 @@ fn coordinate_gradient_matches_f64_derivative_and_finite_differences() {
                         .max_element()
                         .max(m.y_axis.abs().max_element()) as f64
                 });
-                let tol = 2f64.powi(-20) * 8.0 * gsum * m;
+                let cubic = if s.filter.is_cubic() { 4.0 } else { 1.0 };
+                let tol = 2f64.powi(-20) * 8.0 * gsum * m * cubic;
                 let o = ours.queries[i].as_dvec2();
                 let d = (o - r.queries[i]).abs().max_element();
                 worst_ref = worst_ref.max(d / tol);
@@ -456,24 +485,37 @@ fn extremes() {
         let one = Texture2d::from_r32f(1, 1, &[0.75]).unwrap();
         let q = queries(1000, 1, 1, 1);
         let g = grads(q.len(), 1, 2);
-        for wrap in WRAPS {
-            let s = Sampler::new(Filter::Linear, wrap);
+        for (wrap, filter) in WRAPS.into_iter().flat_map(|w| {
+            [Filter::Linear]
+                .into_iter()
+                .chain(Filter::CUBIC)
+                .map(move |f| (w, f))
+        }) {
+            let s = Sampler::new(filter, wrap);
             let r = run(&one, &s, &q, &g).unwrap();
             let e = reference::backward_2d(&one, &s, &q, &g);
+            let tol = 1e-6 + scatter_tolerance(filter, 0.0, 0.0, e.taps_abs[0]);
             assert!(
-                (r.texels[0] as f64 - e.texels[0]).abs() <= 1e-6,
-                "{name} 1x1 {wrap:?}: {} vs {}",
+                (r.texels[0] as f64 - e.texels[0]).abs() <= tol,
+                "{name} 1x1 {filter:?} {wrap:?}: {} vs {}",
                 r.texels[0],
                 e.texels[0]
             );
             assert!(
-                (r.border.x as f64 - e.border.x).abs() <= 1e-6,
-                "{name} 1x1 {wrap:?} border"
+                (r.border.x as f64 - e.border.x).abs() <= tol,
+                "{name} 1x1 {filter:?} {wrap:?} border"
             );
+            // One texel under every tap: the lookup is constant, dq zero (linear: exactly; the
+            // cubic slopes' f32 sum within 2^-20 of their largest, 3, times n = 1).
             if wrap != Wrap::Border {
+                let lim = if filter.is_cubic() {
+                    3.0 * 2f32.powi(-20)
+                } else {
+                    0.0
+                };
                 assert!(
-                    r.queries.iter().all(|d| *d == Vec2::ZERO),
-                    "{name} 1x1 {wrap:?}: dq not zero"
+                    r.queries.iter().all(|d| d.abs().max_element() <= lim),
+                    "{name} 1x1 {filter:?} {wrap:?}: dq not zero"
                 );
             }
         }

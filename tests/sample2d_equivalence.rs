@@ -14,6 +14,11 @@ use texsample::{Filter, Format, Sampler, Wrap};
 /// [0, 1].
 const LINEAR_TOL: f32 = 2e-6;
 
+/// The cubic filters: each backend within CUBIC_BOUND of the f64 value (tests/common), so
+/// within twice that of each other, however a device fuses the weights' Horner steps and the
+/// 16-tap blend (bit-identical where it fuses none: lavapipe).
+const CUBIC_TOL: f64 = 2.0 * CUBIC_BOUND;
+
 /// Nearest: results are texel values, so any difference is a different texel. That may only
 /// happen within 1e-5 texel of a texel boundary, and rarely.
 const NEAREST_BOUNDARY_TOL: f64 = 1e-5;
@@ -31,6 +36,11 @@ fn check(name: &str, c: &Comparison, filter: Filter, n: usize) {
         Filter::Linear => assert!(
             c.max_diff <= LINEAR_TOL,
             "{name}: max difference {} > {LINEAR_TOL}",
+            c.max_diff
+        ),
+        Filter::CubicBSpline | Filter::CatmullRom | Filter::CubicA75 => assert!(
+            c.max_diff as f64 <= CUBIC_TOL,
+            "{name}: max difference {} > {CUBIC_TOL}",
             c.max_diff
         ),
         Filter::Nearest => {
@@ -141,6 +151,11 @@ fn texture_matrix() {
             );
             match filter {
                 Filter::Linear => assert!(c.max_diff <= linear_tol, "{name}"),
+                // The cubic blend's slope is at most sum |dw/dt| <= 3 a texel per axis.
+                Filter::CubicBSpline | Filter::CatmullRom | Filter::CubicA75 => assert!(
+                    c.max_diff as f64 <= 3.0 * (linear_tol - LINEAR_TOL) as f64 + CUBIC_TOL,
+                    "{name}"
+                ),
                 Filter::Nearest => {
                     assert_eq!(c.differing_off_boundary, 0, "{name}");
                     assert!(c.differing as f64 <= 1e-3 * q.len() as f64, "{name}");

@@ -128,6 +128,13 @@ fn large_coordinates<B: Backend>(b: &B) {
             match s.filter {
                 Filter::Nearest => assert_eq!(g.x as f64, e, "{p} {s:?}"),
                 Filter::Linear => assert!((g.x as f64 - e).abs() <= 1e-4, "{p}: {} vs {e}", g.x),
+                // Values up to 999: the cubic bound of tests/sample2d_reference.rs (values
+                // <= 1) times 1000.
+                _ => assert!(
+                    (g.x as f64 - e).abs() <= 1000.0 * CUBIC_BOUND,
+                    "{p} {s:?}: {} vs {e}",
+                    g.x
+                ),
             }
         }
         println!(
@@ -190,7 +197,11 @@ fn thin_and_odd_sizes<B: Backend>(b: &B) {
         let tex = random_texture(Format::Rgba32Float, w, h, 3);
         for s in all_samplers() {
             let got = sample_with(b, &tex, &s, &q);
-            let bound = (w + h) as f64 * 2f64.powi(-29) + 14.0 * 2f64.powi(-24);
+            let bound = if s.filter.is_cubic() {
+                CUBIC_BOUND
+            } else {
+                (w + h) as f64 * 2f64.powi(-29) + 14.0 * 2f64.powi(-24)
+            };
             for (g, p) in got.iter().zip(&q) {
                 let e = reference::sample_2d(&tex, &s, *p);
                 let err = (g.as_dvec4() - e).abs().max_element();

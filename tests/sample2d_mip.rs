@@ -232,8 +232,8 @@ fn gpu_equals_cpu_bit_for_bit() {
     let mut queries = 0;
     let mut combo = 0;
     for format in Format::ALL {
-        for filter in Filter::ALL {
-            for mip in Filter::ALL {
+        for filter in Filter::HARDWARE {
+            for mip in Filter::HARDWARE {
                 for wrap in Wrap::ALL {
                     // Each combination on one of the chains, in turn: all of them meet every size.
                     let size = SIZES[combo % SIZES.len()];
@@ -533,8 +533,8 @@ fn whole_lods_read_one_level_exactly() {
     let cpu = Cpu::new();
     let c = chain(Format::Rgba32Float, (37, 19), 3);
     let q = random_queries(500, -0.5, 1.5, 4);
-    for filter in Filter::ALL {
-        for mip in Filter::ALL {
+    for filter in Filter::HARDWARE {
+        for mip in Filter::HARDWARE {
             for wrap in Wrap::ALL {
                 let s = sampler(filter, wrap);
                 let ms = MipSampler::new(s).with_mip_filter(mip);

@@ -9,6 +9,12 @@
 //! - the blend (4 products of weights, 4 products with texels, 3 sums) and, for rgba8unorm, the
 //!   unpacking multiply round: at most 12 roundings of 2^-24 each, relative to values <= 1.
 //!
+//! - the cubic filters (`CUBIC_BOUND`, tests/common/mod.rs): per axis 4 weights by Horner's rule,
+//!   6 roundings each of intermediates up to 3.25 (Keys) or 6 (the B-spline, scaled by 1/6
+//!   after): within 20 * 2^-24 each; t rounded to 24 bits moves the weights by at most
+//!   sum|dw/dt| <= 3 times 2^-25; the other axis's |w| sums to at most 1.375, and the 16
+//!   products and 15 sums of the blend round 12 times at most 1.89 (the |w| sum in 2D).
+//!
 //! So the bound no longer grows with the texture's size (it did while the coordinate was
 //! truncated to 29 fraction bits: n * 2^-29 texel). Nearest returns the reference's texel for
 //! every query.
@@ -36,7 +42,7 @@ fn check_against_reference(tex: &Texture2d, s: &Sampler, q: &[glam::Vec2], name:
             .map(|(g, e)| (*g as f64 - e).abs())
             .fold(0.0, f64::max);
         match s.filter {
-            Filter::Linear => {
+            Filter::Linear | Filter::CubicBSpline | Filter::CatmullRom | Filter::CubicA75 => {
                 max_err = max_err.max(err);
                 sum_sq += err * err;
             }
@@ -61,7 +67,11 @@ fn check_against_reference(tex: &Texture2d, s: &Sampler, q: &[glam::Vec2], name:
             }
         }
     }
-    let bound = LINEAR_BOUND;
+    let bound = if s.filter.is_cubic() {
+        CUBIC_BOUND
+    } else {
+        LINEAR_BOUND
+    };
     println!(
         "{name:<40} max err {max_err:.3e}, rms {:.3e} (bound {bound:.3e}); nearest: the reference's texel for every query",
         (sum_sq / q.len() as f64).sqrt()

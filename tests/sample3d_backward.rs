@@ -65,7 +65,7 @@ fn grads(n: usize, ch: usize, seed: u64) -> Vec<f32> {
 
 fn samplers() -> Vec<Sampler3d> {
     let mut v = Vec::new();
-    for filter in [Filter::Nearest, Filter::Linear] {
+    for filter in Filter::ALL {
         for i in 0..4 {
             let mut s = Sampler3d::new(filter, WRAPS[i]);
             s.wrap = [WRAPS[i], WRAPS[(i + 1) % 4], WRAPS[(i + 2) % 4]];
@@ -82,6 +82,11 @@ fn samplers() -> Vec<Sampler3d> {
     let mut b8 = Sampler3d::new(Filter::Linear, Wrap::Mirror);
     b8.weight_bits = 8;
     v.push(b8);
+    v.push(Sampler3d::new(Filter::CubicA75, Wrap::Repeat).with_matrix(m));
+    v.push(Sampler3d {
+        filter: Filter::CatmullRom,
+        ..b8
+    });
     v
 }
 
@@ -239,7 +244,14 @@ fn matches_f64_scatter_derivative_and_central_differences() {
                 .unwrap();
             let r = reference_of(&tex, s, &q, &g);
             for (i, (&o, &e)) in ours.texels.iter().zip(&r.texels).enumerate() {
-                let tol = 2f64.powi(-22) * r.texels_abs[i] + e.abs() * 2f64.powi(-24);
+                // As in 2D (tests/sample2d_backward.rs, scatter_tolerance): a product of three
+                // cubic weights is within 3 x 20 + 2 ulps, under 2^-18.
+                let cubic = if s.filter.is_cubic() {
+                    2f64.powi(-18) * r.taps_abs[i]
+                } else {
+                    0.0
+                };
+                let tol = 2f64.powi(-22) * r.texels_abs[i] + e.abs() * 2f64.powi(-24) + cubic;
                 let d = (o as f64 - e).abs();
                 worst_t = worst_t.max(d / tol.max(1e-300));
                 assert!(d <= tol, "{format:?} {s:?} texel channel {i}: {o} vs {e}");
@@ -256,7 +268,9 @@ fn matches_f64_scatter_derivative_and_central_differences() {
             for (i, qi) in q.iter().enumerate() {
                 let gi = &g[i * ch..i * ch + ch];
                 let gsum: f64 = gi.iter().map(|v| v.abs() as f64).sum();
-                let tol = 2f64.powi(-20) * 7.0 * gsum * m * 3.0;
+                // The cubic filters: 4 times (64 taps, slopes summing to at most 3), as in 2D.
+                let cubic = if s.filter.is_cubic() { 4.0 } else { 1.0 };
+                let tol = 2f64.powi(-20) * 7.0 * gsum * m * 3.0 * cubic;
                 let o = ours.queries[i].as_dvec3();
                 let d = (o - r.queries[i]).abs().max_element();
                 worst_q = worst_q.max(d / tol.max(1e-300));

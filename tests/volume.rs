@@ -204,7 +204,7 @@ fn gpu_1d_matches_cpu_over_1m_queries_per_combination() {
             .unwrap(),
         };
         let gt = g.upload_1d(&tex).unwrap();
-        for filter in Filter::ALL {
+        for filter in Filter::HARDWARE {
             for wrap in Wrap::ALL {
                 let s = Sampler::new(filter, wrap).with_border(Vec4::new(0.5, -1.0, 2.0, 0.25));
                 let a = cpu.sample_1d(&tex, &s, &q).unwrap();
@@ -245,6 +245,12 @@ fn gpu_carving_matches_cpu_over_1m_positions() {
 /// own rounding (3e-8) remains.
 const REF_BOUND: f64 = 2e-6;
 
+/// The tricubic filters' bound, as tests/common's 2D `CUBIC_BOUND` with a third axis: 3 axes x
+/// 1.89 (the other two axes' |w| sum) x (4 weights x 20 ulps + t's rounding) + 2.6 (the |w| sum
+/// in 3D) x 14 roundings of the blend, in units of 2^-24.
+const CUBIC_BOUND_3D: f64 =
+    3.0 * 1.89 * (80.0 / 16777216.0 + 3.0 / 33554432.0) + 2.6 * 14.0 / 16777216.0;
+
 #[test]
 fn cpu_3d_and_1d_match_the_f64_reference() {
     let cpu = Cpu::new();
@@ -267,10 +273,13 @@ fn cpu_3d_and_1d_match_the_f64_reference() {
                     // [0, 1]), nearest may pick the neighbour within it of a boundary. Queries
                     // beyond |100| are left out there: at 1e7 an f32 product has ulp 1, and no
                     // f32 matrix can keep sub-texel position (without a matrix they are in).
-                    let bound = if matrix.is_some() && filter == Filter::Linear {
-                        REF_BOUND + 1.5e-5
-                    } else {
-                        REF_BOUND
+                    // The tricubic filters: CUBIC_BOUND_3D; with the matrix the position's 1.3e-5
+                    // texel moves them by at most 2 (their slope's sum) times that.
+                    let bound = match (matrix.is_some(), filter) {
+                        (true, Filter::Linear) => REF_BOUND + 1.5e-5,
+                        (false, f) if f.is_cubic() => CUBIC_BOUND_3D,
+                        (true, f) if f.is_cubic() => CUBIC_BOUND_3D + 3e-5,
+                        _ => REF_BOUND,
                     };
                     let mut worst = 0.0f64;
                     let mut off = 0;
@@ -303,7 +312,7 @@ fn cpu_3d_and_1d_match_the_f64_reference() {
     }
     let t1 = Texture1d::from_r32f(5, &[0.1, 0.9, 0.3, 0.7, 0.5]).unwrap();
     let q1 = queries_1d(200_000, -3.0, 4.0, 5);
-    for filter in Filter::ALL {
+    for filter in Filter::HARDWARE {
         for wrap in Wrap::ALL {
             let s = Sampler::new(filter, wrap).with_border(Vec4::splat(0.25));
             let a = cpu.sample_1d(&t1, &s, &q1).unwrap();
@@ -355,7 +364,7 @@ fn known_answers<B: Backend>(b: &B) {
     let one = Texture3d::from_rgba32f(1, 1, 1, &[Vec4::new(0.2, 0.4, 0.6, 0.8)]).unwrap();
     let t1 = b.upload_3d(&one).unwrap();
     for wrap in [Wrap::Repeat, Wrap::Mirror, Wrap::Clamp] {
-        for filter in Filter::ALL {
+        for filter in Filter::HARDWARE {
             let o = b
                 .sample_3d(
                     &t1,
@@ -438,7 +447,7 @@ fn extremes<B: Backend>(b: &B) {
     let tv = b.upload_3d(&vol).unwrap();
     let t2 = b.upload_2d(&slice).unwrap();
     let q2 = common::random_queries(20_000, -1.5, 2.5, 8);
-    for filter in Filter::ALL {
+    for filter in Filter::HARDWARE {
         for wrap in Wrap::ALL {
             for wrap_w in [Wrap::Repeat, Wrap::Mirror, Wrap::Clamp] {
                 let s3 = Sampler3d::new(filter, wrap).with_wrap(2, wrap_w);

@@ -157,6 +157,15 @@ impl Lookup2d for AnyBackend {
         pair!(self, c.tex, AnyTexture2d, |b, t| b
             .sample_2d_core(c.with_tex(t), out))
     }
+
+    fn derivatives_2d_core(
+        &self,
+        c: Lookup2dCall<'_, AnyTexture2d>,
+        out: &mut [f32],
+    ) -> Result<(), Error> {
+        pair!(self, c.tex, AnyTexture2d, |b, t| b
+            .derivatives_2d_core(c.with_tex(t), out))
+    }
 }
 
 impl super::Gradients for AnyBackend {

@@ -102,6 +102,19 @@ pub(crate) fn sample_2d<'a, T>(
     Ok(Call { tex, desc, queries })
 }
 
+/// The derivatives of a 2D lookup into an output of `out` floats (`2 * channels` a query).
+pub(crate) fn derivatives_2d<'a, T>(
+    info: TexInfo,
+    tex: &'a T,
+    s: &Sampler,
+    queries: &'a [Vec2],
+    out: usize,
+) -> Result<Lookup2dCall<'a, T>, Error> {
+    let desc = sample_2d_desc(info, s)?.derivatives();
+    out_floats(info.format, 2 * queries.len(), out)?;
+    Ok(Call { tex, desc, queries })
+}
+
 /// The mip-mapped 2D lookup's description: the sampler checked, for queries of `form`.
 pub(crate) fn sample_2d_mip_desc(
     info: TexInfo,
@@ -131,6 +144,7 @@ pub(crate) fn sample_2d_mip<'a, T>(
 /// The 1D lookup's description: weight bits checked, and no texture matrix.
 pub(crate) fn sample_1d_desc(info: TexInfo, s: &Sampler) -> Result<Sample1d, Error> {
     s.validate()?;
+    s.filter.hardware_only("1D lookups")?;
     if s.matrix.is_some() {
         return Err(Error::BadSampler(
             "1D lookups take no texture matrix: scale and offset the coordinates instead".into(),
@@ -181,14 +195,21 @@ pub(crate) fn sample_3d<'a, T>(
     Ok(Call { tex, desc, queries })
 }
 
-/// The cube lookup's description.
+/// The cube lookup's description: nearest or linear.
 pub(crate) fn sample_cube_desc(
     info: TexInfo,
     filter: Filter,
     seamless: bool,
     none: Vec4,
-) -> CubeSample {
-    CubeSample::new(info.format, info.size[0], filter, seamless, none)
+) -> Result<CubeSample, Error> {
+    filter.hardware_only("cube lookups")?;
+    Ok(CubeSample::new(
+        info.format,
+        info.size[0],
+        filter,
+        seamless,
+        none,
+    ))
 }
 
 /// A cube lookup of `queries` (directions, or (normal, view) pairs) into `out` `Vec4`s.
@@ -203,7 +224,7 @@ pub(crate) fn sample_cube<T, Q>(
     out_len(count, out)?;
     Ok(Call {
         tex,
-        desc: sample_cube_desc(info, filter, seamless, none),
+        desc: sample_cube_desc(info, filter, seamless, none)?,
         queries,
     })
 }
@@ -219,9 +240,10 @@ pub(crate) fn sample_cube_lod<'a, T>(
     out: usize,
 ) -> Result<CubeLodCall<'a, T>, Error> {
     out_len(queries.len(), out)?;
+    mip_filter.hardware_only("mip filters")?;
     Ok(Call {
         tex,
-        desc: sample_cube_desc(info, filter, seamless, none).with_mips(levels, mip_filter),
+        desc: sample_cube_desc(info, filter, seamless, none)?.with_mips(levels, mip_filter),
         queries,
     })
 }
@@ -277,6 +299,7 @@ pub(crate) fn sphere_lookup<'a, T>(
 ) -> Result<SphereLookupCall<'a, T>, Error> {
     views(normals, v)?;
     out_len(normals.len(), out)?;
+    filter.hardware_only("sphere-map lookups")?;
     let desc = sample_2d_desc(info, &Sampler::new(filter, Wrap::Clamp))?;
     Ok(Call {
         tex,

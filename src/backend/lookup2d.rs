@@ -28,6 +28,71 @@ pub trait Lookup2d {
         out: &mut [f32],
     ) -> Result<(), Error>;
 
+    /// The derivative kernel, checked: `out` holds `queries.len() * 2 * channels` floats.
+    #[doc(hidden)]
+    fn derivatives_2d_core(
+        &self,
+        call: Lookup2dCall<'_, Self::Texture2d>,
+        out: &mut [f32],
+    ) -> Result<(), Error>;
+
+    /// The first derivatives of the lookup with respect to the query, into `out`
+    /// (`queries.len() * 2 * channels` floats): per query d value / d q.x of every channel,
+    /// then d value / d q.y. Through the texture matrix when the sampler has one
+    /// (d/dq = M^T (d/du, d/dv)). For normal mapping and height fields, or to differentiate a
+    /// lookup by hand.
+    ///
+    /// - Linear: the derivative of the bilinear blend, continuous inside a cell; where it has
+    ///   a kink (the texel position `u * n - 0.5` an integer) the right-sided one, that of the
+    ///   cell the lookup reads.
+    /// - The cubic filters: the derivative of their weights; continuous everywhere (C1 for
+    ///   Catmull-Rom and a = -0.75, C2 for the B-spline).
+    /// - Nearest: zero (piecewise constant). Non-finite queries: zero.
+    ///
+    /// With 8-bit weights ([`Sampler::weight_bits`]) it is the derivative of the blend at the
+    /// rounded weight, not of the staircase the rounding makes.
+    ///
+    /// ```
+    /// # fn main() -> Result<(), texsample::Error> {
+    /// use glam::Vec2;
+    /// use texsample::{Cpu, Filter, Lookup2d, Sampler, Texture2d, Wrap};
+    /// // A ramp 0, 1, 2, 3 across 4 texels: its value rises by 4 per unit of u.
+    /// let tex = Texture2d::from_r32f(4, 1, &[0.0, 1.0, 2.0, 3.0])?;
+    /// let s = Sampler::new(Filter::CatmullRom, Wrap::Clamp);
+    /// let d = Cpu::new().derivatives_2d(&tex, &s, &[Vec2::new(0.5, 0.5)])?;
+    /// assert_eq!(d[0][0].x, 4.0); // d/du (Catmull-Rom reproduces a ramp)
+    /// assert_eq!(d[0][1].x, 0.0); // d/dv
+    /// # Ok(()) }
+    /// ```
+    fn derivatives_2d_into(
+        &self,
+        tex: &Self::Texture2d,
+        sampler: &Sampler,
+        queries: &[Vec2],
+        out: &mut [f32],
+    ) -> Result<(), Error> {
+        let call = check::derivatives_2d(self.info_2d(tex)?, tex, sampler, queries, out.len())?;
+        self.derivatives_2d_core(call, out)
+    }
+
+    /// [`Lookup2d::derivatives_2d_into`] into a new `[d/dq.x, d/dq.y]` pair a query
+    /// (`(d, 0, 0, 0)` for one-channel textures).
+    fn derivatives_2d(
+        &self,
+        tex: &Self::Texture2d,
+        sampler: &Sampler,
+        queries: &[Vec2],
+    ) -> Result<Vec<[Vec4; 2]>, Error> {
+        let ch = Self::format_of(tex).channels();
+        let mut out = vec![0.0f32; queries.len() * 2 * ch];
+        self.derivatives_2d_into(tex, sampler, queries, &mut out)?;
+        let v = |c: &[f32]| Vec4::from_slice(&[c, &[0.0; 3]].concat()[..4]);
+        Ok(out
+            .chunks_exact(2 * ch)
+            .map(|d| [v(&d[..ch]), v(&d[ch..])])
+            .collect())
+    }
+
     /// Samples at every query into `out`, which holds `queries.len() * channels` floats
     /// (4 per query, or 1 for the one-channel formats [`Format::R32Float`], [`Format::R8Unorm`]).
     ///

@@ -15,6 +15,9 @@ pub const WRAP_BORDER: u32 = crate::Wrap::Border as u32;
 
 pub const FILTER_NEAREST: u32 = crate::Filter::Nearest as u32;
 pub const FILTER_LINEAR: u32 = crate::Filter::Linear as u32;
+pub const FILTER_CUBIC_BSPLINE: u32 = crate::Filter::CubicBSpline as u32;
+pub const FILTER_CATMULL_ROM: u32 = crate::Filter::CatmullRom as u32;
+pub const FILTER_CUBIC_A75: u32 = crate::Filter::CubicA75 as u32;
 
 pub const FIX_SCALE: f32 = 536870912.0; // 2^29
 pub const FIX_HALF: i32 = 268435456; // 2^28
@@ -126,6 +129,84 @@ pub fn axis_linear(u: f32, n: i32, mode: u32, bits: u32) -> AxisLinear {
         i1: wrap_index(p.i + 1, n, mode),
         w: weight(p.frac, bits),
     }
+}
+
+pub const ONE_SIXTH: f32 = 0.16666667;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AxisCubic {
+    pub i: [i32; 4],
+    pub t: f32,
+}
+
+#[inline(always)]
+pub fn wrap_tap(i: i32, n: i32, mode: u32) -> i32 {
+    if mode == WRAP_REPEAT {
+        let r = i % n;
+        return r + if r < 0 { n } else { 0 };
+    }
+    wrap_index(i, n, mode)
+}
+
+#[inline(always)]
+pub fn reduce_cubic(u: f32, mode: u32) -> f32 {
+    if mode == WRAP_CLAMP || mode == WRAP_BORDER {
+        return u.clamp(-2.0, 3.0);
+    }
+    reduce_period(u, mode)
+}
+
+#[inline(always)]
+pub fn axis_cubic(u: f32, n: i32, mode: u32, bits: u32) -> AxisCubic {
+    let p = texel_pos(reduce_cubic(u, mode), n, FIX_HALF);
+    AxisCubic {
+        i: [-1, 0, 1, 2].map(|k| wrap_tap(p.i + k, n, mode)),
+        t: weight(p.frac, bits),
+    }
+}
+
+#[inline(always)]
+pub fn keys_a(kind: u32) -> f32 {
+    if kind == FILTER_CATMULL_ROM {
+        -0.5
+    } else {
+        -0.75
+    }
+}
+
+#[inline(always)]
+pub fn cubic_weights(t: f32, kind: u32) -> Vec4 {
+    let v = Vec4::new;
+    if kind == FILTER_CUBIC_BSPLINE {
+        let p = ((v(-1.0, 3.0, -3.0, 1.0) * t + v(3.0, -6.0, 3.0, 0.0)) * t
+            + v(-3.0, 0.0, 3.0, 0.0))
+            * t
+            + v(1.0, 4.0, 1.0, 0.0);
+        return p * ONE_SIXTH;
+    }
+    let a = keys_a(kind);
+    ((v(a, a + 2.0, -a - 2.0, -a) * t + v(-2.0 * a, -a - 3.0, 2.0 * a + 3.0, a)) * t
+        + v(a, 0.0, -a, 0.0))
+        * t
+        + v(0.0, 1.0, 0.0, 0.0)
+}
+
+#[inline(always)]
+pub fn cubic_slopes(t: f32, kind: u32) -> Vec4 {
+    let v = Vec4::new;
+    if kind == FILTER_CUBIC_BSPLINE {
+        return (v(-0.5, 1.5, -1.5, 0.5) * t + v(1.0, -2.0, 1.0, 0.0)) * t + v(-0.5, 0.0, 0.5, 0.0);
+    }
+    let a = keys_a(kind);
+    (v(3.0 * a, 3.0 * a + 6.0, -3.0 * a - 6.0, -3.0 * a) * t
+        + v(-4.0 * a, -2.0 * a - 6.0, 4.0 * a + 6.0, 2.0 * a))
+        * t
+        + v(a, 0.0, -a, 0.0)
+}
+
+#[inline(always)]
+pub fn cubic_row(c0: Vec4, c1: Vec4, c2: Vec4, c3: Vec4, w: Vec4) -> Vec4 {
+    ((c0 * w.x + c1 * w.y) + c2 * w.z) + c3 * w.w
 }
 
 #[inline(always)]

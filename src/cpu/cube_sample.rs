@@ -419,10 +419,11 @@ pub(crate) fn cube_sample_into(
         out: &mut [Vec4],
         simd: bool,
     ) {
+        // The cubic filters never get here: check::sample_cube_desc refuses them.
         match (filter, seamless) {
             (Filter::Nearest, _) => run::<MODE_NEAREST, T>(&f, none, dirs, out, simd),
-            (Filter::Linear, false) => run::<MODE_LINEAR, T>(&f, none, dirs, out, simd),
-            (Filter::Linear, true) => run::<MODE_SEAMLESS, T>(&f, none, dirs, out, simd),
+            (_, false) => run::<MODE_LINEAR, T>(&f, none, dirs, out, simd),
+            (_, true) => run::<MODE_SEAMLESS, T>(&f, none, dirs, out, simd),
         }
     }
     let faces = cube.faces_raw();

@@ -196,6 +196,15 @@ impl crate::Lookup2d for Cpu {
         self.install(|| sample2d::sample_2d(c.tex, &c.desc, c.queries, out, self.lanes));
         Ok(())
     }
+
+    fn derivatives_2d_core(
+        &self,
+        c: Lookup2dCall<'_, Texture2d>,
+        out: &mut [f32],
+    ) -> Result<(), Error> {
+        self.install(|| sample2d::derivatives_2d(c.tex, &c.desc, c.queries, out));
+        Ok(())
+    }
 }
 
 impl crate::Gradients for Cpu {

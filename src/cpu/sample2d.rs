@@ -52,6 +52,24 @@ fn texel_or_border(p: &Params, t: &impl LoadTexel, x: i32, y: i32) -> Vec4 {
     t.load_texel(x, y)
 }
 
+/// The query after the flush and the matrix, as `coords` in the WGSL; `None` for a non-finite
+/// coordinate (before or after).
+#[inline(always)]
+pub(crate) fn coords(p: &Params, q_in: Vec2) -> Option<Vec2> {
+    let mut q = Vec2::new(flush_subnormal(q_in.x), flush_subnormal(q_in.y));
+    if is_nonfinite(q.x) || is_nonfinite(q.y) {
+        return None;
+    }
+    if p.use_matrix {
+        q = apply_matrix(p.m[0], p.m[1], p.m[2], q);
+        q = Vec2::new(flush_subnormal(q.x), flush_subnormal(q.y));
+        if is_nonfinite(q.x) || is_nonfinite(q.y) {
+            return None;
+        }
+    }
+    Some(q)
+}
+
 /// One query, as `sample` in the WGSL. The filter and wrap modes are const parameters, as they
 /// are override constants on the GPU: each combination is compiled on its own, with no per-query
 /// branch on a mode the scene fixed.
@@ -61,25 +79,84 @@ fn sample<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
     t: &impl LoadTexel,
     q_in: Vec2,
 ) -> Vec4 {
-    let mut q = Vec2::new(flush_subnormal(q_in.x), flush_subnormal(q_in.y));
-    if is_nonfinite(q.x) || is_nonfinite(q.y) {
+    let Some(q) = coords(p, q_in) else {
         return p.border;
-    }
-    if p.use_matrix {
-        q = apply_matrix(p.m[0], p.m[1], p.m[2], q);
-        q = Vec2::new(flush_subnormal(q.x), flush_subnormal(q.y));
-        if is_nonfinite(q.x) || is_nonfinite(q.y) {
-            return p.border;
-        }
-    }
+    };
     if FILTER == FILTER_NEAREST {
         let x = axis_nearest(q.x, p.size[0], WRAP_U);
         let y = axis_nearest(q.y, p.size[1], WRAP_V);
         return finish_nearest(p, t, x, y);
     }
+    if FILTER >= FILTER_CUBIC_BSPLINE {
+        let ax = axis_cubic(q.x, p.size[0], WRAP_U, p.weight_bits);
+        let ay = axis_cubic(q.y, p.size[1], WRAP_V, p.weight_bits);
+        let wx = cubic_weights(ax.t, FILTER);
+        let [r0, r1, r2, r3] = ay.i.map(|y| cubic_line(p, t, ax.i, y, wx));
+        return cubic_row(r0, r1, r2, r3, cubic_weights(ay.t, FILTER));
+    }
     let ax = axis_linear(q.x, p.size[0], WRAP_U, p.weight_bits);
     let ay = axis_linear(q.y, p.size[1], WRAP_V, p.weight_bits);
     finish_linear(p, t, ax, ay)
+}
+
+/// Row `y` of the 4 x 4 cubic footprint blended across x with weights `w`, as `cubic_line`.
+#[inline(always)]
+pub(crate) fn cubic_line(p: &Params, t: &impl LoadTexel, ix: [i32; 4], y: i32, w: Vec4) -> Vec4 {
+    let [c0, c1, c2, c3] = ix.map(|x| texel_or_border(p, t, x, y));
+    cubic_row(c0, c1, c2, c3, w)
+}
+
+/// Per channel (d/du, d/dv) at texture coordinates `q`, as `partials` in the WGSL.
+#[inline(always)]
+pub(crate) fn partials<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
+    p: &Params,
+    t: &impl LoadTexel,
+    q: Vec2,
+) -> (Vec4, Vec4) {
+    let n = Vec2::new(p.size[0] as f32, p.size[1] as f32);
+    if FILTER >= FILTER_CUBIC_BSPLINE {
+        let ax = axis_cubic(q.x, p.size[0], WRAP_U, p.weight_bits);
+        let ay = axis_cubic(q.y, p.size[1], WRAP_V, p.weight_bits);
+        let (wx, sx) = (cubic_weights(ax.t, FILTER), cubic_slopes(ax.t, FILTER));
+        let (wy, sy) = (cubic_weights(ay.t, FILTER), cubic_slopes(ay.t, FILTER));
+        let [r0, r1, r2, r3] = ay.i.map(|y| cubic_line(p, t, ax.i, y, wx));
+        let [d0, d1, d2, d3] = ay.i.map(|y| cubic_line(p, t, ax.i, y, sx));
+        return (
+            cubic_row(d0, d1, d2, d3, wy) * n.x,
+            cubic_row(r0, r1, r2, r3, sy) * n.y,
+        );
+    }
+    let ax = axis_linear(q.x, p.size[0], WRAP_U, p.weight_bits);
+    let ay = axis_linear(q.y, p.size[1], WRAP_V, p.weight_bits);
+    let (a, b) = (ax.w, ay.w);
+    let c00 = texel_or_border(p, t, ax.i0, ay.i0);
+    let c10 = texel_or_border(p, t, ax.i1, ay.i0);
+    let c01 = texel_or_border(p, t, ax.i0, ay.i1);
+    let c11 = texel_or_border(p, t, ax.i1, ay.i1);
+    let dx = (c10 - c00) * (1.0 - b) + (c11 - c01) * b;
+    let dy = (c01 - c00) * (1.0 - a) + (c11 - c10) * a;
+    (dx * n.x, dy * n.y)
+}
+
+/// d value / d q of one query, as `derivs` in the WGSL (through the matrix's transpose).
+#[inline(always)]
+fn derivs<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
+    p: &Params,
+    t: &impl LoadTexel,
+    q_in: Vec2,
+) -> (Vec4, Vec4) {
+    let Some(q) = coords(p, q_in) else {
+        return (Vec4::ZERO, Vec4::ZERO);
+    };
+    if FILTER == FILTER_NEAREST {
+        return (Vec4::ZERO, Vec4::ZERO);
+    }
+    let (du, dv) = partials::<FILTER, WRAP_U, WRAP_V>(p, t, q);
+    if p.use_matrix {
+        let (m0, m1) = (p.m[0], p.m[1]);
+        return (du * m0.x + dv * m0.y, du * m1.x + dv * m1.y);
+    }
+    (du, dv)
 }
 
 /// The texel (or the border) at wrapped indices: the end of a nearest lookup.
@@ -138,6 +215,9 @@ fn run<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
     channels: usize,
 ) {
     let lanes = p.lanes.widest();
+    if FILTER >= FILTER_CUBIC_BSPLINE {
+        return run_scalar::<FILTER, WRAP_U, WRAP_V, T>(p, t, queries, out, channels);
+    }
     // The sixteen-query paths take in-range indices only: border lookups take the AVX2 path of
     // `mod avx2`, one query's loads and blend at a time.
     let border = WRAP_U == WRAP_BORDER || WRAP_V == WRAP_BORDER;
@@ -163,33 +243,76 @@ fn run<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
         });
 }
 
+/// The cubic filters' loop: one query at a time (16 texel loads each; no vector path yet).
+fn run_scalar<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
+    p: &Params,
+    t: &T,
+    queries: &[Vec2],
+    out: &mut [f32],
+    channels: usize,
+) {
+    out.par_chunks_mut(TASK * channels)
+        .zip(queries.par_chunks(TASK))
+        .for_each(|(o, q)| chunk::<FILTER, WRAP_U, WRAP_V, T>(p, t, q, o, channels));
+}
+
+/// The derivative loop (`DERIVS`): `2 * channels` floats a query, d/dq.x then d/dq.y.
+fn run_derivs<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
+    p: &Params,
+    t: &T,
+    queries: &[Vec2],
+    out: &mut [f32],
+    channels: usize,
+) {
+    out.par_chunks_mut(TASK * 2 * channels)
+        .zip(queries.par_chunks(TASK))
+        .for_each(|(o, q)| {
+            for (o, q) in o.chunks_exact_mut(2 * channels).zip(q) {
+                let (du, dv) = derivs::<FILTER, WRAP_U, WRAP_V>(p, t, *q);
+                o[..channels].copy_from_slice(&du.to_array()[..channels]);
+                o[channels..].copy_from_slice(&dv.to_array()[..channels]);
+            }
+        });
+}
+
+/// Calls `$run::<FILTER, WRAP_U, WRAP_V, T>($args)` compiled for the filter and wrap modes of
+/// `$p` (a `Params`): one copy of the loop per combination, as the GPU's override constants.
+macro_rules! dispatch_2d {
+    ($p:expr, $run:ident, $T:ty, ($($arg:expr),*)) => {{
+        macro_rules! wrap_v {
+            ($f:ident, $u:ident) => {
+                match $p.wrap_v {
+                    WRAP_REPEAT => $run::<$f, $u, WRAP_REPEAT, $T>($($arg),*),
+                    WRAP_MIRROR => $run::<$f, $u, WRAP_MIRROR, $T>($($arg),*),
+                    WRAP_CLAMP => $run::<$f, $u, WRAP_CLAMP, $T>($($arg),*),
+                    _ => $run::<$f, $u, WRAP_BORDER, $T>($($arg),*),
+                }
+            };
+        }
+        macro_rules! wrap_u {
+            ($f:ident) => {
+                match $p.wrap_u {
+                    WRAP_REPEAT => wrap_v!($f, WRAP_REPEAT),
+                    WRAP_MIRROR => wrap_v!($f, WRAP_MIRROR),
+                    WRAP_CLAMP => wrap_v!($f, WRAP_CLAMP),
+                    _ => wrap_v!($f, WRAP_BORDER),
+                }
+            };
+        }
+        match $p.filter {
+            FILTER_NEAREST => wrap_u!(FILTER_NEAREST),
+            FILTER_LINEAR => wrap_u!(FILTER_LINEAR),
+            FILTER_CUBIC_BSPLINE => wrap_u!(FILTER_CUBIC_BSPLINE),
+            FILTER_CATMULL_ROM => wrap_u!(FILTER_CATMULL_ROM),
+            _ => wrap_u!(FILTER_CUBIC_A75),
+        }
+    }};
+}
+pub(crate) use dispatch_2d;
+
 /// Picks the compiled loop for the sampler's filter and wrap modes.
 fn dispatch<T: LoadTexel>(p: &Params, t: &T, q: &[Vec2], out: &mut [f32], ch: usize) {
-    macro_rules! wrap_v {
-        ($f:ident, $u:ident) => {
-            match p.wrap_v {
-                WRAP_REPEAT => run::<$f, $u, WRAP_REPEAT, T>(p, t, q, out, ch),
-                WRAP_MIRROR => run::<$f, $u, WRAP_MIRROR, T>(p, t, q, out, ch),
-                WRAP_CLAMP => run::<$f, $u, WRAP_CLAMP, T>(p, t, q, out, ch),
-                _ => run::<$f, $u, WRAP_BORDER, T>(p, t, q, out, ch),
-            }
-        };
-    }
-    macro_rules! wrap_u {
-        ($f:ident) => {
-            match p.wrap_u {
-                WRAP_REPEAT => wrap_v!($f, WRAP_REPEAT),
-                WRAP_MIRROR => wrap_v!($f, WRAP_MIRROR),
-                WRAP_CLAMP => wrap_v!($f, WRAP_CLAMP),
-                _ => wrap_v!($f, WRAP_BORDER),
-            }
-        };
-    }
-    if p.filter == FILTER_NEAREST {
-        wrap_u!(FILTER_NEAREST)
-    } else {
-        wrap_u!(FILTER_LINEAR)
-    }
+    dispatch_2d!(p, run, T, (p, t, q, out, ch))
 }
 
 /// Samples `tex` at every query into `out` (`queries.len() * channels` floats, checked by the
@@ -206,6 +329,20 @@ pub(crate) fn sample_2d(
     p.lanes = lanes;
     let w = tex.width() as usize;
     with_loader!(&tex.texels, w, |t| dispatch(&p, t, queries, out, channels));
+}
+
+/// The derivatives of the lookup at every query into `out` (`queries.len() * 2 * channels`
+/// floats, checked by the caller): per query d/dq.x of every channel, then d/dq.y.
+pub(crate) fn derivatives_2d(tex: &Texture2d, d: &Sample2d, queries: &[Vec2], out: &mut [f32]) {
+    let channels = tex.format().channels();
+    let p = Params::new(d);
+    let w = tex.width() as usize;
+    with_loader!(&tex.texels, w, |t| dispatch_2d!(
+        p,
+        run_derivs,
+        _,
+        (&p, t, queries, out, channels)
+    ));
 }
 
 /// The AVX2 path, eight queries at a time (border wraps, and CPUs with AVX2 where the

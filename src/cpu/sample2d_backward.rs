@@ -3,7 +3,7 @@
 
 use super::backward_common::{accumulate, gdot, Acc, Layout};
 use super::common::*;
-use super::sample2d::Params;
+use super::sample2d::{cubic_line, dispatch_2d, Params};
 use super::texel::{with_loader, LoadTexel};
 use crate::kernels::sample2d_backward::Sample2dBackward;
 use crate::{Grad2d, Texture2d};
@@ -23,30 +23,51 @@ fn texel_or_border(p: &Params, t: &impl LoadTexel, x: i32, y: i32) -> Vec4 {
     t.load_texel(x, y)
 }
 
-/// One query, as `backward` in the WGSL: its taps into `acc`, its coordinate gradient back.
+/// The cubic filters, as `backward_cubic` in the WGSL: (d/du, d/dv) before the matrix.
 #[inline(always)]
-fn backward<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
+fn backward_cubic<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
     p: &Params,
     coords: bool,
     t: &impl LoadTexel,
     acc: &mut Acc<'_>,
-    q_in: Vec2,
+    q: Vec2,
     g: Vec4,
 ) -> Vec2 {
     let w = p.size[0];
-    let mut q = Vec2::new(flush_subnormal(q_in.x), flush_subnormal(q_in.y));
-    if is_nonfinite(q.x) || is_nonfinite(q.y) {
-        tap(acc, w, -1, -1, 1.0, g);
-        return Vec2::ZERO;
-    }
-    if p.use_matrix {
-        q = apply_matrix(p.m[0], p.m[1], p.m[2], q);
-        q = Vec2::new(flush_subnormal(q.x), flush_subnormal(q.y));
-        if is_nonfinite(q.x) || is_nonfinite(q.y) {
-            tap(acc, w, -1, -1, 1.0, g);
-            return Vec2::ZERO;
+    let ax = axis_cubic(q.x, p.size[0], WRAP_U, p.weight_bits);
+    let ay = axis_cubic(q.y, p.size[1], WRAP_V, p.weight_bits);
+    let (wx, wy) = (cubic_weights(ax.t, FILTER), cubic_weights(ay.t, FILTER));
+    for j in 0..4 {
+        for i in 0..4 {
+            tap(acc, w, ax.i[i], ay.i[j], wx[i] * wy[j], g);
         }
     }
+    if !coords {
+        return Vec2::ZERO;
+    }
+    let (sx, sy) = (cubic_slopes(ax.t, FILTER), cubic_slopes(ay.t, FILTER));
+    let [d0, d1, d2, d3] = ay.i.map(|y| cubic_line(p, t, ax.i, y, sx));
+    let [r0, r1, r2, r3] = ay.i.map(|y| cubic_line(p, t, ax.i, y, wx));
+    let dx = cubic_row(d0, d1, d2, d3, wy);
+    let dy = cubic_row(r0, r1, r2, r3, sy);
+    let ch = acc.channels;
+    Vec2::new(
+        gdot(ch, g, dx) * p.size[0] as f32,
+        gdot(ch, g, dy) * p.size[1] as f32,
+    )
+}
+
+/// Nearest and linear, as `backward_linear` in the WGSL: (d/du, d/dv) before the matrix.
+#[inline(always)]
+fn backward_linear<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
+    p: &Params,
+    coords: bool,
+    t: &impl LoadTexel,
+    acc: &mut Acc<'_>,
+    q: Vec2,
+    g: Vec4,
+) -> Vec2 {
+    let w = p.size[0];
     if FILTER == FILTER_NEAREST {
         let x = axis_nearest(q.x, p.size[0], WRAP_U);
         let y = axis_nearest(q.y, p.size[1], WRAP_V);
@@ -69,13 +90,36 @@ fn backward<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
     let c11 = texel_or_border(p, t, ax.i1, ay.i1);
     let dx = (c10 - c00) * (1.0 - b) + (c11 - c01) * b;
     let dy = (c01 - c00) * (1.0 - a) + (c11 - c10) * a;
-    let su = gdot(acc.channels, g, dx) * p.size[0] as f32;
-    let sv = gdot(acc.channels, g, dy) * p.size[1] as f32;
+    Vec2::new(
+        gdot(acc.channels, g, dx) * p.size[0] as f32,
+        gdot(acc.channels, g, dy) * p.size[1] as f32,
+    )
+}
+
+/// One query, as `backward` in the WGSL: its taps into `acc`, its coordinate gradient back.
+#[inline(always)]
+fn backward<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
+    p: &Params,
+    coords: bool,
+    t: &impl LoadTexel,
+    acc: &mut Acc<'_>,
+    q_in: Vec2,
+    g: Vec4,
+) -> Vec2 {
+    let Some(q) = super::sample2d::coords(p, q_in) else {
+        tap(acc, p.size[0], -1, -1, 1.0, g);
+        return Vec2::ZERO;
+    };
+    let s = if FILTER >= FILTER_CUBIC_BSPLINE {
+        backward_cubic::<FILTER, WRAP_U, WRAP_V>(p, coords, t, acc, q, g)
+    } else {
+        backward_linear::<FILTER, WRAP_U, WRAP_V>(p, coords, t, acc, q, g)
+    };
     if p.use_matrix {
         let (m0, m1) = (p.m[0], p.m[1]);
-        return Vec2::new(m0.x * su + m0.y * sv, m1.x * su + m1.y * sv);
+        return Vec2::new(m0.x * s.x + m0.y * s.y, m1.x * s.x + m1.y * s.y);
     }
-    Vec2::new(su, sv)
+    s
 }
 
 /// The whole pass for one compiled (filter, wraps): the integer sums, in parts.
@@ -102,31 +146,7 @@ fn dispatch<T: LoadTexel>(
     g: &[f32],
     dq: &mut [Vec2],
 ) -> Vec<Vec<i64>> {
-    macro_rules! wrap_v {
-        ($f:ident, $u:ident) => {
-            match p.wrap_v {
-                WRAP_REPEAT => run::<$f, $u, WRAP_REPEAT, T>(p, l, t, q, g, dq),
-                WRAP_MIRROR => run::<$f, $u, WRAP_MIRROR, T>(p, l, t, q, g, dq),
-                WRAP_CLAMP => run::<$f, $u, WRAP_CLAMP, T>(p, l, t, q, g, dq),
-                _ => run::<$f, $u, WRAP_BORDER, T>(p, l, t, q, g, dq),
-            }
-        };
-    }
-    macro_rules! wrap_u {
-        ($f:ident) => {
-            match p.wrap_u {
-                WRAP_REPEAT => wrap_v!($f, WRAP_REPEAT),
-                WRAP_MIRROR => wrap_v!($f, WRAP_MIRROR),
-                WRAP_CLAMP => wrap_v!($f, WRAP_CLAMP),
-                _ => wrap_v!($f, WRAP_BORDER),
-            }
-        };
-    }
-    if p.filter == FILTER_NEAREST {
-        wrap_u!(FILTER_NEAREST)
-    } else {
-        wrap_u!(FILTER_LINEAR)
-    }
+    dispatch_2d!(p, run, T, (p, l, t, q, g, dq))
 }
 
 /// The backward pass of `d.lookup` over `queries` with upstream gradients `grads` (checked by

@@ -82,15 +82,13 @@ pub(crate) struct Prep {
     pub w: [f32; 3],
 }
 
+/// The query after the flush, the carving map and the matrix; `None` for a non-finite
+/// coordinate (before or after).
 #[inline(always)]
-pub(crate) fn prepare3<const FILTER: u32>(p: &Params3, q_in: Vec3) -> Prep {
-    let border = Prep {
-        done: Some(p.border),
-        ..Prep::default()
-    };
+pub(crate) fn coords3(p: &Params3, q_in: Vec3) -> Option<Vec3> {
     let mut q = flush3(q_in);
     if nonfinite3(q) {
-        return border;
+        return None;
     }
     if p.carve {
         let c = (q - p.carve_min) * p.carve_scale;
@@ -100,15 +98,26 @@ pub(crate) fn prepare3<const FILTER: u32>(p: &Params3, q_in: Vec3) -> Prep {
             c,
         ));
         if nonfinite3(q) {
-            return border;
+            return None;
         }
     }
     if p.use_matrix {
         q = flush3(apply_matrix3(p.m[0], p.m[1], p.m[2], p.m[3], q));
         if nonfinite3(q) {
-            return border;
+            return None;
         }
     }
+    Some(q)
+}
+
+#[inline(always)]
+pub(crate) fn prepare3<const FILTER: u32>(p: &Params3, q_in: Vec3) -> Prep {
+    let Some(q) = coords3(p, q_in) else {
+        return Prep {
+            done: Some(p.border),
+            ..Prep::default()
+        };
+    };
     if FILTER == FILTER_NEAREST {
         let x = axis_nearest(q.x, p.size[0], p.wrap[0]);
         let y = axis_nearest(q.y, p.size[1], p.wrap[1]);
@@ -155,6 +164,44 @@ fn finish3<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, r: &Prep) -> Vec4
         r.w[1],
     );
     lerp(front, back, r.w[2])
+}
+
+/// Row (y, z) of the 4 x 4 x 4 cubic footprint blended across x, as `cubic_line3`.
+#[inline(always)]
+pub(crate) fn cubic_line3(
+    p: &Params3,
+    t: &impl LoadTexel,
+    ix: [i32; 4],
+    y: i32,
+    z: i32,
+    w: Vec4,
+) -> Vec4 {
+    let [c0, c1, c2, c3] = ix.map(|x| texel_or_border3(p, t, x, y, z));
+    cubic_row(c0, c1, c2, c3, w)
+}
+
+/// The tricubic lookup of one query, as `sample` then `tricubic` in the WGSL.
+#[inline(always)]
+fn sample3_cubic<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, q_in: Vec3) -> Vec4 {
+    let Some(q) = coords3(p, q_in) else {
+        return p.border;
+    };
+    let ax = axis_cubic(q.x, p.size[0], p.wrap[0], p.weight_bits);
+    let ay = axis_cubic(q.y, p.size[1], p.wrap[1], p.weight_bits);
+    let az = axis_cubic(q.z, p.size[2], p.wrap[2], p.weight_bits);
+    let (wx, wy) = (cubic_weights(ax.t, FILTER), cubic_weights(ay.t, FILTER));
+    let [s0, s1, s2, s3] = az.i.map(|z| {
+        let [r0, r1, r2, r3] = ay.i.map(|y| cubic_line3(p, t, ax.i, y, z, wx));
+        cubic_row(r0, r1, r2, r3, wy)
+    });
+    cubic_row(s0, s1, s2, s3, cubic_weights(az.t, FILTER))
+}
+
+/// The cubic filters' loop: one query at a time (64 texel loads each).
+fn chunk3_cubic<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, q: &[Vec3], out: &mut [Vec4]) {
+    for (o, q) in out.iter_mut().zip(q) {
+        *o = t.to_out(sample3_cubic::<FILTER>(p, t, *q));
+    }
 }
 
 /// Asks for the cache lines of a prepared query's texels (a hint: never dereferenced).
@@ -286,12 +333,12 @@ pub(crate) fn sample_3d(tex: &Texture3d, d: &Sample3d, qs: &[Vec3], out: &mut [V
     fn run<T: LoadTexel>(p: &Params3, t: &T, qs: &[Vec3], out: &mut [Vec4]) {
         out.par_chunks_mut(TASK)
             .zip(qs.par_chunks(TASK))
-            .for_each(|(o, q)| {
-                if p.filter == FILTER_NEAREST {
-                    chunk3_best::<FILTER_NEAREST>(p, t, q, o, p.simd)
-                } else {
-                    chunk3_best::<FILTER_LINEAR>(p, t, q, o, p.simd)
-                }
+            .for_each(|(o, q)| match p.filter {
+                FILTER_NEAREST => chunk3_best::<FILTER_NEAREST>(p, t, q, o, p.simd),
+                FILTER_LINEAR => chunk3_best::<FILTER_LINEAR>(p, t, q, o, p.simd),
+                FILTER_CUBIC_BSPLINE => chunk3_cubic::<FILTER_CUBIC_BSPLINE>(p, t, q, o),
+                FILTER_CATMULL_ROM => chunk3_cubic::<FILTER_CATMULL_ROM>(p, t, q, o),
+                _ => chunk3_cubic::<FILTER_CUBIC_A75>(p, t, q, o),
             });
     }
     let w = tex.width() as usize;

@@ -4,7 +4,7 @@
 
 use super::backward_common::{accumulate, gdot, Acc, Layout};
 use super::common::*;
-use super::sample3d::{prepare3, texel_or_border3, Params3};
+use super::sample3d::{coords3, cubic_line3, prepare3, texel_or_border3, Params3};
 use super::texel::{with_loader, LoadTexel};
 use crate::kernels::sample3d_backward::Sample3dBackward;
 use crate::{Grad3d, Texture3d};
@@ -17,6 +17,67 @@ fn tap3(acc: &mut Acc<'_>, p: &Params3, x: i32, y: i32, z: i32, w: f32, g: Vec4)
     acc.tap(texel, w, g);
 }
 
+/// The tricubic blend with per-axis weights (or slopes) `w`, as `tricubic_with` in the WGSL.
+#[inline(always)]
+fn tricubic_with(p: &Params3, t: &impl LoadTexel, i: [[i32; 4]; 3], w: [Vec4; 3]) -> Vec4 {
+    let [s0, s1, s2, s3] = i[2].map(|z| {
+        let [r0, r1, r2, r3] = i[1].map(|y| cubic_line3(p, t, i[0], y, z, w[0]));
+        cubic_row(r0, r1, r2, r3, w[1])
+    });
+    cubic_row(s0, s1, s2, s3, w[2])
+}
+
+/// The cubic filters, as `backward_cubic` in the WGSL (the query after the matrix).
+#[inline(always)]
+fn backward_cubic<const FILTER: u32>(
+    p: &Params3,
+    coords: bool,
+    t: &impl LoadTexel,
+    acc: &mut Acc<'_>,
+    q: Vec3,
+    g: Vec4,
+) -> Vec3 {
+    let ax = axis_cubic(q.x, p.size[0], p.wrap[0], p.weight_bits);
+    let ay = axis_cubic(q.y, p.size[1], p.wrap[1], p.weight_bits);
+    let az = axis_cubic(q.z, p.size[2], p.wrap[2], p.weight_bits);
+    let w = [ax.t, ay.t, az.t].map(|t| cubic_weights(t, FILTER));
+    for k in 0..4 {
+        for j in 0..4 {
+            for i in 0..4 {
+                let wt = (w[0][i] * w[1][j]) * w[2][k];
+                tap3(acc, p, ax.i[i], ay.i[j], az.i[k], wt, g);
+            }
+        }
+    }
+    if !coords {
+        return Vec3::ZERO;
+    }
+    let s = [ax.t, ay.t, az.t].map(|t| cubic_slopes(t, FILTER));
+    let idx = [ax.i, ay.i, az.i];
+    let dx = tricubic_with(p, t, idx, [s[0], w[1], w[2]]);
+    let dy = tricubic_with(p, t, idx, [w[0], s[1], w[2]]);
+    let dz = tricubic_with(p, t, idx, [w[0], w[1], s[2]]);
+    let ch = acc.channels;
+    let su = gdot(ch, g, dx) * p.size[0] as f32;
+    let sv = gdot(ch, g, dy) * p.size[1] as f32;
+    let sw = gdot(ch, g, dz) * p.size[2] as f32;
+    project(p, Vec3::new(su, sv, sw))
+}
+
+/// d/dq = M^T (d/du, d/dv, d/dw) when there is a matrix.
+#[inline(always)]
+fn project(p: &Params3, s: Vec3) -> Vec3 {
+    if p.use_matrix {
+        let [m0, m1, m2, _] = p.m;
+        return Vec3::new(
+            m0.x * s.x + m0.y * s.y + m0.z * s.z,
+            m1.x * s.x + m1.y * s.y + m1.z * s.z,
+            m2.x * s.x + m2.y * s.y + m2.z * s.z,
+        );
+    }
+    s
+}
+
 /// One query, as `backward` in the WGSL.
 #[inline(always)]
 fn backward<const FILTER: u32>(
@@ -27,6 +88,13 @@ fn backward<const FILTER: u32>(
     q: Vec3,
     g: Vec4,
 ) -> Vec3 {
+    if FILTER >= FILTER_CUBIC_BSPLINE {
+        let Some(q) = coords3(p, q) else {
+            tap3(acc, p, -1, -1, -1, 1.0, g);
+            return Vec3::ZERO;
+        };
+        return backward_cubic::<FILTER>(p, coords, t, acc, q, g);
+    }
     let r = prepare3::<FILTER>(p, q);
     if r.done.is_some() {
         tap3(acc, p, -1, -1, -1, 1.0, g);
@@ -67,15 +135,7 @@ fn backward<const FILTER: u32>(
     let su = gdot(ch, g, dx) * p.size[0] as f32;
     let sv = gdot(ch, g, dy) * p.size[1] as f32;
     let sw = gdot(ch, g, dz) * p.size[2] as f32;
-    if p.use_matrix {
-        let [m0, m1, m2, _] = p.m;
-        return Vec3::new(
-            m0.x * su + m0.y * sv + m0.z * sw,
-            m1.x * su + m1.y * sv + m1.z * sw,
-            m2.x * su + m2.y * sv + m2.z * sw,
-        );
-    }
-    Vec3::new(su, sv, sw)
+    project(p, Vec3::new(su, sv, sw))
 }
 
 /// The backward pass of `d.lookup` over `queries` with upstream gradients `grads` (checked by
@@ -102,16 +162,19 @@ pub(crate) fn backward_3d(
         Vec::new()
     };
     let w = tex.width() as usize;
-    let sums = with_loader!(&tex.texels, w, |t| {
-        if p.filter == FILTER_NEAREST {
+    macro_rules! run {
+        ($t:expr, $f:ident) => {
             accumulate(l, queries, grads, &mut dq, |acc, q, g| {
-                backward::<FILTER_NEAREST>(&p, coords, t, acc, q, g)
+                backward::<$f>(&p, coords, $t, acc, q, g)
             })
-        } else {
-            accumulate(l, queries, grads, &mut dq, |acc, q, g| {
-                backward::<FILTER_LINEAR>(&p, coords, t, acc, q, g)
-            })
-        }
+        };
+    }
+    let sums = with_loader!(&tex.texels, w, |t| match p.filter {
+        FILTER_NEAREST => run!(t, FILTER_NEAREST),
+        FILTER_LINEAR => run!(t, FILTER_LINEAR),
+        FILTER_CUBIC_BSPLINE => run!(t, FILTER_CUBIC_BSPLINE),
+        FILTER_CATMULL_ROM => run!(t, FILTER_CATMULL_ROM),
+        _ => run!(t, FILTER_CUBIC_A75),
     });
     Grad3d::from_parts(&sums, d.slots(), channels, d.uniforms.shift, dq)
 }

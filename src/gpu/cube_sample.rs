@@ -89,7 +89,7 @@ impl Gpu {
         results: &wgpu::Buffer,
         count: u64,
     ) -> Result<(), Error> {
-        let d = check::sample_cube_desc(self.info_texture_cube(cube)?, filter, seamless, none);
+        let d = check::sample_cube_desc(self.info_texture_cube(cube)?, filter, seamless, none)?;
         let io = ((dirs, QUERY_STRIDE), (results, RESULT_STRIDE));
         self.record_described(
             pass.into(),

@@ -161,4 +161,21 @@ impl crate::Lookup2d for Gpu {
             &mut f32s_into(ch, out),
         )
     }
+
+    /// As the lookup, with two results a query (`DERIVS`).
+    fn derivatives_2d_core(
+        &self,
+        c: Lookup2dCall<'_, GpuTexture2d>,
+        out: &mut [f32],
+    ) -> Result<(), Error> {
+        let ch = c.tex.format.channels();
+        self.bulk_described(
+            c.desc.key,
+            bytemuck::bytes_of(&c.desc.uniforms),
+            Some(&c.tex.view),
+            c.queries,
+            8 * ch,
+            &mut f32s_into(2 * ch, out),
+        )
+    }
 }

@@ -9,10 +9,24 @@
 //! chunking, device, and between GPU (two u32 atomics with a carry) and CPU (i64). `shift` is
 //! chosen per call from the largest upstream gradient and the number of queries
 //! ([`fixed_shift`]) so that no sum can reach 2^62; each tap is then off by at most
-//! `2^-(shift + 1)` from its f32 product, which is `max|g| * N * 2^-62` or less.
+//! `2^-(shift + 1)` from its f32 product, which is `max|g| * N * 2^-62` or less. The cubic
+//! filters' weights are not all positive: |w| sums to up to 1.89 a query in 2D (a = -0.75) and
+//! 2.6 in 3D, so their passes count each query 2 (2D) or 4 (3D) times ([`weight_sum_bound`]).
 
 /// The shared WGSL, after the format prelude and before a backward kernel.
 pub const WGSL: &str = include_str!("../../kernels/backward_common.wgsl");
+
+/// A power of two at least the sum of |weight| of one query's taps: 1 for nearest and linear
+/// (positive weights summing to 1); for the cubic filters, (sum_k |w_k|)^axes, whose largest is
+/// 1.375^2 = 1.89 in 2D and 2.6 in 3D (a = -0.75, t = 1/2; Catmull-Rom 1.25 an axis, the
+/// B-spline 1): 2 or 4. [`fixed_shift`] is given `queries * weight_sum_bound`.
+pub fn weight_sum_bound(filter: crate::Filter, axes: u32) -> usize {
+    if filter.is_cubic() {
+        1 << (axes - 1)
+    } else {
+        1
+    }
+}
 
 /// The fraction bits of the fixed point for upstream gradients of largest magnitude `max_g`
 /// (finite) over `queries` queries whose weights sum to at most 1 each: the largest shift for

@@ -31,6 +31,9 @@ pub struct Key {
     pub use_matrix: bool,
     /// `WEIGHT_BITS`.
     pub weight_bits: u32,
+    /// `DERIVS`: the derivative kernel (two results a query: d/dq.x, d/dq.y) instead of the
+    /// lookup.
+    pub derivs: bool,
 }
 
 impl Key {
@@ -43,18 +46,25 @@ impl Key {
             wrap_v: s.wrap_v,
             use_matrix: s.matrix.is_some(),
             weight_bits: s.weight_bits,
+            derivs: false,
         }
     }
 
-    /// Values for the `override` declarations of `sample2d.wgsl`.
+    /// Values for the `override` declarations of `sample2d.wgsl`. `DERIVS` is given only for
+    /// the derivative kernel (its default is false), so that the backward kernel, which takes
+    /// these constants for its lookup, need not declare it.
     pub fn constants(&self) -> Vec<(&'static str, f64)> {
-        vec![
+        let mut c = vec![
             ("WEIGHT_BITS", self.weight_bits as f64),
             ("FILTER", self.filter as u32 as f64),
             ("WRAP_U", self.wrap_u as u32 as f64),
             ("WRAP_V", self.wrap_v as u32 as f64),
             ("USE_MATRIX", if self.use_matrix { 1.0 } else { 0.0 }),
-        ]
+        ];
+        if self.derivs {
+            c.push(("DERIVS", 1.0));
+        }
+        c
     }
 }
 
@@ -101,5 +111,12 @@ impl Sample2d {
                 m2: m.z_axis.extend(0.0).to_array(),
             },
         }
+    }
+
+    /// The derivative kernel of the same lookup (`DERIVS`): per query `2 * channels` results,
+    /// d value / d q.x of every channel, then d / d q.y.
+    pub fn derivatives(mut self) -> Self {
+        self.key.derivs = true;
+        self
     }
 }

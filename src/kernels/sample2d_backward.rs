@@ -6,7 +6,7 @@
 //! Every tap adds `p = flush_subnormal(weight * g)` (one f32 product, the forward's own weight)
 //! to its texel channel in the fixed point of [`super::backward_common`].
 
-use super::backward_common::fixed_shift;
+use super::backward_common::{fixed_shift, weight_sum_bound};
 use super::sample2d::{self, Sample2d};
 use super::{layout_of, with_prelude, D2};
 use crate::{Format, Sampler};
@@ -105,7 +105,7 @@ impl Sample2dBackward {
             },
             uniforms: Uniforms {
                 size: u.size,
-                shift: fixed_shift(max_g, queries),
+                shift: fixed_shift(max_g, queries.saturating_mul(weight_sum_bound(s.filter, 2))),
                 slots,
                 border: u.border,
                 m0: u.m0,

@@ -3,7 +3,7 @@
 //! binding 4), the coordinate gradient out (`vec4<f32>`, w = 0, binding 3), the texel gradient
 //! into binding 5 in the fixed point of [`super::backward_common`].
 
-use super::backward_common::fixed_shift;
+use super::backward_common::{fixed_shift, weight_sum_bound};
 use super::sample3d::{self, Sample3d};
 use super::{layout_of, with_prelude, D3};
 use crate::{Format, Sampler3d};
@@ -109,7 +109,7 @@ impl Sample3dBackward {
             },
             uniforms: Uniforms {
                 size: u.size,
-                shift: fixed_shift(max_g, queries),
+                shift: fixed_shift(max_g, queries.saturating_mul(weight_sum_bound(s.filter, 3))),
                 slots,
                 pad: [0; 2],
                 border: u.border,

@@ -87,6 +87,17 @@ impl Stats {
                 e += 2f64.powi(-(v.weight_bits as i32) - 1) * (d + 2.0 * axes * storage)
             }
             Filter::Linear => {}
+            // Horner's f32 weights (each within a few ulps, |w| summing to at most 1.9 an axis)
+            // and, with fewer weight bits, t rounded by up to 2^-(bits + 1): the weights' slopes
+            // sum to at most 3 an axis.
+            // Storage errors add with |w|, not w: up to 1.9^axes of them.
+            _ => {
+                e += 2f64.powi(-20) * 2.0 * axes * self.max_abs
+                    + storage * (1.9f64.powf(axes) - 1.0);
+                if v.weight_bits < 24 {
+                    e += 3.0 * axes * 2f64.powi(-(v.weight_bits as i32) - 1) * self.max_abs;
+                }
+            }
         }
         Some(e)
     }

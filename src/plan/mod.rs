@@ -188,8 +188,8 @@ impl Variant {
             m += "seamless";
         }
         match self.mip_filter {
-            Some(Filter::Linear) => m += "trilinear",
             Some(Filter::Nearest) => m += "nearest-mip",
+            Some(_) => m += "trilinear",
             None => {}
         }
         if self.max_aniso > 1 {
@@ -214,8 +214,8 @@ impl std::fmt::Display for Variant {
             self.level,
             if self.seamless { " seamless" } else { "" },
             match self.mip_filter {
-                Some(Filter::Linear) => " trilinear",
                 Some(Filter::Nearest) => " nearest-mip",
+                Some(_) => " trilinear",
                 None => "",
             },
             if self.max_aniso > 1 {

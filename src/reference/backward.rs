@@ -2,7 +2,7 @@
 //! derivative of the reference lookup (`sample_2d_uv`), written from the formulas, sharing no
 //! code with the kernels.
 
-use super::{matrix_2d, periods_off, position, texel, texel_at, wrap};
+use super::{cubic, matrix_2d, periods_off, position, texel, texel_at, wrap};
 use crate::{Filter, Sampler, Sampler3d, Texture2d, Texture3d};
 use glam::{DVec2, DVec3, DVec4, Vec2, Vec3};
 
@@ -13,13 +13,18 @@ pub struct Grad2dRef {
     pub texels: Vec<f64>,
     /// `sum |weight * g|` per texel channel: the scale of each entry's rounding.
     pub texels_abs: Vec<f64>,
+    /// `sum |g|` over the taps per texel channel, whatever their weight: the scale of the
+    /// weights' absolute rounding (a cubic weight near 0 comes out of Horner's rule within a few
+    /// ulps of 1, not of itself).
+    pub taps_abs: Vec<f64>,
     /// `dL/dborder` (one-channel formats: red only).
     pub border: DVec4,
     /// `dL/dq` per query.
     pub queries: Vec<DVec2>,
-    /// Per query, the smallest distance (in texels) of the linear position from an integer on
-    /// either axis: the kinks of bilinear are at 0 (`f64::INFINITY` for nearest and for
-    /// non-finite queries, which have none).
+    /// Per query, the smallest distance (in texels) of the position `u * n - 0.5` from an
+    /// integer on either axis: where bilinear has its kinks, and the cubic filters a jump of
+    /// their second (Keys) or third (B-spline) derivative (`f64::INFINITY` for nearest and for
+    /// non-finite queries).
     pub kink_distance: Vec<f64>,
 }
 
@@ -31,6 +36,7 @@ pub fn backward_2d(tex: &Texture2d, s: &Sampler, queries: &[Vec2], grads: &[f32]
     let mut r = Grad2dRef {
         texels: vec![0.0; (w * h) as usize * ch],
         texels_abs: vec![0.0; (w * h) as usize * ch],
+        taps_abs: vec![0.0; (w * h) as usize * ch],
         border: DVec4::ZERO,
         queries: vec![DVec2::ZERO; queries.len()],
         kink_distance: vec![f64::INFINITY; queries.len()],
@@ -53,6 +59,7 @@ pub fn backward_2d(tex: &Texture2d, s: &Sampler, queries: &[Vec2], grads: &[f32]
                     for c in 0..ch {
                         r.texels[k + c] += wt * g[c];
                         r.texels_abs[k + c] += (wt * g[c]).abs();
+                        r.taps_abs[k + c] += g[c].abs();
                     }
                 }
                 _ => r.border += g * wt,
@@ -63,29 +70,27 @@ pub fn backward_2d(tex: &Texture2d, s: &Sampler, queries: &[Vec2], grads: &[f32]
             scatter(x.floor() as i64, y.floor() as i64, 1.0);
             continue;
         }
-        let (i0, j0) = (x.floor(), y.floor());
-        let (mut a, mut b) = (x - i0, y - j0);
+        let (a, b) = (x - x.floor(), y - y.floor());
         r.kink_distance[i] = a.min(1.0 - a).min(b).min(1.0 - b);
-        if s.weight_bits < 24 {
-            let k = 2f64.powi(s.weight_bits as i32);
-            a = (a * k + 0.5).floor() / k;
-            b = (b * k + 0.5).floor() / k;
-        }
-        let (i0, j0) = (i0 as i64, j0 as i64);
-        scatter(i0, j0, (1.0 - a) * (1.0 - b));
-        scatter(i0, j0 + 1, (1.0 - a) * b);
-        scatter(i0 + 1, j0, a * (1.0 - b));
-        scatter(i0 + 1, j0 + 1, a * b);
+        // Per axis the taps (index, weight, d weight / dx): 2 for linear, 4 for the cubic
+        // filters (from their kernels, reference/cubic.rs).
+        let tx = cubic::axis_taps(s.filter, x, s.weight_bits);
+        let ty = cubic::axis_taps(s.filter, y, s.weight_bits);
         let fetch = |x: i64, y: i64| match (wrap(x, w, s.wrap_u), wrap(y, h, s.wrap_v)) {
             (Some(x), Some(y)) => texel(tex, x, y),
             _ => border,
         };
-        let (c00, c10) = (fetch(i0, j0), fetch(i0 + 1, j0));
-        let (c01, c11) = (fetch(i0, j0 + 1), fetch(i0 + 1, j0 + 1));
-        let dx = (c10 - c00) * (1.0 - b) + (c11 - c01) * b;
-        let dy = (c01 - c00) * (1.0 - a) + (c11 - c10) * a;
         let dot = |d: DVec4| (0..ch).map(|c| g[c] * d[c]).sum::<f64>();
-        let (su, sv) = (dot(dx) * w as f64, dot(dy) * h as f64);
+        let (mut dx, mut dy) = (0.0, 0.0);
+        for &(jy, wy, sy) in &ty {
+            for &(ix, wx, sx) in &tx {
+                scatter(ix, jy, wx * wy);
+                let gv = dot(fetch(ix, jy));
+                dx += sx * wy * gv;
+                dy += wx * sy * gv;
+            }
+        }
+        let (su, sv) = (dx * w as f64, dy * h as f64);
         r.queries[i] = match m {
             Some(m) => DVec2::new(
                 m.x_axis.x * su + m.x_axis.y * sv,
@@ -107,11 +112,14 @@ pub struct Grad3dRef {
     pub texels: Vec<f64>,
     /// `sum |weight * g|` per texel channel.
     pub texels_abs: Vec<f64>,
+    /// `sum |g|` over the taps per texel channel (as [`Grad2dRef::taps_abs`]).
+    pub taps_abs: Vec<f64>,
     /// `dL/dborder`.
     pub border: DVec4,
     /// `dL/dq` per query.
     pub queries: Vec<DVec3>,
-    /// Per query, the smallest distance (texels) of the linear position from an integer.
+    /// Per query, the smallest distance (texels) of the position from an integer (as
+    /// [`Grad2dRef::kink_distance`]).
     pub kink_distance: Vec<f64>,
 }
 
@@ -124,6 +132,7 @@ pub fn backward_3d(tex: &Texture3d, s: &Sampler3d, queries: &[Vec3], grads: &[f3
     let mut r = Grad3dRef {
         texels: vec![0.0; count],
         texels_abs: vec![0.0; count],
+        taps_abs: vec![0.0; count],
         border: DVec4::ZERO,
         queries: vec![DVec3::ZERO; queries.len()],
         kink_distance: vec![f64::INFINITY; queries.len()],
@@ -157,43 +166,43 @@ pub fn backward_3d(tex: &Texture3d, s: &Sampler3d, queries: &[Vec3], grads: &[f3
                     for c in 0..ch {
                         r.texels[t * ch + c] += g[c];
                         r.texels_abs[t * ch + c] += g[c].abs();
+                        r.taps_abs[t * ch + c] += g[c].abs();
                     }
                 }
                 None => r.border += g,
             }
             continue;
         }
-        let i0 = pos.map(|x| x.floor());
-        let mut f: [f64; 3] = std::array::from_fn(|a| pos[a] - i0[a]);
-        r.kink_distance[i] = f.iter().fold(f64::INFINITY, |d, &t| d.min(t).min(1.0 - t));
-        if s.weight_bits < 24 {
-            let k = 2f64.powi(s.weight_bits as i32);
-            f = f.map(|t| (t * k + 0.5).floor() / k);
-        }
+        r.kink_distance[i] = pos
+            .iter()
+            .map(|x| x - x.floor())
+            .fold(f64::INFINITY, |d, t| d.min(t).min(1.0 - t));
+        let taps = pos.map(|x| cubic::axis_taps(s.filter, x, s.weight_bits));
         let mut d = [0.0f64; 3];
-        for corner in 0..8 {
-            let bit = |a: usize| (corner >> a) & 1;
-            let wt = |a: usize| if bit(a) == 1 { f[a] } else { 1.0 - f[a] };
-            let dw = |a: usize| if bit(a) == 1 { 1.0 } else { -1.0 };
-            let w = wt(0) * wt(1) * wt(2);
-            let at = index(std::array::from_fn(|a| i0[a] as i64 + bit(a) as i64));
-            let value = match at {
-                Some(t) => {
-                    for c in 0..ch {
-                        r.texels[t * ch + c] += w * g[c];
-                        r.texels_abs[t * ch + c] += (w * g[c]).abs();
-                    }
-                    texel_at(&tex.texels, t)
+        for &(iz, wz, sz) in &taps[2] {
+            for &(iy, wy, sy) in &taps[1] {
+                for &(ix, wx, sx) in &taps[0] {
+                    let w = wx * wy * wz;
+                    let value = match index([ix, iy, iz]) {
+                        Some(t) => {
+                            for c in 0..ch {
+                                r.texels[t * ch + c] += w * g[c];
+                                r.texels_abs[t * ch + c] += (w * g[c]).abs();
+                                r.taps_abs[t * ch + c] += g[c].abs();
+                            }
+                            texel_at(&tex.texels, t)
+                        }
+                        None => {
+                            r.border += g * w;
+                            border
+                        }
+                    };
+                    let gv: f64 = (0..ch).map(|c| g[c] * value[c]).sum();
+                    d[0] += sx * wy * wz * gv;
+                    d[1] += wx * sy * wz * gv;
+                    d[2] += wx * wy * sz * gv;
                 }
-                None => {
-                    r.border += g * w;
-                    border
-                }
-            };
-            let gv: f64 = (0..ch).map(|c| g[c] * value[c]).sum();
-            d[0] += dw(0) * wt(1) * wt(2) * gv;
-            d[1] += wt(0) * dw(1) * wt(2) * gv;
-            d[2] += wt(0) * wt(1) * dw(2) * gv;
+            }
         }
         let du = DVec3::new(d[0] * n[0] as f64, d[1] * n[1] as f64, d[2] * n[2] as f64);
         r.queries[i] = match m {

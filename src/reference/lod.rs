@@ -133,7 +133,8 @@ pub fn sample_2d_mip_at(chain: &MipChain2d, s: &MipSampler, p: DVec2, fp: Footpr
     let level = |k: f64, p: DVec2| sample_2d_uv(&chain.levels()[k as usize], &s.sampler, p);
     let tap = |p: DVec2| match s.mip_filter {
         Filter::Nearest => level(((lod + 0.5).ceil() - 1.0).max(0.0), p),
-        Filter::Linear => {
+        // Linear (a cubic mip filter is refused by MipSampler::validate).
+        _ => {
             let l0 = lod.floor();
             let t = lod - l0;
             if t == 0.0 {

@@ -133,6 +133,13 @@ pub struct Comparison {
     pub differing_off_boundary: usize,
 }
 
+/// The cubic filters' f32 error against the f64 reference, 2D, for texel values in [-1, 1]
+/// (derived in tests/sample2d_reference.rs): 2 axes x 1.375 x (4 weights x 20 ulps of 2^-24 +
+/// 3 x 2^-25 from t's rounding) + 1.89 x 12 x 2^-24 from the blend.
+#[allow(dead_code)]
+pub const CUBIC_BOUND: f64 =
+    2.0 * 1.375 * (80.0 / 16777216.0 + 3.0 / 33554432.0) + 1.89 * 12.0 / 16777216.0;
+
 /// Distance in texels from texel position `u * n` (nearest) or `u * n - 0.5` (linear) to the
 /// closest integer, i.e. to the closest place where rounding can change a texel.
 pub fn boundary_distance(u: f32, n: u32, filter: texsample::Filter) -> f64 {

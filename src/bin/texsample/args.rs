@@ -48,7 +48,8 @@ pub struct SampleArgs {
     /// Output: .npy (N, 4) or (N, 1) float32.
     #[arg(long, value_name = "OUT.npy")]
     pub out: PathBuf,
-    /// nearest or linear.
+    /// nearest, linear, cubic-bspline, catmull-rom or cubic-a75 (the cubic filters: 2D and
+    /// 3D lookups).
     #[arg(long, default_value = "linear")]
     pub filter: String,
     #[command(flatten)]
@@ -123,7 +124,8 @@ pub struct BackwardArgs {
     /// value_c).
     #[arg(long, value_name = "DQ.npy")]
     pub out_queries: Option<PathBuf>,
-    /// nearest or linear.
+    /// nearest, linear, cubic-bspline, catmull-rom or cubic-a75 (the cubic filters: 2D and
+    /// 3D lookups).
     #[arg(long, default_value = "linear")]
     pub filter: String,
     #[command(flatten)]
