@@ -1,12 +1,13 @@
-//! The 2D backward pass beside the forward lookup: throughput (Mq/s) of forward and backward
-//! per filter, the contention cases of the fixed-point accumulation (all queries on one texel,
+//! The 2D and 3D backward passes beside the forward lookups: throughput (Mq/s) of forward and
+//! backward per filter (the cubic ones included), each forward row with its error against the f64
+//! lookup, the contention cases of the fixed-point accumulation (all queries on one texel,
 //! all in one 2x2 block, spread over the texture), each backward row with its error against the
 //! f64 adjoint (`reference::backward_2d`: the explicit f64 scatter and the analytic derivative)
 //! and whether two runs gave the same bits.
 //!
 //! Data: a 512x512 rgba32float texture of uniform noise, 2^21 queries (quick: 2^16), upstream
 //! gradients uniform in [-1, 1], clamp on both axes; then a 64^3 rgba32float volume with as many
-//! queries spread over it (trilinear, clamp) (what torch's `grid_sample` and Dr.Jit's
+//! queries spread over it (trilinear and tricubic Catmull-Rom, clamp) (what torch's `grid_sample` and Dr.Jit's
 //! `Texture2f` also have, for benches/peers/backward.py). Timing: host wall time of the whole
 //! call (the GPU's includes uploading queries and gradients and reading the gradients back; the
 //! texture is prepared once beforehand), median of 5 after a warm-up. GPU rows only where an
@@ -45,6 +46,8 @@ struct Row {
     op: String,
     mqps: f64,
     min_max: (f64, f64),
+    /// Forward rows: max |ours - f64| / max |f64| of the looked-up values.
+    err_value: Option<f64>,
     /// Texel gradient: max |ours - f64| / max |f64|; coordinate gradient likewise.
     err_texels: Option<f64>,
     err_dq: Option<f64>,
@@ -88,50 +91,73 @@ fn main() {
     }
     let mut rows: Vec<Row> = Vec::new();
     for (workload, q) in workloads(n) {
-        let linear = Sampler::new(Filter::Linear, Wrap::Clamp);
-        let nearest = Sampler::new(Filter::Nearest, Wrap::Clamp);
-        let r_lin = reference::backward_2d(&tex, &linear, &q, &grads);
-        let r_near = reference::backward_2d(&tex, &nearest, &q, &grads);
-        if let Some(d) = &dump {
-            let tag = workload.replace(' ', "_");
-            let flat: Vec<f32> = q.iter().flat_map(|v| v.to_array()).collect();
-            write_npy(&d.join(format!("queries_{tag}.npy")), &[n as u64, 2], &flat);
-            write_npy(
-                &d.join(format!("ref_texels_{tag}.npy")),
-                &[SIDE as u64, SIDE as u64, 4],
-                &r_lin.texels,
-            );
-            let dq: Vec<f64> = r_lin.queries.iter().flat_map(|v| v.to_array()).collect();
-            write_npy(&d.join(format!("ref_dq_{tag}.npy")), &[n as u64, 2], &dq);
-        }
-        let dq_ref: Vec<f64> = r_lin.queries.iter().flat_map(|v| v.to_array()).collect();
-        for b in &backends {
-            let name = match b {
-                AnyBackend::Gpu(g) if g.adapter().software => {
-                    format!("gpu {} (software)", g.adapter().name)
+        // Per workload the filters measured: on spread every filter (the cubic ones with the
+        // texel and coordinate gradients), on the contention cases linear only.
+        let filters: &[Filter] = if workload == "spread" {
+            &Filter::ALL
+        } else {
+            &[Filter::Linear]
+        };
+        for &filter in filters {
+            let s = Sampler::new(filter, Wrap::Clamp);
+            let r = reference::backward_2d(&tex, &s, &q, &grads);
+            let value_ref = reference::sample_2d_all(&tex, &s, &q);
+            let value_ref: Vec<f64> = value_ref.iter().flat_map(|v| v.to_array()).collect();
+            let dq_ref: Vec<f64> = r.queries.iter().flat_map(|v| v.to_array()).collect();
+            if let Some(d) = &dump {
+                // The peers' data: the queries, and the f64 adjoints of the filters they have
+                // (bilinear: torch and Dr.Jit; a = -0.75: torch's bicubic; the B-spline: Dr.Jit's
+                // eval_cubic).
+                let tag = workload.replace(' ', "_");
+                let suffix = match filter {
+                    Filter::Linear => "",
+                    Filter::CubicA75 => "_cubic-a75",
+                    Filter::CubicBSpline => "_cubic-bspline",
+                    _ => "-",
+                };
+                if suffix == "" {
+                    let flat: Vec<f32> = q.iter().flat_map(|v| v.to_array()).collect();
+                    write_npy(&d.join(format!("queries_{tag}.npy")), &[n as u64, 2], &flat);
                 }
-                _ => b.describe(),
-            };
-            let t = b.upload_2d(&tex).unwrap();
-            let mut out = vec![0.0f32; n * 4];
-            for (filter, s, r) in [("linear", &linear, &r_lin), ("nearest", &nearest, &r_near)] {
-                if workload != "spread" && filter == "nearest" {
-                    continue;
+                if suffix != "-" {
+                    let side = [SIDE as u64, SIDE as u64, 4];
+                    write_npy(
+                        &d.join(format!("ref_texels_{tag}{suffix}.npy")),
+                        &side,
+                        &r.texels,
+                    );
+                    write_npy(
+                        &d.join(format!("ref_dq_{tag}{suffix}.npy")),
+                        &[n as u64, 2],
+                        &dq_ref,
+                    );
                 }
+            }
+            for b in &backends {
+                let name = match b {
+                    AnyBackend::Gpu(g) if g.adapter().software => {
+                        format!("gpu {} (software)", g.adapter().name)
+                    }
+                    _ => b.describe(),
+                };
+                let t = b.upload_2d(&tex).unwrap();
+                let mut out = vec![0.0f32; n * 4];
+                let fname = filter.name();
                 let (med, lo, hi) =
-                    common::wall_median(|| b.sample_2d_into(&t, s, &q, &mut out).unwrap());
+                    common::wall_median(|| b.sample_2d_into(&t, &s, &q, &mut out).unwrap());
                 let mq = |s: f64| n as f64 / s / 1e6;
                 rows.push(Row {
                     backend: name.clone(),
                     workload,
-                    op: format!("forward {filter}"),
+                    op: format!("forward {fname}"),
                     mqps: mq(med),
                     min_max: (mq(hi), mq(lo)),
+                    err_value: Some(rel_err(&out, &value_ref)),
                     err_texels: None,
                     err_dq: None,
                     deterministic: None,
                 });
-                let wrts: &[Wrt] = if filter == "linear" && workload == "spread" {
+                let wrts: &[Wrt] = if filter != Filter::Nearest && workload == "spread" {
                     &[Wrt::Texels, Wrt::TexelsAndQueries]
                 } else {
                     &[Wrt::Texels]
@@ -139,9 +165,9 @@ fn main() {
                 for &wrt in wrts {
                     let mut last = None;
                     let (med, lo, hi) = common::wall_median(|| {
-                        last = Some(b.backward_2d(&t, s, &q, &grads, wrt).unwrap());
+                        last = Some(b.backward_2d(&t, &s, &q, &grads, wrt).unwrap());
                     });
-                    let first = b.backward_2d(&t, s, &q, &grads, wrt).unwrap();
+                    let first = b.backward_2d(&t, &s, &q, &grads, wrt).unwrap();
                     let last = last.unwrap();
                     let same = first
                         .texels
@@ -153,18 +179,19 @@ fn main() {
                         backend: name.clone(),
                         workload,
                         op: match wrt {
-                            Wrt::Texels => format!("backward {filter}, texels"),
-                            Wrt::TexelsAndQueries => format!("backward {filter}, texels + dq"),
+                            Wrt::Texels => format!("backward {fname}, texels"),
+                            Wrt::TexelsAndQueries => format!("backward {fname}, texels + dq"),
                         },
                         mqps: mq(med),
                         min_max: (mq(hi), mq(lo)),
+                        err_value: None,
                         err_texels: Some(rel_err(&last.texels, &r.texels)),
                         err_dq: (wrt == Wrt::TexelsAndQueries).then(|| rel_err(&dq, &dq_ref)),
                         deterministic: Some(same),
                     });
                 }
+                eprintln!("{name}: {workload} {fname} done");
             }
-            eprintln!("{name}: {workload} done");
         }
     }
     // 3D: a 64^3 rgba32float volume of noise, the same number of queries spread over it,
@@ -176,88 +203,106 @@ fn main() {
         let q: Vec<glam::Vec3> = (0..n)
             .map(|_| glam::Vec3::new(rng.f32(), rng.f32(), rng.f32()))
             .collect();
-        let s = texsample::Sampler3d::new(Filter::Linear, Wrap::Clamp);
-        let r = reference::backward_3d(&vol, &s, &q, &grads);
-        let dq_ref: Vec<f64> = r.queries.iter().flat_map(|v| v.to_array()).collect();
-        for b in &backends {
-            let name = match b {
-                AnyBackend::Gpu(g) if g.adapter().software => {
-                    format!("gpu {} (software)", g.adapter().name)
-                }
-                _ => b.describe(),
+        for filter in [Filter::Linear, Filter::CatmullRom] {
+            let s = texsample::Sampler3d::new(filter, Wrap::Clamp);
+            let fname = if filter == Filter::Linear {
+                "trilinear"
+            } else {
+                "tricubic catmull-rom"
             };
-            let t = b.upload_3d(&vol).unwrap();
-            let mq = |s: f64| n as f64 / s / 1e6;
-            let (med, lo, hi) = common::wall_median(|| {
-                b.sample_3d(&t, &s, &q).unwrap();
-            });
-            rows.push(Row {
-                backend: name.clone(),
-                workload: "3D spread",
-                op: "forward trilinear".into(),
-                mqps: mq(med),
-                min_max: (mq(hi), mq(lo)),
-                err_texels: None,
-                err_dq: None,
-                deterministic: None,
-            });
-            for wrt in [Wrt::Texels, Wrt::TexelsAndQueries] {
-                let mut last = None;
+            let r = reference::backward_3d(&vol, &s, &q, &grads);
+            let value_ref: Vec<f64> = {
+                use rayon::prelude::*;
+                q.par_iter()
+                    .flat_map_iter(|p| reference::sample_3d(&vol, &s, *p).to_array())
+                    .collect()
+            };
+            let dq_ref: Vec<f64> = r.queries.iter().flat_map(|v| v.to_array()).collect();
+            for b in &backends {
+                let name = match b {
+                    AnyBackend::Gpu(g) if g.adapter().software => {
+                        format!("gpu {} (software)", g.adapter().name)
+                    }
+                    _ => b.describe(),
+                };
+                let t = b.upload_3d(&vol).unwrap();
+                let mq = |s: f64| n as f64 / s / 1e6;
+                let mut out = Vec::new();
                 let (med, lo, hi) = common::wall_median(|| {
-                    last = Some(b.backward_3d(&t, &s, &q, &grads, wrt).unwrap());
+                    out = b.sample_3d(&t, &s, &q).unwrap();
                 });
-                let first = b.backward_3d(&t, &s, &q, &grads, wrt).unwrap();
-                let last = last.unwrap();
-                let same = first
-                    .texels
-                    .iter()
-                    .zip(&last.texels)
-                    .all(|(a, b)| a.to_bits() == b.to_bits());
-                let dq: Vec<f32> = last.queries.iter().flat_map(|v| v.to_array()).collect();
+                let out: Vec<f32> = out.iter().flat_map(|v| v.to_array()).collect();
                 rows.push(Row {
                     backend: name.clone(),
                     workload: "3D spread",
-                    op: match wrt {
-                        Wrt::Texels => "backward trilinear, texels".into(),
-                        Wrt::TexelsAndQueries => "backward trilinear, texels + dq".into(),
-                    },
+                    op: format!("forward {fname}"),
                     mqps: mq(med),
                     min_max: (mq(hi), mq(lo)),
-                    err_texels: Some(rel_err(&last.texels, &r.texels)),
-                    err_dq: (wrt == Wrt::TexelsAndQueries).then(|| rel_err(&dq, &dq_ref)),
-                    deterministic: Some(same),
+                    err_value: Some(rel_err(&out, &value_ref)),
+                    err_texels: None,
+                    err_dq: None,
+                    deterministic: None,
                 });
+                for wrt in [Wrt::Texels, Wrt::TexelsAndQueries] {
+                    let mut last = None;
+                    let (med, lo, hi) = common::wall_median(|| {
+                        last = Some(b.backward_3d(&t, &s, &q, &grads, wrt).unwrap());
+                    });
+                    let first = b.backward_3d(&t, &s, &q, &grads, wrt).unwrap();
+                    let last = last.unwrap();
+                    let same = first
+                        .texels
+                        .iter()
+                        .zip(&last.texels)
+                        .all(|(a, b)| a.to_bits() == b.to_bits());
+                    let dq: Vec<f32> = last.queries.iter().flat_map(|v| v.to_array()).collect();
+                    rows.push(Row {
+                        backend: name.clone(),
+                        workload: "3D spread",
+                        op: match wrt {
+                            Wrt::Texels => format!("backward {fname}, texels"),
+                            Wrt::TexelsAndQueries => format!("backward {fname}, texels + dq"),
+                        },
+                        mqps: mq(med),
+                        min_max: (mq(hi), mq(lo)),
+                        err_value: None,
+                        err_texels: Some(rel_err(&last.texels, &r.texels)),
+                        err_dq: (wrt == Wrt::TexelsAndQueries).then(|| rel_err(&dq, &dq_ref)),
+                        deterministic: Some(same),
+                    });
+                }
+                eprintln!("{name}: 3D {fname} done");
             }
-            eprintln!("{name}: 3D done");
         }
     }
     let cpu = common::cpu_name();
     let mut md = String::new();
-    writeln!(md, "# 2D backward pass: throughput and error\n").unwrap();
+    writeln!(md, "# Backward passes (2D, 3D): throughput and error\n").unwrap();
     writeln!(
         md,
         "{SIDE}x{SIDE} rgba32float noise, {n} queries, clamp; CPU: {cpu}. Mq/s: median of 5 host \
          wall-time runs (min..max); errors: max |ours - f64 adjoint| / max |f64 adjoint| over the \
-         texel gradient and the coordinate gradient; \"same bits\": two runs of the call compared.\n"
+         texel gradient and the coordinate gradient (value err: the forward's looked-up values); \"same bits\": two runs of the call compared.\n"
     )
     .unwrap();
     writeln!(
         md,
-        "| backend | workload | op | Mq/s | range | texel grad err | dq err | same bits |"
+        "| backend | workload | op | Mq/s | range | value err | texel grad err | dq err | same bits |"
     )
     .unwrap();
-    writeln!(md, "|---|---|---|---:|---|---:|---:|---|").unwrap();
+    writeln!(md, "|---|---|---|---:|---|---:|---:|---:|---|").unwrap();
     let opt = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.1e}"));
     for r in &rows {
         writeln!(
             md,
-            "| {} | {} | {} | {:.1} | {:.1}..{:.1} | {} | {} | {} |",
+            "| {} | {} | {} | {:.1} | {:.1}..{:.1} | {} | {} | {} | {} |",
             r.backend,
             r.workload,
             r.op,
             r.mqps,
             r.min_max.0,
             r.min_max.1,
+            opt(r.err_value),
             opt(r.err_texels),
             opt(r.err_dq),
             r.deterministic
@@ -270,7 +315,8 @@ fn main() {
         .map(|r| {
             serde_json::json!({
                 "backend": r.backend, "workload": r.workload, "op": r.op, "mqps": r.mqps,
-                "mqps_min": r.min_max.0, "mqps_max": r.min_max.1, "err_texels": r.err_texels,
+                "mqps_min": r.min_max.0, "mqps_max": r.min_max.1, "err_value": r.err_value,
+                "err_texels": r.err_texels,
                 "err_dq": r.err_dq, "deterministic": r.deterministic,
             })
         })

@@ -232,12 +232,15 @@ fn keys_a(kind: u32) -> f32 {
     return select(-0.75f, -0.5f, kind == FILTER_CATMULL_ROM);
 }
 
-// The four taps' weights at t.
-fn cubic_weights(t: f32, kind: u32) -> vec4<f32> {
+// The four taps' weights at t. `sixth` is ONE_SIXTH as a value the driver cannot see at compile
+// time (each kernel's `sixth()`, from arrayLength): with the literal, a driver's optimizer may
+// reassociate a chain of products with constants (lavapipe's NIR does: the B-spline's texel
+// gradient came out an ulp off the CPU's), which the opaque value rules out.
+fn cubic_weights(t: f32, kind: u32, sixth: f32) -> vec4<f32> {
     if (kind == FILTER_CUBIC_BSPLINE) {
         let p = ((vec4<f32>(-1.0f, 3.0f, -3.0f, 1.0f) * t + vec4<f32>(3.0f, -6.0f, 3.0f, 0.0f)) * t
             + vec4<f32>(-3.0f, 0.0f, 3.0f, 0.0f)) * t + vec4<f32>(1.0f, 4.0f, 1.0f, 0.0f);
-        return p * ONE_SIXTH;
+        return p * sixth;
     }
     let a = keys_a(kind);
     return ((vec4<f32>(a, a + 2.0f, -a - 2.0f, -a) * t + vec4<f32>(-2.0f * a, -a - 3.0f, 2.0f * a + 3.0f, a)) * t

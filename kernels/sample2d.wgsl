@@ -36,6 +36,11 @@ struct Params {
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(2) var<storage, read> queries: array<vec2<f32>>;
+
+// ONE_SIXTH, opaque to the compiler (common.wgsl's cubic_weights says why).
+fn sixth() -> f32 {
+    return select(ONE_SIXTH, 0.0f, arrayLength(&queries) == 0u);
+}
 @group(0) @binding(3) var<storage, read_write> results: array<Out>;
 
 fn texel_or_border(x: i32, y: i32) -> vec4<f32> {
@@ -92,13 +97,13 @@ fn sample(q_in: vec2<f32>) -> vec4<f32> {
     if (FILTER >= FILTER_CUBIC_BSPLINE) {
         let ax = axis_cubic(q.x, params.size.x, WRAP_U, WEIGHT_BITS);
         let ay = axis_cubic(q.y, params.size.y, WRAP_V, WEIGHT_BITS);
-        let wx = cubic_weights(ax.t, FILTER);
+        let wx = cubic_weights(ax.t, FILTER, sixth());
         return cubic_row(
             cubic_line(ax.i, ay.i.x, wx),
             cubic_line(ax.i, ay.i.y, wx),
             cubic_line(ax.i, ay.i.z, wx),
             cubic_line(ax.i, ay.i.w, wx),
-            cubic_weights(ay.t, FILTER),
+            cubic_weights(ay.t, FILTER, sixth()),
         );
     }
     let ax = axis_linear(q.x, params.size.x, WRAP_U, WEIGHT_BITS);
@@ -124,9 +129,9 @@ fn partials(q: vec2<f32>) -> Partials {
     if (FILTER >= FILTER_CUBIC_BSPLINE) {
         let ax = axis_cubic(q.x, params.size.x, WRAP_U, WEIGHT_BITS);
         let ay = axis_cubic(q.y, params.size.y, WRAP_V, WEIGHT_BITS);
-        let wx = cubic_weights(ax.t, FILTER);
+        let wx = cubic_weights(ax.t, FILTER, sixth());
         let sx = cubic_slopes(ax.t, FILTER);
-        let wy = cubic_weights(ay.t, FILTER);
+        let wy = cubic_weights(ay.t, FILTER, sixth());
         let sy = cubic_slopes(ay.t, FILTER);
         let r0 = cubic_line(ax.i, ay.i.x, wx);
         let r1 = cubic_line(ax.i, ay.i.y, wx);

@@ -41,6 +41,11 @@ struct Params {
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(2) var<storage, read> queries: array<vec2<f32>>;
+
+// ONE_SIXTH, opaque to the compiler (common.wgsl's cubic_weights says why).
+fn sixth() -> f32 {
+    return select(ONE_SIXTH, 0.0f, arrayLength(&queries) == 0u);
+}
 @group(0) @binding(3) var<storage, read_write> results: array<vec2<f32>>;
 
 fn texel_or_border(x: i32, y: i32) -> vec4<f32> {
@@ -80,8 +85,8 @@ fn cubic_line(ix: vec4<i32>, y: i32, w: vec4<f32>) -> vec4<f32> {
 fn backward_cubic(q: vec2<f32>, g: vec4<f32>) -> vec2<f32> {
     let ax = axis_cubic(q.x, params.size.x, WRAP_U, WEIGHT_BITS);
     let ay = axis_cubic(q.y, params.size.y, WRAP_V, WEIGHT_BITS);
-    let wx = cubic_weights(ax.t, FILTER);
-    let wy = cubic_weights(ay.t, FILTER);
+    let wx = cubic_weights(ax.t, FILTER, sixth());
+    let wy = cubic_weights(ay.t, FILTER, sixth());
     for (var j = 0; j < 4; j = j + 1) {
         for (var i = 0; i < 4; i = i + 1) {
             tap(ax.i[i], ay.i[j], wx[i] * wy[j], g);

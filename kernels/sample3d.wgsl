@@ -34,6 +34,11 @@ struct Params {
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(2) var<storage, read> queries: array<vec4<f32>>;
+
+// ONE_SIXTH, opaque to the compiler (common.wgsl's cubic_weights says why).
+fn sixth() -> f32 {
+    return select(ONE_SIXTH, 0.0f, arrayLength(&queries) == 0u);
+}
 @group(0) @binding(3) var<storage, read_write> results: array<Out>;
 
 fn texel_or_border3(x: i32, y: i32, z: i32) -> vec4<f32> {
@@ -78,14 +83,14 @@ fn tricubic(q: vec3<f32>) -> vec4<f32> {
     let ax = axis_cubic(q.x, params.size.x, WRAP_U, WEIGHT_BITS);
     let ay = axis_cubic(q.y, params.size.y, WRAP_V, WEIGHT_BITS);
     let az = axis_cubic(q.z, params.size.z, WRAP_W, WEIGHT_BITS);
-    let wx = cubic_weights(ax.t, FILTER);
-    let wy = cubic_weights(ay.t, FILTER);
+    let wx = cubic_weights(ax.t, FILTER, sixth());
+    let wy = cubic_weights(ay.t, FILTER, sixth());
     return cubic_row(
         cubic_slice3(ax.i, ay.i, az.i.x, wx, wy),
         cubic_slice3(ax.i, ay.i, az.i.y, wx, wy),
         cubic_slice3(ax.i, ay.i, az.i.z, wx, wy),
         cubic_slice3(ax.i, ay.i, az.i.w, wx, wy),
-        cubic_weights(az.t, FILTER),
+        cubic_weights(az.t, FILTER, sixth()),
     );
 }
 

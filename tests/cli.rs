@@ -145,6 +145,74 @@ fn sample_npy_texture_matches_the_library() {
     assert_eq!(got, want);
 }
 
+/// `--filter catmull-rom` (and the other cubic names) and `--out-derivatives`: the library's
+/// bits, (N, 4) values and (N, 8) derivatives (d/du of the 4 channels, then d/dv); a cubic
+/// filter where it is refused (1D) and derivatives of a 3D lookup are one-line errors.
+#[test]
+fn cubic_filters_and_derivatives_from_the_command_line() {
+    use texsample::prelude::*;
+    let d = dir("cubic");
+    let (h, w) = (6u64, 9u64);
+    let tex: Vec<f32> = (0..h * w * 4).map(|i| (i as f32 * 0.61).cos()).collect();
+    write_npy(&d.join("tex.npy"), &[h, w, 4], &tex);
+    let (qp, q) = queries(&d, 1000);
+    let t = texsample::Texture2d::from_rgba32f_flat(w as u32, h as u32, &tex).unwrap();
+    let qv: Vec<glam::Vec2> = q.chunks(2).map(glam::Vec2::from_slice).collect();
+    for filter in texsample::Filter::CUBIC {
+        let (out, der) = (d.join("out.npy"), d.join("der.npy"));
+        let (ok, _, err) = sample(
+            d.join("tex.npy").to_str().unwrap(),
+            qp.to_str().unwrap(),
+            out.to_str().unwrap(),
+            &[
+                "--filter",
+                filter.name(),
+                "--wrap",
+                "mirror",
+                "--out-derivatives",
+                der.to_str().unwrap(),
+                "--backend",
+                "cpu",
+            ],
+        );
+        assert!(ok, "{err}");
+        let s = texsample::Sampler::new(filter, texsample::Wrap::Mirror);
+        let cpu = texsample::Cpu::new();
+        let (shape, got) = read_npy(&out);
+        assert_eq!(shape, [1000, 4]);
+        assert_eq!(got, common::flat(&cpu.sample_2d(&t, &s, &qv).unwrap()));
+        let (shape, got) = read_npy(&der);
+        assert_eq!(shape, [1000, 8]);
+        let mut want = vec![0.0; 8000];
+        cpu.derivatives_2d_into(&t, &s, &qv, &mut want).unwrap();
+        assert_eq!(got, want, "{filter:?}");
+    }
+    write_npy(&d.join("t1.npy"), &[4, 1], &[0.0f32, 1.0, 2.0, 3.0]);
+    write_npy(&d.join("q1.npy"), &[2, 1], &[0.25f32, 0.5]);
+    let (ok, _, err) = sample(
+        d.join("t1.npy").to_str().unwrap(),
+        d.join("q1.npy").to_str().unwrap(),
+        d.join("o1.npy").to_str().unwrap(),
+        &["--filter", "catmull-rom", "--backend", "cpu"],
+    );
+    assert!(
+        !ok && err.trim().lines().count() == 1 && err.contains("nearest or linear"),
+        "{err}"
+    );
+    let (ok, _, err) = sample(
+        d.join("t1.npy").to_str().unwrap(),
+        d.join("q1.npy").to_str().unwrap(),
+        d.join("o1.npy").to_str().unwrap(),
+        &[
+            "--out-derivatives",
+            d.join("d1.npy").to_str().unwrap(),
+            "--backend",
+            "cpu",
+        ],
+    );
+    assert!(!ok && err.contains("--out-derivatives is for 2D"), "{err}");
+}
+
 #[test]
 fn sample_png_and_single_channel() {
     let d = dir("png");
@@ -796,7 +864,7 @@ fn sample_with_mipmaps_from_the_command_line() {
         (vec!["--mipmap", "--lod", bad.as_str()], "(500, 1)"),
         (vec!["--mipmap", "--max-aniso", "17"], "max_aniso"),
         (
-            vec!["--mipmap", "--mip-filter", "cubic"],
+            vec!["--mipmap", "--mip-filter", "catmull-rom"],
             "nearest or linear",
         ),
         (vec!["--lod", lp.as_str()], "--mipmap"),

@@ -357,10 +357,15 @@ fn coordinate_gradient_matches_f64_derivative_and_finite_differences() {
                     "{format:?} {s:?} query {qi}: {o} vs f64 {}",
                     r.queries[i]
                 );
+                // A cubic with a matrix: the kernel's f32 matrix product moves the position by
+                // an ulp, which moves a cubic's derivative by that times its second derivative
+                // (bilinear has none inside a cell); the analytic check above covers it at the
+                // kernel's own coordinates.
                 if s.weight_bits < 24
                     || r.kink_distance[i] < 0.01
                     || !qi.is_finite()
                     || qi.abs().max_element() > 10.0
+                    || (s.filter.is_cubic() && s.matrix.is_some())
                 {
                     continue;
                 }

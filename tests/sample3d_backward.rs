@@ -279,10 +279,13 @@ fn matches_f64_scatter_derivative_and_central_differences() {
                     "{format:?} {s:?} query {qi}: {o} vs f64 {}",
                     r.queries[i]
                 );
+                // A cubic with a matrix: see tests/sample2d_backward.rs (the f32 matrix's ulp
+                // times the second derivative); checked analytically above.
                 if s.weight_bits < 24
                     || r.kink_distance[i] < 0.01
                     || !qi.is_finite()
                     || qi.abs().max_element() > 10.0
+                    || (s.filter.is_cubic() && s.matrix.is_some())
                 {
                     continue;
                 }

@@ -175,14 +175,14 @@ pub fn keys_a(kind: u32) -> f32 {
 }
 
 #[inline(always)]
-pub fn cubic_weights(t: f32, kind: u32) -> Vec4 {
+pub fn cubic_weights(t: f32, kind: u32, sixth: f32) -> Vec4 {
     let v = Vec4::new;
     if kind == FILTER_CUBIC_BSPLINE {
         let p = ((v(-1.0, 3.0, -3.0, 1.0) * t + v(3.0, -6.0, 3.0, 0.0)) * t
             + v(-3.0, 0.0, 3.0, 0.0))
             * t
             + v(1.0, 4.0, 1.0, 0.0);
-        return p * ONE_SIXTH;
+        return p * sixth;
     }
     let a = keys_a(kind);
     ((v(a, a + 2.0, -a - 2.0, -a) * t + v(-2.0 * a, -a - 3.0, 2.0 * a + 3.0, a)) * t

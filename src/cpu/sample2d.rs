@@ -90,9 +90,9 @@ fn sample<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
     if FILTER >= FILTER_CUBIC_BSPLINE {
         let ax = axis_cubic(q.x, p.size[0], WRAP_U, p.weight_bits);
         let ay = axis_cubic(q.y, p.size[1], WRAP_V, p.weight_bits);
-        let wx = cubic_weights(ax.t, FILTER);
+        let wx = cubic_weights(ax.t, FILTER, ONE_SIXTH);
         let [r0, r1, r2, r3] = ay.i.map(|y| cubic_line(p, t, ax.i, y, wx));
-        return cubic_row(r0, r1, r2, r3, cubic_weights(ay.t, FILTER));
+        return cubic_row(r0, r1, r2, r3, cubic_weights(ay.t, FILTER, ONE_SIXTH));
     }
     let ax = axis_linear(q.x, p.size[0], WRAP_U, p.weight_bits);
     let ay = axis_linear(q.y, p.size[1], WRAP_V, p.weight_bits);
@@ -117,8 +117,14 @@ pub(crate) fn partials<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
     if FILTER >= FILTER_CUBIC_BSPLINE {
         let ax = axis_cubic(q.x, p.size[0], WRAP_U, p.weight_bits);
         let ay = axis_cubic(q.y, p.size[1], WRAP_V, p.weight_bits);
-        let (wx, sx) = (cubic_weights(ax.t, FILTER), cubic_slopes(ax.t, FILTER));
-        let (wy, sy) = (cubic_weights(ay.t, FILTER), cubic_slopes(ay.t, FILTER));
+        let (wx, sx) = (
+            cubic_weights(ax.t, FILTER, ONE_SIXTH),
+            cubic_slopes(ax.t, FILTER),
+        );
+        let (wy, sy) = (
+            cubic_weights(ay.t, FILTER, ONE_SIXTH),
+            cubic_slopes(ay.t, FILTER),
+        );
         let [r0, r1, r2, r3] = ay.i.map(|y| cubic_line(p, t, ax.i, y, wx));
         let [d0, d1, d2, d3] = ay.i.map(|y| cubic_line(p, t, ax.i, y, sx));
         return (

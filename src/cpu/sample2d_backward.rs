@@ -36,7 +36,10 @@ fn backward_cubic<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
     let w = p.size[0];
     let ax = axis_cubic(q.x, p.size[0], WRAP_U, p.weight_bits);
     let ay = axis_cubic(q.y, p.size[1], WRAP_V, p.weight_bits);
-    let (wx, wy) = (cubic_weights(ax.t, FILTER), cubic_weights(ay.t, FILTER));
+    let (wx, wy) = (
+        cubic_weights(ax.t, FILTER, ONE_SIXTH),
+        cubic_weights(ay.t, FILTER, ONE_SIXTH),
+    );
     for j in 0..4 {
         for i in 0..4 {
             tap(acc, w, ax.i[i], ay.i[j], wx[i] * wy[j], g);

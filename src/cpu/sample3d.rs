@@ -189,12 +189,15 @@ fn sample3_cubic<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, q_in: Vec3)
     let ax = axis_cubic(q.x, p.size[0], p.wrap[0], p.weight_bits);
     let ay = axis_cubic(q.y, p.size[1], p.wrap[1], p.weight_bits);
     let az = axis_cubic(q.z, p.size[2], p.wrap[2], p.weight_bits);
-    let (wx, wy) = (cubic_weights(ax.t, FILTER), cubic_weights(ay.t, FILTER));
+    let (wx, wy) = (
+        cubic_weights(ax.t, FILTER, ONE_SIXTH),
+        cubic_weights(ay.t, FILTER, ONE_SIXTH),
+    );
     let [s0, s1, s2, s3] = az.i.map(|z| {
         let [r0, r1, r2, r3] = ay.i.map(|y| cubic_line3(p, t, ax.i, y, z, wx));
         cubic_row(r0, r1, r2, r3, wy)
     });
-    cubic_row(s0, s1, s2, s3, cubic_weights(az.t, FILTER))
+    cubic_row(s0, s1, s2, s3, cubic_weights(az.t, FILTER, ONE_SIXTH))
 }
 
 /// The cubic filters' loop: one query at a time (64 texel loads each).

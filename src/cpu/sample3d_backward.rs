@@ -40,7 +40,7 @@ fn backward_cubic<const FILTER: u32>(
     let ax = axis_cubic(q.x, p.size[0], p.wrap[0], p.weight_bits);
     let ay = axis_cubic(q.y, p.size[1], p.wrap[1], p.weight_bits);
     let az = axis_cubic(q.z, p.size[2], p.wrap[2], p.weight_bits);
-    let w = [ax.t, ay.t, az.t].map(|t| cubic_weights(t, FILTER));
+    let w = [ax.t, ay.t, az.t].map(|t| cubic_weights(t, FILTER, ONE_SIXTH));
     for k in 0..4 {
         for j in 0..4 {
             for i in 0..4 {

@@ -50,21 +50,16 @@ impl Key {
         }
     }
 
-    /// Values for the `override` declarations of `sample2d.wgsl`. `DERIVS` is given only for
-    /// the derivative kernel (its default is false), so that the backward kernel, which takes
-    /// these constants for its lookup, need not declare it.
+    /// Values for the `override` declarations of `sample2d.wgsl`.
     pub fn constants(&self) -> Vec<(&'static str, f64)> {
-        let mut c = vec![
+        vec![
             ("WEIGHT_BITS", self.weight_bits as f64),
             ("FILTER", self.filter as u32 as f64),
             ("WRAP_U", self.wrap_u as u32 as f64),
             ("WRAP_V", self.wrap_v as u32 as f64),
             ("USE_MATRIX", if self.use_matrix { 1.0 } else { 0.0 }),
-        ];
-        if self.derivs {
-            c.push(("DERIVS", 1.0));
-        }
-        c
+            ("DERIVS", if self.derivs { 1.0 } else { 0.0 }),
+        ]
     }
 }
 

@@ -43,7 +43,9 @@ pub struct Key {
 impl Key {
     /// Values for the `override` declarations of `sample2d_backward.wgsl`.
     pub fn constants(&self) -> Vec<(&'static str, f64)> {
+        // The lookup's constants but DERIVS (the forward kernel's derivative switch).
         let mut c = self.lookup.constants();
+        c.retain(|(name, _)| *name != "DERIVS");
         c.push(("CHANNELS", self.lookup.format.channels() as f64));
         c.push(("COORD_GRAD", if self.coords { 1.0 } else { 0.0 }));
         c

@@ -48,6 +48,11 @@ pub struct SampleArgs {
     /// Output: .npy (N, 4) or (N, 1) float32.
     #[arg(long, value_name = "OUT.npy")]
     pub out: PathBuf,
+    /// Also the first derivatives of the 2D lookup with respect to the query: .npy (N, 2C)
+    /// float32, d/du of each of the C channels, then d/dv (linear: right-sided at texel
+    /// boundaries; nearest: zero).
+    #[arg(long, value_name = "D.npy", conflicts_with_all = ["mipmap", "plan"])]
+    pub out_derivatives: Option<PathBuf>,
     /// nearest, linear, cubic-bspline, catmull-rom or cubic-a75 (the cubic filters: 2D and
     /// 3D lookups).
     #[arg(long, default_value = "linear")]

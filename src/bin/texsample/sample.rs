@@ -32,6 +32,11 @@ pub fn sample(a: SampleArgs) -> Result<(), Error> {
         "an (N, 2) float32 array of (u, v) for a 2D texture, (N, 1) for 1D or (N, 3) for 3D",
     )?;
     let dims = shape[1] as usize;
+    if a.out_derivatives.is_some() && dims != 2 {
+        return Err(Error::BadSampler(
+            "--out-derivatives is for 2D lookups: give (N, 2) queries".into(),
+        ));
+    }
     let sampler = Sampler::new(filter, wraps[0])
         .with_wrap_v(wraps[1])
         .with_border(border);
@@ -114,6 +119,12 @@ pub fn sample(a: SampleArgs) -> Result<(), Error> {
             let mut o = vec![0.0f32; queries.len() * tex.format().channels()];
             b.sample_2d_into(&prepared, &sampler, &queries, &mut o)?;
             let (s, name) = (t.elapsed().as_secs_f64(), b.describe());
+            if let Some(path) = &a.out_derivatives {
+                let ch = tex.format().channels();
+                let mut d = vec![0.0f32; queries.len() * 2 * ch];
+                b.derivatives_2d_into(&prepared, &sampler, &queries, &mut d)?;
+                npy::write_f32(path, &d, 2 * ch)?;
+            }
             let what = format!("{}x{} {}", tex.width(), tex.height(), tex.format().name());
             (o, s, name, tex.format().channels(), what)
         }
