@@ -115,7 +115,7 @@ fn main() {
                     Filter::CubicBSpline => "_cubic-bspline",
                     _ => "-",
                 };
-                if suffix == "" {
+                if suffix.is_empty() {
                     let flat: Vec<f32> = q.iter().flat_map(|v| v.to_array()).collect();
                     write_npy(&d.join(format!("queries_{tag}.npy")), &[n as u64, 2], &flat);
                 }
