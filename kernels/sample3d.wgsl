@@ -16,6 +16,10 @@ override WRAP_W: u32 = WRAP_REPEAT;
 override USE_MATRIX: bool = false;
 override CARVE: bool = false;
 override WEIGHT_BITS: u32 = WEIGHT_BITS_MAX;
+// The derivative kernel: per query three `Out`s, d value / d q.x, d q.y, d q.z of every channel
+// (through the matrix and the carving map; linear right-sided at kinks, nearest and non-finite
+// queries zero), instead of the value.
+override DERIVS: bool = false;
 
 // Keep in sync with `Sample3dUniforms` in src/gpu/kernels.rs (tests/kernels_validate.rs checks
 // the offsets).
@@ -85,33 +89,42 @@ fn tricubic(q: vec3<f32>) -> vec4<f32> {
     let az = axis_cubic(q.z, params.size.z, WRAP_W, WEIGHT_BITS);
     let wx = cubic_weights(ax.t, FILTER, sixth());
     let wy = cubic_weights(ay.t, FILTER, sixth());
-    return cubic_row(
-        cubic_slice3(ax.i, ay.i, az.i.x, wx, wy),
-        cubic_slice3(ax.i, ay.i, az.i.y, wx, wy),
-        cubic_slice3(ax.i, ay.i, az.i.z, wx, wy),
-        cubic_slice3(ax.i, ay.i, az.i.w, wx, wy),
-        cubic_weights(az.t, FILTER, sixth()),
-    );
+    return tricubic_with(ax.i, ay.i, az.i, wx, wy, cubic_weights(az.t, FILTER, sixth()));
 }
 
-fn sample(q_in: vec3<f32>) -> vec4<f32> {
+// The query after the flush, the carving map and the matrix; `ok` false for a non-finite one.
+struct Coords3 {
+    q: vec3<f32>,
+    ok: bool,
+}
+
+fn coords3(q_in: vec3<f32>) -> Coords3 {
     var q = flush3(q_in);
     if (nonfinite3(q)) {
-        return params.border;
+        return Coords3(q, false);
     }
     if (CARVE) {
         let t = (q - params.carve_min.xyz) * params.carve_scale.xyz;
         q = flush3(select(t, vec3<f32>(0.5f), params.carve_scale.xyz == vec3<f32>(0.0f)));
         if (nonfinite3(q)) {
-            return params.border;
+            return Coords3(q, false);
         }
     }
     if (USE_MATRIX) {
         q = flush3(apply_matrix3(params.m0, params.m1, params.m2, params.m3, q));
         if (nonfinite3(q)) {
-            return params.border;
+            return Coords3(q, false);
         }
     }
+    return Coords3(q, true);
+}
+
+fn sample(q_in: vec3<f32>) -> vec4<f32> {
+    let c = coords3(q_in);
+    if (!c.ok) {
+        return params.border;
+    }
+    let q = c.q;
     if (FILTER >= FILTER_CUBIC_BSPLINE) {
         return tricubic(q);
     }
@@ -143,10 +156,93 @@ fn sample(q_in: vec3<f32>) -> vec4<f32> {
     return lerp(front, back, az.w);
 }
 
+// The tricubic blend with per-axis weights (or slopes) wx, wy, wz: x, then y, then z.
+fn tricubic_with(ix: vec4<i32>, iy: vec4<i32>, iz: vec4<i32>, wx: vec4<f32>, wy: vec4<f32>, wz: vec4<f32>) -> vec4<f32> {
+    return cubic_row(
+        cubic_slice3(ix, iy, iz.x, wx, wy),
+        cubic_slice3(ix, iy, iz.y, wx, wy),
+        cubic_slice3(ix, iy, iz.z, wx, wy),
+        cubic_slice3(ix, iy, iz.w, wx, wy),
+        wz,
+    );
+}
+
+// Per channel (d/du, d/dv, d/dw) at texture coordinates q: the backward pass's formulas
+// (sample3d_backward.wgsl) per channel.
+fn partials3(q: vec3<f32>) -> array<vec4<f32>, 3> {
+    let n = vec3<f32>(params.size.xyz);
+    if (FILTER >= FILTER_CUBIC_BSPLINE) {
+        let ax = axis_cubic(q.x, params.size.x, WRAP_U, WEIGHT_BITS);
+        let ay = axis_cubic(q.y, params.size.y, WRAP_V, WEIGHT_BITS);
+        let az = axis_cubic(q.z, params.size.z, WRAP_W, WEIGHT_BITS);
+        let wx = cubic_weights(ax.t, FILTER, sixth());
+        let wy = cubic_weights(ay.t, FILTER, sixth());
+        let wz = cubic_weights(az.t, FILTER, sixth());
+        let sx = cubic_slopes(ax.t, FILTER);
+        let sy = cubic_slopes(ay.t, FILTER);
+        let sz = cubic_slopes(az.t, FILTER);
+        return array<vec4<f32>, 3>(
+            tricubic_with(ax.i, ay.i, az.i, sx, wy, wz) * n.x,
+            tricubic_with(ax.i, ay.i, az.i, wx, sy, wz) * n.y,
+            tricubic_with(ax.i, ay.i, az.i, wx, wy, sz) * n.z,
+        );
+    }
+    let ax = axis_linear(q.x, params.size.x, WRAP_U, WEIGHT_BITS);
+    let ay = axis_linear(q.y, params.size.y, WRAP_V, WEIGHT_BITS);
+    let az = axis_linear(q.z, params.size.z, WRAP_W, WEIGHT_BITS);
+    let a = ax.w;
+    let b = ay.w;
+    let c = az.w;
+    let f00 = texel_or_border3(ax.i0, ay.i0, az.i0);
+    let f10 = texel_or_border3(ax.i1, ay.i0, az.i0);
+    let f01 = texel_or_border3(ax.i0, ay.i1, az.i0);
+    let f11 = texel_or_border3(ax.i1, ay.i1, az.i0);
+    let k00 = texel_or_border3(ax.i0, ay.i0, az.i1);
+    let k10 = texel_or_border3(ax.i1, ay.i0, az.i1);
+    let k01 = texel_or_border3(ax.i0, ay.i1, az.i1);
+    let k11 = texel_or_border3(ax.i1, ay.i1, az.i1);
+    let fdx = (f10 - f00) * (1.0f - b) + (f11 - f01) * b;
+    let kdx = (k10 - k00) * (1.0f - b) + (k11 - k01) * b;
+    let fdy = (f01 - f00) * (1.0f - a) + (f11 - f10) * a;
+    let kdy = (k01 - k00) * (1.0f - a) + (k11 - k10) * a;
+    let dx = fdx * (1.0f - c) + kdx * c;
+    let dy = fdy * (1.0f - c) + kdy * c;
+    let dz = bilerp(k00, k10, k01, k11, a, b) - bilerp(f00, f10, f01, f11, a, b);
+    return array<vec4<f32>, 3>(dx * n.x, dy * n.y, dz * n.z);
+}
+
+// d value / d q: through the matrix's transpose, then the carving map's scale.
+fn derivs3(q_in: vec3<f32>) -> array<vec4<f32>, 3> {
+    let c = coords3(q_in);
+    if (!c.ok || FILTER == FILTER_NEAREST) {
+        return array<vec4<f32>, 3>(vec4<f32>(0.0f), vec4<f32>(0.0f), vec4<f32>(0.0f));
+    }
+    var d = partials3(c.q);
+    if (USE_MATRIX) {
+        let e = d;
+        d[0] = e[0] * params.m0.x + e[1] * params.m0.y + e[2] * params.m0.z;
+        d[1] = e[0] * params.m1.x + e[1] * params.m1.y + e[2] * params.m1.z;
+        d[2] = e[0] * params.m2.x + e[1] * params.m2.y + e[2] * params.m2.z;
+    }
+    if (CARVE) {
+        d[0] = d[0] * params.carve_scale.x;
+        d[1] = d[1] * params.carve_scale.y;
+        d[2] = d[2] * params.carve_scale.z;
+    }
+    return d;
+}
+
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let idx = gid.x;
     if (idx >= arrayLength(&queries)) {
+        return;
+    }
+    if (DERIVS) {
+        let d = derivs3(queries[idx].xyz);
+        results[3u * idx] = to_out(d[0]);
+        results[3u * idx + 1u] = to_out(d[1]);
+        results[3u * idx + 2u] = to_out(d[2]);
         return;
     }
     results[idx] = to_out(sample(queries[idx].xyz));

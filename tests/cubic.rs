@@ -448,3 +448,80 @@ fn derivatives_gpu_equal_cpu() {
     println!("derivatives gpu vs cpu: largest {worst_d:e}, backward dq {worst_q:e} of the largest; {differing} values differ");
     assert!(worst_d <= 2f32.powi(-20) && worst_q <= 2f32.powi(-20));
 }
+
+/// The 3D derivative output (`derivatives_3d`) for trilinear and the tricubic filters: against
+/// f64 central differences of the f64 reference (queries 0.01 texel or more from an integer
+/// position on every axis), equal to the backward pass's dq for a one-hot upstream gradient on
+/// the CPU, and GPU = CPU (tolerance 2^-20 of the largest derivative; lavapipe: the bits).
+/// Tolerance against the differences: 2^-20 * n * 4 for texels in [0, 1] (as in 2D).
+#[test]
+fn derivatives_3d_match_central_differences_and_backends() {
+    let cpu = Cpu::new();
+    let mut rng = fastrand::Rng::with_seed(12);
+    let (w, h, d) = (7u32, 5u32, 6u32);
+    let v: Vec<Vec4> = (0..w * h * d)
+        .map(|_| Vec4::new(rng.f32(), rng.f32(), rng.f32(), rng.f32()))
+        .collect();
+    let vol = Texture3d::from_rgba32f(w, h, d, &v).unwrap();
+    let q: Vec<Vec3> = (0..2000)
+        .map(|_| Vec3::new(rng.f32(), rng.f32(), rng.f32()) * 2.0 - 0.5)
+        .collect();
+    let n = Vec3::new(w as f32, h as f32, d as f32);
+    let gt = gpu().map(|g| (g, g.upload_3d(&vol).unwrap()));
+    let (mut worst, mut checked, mut worst_gpu) = (0.0f64, 0, 0.0f32);
+    for filter in [
+        Filter::Linear,
+        Filter::CubicBSpline,
+        Filter::CatmullRom,
+        Filter::CubicA75,
+    ] {
+        for wrap in Wrap::ALL {
+            let s = Sampler3d::new(filter, wrap).with_border(Vec4::new(0.3, 0.6, -0.2, 1.0));
+            let dd = cpu.derivatives_3d(&vol, &s, &q).unwrap();
+            let tol = 2f64.powi(-20) * w as f64 * 4.0;
+            let mut g = vec![0.0f32; 4 * q.len()];
+            g.iter_mut().step_by(4).for_each(|x| *x = 1.0);
+            let bw = cpu
+                .backward_3d(&vol, &s, &q, &g, Wrt::TexelsAndQueries)
+                .unwrap();
+            for (i, qi) in q.iter().enumerate() {
+                let mine = Vec3::new(dd[i][0].x, dd[i][1].x, dd[i][2].x);
+                assert_eq!(mine, bw.queries[i], "{s:?} {qi}: derivative vs backward dq");
+                let x = *qi * n - 0.5;
+                if (x - x.round()).abs().min_element() < 0.01 {
+                    continue;
+                }
+                let f = |p: glam::DVec3| reference::sample_3d_f64(&vol, &s, p);
+                let hs = 1e-4 / w as f64;
+                let p = qi.as_dvec3();
+                for (k, axis) in [glam::DVec3::X, glam::DVec3::Y, glam::DVec3::Z]
+                    .iter()
+                    .enumerate()
+                {
+                    let fd = (f(p + *axis * hs) - f(p - *axis * hs)) / (2.0 * hs);
+                    let e = (dd[i][k].as_dvec4() - fd).abs().max_element();
+                    worst = worst.max(e / tol);
+                    assert!(
+                        e <= tol,
+                        "{s:?} {qi} axis {k}: {:?} vs central differences {fd}",
+                        dd[i][k]
+                    );
+                }
+                checked += 1;
+            }
+            if let Some((g, t)) = &gt {
+                let gd = g.derivatives_3d(t, &s, &q).unwrap();
+                let scale = dd
+                    .iter()
+                    .flatten()
+                    .fold(0.0f32, |m, v| m.max(v.abs().max_element()));
+                for (a, b) in dd.iter().flatten().zip(gd.iter().flatten()) {
+                    worst_gpu = worst_gpu.max((*a - *b).abs().max_element() / scale.max(1e-30));
+                }
+            }
+        }
+    }
+    println!("3D derivatives vs central differences ({checked} queries): largest {worst:.3} of tolerance; = backward dq bits; GPU vs CPU: {worst_gpu:e} of the largest");
+    assert!(checked > 10_000);
+    assert!(worst_gpu <= 2f32.powi(-20));
+}

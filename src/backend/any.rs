@@ -253,6 +253,15 @@ impl Volumes for AnyBackend {
         pair!(self, c.tex, AnyTexture3d, |b, t| b
             .sample_3d_core(c.with_tex(t), out))
     }
+
+    fn derivatives_3d_core(
+        &self,
+        c: Lookup3dCall<'_, AnyTexture3d>,
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        pair!(self, c.tex, AnyTexture3d, |b, t| b
+            .derivatives_3d_core(c.with_tex(t), out))
+    }
 }
 
 impl Environments for AnyBackend {

@@ -195,6 +195,19 @@ pub(crate) fn sample_3d<'a, T>(
     Ok(Call { tex, desc, queries })
 }
 
+/// The derivatives of a 3D lookup (not carving) into an output of `out` `Vec4`s (3 a query).
+pub(crate) fn derivatives_3d<'a, T>(
+    info: TexInfo,
+    tex: &'a T,
+    s: &Sampler3d,
+    queries: &'a [Vec3],
+    out: usize,
+) -> Result<Lookup3dCall<'a, T>, Error> {
+    let desc = sample_3d_desc(info, s, None)?.derivatives();
+    out_len(3 * queries.len(), out)?;
+    Ok(Call { tex, desc, queries })
+}
+
 /// The cube lookup's description: nearest or linear.
 pub(crate) fn sample_cube_desc(
     info: TexInfo,

@@ -42,6 +42,57 @@ pub trait Volumes {
         out: &mut [Vec4],
     ) -> Result<(), Error>;
 
+    /// The 3D derivative kernel, checked: three `Vec4`s per query into `out`.
+    #[doc(hidden)]
+    fn derivatives_3d_core(
+        &self,
+        call: Lookup3dCall<'_, Self::Texture3d>,
+        out: &mut [Vec4],
+    ) -> Result<(), Error>;
+
+    /// The first derivatives of the 3D lookup with respect to the query, into `out` (three
+    /// `Vec4`s a query: d value / d q.x, d q.y, d q.z of every channel; one-channel formats
+    /// `(d, 0, 0, 0)`), through the texture matrix. As [`crate::Lookup2d::derivatives_2d_into`]:
+    /// linear right-sided at texel boundaries, the cubic filters continuous, nearest and
+    /// non-finite queries zero.
+    ///
+    /// ```
+    /// # fn main() -> Result<(), texsample::Error> {
+    /// use glam::{Vec3, Vec4};
+    /// use texsample::{Cpu, Filter, Sampler3d, Texture3d, Volumes, Wrap};
+    /// // A ramp along z: 0, 1, 2, 3 over 4 slices (values rise by 4 per unit of w).
+    /// let v: Vec<Vec4> = (0..4).map(|z| Vec4::splat(z as f32)).collect();
+    /// let vol = Texture3d::from_rgba32f(1, 1, 4, &v)?;
+    /// let s = Sampler3d::new(Filter::Linear, Wrap::Clamp);
+    /// let d = Cpu::new().derivatives_3d(&vol, &s, &[Vec3::new(0.5, 0.5, 0.5)])?;
+    /// assert_eq!(d[0][2], Vec4::splat(4.0)); // d/dw
+    /// assert_eq!(d[0][0], Vec4::ZERO); // d/du
+    /// # Ok(()) }
+    /// ```
+    fn derivatives_3d_into(
+        &self,
+        tex: &Self::Texture3d,
+        sampler: &Sampler3d,
+        queries: &[Vec3],
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        let info = self.info_3d(tex)?;
+        let call = check::derivatives_3d(info, tex, sampler, queries, out.len())?;
+        self.derivatives_3d_core(call, out)
+    }
+
+    /// [`Volumes::derivatives_3d_into`] into a new `[d/dq.x, d/dq.y, d/dq.z]` a query.
+    fn derivatives_3d(
+        &self,
+        tex: &Self::Texture3d,
+        sampler: &Sampler3d,
+        queries: &[Vec3],
+    ) -> Result<Vec<[Vec4; 3]>, Error> {
+        let mut out = vec![Vec4::ZERO; 3 * queries.len()];
+        self.derivatives_3d_into(tex, sampler, queries, &mut out)?;
+        Ok(out.chunks_exact(3).map(|d| [d[0], d[1], d[2]]).collect())
+    }
+
     /// Samples a 1D texture at every coordinate u into `out` (one `Vec4` per query) with the
     /// sampler's filter, `wrap_u`, border and weight bits (a texture matrix is an error).
     /// Single-channel results come back as `(r, 0, 0, 1)`. See [`crate::volume`].

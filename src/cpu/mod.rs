@@ -290,6 +290,15 @@ impl crate::Volumes for Cpu {
         self.install(|| sample3d::sample_3d(c.tex, &c.desc, c.queries, out, self.simd));
         Ok(())
     }
+
+    fn derivatives_3d_core(
+        &self,
+        c: Lookup3dCall<'_, crate::Texture3d>,
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        self.install(|| sample3d::derivatives_3d(c.tex, &c.desc, c.queries, out));
+        Ok(())
+    }
 }
 
 impl crate::Procedurals for Cpu {

@@ -180,6 +180,21 @@ pub(crate) fn cubic_line3(
     cubic_row(c0, c1, c2, c3, w)
 }
 
+/// The tricubic blend with per-axis weights (or slopes) `w`, as `tricubic_with` in the WGSL.
+#[inline(always)]
+pub(crate) fn tricubic_with(
+    p: &Params3,
+    t: &impl LoadTexel,
+    i: [[i32; 4]; 3],
+    w: [Vec4; 3],
+) -> Vec4 {
+    let [s0, s1, s2, s3] = i[2].map(|z| {
+        let [r0, r1, r2, r3] = i[1].map(|y| cubic_line3(p, t, i[0], y, z, w[0]));
+        cubic_row(r0, r1, r2, r3, w[1])
+    });
+    cubic_row(s0, s1, s2, s3, w[2])
+}
+
 /// The tricubic lookup of one query, as `sample` then `tricubic` in the WGSL.
 #[inline(always)]
 fn sample3_cubic<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, q_in: Vec3) -> Vec4 {
@@ -189,15 +204,99 @@ fn sample3_cubic<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, q_in: Vec3)
     let ax = axis_cubic(q.x, p.size[0], p.wrap[0], p.weight_bits);
     let ay = axis_cubic(q.y, p.size[1], p.wrap[1], p.weight_bits);
     let az = axis_cubic(q.z, p.size[2], p.wrap[2], p.weight_bits);
-    let (wx, wy) = (
-        cubic_weights(ax.t, FILTER, ONE_SIXTH),
-        cubic_weights(ay.t, FILTER, ONE_SIXTH),
-    );
-    let [s0, s1, s2, s3] = az.i.map(|z| {
-        let [r0, r1, r2, r3] = ay.i.map(|y| cubic_line3(p, t, ax.i, y, z, wx));
-        cubic_row(r0, r1, r2, r3, wy)
+    let w = [ax.t, ay.t, az.t].map(|t| cubic_weights(t, FILTER, ONE_SIXTH));
+    tricubic_with(p, t, [ax.i, ay.i, az.i], w)
+}
+
+/// Per channel (d/du, d/dv, d/dw) at texture coordinates `q`, as `partials3` in the WGSL.
+#[inline(always)]
+fn partials3<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, q: Vec3) -> [Vec4; 3] {
+    let n = Vec3::new(p.size[0] as f32, p.size[1] as f32, p.size[2] as f32);
+    if FILTER >= FILTER_CUBIC_BSPLINE {
+        let ax = axis_cubic(q.x, p.size[0], p.wrap[0], p.weight_bits);
+        let ay = axis_cubic(q.y, p.size[1], p.wrap[1], p.weight_bits);
+        let az = axis_cubic(q.z, p.size[2], p.wrap[2], p.weight_bits);
+        let w = [ax.t, ay.t, az.t].map(|t| cubic_weights(t, FILTER, ONE_SIXTH));
+        let s = [ax.t, ay.t, az.t].map(|t| cubic_slopes(t, FILTER));
+        let i = [ax.i, ay.i, az.i];
+        return [
+            tricubic_with(p, t, i, [s[0], w[1], w[2]]) * n.x,
+            tricubic_with(p, t, i, [w[0], s[1], w[2]]) * n.y,
+            tricubic_with(p, t, i, [w[0], w[1], s[2]]) * n.z,
+        ];
+    }
+    let ax = axis_linear(q.x, p.size[0], p.wrap[0], p.weight_bits);
+    let ay = axis_linear(q.y, p.size[1], p.wrap[1], p.weight_bits);
+    let az = axis_linear(q.z, p.size[2], p.wrap[2], p.weight_bits);
+    let (a, b, c) = (ax.w, ay.w, az.w);
+    let l = |x, y, z| texel_or_border3(p, t, x, y, z);
+    let (x0, x1, y0, y1, z0, z1) = (ax.i0, ax.i1, ay.i0, ay.i1, az.i0, az.i1);
+    let (f00, f10, f01, f11) = (l(x0, y0, z0), l(x1, y0, z0), l(x0, y1, z0), l(x1, y1, z0));
+    let (k00, k10, k01, k11) = (l(x0, y0, z1), l(x1, y0, z1), l(x0, y1, z1), l(x1, y1, z1));
+    let fdx = (f10 - f00) * (1.0 - b) + (f11 - f01) * b;
+    let kdx = (k10 - k00) * (1.0 - b) + (k11 - k01) * b;
+    let fdy = (f01 - f00) * (1.0 - a) + (f11 - f10) * a;
+    let kdy = (k01 - k00) * (1.0 - a) + (k11 - k10) * a;
+    let dx = fdx * (1.0 - c) + kdx * c;
+    let dy = fdy * (1.0 - c) + kdy * c;
+    let dz = bilerp(k00, k10, k01, k11, a, b) - bilerp(f00, f10, f01, f11, a, b);
+    [dx * n.x, dy * n.y, dz * n.z]
+}
+
+/// d value / d q of one query, as `derivs3` in the WGSL.
+#[inline(always)]
+fn derivs3<const FILTER: u32>(p: &Params3, t: &impl LoadTexel, q_in: Vec3) -> [Vec4; 3] {
+    let Some(q) = coords3(p, q_in) else {
+        return [Vec4::ZERO; 3];
+    };
+    if FILTER == FILTER_NEAREST {
+        return [Vec4::ZERO; 3];
+    }
+    let mut d = partials3::<FILTER>(p, t, q);
+    if p.use_matrix {
+        let e = d;
+        let [m0, m1, m2, _] = p.m;
+        d[0] = e[0] * m0.x + e[1] * m0.y + e[2] * m0.z;
+        d[1] = e[0] * m1.x + e[1] * m1.y + e[2] * m1.z;
+        d[2] = e[0] * m2.x + e[1] * m2.y + e[2] * m2.z;
+    }
+    if p.carve {
+        d[0] *= p.carve_scale.x;
+        d[1] *= p.carve_scale.y;
+        d[2] *= p.carve_scale.z;
+    }
+    d
+}
+
+/// The derivatives of the 3D lookup at every query into `out` (3 `Vec4`s a query: d/dq.x,
+/// d/dq.y, d/dq.z; one-channel formats `(d, 0, 0, 0)`; checked by the caller).
+pub(crate) fn derivatives_3d(tex: &Texture3d, d: &Sample3d, qs: &[Vec3], out: &mut [Vec4]) {
+    let p = Params3::new(d);
+    let one = tex.format().channels() == 1;
+    let mut run = |f: &(dyn Fn(Vec3) -> [Vec4; 3] + Sync)| {
+        out.par_chunks_mut(3 * TASK)
+            .zip(qs.par_chunks(TASK))
+            .for_each(|(o, q)| {
+                for (o, q) in o.chunks_exact_mut(3).zip(q) {
+                    let d = f(*q);
+                    for k in 0..3 {
+                        o[k] = if one {
+                            Vec4::new(d[k].x, 0.0, 0.0, 0.0)
+                        } else {
+                            d[k]
+                        };
+                    }
+                }
+            });
+    };
+    let w = tex.width() as usize;
+    with_loader!(&tex.texels, w, |t| match p.filter {
+        FILTER_NEAREST => run(&|q| derivs3::<FILTER_NEAREST>(&p, t, q)),
+        FILTER_LINEAR => run(&|q| derivs3::<FILTER_LINEAR>(&p, t, q)),
+        FILTER_CUBIC_BSPLINE => run(&|q| derivs3::<FILTER_CUBIC_BSPLINE>(&p, t, q)),
+        FILTER_CATMULL_ROM => run(&|q| derivs3::<FILTER_CATMULL_ROM>(&p, t, q)),
+        _ => run(&|q| derivs3::<FILTER_CUBIC_A75>(&p, t, q)),
     });
-    cubic_row(s0, s1, s2, s3, cubic_weights(az.t, FILTER, ONE_SIXTH))
 }
 
 /// The cubic filters' loop: one query at a time (64 texel loads each).

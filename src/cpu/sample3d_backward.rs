@@ -4,7 +4,7 @@
 
 use super::backward_common::{accumulate, gdot, Acc, Layout};
 use super::common::*;
-use super::sample3d::{coords3, cubic_line3, prepare3, texel_or_border3, Params3};
+use super::sample3d::{coords3, prepare3, texel_or_border3, tricubic_with, Params3};
 use super::texel::{with_loader, LoadTexel};
 use crate::kernels::sample3d_backward::Sample3dBackward;
 use crate::{Grad3d, Texture3d};
@@ -15,16 +15,6 @@ fn tap3(acc: &mut Acc<'_>, p: &Params3, x: i32, y: i32, z: i32, w: f32, g: Vec4)
     let texel =
         (x >= 0 && y >= 0 && z >= 0).then(|| ((z * p.size[1] + y) * p.size[0] + x) as usize);
     acc.tap(texel, w, g);
-}
-
-/// The tricubic blend with per-axis weights (or slopes) `w`, as `tricubic_with` in the WGSL.
-#[inline(always)]
-fn tricubic_with(p: &Params3, t: &impl LoadTexel, i: [[i32; 4]; 3], w: [Vec4; 3]) -> Vec4 {
-    let [s0, s1, s2, s3] = i[2].map(|z| {
-        let [r0, r1, r2, r3] = i[1].map(|y| cubic_line3(p, t, i[0], y, z, w[0]));
-        cubic_row(r0, r1, r2, r3, w[1])
-    });
-    cubic_row(s0, s1, s2, s3, w[2])
 }
 
 /// The cubic filters, as `backward_cubic` in the WGSL (the query after the matrix).

@@ -144,4 +144,31 @@ impl crate::Volumes for Gpu {
             &mut vec4s_into(ch, out),
         )
     }
+
+    /// As the lookup, with three results a query (`DERIVS`); one-channel results as
+    /// `(d, 0, 0, 0)`.
+    fn derivatives_3d_core(
+        &self,
+        c: Lookup3dCall<'_, GpuTexture3d>,
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        let ch = c.tex.format.channels();
+        self.bulk_described(
+            c.desc.key,
+            bytemuck::bytes_of(&c.desc.uniforms),
+            Some(&c.tex.view),
+            c.queries,
+            3 * 4 * ch,
+            &mut |first, bytes| {
+                let f: &[f32] = bytemuck::cast_slice(bytes);
+                for (k, v) in f.chunks_exact(ch).enumerate() {
+                    out[3 * first + k] = if ch == 4 {
+                        Vec4::from_slice(v)
+                    } else {
+                        Vec4::new(v[0], 0.0, 0.0, 0.0)
+                    };
+                }
+            },
+        )
+    }
 }

@@ -32,6 +32,8 @@ pub struct Key {
     pub carve: bool,
     /// `WEIGHT_BITS`.
     pub weight_bits: u32,
+    /// `DERIVS`: the derivative kernel (three results a query: d/dq.x, d/dq.y, d/dq.z).
+    pub derivs: bool,
 }
 
 impl Key {
@@ -45,6 +47,7 @@ impl Key {
             ("USE_MATRIX", self.use_matrix as u32 as f64),
             ("CARVE", self.carve as u32 as f64),
             ("WEIGHT_BITS", self.weight_bits as f64),
+            ("DERIVS", self.derivs as u32 as f64),
         ]
     }
 }
@@ -105,6 +108,7 @@ impl Sample3d {
                 use_matrix: s.matrix.is_some(),
                 carve: carve.is_some(),
                 weight_bits: s.weight_bits,
+                derivs: false,
             },
             uniforms: Uniforms {
                 size: [size[0] as i32, size[1] as i32, size[2] as i32, 0],
@@ -117,5 +121,12 @@ impl Sample3d {
                 carve_scale: carve_scale.extend(0.0).to_array(),
             },
         }
+    }
+
+    /// The derivative kernel of the same lookup (`DERIVS`): per query three results, d value /
+    /// d q.x, d q.y, d q.z of every channel.
+    pub fn derivatives(mut self) -> Self {
+        self.key.derivs = true;
+        self
     }
 }

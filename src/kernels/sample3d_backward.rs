@@ -44,7 +44,7 @@ impl Key {
             .lookup
             .constants()
             .into_iter()
-            .filter(|(n, _)| *n != "CARVE")
+            .filter(|(n, _)| *n != "CARVE" && *n != "DERIVS")
             .collect();
         c.push(("CHANNELS", self.lookup.format.channels() as f64));
         c.push(("COORD_GRAD", if self.coords { 1.0 } else { 0.0 }));
