@@ -13,6 +13,10 @@
 //!   the forward lookup reads. Nearest is piecewise constant: its coordinate gradient is zero.
 //!   With fewer than 24 weight bits the value is a staircase; the gradient given is that of the
 //!   bilinear blend through the same texels with the rounded weights.
+//! - The cubic filters ([`crate::Filter::CubicBSpline`], `CatmullRom`, `CubicA75`): 16 taps (64
+//!   in 3D) with the forward's product weights, some negative; `dL/dq` from the derivative of
+//!   the cubic weights (continuous: no one-sided rule needed). The fixed point counts a cubic
+//!   query 2 (2D) or 4 (3D) times when it picks `shift`, as |w| sums to up to 1.89 / 2.6.
 //!
 //! **Determinism.** Every tap's product `weight * g` (one f32 multiply, the same on every
 //! device) is turned into a 64-bit integer `round(p * 2^shift)` and summed with integer adds
@@ -128,7 +132,8 @@ pub trait Gradients: Lookup2d + Volumes {
     #[doc(hidden)]
     fn backward_3d_core(&self, call: Backward3dCall<'_, Self::Texture3d>) -> Result<Grad3d, Error>;
 
-    /// The backward pass of [`Volumes::sample_3d`] (trilinear or nearest; not carving), as
+    /// The backward pass of [`Volumes::sample_3d`] (nearest, trilinear or tricubic; not
+    /// carving), as
     /// [`Gradients::backward_2d`] is of the 2D lookup: `grad_out` holds `queries.len() *
     /// channels` floats, the texel gradient comes back in the volume's layout and the
     /// coordinate gradient is `d/d(u, v, w)` (right-sided at kinks, through the matrix).
