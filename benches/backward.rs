@@ -110,16 +110,16 @@ fn main() {
                 // eval_cubic).
                 let tag = workload.replace(' ', "_");
                 let suffix = match filter {
-                    Filter::Linear => "",
-                    Filter::CubicA75 => "_cubic-a75",
-                    Filter::CubicBSpline => "_cubic-bspline",
-                    _ => "-",
+                    Filter::Linear => Some(""),
+                    Filter::CubicA75 => Some("_cubic-a75"),
+                    Filter::CubicBSpline => Some("_cubic-bspline"),
+                    _ => None,
                 };
-                if suffix.is_empty() {
+                if filter == Filter::Linear {
                     let flat: Vec<f32> = q.iter().flat_map(|v| v.to_array()).collect();
                     write_npy(&d.join(format!("queries_{tag}.npy")), &[n as u64, 2], &flat);
                 }
-                if suffix != "-" {
+                if let Some(suffix) = suffix {
                     let side = [SIDE as u64, SIDE as u64, 4];
                     write_npy(
                         &d.join(format!("ref_texels_{tag}{suffix}.npy")),

@@ -109,15 +109,6 @@ impl Filter {
         Filter::CUBIC.contains(&self)
     }
 
-    /// Texels read per axis: 1, 2 or 4.
-    pub fn taps(self) -> u32 {
-        match self {
-            Filter::Nearest => 1,
-            Filter::Linear => 2,
-            _ => 4,
-        }
-    }
-
     /// [`Error::BadSampler`] for a cubic filter in a lookup (`what`) that has nearest and
     /// linear only.
     pub(crate) fn hardware_only(self, what: &str) -> Result<(), Error> {

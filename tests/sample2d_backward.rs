@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{gpu, gpu_with, random_texture};
+use common::{gpu, gpu_with, random_texture, scatter_tolerance};
 use glam::{Mat3, Vec2, Vec4};
 use texsample::prelude::*;
 use texsample::reference;
@@ -84,21 +84,6 @@ fn samplers() -> Vec<Sampler> {
         ..b8
     });
     v
-}
-
-/// The texel gradient's tolerance against the f64 scatter: one f32 rounding of the result, the
-/// taps' f32 products (2^-24 each, a few: 2^-22 of sum |w g|), and for the cubic filters the
-/// weights' absolute rounding: each of Horner's 6 steps rounds intermediates up to 6 (the
-/// B-spline's, scaled by 1/6 after) or 3.25 (Keys'), 20 ulps of 1 a weight at most, a product of
-/// two (three in 3D) such weights at most 64 ulps: 2^-18 sum |g| over the taps.
-#[allow(dead_code)]
-pub fn scatter_tolerance(filter: Filter, e: f64, texels_abs: f64, taps_abs: f64) -> f64 {
-    let cubic = if filter.is_cubic() {
-        2f64.powi(-18) * taps_abs
-    } else {
-        0.0
-    };
-    2f64.powi(-22) * texels_abs + e.abs() * 2f64.powi(-24) + cubic
 }
 
 /// The f64 reference at the kernel's own f32 coordinates: with a texture matrix, the queries are

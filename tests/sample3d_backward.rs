@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::gpu;
+use common::{gpu, scatter_tolerance};
 use glam::{DVec3, Mat4, Quat, Vec3, Vec4};
 use texsample::prelude::*;
 use texsample::reference;
@@ -244,14 +244,7 @@ fn matches_f64_scatter_derivative_and_central_differences() {
                 .unwrap();
             let r = reference_of(&tex, s, &q, &g);
             for (i, (&o, &e)) in ours.texels.iter().zip(&r.texels).enumerate() {
-                // As in 2D (tests/sample2d_backward.rs, scatter_tolerance): a product of three
-                // cubic weights is within 3 x 20 + 2 ulps, under 2^-18.
-                let cubic = if s.filter.is_cubic() {
-                    2f64.powi(-18) * r.taps_abs[i]
-                } else {
-                    0.0
-                };
-                let tol = 2f64.powi(-22) * r.texels_abs[i] + e.abs() * 2f64.powi(-24) + cubic;
+                let tol = scatter_tolerance(s.filter, e, r.texels_abs[i], r.taps_abs[i]);
                 let d = (o as f64 - e).abs();
                 worst_t = worst_t.max(d / tol.max(1e-300));
                 assert!(d <= tol, "{format:?} {s:?} texel channel {i}: {o} vs {e}");

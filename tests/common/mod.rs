@@ -140,6 +140,21 @@ pub struct Comparison {
 pub const CUBIC_BOUND: f64 =
     2.0 * 1.375 * (80.0 / 16777216.0 + 3.0 / 33554432.0) + 1.89 * 12.0 / 16777216.0;
 
+/// The texel gradient's tolerance against the f64 scatter: one f32 rounding of the result, the
+/// taps' f32 products (2^-24 each, a few: 2^-22 of sum |w g|), and for the cubic filters the
+/// weights' absolute rounding: each of Horner's 6 steps rounds intermediates up to 6 (the
+/// B-spline's, scaled by 1/6 after) or 3.25 (Keys'), 20 ulps of 1 a weight at most, a product of
+/// two (three in 3D: 3 x 20 + 2 ulps) such weights at most 64 ulps: 2^-18 sum |g| over the
+/// taps. Used by the 2D and 3D backward tests.
+pub fn scatter_tolerance(filter: texsample::Filter, e: f64, texels_abs: f64, taps_abs: f64) -> f64 {
+    let cubic = if filter.is_cubic() {
+        2f64.powi(-18) * taps_abs
+    } else {
+        0.0
+    };
+    2f64.powi(-22) * texels_abs + e.abs() * 2f64.powi(-24) + cubic
+}
+
 /// Distance in texels from texel position `u * n` (nearest) or `u * n - 0.5` (linear) to the
 /// closest integer, i.e. to the closest place where rounding can change a texel.
 pub fn boundary_distance(u: f32, n: u32, filter: texsample::Filter) -> f64 {
