@@ -1,4 +1,4 @@
-//! The 2D and 3D backward passes beside the forward lookups: throughput (Mq/s) of forward and
+//! The 2D, 3D and cube backward passes beside the forward lookups: throughput (Mq/s) of forward and
 //! backward per filter (the cubic ones included), each forward row with its error against the f64
 //! lookup, the contention cases of the fixed-point accumulation (all queries on one texel,
 //! all in one 2x2 block, spread over the texture), each backward row with its error against the
@@ -7,8 +7,9 @@
 //!
 //! Data: a 512x512 rgba32float texture of uniform noise, 2^21 queries (quick: 2^16), upstream
 //! gradients uniform in [-1, 1], clamp on both axes; then a 64^3 rgba32float volume with as many
-//! queries spread over it (trilinear and tricubic Catmull-Rom, clamp) (what torch's `grid_sample` and Dr.Jit's
-//! `Texture2f` also have, for benches/peers/backward.py). Timing: host wall time of the whole
+//! queries spread over it (trilinear and tricubic Catmull-Rom, clamp); then a cube map of six
+//! 128x128 rgba32float faces and as many random directions (bilinear, seamless). The 2D rows are
+//! what torch's `grid_sample` and Dr.Jit's `Texture2f` also have, for benches/peers/backward.py. Timing: host wall time of the whole
 //! call (the GPU's includes uploading queries and gradients and reading the gradients back; the
 //! texture is prepared once beforehand), median of 5 after a warm-up. GPU rows only where an
 //! adapter opens (lavapipe here: software, labelled so) and not with TEXSAMPLE_BENCH_CPU_ONLY=1.
@@ -61,6 +62,76 @@ fn rel_err(ours: &[f32], exact: &[f64]) -> f64 {
         .zip(exact)
         .fold(0.0f64, |d, (&o, &e)| d.max((o as f64 - e).abs()));
     d / m.max(f64::MIN_POSITIVE)
+}
+
+/// A backend's name in the rows (software GPUs labelled so).
+fn label(b: &AnyBackend) -> String {
+    match b {
+        AnyBackend::Gpu(g) if g.adapter().software => {
+            format!("gpu {} (software)", g.adapter().name)
+        }
+        _ => b.describe(),
+    }
+}
+
+fn flat(v: &[glam::Vec4]) -> Vec<f32> {
+    v.iter().flat_map(|v| v.to_array()).collect()
+}
+
+/// One lookup on one backend: its forward row (with the value error) and its backward rows,
+/// texels only and texels + dq (errors against the f64 adjoint, and whether two runs gave the
+/// same bits). `backward` returns the texel and the flattened coordinate gradients; `refs` the
+/// f64 values, texel gradient and coordinate gradient.
+#[allow(clippy::too_many_arguments)]
+fn measure(
+    rows: &mut Vec<Row>,
+    backend: &str,
+    workload: &'static str,
+    fname: &str,
+    n: usize,
+    mut forward: impl FnMut() -> Vec<f32>,
+    mut backward: impl FnMut(Wrt) -> (Vec<f32>, Vec<f32>),
+    (value_ref, texel_ref, dq_ref): (&[f64], &[f64], &[f64]),
+) {
+    let mq = |s: f64| n as f64 / s / 1e6;
+    let mut out = Vec::new();
+    let (med, lo, hi) = common::wall_median(|| out = forward());
+    rows.push(Row {
+        backend: backend.into(),
+        workload,
+        op: format!("forward {fname}"),
+        mqps: mq(med),
+        min_max: (mq(hi), mq(lo)),
+        err_value: Some(rel_err(&out, value_ref)),
+        err_texels: None,
+        err_dq: None,
+        deterministic: None,
+    });
+    for wrt in [Wrt::Texels, Wrt::TexelsAndQueries] {
+        let mut last = None;
+        let (med, lo, hi) = common::wall_median(|| last = Some(backward(wrt)));
+        let first = backward(wrt);
+        let (texels, dq) = last.unwrap();
+        let same = first
+            .0
+            .iter()
+            .zip(&texels)
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        rows.push(Row {
+            backend: backend.into(),
+            workload,
+            op: match wrt {
+                Wrt::Texels => format!("backward {fname}, texels"),
+                Wrt::TexelsAndQueries => format!("backward {fname}, texels + dq"),
+            },
+            mqps: mq(med),
+            min_max: (mq(hi), mq(lo)),
+            err_value: None,
+            err_texels: Some(rel_err(&texels, texel_ref)),
+            err_dq: (wrt == Wrt::TexelsAndQueries).then(|| rel_err(&dq, dq_ref)),
+            deterministic: Some(same),
+        });
+    }
 }
 
 fn main() {
@@ -134,12 +205,7 @@ fn main() {
                 }
             }
             for b in &backends {
-                let name = match b {
-                    AnyBackend::Gpu(g) if g.adapter().software => {
-                        format!("gpu {} (software)", g.adapter().name)
-                    }
-                    _ => b.describe(),
-                };
+                let name = label(b);
                 let t = b.upload_2d(&tex).unwrap();
                 let mut out = vec![0.0f32; n * 4];
                 let fname = filter.name();
@@ -219,65 +285,85 @@ fn main() {
             };
             let dq_ref: Vec<f64> = r.queries.iter().flat_map(|v| v.to_array()).collect();
             for b in &backends {
-                let name = match b {
-                    AnyBackend::Gpu(g) if g.adapter().software => {
-                        format!("gpu {} (software)", g.adapter().name)
-                    }
-                    _ => b.describe(),
-                };
                 let t = b.upload_3d(&vol).unwrap();
-                let mq = |s: f64| n as f64 / s / 1e6;
-                let mut out = Vec::new();
-                let (med, lo, hi) = common::wall_median(|| {
-                    out = b.sample_3d(&t, &s, &q).unwrap();
-                });
-                let out: Vec<f32> = out.iter().flat_map(|v| v.to_array()).collect();
-                rows.push(Row {
-                    backend: name.clone(),
-                    workload: "3D spread",
-                    op: format!("forward {fname}"),
-                    mqps: mq(med),
-                    min_max: (mq(hi), mq(lo)),
-                    err_value: Some(rel_err(&out, &value_ref)),
-                    err_texels: None,
-                    err_dq: None,
-                    deterministic: None,
-                });
-                for wrt in [Wrt::Texels, Wrt::TexelsAndQueries] {
-                    let mut last = None;
-                    let (med, lo, hi) = common::wall_median(|| {
-                        last = Some(b.backward_3d(&t, &s, &q, &grads, wrt).unwrap());
-                    });
-                    let first = b.backward_3d(&t, &s, &q, &grads, wrt).unwrap();
-                    let last = last.unwrap();
-                    let same = first
-                        .texels
-                        .iter()
-                        .zip(&last.texels)
-                        .all(|(a, b)| a.to_bits() == b.to_bits());
-                    let dq: Vec<f32> = last.queries.iter().flat_map(|v| v.to_array()).collect();
-                    rows.push(Row {
-                        backend: name.clone(),
-                        workload: "3D spread",
-                        op: match wrt {
-                            Wrt::Texels => format!("backward {fname}, texels"),
-                            Wrt::TexelsAndQueries => format!("backward {fname}, texels + dq"),
-                        },
-                        mqps: mq(med),
-                        min_max: (mq(hi), mq(lo)),
-                        err_value: None,
-                        err_texels: Some(rel_err(&last.texels, &r.texels)),
-                        err_dq: (wrt == Wrt::TexelsAndQueries).then(|| rel_err(&dq, &dq_ref)),
-                        deterministic: Some(same),
-                    });
-                }
-                eprintln!("{name}: 3D {fname} done");
+                let flat3 = |v: &[glam::Vec3]| v.iter().flat_map(|v| v.to_array()).collect();
+                measure(
+                    &mut rows,
+                    &label(b),
+                    "3D spread",
+                    fname,
+                    n,
+                    || flat(&b.sample_3d(&t, &s, &q).unwrap()),
+                    |wrt| {
+                        let g = b.backward_3d(&t, &s, &q, &grads, wrt).unwrap();
+                        (g.texels, flat3(&g.queries))
+                    },
+                    (&value_ref, &r.texels, &dq_ref),
+                );
+                eprintln!("{}: 3D {fname} done", label(b));
+            }
+        }
+    }
+    // Cube maps: six 128x128 rgba32float faces of noise, as many random directions, bilinear
+    // within the face and seamless (the upstream gradients' 4 values a direction).
+    {
+        let side = 128u32;
+        let faces = std::array::from_fn(|_| {
+            let t: Vec<f32> = (0..side * side * 4).map(|_| rng.f32()).collect();
+            Texture2d::from_rgba32f_flat(side, side, &t).unwrap()
+        });
+        let cube = texsample::TextureCube::from_faces(faces).unwrap();
+        let dirs: Vec<glam::Vec3> = (0..n)
+            .map(|_| glam::Vec3::new(rng.f32(), rng.f32(), rng.f32()) * 2.0 - 1.0)
+            .collect();
+        let g4: Vec<glam::Vec4> = grads.chunks_exact(4).map(glam::Vec4::from_slice).collect();
+        let none = glam::Vec4::ZERO;
+        for seamless in [false, true] {
+            let fname = if seamless {
+                "cube seamless"
+            } else {
+                "cube bilinear"
+            };
+            let f = Filter::Linear;
+            let r = reference::backward_cube(&cube, f, seamless, &dirs, &g4);
+            let value_ref: Vec<f64> = {
+                use rayon::prelude::*;
+                dirs.par_iter()
+                    .flat_map_iter(|d| {
+                        reference::sample_cube(&cube, f, seamless, none, *d).to_array()
+                    })
+                    .collect()
+            };
+            let dq_ref: Vec<f64> = r.queries.iter().flat_map(|v| v.to_array()).collect();
+            for b in &backends {
+                let t = b.upload_cube(&cube).unwrap();
+                let flat3 = |v: &[glam::Vec3]| v.iter().flat_map(|v| v.to_array()).collect();
+                measure(
+                    &mut rows,
+                    &label(b),
+                    "cube spread",
+                    fname,
+                    n,
+                    || flat(&b.sample_cube(&t, f, seamless, none, &dirs).unwrap()),
+                    |wrt| {
+                        let g = b
+                            .backward_cube(&t, f, seamless, none, &dirs, &g4, wrt)
+                            .unwrap();
+                        (g.texels, flat3(&g.queries))
+                    },
+                    (&value_ref, &r.texels, &dq_ref),
+                );
+                eprintln!("{}: {fname} done", label(b));
             }
         }
     }
     let cpu = common::cpu_name();
     let mut md = String::new();
-    writeln!(md, "# Backward passes (2D, 3D): throughput and error\n").unwrap();
+    writeln!(
+        md,
+        "# Backward passes (2D, 3D, cube): throughput and error\n"
+    )
+    .unwrap();
     writeln!(
         md,
         "{SIDE}x{SIDE} rgba32float noise, {n} queries, clamp; CPU: {cpu}. Mq/s: median of 5 host \

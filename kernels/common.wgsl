@@ -420,6 +420,26 @@ fn cube_dir(face: u32, sc: f32, tc: f32) -> vec3<f32> {
     }
 }
 
+// Where a seamless cube footprint reads texel (x, y) of `face` (n texels a side), x or y (not
+// both) possibly one texel beyond the face: inside, that texel; beyond, the neighbouring face's
+// texel under the direction of its center (cube_sample.wgsl and its backward pass).
+struct FaceTexel {
+    face: u32,
+    x: i32,
+    y: i32,
+}
+
+fn seamless_at(x: i32, y: i32, face: u32, n: i32) -> FaceTexel {
+    if (x >= 0 && x < n && y >= 0 && y < n) {
+        return FaceTexel(face, x, y);
+    }
+    let inv = 2.0f / f32(n);
+    let sc = (f32(x) + 0.5f) * inv - 1.0f;
+    let tc = (f32(y) + 0.5f) * inv - 1.0f;
+    let c = cube_face(cube_dir(face, sc, tc));
+    return FaceTexel(c.face, axis_nearest(c.s, n, WRAP_CLAMP), axis_nearest(c.t, n, WRAP_CLAMP));
+}
+
 // One destination index's taps along one axis of a mip level (mipmap2d.wgsl, mipmap3d.wgsl):
 // `count` (1 to 3) source texels from `start`, with weights w[0..count] (their overlaps with the
 // destination texel over its width). Keep in sync with `Tap` in src/kernels/mipmap2d.rs

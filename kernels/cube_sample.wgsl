@@ -31,17 +31,11 @@ struct CubeParams {
 @group(0) @binding(2) var<storage, read> cdirs: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read_write> cresults: array<vec4<f32>>;
 
-// Texel (x, y) of `face`, where x or y (not both) may lie one texel beyond the face: such a
-// texel is read from the neighbouring face, found by turning its center into a direction.
+// Texel (x, y) of `face`, where x or y (not both) may lie one texel beyond the face
+// (common.wgsl's seamless_at says where it is read).
 fn seamless_texel(x: i32, y: i32, face: i32, n: i32, level: i32) -> vec4<f32> {
-    if (x >= 0 && x < n && y >= 0 && y < n) {
-        return load_face_texel(x, y, face, level);
-    }
-    let inv = 2.0f / f32(n);
-    let sc = (f32(x) + 0.5f) * inv - 1.0f;
-    let tc = (f32(y) + 0.5f) * inv - 1.0f;
-    let c = cube_face(cube_dir(u32(face), sc, tc));
-    return load_face_texel(axis_nearest(c.s, n, WRAP_CLAMP), axis_nearest(c.t, n, WRAP_CLAMP), i32(c.face), level);
+    let p = seamless_at(x, y, u32(face), n);
+    return load_face_texel(p.x, p.y, i32(p.face), level);
 }
 
 fn outside(i: i32, n: i32) -> bool {

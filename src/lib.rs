@@ -58,16 +58,16 @@ pub mod volume;
 
 pub use backend::{
     AnyBackend, AnyMipTexture2d, AnyMipTextureCube, AnyTexture1d, AnyTexture2d, AnyTexture3d,
-    AnyTextureCube, Backend, Barycentrics, Environments, Grad, Grad2d, Grad3d, Gradients, Lookup2d,
-    LookupMip2d, Procedurals, Volumes, Wrt, MAX_BAKE_TEXELS,
+    AnyTextureCube, Backend, Barycentrics, Environments, Grad, Grad2d, Grad3d, GradCube, Gradients,
+    Lookup2d, LookupMip2d, Procedurals, Volumes, Wrt, MAX_BAKE_TEXELS,
 };
 /// The checked calls the backends' cores receive (made only by the families' checks).
 #[doc(hidden)]
 pub mod calls {
     pub use crate::backend::{
-        Backward2dCall, Backward3dCall, BaryCall, Call, CubeCall, CubeLodCall, Lookup1dCall,
-        Lookup2dCall, Lookup3dCall, MipLookup2dCall, MirrorCall, ProceduralCall, SphereLookupCall,
-        SphereUvCall, TexInfo,
+        Backward2dCall, Backward3dCall, BackwardCubeCall, BaryCall, Call, CubeCall, CubeLodCall,
+        Lookup1dCall, Lookup2dCall, Lookup3dCall, MipLookup2dCall, MirrorCall, ProceduralCall,
+        SphereLookupCall, SphereUvCall, TexInfo,
     };
 }
 pub use barycentric::{

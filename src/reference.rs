@@ -9,10 +9,12 @@ use crate::{Filter, Sampler, Texture2d, Wrap};
 use glam::{DVec2, DVec4, Vec2};
 
 mod backward;
+mod cube;
 pub mod cubic;
 mod lod;
 mod mip;
 pub use backward::{backward_2d, backward_3d, Grad2dRef, Grad3dRef};
+pub use cube::{backward_cube, cube_face, sample_cube, sample_cube_f64, GradCubeRef};
 pub use lod::{footprint_2d, sample_2d_mip, sample_2d_mip_at, Footprint2d, MipQuery};
 pub use mip::{mip_chain_2d, mip_chain_3d, prefilter_cube};
 
@@ -186,131 +188,6 @@ pub fn barycentric(
         S::Outside
     };
     (b, uv, status)
-}
-
-/// Cube face selection in f64, from the Vulkan table with the z-over-y-over-x tie rule; zero or
-/// non-finite directions give `None` and (0.5, 0.5). Subnormal components count as zero, as in
-/// the kernels (a modelling choice, not an approximation).
-pub fn cube_face(d: glam::Vec3) -> (Option<crate::CubeFace>, f64, f64) {
-    if !d.is_finite() {
-        return (None, 0.5, 0.5);
-    }
-    let z = |v: f32| {
-        if v.is_subnormal() || v == 0.0 {
-            0.0
-        } else {
-            v as f64
-        }
-    };
-    face_of(glam::DVec3::new(z(d.x), z(d.y), z(d.z)))
-}
-
-/// The Vulkan face-selection table in f64 (ties: z over y over x).
-fn face_of(d: glam::DVec3) -> (Option<crate::CubeFace>, f64, f64) {
-    use crate::CubeFace as F;
-    let (x, y, zz) = (d.x, d.y, d.z);
-    let (ax, ay, az) = (x.abs(), y.abs(), zz.abs());
-    let (face, sc, tc, ma) = if az >= ax && az >= ay {
-        if zz >= 0.0 {
-            (F::PosZ, x, -y, az)
-        } else {
-            (F::NegZ, -x, -y, az)
-        }
-    } else if ay >= ax {
-        if y >= 0.0 {
-            (F::PosY, x, zz, ay)
-        } else {
-            (F::NegY, x, -zz, ay)
-        }
-    } else if x >= 0.0 {
-        (F::PosX, -zz, -y, ax)
-    } else {
-        (F::NegX, zz, -y, ax)
-    };
-    if ma == 0.0 {
-        return (None, 0.5, 0.5);
-    }
-    (Some(face), (sc / ma + 1.0) / 2.0, (tc / ma + 1.0) / 2.0)
-}
-
-/// One cube-map lookup in f64: the face and (s, t) from [`cube_face`], then nearest or bilinear
-/// on that face with texel centers at (i + 0.5) / n, clamped to the face; with `seamless`
-/// (linear only), a footprint texel beyond an edge is the neighbouring face's texel under the
-/// direction of its center, and the corner texel that exists on no face is the mean of the three
-/// others. `none` for directions that select no face.
-pub fn sample_cube(
-    cube: &crate::TextureCube,
-    filter: Filter,
-    seamless: bool,
-    none: glam::Vec4,
-    d: glam::Vec3,
-) -> DVec4 {
-    let (Some(face), s, t) = cube_face(d) else {
-        return none.as_dvec4();
-    };
-    let n = cube.size() as i64;
-    let at = |f: crate::CubeFace, x: i64, y: i64| {
-        let tex = cube.face(f);
-        let v = texel_at(&tex.texels, (y * n + x) as usize);
-        if tex.format().channels() == 1 {
-            DVec4::new(v.x, 0.0, 0.0, 1.0)
-        } else {
-            v
-        }
-    };
-    let nf = n as f64;
-    if filter == Filter::Nearest {
-        let pick = |c: f64| ((c * nf).floor() as i64).clamp(0, n - 1);
-        return at(face, pick(s), pick(t));
-    }
-    let (x, y) = (s * nf - 0.5, t * nf - 0.5);
-    let (i0, j0) = (x.floor() as i64, y.floor() as i64);
-    let (a, b) = (x - x.floor(), y - y.floor());
-    let inside = |i: i64| (0..n).contains(&i);
-    let texel = |i: i64, j: i64| -> Option<DVec4> {
-        if !seamless {
-            return Some(at(face, i.clamp(0, n - 1), j.clamp(0, n - 1)));
-        }
-        match (inside(i), inside(j)) {
-            (true, true) => Some(at(face, i, j)),
-            (false, false) => None,
-            _ => {
-                // The texel center's direction on this face's plane, looked up on its face.
-                let (sc, tc) = (
-                    (i as f64 + 0.5) * 2.0 / nf - 1.0,
-                    (j as f64 + 0.5) * 2.0 / nf - 1.0,
-                );
-                use crate::CubeFace as F;
-                let dir = match face {
-                    F::PosX => glam::DVec3::new(1.0, -tc, -sc),
-                    F::NegX => glam::DVec3::new(-1.0, -tc, sc),
-                    F::PosY => glam::DVec3::new(sc, 1.0, tc),
-                    F::NegY => glam::DVec3::new(sc, -1.0, -tc),
-                    F::PosZ => glam::DVec3::new(sc, -tc, 1.0),
-                    F::NegZ => glam::DVec3::new(-sc, -tc, -1.0),
-                };
-                let (f2, s2, t2) = face_of(dir);
-                let pick = |c: f64| ((c * nf).floor() as i64).clamp(0, n - 1);
-                Some(at(
-                    f2.expect("a texel center has a face"),
-                    pick(s2),
-                    pick(t2),
-                ))
-            }
-        }
-    };
-    let mut q = [
-        texel(i0, j0),
-        texel(i0 + 1, j0),
-        texel(i0, j0 + 1),
-        texel(i0 + 1, j0 + 1),
-    ];
-    if let Some(k) = q.iter().position(Option::is_none) {
-        let sum: DVec4 = q.iter().flatten().copied().sum();
-        q[k] = Some(sum / 3.0);
-    }
-    let [t00, t10, t01, t11] = q.map(|v| v.expect("filled above"));
-    t00 * ((1.0 - a) * (1.0 - b)) + t10 * (a * (1.0 - b)) + t01 * ((1.0 - a) * b) + t11 * (a * b)
 }
 
 /// Sphere-map uv in f64 (parallel view without `view`, OpenGL's view-dependent form with it);

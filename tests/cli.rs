@@ -1352,3 +1352,96 @@ fn backward_from_the_command_line() {
     let lq: Vec<f32> = lib.queries.iter().flat_map(|v| v.to_array()).collect();
     assert_eq!(dqv, lq);
 }
+
+/// `texsample backward --faces ...`: (N, 3) directions on a cube map; DT.npy (6, n, n, C) and
+/// DQ.npy (N, 3) are the library's bits (CPU, and GPU when there is one), seamless included.
+#[test]
+fn cube_backward_from_the_command_line() {
+    let d = dir("cube-backward");
+    let n = 3usize;
+    let mut faces = Vec::new();
+    let mut cube_faces = Vec::new();
+    for i in 0..6 {
+        let v: Vec<f32> = (0..n * n)
+            .map(|k| ((i * 9 + k) as f32 * 0.61).sin())
+            .collect();
+        let name = d.join(format!("f{i}.npy"));
+        write_npy(&name, &[n as u64, n as u64, 1], &v);
+        faces.push(name.to_str().unwrap().to_string());
+        cube_faces.push(texsample::Texture2d::from_r32f(n as u32, n as u32, &v).unwrap());
+    }
+    let cube = texsample::TextureCube::from_faces(cube_faces.try_into().unwrap()).unwrap();
+    let m = 400;
+    let dirs: Vec<f32> = (0..m * 3).map(|i| (i as f32 * 0.377).sin()).collect();
+    let g: Vec<f32> = (0..m).map(|i| (i as f32 * 0.13).cos()).collect();
+    let (dp, gp) = (d.join("dirs.npy"), d.join("g.npy"));
+    write_npy(&dp, &[m as u64, 3], &dirs);
+    write_npy(&gp, &[m as u64, 1], &g);
+    let dv: Vec<glam::Vec3> = dirs.chunks(3).map(glam::Vec3::from_slice).collect();
+    let gv: Vec<glam::Vec4> = g
+        .iter()
+        .map(|x| glam::Vec4::new(*x, 0.0, 0.0, 0.0))
+        .collect();
+    let lib = texsample::Cpu::new()
+        .backward_cube(
+            &cube,
+            texsample::Filter::Linear,
+            true,
+            glam::Vec4::ZERO,
+            &dv,
+            &gv,
+            texsample::Wrt::TexelsAndQueries,
+        )
+        .unwrap();
+    let mut backends = vec!["cpu"];
+    if common::gpu().is_some() {
+        backends.push("gpu");
+    }
+    let list = faces.join(",");
+    let p = |p: &Path| p.to_str().unwrap().to_string();
+    for b in backends {
+        let (dt, dq) = (d.join(format!("dt-{b}.npy")), d.join(format!("dq-{b}.npy")));
+        let (ok, _, err) = texsample(&[
+            "backward",
+            "--faces",
+            &list,
+            "--seamless",
+            "--queries",
+            &p(&dp),
+            "--grad-out",
+            &p(&gp),
+            "--out-texture",
+            &p(&dt),
+            "--out-queries",
+            &p(&dq),
+            "--backend",
+            b,
+        ]);
+        assert!(ok, "{err}");
+        let (shape, t) = read_npy(&dt);
+        assert_eq!(shape, [6, n as u64, n as u64, 1]);
+        assert_eq!(t, lib.texels, "{b}: texel gradient");
+        let (shape, dqv) = read_npy(&dq);
+        assert_eq!(shape, [m as u64, 3]);
+        let lq: Vec<f32> = lib.queries.iter().flat_map(|v| v.to_array()).collect();
+        assert_eq!(dqv, lq, "{b}: direction gradient");
+    }
+    // (N, 2) queries with a cube map: one line.
+    let q2 = d.join("q2.npy");
+    write_npy(&q2, &[2, 2], &[0.5f32; 4]);
+    let (ok, _, err) = texsample(&[
+        "backward",
+        "--faces",
+        &list,
+        "--queries",
+        &p(&q2),
+        "--grad-out",
+        &p(&gp),
+        "--out-texture",
+        &p(&d.join("never.npy")),
+    ]);
+    assert!(
+        !ok && err.lines().count() == 1 && err.contains("directions"),
+        "{err}"
+    );
+}

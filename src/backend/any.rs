@@ -184,6 +184,14 @@ impl super::Gradients for AnyBackend {
         pair!(self, c.tex, AnyTexture3d, |b, t| b
             .backward_3d_core(c.with_tex(t)))
     }
+
+    fn backward_cube_core(
+        &self,
+        c: super::BackwardCubeCall<'_, AnyTextureCube>,
+    ) -> Result<crate::GradCube, Error> {
+        pair!(self, c.tex, AnyTextureCube, |b, t| b
+            .backward_cube_core(c.with_tex(t)))
+    }
 }
 
 impl LookupMip2d for AnyBackend {

@@ -43,11 +43,12 @@
 //! ```
 
 use super::check;
-use super::{Lookup2d, Volumes};
+use super::{Environments, Lookup2d, Volumes};
 use crate::kernels::backward_common::from_fixed;
+use crate::kernels::cube_sample_backward::CubeSampleBackward;
 use crate::kernels::sample2d_backward::Sample2dBackward;
 use crate::kernels::sample3d_backward::Sample3dBackward;
-use crate::{Error, Sampler, Sampler3d};
+use crate::{Error, Filter, Sampler, Sampler3d};
 use glam::{Vec2, Vec3, Vec4};
 
 /// What to differentiate with respect to.
@@ -83,6 +84,12 @@ pub struct Grad<Q> {
 pub type Grad2d = Grad<Vec2>;
 /// The gradients of a 3D backward pass.
 pub type Grad3d = Grad<Vec3>;
+/// The gradients of a cube backward pass ([`Gradients::backward_cube`]): `texels` holds the six
+/// faces in the Vulkan order (+X, -X, +Y, -Y, +Z, -Z), each `size * size * channels` in a 2D
+/// texture's layout (texel `(x, y)` of face `f` at `((f * size + y) * size + x) * channels`),
+/// `border` the share of the color of directions that select no face, `queries` `d/d(x, y, z)`
+/// of the direction.
+pub type GradCube = Grad<Vec3>;
 
 impl<Q> Grad<Q> {
     /// The gradients from integer sums (texel channels, then the border's `channels`), given
@@ -121,9 +128,11 @@ impl<Q> Grad<Q> {
 pub type Backward2dCall<'a, T> = check::Call<&'a T, Sample2dBackward, (&'a [Vec2], &'a [f32])>;
 /// A checked 3D backward pass.
 pub type Backward3dCall<'a, T> = check::Call<&'a T, Sample3dBackward, (&'a [Vec3], &'a [f32])>;
+/// A checked cube backward pass (the upstream gradients `channels` a direction).
+pub type BackwardCubeCall<'a, T> = check::Call<&'a T, CubeSampleBackward, (&'a [Vec3], &'a [f32])>;
 
 /// Backward passes of the lookups.
-pub trait Gradients: Lookup2d + Volumes {
+pub trait Gradients: Lookup2d + Volumes + Environments {
     /// The backward pass, checked.
     #[doc(hidden)]
     fn backward_2d_core(&self, call: Backward2dCall<'_, Self::Texture2d>) -> Result<Grad2d, Error>;
@@ -131,6 +140,90 @@ pub trait Gradients: Lookup2d + Volumes {
     /// The 3D backward pass, checked.
     #[doc(hidden)]
     fn backward_3d_core(&self, call: Backward3dCall<'_, Self::Texture3d>) -> Result<Grad3d, Error>;
+
+    /// The cube backward pass, checked.
+    #[doc(hidden)]
+    fn backward_cube_core(
+        &self,
+        call: BackwardCubeCall<'_, Self::TextureCube>,
+    ) -> Result<GradCube, Error>;
+
+    /// The backward pass of [`Environments::sample_cube`] (nearest or bilinear, seamless or
+    /// not, level 0) with the same cube, filter, seamless switch, none color and directions,
+    /// for upstream gradients `grad_out` laid out as that call's output: one `Vec4` a direction
+    /// (one-channel faces use its `x` only: their results' other channels are constants).
+    ///
+    /// The texel gradient comes back face by face ([`GradCube`]); a seamless footprint's texels
+    /// on a neighbouring face get their weight there, and at a face corner, where the fourth
+    /// texel is the mean of the three that exist, each of those gets a third of its weight
+    /// (times f32(1/3)). Directions that select no face (zero, NaN, infinite) hand their whole
+    /// gradient to `border` (the none color). The direction gradient (on request) is
+    /// `d/d(x, y, z)` of `sum_c g_c value_c`: the bilinear blend's derivative in the face's
+    /// (s, t) through the face projection `s = (sc / |ma| + 1) / 2` of the face the lookup
+    /// selects; it is orthogonal to the direction (a lookup does not change along it) and
+    /// scales as `1 / |d|`. At texel boundaries it is right-sided (as the 2D pass); where two
+    /// faces tie, it is that of the face the tie rule picks (z over y over x); nearest: zero.
+    ///
+    /// ```
+    /// use glam::{Vec3, Vec4};
+    /// use texsample::prelude::*;
+    /// use texsample::{Cpu, Filter, Texture2d, TextureCube, Wrt};
+    /// // 2x2 faces, face i holding the value i; one direction at the center of face +Z.
+    /// let faces = std::array::from_fn(|i| Texture2d::from_r32f(2, 2, &[i as f32; 4]).unwrap());
+    /// let cpu = Cpu::new();
+    /// let cube = cpu.upload_cube(&TextureCube::from_faces(faces)?)?;
+    /// let g = cpu.backward_cube(&cube, Filter::Linear, false, Vec4::ZERO, &[Vec3::Z], &[Vec4::X], Wrt::Texels)?;
+    /// // +Z is face 4: its four texels weigh a quarter each.
+    /// assert_eq!(&g.texels[16..20], &[0.25; 4]);
+    /// assert_eq!(g.texels.iter().sum::<f32>(), 1.0);
+    /// # Ok::<(), texsample::Error>(())
+    /// ```
+    #[allow(clippy::too_many_arguments)]
+    fn backward_cube(
+        &self,
+        cube: &Self::TextureCube,
+        filter: Filter,
+        seamless: bool,
+        none: Vec4,
+        dirs: &[Vec3],
+        grad_out: &[Vec4],
+        wrt: Wrt,
+    ) -> Result<GradCube, Error> {
+        let info = self.info_cube(cube)?;
+        check::sample_cube_desc(info, filter, seamless, none)?;
+        if grad_out.len() != dirs.len() {
+            return Err(Error::InputLength {
+                what: "upstream gradients (one Vec4 per direction)",
+                expected: dirs.len(),
+                got: grad_out.len(),
+            });
+        }
+        let ch = info.format.channels();
+        let compact: Vec<f32>;
+        let grads: &[f32] = if ch == 4 {
+            bytemuck::cast_slice(grad_out)
+        } else {
+            compact = grad_out.iter().map(|g| g.x).collect();
+            &compact
+        };
+        let max_g = max_abs(grads, ch)?;
+        let coords = wrt == Wrt::TexelsAndQueries;
+        let desc = CubeSampleBackward::new(
+            info.format,
+            info.size[0],
+            filter,
+            seamless,
+            none,
+            coords,
+            max_g,
+            dirs.len(),
+        );
+        self.backward_cube_core(check::Call {
+            tex: cube,
+            desc,
+            queries: (dirs, grads),
+        })
+    }
 
     /// The backward pass of [`Volumes::sample_3d`] (nearest, trilinear or tricubic; not
     /// carving), as

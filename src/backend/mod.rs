@@ -40,7 +40,10 @@ pub use check::{
     MipLookup2dCall, MirrorCall, ProceduralCall, SphereLookupCall, SphereUvCall, TexInfo,
 };
 pub use environments::Environments;
-pub use gradients::{Backward2dCall, Backward3dCall, Grad, Grad2d, Grad3d, Gradients, Wrt};
+pub use gradients::{
+    Backward2dCall, Backward3dCall, BackwardCubeCall, Grad, Grad2d, Grad3d, GradCube, Gradients,
+    Wrt,
+};
 pub use lookup2d::Lookup2d;
 pub use lookup_mip2d::LookupMip2d;
 pub use procedurals::{Procedurals, MAX_BAKE_TEXELS};

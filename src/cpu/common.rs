@@ -384,6 +384,31 @@ pub fn cube_dir(face: u32, sc: f32, tc: f32) -> Vec3 {
     }
 }
 
+/// As `FaceTexel` in the WGSL: a texel of one cube face.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FaceTexel {
+    pub face: u32,
+    pub x: i32,
+    pub y: i32,
+}
+
+/// As `seamless_at` in the WGSL: where a seamless footprint reads texel (x, y) of `face`.
+#[inline(always)]
+pub fn seamless_at(x: i32, y: i32, face: u32, n: i32) -> FaceTexel {
+    if x >= 0 && x < n && y >= 0 && y < n {
+        return FaceTexel { face, x, y };
+    }
+    let inv = 2.0 / n as f32;
+    let sc = (x as f32 + 0.5) * inv - 1.0;
+    let tc = (y as f32 + 0.5) * inv - 1.0;
+    let c = cube_face(cube_dir(face, sc, tc));
+    FaceTexel {
+        face: c.face,
+        x: axis_nearest(c.s, n, WRAP_CLAMP),
+        y: axis_nearest(c.t, n, WRAP_CLAMP),
+    }
+}
+
 /// The mirror direction: `v - 2 (n . v) n` for the normalized normal n (`normalize_safe`); the
 /// view direction v is not normalized (cube lookups need no unit directions). A zero or
 /// non-finite normal reflects nothing: r = v.

@@ -11,31 +11,60 @@ use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 
 /// The six faces' texels, typed once per call (the format prelude of the WGSL).
-struct Faces<T: LoadTexel> {
-    faces: [T; 6],
-    n: i32,
+pub(crate) struct Faces<T: LoadTexel> {
+    pub faces: [T; 6],
+    pub n: i32,
 }
 
-fn load_face_texel<T: LoadTexel>(f: &Faces<T>, x: i32, y: i32, face: u32) -> Vec4 {
+pub(crate) fn load_face_texel<T: LoadTexel>(f: &Faces<T>, x: i32, y: i32, face: u32) -> Vec4 {
     f.faces[face as usize].load_texel(x, y)
 }
 
+/// The six faces of `faces` (one format), each typed by `pick`.
+pub(crate) fn typed_faces<'a, T: LoadTexel>(
+    faces: &'a [crate::Texture2d; 6],
+    n: i32,
+    pick: impl Fn(&'a crate::texture::Texels) -> Option<T>,
+) -> Faces<T> {
+    let f = std::array::from_fn(|i| {
+        pick(&faces[i].texels).expect("the faces of a cube share one format")
+    });
+    Faces { faces: f, n }
+}
+
+/// Calls `$body` with `$f` bound to the typed faces of the cube `$cube` (a [`TextureCube`] or
+/// one level of a chain): the one place a cube's format is matched to its loader.
+macro_rules! with_faces {
+    ($cube:expr, |$f:ident| $body:expr) => {{
+        use $crate::cpu::texel::{Rgba16F, Rgba32F, Rgba8, R32F, R8};
+        use $crate::texture::Texels;
+        let faces = $cube.faces_raw();
+        let n = $cube.size() as i32;
+        let w = n as usize;
+        macro_rules! arm {
+            ($v:ident) => {{
+                let $f = &$crate::cpu::cube_sample::typed_faces(faces, n, |t| match t {
+                    Texels::$v(d) => Some($v(d, w)),
+                    _ => None,
+                });
+                $body
+            }};
+        }
+        match &faces[0].texels {
+            Texels::Rgba8(_) => arm!(Rgba8),
+            Texels::Rgba32F(_) => arm!(Rgba32F),
+            Texels::R32F(_) => arm!(R32F),
+            Texels::R8(_) => arm!(R8),
+            Texels::Rgba16F(_) => arm!(Rgba16F),
+        }
+    }};
+}
+pub(crate) use with_faces;
+
 /// As `seamless_texel` in the WGSL.
 fn seamless_texel<T: LoadTexel>(cube: &Faces<T>, x: i32, y: i32, face: u32) -> Vec4 {
-    let n = cube.n;
-    if x >= 0 && x < n && y >= 0 && y < n {
-        return load_face_texel(cube, x, y, face);
-    }
-    let inv = 2.0 / n as f32;
-    let sc = (x as f32 + 0.5) * inv - 1.0;
-    let tc = (y as f32 + 0.5) * inv - 1.0;
-    let c = cube_face(cube_dir(face, sc, tc));
-    load_face_texel(
-        cube,
-        axis_nearest(c.s, n, WRAP_CLAMP),
-        axis_nearest(c.t, n, WRAP_CLAMP),
-        c.face,
-    )
+    let p = seamless_at(x, y, face, cube.n);
+    load_face_texel(cube, p.x, p.y, p.face)
 }
 
 /// One lookup, as `cube_sample` in the WGSL without `MIPS`.
@@ -407,53 +436,14 @@ pub(crate) fn cube_sample_into(
     out: &mut [Vec4],
     simd: bool,
 ) {
-    use crate::texture::Texels;
     let (filter, seamless) = (d.key.filter, d.key.seamless);
     let none = Vec4::from_array(d.uniforms.none_color);
-    fn go<T: LoadTexel>(
-        f: Faces<T>,
-        filter: Filter,
-        seamless: bool,
-        none: Vec4,
-        dirs: &[Vec3],
-        out: &mut [Vec4],
-        simd: bool,
-    ) {
-        // The cubic filters never get here: check::sample_cube_desc refuses them.
-        match (filter, seamless) {
-            (Filter::Nearest, _) => run::<MODE_NEAREST, T>(&f, none, dirs, out, simd),
-            (_, false) => run::<MODE_LINEAR, T>(&f, none, dirs, out, simd),
-            (_, true) => run::<MODE_SEAMLESS, T>(&f, none, dirs, out, simd),
-        }
-    }
-    let faces = cube.faces_raw();
-    let n = cube.size() as i32;
-    let w = n as usize;
-    // The six faces typed once per call, as the WGSL's format prelude.
-    macro_rules! typed {
-        ($variant:ident) => {{
-            let f = std::array::from_fn(|i| match &faces[i].texels {
-                Texels::$variant(t) => $variant(t, w),
-                _ => unreachable!("TextureCube faces share one format"),
-            });
-            go(
-                Faces { faces: f, n },
-                filter,
-                seamless,
-                none,
-                dirs,
-                out,
-                simd,
-            )
-        }};
-    }
-    match &faces[0].texels {
-        Texels::Rgba8(_) => typed!(Rgba8),
-        Texels::Rgba32F(_) => typed!(Rgba32F),
-        Texels::R32F(_) => typed!(R32F),
-        Texels::R8(_) => typed!(R8),
-        Texels::Rgba16F(_) => typed!(Rgba16F),
-    }
+    // The cubic filters never get here: check::sample_cube_desc refuses them.
+    with_faces!(cube, |f| match (filter, seamless) {
+        (Filter::Nearest, _) => run::<MODE_NEAREST, _>(f, none, dirs, out, simd),
+        (_, false) => run::<MODE_LINEAR, _>(f, none, dirs, out, simd),
+        (_, true) => run::<MODE_SEAMLESS, _>(f, none, dirs, out, simd),
+    })
 }
 
 #[cfg(target_arch = "x86_64")]

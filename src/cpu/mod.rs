@@ -8,6 +8,7 @@ pub mod common;
 pub(crate) mod cube_face;
 pub(crate) mod cube_prefilter;
 pub(crate) mod cube_sample;
+pub(crate) mod cube_sample_backward;
 #[doc(hidden)]
 pub mod lanes;
 #[doc(hidden)]
@@ -224,6 +225,15 @@ impl crate::Gradients for Cpu {
         let (q, g) = c.queries;
         let acc = self.acc_bytes;
         Ok(self.install(|| sample3d_backward::backward_3d(c.tex, &c.desc, q, g, acc)))
+    }
+
+    fn backward_cube_core(
+        &self,
+        c: crate::calls::BackwardCubeCall<'_, crate::TextureCube>,
+    ) -> Result<crate::GradCube, Error> {
+        let (q, g) = c.queries;
+        let acc = self.acc_bytes;
+        Ok(self.install(|| cube_sample_backward::backward_cube(c.tex, &c.desc, q, g, acc)))
     }
 }
 

@@ -33,6 +33,7 @@ mod barycentric;
 mod cube_face;
 mod cube_prefilter;
 mod cube_sample;
+mod cube_sample_backward;
 mod device;
 mod dispatch;
 mod mipmap2d;

@@ -1,12 +1,13 @@
 //! The host code of `kernels/sample2d_backward.wgsl`: the 2D backward pass on the GPU (the run
-//! itself is `backward_common.rs`'s), and the `Gradients` family on the GPU.
+//! itself is `backward_common.rs`'s), and the `Gradients` family on the GPU (3D and cube:
+//! `sample3d_backward.rs`, `cube_sample_backward.rs`).
 
 use super::backward_common::BackwardRun;
-use super::{Gpu, GpuTexture2d, GpuTexture3d};
-use crate::backend::{Backward2dCall, Backward3dCall};
+use super::{Gpu, GpuTexture2d, GpuTexture3d, GpuTextureCube};
+use crate::backend::{Backward2dCall, Backward3dCall, BackwardCubeCall};
 use crate::cpu::common::{apply_matrix, flush_subnormal, is_nonfinite};
 use crate::kernels::sample2d_backward::{QUERY_STRIDE, RESULT_STRIDE};
-use crate::{Error, Grad2d, Grad3d};
+use crate::{Error, Grad2d, Grad3d, GradCube};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
@@ -53,5 +54,12 @@ impl crate::Gradients for Gpu {
 
     fn backward_3d_core(&self, c: Backward3dCall<'_, GpuTexture3d>) -> Result<Grad3d, Error> {
         self.backward_3d_gpu(c)
+    }
+
+    fn backward_cube_core(
+        &self,
+        c: BackwardCubeCall<'_, GpuTextureCube>,
+    ) -> Result<GradCube, Error> {
+        self.backward_cube_gpu(c)
     }
 }

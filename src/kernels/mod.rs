@@ -13,6 +13,7 @@ pub mod barycentric;
 pub mod cube_face;
 pub mod cube_prefilter;
 pub mod cube_sample;
+pub mod cube_sample_backward;
 pub mod mipmap2d;
 pub mod mipmap3d;
 pub mod probe_common;
@@ -70,6 +71,8 @@ pub enum KernelKey {
     Sample2dBackward(sample2d_backward::Key),
     /// `sample3d_backward.wgsl`.
     Sample3dBackward(sample3d_backward::Key),
+    /// `cube_sample_backward.wgsl`.
+    CubeSampleBackward(cube_sample_backward::Key),
 }
 
 impl KernelKey {
@@ -91,6 +94,7 @@ impl KernelKey {
             KernelKey::CubePrefilter(_) => "cube_prefilter",
             KernelKey::Sample2dBackward(_) => "sample2d_backward",
             KernelKey::Sample3dBackward(_) => "sample3d_backward",
+            KernelKey::CubeSampleBackward(_) => "cube_sample_backward",
         }
     }
 
@@ -108,6 +112,7 @@ impl KernelKey {
             KernelKey::CubePrefilter(k) => Some(k.format),
             KernelKey::Sample2dBackward(k) => Some(k.lookup.format),
             KernelKey::Sample3dBackward(k) => Some(k.lookup.format),
+            KernelKey::CubeSampleBackward(k) => Some(k.lookup.format),
             _ => None,
         }
     }
@@ -130,6 +135,7 @@ impl KernelKey {
             KernelKey::CubePrefilter(k) => cube_prefilter::source(k.format),
             KernelKey::Sample2dBackward(k) => sample2d_backward::source(k.lookup.format),
             KernelKey::Sample3dBackward(k) => sample3d_backward::source(k.lookup.format),
+            KernelKey::CubeSampleBackward(k) => cube_sample_backward::source(k.lookup.format),
         }
     }
 
@@ -146,6 +152,7 @@ impl KernelKey {
             KernelKey::Sample2dMip(k) => k.constants(),
             KernelKey::Sample2dBackward(k) => k.constants(),
             KernelKey::Sample3dBackward(k) => k.constants(),
+            KernelKey::CubeSampleBackward(k) => k.constants(),
             KernelKey::CubeFace
             | KernelKey::ProbeCommon
             | KernelKey::Mipmap2d(_)
@@ -175,6 +182,10 @@ pub fn all_sources() -> Vec<(String, String)> {
         v.push((
             format!("sample3d_backward/{n}"),
             sample3d_backward::source(f),
+        ));
+        v.push((
+            format!("cube_sample_backward/{n}"),
+            cube_sample_backward::source(f),
         ));
     }
     v.push(("probe_common".into(), probe_common::source()));
@@ -337,5 +348,6 @@ into_key!(
     sample2d_mip => Sample2dMip,
     cube_prefilter => CubePrefilter,
     sample2d_backward => Sample2dBackward,
-    sample3d_backward => Sample3dBackward
+    sample3d_backward => Sample3dBackward,
+    cube_sample_backward => CubeSampleBackward
 );

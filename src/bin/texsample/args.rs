@@ -114,19 +114,35 @@ pub struct SampleArgs {
 #[derive(clap::Args)]
 pub struct BackwardArgs {
     /// Texture: image file (png, jpg, hdr, exr) or .npy (H, W, C); .npy (D, H, W, C) for 3D.
+    #[arg(
+        long,
+        value_name = "IMG",
+        required_unless_present_any = ["faces", "cross"],
+        conflicts_with_all = ["faces", "cross"]
+    )]
+    pub texture: Option<PathBuf>,
+    /// A cube map: six face images +X,-X,+Y,-Y,+Z,-Z (the queries are directions).
+    #[arg(long, value_name = "PX,NX,PY,NY,PZ,NZ", conflicts_with = "cross")]
+    pub faces: Option<String>,
+    /// A cube map as one horizontal cross.
     #[arg(long, value_name = "IMG")]
-    pub texture: PathBuf,
-    /// Queries: .npy (N, 2) float32 (u, v), or (N, 3) (u, v, w) for 3D.
+    pub cross: Option<PathBuf>,
+    /// Cube maps: filter across face edges (linear only).
+    #[arg(long)]
+    pub seamless: bool,
+    /// Queries: .npy (N, 2) float32 (u, v), or (N, 3) (u, v, w) for 3D, directions (N, 3) for
+    /// a cube map.
     #[arg(long, value_name = "Q.npy")]
     pub queries: PathBuf,
     /// Upstream gradients: .npy (N, C) float32, C the texture's channels (1 or 4).
     #[arg(long, value_name = "G.npy")]
     pub grad_out: PathBuf,
-    /// Texel gradient: .npy (H, W, C) float32, (D, H, W, C) for 3D.
+    /// Texel gradient: .npy (H, W, C) float32, (D, H, W, C) for 3D, (6, N, N, C) for a cube map
+    /// (faces +X,-X,+Y,-Y,+Z,-Z).
     #[arg(long, value_name = "DT.npy")]
     pub out_texture: PathBuf,
     /// Coordinate gradient: .npy (N, 2) or (N, 3) float32 (d/du, d/dv[, d/dw] of sum_c g_c
-    /// value_c).
+    /// value_c; a cube map: d/dx, d/dy, d/dz of the direction).
     #[arg(long, value_name = "DQ.npy")]
     pub out_queries: Option<PathBuf>,
     /// nearest, linear, cubic-bspline, catmull-rom or cubic-a75 (the cubic filters: 2D and
@@ -135,7 +151,8 @@ pub struct BackwardArgs {
     pub filter: String,
     #[command(flatten)]
     pub wraps: WrapArgs,
-    /// Border color R,G,B,A (clamp to border, and non-finite queries).
+    /// Border color R,G,B,A (clamp to border, and non-finite queries; cube maps: the color of
+    /// directions that select no face).
     #[arg(long, value_name = "R,G,B,A", default_value = "0,0,0,0")]
     pub border: String,
     /// cpu, gpu, or auto (a hardware GPU if there is one, else the CPU).
