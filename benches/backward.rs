@@ -8,7 +8,9 @@
 //! Data: a 512x512 rgba32float texture of uniform noise, 2^21 queries (quick: 2^16), upstream
 //! gradients uniform in [-1, 1], clamp on both axes; then a 64^3 rgba32float volume with as many
 //! queries spread over it (trilinear and tricubic Catmull-Rom, clamp); then a cube map of six
-//! 128x128 rgba32float faces and as many random directions (bilinear, seamless). The 2D rows are
+//! 128x128 rgba32float faces and as many random directions (bilinear, seamless); then the
+//! texture's mip chain with as many derivative queries (trilinear, isotropic and 8 anisotropic
+//! probes). The 2D rows are
 //! what torch's `grid_sample` and Dr.Jit's `Texture2f` also have, for benches/peers/backward.py. Timing: host wall time of the whole
 //! call (the GPU's includes uploading queries and gradients and reading the gradients back; the
 //! texture is prepared once beforehand), median of 5 after a warm-up. GPU rows only where an
@@ -55,11 +57,13 @@ struct Row {
     deterministic: Option<bool>,
 }
 
+/// max |ours - exact| / max |exact|, over the entries where `exact` is not NaN (NaN: left out).
 fn rel_err(ours: &[f32], exact: &[f64]) -> f64 {
     let m = exact.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let d = ours
         .iter()
         .zip(exact)
+        .filter(|(_, e)| !e.is_nan())
         .fold(0.0f64, |d, (&o, &e)| d.max((o as f64 - e).abs()));
     d / m.max(f64::MIN_POSITIVE)
 }
@@ -326,6 +330,21 @@ fn main() {
             };
             let f = Filter::Linear;
             let r = reference::backward_cube(&cube, f, seamless, &dirs, &g4);
+            // The direction gradient jumps at texel boundaries and face ties, and an f32
+            // direction's (s, t) is 1.2e-7 off the exact one (15e-6 texel on 128 texels): its
+            // error is taken over the directions 1e-3 texel or more from them.
+            let dq_ref: Vec<f64> = r
+                .queries
+                .iter()
+                .zip(&r.kink_distance)
+                .flat_map(|(v, k)| {
+                    if *k < 1e-3 {
+                        [f64::NAN; 3]
+                    } else {
+                        v.to_array()
+                    }
+                })
+                .collect();
             let value_ref: Vec<f64> = {
                 use rayon::prelude::*;
                 dirs.par_iter()
@@ -334,7 +353,6 @@ fn main() {
                     })
                     .collect()
             };
-            let dq_ref: Vec<f64> = r.queries.iter().flat_map(|v| v.to_array()).collect();
             for b in &backends {
                 let t = b.upload_cube(&cube).unwrap();
                 let flat3 = |v: &[glam::Vec3]| v.iter().flat_map(|v| v.to_array()).collect();
@@ -357,11 +375,92 @@ fn main() {
             }
         }
     }
+    // Mip-mapped: the 512x512 texture's chain, the same number of queries spread over it with
+    // screen derivatives (lod 0 to 4, stretched up to 8:1 and rotated), trilinear isotropic and
+    // with 8 anisotropic probes, clamp. Value errors are against the f64 lookup at the exact lod
+    // (the f32 path's lod is a 1/256 staircase); the gradients' against the f64 adjoint at the
+    // f32 path's own plan.
+    {
+        let chain = Cpu::new().mip_chain_2d(&tex);
+        let q: Vec<texsample::GradQuery> = (0..n)
+            .map(|_| {
+                let size = 2f32.powf(rng.f32() * 4.0) / SIDE as f32;
+                let (sn, cs) = (rng.f32() * 6.283).sin_cos();
+                let stretch = 1.0 + rng.f32() * 7.0;
+                texsample::GradQuery {
+                    uv: Vec2::new(rng.f32(), rng.f32()),
+                    dx: Vec2::new(cs, sn) * size * stretch,
+                    dy: Vec2::new(-sn, cs) * size,
+                }
+            })
+            .collect();
+        let form = texsample::MipQueries::Grad(&q);
+        for aniso in [1u32, 8] {
+            let s = texsample::MipSampler::new(Sampler::new(Filter::Linear, Wrap::Clamp))
+                .with_max_aniso(aniso);
+            let fname = if aniso == 1 {
+                "mip trilinear".to_string()
+            } else {
+                format!("mip trilinear aniso {aniso}")
+            };
+            let d = texsample::kernels::sample2d_mip_backward::Sample2dMipBackward::new(
+                tex.format(),
+                [SIDE, SIDE],
+                chain.levels().len() as u32,
+                &s,
+                texsample::LodFrom::Grad,
+                true,
+                1.0,
+                1,
+            );
+            let plans: Vec<Option<reference::MipPlanRef>> =
+                texsample::cpu::sample2d_mip_backward::planned(&d, form)
+                    .into_iter()
+                    .map(|p| {
+                        p.map(|(q, lod, taps, axis)| reference::MipPlanRef {
+                            q: q.as_dvec2(),
+                            lod: lod as f64 / 256.0,
+                            taps: taps as u32,
+                            axis: axis.as_dvec2(),
+                        })
+                    })
+                    .collect();
+            let r = reference::backward_2d_mip(&chain, &s, &plans, &grads);
+            let value_ref: Vec<f64> = {
+                use rayon::prelude::*;
+                q.par_iter()
+                    .flat_map_iter(|g| {
+                        reference::sample_2d_mip(&chain, &s, reference::MipQuery::Grad(*g))
+                            .to_array()
+                    })
+                    .collect()
+            };
+            let dq_ref: Vec<f64> = r.queries.iter().flat_map(|v| v.to_array()).collect();
+            for b in &backends {
+                let t = b.upload_mip_2d(&chain).unwrap();
+                let flat2 = |v: &[Vec2]| v.iter().flat_map(|v| v.to_array()).collect();
+                measure(
+                    &mut rows,
+                    &label(b),
+                    "mip spread",
+                    &fname,
+                    n,
+                    || flat(&b.sample_2d_mip(&t, &s, form).unwrap()),
+                    |wrt| {
+                        let g = b.backward_2d_mip(&t, &s, form, &grads, wrt).unwrap();
+                        (g.texels, flat2(&g.queries))
+                    },
+                    (&value_ref, &r.texels, &dq_ref),
+                );
+                eprintln!("{}: {fname} done", label(b));
+            }
+        }
+    }
     let cpu = common::cpu_name();
     let mut md = String::new();
     writeln!(
         md,
-        "# Backward passes (2D, 3D, cube): throughput and error\n"
+        "# Backward passes (2D, 3D, cube, mip-mapped): throughput and error\n"
     )
     .unwrap();
     writeln!(

@@ -15,7 +15,10 @@ mod lod;
 mod mip;
 pub use backward::{backward_2d, backward_3d, Grad2dRef, Grad3dRef};
 pub use cube::{backward_cube, cube_face, sample_cube, sample_cube_f64, GradCubeRef};
-pub use lod::{footprint_2d, sample_2d_mip, sample_2d_mip_at, Footprint2d, MipQuery};
+pub use lod::{
+    backward_2d_mip, footprint_2d, sample_2d_mip, sample_2d_mip_at, Footprint2d, MipPlanRef,
+    MipQuery,
+};
 pub use mip::{mip_chain_2d, mip_chain_3d, prefilter_cube};
 
 /// Wraps integer texel index `i` for a texture `n` texels wide; `None` means "outside"

@@ -23,9 +23,10 @@ fn parse(name: &str, src: &str) -> naga::Module {
 fn every_kernel_validates() {
     let sources = kernels::all_sources();
     // sample2d, cube_sample, sample1d, sample3d, mipmap2d, mipmap3d, sample2d_mip,
-    // cube_prefilter, sample2d_backward, sample3d_backward, cube_sample_backward per format;
-    // probe_common, barycentric, cube_face, sphere_map, procedural once.
-    assert_eq!(sources.len(), 11 * Format::ALL.len() + 5);
+    // cube_prefilter, sample2d_backward, sample3d_backward, cube_sample_backward,
+    // sample2d_mip_backward per format; probe_common, barycentric, cube_face, sphere_map,
+    // procedural once.
+    assert_eq!(sources.len(), 12 * Format::ALL.len() + 5);
     for (name, src) in &sources {
         let m = parse(name, src);
         let entry: Vec<_> = m.entry_points.iter().map(|e| e.name.as_str()).collect();
@@ -516,5 +517,36 @@ fn cube_sample_backward_kernel_matches_rust() {
         wgsl.sort();
         rust.sort();
         assert_eq!(wgsl, rust, "cube_sample_backward overrides");
+    }
+}
+
+#[test]
+fn sample2d_mip_backward_kernel_matches_rust() {
+    use kernels::sample2d_mip_backward as b;
+    for f in Format::ALL {
+        let m = parse("sample2d_mip_backward", &b::source(f));
+        check_layout(
+            &m,
+            "Params",
+            &b::Uniforms::layout(),
+            std::mem::size_of::<b::Uniforms>(),
+        );
+        let mut wgsl: Vec<String> = m
+            .overrides
+            .iter()
+            .filter_map(|(_, o)| o.name.clone())
+            .collect();
+        let s = texsample::MipSampler::new(texsample::Sampler::default());
+        let d =
+            b::Sample2dMipBackward::new(f, [4, 4], 3, &s, texsample::LodFrom::Grad, true, 1.0, 1);
+        let mut rust: Vec<String> = d
+            .key
+            .constants()
+            .iter()
+            .map(|(n, _)| n.to_string())
+            .collect();
+        wgsl.sort();
+        rust.sort();
+        assert_eq!(wgsl, rust, "sample2d_mip_backward overrides");
     }
 }

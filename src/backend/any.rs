@@ -185,6 +185,14 @@ impl super::Gradients for AnyBackend {
             .backward_3d_core(c.with_tex(t)))
     }
 
+    fn backward_2d_mip_core(
+        &self,
+        c: super::BackwardMip2dCall<'_, AnyMipTexture2d>,
+    ) -> Result<crate::Grad2d, Error> {
+        pair!(self, c.tex, AnyMipTexture2d, |b, t| b
+            .backward_2d_mip_core(c.with_tex(t)))
+    }
+
     fn backward_cube_core(
         &self,
         c: super::BackwardCubeCall<'_, AnyTextureCube>,

@@ -1,5 +1,7 @@
 //! The backward passes of the lookups: what a differentiable renderer or an optimizer needs
-//! from a texture lookup, deterministic on every device.
+//! from a texture lookup, deterministic on every device. One per lookup:
+//! [`Gradients::backward_2d`], [`Gradients::backward_3d`], [`Gradients::backward_cube`] and
+//! [`Gradients::backward_2d_mip`] (mip-mapped: every level's texels).
 //!
 //! For the loss `L` whose gradient with respect to each lookup's result is `g` (one value per
 //! query and channel: the upstream gradient), [`Gradients::backward_2d`] returns
@@ -43,12 +45,13 @@
 //! ```
 
 use super::check;
-use super::{Environments, Lookup2d, Volumes};
+use super::{Environments, Lookup2d, LookupMip2d, Volumes};
 use crate::kernels::backward_common::from_fixed;
 use crate::kernels::cube_sample_backward::CubeSampleBackward;
 use crate::kernels::sample2d_backward::Sample2dBackward;
+use crate::kernels::sample2d_mip_backward::Sample2dMipBackward;
 use crate::kernels::sample3d_backward::Sample3dBackward;
-use crate::{Error, Filter, Sampler, Sampler3d};
+use crate::{Error, Filter, MipQueries, MipSampler, Sampler, Sampler3d};
 use glam::{Vec2, Vec3, Vec4};
 
 /// What to differentiate with respect to.
@@ -128,11 +131,14 @@ impl<Q> Grad<Q> {
 pub type Backward2dCall<'a, T> = check::Call<&'a T, Sample2dBackward, (&'a [Vec2], &'a [f32])>;
 /// A checked 3D backward pass.
 pub type Backward3dCall<'a, T> = check::Call<&'a T, Sample3dBackward, (&'a [Vec3], &'a [f32])>;
+/// A checked mip-mapped 2D backward pass.
+pub type BackwardMip2dCall<'a, T> =
+    check::Call<&'a T, Sample2dMipBackward, (MipQueries<'a>, &'a [f32])>;
 /// A checked cube backward pass (the upstream gradients `channels` a direction).
 pub type BackwardCubeCall<'a, T> = check::Call<&'a T, CubeSampleBackward, (&'a [Vec3], &'a [f32])>;
 
 /// Backward passes of the lookups.
-pub trait Gradients: Lookup2d + Volumes + Environments {
+pub trait Gradients: Lookup2d + LookupMip2d + Volumes + Environments {
     /// The backward pass, checked.
     #[doc(hidden)]
     fn backward_2d_core(&self, call: Backward2dCall<'_, Self::Texture2d>) -> Result<Grad2d, Error>;
@@ -140,6 +146,71 @@ pub trait Gradients: Lookup2d + Volumes + Environments {
     /// The 3D backward pass, checked.
     #[doc(hidden)]
     fn backward_3d_core(&self, call: Backward3dCall<'_, Self::Texture3d>) -> Result<Grad3d, Error>;
+
+    /// The mip-mapped 2D backward pass, checked.
+    #[doc(hidden)]
+    fn backward_2d_mip_core(
+        &self,
+        call: BackwardMip2dCall<'_, Self::MipTexture2d>,
+    ) -> Result<Grad2d, Error>;
+
+    /// The backward pass of [`LookupMip2d::sample_2d_mip_into`] (every query form: explicit
+    /// level, derivatives, ray cones; nearest or linear in a level, nearest or linear between
+    /// levels, anisotropic probes; every wrap, border, matrix, format) for upstream gradients
+    /// laid out as that call's output (`queries.len() * channels` floats).
+    ///
+    /// The texel gradient holds every level of the chain, one after another (level `k`,
+    /// `max(1, w >> k) x max(1, h >> k)` texels in a 2D texture's layout, starting where level
+    /// `k - 1` ends): a lookup between two levels hands `1 - t` of its weight to the finer and
+    /// `t` to the coarser, an anisotropic one `1 / taps` to each probe. The coordinate gradient
+    /// (on request) is `d/d(u, v)` at the query's lod: the blend of the levels' bilinear
+    /// derivatives, summed over the probes, through the matrix; right-sided at texel boundaries.
+    /// The lod itself, and the probes' count and axis, are steps of the footprint (1/256 of a
+    /// level, whole taps), so their derivative, and with it that of the footprint (derivatives,
+    /// cone widths, explicit lods), is zero and not returned.
+    ///
+    /// ```
+    /// use glam::Vec2;
+    /// use texsample::prelude::*;
+    /// use texsample::{Cpu, LevelQuery, MipQueries, MipSampler, Sampler, Texture2d, Wrt};
+    /// let base = Texture2d::from_r32f(2, 2, &[0.0, 1.0, 2.0, 3.0])?;
+    /// let cpu = Cpu::new();
+    /// let chain = cpu.upload_mip_2d(&cpu.mip_chain_2d(&base))?;
+    /// // Halfway between level 0 (2x2) and level 1 (1x1), at the center.
+    /// let q = [LevelQuery { uv: Vec2::splat(0.5), lod: 0.5 }];
+    /// let s = MipSampler::new(Sampler::default());
+    /// let g = cpu.backward_2d_mip(&chain, &s, MipQueries::Level(&q), &[1.0], Wrt::Texels)?;
+    /// assert_eq!(g.texels, [0.125, 0.125, 0.125, 0.125, 0.5]); // level 0's four, then level 1's one
+    /// # Ok::<(), texsample::Error>(())
+    /// ```
+    fn backward_2d_mip(
+        &self,
+        chain: &Self::MipTexture2d,
+        sampler: &MipSampler,
+        queries: MipQueries<'_>,
+        grad_out: &[f32],
+        wrt: Wrt,
+    ) -> Result<Grad2d, Error> {
+        let (info, levels) = self.info_mip_2d(chain)?;
+        let desc = check::sample_2d_mip_desc(info, levels, sampler, queries.form())?;
+        let max_g = upstream(grad_out, queries.len(), info.format.channels())?;
+        let [w, h, _] = info.size;
+        let desc = Sample2dMipBackward::new(
+            info.format,
+            [w, h],
+            levels,
+            sampler,
+            desc.key.lod_from,
+            wrt == Wrt::TexelsAndQueries,
+            max_g,
+            queries.len(),
+        );
+        self.backward_2d_mip_core(check::Call {
+            tex: chain,
+            desc,
+            queries: (queries, grad_out),
+        })
+    }
 
     /// The cube backward pass, checked.
     #[doc(hidden)]

@@ -51,6 +51,60 @@ pub(crate) fn mip_chain_2d(base: &Texture2d) -> MipChain2d {
     MipChain2d::from_built(levels)
 }
 
+/// The adjoint of [`mip_chain_2d`] (linear in the base for the f32 formats; the other formats'
+/// rounding of each level is passed straight through): the gradients of every level of a
+/// `width x height` chain (`channels` a texel, the levels one after another, as the mip-mapped
+/// backward pass returns them) summed down into the base's. Coarsest level first, each level's
+/// gradient scattered through the same tap table onto the level above it, in f64 and in one
+/// fixed order (deterministic; one rounding to f32 at the end).
+pub(crate) fn mip_chain_2d_backward(
+    width: u32,
+    height: u32,
+    channels: usize,
+    grads: &[f32],
+) -> Vec<f32> {
+    use crate::kernels::mipmap2d::level_size;
+    let levels = level_count(width, height);
+    let sizes: Vec<[usize; 2]> = (0..levels)
+        .map(|k| {
+            [
+                level_size(width, k) as usize,
+                level_size(height, k) as usize,
+            ]
+        })
+        .collect();
+    let mut starts = vec![0usize];
+    for s in &sizes {
+        starts.push(starts.last().unwrap() + s[0] * s[1] * channels);
+    }
+    let mut g: Vec<f64> = grads.iter().map(|&v| v as f64).collect();
+    for k in (1..levels as usize).rev() {
+        let [sw, sh] = sizes[k - 1];
+        let [dw, dh] = sizes[k];
+        let d = Mipmap2d::new(crate::Format::R32Float, sw as u32, sh as u32);
+        let (src, dst) = g.split_at_mut(starts[k]);
+        let src = &mut src[starts[k - 1]..];
+        for y in 0..dh {
+            let ty = &d.taps[dw + y];
+            for x in 0..dw {
+                let tx = &d.taps[x];
+                let at = (y * dw + x) * channels;
+                for ky in 0..ty.count as usize {
+                    for kx in 0..tx.count as usize {
+                        let w = tx.w[kx] as f64 * ty.w[ky] as f64;
+                        let (sx, sy) = (tx.start as usize + kx, ty.start as usize + ky);
+                        let to = (sy * sw + sx) * channels;
+                        for c in 0..channels {
+                            src[to + c] += w * dst[at + c];
+                        }
+                    }
+                }
+            }
+        }
+    }
+    g[..starts[1]].iter().map(|&v| v as f32).collect()
+}
+
 /// The chain of a cube map: each face's 2D chain (no filtering across the face edges).
 pub(crate) fn mip_chain_cube(base: &TextureCube) -> MipChainCube {
     MipChainCube::from_faces(crate::CubeFace::ALL.map(|f| mip_chain_2d(base.face(f))))

@@ -24,6 +24,8 @@ pub(crate) mod sample2d;
 pub(crate) mod sample2d_backward;
 pub(crate) mod sample2d_mip;
 #[doc(hidden)]
+pub mod sample2d_mip_backward;
+#[doc(hidden)]
 pub mod sample3d;
 pub(crate) mod sample3d_backward;
 pub(crate) mod sphere_map;
@@ -127,6 +129,48 @@ impl Cpu {
         self.install(|| mipmap2d::mip_chain_2d(base))
     }
 
+    /// The adjoint of [`Cpu::mip_chain_2d`]: the texel gradients of every level of a `width x
+    /// height` chain with `channels` a texel (the levels one after another, as
+    /// [`Gradients::backward_2d_mip`](crate::Gradients::backward_2d_mip) returns them), pushed
+    /// down through the box filter into the base's gradient: what fitting a base texture through
+    /// mip-mapped lookups needs. Exact for the f32 formats (their chain is linear in the base);
+    /// the other formats round each level, which this passes straight through. Summed in f64 in
+    /// one fixed order: the same bits on every run. [`Error::InputLength`] if `level_grads` is
+    /// not the chain's size.
+    ///
+    /// ```
+    /// use texsample::Cpu;
+    /// // A 2x1 base: level 1 (1x1) is the mean of the two texels, so its gradient splits in halves.
+    /// let base = Cpu::new().mip_chain_2d_backward(2, 1, 1, &[1.0, 0.0, 4.0])?;
+    /// assert_eq!(base, [3.0, 2.0]);
+    /// # Ok::<(), texsample::Error>(())
+    /// ```
+    pub fn mip_chain_2d_backward(
+        &self,
+        width: u32,
+        height: u32,
+        channels: usize,
+        level_grads: &[f32],
+    ) -> Result<Vec<f32>, Error> {
+        use crate::kernels::mipmap2d::{level_count, level_size};
+        let texels: usize = (0..level_count(width, height))
+            .map(|k| level_size(width, k) as usize * level_size(height, k) as usize)
+            .sum();
+        if level_grads.len() != texels * channels {
+            return Err(Error::InputLength {
+                what: "level gradient values (every level's texels, channels each)",
+                expected: texels * channels,
+                got: level_grads.len(),
+            });
+        }
+        Ok(mipmap2d::mip_chain_2d_backward(
+            width,
+            height,
+            channels,
+            level_grads,
+        ))
+    }
+
     /// The mip chain of a cube map: each face's chain as [`Cpu::mip_chain_2d`] makes it (no
     /// filtering across the face edges); the same bits as
     /// [`Gpu::mip_chain_cube`](crate::Gpu::mip_chain_cube).
@@ -225,6 +269,15 @@ impl crate::Gradients for Cpu {
         let (q, g) = c.queries;
         let acc = self.acc_bytes;
         Ok(self.install(|| sample3d_backward::backward_3d(c.tex, &c.desc, q, g, acc)))
+    }
+
+    fn backward_2d_mip_core(
+        &self,
+        c: crate::calls::BackwardMip2dCall<'_, crate::MipChain2d>,
+    ) -> Result<crate::Grad2d, Error> {
+        let (q, g) = c.queries;
+        let acc = self.acc_bytes;
+        Ok(self.install(|| sample2d_mip_backward::backward_2d_mip(c.tex, &c.desc, q, g, acc)))
     }
 
     fn backward_cube_core(

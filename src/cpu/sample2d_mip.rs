@@ -2,37 +2,36 @@
 //! the same order, one query at a time on every core.
 
 use super::common::*;
-use super::texel::{LoadTexel, Rgba16F, Rgba32F, Rgba8, R32F, R8};
+use super::texel::LoadTexel;
 use crate::kernels::sample2d_mip::Sample2dMip;
 use crate::lod::{ConeQuery, GradQuery, LevelQuery, LodFrom, MipQueries};
-use crate::texture::Texels;
 use crate::MipChain2d;
 use glam::{Vec2, Vec3, Vec4};
 use rayon::prelude::*;
 
 /// The kernel's uniforms and override constants as the CPU reads them.
 #[derive(Clone, Copy, Debug)]
-struct Params {
-    size: [i32; 2],
-    levels: i32,
-    max_aniso: i32,
-    lod_bias: i32,
-    min_lod: i32,
-    max_lod: i32,
-    cone_scale: f32,
-    border: Vec4,
-    m: [Vec3; 3],
-    filter: u32,
-    wrap_u: u32,
-    wrap_v: u32,
-    use_matrix: bool,
-    weight_bits: u32,
-    mip_filter: u32,
-    aniso: bool,
+pub(crate) struct Params {
+    pub size: [i32; 2],
+    pub levels: i32,
+    pub max_aniso: i32,
+    pub lod_bias: i32,
+    pub min_lod: i32,
+    pub max_lod: i32,
+    pub cone_scale: f32,
+    pub border: Vec4,
+    pub m: [Vec3; 3],
+    pub filter: u32,
+    pub wrap_u: u32,
+    pub wrap_v: u32,
+    pub use_matrix: bool,
+    pub weight_bits: u32,
+    pub mip_filter: u32,
+    pub aniso: bool,
 }
 
 impl Params {
-    fn new(d: &Sample2dMip) -> Self {
+    pub(crate) fn new(d: &Sample2dMip) -> Self {
         let (u, k) = (&d.uniforms, &d.key);
         let col = |c: &[f32; 4]| Vec3::new(c[0], c[1], c[2]);
         Params {
@@ -57,7 +56,7 @@ impl Params {
 }
 
 /// One query's input as the WGSL reads it from the packed array: (u, v) and the rest.
-trait MipQuery: Sync {
+pub(crate) trait MipQuery: Sync {
     const FROM: LodFrom;
     fn uv(&self) -> Vec2;
     /// The derivatives (grads, cones) before the matrix.
@@ -102,7 +101,13 @@ impl MipQuery for ConeQuery {
 }
 
 #[inline(always)]
-fn texel_or_border<T: LoadTexel>(p: &Params, t: &[T], x: i32, y: i32, level: i32) -> Vec4 {
+pub(crate) fn texel_or_border<T: LoadTexel>(
+    p: &Params,
+    t: &[T],
+    x: i32,
+    y: i32,
+    level: i32,
+) -> Vec4 {
     if x < 0 || y < 0 {
         return p.border;
     }
@@ -147,19 +152,31 @@ fn matrix_linear(p: &Params, d: Vec2) -> Vec2 {
     )
 }
 
+/// A query as the forward plans it, before any texel is read: its position after the matrix,
+/// its lod (biased, clamped to the chain) and its probes: one at `q`, or (anisotropic) `taps`
+/// along `axis`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Plan {
+    pub q: Vec2,
+    pub lod: i32,
+    pub taps: i32,
+    pub axis: Vec2,
+}
+
+/// `sample` of the WGSL up to its texel reads; `None`: the border color (a non-finite query).
 #[inline(always)]
-fn sample<T: LoadTexel, Q: MipQuery>(p: &Params, t: &[T], query: &Q) -> Vec4 {
+pub(crate) fn plan<Q: MipQuery>(p: &Params, query: &Q) -> Option<Plan> {
     let uv = query.uv();
     let mut q = Vec2::new(flush_subnormal(uv.x), flush_subnormal(uv.y));
     if is_nonfinite(q.x) || is_nonfinite(q.y) {
-        return p.border;
+        return None;
     }
     let (mut dx, mut dy) = query.derivatives(p);
     if p.use_matrix {
         q = apply_matrix(p.m[0], p.m[1], p.m[2], q);
         q = Vec2::new(flush_subnormal(q.x), flush_subnormal(q.y));
         if is_nonfinite(q.x) || is_nonfinite(q.y) {
-            return p.border;
+            return None;
         }
         dx = matrix_linear(p, dx);
         dy = matrix_linear(p, dy);
@@ -175,25 +192,44 @@ fn sample<T: LoadTexel, Q: MipQuery>(p: &Params, t: &[T], query: &Q) -> Vec4 {
     };
     let biased = (fp.lod + p.lod_bias).max(p.min_lod).min(p.max_lod);
     let lod = biased.max(0).min((p.levels - 1) * LOD_ONE);
-    if !p.aniso || fp.taps == 1 {
-        return sample_lod(p, t, q, lod);
+    let taps = if p.aniso { fp.taps } else { 1 };
+    Some(Plan {
+        q,
+        lod,
+        taps,
+        axis: fp.axis,
+    })
+}
+
+/// Probe `i` of an anisotropic plan (`taps > 1`): `q + axis (2 i + 1 - taps) / (2 taps)`.
+#[inline(always)]
+pub(crate) fn probe_at(pl: &Plan, i: i32) -> Vec2 {
+    let half_inv = 0.5 * inv_taps(pl.taps);
+    let s = (2 * i + 1 - pl.taps) as f32 * half_inv;
+    Vec2::new(
+        flush_subnormal(pl.q.x + pl.axis.x * s),
+        flush_subnormal(pl.q.y + pl.axis.y * s),
+    )
+}
+
+#[inline(always)]
+fn sample<T: LoadTexel, Q: MipQuery>(p: &Params, t: &[T], query: &Q) -> Vec4 {
+    let Some(pl) = plan(p, query) else {
+        return p.border;
+    };
+    if pl.taps == 1 {
+        return sample_lod(p, t, pl.q, pl.lod);
     }
-    let inv = inv_taps(fp.taps);
-    let half_inv = 0.5 * inv;
     let mut acc = Vec4::ZERO;
-    for i in 0..fp.taps {
-        let s = (2 * i + 1 - fp.taps) as f32 * half_inv;
-        let pt = Vec2::new(
-            flush_subnormal(q.x + fp.axis.x * s),
-            flush_subnormal(q.y + fp.axis.y * s),
-        );
+    for i in 0..pl.taps {
+        let pt = probe_at(&pl, i);
         if is_nonfinite(pt.x) || is_nonfinite(pt.y) {
             acc += p.border;
         } else {
-            acc += sample_lod(p, t, pt, lod);
+            acc += sample_lod(p, t, pt, pl.lod);
         }
     }
-    acc * inv
+    acc * inv_taps(pl.taps)
 }
 
 /// Queries per rayon task.
@@ -223,19 +259,36 @@ fn by_form<T: LoadTexel>(p: &Params, t: &[T], q: MipQueries<'_>, out: &mut [f32]
     }
 }
 
-/// One loader per level of `chain` (all levels share the base's format).
-macro_rules! level_loaders {
-    ($chain:expr, $variant:ident, $loader:ident) => {
-        $chain
-            .levels()
-            .iter()
-            .map(|l| match &l.texels {
-                Texels::$variant(d) => $loader(d, l.width() as usize),
-                _ => unreachable!("every level of a chain has the base's format"),
-            })
-            .collect::<Vec<_>>()
-    };
+/// Calls `$body` with `$t` bound to one typed loader per level of the chain `$chain` (all levels
+/// share the base's format): the one place a chain's format is matched to its loader.
+macro_rules! with_levels {
+    ($chain:expr, |$t:ident| $body:expr) => {{
+        use $crate::cpu::texel::{Rgba16F, Rgba32F, Rgba8, R32F, R8};
+        use $crate::texture::Texels;
+        let levels = $chain.levels();
+        macro_rules! arm {
+            ($v:ident) => {{
+                let loaders: Vec<_> = levels
+                    .iter()
+                    .map(|l| match &l.texels {
+                        Texels::$v(d) => $v(d, l.width() as usize),
+                        _ => unreachable!("every level of a chain has the base's format"),
+                    })
+                    .collect();
+                let $t = &loaders[..];
+                $body
+            }};
+        }
+        match &levels[0].texels {
+            Texels::Rgba8(_) => arm!(Rgba8),
+            Texels::Rgba32F(_) => arm!(Rgba32F),
+            Texels::R32F(_) => arm!(R32F),
+            Texels::R8(_) => arm!(R8),
+            Texels::Rgba16F(_) => arm!(Rgba16F),
+        }
+    }};
 }
+pub(crate) use with_levels;
 
 /// Samples `chain` at every query into `out` (`queries.len() * channels` floats, checked by the
 /// caller, as the description).
@@ -246,13 +299,6 @@ pub(crate) fn sample_2d_mip(
     out: &mut [f32],
 ) {
     let p = Params::new(d);
-    let base = &chain.levels()[0];
-    let ch = base.format().channels();
-    match &base.texels {
-        Texels::Rgba8(_) => by_form(&p, &level_loaders!(chain, Rgba8, Rgba8), q, out, ch),
-        Texels::Rgba32F(_) => by_form(&p, &level_loaders!(chain, Rgba32F, Rgba32F), q, out, ch),
-        Texels::R32F(_) => by_form(&p, &level_loaders!(chain, R32F, R32F), q, out, ch),
-        Texels::R8(_) => by_form(&p, &level_loaders!(chain, R8, R8), q, out, ch),
-        Texels::Rgba16F(_) => by_form(&p, &level_loaders!(chain, Rgba16F, Rgba16F), q, out, ch),
-    }
+    let ch = chain.levels()[0].format().channels();
+    with_levels!(chain, |t| by_form(&p, t, q, out, ch))
 }

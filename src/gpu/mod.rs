@@ -45,6 +45,7 @@ mod sample1d;
 mod sample2d;
 mod sample2d_backward;
 mod sample2d_mip;
+mod sample2d_mip_backward;
 mod sample3d;
 mod sample3d_backward;
 mod sphere_map;

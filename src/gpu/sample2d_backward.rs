@@ -3,8 +3,8 @@
 //! `sample3d_backward.rs`, `cube_sample_backward.rs`).
 
 use super::backward_common::BackwardRun;
-use super::{Gpu, GpuTexture2d, GpuTexture3d, GpuTextureCube};
-use crate::backend::{Backward2dCall, Backward3dCall, BackwardCubeCall};
+use super::{Gpu, GpuMipTexture2d, GpuTexture2d, GpuTexture3d, GpuTextureCube};
+use crate::backend::{Backward2dCall, Backward3dCall, BackwardCubeCall, BackwardMip2dCall};
 use crate::cpu::common::{apply_matrix, flush_subnormal, is_nonfinite};
 use crate::kernels::sample2d_backward::{QUERY_STRIDE, RESULT_STRIDE};
 use crate::{Error, Grad2d, Grad3d, GradCube};
@@ -54,6 +54,13 @@ impl crate::Gradients for Gpu {
 
     fn backward_3d_core(&self, c: Backward3dCall<'_, GpuTexture3d>) -> Result<Grad3d, Error> {
         self.backward_3d_gpu(c)
+    }
+
+    fn backward_2d_mip_core(
+        &self,
+        c: BackwardMip2dCall<'_, GpuMipTexture2d>,
+    ) -> Result<Grad2d, Error> {
+        self.backward_2d_mip_gpu(c)
     }
 
     fn backward_cube_core(

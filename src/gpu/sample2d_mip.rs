@@ -11,7 +11,7 @@ use crate::{Error, Format, MipChain2d, MipQueries};
 #[derive(Debug)]
 pub struct GpuMipTexture2d {
     texture: wgpu::Texture,
-    view: wgpu::TextureView,
+    pub(super) view: wgpu::TextureView,
     size: [u32; 2],
     levels: u32,
     format: Format,

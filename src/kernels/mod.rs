@@ -22,6 +22,7 @@ pub mod sample1d;
 pub mod sample2d;
 pub mod sample2d_backward;
 pub mod sample2d_mip;
+pub mod sample2d_mip_backward;
 pub mod sample3d;
 pub mod sample3d_backward;
 pub mod sphere_map;
@@ -73,6 +74,8 @@ pub enum KernelKey {
     Sample3dBackward(sample3d_backward::Key),
     /// `cube_sample_backward.wgsl`.
     CubeSampleBackward(cube_sample_backward::Key),
+    /// `sample2d_mip_backward.wgsl`.
+    Sample2dMipBackward(sample2d_mip_backward::Key),
 }
 
 impl KernelKey {
@@ -95,6 +98,7 @@ impl KernelKey {
             KernelKey::Sample2dBackward(_) => "sample2d_backward",
             KernelKey::Sample3dBackward(_) => "sample3d_backward",
             KernelKey::CubeSampleBackward(_) => "cube_sample_backward",
+            KernelKey::Sample2dMipBackward(_) => "sample2d_mip_backward",
         }
     }
 
@@ -113,6 +117,7 @@ impl KernelKey {
             KernelKey::Sample2dBackward(k) => Some(k.lookup.format),
             KernelKey::Sample3dBackward(k) => Some(k.lookup.format),
             KernelKey::CubeSampleBackward(k) => Some(k.lookup.format),
+            KernelKey::Sample2dMipBackward(k) => Some(k.lookup.format),
             _ => None,
         }
     }
@@ -136,6 +141,7 @@ impl KernelKey {
             KernelKey::Sample2dBackward(k) => sample2d_backward::source(k.lookup.format),
             KernelKey::Sample3dBackward(k) => sample3d_backward::source(k.lookup.format),
             KernelKey::CubeSampleBackward(k) => cube_sample_backward::source(k.lookup.format),
+            KernelKey::Sample2dMipBackward(k) => sample2d_mip_backward::source(k.lookup.format),
         }
     }
 
@@ -153,6 +159,7 @@ impl KernelKey {
             KernelKey::Sample2dBackward(k) => k.constants(),
             KernelKey::Sample3dBackward(k) => k.constants(),
             KernelKey::CubeSampleBackward(k) => k.constants(),
+            KernelKey::Sample2dMipBackward(k) => k.constants(),
             KernelKey::CubeFace
             | KernelKey::ProbeCommon
             | KernelKey::Mipmap2d(_)
@@ -186,6 +193,10 @@ pub fn all_sources() -> Vec<(String, String)> {
         v.push((
             format!("cube_sample_backward/{n}"),
             cube_sample_backward::source(f),
+        ));
+        v.push((
+            format!("sample2d_mip_backward/{n}"),
+            sample2d_mip_backward::source(f),
         ));
     }
     v.push(("probe_common".into(), probe_common::source()));
@@ -349,5 +360,6 @@ into_key!(
     cube_prefilter => CubePrefilter,
     sample2d_backward => Sample2dBackward,
     sample3d_backward => Sample3dBackward,
-    cube_sample_backward => CubeSampleBackward
+    cube_sample_backward => CubeSampleBackward,
+    sample2d_mip_backward => Sample2dMipBackward
 );

@@ -3,7 +3,7 @@
 //! positions, each level read by [`sample_2d_uv`](super::sample_2d_uv). It shares no code with
 //! the integer lod of the f32 path.
 
-use super::{matrix_2d, sample_2d_uv};
+use super::{cubic, matrix_2d, periods_off, position, sample_2d_uv, texel, wrap, Grad2dRef};
 use crate::{ConeQuery, Filter, GradQuery, LevelQuery, MipChain2d, MipSampler, LOD_RANGE};
 use glam::{DVec2, DVec4};
 
@@ -158,4 +158,140 @@ pub fn sample_2d_mip_at(chain: &MipChain2d, s: &MipSampler, p: DVec2, fp: Footpr
         };
     }
     acc / n
+}
+
+/// A query as the f32 path plans it (tests hand that plan over: the lod is a staircase of the
+/// footprint, so the reference is held at the same step): position after the matrix, lod in
+/// levels (after bias and clamps, within the chain), probes and their axis.
+#[derive(Clone, Copy, Debug)]
+pub struct MipPlanRef {
+    /// Texture coordinates after the matrix.
+    pub q: DVec2,
+    /// Level of detail, in levels.
+    pub lod: f64,
+    /// Probes (1: isotropic, at `q`).
+    pub taps: u32,
+    /// The footprint's longer axis.
+    pub axis: DVec2,
+}
+
+/// The backward pass of the mip-mapped lookup in f64 at the given plans (`None`: the border),
+/// for upstream gradients `grads` (`channels` a query): probes at exact positions
+/// `q + axis (2 i + 1 - n) / (2 n)`, each of weight `1 / n`; levels `floor(lod)` and the next
+/// with weights `1 - t`, `t` (mip nearest: `ceil(lod + 0.5) - 1`); in each level the bilinear
+/// (or nearest) taps, scattered explicitly, and the derivative `sum dW T` times the level's size.
+/// The texel gradient covers every level, one after another; `queries` are `d/dq` through the
+/// f64 matrix. `kink_distance`: the nearest texel boundary over every probe and level.
+pub fn backward_2d_mip(
+    chain: &MipChain2d,
+    s: &MipSampler,
+    plans: &[Option<MipPlanRef>],
+    grads: &[f32],
+) -> Grad2dRef {
+    let levels = chain.levels();
+    let ch = levels[0].format().channels();
+    let mut offsets = vec![0usize];
+    for l in levels {
+        offsets.push(offsets.last().unwrap() + (l.width() * l.height()) as usize);
+    }
+    let count = offsets.last().unwrap() * ch;
+    let mut r = Grad2dRef {
+        texels: vec![0.0; count],
+        texels_abs: vec![0.0; count],
+        taps_abs: vec![0.0; count],
+        border: DVec4::ZERO,
+        queries: vec![DVec2::ZERO; plans.len()],
+        kink_distance: vec![f64::INFINITY; plans.len()],
+    };
+    let t = &s.sampler;
+    let border = t.border.as_dvec4();
+    for (i, pl) in plans.iter().enumerate() {
+        let mut g = DVec4::ZERO;
+        for c in 0..ch {
+            g[c] = grads[i * ch + c] as f64;
+        }
+        let Some(pl) = pl else {
+            r.border += g;
+            continue;
+        };
+        let n = pl.taps.max(1) as f64;
+        let wp = 1.0 / n;
+        let picks: Vec<(usize, f64)> = match s.mip_filter {
+            Filter::Nearest => vec![(((pl.lod + 0.5).ceil() - 1.0).max(0.0) as usize, 1.0)],
+            _ => {
+                let l0 = pl.lod.floor();
+                let f = pl.lod - l0;
+                if f == 0.0 {
+                    vec![(l0 as usize, 1.0)]
+                } else {
+                    vec![(l0 as usize, 1.0 - f), (l0 as usize + 1, f)]
+                }
+            }
+        };
+        let mut du = DVec2::ZERO;
+        for k in 0..pl.taps.max(1) {
+            let p = if pl.taps <= 1 {
+                pl.q
+            } else {
+                pl.q + pl.axis * ((2.0 * k as f64 + 1.0 - n) / (2.0 * n))
+            };
+            if !p.is_finite() {
+                r.border += g * wp;
+                continue;
+            }
+            for &(level, lw) in &picks {
+                let tex = &levels[level];
+                let (w, h) = (tex.width() as i64, tex.height() as i64);
+                let x = position(periods_off(p.x, t.wrap_u), tex.width(), t.filter);
+                let y = position(periods_off(p.y, t.wrap_v), tex.height(), t.filter);
+                let mut scatter = |ix: i64, iy: i64, wt: f64| -> DVec4 {
+                    match (wrap(ix, w, t.wrap_u), wrap(iy, h, t.wrap_v)) {
+                        (Some(ix), Some(iy)) => {
+                            let k = (offsets[level] + (iy * w + ix) as usize) * ch;
+                            for c in 0..ch {
+                                r.texels[k + c] += wt * g[c];
+                                r.texels_abs[k + c] += (wt * g[c]).abs();
+                                r.taps_abs[k + c] += g[c].abs();
+                            }
+                            texel(tex, ix, iy)
+                        }
+                        _ => {
+                            r.border += g * wt;
+                            border
+                        }
+                    }
+                };
+                if t.filter == Filter::Nearest {
+                    scatter(x.floor() as i64, y.floor() as i64, wp * lw);
+                    continue;
+                }
+                let (a, b) = (x - x.floor(), y - y.floor());
+                r.kink_distance[i] = r.kink_distance[i].min(a.min(1.0 - a).min(b).min(1.0 - b));
+                let tx = cubic::axis_taps(t.filter, x, t.weight_bits);
+                let ty = cubic::axis_taps(t.filter, y, t.weight_bits);
+                for &(jy, wy, sy) in &ty {
+                    for &(ix, wx, sx) in &tx {
+                        let v = scatter(ix, jy, wp * lw * wx * wy);
+                        let gv: f64 = (0..ch).map(|c| g[c] * v[c]).sum();
+                        du.x += wp * lw * sx * wy * gv * w as f64;
+                        du.y += wp * lw * wx * sy * gv * h as f64;
+                    }
+                }
+            }
+        }
+        r.queries[i] = match t.matrix {
+            Some(m) => {
+                let m = m.as_dmat3();
+                DVec2::new(
+                    m.x_axis.x * du.x + m.x_axis.y * du.y,
+                    m.y_axis.x * du.x + m.y_axis.y * du.y,
+                )
+            }
+            None => du,
+        };
+    }
+    if ch == 1 {
+        r.border = DVec4::new(r.border.x, 0.0, 0.0, 0.0);
+    }
+    r
 }
