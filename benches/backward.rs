@@ -385,7 +385,7 @@ fn main() {
         let q: Vec<texsample::GradQuery> = (0..n)
             .map(|_| {
                 let size = 2f32.powf(rng.f32() * 4.0) / SIDE as f32;
-                let (sn, cs) = (rng.f32() * 6.283).sin_cos();
+                let (sn, cs) = (rng.f32() * std::f32::consts::TAU).sin_cos();
                 let stretch = 1.0 + rng.f32() * 7.0;
                 texsample::GradQuery {
                     uv: Vec2::new(rng.f32(), rng.f32()),

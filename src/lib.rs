@@ -65,9 +65,9 @@ pub use backend::{
 #[doc(hidden)]
 pub mod calls {
     pub use crate::backend::{
-        Backward2dCall, Backward3dCall, BackwardCubeCall, BackwardMip2dCall, BaryCall, Call,
-        CubeCall, CubeLodCall, Lookup1dCall, Lookup2dCall, Lookup3dCall, MipLookup2dCall,
-        MirrorCall, ProceduralCall, SphereLookupCall, SphereUvCall, TexInfo,
+        Backward2dCall, Backward3dCall, BackwardCubeCall, BackwardCubeLodCall, BackwardMip2dCall,
+        BaryCall, Call, CubeCall, CubeLodCall, Lookup1dCall, Lookup2dCall, Lookup3dCall,
+        MipLookup2dCall, MirrorCall, ProceduralCall, SphereLookupCall, SphereUvCall, TexInfo,
     };
 }
 pub use barycentric::{

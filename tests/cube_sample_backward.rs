@@ -268,6 +268,45 @@ fn matches_f64_scatter_derivative_and_central_differences() {
     assert!(checked_fd > 20_000, "{checked_fd}");
 }
 
+/// The texels of `cubes` (levels) in the gradient's layout, decoded as the lookups read them.
+fn cube_values(cubes: &[TextureCube], ch: usize) -> Vec<f32> {
+    let s = texsample::Sampler::new(Filter::Nearest, texsample::Wrap::Clamp);
+    let mut v = Vec::new();
+    for c in cubes {
+        let n = c.size() as usize;
+        for f in texsample::CubeFace::ALL {
+            for i in 0..n * n {
+                let p = glam::Vec2::new((i % n) as f32 + 0.5, (i / n) as f32 + 0.5) / n as f32;
+                let t = reference::sample_2d(c.face(f), &s, p);
+                v.extend_from_slice(&t.as_vec4().to_array()[..ch]);
+            }
+        }
+    }
+    v
+}
+
+/// |<g, J x> - <J^T g, x>| / sum |g value|, for the forward results `out` of texels `xs` and
+/// the none color, and the backward pass `b` of upstream gradients `g`.
+fn dot_product_gap(out: &[Vec4], g: &[Vec4], b: &GradCube, xs: &[f32], ch: usize) -> f64 {
+    let (mut lhs, mut scale) = (0.0f64, 0.0f64);
+    for (o, gi) in out.iter().zip(g) {
+        for c in 0..ch {
+            lhs += gi[c] as f64 * o[c] as f64;
+            scale += (gi[c] as f64 * o[c] as f64).abs();
+        }
+    }
+    let mut rhs: f64 = b
+        .texels
+        .iter()
+        .zip(xs)
+        .map(|(&a, &x)| a as f64 * x as f64)
+        .sum();
+    for c in 0..ch {
+        rhs += b.border[c] as f64 * NONE[c] as f64;
+    }
+    (lhs - rhs).abs() / scale
+}
+
 /// <g, J x> = <J^T g, x> on both backends (x random faces and none color; tolerance 1e-5 of
 /// sum |g value|).
 #[test]
@@ -278,24 +317,7 @@ fn dot_product_test_both_backends() {
     for format in [Format::Rgba32Float, Format::R32Float] {
         let ch = format.channels();
         let x = faces(format, 6, 60);
-        let n = x.size() as usize;
-        // The faces' texels in the gradient's layout, decoded as the lookups read them.
-        let xs: Vec<f32> = texsample::CubeFace::ALL
-            .iter()
-            .flat_map(|f| {
-                let t = x.face(*f);
-                (0..n * n)
-                    .flat_map(|i| {
-                        let v = reference::sample_2d(
-                            t,
-                            &texsample::Sampler::new(Filter::Nearest, texsample::Wrap::Clamp),
-                            glam::Vec2::new((i % n) as f32 + 0.5, (i / n) as f32 + 0.5) / n as f32,
-                        );
-                        v.as_vec4().to_array()[..ch].to_vec()
-                    })
-                    .collect::<Vec<_>>()
-            })
-            .collect();
+        let xs = cube_values(std::slice::from_ref(&x), ch);
         for (mi, (filter, seamless)) in MODES.into_iter().enumerate() {
             let g = grads(dirs.len(), 70 + mi as u64);
             let w = Wrt::Texels;
@@ -315,28 +337,9 @@ fn dot_product_test_both_backends() {
                 ));
             }
             for (name, out, b) in runs {
-                let (mut lhs, mut scale) = (0.0f64, 0.0f64);
-                for (o, gi) in out.iter().zip(&g) {
-                    for c in 0..ch {
-                        lhs += gi[c] as f64 * o[c] as f64;
-                        scale += (gi[c] as f64 * o[c] as f64).abs();
-                    }
-                }
-                let mut rhs: f64 = b
-                    .texels
-                    .iter()
-                    .zip(&xs)
-                    .map(|(&a, &x)| a as f64 * x as f64)
-                    .sum();
-                for c in 0..ch {
-                    rhs += b.border[c] as f64 * NONE[c] as f64;
-                }
-                let rel = (lhs - rhs).abs() / scale;
+                let rel = dot_product_gap(&out, &g, &b, &xs, ch);
                 println!("{name} {format:?} {filter:?} seamless {seamless}: |<g, Jx> - <J^T g, x>| = {rel:.1e} of sum |g value|");
-                assert!(
-                    rel <= 1e-5,
-                    "{name} {format:?} {filter:?} {seamless}: {lhs} vs {rhs}"
-                );
+                assert!(rel <= 1e-5, "{name} {format:?} {filter:?} {seamless}");
             }
         }
     }
@@ -506,4 +509,102 @@ fn extremes() {
         .unwrap();
     assert_eq!(r.texels.len(), 6 * 16);
     assert!(r.texels.iter().all(|v| *v == 0.0));
+}
+
+/// The lookup by lod in a chain (`backward_cube_lod`, the kernel's MIPS): GPU = CPU bits (texel
+/// gradient of every level; direction gradients within 2^-20 of the query's largest, bit for
+/// bit on lavapipe), against the f64 scatter and derivative (`reference::backward_cube_lod`,
+/// tolerances as the level-0 test's with the base's n), and the dot-product test against the
+/// forward `sample_cube_lod_into` on both backends; lods from -1 to beyond the chain, NaN, inf.
+#[test]
+fn lod_lookups_match_gpu_f64_and_the_forward() {
+    let cpu = Cpu::new();
+    let gpu = gpu();
+    let mut rng = fastrand::Rng::with_seed(8);
+    let mut q: Vec<Vec4> = directions(8000)
+        .into_iter()
+        .map(|d| d.extend(rng.f32() * 6.0 - 1.0))
+        .collect();
+    for (k, w) in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 0.5, 4.0]
+        .iter()
+        .enumerate()
+    {
+        q[k * 7].w = *w;
+    }
+    let (mut worst_t, mut worst_q, mut worst_dot, mut checked) = (0.0f64, 0.0f64, 0.0f64, 0usize);
+    for format in [Format::Rgba32Float, Format::R32Float] {
+        let ch = format.channels();
+        let n = 16u32;
+        let chain = cpu.mip_chain_cube(&faces(format, n, 40));
+        for mip_filter in [Filter::Linear, Filter::Nearest] {
+            for (mi, (filter, seamless)) in MODES.into_iter().enumerate() {
+                let g = grads(q.len(), 90 + mi as u64);
+                let w = Wrt::TexelsAndQueries;
+                let a = cpu
+                    .backward_cube_lod(&chain, filter, seamless, mip_filter, NONE, &q, &g, w)
+                    .unwrap();
+                let what = format!("{format:?} {filter:?} seamless {seamless} mip {mip_filter:?}");
+                let mut out = vec![Vec4::ZERO; q.len()];
+                cpu.sample_cube_lod_into(&chain, filter, seamless, mip_filter, NONE, &q, &mut out)
+                    .unwrap();
+                let mut runs = vec![("cpu", out, a.clone())];
+                if let Some(gpu) = gpu {
+                    let t = gpu.upload_cube_mip(&chain).unwrap();
+                    let b = gpu
+                        .backward_cube_lod(&t, filter, seamless, mip_filter, NONE, &q, &g, w)
+                        .unwrap();
+                    assert_eq!(bits(&a.texels), bits(&b.texels), "{what}");
+                    for (x, y) in a.queries.iter().zip(&b.queries) {
+                        let d = (*x - *y).abs().max_element();
+                        assert!(
+                            d <= x.abs().max_element() * 2f32.powi(-20),
+                            "{what}: {x} vs {y}"
+                        );
+                    }
+                    let mut out = vec![Vec4::ZERO; q.len()];
+                    gpu.sample_cube_lod_into(&t, filter, seamless, mip_filter, NONE, &q, &mut out)
+                        .unwrap();
+                    runs.push(("gpu", out, b));
+                }
+                // The dot-product test: x the chain's texels (every level), the none color.
+                let xs = cube_values(chain.levels(), ch);
+                for (name, out, b) in &runs {
+                    let rel = dot_product_gap(out, &g, b, &xs, ch);
+                    worst_dot = worst_dot.max(rel);
+                    assert!(rel <= 1e-5, "{name} {what}");
+                }
+                // Against f64.
+                let r = reference::backward_cube_lod(&chain, filter, seamless, mip_filter, &q, &g);
+                for (i, (&o, &e)) in a.texels.iter().zip(&r.texels).enumerate() {
+                    let tol = scatter_tolerance(filter, e, r.texels_abs[i], r.taps_abs[i])
+                        + 2.0 * pos_tol(n) * r.taps_abs[i];
+                    let d = (o as f64 - e).abs();
+                    worst_t = worst_t.max(d / tol.max(1e-300));
+                    assert!(d <= tol, "{what} texel channel {i}: {o} vs {e}");
+                }
+                if filter == Filter::Nearest {
+                    continue;
+                }
+                for (i, qi) in q.iter().enumerate() {
+                    if r.kink_distance[i] < 1e-4 || reference::cube_face(qi.truncate()).0.is_none()
+                    {
+                        continue;
+                    }
+                    let gsum: f64 = g[i].to_array()[..ch].iter().map(|v| v.abs() as f64).sum();
+                    let ma = qi.truncate().as_dvec3().abs().max_element();
+                    let tol = 2f64.powi(-18) * n as f64 * gsum / ma;
+                    let o = a.queries[i].as_dvec3();
+                    let d = (o - r.queries[i]).abs().max_element();
+                    worst_q = worst_q.max(d / tol);
+                    assert!(d <= tol, "{what} {qi}: {o} vs f64 {}", r.queries[i]);
+                    checked += 1;
+                }
+            }
+        }
+    }
+    println!(
+        "lod lookups: texels {worst_t:.3} of tolerance; dq vs f64 ({checked} queries) {worst_q:.3}; \
+         dot-product test {worst_dot:.1e} of sum |g value|"
+    );
+    assert!(checked > 50_000, "{checked}");
 }

@@ -47,7 +47,7 @@ fn queries(n: usize, seed: u64) -> Queries {
         };
         q.level.push(LevelQuery { uv: p, lod });
         let size = 2f32.powf(rng.f32() * 10.0 - 12.0);
-        let angle = rng.f32() * 6.283;
+        let angle = rng.f32() * std::f32::consts::TAU;
         let stretch = [1.0, 3.0, 9.0, 40.0][i % 4];
         let (s, c) = angle.sin_cos();
         let (mut dx, mut dy) = (Vec2::new(c, s) * size * stretch, Vec2::new(-s, c) * size);

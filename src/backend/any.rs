@@ -193,6 +193,14 @@ impl super::Gradients for AnyBackend {
             .backward_2d_mip_core(c.with_tex(t)))
     }
 
+    fn backward_cube_lod_core(
+        &self,
+        c: super::BackwardCubeLodCall<'_, AnyMipTextureCube>,
+    ) -> Result<crate::GradCube, Error> {
+        pair!(self, c.tex, AnyMipTextureCube, |b, t| b
+            .backward_cube_lod_core(c.with_tex(t)))
+    }
+
     fn backward_cube_core(
         &self,
         c: super::BackwardCubeCall<'_, AnyTextureCube>,

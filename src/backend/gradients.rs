@@ -136,6 +136,9 @@ pub type BackwardMip2dCall<'a, T> =
     check::Call<&'a T, Sample2dMipBackward, (MipQueries<'a>, &'a [f32])>;
 /// A checked cube backward pass (the upstream gradients `channels` a direction).
 pub type BackwardCubeCall<'a, T> = check::Call<&'a T, CubeSampleBackward, (&'a [Vec3], &'a [f32])>;
+/// A checked cube backward pass by lod (queries: direction and lod).
+pub type BackwardCubeLodCall<'a, T> =
+    check::Call<&'a T, CubeSampleBackward, (&'a [Vec4], &'a [f32])>;
 
 /// Backward passes of the lookups.
 pub trait Gradients: Lookup2d + LookupMip2d + Volumes + Environments {
@@ -262,22 +265,9 @@ pub trait Gradients: Lookup2d + LookupMip2d + Volumes + Environments {
     ) -> Result<GradCube, Error> {
         let info = self.info_cube(cube)?;
         check::sample_cube_desc(info, filter, seamless, none)?;
-        if grad_out.len() != dirs.len() {
-            return Err(Error::InputLength {
-                what: "upstream gradients (one Vec4 per direction)",
-                expected: dirs.len(),
-                got: grad_out.len(),
-            });
-        }
         let ch = info.format.channels();
-        let compact: Vec<f32>;
-        let grads: &[f32] = if ch == 4 {
-            bytemuck::cast_slice(grad_out)
-        } else {
-            compact = grad_out.iter().map(|g| g.x).collect();
-            &compact
-        };
-        let max_g = max_abs(grads, ch)?;
+        let grads = cube_upstream(grad_out, dirs.len(), ch)?;
+        let max_g = max_abs(&grads, ch)?;
         let coords = wrt == Wrt::TexelsAndQueries;
         let desc = CubeSampleBackward::new(
             info.format,
@@ -292,7 +282,58 @@ pub trait Gradients: Lookup2d + LookupMip2d + Volumes + Environments {
         self.backward_cube_core(check::Call {
             tex: cube,
             desc,
-            queries: (dirs, grads),
+            queries: (dirs, &grads),
+        })
+    }
+
+    /// The cube backward pass by lod, checked.
+    #[doc(hidden)]
+    fn backward_cube_lod_core(
+        &self,
+        call: BackwardCubeLodCall<'_, Self::MipTextureCube>,
+    ) -> Result<GradCube, Error>;
+
+    /// The backward pass of [`Environments::sample_cube_lod_into`] (queries: direction in xyz,
+    /// lod in w), as [`Gradients::backward_cube`] is of the level-0 lookup: the texel gradient
+    /// holds every level of the chain, one after another, each its six faces (level k's faces
+    /// `max(1, n >> k)` texels a side); a query between two levels hands `1 - t` of its weight
+    /// to the finer level and `t` to the coarser (the lod's fraction, `mip_filter` linear). The
+    /// direction gradient blends the levels' as the lookup blends their values; the lod (1/256
+    /// steps) gets no gradient: a roughness or lod that a network predicts must be
+    /// differentiated by other means (its effect is a staircase here).
+    #[allow(clippy::too_many_arguments)]
+    fn backward_cube_lod(
+        &self,
+        chain: &Self::MipTextureCube,
+        filter: Filter,
+        seamless: bool,
+        mip_filter: Filter,
+        none: Vec4,
+        queries: &[Vec4],
+        grad_out: &[Vec4],
+        wrt: Wrt,
+    ) -> Result<GradCube, Error> {
+        let (info, levels) = self.info_cube_mip(chain)?;
+        check::sample_cube_desc(info, filter, seamless, none)?;
+        mip_filter.hardware_only("mip filters")?;
+        let ch = info.format.channels();
+        let grads = cube_upstream(grad_out, queries.len(), ch)?;
+        let max_g = max_abs(&grads, ch)?;
+        let desc = CubeSampleBackward::new(
+            info.format,
+            info.size[0],
+            filter,
+            seamless,
+            none,
+            wrt == Wrt::TexelsAndQueries,
+            max_g,
+            queries.len(),
+        )
+        .with_mips(levels, mip_filter);
+        self.backward_cube_lod_core(check::Call {
+            tex: chain,
+            desc,
+            queries: (queries, &grads),
         })
     }
 
@@ -354,6 +395,27 @@ pub trait Gradients: Lookup2d + LookupMip2d + Volumes + Environments {
             queries: (queries, grad_out),
         })
     }
+}
+
+/// A cube lookup's upstream gradients (one `Vec4` a query) as the kernels read them:
+/// `channels` floats a query (one-channel faces: `x`), or [`Error::InputLength`].
+fn cube_upstream(
+    g: &[Vec4],
+    queries: usize,
+    ch: usize,
+) -> Result<std::borrow::Cow<'_, [f32]>, Error> {
+    if g.len() != queries {
+        return Err(Error::InputLength {
+            what: "upstream gradients (one Vec4 per direction)",
+            expected: queries,
+            got: g.len(),
+        });
+    }
+    Ok(if ch == 4 {
+        std::borrow::Cow::Borrowed(bytemuck::cast_slice(g))
+    } else {
+        std::borrow::Cow::Owned(g.iter().map(|v| v.x).collect())
+    })
 }
 
 /// Upstream gradients of `channels` values a query: their largest magnitude, or

@@ -41,8 +41,8 @@ pub use check::{
 };
 pub use environments::Environments;
 pub use gradients::{
-    Backward2dCall, Backward3dCall, BackwardCubeCall, BackwardMip2dCall, Grad, Grad2d, Grad3d,
-    GradCube, Gradients, Wrt,
+    Backward2dCall, Backward3dCall, BackwardCubeCall, BackwardCubeLodCall, BackwardMip2dCall, Grad,
+    Grad2d, Grad3d, GradCube, Gradients, Wrt,
 };
 pub use lookup2d::Lookup2d;
 pub use lookup_mip2d::LookupMip2d;

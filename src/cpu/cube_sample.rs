@@ -3,7 +3,7 @@
 
 use super::common::*;
 use super::lanes::has_avx2;
-use super::texel::{LoadTexel, Rgba16F, Rgba32F, Rgba8, R32F, R8};
+use super::texel::LoadTexel;
 use crate::cube::TextureCube;
 use crate::kernels::cube_sample::CubeSample;
 use crate::Filter;
@@ -35,22 +35,38 @@ pub(crate) fn typed_faces<'a, T: LoadTexel>(
 /// Calls `$body` with `$f` bound to the typed faces of the cube `$cube` (a [`TextureCube`] or
 /// one level of a chain): the one place a cube's format is matched to its loader.
 macro_rules! with_faces {
-    ($cube:expr, |$f:ident| $body:expr) => {{
+    ($cube:expr, |$f:ident| $body:expr) => {
+        $crate::cpu::cube_sample::with_cube_levels!(std::slice::from_ref($cube), |levels| {
+            let $f = &levels[0];
+            $body
+        })
+    };
+}
+
+/// Calls `$body` with `$l` bound to the typed faces of every cube of `$cubes` (the levels of a
+/// chain, which share one format), as a slice.
+macro_rules! with_cube_levels {
+    ($cubes:expr, |$l:ident| $body:expr) => {{
         use $crate::cpu::texel::{Rgba16F, Rgba32F, Rgba8, R32F, R8};
         use $crate::texture::Texels;
-        let faces = $cube.faces_raw();
-        let n = $cube.size() as i32;
-        let w = n as usize;
+        let cubes: &[$crate::TextureCube] = $cubes;
         macro_rules! arm {
             ($v:ident) => {{
-                let $f = &$crate::cpu::cube_sample::typed_faces(faces, n, |t| match t {
-                    Texels::$v(d) => Some($v(d, w)),
-                    _ => None,
-                });
+                let typed: Vec<_> = cubes
+                    .iter()
+                    .map(|c| {
+                        let n = c.size() as i32;
+                        $crate::cpu::cube_sample::typed_faces(c.faces_raw(), n, |t| match t {
+                            Texels::$v(d) => Some($v(d, n as usize)),
+                            _ => None,
+                        })
+                    })
+                    .collect();
+                let $l = &typed[..];
                 $body
             }};
         }
-        match &faces[0].texels {
+        match &cubes[0].faces_raw()[0].texels {
             Texels::Rgba8(_) => arm!(Rgba8),
             Texels::Rgba32F(_) => arm!(Rgba32F),
             Texels::R32F(_) => arm!(R32F),
@@ -59,7 +75,7 @@ macro_rules! with_faces {
         }
     }};
 }
-pub(crate) use with_faces;
+pub(crate) use with_cube_levels;
 
 /// As `seamless_texel` in the WGSL.
 fn seamless_texel<T: LoadTexel>(cube: &Faces<T>, x: i32, y: i32, face: u32) -> Vec4 {
@@ -177,11 +193,10 @@ pub(crate) fn cube_sample_lod_into(
     queries: &[Vec4],
     out: &mut [Vec4],
 ) {
-    use crate::texture::Texels;
     let (filter, seamless, mip) = (d.key.filter, d.key.seamless, d.key.mip_filter);
     let none = Vec4::from_array(d.uniforms.none_color);
     fn go<T: LoadTexel>(
-        levels: Vec<Faces<T>>,
+        levels: &[Faces<T>],
         (filter, seamless, mip, none): (Filter, bool, Filter, Vec4),
         queries: &[Vec4],
         out: &mut [Vec4],
@@ -190,37 +205,13 @@ pub(crate) fn cube_sample_lod_into(
             .zip(queries.par_chunks(TASK))
             .for_each(|(o, q)| {
                 for (o, q) in o.iter_mut().zip(q) {
-                    *o = cube_sample_mip(&levels, filter, seamless, mip, none, *q);
+                    *o = cube_sample_mip(levels, filter, seamless, mip, none, *q);
                 }
             });
     }
     let mode = (filter, seamless, mip, none);
     // Every level's six faces typed once per call, as the WGSL's format prelude.
-    macro_rules! typed {
-        ($variant:ident) => {{
-            let levels = chain
-                .levels()
-                .iter()
-                .map(|cube| {
-                    let faces = cube.faces_raw();
-                    let n = cube.size() as i32;
-                    let f = std::array::from_fn(|i| match &faces[i].texels {
-                        Texels::$variant(t) => $variant(t, n as usize),
-                        _ => unreachable!("the levels of a cube chain share one format"),
-                    });
-                    Faces { faces: f, n }
-                })
-                .collect();
-            go(levels, mode, queries, out)
-        }};
-    }
-    match &chain.levels()[0].faces_raw()[0].texels {
-        Texels::Rgba8(_) => typed!(Rgba8),
-        Texels::Rgba32F(_) => typed!(Rgba32F),
-        Texels::R32F(_) => typed!(R32F),
-        Texels::R8(_) => typed!(R8),
-        Texels::Rgba16F(_) => typed!(Rgba16F),
-    }
+    with_cube_levels!(chain.levels(), |levels| go(levels, mode, queries, out))
 }
 
 /// Lookup modes, compiled apart as the GPU compiles its override constants apart.

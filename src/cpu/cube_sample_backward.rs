@@ -1,19 +1,21 @@
 //! The CPU twin of `kernels/cube_sample_backward.wgsl`: the backward pass of the cube lookup
-//! (level 0), the same steps in the same order; the accumulation is `backward_common.rs`'s.
+//! (level 0, or by lod in a chain), the same steps in the same order; the accumulation is
+//! `backward_common.rs`'s.
 
 use super::backward_common::{accumulate, gdot, Acc, Layout};
 use super::common::*;
-use super::cube_sample::{load_face_texel, with_faces, Faces};
+use super::cube_sample::{load_face_texel, with_cube_levels, Faces};
 use super::texel::LoadTexel;
 use crate::kernels::cube_sample_backward::CubeSampleBackward;
-use crate::{GradCube, TextureCube};
+use crate::{GradCube, MipChainCube, TextureCube};
 use glam::{Vec3, Vec4};
 
-/// As `tap` in the WGSL.
+/// As `tap` in the WGSL: texel p of a level of n texels a side whose first texel is `offset`.
 #[inline(always)]
-fn tap(acc: &mut Acc<'_>, n: i32, p: FaceTexel, w: f32, g: Vec4) {
-    let texel = (p.face != CUBE_NONE)
-        .then(|| ((p.face as usize * n as usize + p.y as usize) * n as usize) + p.x as usize);
+fn tap(acc: &mut Acc<'_>, n: i32, offset: usize, p: FaceTexel, w: f32, g: Vec4) {
+    let texel = (p.face != CUBE_NONE).then(|| {
+        offset + ((p.face as usize * n as usize + p.y as usize) * n as usize) + p.x as usize
+    });
     acc.tap(texel, w, g);
 }
 
@@ -43,22 +45,77 @@ fn blend_slopes(ch: usize, n: i32, v: &[Vec4; 4], a: f32, b: f32, g: Vec4) -> (f
     (gdot(ch, g, dx) * n as f32, gdot(ch, g, dy) * n as f32)
 }
 
-/// One direction: `cube_face` (the GPU's host makes it), `backward` of the WGSL, then
-/// `through_face` (the GPU's host again).
+/// What one pass reads: every level's faces (one without mips), their first texels, the lod's
+/// switches.
+pub(crate) struct Levels<'a, T: LoadTexel> {
+    faces: &'a [Faces<T>],
+    offsets: Vec<usize>,
+    mips: bool,
+    mip_filter: u32,
+    coords: bool,
+}
+
+/// The lod the kernel receives for a query's w (the GPU's host makes it): `lod_fixed`, clamped
+/// to the chain; 0 without mips (as cube_sample.wgsl's `cube_sample`).
+#[inline(always)]
+pub(crate) fn query_lod(mips: bool, levels: usize, w: f32) -> i32 {
+    if !mips {
+        return 0;
+    }
+    lod_fixed(w).max(0).min((levels as i32 - 1) * LOD_ONE)
+}
+
+/// One query (a direction, and its lod in w with mips): `cube_face` and `query_lod` (the GPU's
+/// host makes both), `backward` of the WGSL, then `through_face` (the GPU's host again).
 #[inline(always)]
 fn backward_dir<const FILTER: u32, const SEAMLESS: bool, T: LoadTexel>(
-    f: &Faces<T>,
-    coords: bool,
+    l: &Levels<'_, T>,
     acc: &mut Acc<'_>,
-    d_in: Vec3,
+    q: Vec4,
     g: Vec4,
 ) -> Vec3 {
+    let d_in = q.truncate();
     let c = cube_face(d_in);
-    let (gs, gt) = backward::<FILTER, SEAMLESS, T>(f, coords, acc, c, g);
-    if c.face == CUBE_NONE || !coords || FILTER == FILTER_NEAREST {
+    let lod = query_lod(l.mips, l.faces.len(), q.w);
+    let (gs, gt) = backward::<FILTER, SEAMLESS, T>(l, acc, c, lod, g);
+    if c.face == CUBE_NONE || !l.coords || FILTER == FILTER_NEAREST {
         return Vec3::ZERO;
     }
     through_face(c.face, flushed(d_in), gs, gt)
+}
+
+/// As `backward` in the WGSL: the none color, one level, or two blended by the lod's fraction.
+#[inline(always)]
+fn backward<const FILTER: u32, const SEAMLESS: bool, T: LoadTexel>(
+    l: &Levels<'_, T>,
+    acc: &mut Acc<'_>,
+    c: CubeCoord,
+    lod: i32,
+    g: Vec4,
+) -> (f32, f32) {
+    if c.face == CUBE_NONE {
+        let none = FaceTexel {
+            face: CUBE_NONE,
+            x: 0,
+            y: 0,
+        };
+        tap(acc, 1, 0, none, 1.0, g);
+        return (0.0, 0.0);
+    }
+    let level = |acc: &mut Acc<'_>, k: i32, lw: f32| {
+        let k = k as usize;
+        backward_level::<FILTER, SEAMLESS, T>(&l.faces[k], l.offsets[k], l.coords, acc, c, lw, g)
+    };
+    if !l.mips {
+        return level(acc, 0, 1.0);
+    }
+    let m = mip_pick(lod, l.mip_filter);
+    if m.t == 0.0 {
+        return level(acc, m.level, 1.0);
+    }
+    let da = level(acc, m.level, 1.0 - m.t);
+    let db = level(acc, m.level + 1, m.t);
+    (da.0 + (db.0 - da.0) * m.t, da.1 + (db.1 - da.1) * m.t)
 }
 
 /// `d` with subnormal components flushed, as `cube_face` reads it.
@@ -71,13 +128,16 @@ pub(crate) fn flushed(d: Vec3) -> Vec3 {
     )
 }
 
-/// One query's face coordinates, as `backward` in the WGSL: (d/ds, d/dt).
+/// One level's lookup of face coordinates `c` (a face was selected) with weight `lw`, as
+/// `backward_level` in the WGSL: its taps and (d/ds, d/dt).
 #[inline(always)]
-fn backward<const FILTER: u32, const SEAMLESS: bool, T: LoadTexel>(
+fn backward_level<const FILTER: u32, const SEAMLESS: bool, T: LoadTexel>(
     f: &Faces<T>,
+    offset: usize,
     coords: bool,
     acc: &mut Acc<'_>,
     c: CubeCoord,
+    lw: f32,
     g: Vec4,
 ) -> (f32, f32) {
     let n = f.n;
@@ -86,17 +146,13 @@ fn backward<const FILTER: u32, const SEAMLESS: bool, T: LoadTexel>(
         x: 0,
         y: 0,
     };
-    if c.face == CUBE_NONE {
-        tap(acc, n, none, 1.0, g);
-        return (0.0, 0.0);
-    }
     if FILTER == FILTER_NEAREST {
         let p = FaceTexel {
             face: c.face,
             x: axis_nearest(c.s, n, WRAP_CLAMP),
             y: axis_nearest(c.t, n, WRAP_CLAMP),
         };
-        tap(acc, n, p, 1.0, g);
+        tap(acc, n, offset, p, lw, g);
         return (0.0, 0.0);
     }
     let mut p = [none; 4];
@@ -129,16 +185,21 @@ fn backward<const FILTER: u32, const SEAMLESS: bool, T: LoadTexel>(
             at(ax.i1, ay.i1),
         ];
     }
-    // The forward blend's weights, the same f32 products (common.rs's bilerp).
-    let w = [(1.0 - a) * (1.0 - b), a * (1.0 - b), (1.0 - a) * b, a * b];
+    // The forward blend's weights, the same f32 products (common.rs's bilerp), times lw.
+    let w = [
+        ((1.0 - a) * (1.0 - b)) * lw,
+        (a * (1.0 - b)) * lw,
+        ((1.0 - a) * b) * lw,
+        (a * b) * lw,
+    ];
     let others = |k: &usize| Some(*k) != corner;
     for k in (0..4).filter(others) {
-        tap(acc, n, p[k], w[k], g);
+        tap(acc, n, offset, p[k], w[k], g);
     }
     if let Some(c) = corner {
         let third = w[c] * 0.33333334;
         for k in (0..4).filter(others) {
-            tap(acc, n, p[k], third, g);
+            tap(acc, n, offset, p[k], third, g);
         }
     }
     if !coords {
@@ -158,17 +219,19 @@ fn backward<const FILTER: u32, const SEAMLESS: bool, T: LoadTexel>(
     blend_slopes(acc.channels, n, &v, a, b, g)
 }
 
-/// The backward pass of `d.lookup` over directions `dirs` with upstream gradients `grads`
-/// (`channels` a direction; checked by the caller). `private_bytes`: as
+/// The backward pass of `d.lookup` over `queries` (directions; with mips, the lod in w) with
+/// upstream gradients `grads` (`channels` a query; checked by the caller) on `cubes` (level 0,
+/// or every level of a chain), `as_query` giving each as (direction, w). `private_bytes`: as
 /// `backward_common::Layout`.
-pub(crate) fn backward_cube(
-    cube: &TextureCube,
+fn backward_levels<Q: Copy + Sync>(
+    cubes: &[TextureCube],
     d: &CubeSampleBackward,
-    dirs: &[Vec3],
+    queries: &[Q],
+    as_query: fn(Q) -> Vec4,
     grads: &[f32],
     private_bytes: usize,
 ) -> GradCube {
-    let channels = cube.format().channels();
+    let channels = cubes[0].format().channels();
     let l = Layout {
         slots: d.slots(),
         channels,
@@ -177,22 +240,58 @@ pub(crate) fn backward_cube(
     };
     let coords = d.key.coords;
     let mut dq = if coords {
-        vec![Vec3::ZERO; dirs.len()]
+        vec![Vec3::ZERO; queries.len()]
     } else {
         Vec::new()
     };
+    let mut offsets = vec![0usize];
+    for c in cubes {
+        offsets.push(offsets.last().unwrap() + 6 * (c.size() as usize).pow(2));
+    }
+    let key = d.key.lookup;
     macro_rules! run {
-        ($f:expr, $filter:ident, $seamless:expr) => {
-            accumulate(l, dirs, grads, &mut dq, |acc, q, g| {
-                backward_dir::<$filter, $seamless, _>($f, coords, acc, q, g)
+        ($lv:expr, $filter:ident, $seamless:expr) => {
+            accumulate(l, queries, grads, &mut dq, |acc, q, g| {
+                backward_dir::<$filter, $seamless, _>($lv, acc, as_query(q), g)
             })
         };
     }
-    let (filter, seamless) = (d.key.lookup.filter as u32, d.key.lookup.seamless);
-    let sums = with_faces!(cube, |f| match (filter, seamless) {
-        (FILTER_NEAREST, _) => run!(f, FILTER_NEAREST, false),
-        (_, false) => run!(f, FILTER_LINEAR, false),
-        (_, true) => run!(f, FILTER_LINEAR, true),
+    let sums = with_cube_levels!(cubes, |faces| {
+        let lv = &Levels {
+            faces,
+            offsets: offsets.clone(),
+            mips: key.mips,
+            mip_filter: key.mip_filter as u32,
+            coords,
+        };
+        match (key.filter as u32, key.seamless) {
+            (FILTER_NEAREST, _) => run!(lv, FILTER_NEAREST, false),
+            (_, false) => run!(lv, FILTER_LINEAR, false),
+            (_, true) => run!(lv, FILTER_LINEAR, true),
+        }
     });
     GradCube::from_parts(&sums, d.slots(), channels, d.uniforms.shift, dq)
+}
+
+/// The backward pass of the level-0 lookup over directions `dirs` (see `backward_levels`).
+pub(crate) fn backward_cube(
+    cube: &TextureCube,
+    d: &CubeSampleBackward,
+    dirs: &[Vec3],
+    grads: &[f32],
+    private_bytes: usize,
+) -> GradCube {
+    let cubes = std::slice::from_ref(cube);
+    backward_levels(cubes, d, dirs, |q| q.extend(0.0), grads, private_bytes)
+}
+
+/// The backward pass of the lookup by lod into a chain over `queries` (direction, lod).
+pub(crate) fn backward_cube_lod(
+    chain: &MipChainCube,
+    d: &CubeSampleBackward,
+    queries: &[Vec4],
+    grads: &[f32],
+    private_bytes: usize,
+) -> GradCube {
+    backward_levels(chain.levels(), d, queries, |q| q, grads, private_bytes)
 }

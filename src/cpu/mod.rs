@@ -280,6 +280,15 @@ impl crate::Gradients for Cpu {
         Ok(self.install(|| sample2d_mip_backward::backward_2d_mip(c.tex, &c.desc, q, g, acc)))
     }
 
+    fn backward_cube_lod_core(
+        &self,
+        c: crate::calls::BackwardCubeLodCall<'_, crate::MipChainCube>,
+    ) -> Result<crate::GradCube, Error> {
+        let (q, g) = c.queries;
+        let acc = self.acc_bytes;
+        Ok(self.install(|| cube_sample_backward::backward_cube_lod(c.tex, &c.desc, q, g, acc)))
+    }
+
     fn backward_cube_core(
         &self,
         c: crate::calls::BackwardCubeCall<'_, crate::TextureCube>,

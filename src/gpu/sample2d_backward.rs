@@ -4,7 +4,9 @@
 
 use super::backward_common::BackwardRun;
 use super::{Gpu, GpuMipTexture2d, GpuTexture2d, GpuTexture3d, GpuTextureCube};
-use crate::backend::{Backward2dCall, Backward3dCall, BackwardCubeCall, BackwardMip2dCall};
+use crate::backend::{
+    Backward2dCall, Backward3dCall, BackwardCubeCall, BackwardCubeLodCall, BackwardMip2dCall,
+};
 use crate::cpu::common::{apply_matrix, flush_subnormal, is_nonfinite};
 use crate::kernels::sample2d_backward::{QUERY_STRIDE, RESULT_STRIDE};
 use crate::{Error, Grad2d, Grad3d, GradCube};
@@ -61,6 +63,13 @@ impl crate::Gradients for Gpu {
         c: BackwardMip2dCall<'_, GpuMipTexture2d>,
     ) -> Result<Grad2d, Error> {
         self.backward_2d_mip_gpu(c)
+    }
+
+    fn backward_cube_lod_core(
+        &self,
+        c: BackwardCubeLodCall<'_, GpuTextureCube>,
+    ) -> Result<GradCube, Error> {
+        self.backward_cube_lod_gpu(c)
     }
 
     fn backward_cube_core(

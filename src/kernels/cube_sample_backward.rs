@@ -1,6 +1,6 @@
 //! `kernels/cube_sample_backward.wgsl`: the backward pass of the cube lookup (`cube_sample.wgsl`,
-//! level 0). One query in (`vec4<f32>`: s, t, the face's bits, 0: the direction's face
-//! selection, made on the host) with its upstream gradient (`channels` f32, binding 4), the
+//! level 0, or by lod in a chain). One query in (`vec4<f32>`: s, t, the face's bits, the lod's
+//! bits: the direction's face selection and the lod, made on the host) with its upstream gradient (`channels` f32, binding 4), the
 //! gradient with respect to (s, t) out (`vec2<f32>`, binding 3), the texel gradient into
 //! binding 5 in the fixed point of [`super::backward_common`].
 
@@ -47,6 +47,8 @@ impl Key {
             ("SEAMLESS", self.lookup.seamless as u32 as f64),
             ("CHANNELS", self.lookup.format.channels() as f64),
             ("COORD_GRAD", if self.coords { 1.0 } else { 0.0 }),
+            ("MIPS", self.lookup.mips as u32 as f64),
+            ("MIP_FILTER", self.lookup.mip_filter as u32 as f64),
         ]
     }
 }
@@ -60,14 +62,14 @@ pub struct Uniforms {
     pub size: i32,
     /// Fraction bits of the fixed point.
     pub shift: i32,
-    /// Texel channels (`6 * size * size * channels`): the none color's first slot.
+    /// Texel channels (every level's six faces): the none color's first slot.
     pub slots: u32,
-    /// Padding.
-    pub pad: u32,
+    /// Levels of the chain (1 without mips).
+    pub levels: i32,
     /// The result of a direction that selects no face.
     pub none_color: [f32; 4],
 }
-layout_of!(Uniforms, size, shift, slots, pad, none_color);
+layout_of!(Uniforms, size, shift, slots, levels, none_color);
 
 /// One cube backward pass, described once for both backends.
 #[derive(Clone, Copy, Debug)]
@@ -110,10 +112,22 @@ impl CubeSampleBackward {
                 size: size as i32,
                 shift: fixed_shift(max_g, queries.saturating_mul(bound)),
                 slots,
-                pad: 0,
+                levels: 1,
                 none_color: none.to_array(),
             },
         }
+    }
+
+    /// The same pass for the lookup into a chain of `levels` levels at each query's lod (its w),
+    /// `mip_filter` between levels (as [`CubeSample::with_mips`]).
+    pub fn with_mips(mut self, levels: u32, mip_filter: Filter) -> Self {
+        self.lookup = self.lookup.with_mips(levels, mip_filter);
+        self.key.lookup = self.lookup.key;
+        let n = self.uniforms.size as u32;
+        let texels: u32 = (0..levels).map(|k| 6 * (n >> k).max(1).pow(2)).sum();
+        self.uniforms.levels = levels as i32;
+        self.uniforms.slots = texels * self.lookup.key.format.channels() as u32;
+        self
     }
 
     /// Accumulator slots: every face's texel channels, then the none color's channels.

@@ -75,10 +75,9 @@ pub struct CubeTap {
     pub dw: [f64; 2],
 }
 
-/// A direction's lookup as taps: the selected face, the taps, and the distance (in texels) of
-/// the position `(s, t) n - 0.5` from a texel boundary (`f64::INFINITY` for nearest).
+/// A direction's lookup as taps, and the distance (in texels) of the position `(s, t) n - 0.5`
+/// from a texel boundary (`f64::INFINITY` for nearest).
 pub struct CubeTaps {
-    pub face: CubeFace,
     pub taps: Vec<CubeTap>,
     pub kink_distance: f64,
 }
@@ -104,7 +103,6 @@ fn cube_taps(n: i64, filter: Filter, seamless: bool, d: DVec3) -> Option<CubeTap
             dw: [0.0; 2],
         }];
         return Some(CubeTaps {
-            face,
             taps,
             kink_distance: f64::INFINITY,
         });
@@ -159,7 +157,6 @@ fn cube_taps(n: i64, filter: Filter, seamless: bool, d: DVec3) -> Option<CubeTap
         }
     }
     Some(CubeTaps {
-        face,
         taps,
         kink_distance: a.min(1.0 - a).min(b).min(1.0 - b),
     })
@@ -238,54 +235,123 @@ pub fn backward_cube(
     dirs: &[Vec3],
     grads: &[Vec4],
 ) -> GradCubeRef {
-    let ch = cube.format().channels();
-    let n = cube.size() as i64;
-    let count = 6 * (n * n) as usize * ch;
+    let q: Vec<Vec4> = dirs.iter().map(|d| d.extend(0.0)).collect();
+    backward_levels(
+        std::slice::from_ref(cube),
+        filter,
+        seamless,
+        None,
+        &q,
+        grads,
+    )
+}
+
+/// A lookup's lod by the documented rule: w rounded to 1/256 of a level (NaN reads as 0),
+/// clamped to the chain's levels.
+fn rule_lod(w: f32, levels: usize) -> f64 {
+    let l = if w.is_nan() {
+        0.0
+    } else {
+        ((w as f64).clamp(-4096.0, 4096.0) * 256.0 + 0.5).floor() / 256.0
+    };
+    l.clamp(0.0, (levels - 1) as f64)
+}
+
+/// The backward pass of the cube lookup by lod into a chain (queries: direction, lod), as
+/// [`backward_cube`] in each level it reads: `floor(lod)` and the next, weighted `1 - t` and
+/// `t` (`mip_filter` nearest: level `ceil(lod + 0.5) - 1` alone); the texel gradient covers
+/// every level, one after another, each its six faces.
+pub fn backward_cube_lod(
+    chain: &crate::MipChainCube,
+    filter: Filter,
+    seamless: bool,
+    mip_filter: Filter,
+    queries: &[Vec4],
+    grads: &[Vec4],
+) -> GradCubeRef {
+    let levels = chain.levels();
+    backward_levels(levels, filter, seamless, Some(mip_filter), queries, grads)
+}
+
+fn backward_levels(
+    cubes: &[TextureCube],
+    filter: Filter,
+    seamless: bool,
+    mip_filter: Option<Filter>,
+    queries: &[Vec4],
+    grads: &[Vec4],
+) -> GradCubeRef {
+    let ch = cubes[0].format().channels();
+    let mut offsets = vec![0usize];
+    for c in cubes {
+        offsets.push(offsets.last().unwrap() + 6 * (c.size() as usize).pow(2));
+    }
+    let count = offsets.last().unwrap() * ch;
     let mut r = GradCubeRef {
         texels: vec![0.0; count],
         texels_abs: vec![0.0; count],
         taps_abs: vec![0.0; count],
         border: DVec4::ZERO,
-        queries: vec![DVec3::ZERO; dirs.len()],
-        kink_distance: vec![f64::INFINITY; dirs.len()],
+        queries: vec![DVec3::ZERO; queries.len()],
+        kink_distance: vec![f64::INFINITY; queries.len()],
     };
-    for (i, d) in dirs.iter().enumerate() {
+    for (i, q) in queries.iter().enumerate() {
         let mut g = grads[i].as_dvec4();
         if ch == 1 {
             g = DVec4::new(g.x, 0.0, 0.0, 0.0);
         }
-        let dd = flushed(*d);
-        let Some(l) = cube_taps(n, filter, seamless, dd) else {
+        let dd = flushed(q.truncate());
+        let (Some(face), _, _) = face_of(dd) else {
             r.border += g;
             continue;
         };
-        let mut gst = [0.0f64; 2];
-        for t in &l.taps {
-            let k = ((t.face as i64 * n + t.y) * n + t.x) as usize * ch;
-            for c in 0..ch {
-                r.texels[k + c] += t.w * g[c];
-                r.texels_abs[k + c] += (t.w * g[c]).abs();
-                r.taps_abs[k + c] += g[c].abs();
+        let lod = rule_lod(q.w, cubes.len());
+        let picks: Vec<(usize, f64)> = match mip_filter {
+            None => vec![(0, 1.0)],
+            Some(Filter::Nearest) => vec![(((lod + 0.5).ceil() - 1.0).max(0.0) as usize, 1.0)],
+            Some(_) => {
+                let (l0, t) = (lod.floor(), lod - lod.floor());
+                if t == 0.0 {
+                    vec![(l0 as usize, 1.0)]
+                } else {
+                    vec![(l0 as usize, 1.0 - t), (l0 as usize + 1, t)]
+                }
             }
-            let gv: f64 = (0..ch)
-                .map(|c| g[c] * cube_texel(cube, t.face, t.x, t.y)[c])
-                .sum();
-            gst[0] += t.dw[0] * gv;
-            gst[1] += t.dw[1] * gv;
+        };
+        let mut gst = [0.0f64; 2];
+        for (level, lw) in picks {
+            let cube = &cubes[level];
+            let n = cube.size() as i64;
+            let l = cube_taps(n, filter, seamless, dd).expect("a face was selected");
+            if filter != Filter::Nearest {
+                // The face's boundary: (ma - the next largest |component|) / ma, in texels.
+                let a = dd.abs();
+                let ma = a.max_element();
+                let next = (a.x + a.y + a.z) - ma - a.min_element();
+                let face_gap = (ma - next) / ma * n as f64 / 2.0;
+                r.kink_distance[i] = r.kink_distance[i].min(l.kink_distance).min(face_gap);
+            }
+            for t in &l.taps {
+                let k = (offsets[level] + ((t.face as i64 * n + t.y) * n + t.x) as usize) * ch;
+                for c in 0..ch {
+                    r.texels[k + c] += lw * t.w * g[c];
+                    r.texels_abs[k + c] += (lw * t.w * g[c]).abs();
+                    r.taps_abs[k + c] += g[c].abs();
+                }
+                let gv: f64 = (0..ch)
+                    .map(|c| g[c] * cube_texel(cube, t.face, t.x, t.y)[c])
+                    .sum();
+                gst[0] += lw * t.dw[0] * gv;
+                gst[1] += lw * t.dw[1] * gv;
+            }
         }
-        let major = face_dir(l.face, 0.0, 0.0);
-        let sa = face_dir(l.face, 1.0, 0.0) - major;
-        let ta = face_dir(l.face, 0.0, 1.0) - major;
+        let major = face_dir(face, 0.0, 0.0);
+        let sa = face_dir(face, 1.0, 0.0) - major;
+        let ta = face_dir(face, 0.0, 1.0) - major;
         let ma = dd.dot(major);
         let ds = (sa - major * (dd.dot(sa) / ma)) / (2.0 * ma);
         let dt = (ta - major * (dd.dot(ta) / ma)) / (2.0 * ma);
         r.queries[i] = ds * gst[0] + dt * gst[1];
-        if filter != Filter::Nearest {
-            let a = dd.abs();
-            let next = (a.x + a.y + a.z) - ma - a.min_element();
-            let face_gap = (ma - next) / ma * n as f64 / 2.0;
-            r.kink_distance[i] = l.kink_distance.min(face_gap);
-        }
     }
     if ch == 1 {
         r.border = DVec4::new(r.border.x, 0.0, 0.0, 0.0);

@@ -22,7 +22,7 @@ for line in sys.stdin:
         print(m["target"]["name"], m["executable"])'; }
 cargo test --release --no-run --message-format=json 2>/dev/null | exes | while read -r name exe; do
   case "$name" in
-    common_math|gpu_api|mipmap2d|mipmap3d|sample2d_mip|cube_prefilter|plan|scene|sample2d_backward|sample3d_backward|cube_sample_backward|cubic|sample2d_equivalence|sample2d_extremes|sample2d_known|barycentric|cube_face|cube_sample|sphere_map|volume|procedural|properties) cp "$exe" "device-bin/tests/$name" ;;
+    common_math|gpu_api|mipmap2d|mipmap3d|sample2d_mip|cube_prefilter|plan|scene|sample2d_backward|sample3d_backward|cube_sample_backward|sample2d_mip_backward|cubic|sample2d_equivalence|sample2d_extremes|sample2d_known|barycentric|cube_face|cube_sample|sphere_map|volume|procedural|properties) cp "$exe" "device-bin/tests/$name" ;;
   esac
 done
 cargo bench --no-run --message-format=json 2>/dev/null | exes | while read -r name exe; do

@@ -39,8 +39,8 @@ timeout 120 ./device-bin/bench-volume --bench >> "$OUT/bench.md" 2>> "$OUT/bench
 timeout 150 ./device-bin/bench-sample2d_mip --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
 # The shipped scenes planned at 1e-1 .. 1e-4 with the GPU's variants beside the CPU's.
 timeout 150 ./device-bin/bench-scenes --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
-# The 2D backward pass: forward/backward Mq/s and the contention cases on the real GPU (the
-# atomics' cost), beside the CPU's.
+# The backward passes (2D with the contention cases: the atomics' cost; 3D, cube, mip-mapped):
+# forward/backward Mq/s on the real GPU beside the CPU's.
 timeout 120 ./device-bin/bench-backward --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
 cp bench-results/sample2d.json "$OUT/" 2>/dev/null
 cp bench-results/sample2d-*.svg "$OUT/" 2>/dev/null
