@@ -377,9 +377,8 @@ fn main() {
     }
     // Mip-mapped: the 512x512 texture's chain, the same number of queries spread over it with
     // screen derivatives (lod 0 to 4, stretched up to 8:1 and rotated), trilinear isotropic and
-    // with 8 anisotropic probes, clamp. Value errors are against the f64 lookup at the exact lod
-    // (the f32 path's lod is a 1/256 staircase); the gradients' against the f64 adjoint at the
-    // f32 path's own plan.
+    // with 8 anisotropic probes, clamp. Values and gradients against f64 at the f32 path's own
+    // plan (its lod is a 1/256 staircase of the footprint).
     {
         let chain = Cpu::new().mip_chain_2d(&tex);
         let q: Vec<texsample::GradQuery> = (0..n)
@@ -426,16 +425,44 @@ fn main() {
                     })
                     .collect();
             let r = reference::backward_2d_mip(&chain, &s, &plans, &grads);
+            // The values at the same plan (lod, taps, axis: the 1/256 staircase's error against
+            // the exact lod is benches/sample2d_mip.rs's to measure).
             let value_ref: Vec<f64> = {
                 use rayon::prelude::*;
-                q.par_iter()
-                    .flat_map_iter(|g| {
-                        reference::sample_2d_mip(&chain, &s, reference::MipQuery::Grad(*g))
-                            .to_array()
+                let neutral = texsample::MipSampler {
+                    lod_bias: 0.0,
+                    min_lod: -1e4,
+                    max_lod: 1e4,
+                    ..s
+                };
+                plans
+                    .par_iter()
+                    .flat_map_iter(|p| {
+                        let p = p.expect("finite queries");
+                        let fp = reference::Footprint2d {
+                            lod: p.lod,
+                            taps: p.taps,
+                            axis: p.axis,
+                        };
+                        reference::sample_2d_mip_at(&chain, &neutral, p.q, fp).to_array()
                     })
                     .collect()
             };
-            let dq_ref: Vec<f64> = r.queries.iter().flat_map(|v| v.to_array()).collect();
+            // The f32 probes q + axis s lie within an ulp of the exact ones (3e-5 texel on 512):
+            // next to a texel boundary they may read the other cell, where the derivative jumps:
+            // the dq error is taken 1e-3 texel or more from them.
+            let dq_ref: Vec<f64> = r
+                .queries
+                .iter()
+                .zip(&r.kink_distance)
+                .flat_map(|(v, k)| {
+                    if *k < 1e-3 {
+                        [f64::NAN; 2]
+                    } else {
+                        v.to_array()
+                    }
+                })
+                .collect();
             for b in &backends {
                 let t = b.upload_mip_2d(&chain).unwrap();
                 let flat2 = |v: &[Vec2]| v.iter().flat_map(|v| v.to_array()).collect();
