@@ -68,6 +68,18 @@ fn rel_err(ours: &[f32], exact: &[f64]) -> f64 {
     d / m.max(f64::MIN_POSITIVE)
 }
 
+/// The f64 coordinate gradients, NaN (left out by `rel_err`) where the query lies within 1e-3
+/// texel of a texel boundary (`kink_distance`): there an f32 position an ulp off the exact one
+/// may read the other cell, where the derivative jumps.
+fn away_from_kinks<const N: usize>(
+    dq: impl Iterator<Item = [f64; N]>,
+    kink_distance: &[f64],
+) -> Vec<f64> {
+    dq.zip(kink_distance)
+        .flat_map(|(v, k)| if *k < 1e-3 { [f64::NAN; N] } else { v })
+        .collect()
+}
+
 /// A backend's name in the rows (software GPUs labelled so).
 fn label(b: &AnyBackend) -> String {
     match b {
@@ -333,18 +345,7 @@ fn main() {
             // The direction gradient jumps at texel boundaries and face ties, and an f32
             // direction's (s, t) is 1.2e-7 off the exact one (15e-6 texel on 128 texels): its
             // error is taken over the directions 1e-3 texel or more from them.
-            let dq_ref: Vec<f64> = r
-                .queries
-                .iter()
-                .zip(&r.kink_distance)
-                .flat_map(|(v, k)| {
-                    if *k < 1e-3 {
-                        [f64::NAN; 3]
-                    } else {
-                        v.to_array()
-                    }
-                })
-                .collect();
+            let dq_ref = away_from_kinks(r.queries.iter().map(|v| v.to_array()), &r.kink_distance);
             let value_ref: Vec<f64> = {
                 use rayon::prelude::*;
                 dirs.par_iter()
@@ -451,18 +452,7 @@ fn main() {
             // The f32 probes q + axis s lie within an ulp of the exact ones (3e-5 texel on 512):
             // next to a texel boundary they may read the other cell, where the derivative jumps:
             // the dq error is taken 1e-3 texel or more from them.
-            let dq_ref: Vec<f64> = r
-                .queries
-                .iter()
-                .zip(&r.kink_distance)
-                .flat_map(|(v, k)| {
-                    if *k < 1e-3 {
-                        [f64::NAN; 2]
-                    } else {
-                        v.to_array()
-                    }
-                })
-                .collect();
+            let dq_ref = away_from_kinks(r.queries.iter().map(|v| v.to_array()), &r.kink_distance);
             for b in &backends {
                 let t = b.upload_mip_2d(&chain).unwrap();
                 let flat2 = |v: &[Vec2]| v.iter().flat_map(|v| v.to_array()).collect();

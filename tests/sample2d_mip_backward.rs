@@ -554,8 +554,9 @@ fn chain_adjoint_is_the_transpose() {
             assert!(rel <= 1e-6, "{w}x{h} {format:?}: {lhs} vs {rhs}");
             let total: f64 = g.iter().map(|v| *v as f64).sum();
             let kept: f64 = back.iter().map(|v| *v as f64).sum();
+            // f32 box weights (each within 2^-24 of exact), |G| <= 1: 1e-6 a value at most.
             assert!(
-                (total - kept).abs() <= 1e-4 * g.len() as f64 * 1e-2,
+                (total - kept).abs() <= 1e-6 * g.len() as f64,
                 "{total} vs {kept}"
             );
         }
