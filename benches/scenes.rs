@@ -1,30 +1,40 @@
-//! The shipped scenes (`scenes/*.toml`) rendered through the library, planned at budgets
-//! 1e-1 .. 1e-4 (max RGB error against the full-precision render: rgba32float, bilinear, 24-bit
-//! weights, level 0, seamless), all in one run: the lookups' time planned and at full
-//! precision (each variant the fastest of >= 3 runs over >= 20 ms, measured alike in the same
-//! call), the image error, the texture memory, and what each material chose. The ray cast and
-//! shading run on the CPU and are the same for every plan: the full render's wall time is given
-//! once a scene.
+//! The shipped scenes (`scenes/*.toml`) judged against their true image: the reference
+//! (`Scene::render_reference`, 16 x 16 stratified rays a pixel in f64, box-filtered), its
+//! convergence (8 x 8 vs 16 x 16), the default render (1 sample a pixel, footprints on), the
+//! point-sampled one (bilinear, no mips: what the renderer did before footprints), and the
+//! planned renders at RMS budgets 0.1, 0.05, 0.02 and max 0.2: the image error against the
+//! reference, the lookups' time (each candidate the fastest of >= 5 runs over >= 20 ms,
+//! measured alike in the same call), the texture memory, and what each material chose; all in
+//! one run. The ray cast and shading run on the CPU and are the same for every plan.
 //!
-//! `cargo bench --bench scenes`; variants are planned on the CPU (all threads) and, where a
+//! `cargo bench --bench scenes`; candidates are measured on the CPU (all threads) and, where a
 //! hardware GPU opens (not a software one, not with `TEXSAMPLE_BENCH_CPU_ONLY=1`), on the GPU.
-//! Writes `bench-results/scenes.{md,json,png}` and `scenes-plan.txt` (the brick torus's plan
-//! at 1e-2, every candidate); `TEXSAMPLE_BENCH_QUICK=1` writes under `target/bench-quick/`.
+//! Writes `bench-results/scenes.{md,json,png}`, `scenes-plan.txt` (the grazing plane's plan at
+//! RMS 0.02, every candidate) and `grazing.png` (the grazing plane: point sampled, trilinear,
+//! anisotropic 16, planned at two budgets, the reference); `TEXSAMPLE_BENCH_QUICK=1` renders at
+//! a quarter of the pixels and writes under `target/bench-quick/`.
 
 mod common;
 
 use std::fmt::Write as _;
-use texsample::scene::{Image, Scene};
-use texsample::{AnyBackend, Cpu, Gpu, Metric};
+use texsample::scene::{Image, Scene, SceneCandidate};
+use texsample::{AnyBackend, Cpu, Filter, Gpu, Metric};
 
-const SCENES: [&str; 5] = [
+const SCENES: [&str; 7] = [
+    "grazing_plane",
+    "mirror_ball",
     "brick_torus",
     "carved_volume",
     "stripes",
     "cube_room",
     "spheremap",
 ];
-const BUDGETS: [f64; 4] = [1e-1, 1e-2, 1e-3, 1e-4];
+const BUDGETS: [(Metric, f64); 4] = [
+    (Metric::Rms, 0.1),
+    (Metric::Rms, 0.05),
+    (Metric::Rms, 0.02),
+    (Metric::Max, 0.2),
+];
 
 /// Images side by side, `cols` a row, into one.
 fn montage(images: &[Image], cols: usize) -> Image {
@@ -46,6 +56,46 @@ fn montage(images: &[Image], cols: usize) -> Image {
     }
 }
 
+/// A scene, at a quarter of its pixels when quick.
+fn load(name: &str, quick: bool) -> Scene {
+    let path = format!("scenes/{name}.toml");
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    if quick {
+        let mut out = String::new();
+        for l in text.lines() {
+            let half = |l: &str, key: &str| {
+                let v: u32 = l[key.len()..].trim().parse().unwrap();
+                format!("{key} {}", v / 2)
+            };
+            if l.starts_with("width =") {
+                out += &half(l, "width =");
+            } else if l.starts_with("height =") {
+                out += &half(l, "height =");
+            } else {
+                out += l;
+            }
+            out.push('\n');
+        }
+        text = out;
+    }
+    Scene::from_toml(&text, std::path::Path::new("scenes")).unwrap()
+}
+
+/// A plain 1-sample lookup of a given filtering for every stored material.
+fn plain(mip: Option<Filter>, aniso: u32) -> impl Fn(&SceneCandidate) -> bool {
+    move |c| {
+        c.samples == 1
+            && c.variant.is_some_and(|v| {
+                v.mip_filter == mip
+                    && v.max_aniso == aniso
+                    && v.filter == Filter::Linear
+                    && v.weight_bits == 24
+                    && v.level == 0
+                    && v.backend == texsample::BackendKind::Cpu
+            })
+    }
+}
+
 fn main() {
     let quick = common::flag("TEXSAMPLE_BENCH_QUICK");
     let mut backends = vec![AnyBackend::Cpu(Cpu::new())];
@@ -64,103 +114,156 @@ fn main() {
     let mut md = String::new();
     writeln!(
         md,
-        "# Scenes: planned lookups at budgets 1e-1 .. 1e-4\n\nCPU: {} ({threads} threads); GPU: \
-         {gpu_name}. One run: `cargo bench --bench scenes`. Budget: the max RGB error of each \
-         material's pixels against the full-precision render (three pixels in four to choose, \
-         every fourth held out); lookups: the bulk lookups' time, planned and full precision, \
-         measured alike in the same call (the fastest of >= 3 runs over >= 20 ms each); ray \
-         cast and shading are the same for every plan (the full render's wall time, median of \
-         3, is in the first column).\n",
-        common::cpu_name()
+        "# Scenes against the reference image\n\nCPU: {} ({threads} threads); GPU: {gpu_name}. One \
+         run: `cargo bench --bench scenes`{}. Errors: RGB against the reference (16 x 16 \
+         stratified rays a pixel, every lookup in f64, box-filtered); each material's budget \
+         holds on the pixels it chose by (three in four) and the held-out ones (every fourth). \
+         Lookups: the bulk lookups' time of the image (planned candidates, each the fastest of \
+         >= 5 runs over >= 20 ms); ray cast and shading are the same for every plan.\n",
+        common::cpu_name(),
+        if quick { " (quick: a quarter of the pixels)" } else { "" }
     )
     .unwrap();
     writeln!(
         md,
-        "| scene (full render) | budget | lookups planned ms | full ms | speedup | image max err | image rms err | texture KiB planned / full | choices |\n|---|---|---|---|---|---|---|---|---|"
+        "| scene | reference s | ref 8 vs 16 rms | point-sampled rms / max | default rms / max | default lookups ms | budget | planned rms / max | planned lookups ms | KiB planned / default | planning s | choices |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
     )
     .unwrap();
     let mut json = String::from("{\n  \"rows\": [\n");
-    let mut renders = Vec::new();
-    let mut extra = None;
     let mut plan_text = String::new();
+    let mut grazing = Vec::new();
+    let mut pictures = Vec::new();
     let mut first = true;
     for name in SCENES {
-        let scene = Scene::load(std::path::Path::new(&format!("scenes/{name}.toml"))).unwrap();
-        let (render_s, _, _) = common::wall_median(|| {
-            scene.render(&backends[0]).unwrap();
-        });
-        renders.push(scene.render(&backends[0]).unwrap());
-        for budget in BUDGETS {
-            let r = scene
-                .render_planned(&backends, budget, Metric::Max)
-                .unwrap();
+        let scene = load(name, quick);
+        let t = std::time::Instant::now();
+        let r16 = scene.render_reference(16).unwrap();
+        let ref_s = t.elapsed().as_secs_f64();
+        let r8 = scene.render_reference(8).unwrap();
+        let conv = r8.error(&r16).1;
+        let t = std::time::Instant::now();
+        let table = scene.plan_table(&backends).unwrap();
+        let measure_s = t.elapsed().as_secs_f64();
+        let point = table.image_with(plain(None, 1)).0.error(&r16);
+        for (i, &(metric, budget)) in BUDGETS.iter().enumerate() {
+            let r = match table.choose(budget, metric) {
+                Ok(r) => r,
+                Err(e) => {
+                    writeln!(
+                        md,
+                        "| {name} | | | | | | {} {budget} | {e} | | | | |",
+                        metric.name()
+                    )
+                    .unwrap();
+                    continue;
+                }
+            };
             let choices: Vec<String> = r
                 .plans
                 .iter()
-                .map(|p| match p.choice {
-                    Some(c) => {
-                        let v = c;
-                        format!(
-                            "{}: {} {}{} L{} {}{}",
-                            p.name.split(':').next().unwrap_or(""),
-                            v.format.name(),
-                            v.filter.name(),
-                            if v.filter == texsample::Filter::Linear {
-                                format!(" {}-bit", v.weight_bits)
-                            } else {
-                                String::new()
-                            },
-                            v.level,
-                            v.backend.name(),
-                            if c.seamless { " seamless" } else { "" }
-                        )
-                    }
-                    None => format!("{}: exact", p.name.split(':').next().unwrap_or("")),
+                .map(|p| {
+                    format!(
+                        "{}: {}",
+                        p.name.split(':').next().unwrap_or(""),
+                        p.chosen().describe()
+                    )
                 })
                 .collect();
-            let (p_ms, f_ms) = (r.lookup_secs.0 * 1e3, r.lookup_secs.1 * 1e3);
+            let (p_ms, d_ms) = (r.lookup_secs.0 * 1e3, r.lookup_secs.1 * 1e3);
+            let lead = if i == 0 {
+                format!(
+                    "{name} | {ref_s:.1} | {conv:.1e} | {:.3} / {:.2} | {:.3} / {:.2} | {d_ms:.2}",
+                    point.1, point.0, r.default_error.1, r.default_error.0
+                )
+            } else {
+                " | | | | | ".to_string()
+            };
             writeln!(
                 md,
-                "| {name} ({:.1} ms) | {budget:.0e} | {p_ms:.3} | {f_ms:.3} | {:.2}x | {:.2e} | {:.2e} | {:.0} / {:.0} | {} |",
-                render_s * 1e3,
-                f_ms / p_ms.max(1e-9),
-                r.image_error.0,
+                "| {lead} | {} {budget} | {:.3} / {:.2} | {p_ms:.2} | {:.0} / {:.0} | {:.1} | {} |",
+                metric.name(),
                 r.image_error.1,
+                r.image_error.0,
                 r.texture_bytes.0 as f64 / 1024.0,
                 r.texture_bytes.1 as f64 / 1024.0,
+                measure_s,
                 choices.join("; ")
             )
             .unwrap();
             write!(
                 json,
-                "{}    {{\"scene\": \"{name}\", \"budget\": {budget:e}, \"render_ms\": {:.3}, \"lookups_planned_ms\": {p_ms:.4}, \"lookups_full_ms\": {f_ms:.4}, \"image_max_err\": {:e}, \"image_rms_err\": {:e}, \"texture_bytes_planned\": {}, \"texture_bytes_full\": {}}}",
+                "{}    {{\"scene\": \"{name}\", \"metric\": \"{}\", \"budget\": {budget:e}, \"reference_s\": {ref_s:.3}, \"reference_8_vs_16_rms\": {conv:e}, \"point_rms\": {:e}, \"point_max\": {:e}, \"default_rms\": {:e}, \"default_max\": {:e}, \"default_lookups_ms\": {d_ms:.4}, \"planned_rms\": {:e}, \"planned_max\": {:e}, \"planned_lookups_ms\": {p_ms:.4}, \"texture_bytes_planned\": {}, \"texture_bytes_default\": {}, \"measure_s\": {measure_s:.3}}}",
                 if first { "" } else { ",\n" },
-                render_s * 1e3,
-                r.image_error.0,
+                metric.name(),
+                point.1,
+                point.0,
+                r.default_error.1,
+                r.default_error.0,
                 r.image_error.1,
+                r.image_error.0,
                 r.texture_bytes.0,
                 r.texture_bytes.1
             )
             .unwrap();
             first = false;
-            if name == "brick_torus" && budget == 1e-2 {
-                plan_text = r.table();
+            if i == 0 {
+                pictures.push(r.default.clone());
             }
-            if name == "cube_room" && budget == 1e-1 {
-                extra = Some(r.image.clone());
+            if name == "grazing_plane" {
+                if budget == 0.02 && metric == Metric::Rms {
+                    plan_text = r.table();
+                }
+                if metric == Metric::Rms && (budget == 0.05 || budget == 0.02) {
+                    grazing.push((
+                        format!("planned rms {budget}"),
+                        r.image.clone(),
+                        r.lookup_secs.0,
+                    ));
+                }
             }
             eprintln!(
-                "{name} {budget:e}: {p_ms:.3} ms vs {f_ms:.3} ms, max err {:.2e}",
+                "{name} {} {budget}: planned rms {:.3e} max {:.3e}",
+                metric.name(),
+                r.image_error.1,
                 r.image_error.0
             );
         }
+        if name == "grazing_plane" {
+            // The issue's row: 1 spp bilinear / trilinear / aniso 16 / planned x2 / reference.
+            let mut rows = Vec::new();
+            for (label, mip, aniso) in [
+                ("1 spp bilinear, no mips", None, 1),
+                ("1 spp trilinear", Some(Filter::Linear), 1),
+                ("1 spp anisotropic 16", Some(Filter::Linear), 16),
+            ] {
+                let (img, secs) = table.image_with(plain(mip, aniso));
+                rows.push((label.to_string(), img, secs));
+            }
+            let mut all = rows;
+            all.extend(std::mem::take(&mut grazing));
+            writeln!(md, "\nThe grazing plane (`grazing.png`, left to right, top to bottom):\n\n| render | rms vs reference | max | lookups ms |\n|---|---|---|---|").unwrap();
+            for (label, img, secs) in &all {
+                let (max, rms) = img.error(&r16);
+                writeln!(md, "| {label} | {rms:.4} | {max:.3} | {:.2} |", secs * 1e3).unwrap();
+            }
+            writeln!(
+                md,
+                "| reference 16 x 16 (f64) | 0 | 0 | {:.0} (whole render) |\n",
+                ref_s * 1e3
+            )
+            .unwrap();
+            let mut imgs: Vec<Image> = all.into_iter().map(|(_, i, _)| i).collect();
+            imgs.push(r16.clone());
+            let dir = common::out_dir(quick);
+            montage(&imgs, 3)
+                .save_png(&dir.join("grazing.png"))
+                .unwrap();
+        }
     }
     json.push_str("\n  ]\n}\n");
-    renders.extend(extra);
     writeln!(
         md,
-        "\nPicture (`scenes.png`): the five scenes at full precision, and last the cube room \
-         planned at 1e-1 (its row says what each material chose)."
+        "\nPicture (`scenes.png`): every scene's default render (1 sample a pixel, footprints on)."
     )
     .unwrap();
     print!("{md}");
@@ -168,11 +271,11 @@ fn main() {
     std::fs::write(dir.join("scenes.md"), &md).unwrap();
     std::fs::write(dir.join("scenes.json"), &json).unwrap();
     std::fs::write(dir.join("scenes-plan.txt"), &plan_text).unwrap();
-    montage(&renders, 3)
+    montage(&pictures, 3)
         .save_png(&dir.join("scenes.png"))
         .unwrap();
     eprintln!(
-        "wrote {}/scenes.{{md,json,png}}, scenes-plan.txt",
+        "wrote {}/scenes.{{md,json,png}}, scenes-plan.txt, grazing.png",
         dir.display()
     );
 }

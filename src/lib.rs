@@ -83,7 +83,7 @@ pub use gpu::{
 pub use lod::{ConeQuery, GradQuery, LevelQuery, LodFrom, MipQueries, MipSampler, LOD_RANGE};
 pub use plan::{
     BackendKind, Candidate, Metric, Minified2d, Plan, PlanTable, Plannable, PlannedTexture,
-    PlannedTexture2d, Planner, TextureKind, Variant, SPEED_STEP,
+    PlannedTexture2d, Planner, TextureKind, Variant, SPEED_TOLERANCE,
 };
 pub use procedural::{Along, Procedural, ProceduralKind};
 pub use sampler::{Filter, Sampler, Sampler3d, Wrap};

@@ -15,7 +15,8 @@ mod lod;
 mod mip;
 pub use backward::{backward_2d, backward_3d, Grad2dRef, Grad3dRef};
 pub use cube::{
-    backward_cube, backward_cube_lod, cube_face, sample_cube, sample_cube_f64, GradCubeRef,
+    backward_cube, backward_cube_lod, cube_face, cube_level_f64, sample_cube, sample_cube_f64,
+    GradCubeRef,
 };
 pub use lod::{
     backward_2d_mip, footprint_2d, sample_2d_mip, sample_2d_mip_at, Footprint2d, MipPlanRef,

@@ -1059,37 +1059,52 @@ fn plan_and_sample_with_the_plan() {
     assert!(!ok && err.contains("--plan"), "{err}");
 }
 
-/// `texsample render` writes a PNG of the scene's size; with --max-error it prints each
-/// material's plan; a bad scene file is a one-line error.
+/// `texsample render` writes a PNG of the scene's size (default, and `--samples`); with
+/// `--measure` it prints the error against the reference; `--reference K` writes the reference;
+/// with --max-error it prints each material's plan measured against the reference; a bad scene
+/// file is a one-line error. (The brick torus at 64 x 36, so that the reference is quick.)
 #[test]
 fn render_from_the_command_line() {
     let d = dir("render");
-    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/brick_torus.toml");
+    let text: String = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/brick_torus.toml"
+    ))
+    .unwrap()
+    .replace("width = 480", "width = 64")
+    .replace("height = 270", "height = 36");
+    let scene_path = d.join("torus.toml");
+    std::fs::write(&scene_path, text).unwrap();
+    let scene = scene_path.to_str().unwrap();
     let png = d.join("torus.png");
-    let (ok, _, err) = texsample(&[
-        "render",
-        scene,
-        "--out",
-        png.to_str().unwrap(),
-        "--backend",
-        "cpu",
-    ]);
+    let run = |extra: &[&str]| {
+        let mut a = vec![
+            "render",
+            scene,
+            "--out",
+            png.to_str().unwrap(),
+            "--backend",
+            "cpu",
+        ];
+        a.extend_from_slice(extra);
+        texsample(&a)
+    };
+    let (ok, _, err) = run(&[]);
     assert!(ok, "{err}");
     let img = image::open(&png).unwrap();
-    assert_eq!((img.width(), img.height()), (480, 270));
-    let (ok, stdout, err) = texsample(&[
-        "render",
-        scene,
-        "--out",
-        png.to_str().unwrap(),
-        "--max-error",
-        "1e-2",
-        "--backend",
-        "cpu",
-    ]);
+    assert_eq!((img.width(), img.height()), (64, 36));
+    let (ok, stdout, err) = run(&["--samples", "2", "--measure"]);
+    assert!(
+        ok && stdout.contains("error vs reference (16 x 16)"),
+        "{stdout} {err}"
+    );
+    let (ok, _, err) = run(&["--reference", "4"]);
+    assert!(ok && err.contains("reference (4 x 4"), "{err}");
+    assert_eq!(image::open(&png).unwrap().width(), 64);
+    let (ok, stdout, err) = run(&["--max-error", "0.05", "--metric", "rms"]);
     assert!(ok, "{err}");
     assert!(
-        stdout.contains("<- chosen") && stdout.contains("image error vs full precision"),
+        stdout.contains("<- chosen") && stdout.contains("image error vs reference (16 x 16)"),
         "{stdout}"
     );
     let bad = d.join("bad.toml");

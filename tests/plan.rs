@@ -144,7 +144,7 @@ fn budgets_choose_within_and_faster_when_looser() {
                 // step of the speed ladder that counts as equal (5%: this machine's noise).
                 if last_speed != f64::MAX {
                     assert!(
-                        c.mq_per_s * texsample::SPEED_STEP >= last_speed,
+                        c.mq_per_s * (1.0 + texsample::SPEED_TOLERANCE) >= last_speed,
                         "{name}: a looser budget chose slower: {} < {last_speed}",
                         c.mq_per_s
                     );
@@ -344,11 +344,59 @@ fn calibration_is_cached() {
     let a = measure();
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(text.contains("cpu: ") && text.contains("rgba16float nearest 24-bit cpu level 0"));
+    assert_eq!(a.cached_timings, 0);
     let b = measure();
     for (x, y) in a.candidates.iter().zip(&b.candidates) {
         assert_eq!((x.variant, x.mq_per_s), (y.variant, y.mq_per_s));
     }
+    // The second plan says every throughput came from the cache, and its table says so.
+    assert_eq!(b.cached_timings, b.candidates.len());
+    assert!(
+        b.table().contains("from the calibration cache (--no-cache"),
+        "{}",
+        b.table()
+    );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The planner holds still: five fresh measurements (no cache: every throughput timed anew) of
+/// one texture and one set of queries choose one variant at each of three budgets. Before the
+/// tie tolerance, throughputs 2.7% apart fell in different 5% buckets from run to run.
+#[test]
+fn planner_holds_still_across_fresh_calibrations() {
+    let tex = smooth(128, 128);
+    let q = common::random_queries(20_000, 0.0, 1.0, 3);
+    let held = common::random_queries(5_000, 0.0, 1.0, 4);
+    let cpu = Cpu::new();
+    let mut seen: Option<Vec<String>> = None;
+    for run in 0..5 {
+        let t = Planner::new(&tex, Sampler::new(Filter::Linear, Wrap::Repeat))
+            .with_cpu(&cpu)
+            .with_holdout(&held)
+            .with_calibration_ms(20)
+            .measure(&q)
+            .unwrap();
+        let choices: Vec<String> = [1e-1, 1e-2, 1e-3]
+            .iter()
+            .map(|&b| {
+                let p = t.choose(b, Metric::Max).unwrap();
+                format!(
+                    "{b:e}: {} (ties within {:.0}%)",
+                    p.choice,
+                    p.speed_tolerance * 100.0
+                )
+            })
+            .collect();
+        eprintln!("run {run}: {choices:?}");
+        let names: Vec<String> = choices
+            .iter()
+            .map(|c| c.split(" (").next().unwrap().to_string())
+            .collect();
+        if let Some(s) = &seen {
+            assert_eq!(s, &names, "run {run} chose otherwise");
+        }
+        seen = Some(names);
+    }
 }
 
 /// Extremes: a 1x1 texture, NaN and huge queries, an r32float source (one-channel candidates

@@ -1,6 +1,10 @@
 //! Scenes (`src/scene/`): every shipped scene file renders, the GPU's image equals the CPU's, a
-//! plain scene matches an independent shading formula, planned renders stay within budget
-//! against the full-precision render, and bad files are one clear error.
+//! plain scene matches an independent shading formula, the reference converges and footprints
+//! bring the render closer to it than point sampling, planned renders stay within budget
+//! against the reference (held-out pixels included), tighter budgets are never cheaper, the
+//! planner holds still across fresh measurements, and bad files are one clear error. (The
+//! footprints' derivatives against finite differences are unit tests in
+//! `src/scene/footprint.rs`.)
 
 mod common;
 
@@ -9,12 +13,14 @@ use std::path::Path;
 use texsample::scene::Scene;
 use texsample::{AnyBackend, Cpu, Error, Gpu, Metric};
 
-const SCENES: [&str; 5] = [
+const SCENES: [&str; 7] = [
     "brick_torus",
     "carved_volume",
     "stripes",
     "cube_room",
     "spheremap",
+    "grazing_plane",
+    "mirror_ball",
 ];
 
 /// A file of `scenes/`: from the source tree, or (a test binary carried to another machine,
@@ -28,6 +34,32 @@ fn shipped(name: &str) -> Scene {
         Path::new(&file)
     })
     .unwrap()
+}
+
+/// A shipped scene at `w x h` pixels (the same camera and field of view), for tests that render
+/// many candidates or references.
+fn shipped_at(name: &str, w: u32, h: u32) -> Scene {
+    let file = format!("scenes/{name}.toml");
+    let built = Path::new(env!("CARGO_MANIFEST_DIR")).join(&file);
+    let path = if built.exists() {
+        built
+    } else {
+        Path::new(&file).to_path_buf()
+    };
+    let text: String = std::fs::read_to_string(&path)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            if l.starts_with("width =") {
+                format!("width = {w}\n")
+            } else if l.starts_with("height =") {
+                format!("height = {h}\n")
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    Scene::from_toml(&text, path.parent().unwrap()).unwrap()
 }
 
 /// Every shipped scene renders on the CPU with objects in view (fewer than 95% background
@@ -117,46 +149,131 @@ fn plain_sphere_matches_the_shading_formula() {
     assert!(worst <= 1e-6, "{worst}");
 }
 
-/// Planned renders of the brick torus and the cube room at budgets 1e-1 .. 1e-4: the image
-/// error against the full-precision render (measured here from the two images) is within the
-/// budget, and a tight budget keeps every material at full precision or exactly equal.
+/// The reference converges: on the grazing plane (the slowest to converge: every texel of the
+/// pattern under the far pixels) and the mirror ball, the 8 x 8 and 16 x 16 references differ
+/// by less than a tenth of the default render's error against the 16 x 16 one, and footprints
+/// (the default render) are closer to the reference than point sampling (1 sample a pixel, no
+/// mips: what the renderer did before), on the grazing plane by at least 2x.
 #[test]
-fn planned_renders_stay_within_budget() {
-    let backends = [AnyBackend::Cpu(Cpu::new())];
-    for name in ["brick_torus", "cube_room"] {
-        let scene = shipped(name);
-        for budget in [1e-1, 1e-2, 1e-3, 1e-4] {
-            let r = scene
-                .render_planned(&backends, budget, Metric::Max)
-                .unwrap();
-            let (max, rms) = r.image.error(&r.full);
-            eprintln!(
-                "{name} {budget:e}: image max {max:.2e} rms {rms:.2e}, {} of {} texture bytes",
-                r.texture_bytes.0, r.texture_bytes.1
-            );
-            assert!(max <= budget, "{name} {budget:e}: {max:e}");
-            // No candidate stores more than the full-precision variant does.
-            assert!(r.texture_bytes.0 <= r.texture_bytes.1);
-            for p in &r.plans {
-                let Some(c) = p.choice else { continue };
-                let row = p.candidates.iter().find(|r| r.variant == c).unwrap();
-                assert!(row.error <= budget && row.holdout_error <= budget);
-            }
-        }
-        let r = scene.render_planned(&backends, 0.0, Metric::Rms).unwrap();
-        assert_eq!(
-            r.image_error,
-            (0.0, 0.0),
-            "{name}: budget 0 is the full render"
+fn reference_converges_and_footprints_beat_point_sampling() {
+    let cpu = AnyBackend::Cpu(Cpu::new());
+    for (name, gain) in [("grazing_plane", 2.0), ("mirror_ball", 1.0)] {
+        let scene = shipped_at(name, 96, 54);
+        let r8 = scene.render_reference(8).unwrap();
+        let r16 = scene.render_reference(16).unwrap();
+        let (_, conv) = r8.error(&r16);
+        let table = scene.plan_table(std::slice::from_ref(&cpu)).unwrap();
+        let (_, default) = table.choose(f64::MAX, Metric::Rms).unwrap().default_error;
+        // Point sampling: bilinear on the base level, 1 sample a pixel, for every material
+        // that stores a texture (what the renderer did before footprints).
+        let point = table.image_with(|c| {
+            c.samples == 1
+                && c.variant.is_some_and(|v| {
+                    v.mip_filter.is_none()
+                        && v.filter == texsample::Filter::Linear
+                        && v.weight_bits == 24
+                        && v.level == 0
+                })
+        });
+        let (_, point) = point.0.error(&r16);
+        eprintln!(
+            "{name}: reference 8 vs 16 rms {conv:.2e}; default (footprints) rms {default:.3e}; \
+             point-sampled rms {point:.3e}"
+        );
+        assert!(conv < default / 10.0, "{name}: {conv:e} vs {default:e}");
+        assert!(
+            default * gain <= point,
+            "{name}: {default:e} vs point {point:e}"
         );
     }
-    let stripes = shipped("stripes")
-        .render_planned(&backends, 1e-3, Metric::Max)
-        .unwrap();
-    assert!(
-        stripes.plans.iter().all(|p| p.choice.is_none()),
-        "procedural: nothing to plan"
-    );
+}
+
+/// Planned renders of three scenes (a grazing plane, the brick torus, the mirror ball) at
+/// budgets 0.1, 0.05, 0.02 (RMS) and 0.2 (max): the image's error against the reference
+/// (measured here from the two images) is within budget, every material's choice is within
+/// it on the pixels chosen by and on the held-out pixels, and a tighter budget is never
+/// cheaper (it takes a candidate at or after the looser one's in the fixed order, so its
+/// throughput is at most the looser one's times 1 + the tie tolerance).
+#[test]
+fn planned_renders_stay_within_budget_against_the_reference() {
+    let backends = [AnyBackend::Cpu(Cpu::new())];
+    for name in ["grazing_plane", "brick_torus", "mirror_ball"] {
+        let scene = shipped_at(name, 96, 54);
+        let table = scene.plan_table(&backends).unwrap();
+        for (metric, budgets) in [
+            (Metric::Rms, &[0.1, 0.05, 0.02][..]),
+            (Metric::Max, &[0.2][..]),
+        ] {
+            let mut last: Option<texsample::scene::PlannedRender> = None;
+            for &budget in budgets {
+                let r = table.choose(budget, metric).unwrap();
+                let (max, rms) = r.image.error(&r.reference);
+                let got = if metric == Metric::Max { max } else { rms };
+                eprintln!(
+                    "{name} {} {budget}: image max {max:.3e} rms {rms:.3e}; default max {:.3e} rms {:.3e}; {} bytes",
+                    metric.name(), r.default_error.0, r.default_error.1, r.texture_bytes.0
+                );
+                assert!(got <= budget, "{name} {budget}: {got:e}");
+                for (i, p) in r.plans.iter().enumerate() {
+                    let c = p.chosen();
+                    eprintln!(
+                        "  {}: {} ({:.2e} / {:.2e})",
+                        p.name,
+                        c.describe(),
+                        c.error,
+                        c.holdout_error
+                    );
+                    assert!(c.error <= budget && c.holdout_error <= budget, "{}", p.name);
+                    if let Some(l) = &last {
+                        let lc = l.plans[i].chosen();
+                        assert!(
+                            c.mpx_per_s <= lc.mpx_per_s * (1.0 + p.tolerance) + 1e-12,
+                            "{name} {}: tighter {budget} took {} at {} Mpx/s, looser {} at {}",
+                            p.name,
+                            c.describe(),
+                            c.mpx_per_s,
+                            lc.describe(),
+                            lc.mpx_per_s
+                        );
+                        assert!(p.choice >= l.plans[i].choice, "{name}: {}", p.name);
+                    }
+                }
+                last = Some(r);
+            }
+        }
+        // Below what any candidate reaches: Error::Budget with the best reachable error.
+        match table.choose(1e-7, Metric::Max) {
+            Err(Error::Budget { best, .. }) => assert!(best > 1e-7),
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+}
+
+/// The planner holds still: five fresh measurements of one scene (new timings, the reference
+/// cached in the scene) choose the same candidate for every material at every budget.
+#[test]
+fn scene_planner_holds_still() {
+    let backends = [AnyBackend::Cpu(Cpu::new())];
+    let scene = shipped_at("brick_torus", 64, 36);
+    let mut seen: Option<Vec<String>> = None;
+    for run in 0..5 {
+        let table = scene.plan_table(&backends).unwrap();
+        let choices: Vec<String> = [(0.1, Metric::Rms), (0.05, Metric::Rms), (0.3, Metric::Max)]
+            .iter()
+            .flat_map(|&(b, m)| {
+                let r = table.choose(b, m).unwrap();
+                r.plans
+                    .iter()
+                    .map(|p| format!("{} {b} {}: {}", p.name, m.name(), p.chosen().describe()))
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        eprintln!("run {run}: {choices:#?}");
+        if let Some(s) = &seen {
+            assert_eq!(s, &choices, "run {run} chose otherwise");
+        }
+        seen = Some(choices);
+    }
 }
 
 /// Bad scene files: one clear error naming what to change.

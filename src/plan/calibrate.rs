@@ -1,5 +1,5 @@
 //! Throughput calibration: each candidate timed on this machine, on the calibration queries,
-//! the fastest of at least two runs after a warm-up; cached per machine and adapter in a JSON
+//! the fastest of at least five runs after a warm-up (with the median's spread); cached per machine and adapter in a JSON
 //! file when the planner has one.
 
 use super::{PlanSource, Variant};
@@ -7,25 +7,6 @@ use crate::{Cpu, Error, Gpu};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
-
-/// The fastest of `f`'s runs after a warm-up (pages mapped, pipelines compiled): at least
-/// `min_runs`, and on until `budget` has passed (at most 1000 runs). The planner's timing and
-/// the scenes'.
-pub(crate) fn fastest_run(
-    budget: Duration,
-    min_runs: u32,
-    mut f: impl FnMut() -> Result<(), Error>,
-) -> Result<Duration, Error> {
-    f()?;
-    let (start, mut best, mut runs) = (Instant::now(), Duration::MAX, 0);
-    while runs < min_runs || (start.elapsed() < budget && runs < 1000) {
-        let t = Instant::now();
-        f()?;
-        best = best.min(t.elapsed());
-        runs += 1;
-    }
-    Ok(best)
-}
 
 /// The cache file's contents.
 #[derive(Default, serde::Serialize, serde::Deserialize)]
@@ -46,6 +27,10 @@ pub(super) struct Timer<'a, Q> {
     scene: String,
     queries: &'a [Q],
     out: Vec<f32>,
+    /// Throughputs read from the cache.
+    pub(super) cached: usize,
+    /// The run-to-run spread (median over fastest, minus 1) of each throughput timed now.
+    pub(super) spreads: Vec<f64>,
 }
 
 /// The CPU in words: its model (from /proc/cpuinfo where there is one) and the threads used.
@@ -106,6 +91,8 @@ impl<'a, Q: bytemuck::Pod> Timer<'a, Q> {
             ),
             queries,
             out: vec![0.0; queries.len() * channels],
+            cached: 0,
+            spreads: Vec::new(),
         }
     }
 
@@ -134,11 +121,23 @@ impl<'a, Q: bytemuck::Pod> Timer<'a, Q> {
     ) -> Result<f64, Error> {
         let key = self.key(v, inside);
         if let Some(&m) = self.cache.entries.get(&key) {
+            self.cached += 1;
             return Ok(m);
         }
         let (q, out) = (self.queries, &mut self.out[..]);
-        let best = fastest_run(self.budget, 2, || run(q, out))?;
-        let m = self.queries.len() as f64 / best.as_secs_f64().max(1e-9) / 1e6;
+        // After a warm-up, at least 5 runs and on over the budget (at most 1000): the fastest,
+        // and the median's spread over it, so that the choice knows this machine's noise.
+        run(q, out)?;
+        let (start, mut runs) = (Instant::now(), Vec::new());
+        while runs.len() < 5 || (start.elapsed() < self.budget && runs.len() < 1000) {
+            let t = Instant::now();
+            run(q, out)?;
+            runs.push(t.elapsed().as_secs_f64());
+        }
+        runs.sort_by(f64::total_cmp);
+        let best = runs[0].max(1e-9);
+        self.spreads.push(runs[runs.len() / 2] / best - 1.0);
+        let m = self.queries.len() as f64 / best / 1e6;
         self.cache.entries.insert(key, m);
         self.dirty = true;
         Ok(m)

@@ -4,14 +4,9 @@
 use super::{Candidate, Metric, Plan, PlanTable};
 use crate::Error;
 
-/// Throughputs within one step of this ratio count as equal when choosing: the run-to-run noise
-/// of a shared machine (5%).
-pub const SPEED_STEP: f64 = 1.05;
-
-/// The step of a throughput on the [`SPEED_STEP`] ladder: equal steps are equally fast.
-pub(crate) fn speed_step(mq_per_s: f64) -> i64 {
-    (mq_per_s.max(1e-12).ln() / SPEED_STEP.ln()).floor() as i64
-}
+/// Throughputs within this fraction of a faster one count as equal when choosing, unless the
+/// measured run-to-run spread asks for more: the floor of the tie tolerance (5%).
+pub const SPEED_TOLERANCE: f64 = 0.05;
 
 /// What the choice reads of a candidate: its throughput, its bytes, and its errors on the
 /// sample and on the held-out set, in the budget's metric.
@@ -29,18 +24,49 @@ impl Cost {
     }
 }
 
-/// The order candidates are tried in: faster steps first, then fewer bytes, then the smaller
-/// error (what equal speed buys for free).
-pub(crate) fn order(costs: &[Cost]) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..costs.len()).collect();
-    order.sort_by(|&a, &b| {
-        let (a, b) = (&costs[a], &costs[b]);
-        speed_step(b.mq_per_s)
-            .cmp(&speed_step(a.mq_per_s))
-            .then(a.bytes.cmp(&b.bytes))
-            .then(a.worst().total_cmp(&b.worst()))
-    });
-    order
+/// The order candidates are tried in: by throughput, fastest first, in clusters of near-ties:
+/// the fastest candidate not yet placed leads a cluster of every remaining one within `tol` of
+/// its throughput (relative), and inside a cluster fewer bytes come first, then the smaller
+/// error, then the faster. The order is fixed by the measurements alone, so a tighter budget
+/// (fewer candidates within it) never picks one earlier in it; and a near-tie is decided by
+/// bytes and error, not by which run was lucky.
+pub(crate) fn order(costs: &[Cost], tol: f64) -> Vec<usize> {
+    let speed = |i: usize| {
+        let s = costs[i].mq_per_s;
+        if s.is_finite() {
+            s
+        } else {
+            0.0
+        }
+    };
+    let mut by_speed: Vec<usize> = (0..costs.len()).collect();
+    by_speed.sort_by(|&a, &b| speed(b).total_cmp(&speed(a)).then(a.cmp(&b)));
+    let mut out = Vec::with_capacity(costs.len());
+    let mut placed = vec![false; costs.len()];
+    for &lead in &by_speed {
+        if placed[lead] {
+            continue;
+        }
+        let floor = speed(lead) / (1.0 + tol.max(0.0));
+        let mut cluster: Vec<usize> = by_speed
+            .iter()
+            .copied()
+            .filter(|&i| !placed[i] && speed(i) >= floor)
+            .collect();
+        cluster.sort_by(|&a, &b| {
+            let (ca, cb) = (&costs[a], &costs[b]);
+            ca.bytes
+                .cmp(&cb.bytes)
+                .then(ca.worst().total_cmp(&cb.worst()))
+                .then(speed(b).total_cmp(&speed(a)))
+                .then(a.cmp(&b))
+        });
+        for &i in &cluster {
+            placed[i] = true;
+        }
+        out.extend(cluster);
+    }
+    out
 }
 
 /// The choice under a budget, for the 2D/3D/cube planner and the scenes' alike.
@@ -52,10 +78,10 @@ pub(crate) enum Pick {
     Nothing { best: usize },
 }
 
-/// Picks under `max_error` (at least one candidate).
-pub(crate) fn pick(costs: &[Cost], max_error: f64) -> Pick {
+/// Picks under `max_error` (at least one candidate), ties within `tol` (see [`order`]).
+pub(crate) fn pick(costs: &[Cost], max_error: f64, tol: f64) -> Pick {
     let mut rejected = Vec::new();
-    for i in order(costs) {
+    for i in order(costs, tol) {
         if costs[i].seen > max_error {
             continue;
         }
@@ -83,9 +109,9 @@ pub(crate) fn check_budget(max_error: f64) -> Result<(), Error> {
 
 impl PlanTable {
     /// The cheapest candidate whose sample and held-out errors (in `metric`) are at most
-    /// `max_error`: the fastest, throughputs on one step of the [`SPEED_STEP`] ladder (5%)
-    /// counting as equal, then the fewest bytes, then the smallest error; [`Error::Budget`]
-    /// (naming the best error reachable) when none is.
+    /// `max_error`: the fastest, throughputs within the measured tie tolerance (three times the
+    /// median run-to-run spread, at least [`SPEED_TOLERANCE`]) of a faster one counting as equal, then the fewest bytes, then the smallest error (see
+    /// [`order`]); [`Error::Budget`] (naming the best error reachable) when none is.
     pub fn choose(&self, max_error: f64, metric: Metric) -> Result<Plan, Error> {
         check_budget(max_error)?;
         let costs: Vec<Cost> = self
@@ -98,7 +124,7 @@ impl PlanTable {
                 held: r.holdout.get(metric),
             })
             .collect();
-        let (choice, rejected) = match pick(&costs, max_error) {
+        let (choice, rejected) = match pick(&costs, max_error, self.speed_tolerance) {
             Pick::Chosen { index, rejected } => (
                 &self.rows[index],
                 rejected.iter().map(|&i| self.rows[i].variant).collect(),
@@ -124,6 +150,8 @@ impl PlanTable {
             sample_queries: self.sample_queries,
             holdout_queries: self.holdout_queries,
             calibration_queries: self.calibration_queries,
+            cached_timings: self.cached_timings,
+            speed_tolerance: self.speed_tolerance,
             texture_bytes: choice.texture_bytes,
             source_bytes: (self.source.width as u64)
                 * (self.source.height as u64)

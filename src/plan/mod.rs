@@ -57,11 +57,11 @@ mod planner;
 
 pub(crate) use apply::stored_texture;
 pub use apply::{PlannedTexture, PlannedTexture2d};
-pub use choose::SPEED_STEP;
+pub use choose::SPEED_TOLERANCE;
 pub(crate) use choose::{check_budget, order, pick, Cost, Pick};
 pub use footprint::Minified2d;
+pub(crate) use kinds::cube_to;
 pub use kinds::Plannable;
-pub(crate) use kinds::{cube_to, CUBE_MODES, FLAT_MODES};
 pub(crate) use planner::formats_for;
 pub use planner::{Planner, MAX_CALIBRATION_QUERIES};
 
@@ -336,7 +336,7 @@ pub struct Plan {
     /// The budget.
     pub max_error: f64,
     /// The variant chosen: the cheapest whose sample and held-out errors are within budget
-    /// (fastest, throughputs within [`SPEED_STEP`] counting as equal; then fewest bytes; then
+    /// (fastest, throughputs within [`SPEED_TOLERANCE`] of a faster one counting as equal; then fewest bytes; then
     /// smallest error).
     pub choice: Variant,
     /// Every coordinate of every query of the sample and the held-out set lay in [0, 1] (no
@@ -358,6 +358,13 @@ pub struct Plan {
     pub holdout_queries: usize,
     /// Queries each calibration run timed.
     pub calibration_queries: usize,
+    /// How many candidates' throughputs came from the calibration cache (not timed now).
+    #[serde(default)]
+    pub cached_timings: usize,
+    /// Throughputs within this fraction of a faster one counted as equal: three times the
+    /// median run-to-run spread measured, at least [`SPEED_TOLERANCE`].
+    #[serde(default)]
+    pub speed_tolerance: f64,
     /// Bytes the chosen variant stores, and what the full-precision texture takes.
     pub texture_bytes: u64,
     /// Bytes of the texture as given.
@@ -402,6 +409,8 @@ pub struct PlanTable {
     source: PlanSource,
     sampler: PlanSampler,
     devices: Vec<String>,
+    cached_timings: usize,
+    speed_tolerance: f64,
     sample_queries: usize,
     holdout_queries: usize,
     calibration_queries: usize,
@@ -474,6 +483,17 @@ impl Plan {
             } else {
                 ""
             }
+        );
+        let timed = self.candidates.len().saturating_sub(self.cached_timings);
+        s += &format!(
+            "throughputs: {timed} timed now, {} from the calibration cache{}; speed ties within {:.0}%\n",
+            self.cached_timings,
+            if self.cached_timings > 0 {
+                " (--no-cache times them again)"
+            } else {
+                ""
+            },
+            self.speed_tolerance * 100.0
         );
         s
     }

@@ -208,6 +208,8 @@ impl<'a, T: Plannable> Planner<'a, T> {
             source,
             sampler,
             devices: timer.devices(),
+            cached_timings: timer.cached,
+            speed_tolerance: speed_tolerance(&timer.spreads),
             sample_queries: seen.len(),
             holdout_queries: held.len(),
             calibration_queries: n_cal,
@@ -226,6 +228,17 @@ impl<'a, T: Plannable> Planner<'a, T> {
 }
 
 /// The storage formats with the source's channel count.
+/// The tie tolerance of a measurement: three times the median run-to-run spread of the
+/// throughputs timed now, at least [`super::SPEED_TOLERANCE`].
+pub(crate) fn speed_tolerance(spreads: &[f64]) -> f64 {
+    let mut s: Vec<f64> = spreads.iter().copied().filter(|s| s.is_finite()).collect();
+    if s.is_empty() {
+        return super::SPEED_TOLERANCE;
+    }
+    s.sort_by(f64::total_cmp);
+    (3.0 * s[s.len() / 2]).max(super::SPEED_TOLERANCE)
+}
+
 pub(crate) fn formats_for(source: Format) -> Vec<Format> {
     if source.channels() == 4 {
         vec![Format::Rgba32Float, Format::Rgba16Float, Format::Rgba8Unorm]

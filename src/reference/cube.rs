@@ -205,6 +205,20 @@ pub fn sample_cube_f64(
         .sum()
 }
 
+/// A bilinear, seamless lookup of one f64 cube level (`size` a side, texels face by face in
+/// Vulkan order, rows top to bottom, as [`super::prefilter_cube`] gives them) at direction `d`;
+/// zero where `d` selects no face.
+pub fn cube_level_f64(size: u32, texels: &[DVec4], d: DVec3) -> DVec4 {
+    let n = size as i64;
+    let Some(l) = cube_taps(n, Filter::Linear, true, d) else {
+        return DVec4::ZERO;
+    };
+    l.taps
+        .iter()
+        .map(|t| texels[((t.face as i64 * n + t.y) * n + t.x) as usize] * t.w)
+        .sum()
+}
+
 /// The gradients of a cube lookup in f64 (as [`super::Grad2dRef`]).
 #[derive(Clone, Debug)]
 pub struct GradCubeRef {

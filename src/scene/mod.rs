@@ -1,17 +1,38 @@
 //! Scenes rendered through the library: a TOML file names textures, objects with their
-//! materials, a camera and an image size; [`Scene::render`] casts one ray a pixel on the CPU
-//! (in f64), gathers every material's queries into one bulk lookup on a backend, shades, and
-//! returns the image. With a budget, [`Scene::render_planned`] plans each material's lookup:
-//! every variant (format, filter, weight bits, level, seamless, backend) renders the material's
-//! pixels, and the fastest whose error against the full-precision render (rgba32float,
-//! bilinear, 24-bit weights, level 0, seamless) stays within budget on both the pixels it chose
-//! by (three in four) and the held-out pixels (every fourth) is used.
+//! materials, a camera and an image size. [`Scene::render`] follows one path a pixel on the CPU
+//! (in f64, through mirror reflections), carrying the pixel's footprint as ray differentials
+//! (`footprint.rs`: Igehy 1999, as pbrt-v4's `RayDifferential`), gathers every material's
+//! queries into one bulk lookup on a backend, shades, and returns the image.
 //!
-//! The error is measured in the rendered image: per pixel, the difference of the shaded RGB
-//! (linear values, before 8-bit output) to the full-precision render's, max or RMS over the
-//! material's pixels and channels. The materials cover disjoint pixels, so each within budget
-//! keeps the whole image within it (max: the largest of the materials'; RMS: a weighted mean
-//! of their squares).
+//! **Footprints, material by material** (the rules and their sources):
+//! - 2D textures: uv derivatives from the hit point's differentials and the shape's analytic
+//!   `dp/du`, `dp/dv` (least squares, pbrt-v4), through the material's matrix, looked up with
+//!   [`crate::LookupMip2d`] by [`crate::GradQuery`]: trilinear, up to 16 anisotropic taps
+//!   (the default), Vulkan's lod rule.
+//! - Sphere maps: the uv of the eye-space normal (or of the reflected view, OpenGL's formula)
+//!   differentiated through the normal's derivative (`dN = dN/dp dp`, analytic), then as 2D.
+//! - Cube environments (the background, what mirrors reflect): the lod of the direction's
+//!   spread on the face, `log2(n max(|d(s, t)/dx|, |d(s, t)/dy|))`, on the environment's box
+//!   mip chain, trilinear and seamless.
+//! - Rough reflections: the prefiltered environment at the larger of the roughness's lod
+//!   (`roughness * (levels - 1)`) and the reflected footprint's.
+//! - Stripes: the exact box integral of the square wave over the footprint's parallelogram
+//!   (no texture, no lookup: `footprint::stripes_coverage`).
+//! - Carved volumes: trilinear on the base level, no 3D level of detail (the shipped wood is
+//!   magnified: 64^3 texels over objects about 200 pixels wide); minified volumes are the
+//!   planner's business through supersampling.
+//! - Mirrors: `R = D - 2 (D . N) N` with Igehy's differential of the reflection, curvature
+//!   from the analytic normal's derivative (spheres, tori; planes and boxes are flat); paths
+//!   follow up to 4 mirror bounces, then read the last mirror's environment.
+//!
+//! **The truth**: [`Scene::render_reference`] (k x k stratified sub-pixel rays, every lookup
+//! through the f64 reference at full precision, box-filtered over the pixel). **Planning**:
+//! [`Scene::plan_table`] measures every material's candidates (filtering, samples a pixel,
+//! format, weight bits, stored level, backend) against it on the pixels chosen by (three in
+//! four) and the held-out ones (every fourth); [`ScenePlanTable::choose`] takes the cheapest
+//! within budget on both. A pixel belongs to the material its center path ends on; the
+//! materials' pixels are disjoint, so each within budget keeps the whole image within it (max:
+//! the largest; RMS: a weighted mean of squares).
 //!
 //! ```
 //! use texsample::scene::Scene;
@@ -39,11 +60,16 @@
 //! # Ok::<(), texsample::Error>(())
 //! ```
 
+mod footprint;
+mod planning;
+mod reference;
 mod render;
 mod report;
 mod shapes;
 mod textures;
 
+pub use planning::{ScenePlanTable, MIN_SPEED_TOLERANCE, SAMPLE_SIDES};
+pub use reference::REFERENCE_K;
 pub use report::{Image, MaterialPlan, PlannedRender, SceneCandidate};
 pub use textures::bricks;
 
@@ -125,6 +151,12 @@ pub enum TextureDesc {
         size: u32,
         /// Squares across.
         cells: u32,
+    },
+    /// Checks, fine stripes and noise mixed, `size x size` rgba8: every frequency at once (the
+    /// grazing-plane scene's).
+    Pattern {
+        /// Side in texels.
+        size: u32,
     },
     /// A 3D wood texture (rings around the z axis with noise), `size^3` rgba32float.
     Wood {
@@ -311,6 +343,10 @@ pub struct Scene {
     textures: textures::Textures,
     /// Prefiltered environments (rgba32float), made on first use by a rough material.
     prefiltered: std::sync::Mutex<BTreeMap<String, crate::MipChainCube>>,
+    /// Environments' box mip chains by format, made on first use.
+    chains: std::sync::Mutex<BTreeMap<(String, &'static str), crate::MipChainCube>>,
+    /// Reference images by k, made on first use.
+    references: std::sync::Mutex<BTreeMap<u32, Image>>,
 }
 
 impl Scene {
@@ -350,6 +386,8 @@ impl Scene {
             file,
             textures,
             prefiltered: Default::default(),
+            chains: Default::default(),
+            references: Default::default(),
         })
     }
 }

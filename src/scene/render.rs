@@ -1,182 +1,115 @@
-//! Rendering a scene: rays on the CPU, one bulk lookup a material, shading; and planning each
-//! material's lookup against the full-precision render.
+//! Rendering a scene: paths on the CPU (f64, with ray differentials, through mirrors), one bulk
+//! lookup a material by footprint, shading.
 
-use super::report::{split_errors, Image, MaterialPlan, PlannedRender, SceneCandidate};
-use super::shapes::{cast, local_bounds, Placed, Rays};
+use super::footprint::{at_hit_local, cube_lod, reflect, stripes_coverage, trace, RayDiff, Sample};
+use super::shapes::{local_bounds, Placed, Rays};
 use super::{Background, Material, Scene};
-use crate::plan::{
-    cube_to, formats_for, order, pick, BackendKind, Cost, Kind as _, Metric, Pick, Variant,
-    CUBE_MODES, FLAT_MODES,
-};
+use crate::plan::{cube_to, stored_texture, BackendKind, Kind as _, Variant};
 use crate::prelude::*;
 use crate::{
-    AnyBackend, Bounds, Error, Format, MipChainCube, Procedural, Sampler, Sampler3d, TextureCube,
-    Wrap,
+    AnyBackend, Bounds, Error, Filter, Format, GradQuery, MipChainCube, MipQueries, MipSampler,
+    Procedural, Sampler, Sampler3d, TextureCube, Wrap,
 };
-use glam::{DVec3, Mat3, Vec2, Vec3, Vec4};
+use glam::{DVec2, DVec3, Mat3, Vec2, Vec3, Vec4};
 use rayon::prelude::*;
+use std::time::{Duration, Instant};
 
-/// What the rays gave one material (or the background): its pixels and their inputs.
-struct Group {
-    /// `None`: the background.
-    object: Option<usize>,
-    pixels: Vec<usize>,
-    uv: Vec<Vec2>,
-    local: Vec<Vec3>,
-    normal: Vec<DVec3>,
-    view: Vec<DVec3>,
+/// The samples one material shades: `object` `None` is the background; a mirror object's group
+/// holds the reflections off it that escaped to its environment.
+pub(super) struct Group {
+    pub object: Option<usize>,
+    pub samples: Vec<Sample>,
 }
 
-impl Group {
-    fn new(object: Option<usize>) -> Self {
-        Group {
-            object,
-            pixels: Vec::new(),
-            uv: Vec::new(),
-            local: Vec::new(),
-            normal: Vec::new(),
-            view: Vec::new(),
-        }
-    }
+/// The samples of one render: `k x k` a pixel, grouped by the material that shades them.
+pub(super) struct Cast {
+    pub k: u32,
+    pub groups: Vec<Group>,
+}
 
-    /// Mirror directions `v - 2 (n.v) n`, or the view itself for the background.
-    fn reflected(&self) -> Vec<Vec3> {
-        if self.object.is_none() {
-            return self.view.iter().map(|v| v.as_vec3()).collect();
-        }
-        self.normal
-            .iter()
-            .zip(&self.view)
-            .map(|(n, v)| (*v - *n * (2.0 * n.dot(*v))).as_vec3())
-            .collect()
+/// What one lookup of a group gave: colors, seconds (the fastest timed run), the run-to-run
+/// spread (median over fastest, minus 1) and the bytes stored.
+pub(super) struct Looked {
+    pub colors: Vec<Vec4>,
+    pub secs: f64,
+    pub spread: f64,
+    pub bytes: u64,
+}
+
+/// The scene's timing: after a warm-up, at least 5 runs and on until 20 ms have passed (at most
+/// 200): the fastest, and the spread of the median over it.
+pub(super) fn timed(mut f: impl FnMut() -> Result<(), Error>) -> Result<(f64, f64), Error> {
+    f()?;
+    let (start, mut runs) = (Instant::now(), Vec::new());
+    while runs.len() < 5 || (start.elapsed() < Duration::from_millis(20) && runs.len() < 200) {
+        let t = Instant::now();
+        f()?;
+        runs.push(t.elapsed().as_secs_f64());
     }
+    runs.sort_by(f64::total_cmp);
+    let best = runs[0].max(1e-9);
+    Ok((best, runs[runs.len() / 2] / best - 1.0))
+}
+
+/// Sub-pixel position `j` of `k x k` in pixel `(x, y)`: stratum centers, or (`jitter`) a fixed
+/// hash's point in each stratum (stratified sampling, the same on every run).
+pub(super) fn sub_pixel(x: u32, y: u32, j: u32, k: u32, jitter: bool) -> (f64, f64) {
+    let (i, l) = (j % k, j / k);
+    let (a, b) = if jitter {
+        let h = |s: u64| {
+            let mut z = s.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ 0xd1b5_4a32_d192_ed03;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let seed = ((y as u64) << 40) ^ ((x as u64) << 16) ^ j as u64;
+        (h(2 * seed), h(2 * seed + 1))
+    } else {
+        (0.5, 0.5)
+    };
+    (
+        x as f64 + (i as f64 + a) / k as f64,
+        y as f64 + (l as f64 + b) / k as f64,
+    )
 }
 
 impl Scene {
-    /// Renders with every lookup at full precision (rgba32float or r32float as made, bilinear,
-    /// 24-bit weights, level 0, seamless cube filtering) on `backend`.
+    /// Renders at one sample a pixel with footprints: 2D and sphere-map materials trilinear
+    /// with up to 16 anisotropic taps from their uv derivatives, cube environments (mirrors,
+    /// the background) trilinear on their mip chain at the lod of the reflected direction's
+    /// spread, rough reflections at the larger of the roughness's lod and the footprint's,
+    /// stripes box-filtered over the footprint (exact), carved volumes trilinear on the base
+    /// (see the [module](super) documentation for every rule). Textures at their stored
+    /// precision (rgba8 stays rgba8), 24-bit weights, on `backend`.
     pub fn render(&self, backend: &AnyBackend) -> Result<Image, Error> {
-        let groups = self.cast();
-        let mut pixels = vec![Vec3::ZERO; self.pixel_count()];
-        for g in &groups {
-            let v = self.full_variant(g, backend);
-            let (colors, _, _) = self.lookup(g, &v, backend)?;
-            for (p, c) in g.pixels.iter().zip(self.shade(g, &colors)) {
-                pixels[*p] = c;
-            }
-        }
-        Ok(self.image(pixels))
+        self.render_samples(backend, 1)
     }
 
-    /// Plans each material's lookup under `max_error` (see the [module](super) documentation
-    /// for how the error is measured) over the variants each backend of `backends` offers, and
-    /// renders with the plans; the full render runs on `backends[0]`.
-    pub fn render_planned(
-        &self,
-        backends: &[AnyBackend],
-        max_error: f64,
-        metric: Metric,
-    ) -> Result<PlannedRender, Error> {
-        let first = backends
-            .first()
-            .ok_or_else(|| Error::BadPlan("no backend to plan for: give at least one".into()))?;
-        crate::plan::check_budget(max_error)?;
-        let groups = self.cast();
-        let n = self.pixel_count();
-        let (mut full, mut planned) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
-        let (mut secs_full, mut secs_planned) = (0.0, 0.0);
-        let (mut bytes_full, mut bytes_planned) = (0u64, 0u64);
-        let mut plans = Vec::new();
-        for g in &groups {
-            let fv = self.full_variant(g, first);
-            let (colors, s, full_bytes) = self.lookup(g, &fv, first)?;
-            secs_full += s;
-            bytes_full += full_bytes;
-            let truth = self.shade(g, &colors);
-            for (p, c) in g.pixels.iter().zip(&truth) {
-                full[*p] = *c;
-            }
-            let name = self.group_name(g);
-            let variants = self.variants(g, backends);
-            if variants.is_empty() {
-                for (p, c) in g.pixels.iter().zip(&truth) {
-                    planned[*p] = *c;
-                }
-                secs_planned += s;
-                bytes_planned += full_bytes;
-                plans.push(MaterialPlan {
-                    name,
-                    queries: g.pixels.len(),
-                    choice: None,
-                    candidates: Vec::new(),
-                });
-                continue;
-            }
-            let mut rows = Vec::new();
-            let mut images = Vec::new();
-            for (v, bi) in &variants {
-                let (colors, secs, bytes) = self.lookup(g, v, &backends[*bi])?;
-                let shaded = self.shade(g, &colors);
-                let (seen, held) = split_errors(&shaded, &truth, metric);
-                rows.push(SceneCandidate {
-                    variant: *v,
-                    error: seen,
-                    holdout_error: held,
-                    mq_per_s: g.pixels.len() as f64 / secs.max(1e-9) / 1e6,
-                    texture_bytes: bytes,
-                });
-                images.push((secs, shaded));
-            }
-            // The planner's choice: faster (5% steps), fewer bytes, smaller error.
-            let costs: Vec<Cost> = rows
-                .iter()
-                .map(|r| Cost {
-                    mq_per_s: r.mq_per_s,
-                    bytes: r.texture_bytes,
-                    seen: r.error,
-                    held: r.holdout_error,
-                })
-                .collect();
-            let pick = match pick(&costs, max_error) {
-                Pick::Chosen { index, .. } => index,
-                Pick::Nothing { best } => {
-                    return Err(Error::Budget {
-                        metric: metric.name(),
-                        budget: max_error,
-                        best: rows[best].error.max(rows[best].holdout_error),
-                        best_variant: format!("{name}: {}", rows[best].variant),
-                    })
-                }
-            };
-            let (secs, shaded) = &images[pick];
-            secs_planned += secs;
-            bytes_planned += rows[pick].texture_bytes;
-            for (p, c) in g.pixels.iter().zip(shaded) {
-                planned[*p] = *c;
-            }
-            plans.push(MaterialPlan {
-                name,
-                queries: g.pixels.len(),
-                choice: Some(rows[pick].variant),
-                candidates: order(&costs).iter().map(|&i| rows[i].clone()).collect(),
-            });
+    /// [`Scene::render`] with `k x k` samples a pixel (stratum centers), box-filtered.
+    pub fn render_samples(&self, backend: &AnyBackend, k: u32) -> Result<Image, Error> {
+        let cast = self.cast(k.clamp(1, 64), false);
+        let mut sum = vec![Vec3::ZERO; self.pixel_count()];
+        for g in &cast.groups {
+            let v = self.default_variant(g, backend);
+            let looked = self.lookup(g, v.as_ref(), backend, false)?;
+            self.accumulate(g, &looked.colors, cast.k, &mut sum);
         }
-        let (image, full) = (self.image(planned), self.image(full));
-        Ok(PlannedRender {
-            image_error: image.error(&full),
-            image,
-            full,
-            plans,
-            lookup_secs: (secs_planned, secs_full),
-            texture_bytes: (bytes_planned, bytes_full),
-        })
+        Ok(self.image(sum))
     }
 
-    fn pixel_count(&self) -> usize {
+    /// Adds each sample's shaded color, over k^2, to its pixel.
+    pub(super) fn accumulate(&self, g: &Group, colors: &[Vec4], k: u32, sum: &mut [Vec3]) {
+        let kk = (k * k) as usize;
+        for (s, c) in g.samples.iter().zip(self.shade(g, colors)) {
+            sum[s.index / kk] += c / kk as f32;
+        }
+    }
+
+    pub(super) fn pixel_count(&self) -> usize {
         self.file.camera.width as usize * self.file.camera.height as usize
     }
 
-    fn image(&self, pixels: Vec<Vec3>) -> Image {
+    pub(super) fn image(&self, pixels: Vec<Vec3>) -> Image {
         Image {
             width: self.file.camera.width,
             height: self.file.camera.height,
@@ -184,258 +117,296 @@ impl Scene {
         }
     }
 
-    /// One ray a pixel center; the pixels grouped by the object they hit (the rest: the
-    /// background).
-    fn cast(&self) -> Vec<Group> {
+    /// `k x k` paths a pixel, grouped by the material that shades their end.
+    pub(super) fn cast(&self, k: u32, jitter: bool) -> Cast {
         let c = &self.file.camera;
         let rays = Rays::new(c);
         let placed: Vec<Placed> = self.file.objects.iter().map(Placed::new).collect();
-        let hits: Vec<_> = (0..self.pixel_count())
+        let kk = (k * k) as usize;
+        let ends: Vec<_> = (0..self.pixel_count() * kk)
             .into_par_iter()
             .map(|i| {
-                let (x, y) = (
-                    (i % c.width as usize) as f64 + 0.5,
-                    (i / c.width as usize) as f64 + 0.5,
+                let p = i / kk;
+                let (x, y) = sub_pixel(
+                    p as u32 % c.width,
+                    p as u32 / c.width,
+                    (i % kk) as u32,
+                    k,
+                    jitter,
                 );
-                let d = rays.ray(x, y);
-                (d, cast(&self.file.objects, &placed, rays.eye(), d))
+                let ray = RayDiff::camera(&rays, x, y, 1.0 / k as f64);
+                at_hit_local(i, &trace(&self.file.objects, &placed, ray))
             })
             .collect();
         let mut groups: Vec<Group> = (0..self.file.objects.len())
-            .map(|o| Group::new(Some(o)))
-            .chain(std::iter::once(Group::new(None)))
+            .map(Some)
+            .chain(std::iter::once(None))
+            .map(|object| Group {
+                object,
+                samples: Vec::new(),
+            })
             .collect();
         let bg = groups.len() - 1;
-        for (i, (d, h)) in hits.into_iter().enumerate() {
-            let g = &mut groups[h.map_or(bg, |h| h.object)];
-            g.pixels.push(i);
-            g.view.push(d);
-            match h {
-                Some(h) => {
-                    g.uv.push(h.uv.as_vec2());
-                    g.local.push(h.local.as_vec3());
-                    g.normal.push(h.normal);
-                }
-                None => {
-                    g.uv.push(Vec2::ZERO);
-                    g.local.push(Vec3::ZERO);
-                    g.normal.push(DVec3::ZERO);
-                }
-            }
+        for (object, s) in ends {
+            groups[object.unwrap_or(bg)].samples.push(s);
         }
-        groups.retain(|g| !g.pixels.is_empty());
-        groups
+        groups.retain(|g| !g.samples.is_empty());
+        Cast { k, groups }
     }
 
-    fn material(&self, g: &Group) -> Option<&Material> {
+    pub(super) fn material(&self, g: &Group) -> Option<&Material> {
         g.object.map(|o| &self.file.objects[o].material)
     }
 
-    fn group_name(&self, g: &Group) -> String {
-        match (g.object, self.material(g)) {
-            (Some(o), Some(m)) => {
-                let obj = &self.file.objects[o];
-                let shape = match obj.shape {
-                    super::Shape::Sphere { .. } => "sphere",
-                    super::Shape::Torus { .. } => "torus",
-                    super::Shape::Plane { .. } => "plane",
-                    super::Shape::Box { .. } => "box",
-                };
-                let what = match m {
-                    Material::Texture { texture, .. } => format!("texture {texture}"),
-                    Material::Volume { texture } => format!("volume {texture}"),
-                    Material::Stripes { .. } => "stripes".into(),
-                    Material::Mirror { environment } => format!("mirror of {environment}"),
-                    Material::Rough {
-                        environment,
-                        roughness,
-                    } => format!("rough {roughness} reflection of {environment}"),
-                    Material::Spheremap { texture, reflect } => {
-                        let how = if *reflect { "mirror of" } else { "lit by" };
-                        format!("sphere map: {how} {texture}")
-                    }
-                };
-                format!("object {o} ({shape}): {what}")
-            }
-            _ => match &self.file.background {
-                Background::Environment { environment } => format!("background: {environment}"),
-                Background::Color(_) => "background: color".into(),
-            },
+    /// The environment a group's escaping samples read: the mirror's, or the background's.
+    fn environment(&self, g: &Group) -> Option<&String> {
+        match (self.material(g), &self.file.background) {
+            (Some(Material::Mirror { environment }), _) => Some(environment),
+            (None, Background::Environment { environment }) => Some(environment),
+            _ => None,
         }
     }
 
-    /// The variants a material offers on each backend (none: procedural or a plain color):
-    /// the planner's formats and modes for its kind of lookup (2D: levels 0 to 2; sphere maps
-    /// have no weight bits; 3D and cubes: level 0).
-    fn variants(&self, g: &Group, backends: &[AnyBackend]) -> Vec<(Variant, usize)> {
-        let flat = |t: &String, bits| (FLAT_MODES, 3, bits, self.textures.flat[t].format());
-        let (modes, levels, bits, format) = match self.material(g) {
-            Some(Material::Texture { texture, .. }) => flat(texture, true),
-            Some(Material::Spheremap { texture, .. }) => flat(texture, false),
-            Some(Material::Volume { texture }) => {
-                (FLAT_MODES, 1, true, self.textures.volumes[texture].format())
-            }
-            Some(Material::Mirror { environment } | Material::Rough { environment, .. }) => (
-                CUBE_MODES,
-                1,
-                true,
-                self.textures.cubes[environment].format(),
-            ),
-            None => match &self.file.background {
-                Background::Environment { environment } => (
-                    CUBE_MODES,
-                    1,
-                    true,
-                    self.textures.cubes[environment].format(),
-                ),
-                Background::Color(_) => return Vec::new(),
-            },
-            Some(Material::Stripes { .. }) => return Vec::new(),
+    /// The default lookup of a group (`None`: nothing stored to vary: stripes, a color).
+    pub(super) fn default_variant(&self, g: &Group, b: &AnyBackend) -> Option<Variant> {
+        let backend = match b {
+            AnyBackend::Cpu(_) => BackendKind::Cpu,
+            AnyBackend::Gpu(_) => BackendKind::Gpu,
         };
-        let mut out = Vec::new();
-        for (bi, b) in backends.iter().enumerate() {
-            let backend = match b {
-                AnyBackend::Cpu(_) => BackendKind::Cpu,
-                AnyBackend::Gpu(_) => BackendKind::Gpu,
-            };
-            for format in formats_for(format) {
-                for level in 0..levels {
-                    for m in modes.iter().filter(|m| bits || m.weight_bits == 24) {
-                        let v = Variant {
-                            format,
-                            backend,
-                            level,
-                            ..*m
-                        };
-                        out.push((v, bi));
-                    }
-                }
-            }
-        }
-        out
-    }
-
-    fn full_variant(&self, g: &Group, b: &AnyBackend) -> Variant {
-        let format = match self.material(g) {
+        let mut v = Variant {
+            backend,
+            ..Variant::truth(Format::Rgba32Float)
+        };
+        match self.material(g) {
             Some(Material::Texture { texture, .. } | Material::Spheremap { texture, .. }) => {
-                self.textures.flat[texture].format()
+                v.format = self.textures.flat[texture].format();
+                v.mip_filter = Some(Filter::Linear);
+                v.max_aniso = 16;
             }
-            _ => Format::Rgba32Float,
-        };
-        Variant {
-            backend: match b {
-                AnyBackend::Cpu(_) => BackendKind::Cpu,
-                AnyBackend::Gpu(_) => BackendKind::Gpu,
-            },
-            ..Variant::truth(format)
+            Some(Material::Volume { .. }) => {}
+            Some(Material::Stripes { .. }) => return None,
+            Some(Material::Rough { .. }) => v.mip_filter = Some(Filter::Linear),
+            Some(Material::Mirror { .. }) | None => {
+                self.environment(g)?;
+                v.mip_filter = Some(Filter::Linear);
+            }
         }
+        Some(v)
     }
 
-    /// The material's lookup under `v` on `b`: colors, seconds in the bulk call (the fastest
-    /// of three; storing and uploading the texture not counted), bytes stored.
-    fn lookup(
-        &self,
-        g: &Group,
-        v: &Variant,
-        b: &AnyBackend,
-    ) -> Result<(Vec<Vec4>, f64, u64), Error> {
-        let n = g.pixels.len();
-        let mut out = vec![Vec4::ZERO; n];
-        // The planner's timing: the fastest run after a warm-up, at least 3 runs over 20 ms.
-        let timed = |out: &mut Vec<Vec4>, f: &mut dyn FnMut(&mut [Vec4]) -> Result<(), Error>| {
-            let budget = std::time::Duration::from_millis(20);
-            crate::plan::calibrate::fastest_run(budget, 3, || f(out)).map(|d| d.as_secs_f64())
+    /// The 2D queries of a texture or sphere-map group: uv with its pixel derivatives, and the
+    /// sampler (the material's wrap and matrix; sphere maps clamp).
+    fn flat_queries(&self, g: &Group) -> Result<(Vec<GradQuery>, Sampler), Error> {
+        let q = |uv: DVec2, dx: DVec2, dy: DVec2| GradQuery {
+            uv: uv.as_vec2(),
+            dx: dx.as_vec2(),
+            dy: dy.as_vec2(),
         };
-        let none = Vec4::ZERO;
-        let (secs, bytes) = match self.material(g) {
+        match self.material(g) {
             Some(Material::Texture {
-                texture,
                 repeat,
                 offset,
                 rotate_deg,
                 wrap,
+                ..
             }) => {
                 let wrap: Wrap = wrap.parse()?;
-                let m = Mat3::from_translation(Vec2::from_array(*offset))
-                    * Mat3::from_angle(rotate_deg.to_radians())
-                    * Mat3::from_scale(Vec2::from_array(*repeat));
-                let mut s = Sampler::new(v.filter, wrap).with_weight_bits(v.weight_bits);
+                let m = texture_matrix(*repeat, *offset, *rotate_deg);
+                let mut s = Sampler::new(Filter::Linear, wrap);
                 if m != Mat3::IDENTITY {
                     s = s.with_matrix(m);
                 }
-                let stored =
-                    crate::plan::stored_texture(&self.textures.flat[texture], v.format, v.level);
-                let t = b.upload_2d(&stored)?;
-                let secs = timed(&mut out, &mut |o| b.sample_2d_vec4_into(&t, &s, &g.uv, o))?;
-                (secs, stored.as_bytes().len() as u64)
+                let qs = g
+                    .samples
+                    .iter()
+                    .map(|s| q(s.uv, s.duvdx, s.duvdy))
+                    .collect();
+                Ok((qs, s))
             }
-            Some(Material::Spheremap { texture, reflect }) => {
+            Some(Material::Spheremap { reflect: r, .. }) => {
                 let rays = Rays::new(&self.file.camera);
-                let normals: Vec<Vec3> =
-                    g.normal.iter().map(|n| rays.to_eye(*n).as_vec3()).collect();
-                let views: Vec<Vec3> = g.view.iter().map(|v| rays.to_eye(*v).as_vec3()).collect();
-                let views = reflect.then_some(&views[..]);
-                let stored =
-                    crate::plan::stored_texture(&self.textures.flat[texture], v.format, v.level);
-                let t = b.upload_2d(&stored)?;
-                let secs = timed(&mut out, &mut |o| {
-                    b.sphere_lookup_into(&t, v.filter, &normals, views, o)
-                })?;
-                (secs, stored.as_bytes().len() as u64)
+                let qs = g
+                    .samples
+                    .iter()
+                    .map(|s| {
+                        let [uv, dx, dy] = sphere_footprint(&rays, s, *r);
+                        q(uv, dx, dy)
+                    })
+                    .collect();
+                Ok((qs, Sampler::new(Filter::Linear, Wrap::Clamp)))
             }
-            Some(Material::Volume { texture }) => {
+            _ => unreachable!("flat queries of a 2D material"),
+        }
+    }
+
+    /// The group's lookup under `v` on `b`: colors and (when `time`) seconds in the bulk call,
+    /// fastest of the timed runs, with their spread (storing and uploading the texture, and
+    /// making its mips, not counted).
+    pub(super) fn lookup(
+        &self,
+        g: &Group,
+        v: Option<&Variant>,
+        b: &AnyBackend,
+        time: bool,
+    ) -> Result<Looked, Error> {
+        let n = g.samples.len();
+        let mut out = vec![Vec4::ZERO; n];
+        let none = Vec4::ZERO;
+        let run = |out: &mut Vec<Vec4>, f: &mut dyn FnMut(&mut [Vec4]) -> Result<(), Error>| {
+            if time {
+                timed(|| f(out))
+            } else {
+                f(out).map(|_| (0.0, 0.0))
+            }
+        };
+        let ((secs, spread), bytes) = match (self.material(g), v) {
+            (
+                Some(Material::Texture { texture, .. } | Material::Spheremap { texture, .. }),
+                Some(v),
+            ) => {
+                let (q, s) = self.flat_queries(g)?;
+                let mut s = s.with_weight_bits(v.weight_bits);
+                s.filter = v.filter;
+                let stored = stored_texture(&self.textures.flat[texture], v.format, v.level);
+                match v.mip_filter {
+                    None => {
+                        let uv: Vec<Vec2> = q.iter().map(|q| q.uv).collect();
+                        let t = b.upload_2d(&stored)?;
+                        let r = run(&mut out, &mut |o| b.sample_2d_vec4_into(&t, &s, &uv, o))?;
+                        (r, stored.as_bytes().len() as u64)
+                    }
+                    Some(mf) => {
+                        let chain = crate::cpu::mipmap2d::mip_chain_2d(&stored);
+                        let t = b.upload_mip_2d(&chain)?;
+                        let ms = MipSampler::new(s)
+                            .with_mip_filter(mf)
+                            .with_max_aniso(v.max_aniso);
+                        let ch = stored.format().channels();
+                        let mut flat = vec![0.0f32; n * ch];
+                        let r = run(&mut out, &mut |o| {
+                            b.sample_2d_mip_into(&t, &ms, MipQueries::Grad(&q), &mut flat)?;
+                            for (o, c) in o.iter_mut().zip(flat.chunks_exact(ch)) {
+                                *o = if ch == 1 {
+                                    Vec4::new(c[0], 0.0, 0.0, 1.0)
+                                } else {
+                                    Vec4::from_slice(c)
+                                };
+                            }
+                            Ok(())
+                        })?;
+                        (r, chain.bytes() as u64)
+                    }
+                }
+            }
+            (Some(Material::Volume { texture }), Some(v)) => {
                 let obj = &self.file.objects[g.object.expect("an object's material")];
                 let (lo, hi) = local_bounds(&obj.shape);
                 let bounds = Bounds::new(lo.as_vec3(), hi.as_vec3());
                 let s = Sampler3d::new(v.filter, Wrap::Clamp).with_weight_bits(v.weight_bits);
                 let stored = self.textures.volumes[texture].to_format(v.format);
                 let t = b.upload_3d(&stored)?;
-                let secs = timed(&mut out, &mut |o| b.carve_into(&t, &s, bounds, &g.local, o))?;
-                (secs, stored.as_bytes().len() as u64)
+                let local: Vec<Vec3> = g.samples.iter().map(|s| s.local.as_vec3()).collect();
+                let r = run(&mut out, &mut |o| b.carve_into(&t, &s, bounds, &local, o))?;
+                (r, stored.as_bytes().len() as u64)
             }
-            Some(Material::Stripes { omega, axis }) => {
+            (Some(Material::Stripes { omega, axis }), _) => {
                 let p = Procedural::stripes(*omega, axis.parse()?);
-                let secs = timed(&mut out, &mut |o| b.procedural_into(&p, &g.local, o))?;
-                (secs, 0)
-            }
-            Some(Material::Rough {
-                environment,
-                roughness,
-            }) => {
-                let chain = self.prefiltered(environment, v.format)?;
-                let bytes = chain.levels().iter().map(cube_bytes).sum();
-                let t = b.upload_cube_mip(&chain)?;
-                let dirs = g.reflected();
-                let r = vec![*roughness; n];
-                let secs = timed(&mut out, &mut |o| {
-                    let c = b.sample_cube_rough(&t, v.filter, v.seamless, none, &dirs, &r)?;
-                    o.copy_from_slice(&c);
+                let r = run(&mut out, &mut |o| {
+                    o.par_iter_mut().zip(&g.samples).for_each(|(o, s)| {
+                        let f = stripes_coverage(
+                            along(&p, s.local),
+                            along(&p, s.dlocalx),
+                            along(&p, s.dlocaly),
+                            *omega as f64,
+                        ) as f32;
+                        *o = p.dark + (p.bright - p.dark) * f;
+                    });
                     Ok(())
                 })?;
-                (secs, bytes)
+                (r, 0)
             }
-            Some(Material::Mirror { .. }) | None => {
-                let environment = match (self.material(g), &self.file.background) {
-                    (Some(Material::Mirror { environment }), _) => environment,
-                    (_, Background::Environment { environment }) => environment,
-                    _ => {
-                        let Background::Color(c) = self.file.background else {
-                            unreachable!("an environment background is matched above")
+            (
+                Some(Material::Rough {
+                    environment,
+                    roughness,
+                }),
+                Some(v),
+            ) => {
+                let chain = self.prefiltered(environment, v.format)?;
+                let bytes = chain.levels().iter().map(cube_bytes).sum();
+                let levels = chain.levels().len() as u32;
+                let size = chain.levels()[0].size();
+                let t = b.upload_cube_mip(&chain)?;
+                let base_lod = roughness.clamp(0.0, 1.0) as f64 * (levels - 1) as f64;
+                let q: Vec<Vec4> = g
+                    .samples
+                    .iter()
+                    .map(|s| {
+                        let [r, rx, ry] = reflect(s.dir, s.normal, s.ddx, s.ddy, s.dnx, s.dny);
+                        let lod = match v.mip_filter {
+                            Some(_) => base_lod.max(cube_lod(r, rx, ry, size)),
+                            None => base_lod,
                         };
-                        out.fill(Vec3::from_array(c).extend(1.0));
-                        return Ok((out, 0.0, 0));
-                    }
-                };
-                let cube = cube_to(&self.textures.cubes[environment], v.format);
-                let t = b.upload_cube(&cube)?;
-                let dirs = g.reflected();
-                let secs = timed(&mut out, &mut |o| {
-                    b.sample_cube_into(&t, v.filter, v.seamless, none, &dirs, o)
+                        r.as_vec3().extend(lod as f32)
+                    })
+                    .collect();
+                let r = run(&mut out, &mut |o| {
+                    b.sample_cube_lod_into(&t, v.filter, v.seamless, Filter::Linear, none, &q, o)
                 })?;
-                (secs, cube_bytes(&cube))
+                (r, bytes)
             }
+            (Some(Material::Mirror { .. }) | None, v) => {
+                let (Some(env), Some(v)) = (self.environment(g), v) else {
+                    let c = match self.file.background {
+                        Background::Color(c) => Vec3::from_array(c).extend(1.0),
+                        _ => Vec4::ZERO,
+                    };
+                    out.fill(c);
+                    return Ok(Looked {
+                        colors: out,
+                        secs: 0.0,
+                        spread: 0.0,
+                        bytes: 0,
+                    });
+                };
+                let dirs: Vec<Vec3> = g.samples.iter().map(|s| s.dir.as_vec3()).collect();
+                match v.mip_filter {
+                    None => {
+                        let cube = cube_to(&self.textures.cubes[env], v.format);
+                        let t = b.upload_cube(&cube)?;
+                        let r = run(&mut out, &mut |o| {
+                            b.sample_cube_into(&t, v.filter, v.seamless, none, &dirs, o)
+                        })?;
+                        (r, cube_bytes(&cube))
+                    }
+                    Some(mf) => {
+                        let chain = self.environment_chain(env, v.format)?;
+                        let size = chain.levels()[0].size();
+                        let t = b.upload_cube_mip(&chain)?;
+                        let q: Vec<Vec4> = g
+                            .samples
+                            .iter()
+                            .map(|s| {
+                                s.dir
+                                    .as_vec3()
+                                    .extend(cube_lod(s.dir, s.ddx, s.ddy, size) as f32)
+                            })
+                            .collect();
+                        let r = run(&mut out, &mut |o| {
+                            b.sample_cube_lod_into(&t, v.filter, v.seamless, mf, none, &q, o)
+                        })?;
+                        (r, chain.levels().iter().map(cube_bytes).sum())
+                    }
+                }
+            }
+            (_, None) => unreachable!("stored materials have a variant"),
         };
-        Ok((out, secs, bytes))
+        Ok(Looked {
+            colors: out,
+            secs,
+            spread,
+            bytes,
+        })
     }
 
     /// The environment prefiltered at full precision (CPU), its levels stored in `format`.
@@ -453,35 +424,109 @@ impl Scene {
         MipChainCube::from_levels(levels)
     }
 
+    /// The environment's box-filtered mip chain (CPU, from the base in `format`).
+    fn environment_chain(&self, environment: &str, format: Format) -> Result<MipChainCube, Error> {
+        let mut cache = self.chains.lock().expect("not poisoned");
+        let chain = cache
+            .entry((environment.to_string(), format.name()))
+            .or_insert_with(|| {
+                crate::Cpu::new()
+                    .mip_chain_cube(&cube_to(&self.textures.cubes[environment], format))
+            });
+        Ok(chain.clone())
+    }
+
     /// Lit albedo, or the reflection as looked up.
-    fn shade(&self, g: &Group, colors: &[Vec4]) -> Vec<Vec3> {
-        let lit = matches!(
-            self.material(g),
-            Some(Material::Texture { .. } | Material::Volume { .. } | Material::Stripes { .. })
-        );
-        let gray = match self.material(g) {
-            Some(Material::Texture { texture, .. } | Material::Spheremap { texture, .. }) => {
-                self.textures.flat[texture].format().channels() == 1
-            }
-            _ => false,
-        };
+    pub(super) fn shade(&self, g: &Group, colors: &[Vec4]) -> Vec<Vec3> {
+        let (lit, gray) = self.shading_of(g);
         let l = DVec3::from_array(self.file.light.direction).normalize_or_zero();
         let amb = self.file.light.ambient;
         colors
             .iter()
-            .zip(&g.normal)
-            .map(|(c, n)| {
+            .zip(&g.samples)
+            .map(|(c, s)| {
                 let rgb = if gray { Vec3::splat(c.x) } else { c.truncate() };
                 if lit {
-                    rgb * (amb + (1.0 - amb) * n.dot(l).max(0.0)) as f32
+                    rgb * (amb + (1.0 - amb) * s.normal.dot(l).max(0.0)) as f32
                 } else {
                     rgb
                 }
             })
             .collect()
     }
+
+    /// Whether a group's color is lit, and whether it is one channel (gray).
+    pub(super) fn shading_of(&self, g: &Group) -> (bool, bool) {
+        self.shading_of_object(g.object)
+    }
+
+    /// [`Scene::shading_of`] by the group's object.
+    pub(super) fn shading_of_object(&self, object: Option<usize>) -> (bool, bool) {
+        let material = object.map(|o| &self.file.objects[o].material);
+        let lit = matches!(
+            material,
+            Some(Material::Texture { .. } | Material::Volume { .. } | Material::Stripes { .. })
+        );
+        let gray = match material {
+            Some(Material::Texture { texture, .. } | Material::Spheremap { texture, .. }) => {
+                self.textures.flat[texture].format().channels() == 1
+            }
+            _ => false,
+        };
+        (lit, gray)
+    }
 }
 
-fn cube_bytes(c: &TextureCube) -> u64 {
+/// A texture material's matrix `uv' = T(offset) R(rotate) S(repeat) uv`.
+pub(super) fn texture_matrix(repeat: [f32; 2], offset: [f32; 2], rotate_deg: f32) -> Mat3 {
+    Mat3::from_translation(Vec2::from_array(offset))
+        * Mat3::from_angle(rotate_deg.to_radians())
+        * Mat3::from_scale(Vec2::from_array(repeat))
+}
+
+/// The stripes' coordinate of a point (or of a displacement: the map is linear).
+pub(super) fn along(p: &Procedural, v: DVec3) -> f64 {
+    match p.along {
+        crate::Along::X => v.x,
+        crate::Along::Y => v.y,
+        crate::Along::Z => v.z,
+        crate::Along::Direction(d) => d.as_dvec3().dot(v),
+    }
+}
+
+/// The sphere-map uv of a sample and its pixel derivatives: by the eye-space normal
+/// (`((1 + n.x) / 2, (1 + n.y) / 2)`), or (`reflect`) OpenGL's sphere map of the eye-space view
+/// reflected about it (`r / m + 1/2`, `m = 2 |r + (0, 0, 1)|`), differentiated through the
+/// normal's and the reflection's differentials.
+pub(super) fn sphere_footprint(rays: &Rays, s: &Sample, reflect_view: bool) -> [DVec2; 3] {
+    let (n, nx, ny) = (
+        rays.to_eye(s.normal),
+        rays.to_eye(s.dnx),
+        rays.to_eye(s.dny),
+    );
+    if !reflect_view {
+        let uv = |v: DVec3| DVec2::new(v.x, v.y) * 0.5;
+        return [DVec2::splat(0.5) + uv(n), uv(nx), uv(ny)];
+    }
+    let (d, dx, dy) = (rays.to_eye(s.dir), rays.to_eye(s.ddx), rays.to_eye(s.ddy));
+    let [r, rx, ry] = reflect(d, n, dx, dy, nx, ny);
+    let q = r + DVec3::Z;
+    let m = 2.0 * q.length();
+    if m == 0.0 {
+        return [DVec2::splat(0.5), DVec2::ZERO, DVec2::ZERO];
+    }
+    let step = |dr: DVec3| {
+        let dm = 4.0 * q.dot(dr) / m;
+        DVec2::new(
+            (dr.x * m - r.x * dm) / (m * m),
+            (dr.y * m - r.y * dm) / (m * m),
+        )
+    };
+    [DVec2::new(r.x / m + 0.5, r.y / m + 0.5), step(rx), step(ry)]
+}
+
+pub(super) fn cube_bytes(c: &TextureCube) -> u64 {
     6 * (c.size() as u64).pow(2) * c.format().texel_bytes() as u64
 }
+
+pub use super::report::Image;

@@ -49,16 +49,32 @@ impl Image {
 /// One row of a material's plan table.
 #[derive(Clone, Debug)]
 pub struct SceneCandidate {
-    /// The variant.
-    pub variant: Variant,
-    /// Image error on the pixels chosen by (three in four), in the plan's metric.
+    /// The lookup; `None` where nothing stored varies (procedural stripes, a color).
+    pub variant: Option<Variant>,
+    /// Samples a pixel (1, 4, 16), box-filtered.
+    pub samples: u32,
+    /// Image error against the reference on the pixels chosen by (three in four), in the plan's
+    /// metric.
     pub error: f64,
-    /// Image error on the held-out pixels (every fourth).
+    /// Image error against the reference on the held-out pixels (every fourth).
     pub holdout_error: f64,
-    /// Millions of lookups a second (the bulk call only).
-    pub mq_per_s: f64,
+    /// Millions of the material's pixels a second: its lookups, and those of the other
+    /// materials its sub-pixel samples reach (at their defaults).
+    pub mpx_per_s: f64,
+    /// The timing's run-to-run spread: median over fastest, minus 1.
+    pub spread: f64,
     /// Bytes of texture memory the variant stores.
     pub texture_bytes: u64,
+}
+
+impl SceneCandidate {
+    /// The candidate in words: its variant (or "exact") and its samples a pixel.
+    pub fn describe(&self) -> String {
+        let v = self
+            .variant
+            .map_or("exact (nothing stored)".to_string(), |v| v.to_string());
+        format!("{v}, {} sample(s) a pixel", self.samples)
+    }
 }
 
 /// The plan of one material's lookup.
@@ -66,85 +82,119 @@ pub struct SceneCandidate {
 pub struct MaterialPlan {
     /// Which object (or the background) and material, in words.
     pub name: String,
-    /// Its pixels (lookups).
-    pub queries: usize,
-    /// The variant chosen; `None` for a procedural material (exact, nothing to choose).
-    pub choice: Option<Variant>,
-    /// Every variant, fastest first.
+    /// The pixels it owns (its center ray's path ends on it).
+    pub pixels: usize,
+    /// The index of the chosen candidate in `candidates`.
+    pub choice: usize,
+    /// Every candidate, in the order tried (fastest first, ties by bytes, then error).
     pub candidates: Vec<SceneCandidate>,
+    /// The relative throughput tolerance ties were judged with.
+    pub tolerance: f64,
 }
 
-/// [`Scene::render_planned`]'s answer.
+impl MaterialPlan {
+    /// The chosen candidate.
+    pub fn chosen(&self) -> &SceneCandidate {
+        &self.candidates[self.choice]
+    }
+}
+
+/// [`Scene::render_planned`](super::Scene::render_planned)'s answer.
 #[derive(Clone, Debug)]
 pub struct PlannedRender {
     /// The image with every material's planned lookup.
     pub image: Image,
-    /// The full-precision render it is measured against.
-    pub full: Image,
+    /// The default render (1 sample a pixel, footprints on), from the same measurement.
+    pub default: Image,
+    /// The reference it is measured against.
+    pub reference: Image,
+    /// Sub-pixel rays a side of the reference.
+    pub reference_k: u32,
+    /// The budget's metric.
+    pub metric: Metric,
+    /// The budget.
+    pub max_error: f64,
     /// One plan a material.
     pub plans: Vec<MaterialPlan>,
-    /// The whole image's error against the full render: max and RMS.
+    /// The whole image's error against the reference: max and RMS.
     pub image_error: (f64, f64),
-    /// Seconds in the lookups: planned, full precision (the same backends, measured alike).
+    /// The default render's error against the reference: max and RMS.
+    pub default_error: (f64, f64),
+    /// Seconds in the lookups: planned, default.
     pub lookup_secs: (f64, f64),
-    /// Bytes of texture memory: planned, full precision.
+    /// Bytes of texture memory: planned, default.
     pub texture_bytes: (u64, u64),
+    /// Seconds planning took: the reference render (0 when cached), measuring the candidates.
+    pub planning_secs: (f64, f64),
 }
 
 impl PlannedRender {
     /// Every material's table as text.
     pub fn table(&self) -> String {
         let mut s = String::new();
+        let k = self.reference_k;
         for p in &self.plans {
-            s += &format!("{} ({} lookups)\n", p.name, p.queries);
-            if p.choice.is_none() {
-                s += "  procedural: exact, nothing to choose\n";
-                continue;
-            }
             s += &format!(
-                "  {:<12} {:<8} {:>4} {:<4} {:>5} {:<8} {:>10} {:>10} {:>8} {:>9}\n",
-                "format",
-                "filter",
-                "bits",
-                "on",
-                "level",
-                "seamless",
-                "error",
-                "held-out",
-                "Mq/s",
-                "bytes"
+                "{} ({} pixels; speed ties within {:.0}%)\n",
+                p.name,
+                p.pixels,
+                p.tolerance * 100.0
             );
-            for c in &p.candidates {
-                let v = &c.variant;
-                let mark = if Some(c.variant) == p.choice {
-                    " <- chosen"
-                } else {
-                    ""
+            s +=
+                &format!(
+                "  {:>3} {:<12} {:<8} {:<18} {:>4} {:<4} {:>5} {:>10} {:>10} {:>8} {:>6} {:>9}\n",
+                "spp", "format", "filter", "mode", "bits", "on", "level", "error", "held-out",
+                "Mpx/s", "spread", "bytes"
+            );
+            for (i, c) in p.candidates.iter().enumerate() {
+                let mark = if i == p.choice { " <- chosen" } else { "" };
+                let (f, fi, mode, bits, on, level) = match &c.variant {
+                    Some(v) => (
+                        v.format.name().to_string(),
+                        v.filter.name().to_string(),
+                        v.mode(),
+                        v.weight_bits.to_string(),
+                        v.backend.name().to_string(),
+                        v.level.to_string(),
+                    ),
+                    None => (
+                        "-".into(),
+                        "exact".into(),
+                        "-".into(),
+                        "-".into(),
+                        "-".into(),
+                        "-".into(),
+                    ),
                 };
                 s += &format!(
-                    "  {:<12} {:<8} {:>4} {:<4} {:>5} {:<8} {:>10.2e} {:>10.2e} {:>8.1} {:>9}{mark}\n",
-                    v.format.name(),
-                    v.filter.name(),
-                    v.weight_bits,
-                    v.backend.name(),
-                    v.level,
-                    c.variant.seamless,
+                    "  {:>3} {f:<12} {fi:<8} {mode:<18} {bits:>4} {on:<4} {level:>5} {:>10.2e} {:>10.2e} {:>8.2} {:>5.1}% {:>9}{mark}\n",
+                    c.samples,
                     c.error,
                     c.holdout_error,
-                    c.mq_per_s,
+                    c.mpx_per_s,
+                    c.spread * 100.0,
                     c.texture_bytes
                 );
             }
         }
         s += &format!(
-            "image error vs full precision: max {:.2e}, rms {:.2e}; lookups {:.4} s planned, \
-             {:.4} s full; texture memory {} bytes planned, {} full\n",
+            "image error vs reference ({k} x {k}): planned max {:.2e}, rms {:.2e} ({} budget {:e}); \
+             default (1 spp, footprints) max {:.2e}, rms {:.2e}\n\
+             lookups {:.4} s planned, {:.4} s default; texture memory {} bytes planned, {} default; \
+             planning {:.2} s (reference {:.2} s, candidates {:.2} s)\n",
             self.image_error.0,
             self.image_error.1,
+            self.metric.name(),
+            self.max_error,
+            self.default_error.0,
+            self.default_error.1,
             self.lookup_secs.0,
             self.lookup_secs.1,
             self.texture_bytes.0,
-            self.texture_bytes.1
+            self.texture_bytes.1,
+            self.planning_secs.0 + self.planning_secs.1,
+            self.planning_secs.0,
+            self.planning_secs.1,
         );
         s
     }

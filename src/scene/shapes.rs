@@ -4,6 +4,18 @@
 use super::{Camera, Object, Shape};
 use glam::{DMat3, DVec2, DVec3};
 
+/// The shape's local surface at a hit: normal (unit), uv, the uv parametrization's tangents
+/// `dp/du`, `dp/dv`, and the unit normal's derivative along the surface `dn/dp` (object space).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct LocalHit {
+    pub t: f64,
+    pub normal: DVec3,
+    pub uv: DVec2,
+    pub dpdu: DVec3,
+    pub dpdv: DVec3,
+    pub dndp: DMat3,
+}
+
 /// Where a ray first meets an object.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Hit {
@@ -17,6 +29,16 @@ pub(super) struct Hit {
     pub normal: DVec3,
     /// The shape's uv in [0, 1]^2.
     pub uv: DVec2,
+    /// The world hit point.
+    pub point: DVec3,
+    /// World `dp/du`, `dp/dv` of the shape's uv parametrization at the hit.
+    pub dpdu: DVec3,
+    pub dpdv: DVec3,
+    /// World derivative of the (ray-facing) unit normal with respect to the world point, for
+    /// displacements along the surface: `dn = dndp * dp` (zero on planes and boxes).
+    pub dndp: DMat3,
+    /// Object space from world space, for displacements: `d local = to_local * d world`.
+    pub to_local: DMat3,
 }
 
 /// An object's placement: world = translate + scale * R * local.
@@ -48,8 +70,8 @@ pub(super) fn local_bounds(s: &Shape) -> (DVec3, DVec3) {
     (-h, h)
 }
 
-/// Local hit distance, normal (object space, unnormalized direction fine) and uv.
-fn intersect_local(s: &Shape, o: DVec3, d: DVec3) -> Option<(f64, DVec3, DVec2)> {
+/// The local hit: distance, unit normal, uv and the surface's derivatives (object space).
+pub(super) fn intersect_local(s: &Shape, o: DVec3, d: DVec3) -> Option<LocalHit> {
     let tau = std::f64::consts::TAU;
     match *s {
         Shape::Sphere { radius } => {
@@ -70,7 +92,20 @@ fn intersect_local(s: &Shape, o: DVec3, d: DVec3) -> Option<(f64, DVec3, DVec2)>
                 n.z.atan2(n.x) / tau + 0.5,
                 n.y.clamp(-1.0, 1.0).acos() / std::f64::consts::PI,
             );
-            Some((t, n, uv))
+            // p = r (sin th cos ph, cos th, sin th sin ph), ph = tau (u - 1/2), th = pi v.
+            let (ph, th) = (tau * (uv.x - 0.5), std::f64::consts::PI * uv.y);
+            let dpdu = tau * radius * th.sin() * DVec3::new(-ph.sin(), 0.0, ph.cos());
+            let dpdv = std::f64::consts::PI
+                * radius
+                * DVec3::new(th.cos() * ph.cos(), -th.sin(), th.cos() * ph.sin());
+            Some(LocalHit {
+                t,
+                normal: n,
+                uv,
+                dpdu,
+                dpdv,
+                dndp: DMat3::from_diagonal(DVec3::splat(1.0 / radius)),
+            })
         }
         Shape::Torus { major, minor } => {
             let sdf =
@@ -94,10 +129,36 @@ fn intersect_local(s: &Shape, o: DVec3, d: DVec3) -> Option<(f64, DVec3, DVec2)>
                     } else {
                         DVec2::ZERO
                     };
-                    let n = p - DVec3::new(c.x, 0.0, c.y);
+                    let n = (p - DVec3::new(c.x, 0.0, c.y)).normalize_or_zero();
                     let q = DVec2::new(ring.length() - major, p.y);
                     let uv = DVec2::new(p.z.atan2(p.x) / tau + 0.5, q.y.atan2(q.x) / tau + 0.5);
-                    return Some((t, n, uv));
+                    // p = ((R + r cos ps) cos ph, r sin ps, (R + r cos ps) sin ph),
+                    // ph = tau (u - 1/2), ps = tau (v - 1/2).
+                    let (ph, ps) = (tau * (uv.x - 0.5), tau * (uv.y - 0.5));
+                    let rho = major + minor * ps.cos();
+                    let dpdu = tau * rho * DVec3::new(-ph.sin(), 0.0, ph.cos());
+                    let dpdv = tau
+                        * minor
+                        * DVec3::new(-ps.sin() * ph.cos(), ps.cos(), -ps.sin() * ph.sin());
+                    // n(p) = (p - R rhat(p)) / r, rhat = (x, 0, z) / |(x, z)|:
+                    // dn/dp = (I - R (P_xz - rhat rhat^T) / |(x, z)|) / r.
+                    let len = ring.length();
+                    let dndp = if len > 0.0 {
+                        let rh = DVec3::new(p.x / len, 0.0, p.z / len);
+                        let pxz = DMat3::from_diagonal(DVec3::new(1.0, 0.0, 1.0));
+                        let outer = DMat3::from_cols(rh * rh.x, rh * rh.y, rh * rh.z);
+                        (DMat3::IDENTITY - (pxz - outer) * (major / len)) * (1.0 / minor)
+                    } else {
+                        DMat3::ZERO
+                    };
+                    return Some(LocalHit {
+                        t,
+                        normal: n,
+                        uv,
+                        dpdu,
+                        dpdv,
+                        dndp,
+                    });
                 }
                 t += s;
                 if t > t_end {
@@ -117,7 +178,14 @@ fn intersect_local(s: &Shape, o: DVec3, d: DVec3) -> Option<(f64, DVec3, DVec2)>
                 return None;
             }
             let uv = DVec2::new(p.x / size[0] + 0.5, p.z / size[1] + 0.5);
-            Some((t, DVec3::Y, uv))
+            Some(LocalHit {
+                t,
+                normal: DVec3::Y,
+                uv,
+                dpdu: DVec3::X * size[0],
+                dpdv: DVec3::Z * size[1],
+                dndp: DMat3::ZERO,
+            })
         }
         Shape::Box { size } => {
             let h = DVec3::from_array(size) / 2.0;
@@ -141,7 +209,17 @@ fn intersect_local(s: &Shape, o: DVec3, d: DVec3) -> Option<(f64, DVec3, DVec2)>
                 _ => (0, 1),
             };
             let uv = DVec2::new(p[a] / size[a] + 0.5, p[b] / size[b] + 0.5);
-            Some((t, n, uv))
+            let (mut dpdu, mut dpdv) = (DVec3::ZERO, DVec3::ZERO);
+            dpdu[a] = size[a];
+            dpdv[b] = size[b];
+            Some(LocalHit {
+                t,
+                normal: n,
+                uv,
+                dpdu,
+                dpdv,
+                dndp: DMat3::ZERO,
+            })
         }
     }
 }
@@ -153,23 +231,31 @@ pub(super) fn cast(objects: &[Object], placed: &[Placed], o: DVec3, d: DVec3) ->
         let inv = p.rot.transpose();
         let lo = inv * (o - p.translate) / p.scale;
         let ld = inv * d;
-        let Some((t, n, uv)) = intersect_local(&obj.shape, lo, ld) else {
+        let Some(h) = intersect_local(&obj.shape, lo, ld) else {
             continue;
         };
-        let t_world = t * p.scale;
+        let t_world = h.t * p.scale;
         if best.as_ref().is_some_and(|b| b.t <= t_world) {
             continue;
         }
-        let mut normal = (p.rot * n).normalize();
+        let mut normal = (p.rot * h.normal).normalize();
+        // World dn/dp = R (dn/dp local) R^T / scale; flipped with the normal.
+        let mut dndp = p.rot * h.dndp * inv * (1.0 / p.scale);
         if normal.dot(d) > 0.0 {
             normal = -normal;
+            dndp = -dndp;
         }
         best = Some(Hit {
             t: t_world,
             object: i,
-            local: lo + ld * t,
+            local: lo + ld * h.t,
             normal,
-            uv,
+            uv: h.uv,
+            point: o + d * t_world,
+            dpdu: p.rot * h.dpdu * p.scale,
+            dpdv: p.rot * h.dpdv * p.scale,
+            dndp,
+            to_local: inv * (1.0 / p.scale),
         });
     }
     best
@@ -207,10 +293,22 @@ impl Rays {
         self.eye
     }
 
-    pub(super) fn ray(&self, x: f64, y: f64) -> DVec3 {
+    fn unnormalized(&self, x: f64, y: f64) -> DVec3 {
         let nx = (2.0 * x / self.w - 1.0) * self.t * self.w / self.h;
         let ny = (1.0 - 2.0 * y / self.h) * self.t;
-        (self.f + self.r * nx + self.u * ny).normalize()
+        self.f + self.r * nx + self.u * ny
+    }
+
+    /// The unit ray through (x, y) and its derivatives with respect to x and y (one pixel),
+    /// from the unnormalized `d = f + r nx + u ny`: `d(d/|d|) = (dd - D (D . dd)) / |d|`.
+    pub(super) fn ray_differential(&self, x: f64, y: f64) -> (DVec3, DVec3, DVec3) {
+        let d = self.unnormalized(x, y);
+        let len = d.length();
+        let unit = d / len;
+        let ddx = self.r * (2.0 * self.t / self.h);
+        let ddy = self.u * (-2.0 * self.t / self.h);
+        let project = |dd: DVec3| (dd - unit * unit.dot(dd)) / len;
+        (unit, project(ddx), project(ddy))
     }
 
     /// A world direction in eye space (x right, y up, z towards the viewer), for sphere maps.

@@ -57,6 +57,35 @@ fn checker(size: u32, cells: u32) -> Texture2d {
     Texture2d::from_rgba8(size, size, &b).expect("a square of size^2 texels")
 }
 
+/// The test pattern, `size x size` rgba8: 8 x 8 checks, fine stripes (a 2-texel period
+/// along x in the upper half, along y in the lower) and value noise, mixed: every frequency a
+/// texture has, so that aliasing shows.
+fn pattern(size: u32) -> Texture2d {
+    let mut rng = fastrand::Rng::with_seed(7);
+    let noise: Vec<f32> = (0..size * size).map(|_| rng.f32()).collect();
+    let cell = (size / 8).max(1);
+    let b: Vec<u8> = (0..size * size)
+        .flat_map(|i| {
+            let (x, y) = (i % size, i / size);
+            let check = if (x / cell + y / cell).is_multiple_of(2) {
+                0.85
+            } else {
+                0.15
+            };
+            let stripe = if y < size / 2 { x % 2 } else { y % 2 } as f32;
+            let n = noise[i as usize];
+            let rgb = [
+                0.6 * check + 0.4 * stripe,
+                0.7 * check + 0.3 * n,
+                0.5 * check + 0.25 * stripe + 0.25 * n,
+            ];
+            let q = |c: f32| (c.clamp(0.0, 1.0) * 255.0).round() as u8;
+            [q(rgb[0]), q(rgb[1]), q(rgb[2]), 255]
+        })
+        .collect();
+    Texture2d::from_rgba8(size, size, &b).expect("a square of size^2 texels")
+}
+
 /// Rings around the z axis, disturbed by a few sines: light and dark wood, rgba32float.
 fn wood(size: u32) -> Result<Texture3d, Error> {
     let n = size as usize;
@@ -170,6 +199,10 @@ impl Textures {
                 TextureDesc::Checker { size, cells } => {
                     check_size(name, *size, 8192)?;
                     t.flat.insert(name.clone(), checker(*size, *cells));
+                }
+                TextureDesc::Pattern { size } => {
+                    check_size(name, *size, 8192)?;
+                    t.flat.insert(name.clone(), pattern(*size));
                 }
                 TextureDesc::Studio { size } => {
                     check_size(name, *size, 8192)?;

@@ -12,19 +12,43 @@ pub fn render(a: RenderArgs) -> Result<(), Error> {
     let t0 = Instant::now();
     let scene = Scene::load(&a.scene)?;
     let made = t0.elapsed().as_secs_f64();
-    let Some(budget) = a.max_error else {
-        let b = choose_backend(choice)?;
+    if let Some(k) = a.reference {
         let t = Instant::now();
-        let image = scene.render(&b)?;
+        let image = scene.render_reference(k)?;
         let secs = t.elapsed().as_secs_f64();
         image.save_png(&a.out)?;
-        eprintln!("backend: {}", b.describe());
         eprintln!(
-            "{}x{}: textures made in {made:.3} s, rendered in {secs:.3} s; written to {}",
+            "{}x{}: reference ({k} x {k} rays a pixel, f64) in {secs:.3} s; written to {}",
             image.width,
             image.height,
             a.out.display()
         );
+        return Ok(());
+    }
+    let Some(budget) = a.max_error else {
+        let b = choose_backend(choice)?;
+        let t = Instant::now();
+        let image = scene.render_samples(&b, a.samples)?;
+        let secs = t.elapsed().as_secs_f64();
+        image.save_png(&a.out)?;
+        eprintln!("backend: {}", b.describe());
+        eprintln!(
+            "{}x{}, {k} x {k} samples a pixel: textures made in {made:.3} s, rendered in {secs:.3} s; written to {}",
+            image.width,
+            image.height,
+            a.out.display(),
+            k = a.samples.clamp(1, 64),
+        );
+        if a.measure {
+            let k = texsample::scene::REFERENCE_K;
+            let t = Instant::now();
+            let truth = scene.render_reference(k)?;
+            let (max, rms) = image.error(&truth);
+            println!(
+                "error vs reference ({k} x {k}): max {max:.3e}, rms {rms:.3e} (reference in {:.2} s)",
+                t.elapsed().as_secs_f64()
+            );
+        }
         return Ok(());
     };
     // Planning: the CPU, and the GPU where one opens unless --backend cpu.

@@ -1,0 +1,475 @@
+//! Planning each material against the reference image: every candidate (filtering, samples a
+//! pixel, format, weight bits, stored level, backend) renders the material's pixels, its error
+//! is measured against [`Scene::render_reference`] on the pixels chosen by (three in four) and
+//! on the held-out ones (every fourth), and the cheapest within budget on both is used.
+
+use super::reference::REFERENCE_K;
+use super::render::{Cast, Group};
+use super::report::{split_errors, Image, MaterialPlan, PlannedRender, SceneCandidate};
+use super::{Background, Material, Scene};
+use crate::plan::{formats_for, pick, BackendKind, Cost, Metric, Pick, Variant};
+use crate::{AnyBackend, Error, Filter, Format};
+use glam::Vec3;
+use std::time::Instant;
+
+/// Samples a pixel the planner tries, per axis: 1, 2 x 2, 4 x 4.
+pub const SAMPLE_SIDES: [u32; 3] = [1, 2, 4];
+
+/// One measured candidate of a material, with its pixels' colors.
+#[derive(Clone, Debug)]
+struct Row {
+    candidate: SceneCandidate,
+    /// `[max, rms]` x `[seen, held-out]`.
+    errors: [[f64; 2]; 2],
+    colors: Vec<Vec3>,
+}
+
+/// A material's measured candidates.
+#[derive(Clone, Debug)]
+struct MaterialTable {
+    name: String,
+    /// The pixels it owns (its center ray's path ends on it), in image order.
+    pixels: Vec<usize>,
+    rows: Vec<Row>,
+    /// The default render's row (1 sample a pixel, footprints on).
+    default_row: usize,
+}
+
+/// Every material's candidates measured against the reference: choose under any budget from
+/// one measurement ([`ScenePlanTable::choose`]).
+#[derive(Clone, Debug)]
+pub struct ScenePlanTable {
+    /// The reference the errors are measured against, and its `k`.
+    pub reference: Image,
+    /// Sub-pixel rays a side of the reference.
+    pub reference_k: u32,
+    materials: Vec<MaterialTable>,
+    size: (u32, u32),
+    /// Seconds: the reference render (0 when cached), and measuring the candidates.
+    pub secs: (f64, f64),
+}
+
+impl Scene {
+    /// Measures every material's candidates against the reference image ([`REFERENCE_K`]) on
+    /// `backends` (defaults for the other materials on `backends[0]`).
+    pub fn plan_table(&self, backends: &[AnyBackend]) -> Result<ScenePlanTable, Error> {
+        let first = backends
+            .first()
+            .ok_or_else(|| Error::BadPlan("no backend to plan for: give at least one".into()))?;
+        let t0 = Instant::now();
+        let reference = self.render_reference(REFERENCE_K)?;
+        let secs_reference = t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+        let casts: Vec<Cast> = SAMPLE_SIDES.iter().map(|&k| self.cast(k, false)).collect();
+        let n = self.pixel_count();
+        // Who owns each pixel: the group its center path ends in (k = 1).
+        let mut owner = vec![0usize; n];
+        for (gi, g) in casts[0].groups.iter().enumerate() {
+            for s in &g.samples {
+                owner[s.index] = gi;
+            }
+        }
+        let mut materials = Vec::new();
+        for (gi, g) in casts[0].groups.iter().enumerate() {
+            let pixels: Vec<usize> = g.samples.iter().map(|s| s.index).collect();
+            let mut at = vec![usize::MAX; n];
+            for (i, &p) in pixels.iter().enumerate() {
+                at[p] = i;
+            }
+            let truth: Vec<Vec3> = pixels.iter().map(|&p| reference.pixels[p]).collect();
+            let mut rows = Vec::new();
+            let mut default_row = 0;
+            for cast in &casts {
+                let kk = (cast.k * cast.k) as usize;
+                // This material's sub-samples, and the others' sub-samples in its pixels.
+                let mut own = None;
+                let mut base = vec![Vec3::ZERO; pixels.len()];
+                let mut others_secs = 0.0;
+                for h in &cast.groups {
+                    let samples: Vec<_> = h
+                        .samples
+                        .iter()
+                        .filter(|s| owner[s.index / kk] == gi)
+                        .map(|s| super::footprint::Sample {
+                            index: at[s.index / kk] * kk + s.index % kk,
+                            ..*s
+                        })
+                        .collect();
+                    if samples.is_empty() {
+                        continue;
+                    }
+                    let part = Group {
+                        object: h.object,
+                        samples,
+                    };
+                    if h.object == g.object {
+                        own = Some(part);
+                        continue;
+                    }
+                    let v = self.default_variant(&part, first);
+                    let looked = self.lookup(&part, v.as_ref(), first, true)?;
+                    others_secs += looked.secs;
+                    self.accumulate(&part, &looked.colors, cast.k, &mut base);
+                }
+                let Some(own) = own else { continue };
+                for (v, bi) in self.candidates(&own, backends, cast.k) {
+                    let looked = self.lookup(&own, v.as_ref(), &backends[bi], true)?;
+                    let mut colors = base.clone();
+                    self.accumulate(&own, &looked.colors, cast.k, &mut colors);
+                    let e = [Metric::Max, Metric::Rms].map(|m| {
+                        let (a, b) = split_errors(&colors, &truth, m);
+                        [a, b]
+                    });
+                    let secs = looked.secs + others_secs;
+                    if cast.k == 1 && v == self.default_variant(&own, first) && bi == 0 {
+                        default_row = rows.len();
+                    }
+                    rows.push(Row {
+                        candidate: SceneCandidate {
+                            variant: v,
+                            samples: cast.k * cast.k,
+                            error: e[0][0],
+                            holdout_error: e[0][1],
+                            mpx_per_s: pixels.len() as f64 / secs.max(1e-9) / 1e6,
+                            spread: looked.spread,
+                            texture_bytes: looked.bytes,
+                        },
+                        errors: e,
+                        colors,
+                    });
+                }
+            }
+            materials.push(MaterialTable {
+                name: self.group_name(g),
+                pixels,
+                rows,
+                default_row,
+            });
+        }
+        Ok(ScenePlanTable {
+            reference,
+            reference_k: REFERENCE_K,
+            materials,
+            size: (self.file.camera.width, self.file.camera.height),
+            secs: (secs_reference, t1.elapsed().as_secs_f64()),
+        })
+    }
+
+    /// Plans each material under `max_error` against the reference image (see
+    /// [`Scene::plan_table`]) and renders with the plans.
+    pub fn render_planned(
+        &self,
+        backends: &[AnyBackend],
+        max_error: f64,
+        metric: Metric,
+    ) -> Result<PlannedRender, Error> {
+        crate::plan::check_budget(max_error)?;
+        self.plan_table(backends)?.choose(max_error, metric)
+    }
+
+    /// The candidates of a group at `k x k` samples a pixel on each backend (`None`: nothing
+    /// stored to vary). One sample a pixel: every filtering (no mips nearest, bilinear 8 and
+    /// 24 bits; nearest mip, trilinear 8 and 24 bits, anisotropic 2/4/8/16 for 2D; seamless
+    /// or not, with or without the mip chain for cubes), stored level 0 to 2 (2D), every
+    /// format. More samples: bilinear, trilinear and anisotropic 4 (2D) or seamless with and
+    /// without mips (cubes), level 0, every format.
+    fn candidates(
+        &self,
+        g: &Group,
+        backends: &[AnyBackend],
+        k: u32,
+    ) -> Vec<(Option<Variant>, usize)> {
+        let m = |filter, bits, seamless, mip, aniso| Variant {
+            format: Format::Rgba32Float,
+            filter,
+            weight_bits: bits,
+            backend: BackendKind::Cpu,
+            level: 0,
+            seamless,
+            mip_filter: mip,
+            max_aniso: aniso,
+        };
+        use Filter::{Linear as L, Nearest as N};
+        let one = k == 1;
+        let (modes, levels, format): (Vec<Variant>, u32, Format) = match self.material(g) {
+            Some(Material::Texture { texture, .. } | Material::Spheremap { texture, .. }) => {
+                let modes = if one {
+                    vec![
+                        m(N, 24, false, None, 1),
+                        m(L, 8, false, None, 1),
+                        m(L, 24, false, None, 1),
+                        m(L, 24, false, Some(N), 1),
+                        m(L, 8, false, Some(L), 1),
+                        m(L, 24, false, Some(L), 1),
+                        m(L, 24, false, Some(L), 2),
+                        m(L, 24, false, Some(L), 4),
+                        m(L, 24, false, Some(L), 8),
+                        m(L, 24, false, Some(L), 16),
+                    ]
+                } else {
+                    vec![
+                        m(L, 24, false, None, 1),
+                        m(L, 24, false, Some(L), 1),
+                        m(L, 24, false, Some(L), 4),
+                    ]
+                };
+                (
+                    modes,
+                    if one { 3 } else { 1 },
+                    self.textures.flat[texture].format(),
+                )
+            }
+            Some(Material::Volume { texture }) => {
+                let modes = vec![
+                    m(N, 24, false, None, 1),
+                    m(L, 8, false, None, 1),
+                    m(L, 24, false, None, 1),
+                ];
+                (modes, 1, self.textures.volumes[texture].format())
+            }
+            Some(Material::Stripes { .. }) => return vec![(None, 0)],
+            Some(Material::Rough { .. }) => {
+                let modes = vec![
+                    m(L, 24, true, None, 1),
+                    m(L, 24, false, None, 1),
+                    m(L, 24, true, Some(L), 1),
+                ];
+                (modes, 1, Format::Rgba32Float)
+            }
+            Some(Material::Mirror { .. }) | None => {
+                let env = matches!(
+                    (self.material(g), &self.file.background),
+                    (Some(Material::Mirror { .. }), _) | (None, Background::Environment { .. })
+                );
+                if !env {
+                    return vec![(None, 0)];
+                }
+                let modes = if one {
+                    // Seamless first: `image_with`'s first match is the seamless lookup.
+                    vec![
+                        m(L, 24, true, None, 1),
+                        m(L, 24, false, None, 1),
+                        m(N, 24, false, None, 1),
+                        m(L, 24, true, Some(L), 1),
+                        m(L, 24, false, Some(L), 1),
+                    ]
+                } else {
+                    vec![m(L, 24, true, None, 1), m(L, 24, true, Some(L), 1)]
+                };
+                (modes, 1, Format::Rgba32Float)
+            }
+        };
+        let mut out = Vec::new();
+        for (bi, b) in backends.iter().enumerate() {
+            let backend = match b {
+                AnyBackend::Cpu(_) => BackendKind::Cpu,
+                AnyBackend::Gpu(_) => BackendKind::Gpu,
+            };
+            for f in formats_for(format) {
+                for level in 0..levels {
+                    for mode in &modes {
+                        out.push((
+                            Some(Variant {
+                                format: f,
+                                backend,
+                                level,
+                                ..*mode
+                            }),
+                            bi,
+                        ));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    pub(super) fn group_name(&self, g: &Group) -> String {
+        match (g.object, self.material(g)) {
+            (Some(o), Some(m)) => {
+                let obj = &self.file.objects[o];
+                let shape = match obj.shape {
+                    super::Shape::Sphere { .. } => "sphere",
+                    super::Shape::Torus { .. } => "torus",
+                    super::Shape::Plane { .. } => "plane",
+                    super::Shape::Box { .. } => "box",
+                };
+                let what = match m {
+                    Material::Texture { texture, .. } => format!("texture {texture}"),
+                    Material::Volume { texture } => format!("volume {texture}"),
+                    Material::Stripes { .. } => "stripes".into(),
+                    Material::Mirror { environment } => {
+                        format!("mirror, reflections escaping to {environment}")
+                    }
+                    Material::Rough {
+                        environment,
+                        roughness,
+                    } => format!("rough {roughness} reflection of {environment}"),
+                    Material::Spheremap { texture, reflect } => {
+                        let how = if *reflect { "mirror of" } else { "lit by" };
+                        format!("sphere map: {how} {texture}")
+                    }
+                };
+                format!("object {o} ({shape}): {what}")
+            }
+            _ => match &self.file.background {
+                Background::Environment { environment } => format!("background: {environment}"),
+                Background::Color(_) => "background: color".into(),
+            },
+        }
+    }
+}
+
+/// Throughputs within this fraction of a faster one count as equal when the measured spread is
+/// smaller: the floor of the planner's tie tolerance.
+pub const MIN_SPEED_TOLERANCE: f64 = 0.05;
+
+impl ScenePlanTable {
+    /// Each material's cheapest candidate within `max_error` on both its pixel sets (see
+    /// [`crate::plan::PlanTable::choose`] for the order: the fastest, throughputs within the
+    /// tie tolerance of a faster one counting as equal, then fewer bytes, then the smaller
+    /// error), the image assembled from them and measured against the reference;
+    /// [`Error::Budget`] naming the best error reachable when a material has none.
+    pub fn choose(&self, max_error: f64, metric: Metric) -> Result<PlannedRender, Error> {
+        crate::plan::check_budget(max_error)?;
+        let mi = (metric == Metric::Rms) as usize;
+        let n = (self.size.0 * self.size.1) as usize;
+        let (mut planned, mut default) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
+        let (mut secs, mut bytes) = ((0.0, 0.0), (0u64, 0u64));
+        let mut plans = Vec::new();
+        for m in &self.materials {
+            let costs: Vec<Cost> = m
+                .rows
+                .iter()
+                .map(|r| Cost {
+                    mq_per_s: r.candidate.mpx_per_s,
+                    bytes: r.candidate.texture_bytes,
+                    seen: r.errors[mi][0],
+                    held: r.errors[mi][1],
+                })
+                .collect();
+            let tol = tolerance(m.rows.iter().map(|r| r.candidate.spread));
+            let chosen = match pick(&costs, max_error, tol) {
+                Pick::Chosen { index, .. } => index,
+                Pick::Nothing { best } => {
+                    let r = &m.rows[best];
+                    return Err(Error::Budget {
+                        metric: metric.name(),
+                        budget: max_error,
+                        best: r.errors[mi][0].max(r.errors[mi][1]),
+                        best_variant: format!("{}: {}", m.name, r.candidate.describe()),
+                    });
+                }
+            };
+            let (c, d) = (&m.rows[chosen], &m.rows[m.default_row]);
+            for (i, &p) in m.pixels.iter().enumerate() {
+                planned[p] = c.colors[i];
+                default[p] = d.colors[i];
+            }
+            let px = m.pixels.len() as f64 / 1e6;
+            secs.0 += px / c.candidate.mpx_per_s;
+            secs.1 += px / d.candidate.mpx_per_s;
+            bytes.0 += c.candidate.texture_bytes;
+            bytes.1 += d.candidate.texture_bytes;
+            let order = crate::plan::order(&costs, tol);
+            let candidates: Vec<SceneCandidate> = m
+                .rows
+                .iter()
+                .map(|r| SceneCandidate {
+                    error: r.errors[mi][0],
+                    holdout_error: r.errors[mi][1],
+                    ..r.candidate.clone()
+                })
+                .collect();
+            plans.push(MaterialPlan {
+                name: m.name.clone(),
+                pixels: m.pixels.len(),
+                choice: order.iter().position(|&i| i == chosen).unwrap_or(0),
+                candidates: order.iter().map(|&i| candidates[i].clone()).collect(),
+                tolerance: tol,
+            });
+        }
+        let image = Image {
+            width: self.size.0,
+            height: self.size.1,
+            pixels: planned,
+        };
+        let default = Image {
+            width: self.size.0,
+            height: self.size.1,
+            pixels: default,
+        };
+        Ok(PlannedRender {
+            image_error: image.error(&self.reference),
+            default_error: default.error(&self.reference),
+            image,
+            default,
+            reference: self.reference.clone(),
+            reference_k: self.reference_k,
+            metric,
+            max_error,
+            plans,
+            lookup_secs: secs,
+            texture_bytes: bytes,
+            planning_secs: self.secs,
+        })
+    }
+}
+
+impl ScenePlanTable {
+    /// The image with, for every material, the first measured candidate that `want` accepts
+    /// (its default, 1 sample a pixel with footprints, where none does): e.g. the point-sampled
+    /// or the all-anisotropic image, from the same measurement; with its lookups' seconds.
+    pub fn image_with(&self, want: impl Fn(&SceneCandidate) -> bool) -> (Image, f64) {
+        let mut pixels = vec![Vec3::ZERO; (self.size.0 * self.size.1) as usize];
+        let mut secs = 0.0;
+        for m in &self.materials {
+            let row = m
+                .rows
+                .iter()
+                .find(|r| want(&r.candidate))
+                .unwrap_or(&m.rows[m.default_row]);
+            for (i, &p) in m.pixels.iter().enumerate() {
+                pixels[p] = row.colors[i];
+            }
+            secs += m.pixels.len() as f64 / 1e6 / row.candidate.mpx_per_s;
+        }
+        let image = Image {
+            width: self.size.0,
+            height: self.size.1,
+            pixels,
+        };
+        (image, secs)
+    }
+
+    /// Each material's candidates as measured (error in `metric`), in measurement order.
+    pub fn candidates(&self, metric: Metric) -> Vec<(String, Vec<SceneCandidate>)> {
+        let mi = (metric == Metric::Rms) as usize;
+        self.materials
+            .iter()
+            .map(|m| {
+                let rows = m
+                    .rows
+                    .iter()
+                    .map(|r| SceneCandidate {
+                        error: r.errors[mi][0],
+                        holdout_error: r.errors[mi][1],
+                        ..r.candidate.clone()
+                    })
+                    .collect();
+                (m.name.clone(), rows)
+            })
+            .collect()
+    }
+}
+
+/// The tie tolerance of a material's throughputs: three times the median run-to-run spread of
+/// its candidates' timings, at least [`MIN_SPEED_TOLERANCE`].
+fn tolerance(spreads: impl Iterator<Item = f64>) -> f64 {
+    let mut s: Vec<f64> = spreads.filter(|s| s.is_finite()).collect();
+    if s.is_empty() {
+        return MIN_SPEED_TOLERANCE;
+    }
+    s.sort_by(f64::total_cmp);
+    (3.0 * s[s.len() / 2]).max(MIN_SPEED_TOLERANCE)
+}
