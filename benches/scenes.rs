@@ -1,6 +1,6 @@
 //! The shipped scenes (`scenes/*.toml`) judged against their true image: the reference
-//! (`Scene::render_reference`, 16 x 16 stratified rays a pixel in f64, box-filtered), its
-//! convergence (8 x 8 vs 16 x 16), the default render (1 sample a pixel, footprints on), the
+//! (`Scene::render_reference`, 32 x 32 stratified rays a pixel in f64, box-filtered), its
+//! convergence (16 x 16 vs 32 x 32; 32 vs 64 on the quick scenes), the default render (1 sample a pixel, footprints on), the
 //! point-sampled one (bilinear, no mips: what the renderer did before footprints), and the
 //! planned renders at RMS budgets 0.1, 0.05, 0.02 and max 0.2: the image error against the
 //! reference, the lookups' time (each candidate the fastest of >= 5 runs over >= 20 ms,
@@ -115,7 +115,7 @@ fn main() {
     writeln!(
         md,
         "# Scenes against the reference image\n\nCPU: {} ({threads} threads); GPU: {gpu_name}. One \
-         run: `cargo bench --bench scenes`{}. Errors: RGB against the reference (16 x 16 \
+         run: `cargo bench --bench scenes`{}. Errors: RGB against the reference (32 x 32 \
          stratified rays a pixel, every lookup in f64, box-filtered); each material's budget \
          holds on the pixels it chose by (three in four) and the held-out ones (every fourth). \
          Lookups: the bulk lookups' time of the image (planned candidates, each the fastest of \
@@ -126,7 +126,7 @@ fn main() {
     .unwrap();
     writeln!(
         md,
-        "| scene | reference s | ref 8 vs 16 rms | point-sampled rms / max | default rms / max | default lookups ms | budget | planned rms / max | planned lookups ms | KiB planned / default | planning s | choices |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "| scene | reference s | ref 16 vs 32 (32 vs 64) rms | point-sampled rms / max | default rms / max | default lookups ms | budget | planned rms / max | planned lookups ms | KiB planned / default | planning s | choices |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
     )
     .unwrap();
     let mut json = String::from("{\n  \"rows\": [\n");
@@ -137,14 +137,16 @@ fn main() {
     for name in SCENES {
         let scene = load(name, quick);
         let t = std::time::Instant::now();
-        let r16 = scene.render_reference(16).unwrap();
+        let r32 = scene.render_reference(32).unwrap();
         let ref_s = t.elapsed().as_secs_f64();
-        let r8 = scene.render_reference(8).unwrap();
-        let conv = r8.error(&r16).1;
+        let conv = scene.render_reference(16).unwrap().error(&r32).1;
+        // k against 2k for the planner's k, where the shapes are quick to cast.
+        let conv64 = matches!(name, "grazing_plane" | "mirror_ball")
+            .then(|| r32.error(&scene.render_reference(64).unwrap()).1);
         let t = std::time::Instant::now();
         let table = scene.plan_table(&backends).unwrap();
         let measure_s = t.elapsed().as_secs_f64();
-        let point = table.image_with(plain(None, 1)).0.error(&r16);
+        let point = table.image_with(plain(None, 1)).0.error(&r32);
         for (i, &(metric, budget)) in BUDGETS.iter().enumerate() {
             let r = match table.choose(budget, metric) {
                 Ok(r) => r,
@@ -172,7 +174,8 @@ fn main() {
             let (p_ms, d_ms) = (r.lookup_secs.0 * 1e3, r.lookup_secs.1 * 1e3);
             let lead = if i == 0 {
                 format!(
-                    "{name} | {ref_s:.1} | {conv:.1e} | {:.3} / {:.2} | {:.3} / {:.2} | {d_ms:.2}",
+                    "{name} | {ref_s:.1} | {conv:.1e}{} | {:.3} / {:.2} | {:.3} / {:.2} | {d_ms:.2}",
+                    conv64.map_or(String::new(), |c| format!(" ({c:.1e})")),
                     point.1, point.0, r.default_error.1, r.default_error.0
                 )
             } else {
@@ -192,9 +195,10 @@ fn main() {
             .unwrap();
             write!(
                 json,
-                "{}    {{\"scene\": \"{name}\", \"metric\": \"{}\", \"budget\": {budget:e}, \"reference_s\": {ref_s:.3}, \"reference_8_vs_16_rms\": {conv:e}, \"point_rms\": {:e}, \"point_max\": {:e}, \"default_rms\": {:e}, \"default_max\": {:e}, \"default_lookups_ms\": {d_ms:.4}, \"planned_rms\": {:e}, \"planned_max\": {:e}, \"planned_lookups_ms\": {p_ms:.4}, \"texture_bytes_planned\": {}, \"texture_bytes_default\": {}, \"measure_s\": {measure_s:.3}}}",
+                "{}    {{\"scene\": \"{name}\", \"metric\": \"{}\", \"budget\": {budget:e}, \"reference_s\": {ref_s:.3}, \"reference_16_vs_32_rms\": {conv:e}, \"reference_32_vs_64_rms\": {},  \"point_rms\": {:e}, \"point_max\": {:e}, \"default_rms\": {:e}, \"default_max\": {:e}, \"default_lookups_ms\": {d_ms:.4}, \"planned_rms\": {:e}, \"planned_max\": {:e}, \"planned_lookups_ms\": {p_ms:.4}, \"texture_bytes_planned\": {}, \"texture_bytes_default\": {}, \"measure_s\": {measure_s:.3}}}",
                 if first { "" } else { ",\n" },
                 metric.name(),
+                conv64.map_or("null".to_string(), |c| format!("{c:e}")),
                 point.1,
                 point.0,
                 r.default_error.1,
@@ -243,17 +247,17 @@ fn main() {
             all.extend(std::mem::take(&mut grazing));
             writeln!(md, "\nThe grazing plane (`grazing.png`, left to right, top to bottom):\n\n| render | rms vs reference | max | lookups ms |\n|---|---|---|---|").unwrap();
             for (label, img, secs) in &all {
-                let (max, rms) = img.error(&r16);
+                let (max, rms) = img.error(&r32);
                 writeln!(md, "| {label} | {rms:.4} | {max:.3} | {:.2} |", secs * 1e3).unwrap();
             }
             writeln!(
                 md,
-                "| reference 16 x 16 (f64) | 0 | 0 | {:.0} (whole render) |\n",
+                "| reference 32 x 32 (f64) | 0 | 0 | {:.0} (whole render) |\n",
                 ref_s * 1e3
             )
             .unwrap();
             let mut imgs: Vec<Image> = all.into_iter().map(|(_, i, _)| i).collect();
-            imgs.push(r16.clone());
+            imgs.push(r32.clone());
             let dir = common::out_dir(quick);
             montage(&imgs, 3)
                 .save_png(&dir.join("grazing.png"))

@@ -1095,7 +1095,7 @@ fn render_from_the_command_line() {
     assert_eq!((img.width(), img.height()), (64, 36));
     let (ok, stdout, err) = run(&["--samples", "2", "--measure"]);
     assert!(
-        ok && stdout.contains("error vs reference (16 x 16)"),
+        ok && stdout.contains("error vs reference (32 x 32)"),
         "{stdout} {err}"
     );
     let (ok, _, err) = run(&["--reference", "4"]);
@@ -1104,7 +1104,7 @@ fn render_from_the_command_line() {
     let (ok, stdout, err) = run(&["--max-error", "0.05", "--metric", "rms"]);
     assert!(ok, "{err}");
     assert!(
-        stdout.contains("<- chosen") && stdout.contains("image error vs reference (16 x 16)"),
+        stdout.contains("<- chosen") && stdout.contains("image error vs reference (32 x 32)"),
         "{stdout}"
     );
     let bad = d.join("bad.toml");

@@ -150,18 +150,21 @@ fn plain_sphere_matches_the_shading_formula() {
 }
 
 /// The reference converges: on the grazing plane (the slowest to converge: every texel of the
-/// pattern under the far pixels) and the mirror ball, the 8 x 8 and 16 x 16 references differ
-/// by less than a tenth of the default render's error against the 16 x 16 one, and footprints
-/// (the default render) are closer to the reference than point sampling (1 sample a pixel, no
-/// mips: what the renderer did before), on the grazing plane by at least 2x.
+/// pattern under the far pixels) and the mirror ball, the planner's 32 x 32 reference is within
+/// 0.005 RMS of the 64 x 64 one (a quarter of the tightest RMS budget judged by it here), and
+/// closer to it than the 16 x 16 one is (the error falls with k). Footprints (the default
+/// render) are closer to the reference than point sampling (1 sample a pixel, bilinear, no
+/// mips: what the renderer did before), on the grazing plane by at least 4x.
 #[test]
 fn reference_converges_and_footprints_beat_point_sampling() {
     let cpu = AnyBackend::Cpu(Cpu::new());
-    for (name, gain) in [("grazing_plane", 2.0), ("mirror_ball", 1.0)] {
+    for (name, gain) in [("grazing_plane", 4.0), ("mirror_ball", 1.0)] {
         let scene = shipped_at(name, 96, 54);
-        let r8 = scene.render_reference(8).unwrap();
         let r16 = scene.render_reference(16).unwrap();
-        let (_, conv) = r8.error(&r16);
+        let r32 = scene.render_reference(32).unwrap();
+        let r64 = scene.render_reference(64).unwrap();
+        let (_, c16) = r16.error(&r64);
+        let (_, c32) = r32.error(&r64);
         let table = scene.plan_table(std::slice::from_ref(&cpu)).unwrap();
         let (_, default) = table.choose(f64::MAX, Metric::Rms).unwrap().default_error;
         // Point sampling: bilinear on the base level, 1 sample a pixel, for every material
@@ -175,12 +178,12 @@ fn reference_converges_and_footprints_beat_point_sampling() {
                         && v.level == 0
                 })
         });
-        let (_, point) = point.0.error(&r16);
+        let (_, point) = point.0.error(&r32);
         eprintln!(
-            "{name}: reference 8 vs 16 rms {conv:.2e}; default (footprints) rms {default:.3e}; \
-             point-sampled rms {point:.3e}"
+            "{name}: reference rms vs 64 x 64: 16 x 16 {c16:.2e}, 32 x 32 {c32:.2e}; against the \
+             32 x 32: default (footprints) rms {default:.3e}, point-sampled rms {point:.3e}"
         );
-        assert!(conv < default / 10.0, "{name}: {conv:e} vs {default:e}");
+        assert!(c32 < 0.005 && c32 < c16, "{name}: {c32:e} vs {c16:e}");
         assert!(
             default * gain <= point,
             "{name}: {default:e} vs point {point:e}"
@@ -198,7 +201,7 @@ fn reference_converges_and_footprints_beat_point_sampling() {
 fn planned_renders_stay_within_budget_against_the_reference() {
     let backends = [AnyBackend::Cpu(Cpu::new())];
     for name in ["grazing_plane", "brick_torus", "mirror_ball"] {
-        let scene = shipped_at(name, 96, 54);
+        let scene = shipped_at(name, 160, 90);
         let table = scene.plan_table(&backends).unwrap();
         for (metric, budgets) in [
             (Metric::Rms, &[0.1, 0.05, 0.02][..]),

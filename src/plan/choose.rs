@@ -31,12 +31,13 @@ impl Cost {
 /// (fewer candidates within it) never picks one earlier in it; and a near-tie is decided by
 /// bytes and error, not by which run was lucky.
 pub(crate) fn order(costs: &[Cost], tol: f64) -> Vec<usize> {
+    // NaN (a failed timing) counts as the slowest; +inf (nothing to time) as the fastest.
     let speed = |i: usize| {
         let s = costs[i].mq_per_s;
-        if s.is_finite() {
-            s
-        } else {
+        if s.is_nan() {
             0.0
+        } else {
+            s
         }
     };
     let mut by_speed: Vec<usize> = (0..costs.len()).collect();

@@ -260,6 +260,15 @@ pub(super) fn cube_lod(d: DVec3, ddx: DVec3, ddy: DVec3, n: u32) -> f64 {
 /// digits); the point value when both are below 1e-9 periods.
 pub(super) fn stripes_coverage(x0: f64, ax: f64, bx: f64, omega: f64) -> f64 {
     let tau = std::f64::consts::TAU;
+    // No point: the dark phase; no footprint: the point value.
+    if !(x0 * omega).is_finite() {
+        return 0.0;
+    }
+    let (ax, bx) = if (ax * omega).is_finite() && (bx * omega).is_finite() {
+        (ax, bx)
+    } else {
+        (0.0, 0.0)
+    };
     let (y, a, b) = (x0 * omega / tau, ax * omega / tau, bx * omega / tau);
     let frac = |y: f64| y - y.floor();
     // S(y) = min(f, 1/2) - f/2 - 1/8 (zero mean); T(f) = its integral from 0 (T(1) = 0).
@@ -301,10 +310,16 @@ mod tests {
     use crate::scene::{Camera, Shape};
 
     fn object(shape: Shape, material: Material) -> Object {
+        // Planes tilted towards the camera (at -z, above), the rest turned every way.
+        let plane = matches!(shape, Shape::Plane { .. });
         Object {
             shape,
             translate: [0.2, -0.1, 0.3],
-            rotate_deg: [20.0, 35.0, -10.0],
+            rotate_deg: if plane {
+                [-35.0, 25.0, -10.0]
+            } else {
+                [20.0, 35.0, -10.0]
+            },
             scale: 1.3,
             material,
         }
@@ -342,11 +357,12 @@ mod tests {
     }
 
     /// Each shape's uv derivatives (ray differentials through the analytic tangents) against
-    /// central differences of the f64 hit function, 1e-2 pixel apart, away from silhouettes
-    /// (|D . N| > 0.15), seams (the uv moved by less than 0.25) and edges (both neighbours'
-    /// normals within 0.8 degrees). Tolerance 1e-4 of the derivative's size + 1e-9: the central
-    /// difference's own error (h^2 times the third derivative, ~1e-7 relative) and the torus's
-    /// sphere-traced hit (1e-10 deep: ~2e-8 relative at h = 1e-2 pixel) are below it.
+    /// central differences of the f64 hit function (h = 1e-3 and 5e-4 pixel, Richardson-
+    /// extrapolated: the h^2 terms cancel), away from silhouettes (|D . N| > 0.15), seams (the
+    /// uv moved by less than 0.25) and edges (both neighbours' normals within 0.8 degrees).
+    /// Tolerance 1e-4 of the derivative's size + 1e-9: the extrapolation's own error (below
+    /// 1e-7 relative) and the torus's sphere-traced hit (1e-10 deep: a few 1e-6 relative at
+    /// 5e-4 pixel) are below it.
     #[test]
     fn uv_derivatives_match_central_differences() {
         let rays = camera();
@@ -369,27 +385,30 @@ mod tests {
                         continue;
                     }
                     let fp = at_hit(&ray, &hit);
-                    let h = 1e-2;
+                    let h = 1e-3;
                     let at = |x: f64, y: f64| {
                         let r = RayDiff::camera(&rays, x, y, 1.0);
                         cast(&objects, &placed, r.o, r.d)
                     };
                     for (axis, want) in [(0, fp.duvdx), (1, fp.duvdy)] {
-                        let (a, b) = if axis == 0 {
-                            (at(x + h, y), at(x - h, y))
-                        } else {
-                            (at(x, y + h), at(x, y - h))
+                        // Central differences at h and h/2, Richardson-extrapolated (the h^2
+                        // terms cancel).
+                        let central = |h: f64| {
+                            let (a, b) = if axis == 0 {
+                                (at(x + h, y), at(x - h, y))
+                            } else {
+                                (at(x, y + h), at(x, y - h))
+                            };
+                            let (a, b) = (a?, b?);
+                            let same = |n: DVec3| n.dot(hit.normal) >= 0.999_9;
+                            let du = a.uv - b.uv;
+                            (same(a.normal) && same(b.normal) && du.abs().max_element() <= 0.25)
+                                .then(|| du / (2.0 * h))
                         };
-                        let (Some(a), Some(b)) = (a, b) else { continue };
-                        if a.normal.dot(hit.normal) < 0.999_9 || b.normal.dot(hit.normal) < 0.999_9
-                        {
+                        let (Some(d1), Some(d2)) = (central(h), central(h / 2.0)) else {
                             continue;
-                        }
-                        let du = a.uv - b.uv;
-                        if du.abs().max_element() > 0.25 {
-                            continue;
-                        }
-                        let fd = du / (2.0 * h);
+                        };
+                        let fd = (d2 * 4.0 - d1) / 3.0;
                         let err = (fd - want).length();
                         let tol = 1e-4 * want.length() + 1e-9;
                         worst = worst.max(err / tol);
@@ -401,14 +420,14 @@ mod tests {
                     }
                 }
             }
-            eprintln!("{name}: {checked} uv derivatives, worst {worst:.3} of tolerance");
+            eprintln!("{name}: {checked} uv derivatives, worst {worst:.2e} of tolerance");
             assert!(checked > 300, "{name}: {checked}");
         }
     }
 
     /// The reflected direction's differential off a mirror sphere and torus against central
-    /// differences of the reflected directions (1e-2 pixel apart), away from silhouettes.
-    /// Tolerance 1e-4 of the derivative's size + 1e-9.
+    /// differences of the reflected directions (1e-3 and 5e-4 pixel, Richardson-extrapolated),
+    /// away from silhouettes. Tolerance 1e-4 of the derivative's size + 1e-9.
     #[test]
     fn reflected_differentials_match_central_differences() {
         let rays = camera();
@@ -438,15 +457,22 @@ mod tests {
                     if d.dot(hit.normal).abs() < 0.15 {
                         continue;
                     }
-                    let h = 1e-2;
-                    for (want, a, b) in [
-                        (rx, reflected(x + h, y), reflected(x - h, y)),
-                        (ry, reflected(x, y + h), reflected(x, y - h)),
-                    ] {
-                        let (Some((_, [a, ..])), Some((_, [b, ..]))) = (a, b) else {
+                    let h = 1e-3;
+                    for (axis, want) in [(0, rx), (1, ry)] {
+                        // Richardson-extrapolated central differences, as for the uv.
+                        let central = |h: f64| {
+                            let (a, b) = if axis == 0 {
+                                (reflected(x + h, y), reflected(x - h, y))
+                            } else {
+                                (reflected(x, y + h), reflected(x, y - h))
+                            };
+                            let ((_, [a, ..]), (_, [b, ..])) = (a?, b?);
+                            Some((a - b) / (2.0 * h))
+                        };
+                        let (Some(d1), Some(d2)) = (central(h), central(h / 2.0)) else {
                             continue;
                         };
-                        let fd = (a - b) / (2.0 * h);
+                        let fd = (d2 * 4.0 - d1) / 3.0;
                         let err = (fd - want).length();
                         let tol = 1e-4 * want.length() + 1e-9;
                         worst = worst.max(err / tol);
@@ -455,7 +481,7 @@ mod tests {
                     }
                 }
             }
-            eprintln!("{name}: {checked} reflected differentials, worst {worst:.3} of tolerance");
+            eprintln!("{name}: {checked} reflected differentials, worst {worst:.2e} of tolerance");
             assert!(checked > 300, "{name}: {checked}");
         }
     }

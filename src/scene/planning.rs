@@ -130,7 +130,12 @@ impl Scene {
                             samples: cast.k * cast.k,
                             error: e[0][0],
                             holdout_error: e[0][1],
-                            mpx_per_s: pixels.len() as f64 / secs.max(1e-9) / 1e6,
+                            // No lookup at all (a color): infinitely fast.
+                            mpx_per_s: if secs > 0.0 {
+                                pixels.len() as f64 / secs / 1e6
+                            } else {
+                                f64::INFINITY
+                            },
                             spread: looked.spread,
                             texture_bytes: looked.bytes,
                         },
@@ -367,7 +372,7 @@ impl ScenePlanTable {
                 default[p] = d.colors[i];
             }
             let px = m.pixels.len() as f64 / 1e6;
-            secs.0 += px / c.candidate.mpx_per_s;
+            secs.0 += px / c.candidate.mpx_per_s; // 0 where infinitely fast
             secs.1 += px / d.candidate.mpx_per_s;
             bytes.0 += c.candidate.texture_bytes;
             bytes.1 += d.candidate.texture_bytes;

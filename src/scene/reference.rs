@@ -21,9 +21,12 @@ impl Scene {
     /// ([`crate::reference::prefilter_cube`]) at the roughness's lod; shaded in f64 and
     /// averaged (a box filter over the pixel). Cached: the same `k` again is free.
     ///
-    /// How large a `k`: the planner takes [`REFERENCE_K`] (16: 256 rays a pixel), where the
-    /// shipped scenes' reference moved by at most a few 1e-3 RMS from k = 8 (README's
-    /// convergence table: k vs 2k for every scene).
+    /// How large a `k`: the planner takes [`REFERENCE_K`] (32: 1024 rays a pixel). The
+    /// reference's error falls about as 1/k (stratified samples of a pixel that covers
+    /// thousands of texels: the grazing plane's far pixels); at k = 16 the grazing plane's
+    /// moved by 1e-2 RMS from k = 8, as much as a good 1-sample render's error, so 16 is too
+    /// few to judge a 0.02 budget by (README's convergence table: k against 2k for every
+    /// scene).
     pub fn render_reference(&self, k: u32) -> Result<Image, Error> {
         let k = k.clamp(1, 64);
         if let Some(img) = self.references.lock().expect("not poisoned").get(&k) {
@@ -181,5 +184,6 @@ fn sphere_uv_f64(n: DVec3, view: Option<DVec3>) -> DVec2 {
     }
 }
 
-/// The sample count a pixel of the planner's reference, per axis: 16 x 16.
-pub const REFERENCE_K: u32 = 16;
+/// The sample count a pixel of the planner's reference, per axis: 32 x 32 (README: the
+/// convergence of every shipped scene, k against 2k).
+pub const REFERENCE_K: u32 = 32;

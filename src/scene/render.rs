@@ -36,6 +36,9 @@ pub(super) struct Looked {
     pub bytes: u64,
 }
 
+/// The fewest lookups a timing runs: smaller groups are timed on their samples repeated.
+pub(super) const MIN_TIMED: usize = 1 << 16;
+
 /// The scene's timing: after a warm-up, at least 5 runs and on until 20 ms have passed (at most
 /// 200): the fastest, and the spread of the median over it.
 pub(super) fn timed(mut f: impl FnMut() -> Result<(), Error>) -> Result<(f64, f64), Error> {
@@ -173,8 +176,10 @@ impl Scene {
             AnyBackend::Cpu(_) => BackendKind::Cpu,
             AnyBackend::Gpu(_) => BackendKind::Gpu,
         };
+        // Bilinear, 24-bit weights, level 0; seamless only where it means something (cubes).
         let mut v = Variant {
             backend,
+            seamless: false,
             ..Variant::truth(Format::Rgba32Float)
         };
         match self.material(g) {
@@ -185,9 +190,13 @@ impl Scene {
             }
             Some(Material::Volume { .. }) => {}
             Some(Material::Stripes { .. }) => return None,
-            Some(Material::Rough { .. }) => v.mip_filter = Some(Filter::Linear),
+            Some(Material::Rough { .. }) => {
+                v.seamless = true;
+                v.mip_filter = Some(Filter::Linear);
+            }
             Some(Material::Mirror { .. }) | None => {
                 self.environment(g)?;
+                v.seamless = true;
                 v.mip_filter = Some(Filter::Linear);
             }
         }
@@ -250,6 +259,20 @@ impl Scene {
         time: bool,
     ) -> Result<Looked, Error> {
         let n = g.samples.len();
+        if time && n > 0 && n < MIN_TIMED {
+            // Timed on the samples repeated to MIN_TIMED, so that a small material's time is its
+            // bulk throughput, not the call's fixed cost and noise; scaled back to its count.
+            let reps = MIN_TIMED.div_ceil(n);
+            let big = Group {
+                object: g.object,
+                samples: g.samples.iter().cycle().take(n * reps).copied().collect(),
+            };
+            let timing = self.lookup(&big, v, b, true)?;
+            let mut looked = self.lookup(g, v, b, false)?;
+            looked.secs = timing.secs / reps as f64;
+            looked.spread = timing.spread;
+            return Ok(looked);
+        }
         let mut out = vec![Vec4::ZERO; n];
         let none = Vec4::ZERO;
         let run = |out: &mut Vec<Vec4>, f: &mut dyn FnMut(&mut [Vec4]) -> Result<(), Error>| {

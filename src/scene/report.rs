@@ -166,12 +166,16 @@ impl PlannedRender {
                         "-".into(),
                     ),
                 };
+                let speed = if c.mpx_per_s.is_finite() {
+                    format!("{:.2}", c.mpx_per_s)
+                } else {
+                    "-".into()
+                };
                 s += &format!(
-                    "  {:>3} {f:<12} {fi:<8} {mode:<18} {bits:>4} {on:<4} {level:>5} {:>10.2e} {:>10.2e} {:>8.2} {:>5.1}% {:>9}{mark}\n",
+                    "  {:>3} {f:<12} {fi:<8} {mode:<18} {bits:>4} {on:<4} {level:>5} {:>10.2e} {:>10.2e} {speed:>8} {:>5.1}% {:>9}{mark}\n",
                     c.samples,
                     c.error,
                     c.holdout_error,
-                    c.mpx_per_s,
                     c.spread * 100.0,
                     c.texture_bytes
                 );

@@ -231,10 +231,17 @@ pub(super) fn cast(objects: &[Object], placed: &[Placed], o: DVec3, d: DVec3) ->
         let inv = p.rot.transpose();
         let lo = inv * (o - p.translate) / p.scale;
         let ld = inv * d;
+        // A degenerate placement (scale 0 or not finite) has no surface to hit.
+        if !(p.scale.is_finite() && p.scale > 0.0) {
+            continue;
+        }
         let Some(h) = intersect_local(&obj.shape, lo, ld) else {
             continue;
         };
         let t_world = h.t * p.scale;
+        if !t_world.is_finite() {
+            continue;
+        }
         if best.as_ref().is_some_and(|b| b.t <= t_world) {
             continue;
         }

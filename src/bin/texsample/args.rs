@@ -228,7 +228,7 @@ pub struct RenderArgs {
     #[arg(long, value_name = "IMG.png")]
     pub out: PathBuf,
     /// Plan every material's lookup under this error (measured in the image against the
-    /// reference render, 16 x 16 rays a pixel) and print the plans.
+    /// reference render, 32 x 32 rays a pixel) and print the plans.
     #[arg(long, value_name = "E")]
     pub max_error: Option<f64>,
     /// Render the reference image instead: K x K stratified sub-pixel rays a pixel, every
@@ -238,7 +238,7 @@ pub struct RenderArgs {
     /// Samples a pixel per axis of the default render (K x K, box-filtered).
     #[arg(long, value_name = "K", default_value_t = 1, conflicts_with_all = ["max_error", "reference"])]
     pub samples: u32,
-    /// Also render the 16 x 16 reference and print the image's error against it.
+    /// Also render the 32 x 32 reference and print the image's error against it.
     #[arg(long, conflicts_with_all = ["max_error", "reference"])]
     pub measure: bool,
     /// max or rms (with --max-error).
