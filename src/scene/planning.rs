@@ -4,13 +4,16 @@
 //! on the held-out ones (every fourth), and the cheapest within budget on both is used.
 
 use super::reference::REFERENCE_K;
-use super::render::{Cast, Group};
+use super::render::{fastest_and_spread, Cast, Group};
 use super::report::{split_errors, Image, MaterialPlan, PlannedRender, SceneCandidate};
 use super::{Background, Material, Scene};
 use crate::plan::{formats_for, pick, BackendKind, Cost, Metric, Pick, Variant};
 use crate::{AnyBackend, Error, Filter, Format};
 use glam::Vec3;
 use std::time::Instant;
+
+/// Rounds in which the planner times every candidate, one after another (the runs pooled).
+pub const TIMING_ROUNDS: usize = 4;
 
 /// Samples a pixel the planner tries, per axis: 1, 2 x 2, 4 x 4.
 pub const SAMPLE_SIDES: [u32; 3] = [1, 2, 4];
@@ -79,12 +82,17 @@ impl Scene {
             let truth: Vec<Vec3> = pixels.iter().map(|&p| reference.pixels[p]).collect();
             let mut rows = Vec::new();
             let mut default_row = 0;
-            for cast in &casts {
+            // Each sample count's parts: this material's sub-samples, and the others' in its
+            // pixels (their defaults' colors summed into `base`).
+            let mut owns = Vec::new();
+            let mut others: Vec<Vec<(Group, Option<Variant>)>> = Vec::new();
+            // (cast index, candidate, backend) of every row, for the timing rounds.
+            let mut jobs = Vec::new();
+            for (ci, cast) in casts.iter().enumerate() {
                 let kk = (cast.k * cast.k) as usize;
-                // This material's sub-samples, and the others' sub-samples in its pixels.
                 let mut own = None;
                 let mut base = vec![Vec3::ZERO; pixels.len()];
-                let mut others_secs = 0.0;
+                let mut rest = Vec::new();
                 for h in &cast.groups {
                     let samples: Vec<_> = h
                         .samples
@@ -107,42 +115,76 @@ impl Scene {
                         continue;
                     }
                     let v = self.default_variant(&part, first);
-                    let looked = self.lookup(&part, v.as_ref(), first, true)?;
-                    others_secs += looked.secs;
+                    let looked = self.lookup(&part, v.as_ref(), first, false)?;
                     self.accumulate(&part, &looked.colors, cast.k, &mut base);
+                    rest.push((part, v));
                 }
-                let Some(own) = own else { continue };
+                others.push(rest);
+                let Some(own) = own else {
+                    owns.push(None);
+                    continue;
+                };
                 for (v, bi) in self.candidates(&own, backends, cast.k) {
-                    let looked = self.lookup(&own, v.as_ref(), &backends[bi], true)?;
+                    let looked = self.lookup(&own, v.as_ref(), &backends[bi], false)?;
                     let mut colors = base.clone();
                     self.accumulate(&own, &looked.colors, cast.k, &mut colors);
                     let e = [Metric::Max, Metric::Rms].map(|m| {
                         let (a, b) = split_errors(&colors, &truth, m);
                         [a, b]
                     });
-                    let secs = looked.secs + others_secs;
                     if cast.k == 1 && v == self.default_variant(&own, first) && bi == 0 {
                         default_row = rows.len();
                     }
+                    jobs.push((ci, v, bi));
                     rows.push(Row {
                         candidate: SceneCandidate {
                             variant: v,
                             samples: cast.k * cast.k,
                             error: e[0][0],
                             holdout_error: e[0][1],
-                            // No lookup at all (a color): infinitely fast.
-                            mpx_per_s: if secs > 0.0 {
-                                pixels.len() as f64 / secs / 1e6
-                            } else {
-                                f64::INFINITY
-                            },
-                            spread: looked.spread,
+                            mpx_per_s: 0.0,
+                            spread: 0.0,
                             texture_bytes: looked.bytes,
                         },
                         errors: e,
                         colors,
                     });
                 }
+                owns.push(Some(own));
+            }
+            // Timing: every candidate (and the others' defaults) in TIMING_ROUNDS rounds, one
+            // after another, the runs pooled: a drift of the machine's speed reaches every
+            // candidate alike, and the pooled spread measures it.
+            let mut job_runs = vec![Vec::new(); jobs.len()];
+            let mut other_runs: Vec<Vec<Vec<f64>>> =
+                others.iter().map(|o| vec![Vec::new(); o.len()]).collect();
+            for _ in 0..TIMING_ROUNDS {
+                for (ci, rest) in others.iter().enumerate() {
+                    for (oi, (part, v)) in rest.iter().enumerate() {
+                        let runs = self.lookup(part, v.as_ref(), first, true)?.runs;
+                        other_runs[ci][oi].extend(runs);
+                    }
+                }
+                for (ji, (ci, v, bi)) in jobs.iter().enumerate() {
+                    let own = owns[*ci].as_ref().expect("a job's own part");
+                    let runs = self.lookup(own, v.as_ref(), &backends[*bi], true)?.runs;
+                    job_runs[ji].extend(runs);
+                }
+            }
+            let others_secs: Vec<f64> = other_runs
+                .iter()
+                .map(|o| o.iter().map(|r| fastest_and_spread(r).0).sum())
+                .collect();
+            for (row, ((ci, _, _), runs)) in rows.iter_mut().zip(jobs.iter().zip(&job_runs)) {
+                let (own, spread) = fastest_and_spread(runs);
+                let secs = own + others_secs[*ci];
+                // No lookup at all (a color): infinitely fast.
+                row.candidate.mpx_per_s = if secs > 0.0 {
+                    pixels.len() as f64 / secs / 1e6
+                } else {
+                    f64::INFINITY
+                };
+                row.candidate.spread = spread;
             }
             materials.push(MaterialTable {
                 name: self.group_name(g),

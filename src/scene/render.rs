@@ -27,31 +27,40 @@ pub(super) struct Cast {
     pub groups: Vec<Group>,
 }
 
-/// What one lookup of a group gave: colors, seconds (the fastest timed run), the run-to-run
-/// spread (median over fastest, minus 1) and the bytes stored.
+/// What one lookup of a group gave: colors, the seconds of each timed run (none untimed) and
+/// the bytes stored.
 pub(super) struct Looked {
     pub colors: Vec<Vec4>,
-    pub secs: f64,
-    pub spread: f64,
+    pub runs: Vec<f64>,
     pub bytes: u64,
 }
 
 /// The fewest lookups a timing runs: smaller groups are timed on their samples repeated.
-pub(super) const MIN_TIMED: usize = 1 << 16;
+pub(super) const MIN_TIMED: usize = 1 << 17;
 
-/// The scene's timing: after a warm-up, at least 5 runs and on until 20 ms have passed (at most
-/// 200): the fastest, and the spread of the median over it.
-pub(super) fn timed(mut f: impl FnMut() -> Result<(), Error>) -> Result<(f64, f64), Error> {
+/// One timing of the scene's: after a warm-up, at least 3 runs and on until 5 ms have passed
+/// (at most 100), every run's seconds. The planner times every candidate in several rounds,
+/// one after another, and pools the runs (see `planning.rs`).
+pub(super) fn timed(mut f: impl FnMut() -> Result<(), Error>) -> Result<Vec<f64>, Error> {
     f()?;
     let (start, mut runs) = (Instant::now(), Vec::new());
-    while runs.len() < 5 || (start.elapsed() < Duration::from_millis(20) && runs.len() < 200) {
+    while runs.len() < 3 || (start.elapsed() < Duration::from_millis(5) && runs.len() < 100) {
         let t = Instant::now();
         f()?;
         runs.push(t.elapsed().as_secs_f64());
     }
-    runs.sort_by(f64::total_cmp);
-    let best = runs[0].max(1e-9);
-    Ok((best, runs[runs.len() / 2] / best - 1.0))
+    Ok(runs)
+}
+
+/// The fastest of pooled runs and the spread of their median over it (median / fastest - 1).
+pub(super) fn fastest_and_spread(runs: &[f64]) -> (f64, f64) {
+    if runs.is_empty() {
+        return (0.0, 0.0);
+    }
+    let mut r = runs.to_vec();
+    r.sort_by(f64::total_cmp);
+    let best = r[0].max(1e-12);
+    (best, r[r.len() / 2] / best - 1.0)
 }
 
 /// Sub-pixel position `j` of `k x k` in pixel `(x, y)`: stratum centers, or (`jitter`) a fixed
@@ -248,9 +257,8 @@ impl Scene {
         }
     }
 
-    /// The group's lookup under `v` on `b`: colors and (when `time`) seconds in the bulk call,
-    /// fastest of the timed runs, with their spread (storing and uploading the texture, and
-    /// making its mips, not counted).
+    /// The group's lookup under `v` on `b`: colors and (when `time`) the seconds of the bulk
+    /// call's timed runs (storing and uploading the texture, and making its mips, not counted).
     pub(super) fn lookup(
         &self,
         g: &Group,
@@ -269,8 +277,7 @@ impl Scene {
             };
             let timing = self.lookup(&big, v, b, true)?;
             let mut looked = self.lookup(g, v, b, false)?;
-            looked.secs = timing.secs / reps as f64;
-            looked.spread = timing.spread;
+            looked.runs = timing.runs.iter().map(|t| t / reps as f64).collect();
             return Ok(looked);
         }
         let mut out = vec![Vec4::ZERO; n];
@@ -279,10 +286,10 @@ impl Scene {
             if time {
                 timed(|| f(out))
             } else {
-                f(out).map(|_| (0.0, 0.0))
+                f(out).map(|_| Vec::new())
             }
         };
-        let ((secs, spread), bytes) = match (self.material(g), v) {
+        let (runs, bytes) = match (self.material(g), v) {
             (
                 Some(Material::Texture { texture, .. } | Material::Spheremap { texture, .. }),
                 Some(v),
@@ -387,8 +394,7 @@ impl Scene {
                     out.fill(c);
                     return Ok(Looked {
                         colors: out,
-                        secs: 0.0,
-                        spread: 0.0,
+                        runs: Vec::new(),
                         bytes: 0,
                     });
                 };
@@ -426,8 +432,7 @@ impl Scene {
         };
         Ok(Looked {
             colors: out,
-            secs,
-            spread,
+            runs,
             bytes,
         })
     }
