@@ -62,7 +62,7 @@ pub(crate) use choose::{check_budget, order, pick, Cost, Pick};
 pub use footprint::Minified2d;
 pub(crate) use kinds::cube_to;
 pub use kinds::Plannable;
-pub(crate) use planner::formats_for;
+pub(crate) use planner::{formats_for, speed_tolerance};
 pub use planner::{Planner, MAX_CALIBRATION_QUERIES};
 
 use crate::{Error, Filter, Format, Wrap};

@@ -229,14 +229,20 @@ impl<'a, T: Plannable> Planner<'a, T> {
 
 /// The storage formats with the source's channel count.
 /// The tie tolerance of a measurement: three times the median run-to-run spread of the
-/// throughputs timed now, at least [`super::SPEED_TOLERANCE`].
+/// throughputs timed now, rounded up to a step of the ladder 5% ([`super::SPEED_TOLERANCE`]),
+/// 10%, 20%, 50% (a noisier machine gets 50%): the spread is itself noisy, and a tolerance
+/// that moved with it would move the choice; the steps hold it still.
 pub(crate) fn speed_tolerance(spreads: &[f64]) -> f64 {
     let mut s: Vec<f64> = spreads.iter().copied().filter(|s| s.is_finite()).collect();
     if s.is_empty() {
         return super::SPEED_TOLERANCE;
     }
     s.sort_by(f64::total_cmp);
-    (3.0 * s[s.len() / 2]).max(super::SPEED_TOLERANCE)
+    let want = 3.0 * s[s.len() / 2];
+    [super::SPEED_TOLERANCE, 0.1, 0.2]
+        .into_iter()
+        .find(|&t| want <= t)
+        .unwrap_or(0.5)
 }
 
 pub(crate) fn formats_for(source: Format) -> Vec<Format> {

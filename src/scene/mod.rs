@@ -68,7 +68,7 @@ mod report;
 mod shapes;
 mod textures;
 
-pub use planning::{ScenePlanTable, MIN_SPEED_TOLERANCE, SAMPLE_SIDES};
+pub use planning::{ScenePlanTable, SAMPLE_SIDES, TIMING_ROUNDS};
 pub use reference::REFERENCE_K;
 pub use report::{Image, MaterialPlan, PlannedRender, SceneCandidate};
 pub use textures::bricks;
@@ -345,6 +345,11 @@ pub struct Scene {
     prefiltered: std::sync::Mutex<BTreeMap<String, crate::MipChainCube>>,
     /// Environments' box mip chains by format, made on first use.
     chains: std::sync::Mutex<BTreeMap<(String, &'static str), crate::MipChainCube>>,
+    /// 2D textures as stored by a variant (format, level) with their mip chains.
+    #[allow(clippy::type_complexity)]
+    stored: std::sync::Mutex<
+        BTreeMap<(String, &'static str, u32), (crate::Texture2d, crate::MipChain2d)>,
+    >,
     /// Reference images by k, made on first use.
     references: std::sync::Mutex<BTreeMap<u32, Image>>,
 }
@@ -387,6 +392,7 @@ impl Scene {
             textures,
             prefiltered: Default::default(),
             chains: Default::default(),
+            stored: Default::default(),
             references: Default::default(),
         })
     }

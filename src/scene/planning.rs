@@ -13,7 +13,7 @@ use glam::Vec3;
 use std::time::Instant;
 
 /// Rounds in which the planner times every candidate, one after another (the runs pooled).
-pub const TIMING_ROUNDS: usize = 4;
+pub const TIMING_ROUNDS: usize = 3;
 
 /// Samples a pixel the planner tries, per axis: 1, 2 x 2, 4 x 4.
 pub const SAMPLE_SIDES: [u32; 3] = [1, 2, 4];
@@ -367,10 +367,6 @@ impl Scene {
     }
 }
 
-/// Throughputs within this fraction of a faster one count as equal when the measured spread is
-/// smaller: the floor of the planner's tie tolerance.
-pub const MIN_SPEED_TOLERANCE: f64 = 0.05;
-
 impl ScenePlanTable {
     /// Each material's cheapest candidate within `max_error` on both its pixel sets (see
     /// [`crate::plan::PlanTable::choose`] for the order: the fastest, throughputs within the
@@ -511,12 +507,9 @@ impl ScenePlanTable {
 }
 
 /// The tie tolerance of a material's throughputs: three times the median run-to-run spread of
-/// its candidates' timings, at least [`MIN_SPEED_TOLERANCE`].
+/// its candidates' timings, rounded up to a step of 5%, 10%, 20% or 50% (see
+/// [`crate::plan::SPEED_TOLERANCE`]).
 fn tolerance(spreads: impl Iterator<Item = f64>) -> f64 {
-    let mut s: Vec<f64> = spreads.filter(|s| s.is_finite()).collect();
-    if s.is_empty() {
-        return MIN_SPEED_TOLERANCE;
-    }
-    s.sort_by(f64::total_cmp);
-    (3.0 * s[s.len() / 2]).max(MIN_SPEED_TOLERANCE)
+    let s: Vec<f64> = spreads.collect();
+    crate::plan::speed_tolerance(&s)
 }

@@ -36,7 +36,7 @@ pub(super) struct Looked {
 }
 
 /// The fewest lookups a timing runs: smaller groups are timed on their samples repeated.
-pub(super) const MIN_TIMED: usize = 1 << 17;
+pub(super) const MIN_TIMED: usize = 1 << 16;
 
 /// One timing of the scene's: after a warm-up, at least 3 runs and on until 5 ms have passed
 /// (at most 100), every run's seconds. The planner times every candidate in several rounds,
@@ -297,7 +297,7 @@ impl Scene {
                 let (q, s) = self.flat_queries(g)?;
                 let mut s = s.with_weight_bits(v.weight_bits);
                 s.filter = v.filter;
-                let stored = stored_texture(&self.textures.flat[texture], v.format, v.level);
+                let (stored, chain) = self.stored_flat(texture, v.format, v.level);
                 match v.mip_filter {
                     None => {
                         let uv: Vec<Vec2> = q.iter().map(|q| q.uv).collect();
@@ -306,7 +306,6 @@ impl Scene {
                         (r, stored.as_bytes().len() as u64)
                     }
                     Some(mf) => {
-                        let chain = crate::cpu::mipmap2d::mip_chain_2d(&stored);
                         let t = b.upload_mip_2d(&chain)?;
                         let ms = MipSampler::new(s)
                             .with_mip_filter(mf)
@@ -450,6 +449,25 @@ impl Scene {
         };
         let levels = full.levels().iter().map(|l| cube_to(l, format)).collect();
         MipChainCube::from_levels(levels)
+    }
+
+    /// A 2D texture stored as `format` at `level`, and its box-filtered mip chain (CPU), made
+    /// once a scene (the planner asks for each many times).
+    fn stored_flat(
+        &self,
+        texture: &str,
+        format: Format,
+        level: u32,
+    ) -> (crate::Texture2d, crate::MipChain2d) {
+        let mut cache = self.stored.lock().expect("not poisoned");
+        cache
+            .entry((texture.to_string(), format.name(), level))
+            .or_insert_with(|| {
+                let stored = stored_texture(&self.textures.flat[texture], format, level);
+                let chain = crate::cpu::mipmap2d::mip_chain_2d(&stored);
+                (stored, chain)
+            })
+            .clone()
     }
 
     /// The environment's box-filtered mip chain (CPU, from the base in `format`).

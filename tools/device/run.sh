@@ -37,8 +37,10 @@ timeout 150 ./device-bin/bench-envmap --bench >> "$OUT/bench.md" 2>> "$OUT/bench
 timeout 120 ./device-bin/bench-volume --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
 # Mip-mapped lookups on the minifying plane (trilinear, aniso), GPU rows beside the CPU's.
 timeout 150 ./device-bin/bench-sample2d_mip --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
-# The shipped scenes planned at 1e-1 .. 1e-4 with the GPU's variants beside the CPU's.
-timeout 150 ./device-bin/bench-scenes --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
+# The shipped scenes against their reference, planned at RMS 0.1/0.05/0.02 and max 0.2 with the
+# GPU's candidates beside the CPU's (quick: a quarter of the pixels, so it fits the slot; its
+# files land under target/bench-quick/).
+TEXSAMPLE_BENCH_QUICK=1 timeout 150 ./device-bin/bench-scenes --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
 # The backward passes (2D with the contention cases: the atomics' cost; 3D, cube, mip-mapped):
 # forward/backward Mq/s on the real GPU beside the CPU's.
 timeout 120 ./device-bin/bench-backward --bench >> "$OUT/bench.md" 2>> "$OUT/bench.log"
