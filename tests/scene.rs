@@ -335,3 +335,49 @@ fn bad_scenes_are_clear_errors() {
     assert_eq!(img.pixels.len(), 1);
     assert!(img.pixels[0].is_finite());
 }
+
+/// A texture material's own filter overrides the default render's: `filter = "linear"` is the
+/// point-sampled image (bilinear, no mips) and `filter = "aniso", max_aniso = 4` the
+/// anisotropic-4 one, pixel for pixel the plan table's candidates of the unmodified scene.
+#[test]
+fn material_filter_overrides_the_default() {
+    let cpu = AnyBackend::Cpu(Cpu::new());
+    let plain = shipped_at("grazing_plane", 64, 36);
+    let table = plain.plan_table(std::slice::from_ref(&cpu)).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/grazing_plane.toml"
+    ))
+    .unwrap()
+    .replace("width = 320", "width = 64")
+    .replace("height = 180", "height = 36");
+    for (spec, mip, aniso) in [
+        ("filter = \"linear\"", None, 1),
+        (
+            "filter = \"aniso\", max_aniso = 4",
+            Some(texsample::Filter::Linear),
+            4,
+        ),
+    ] {
+        let t = text.replace(
+            "repeat = [200.0, 200.0] }",
+            &format!("repeat = [200.0, 200.0], {spec} }}"),
+        );
+        let scene = Scene::from_toml(&t, Path::new(".")).unwrap();
+        let got = scene.render(&cpu).unwrap();
+        let (want, _) = table.image_with(|c| {
+            c.samples == 1
+                && c.variant.is_some_and(|v| {
+                    v.mip_filter == mip
+                        && v.max_aniso == aniso
+                        && v.filter == texsample::Filter::Linear
+                        && v.weight_bits == 24
+                        && v.level == 0
+                        && v.format == texsample::Format::Rgba8Unorm
+                })
+        });
+        let (max, _) = got.error(&want);
+        eprintln!("{spec}: max difference to the candidate's image {max:e}");
+        assert_eq!(max, 0.0, "{spec}");
+    }
+}

@@ -197,6 +197,14 @@ pub enum Material {
         /// Wrap mode (default repeat).
         #[serde(default = "repeat_wrap")]
         wrap: String,
+        /// The filtering of the default render (unset: anisotropic up to 16): `nearest` or
+        /// `linear` (the base level, no mips), `trilinear`, `aniso` (trilinear with up to
+        /// `max_aniso` taps). A budget's plan chooses for itself.
+        #[serde(default)]
+        filter: Option<FilterChoice>,
+        /// Anisotropic taps at most with `filter = "aniso"` (1 to 16; default 16).
+        #[serde(default = "sixteen")]
+        max_aniso: u32,
     },
     /// A 3D texture carved: the object-space point mapped into [0, 1]^3 by the shape's box.
     Volume {
@@ -233,6 +241,24 @@ pub enum Material {
         #[serde(default)]
         reflect: bool,
     },
+}
+
+/// A texture material's own filtering (`filter = "..."`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FilterChoice {
+    /// Nearest texel of the base level.
+    Nearest,
+    /// Bilinear on the base level (point sampling of the footprint's center).
+    Linear,
+    /// Trilinear by the footprint (isotropic).
+    Trilinear,
+    /// Trilinear with up to `max_aniso` taps along the footprint's long axis.
+    Aniso,
+}
+
+fn sixteen() -> u32 {
+    16
 }
 
 fn ones() -> [f32; 2] {

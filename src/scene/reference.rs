@@ -101,6 +101,7 @@ impl Scene {
                 offset,
                 rotate_deg,
                 wrap,
+                ..
             }) => {
                 let wrap: Wrap = wrap.parse().unwrap_or(Wrap::Repeat);
                 let m = texture_matrix(*repeat, *offset, *rotate_deg).as_dmat3();

@@ -192,7 +192,23 @@ impl Scene {
             ..Variant::truth(Format::Rgba32Float)
         };
         match self.material(g) {
-            Some(Material::Texture { texture, .. } | Material::Spheremap { texture, .. }) => {
+            Some(Material::Texture {
+                texture,
+                filter,
+                max_aniso,
+                ..
+            }) => {
+                use super::FilterChoice as F;
+                v.format = self.textures.flat[texture].format();
+                (v.filter, v.mip_filter, v.max_aniso) = match filter {
+                    Some(F::Nearest) => (Filter::Nearest, None, 1),
+                    Some(F::Linear) => (Filter::Linear, None, 1),
+                    Some(F::Trilinear) => (Filter::Linear, Some(Filter::Linear), 1),
+                    Some(F::Aniso) => (Filter::Linear, Some(Filter::Linear), *max_aniso),
+                    None => (Filter::Linear, Some(Filter::Linear), 16),
+                };
+            }
+            Some(Material::Spheremap { texture, .. }) => {
                 v.format = self.textures.flat[texture].format();
                 v.mip_filter = Some(Filter::Linear);
                 v.max_aniso = 16;
