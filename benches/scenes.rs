@@ -118,8 +118,9 @@ fn main() {
          run: `cargo bench --bench scenes`{}. Errors: RGB against the reference (32 x 32 \
          stratified rays a pixel, every lookup in f64, box-filtered); each material's budget \
          holds on the pixels it chose by (three in four) and the held-out ones (every fourth). \
-         Lookups: the bulk lookups' time of the image (planned candidates, each the fastest of \
-         >= 5 runs over >= 20 ms); ray cast and shading are the same for every plan.\n",
+         Lookups: the bulk lookups' time of the image (each candidate timed in 3 rounds, one \
+         candidate after another, of >= 3 runs over >= 5 ms on >= 2^16 lookups, the fastest of \
+         the pooled runs); ray cast and shading are the same for every plan.\n",
         common::cpu_name(),
         if quick { " (quick: a quarter of the pixels)" } else { "" }
     )
@@ -130,6 +131,7 @@ fn main() {
     )
     .unwrap();
     let mut json = String::from("{\n  \"rows\": [\n");
+    let mut graze_md = String::new();
     let mut plan_text = String::new();
     let mut grazing = Vec::new();
     let mut pictures = Vec::new();
@@ -245,13 +247,18 @@ fn main() {
             }
             let mut all = rows;
             all.extend(std::mem::take(&mut grazing));
-            writeln!(md, "\nThe grazing plane (`grazing.png`, left to right, top to bottom):\n\n| render | rms vs reference | max | lookups ms |\n|---|---|---|---|").unwrap();
+            writeln!(graze_md, "\nThe grazing plane (`grazing.png`, left to right, top to bottom):\n\n| render | rms vs reference | max | lookups ms |\n|---|---|---|---|").unwrap();
             for (label, img, secs) in &all {
                 let (max, rms) = img.error(&r32);
-                writeln!(md, "| {label} | {rms:.4} | {max:.3} | {:.2} |", secs * 1e3).unwrap();
+                writeln!(
+                    graze_md,
+                    "| {label} | {rms:.4} | {max:.3} | {:.2} |",
+                    secs * 1e3
+                )
+                .unwrap();
             }
             writeln!(
-                md,
+                graze_md,
                 "| reference 32 x 32 (f64) | 0 | 0 | {:.0} (whole render) |\n",
                 ref_s * 1e3
             )
@@ -265,6 +272,7 @@ fn main() {
         }
     }
     json.push_str("\n  ]\n}\n");
+    md += &graze_md;
     writeln!(
         md,
         "\nPicture (`scenes.png`): every scene's default render (1 sample a pixel, footprints on)."
