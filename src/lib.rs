@@ -103,3 +103,12 @@ pub mod prelude {
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
+
+/// The guides' Rust examples (docs/) run as doc tests too.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/conventions.md")]
+#[doc = include_str!("../docs/lookups.md")]
+#[doc = include_str!("../docs/planning.md")]
+#[doc = include_str!("../docs/gradients.md")]
+#[doc = include_str!("../docs/scenes.md")]
+pub struct GuideDoctests;

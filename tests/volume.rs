@@ -759,7 +759,7 @@ fn gpu_bulk_calls_split_into_chunks_correctly() {
     );
     // The cube and sphere-map calls go through the same path (the sphere's view-dependent input
     // is 32 bytes a query: 128 a binding, 79 chunks). Faces and uv: the same as the CPU within
-    // the divisions' 2.5 ulp (identical on lavapipe; see tests/cube.rs and tests/sphere.rs).
+    // the divisions' 2.5 ulp (identical on lavapipe; see tests/cube_sample.rs and tests/sphere_map.rs).
     let faces = texsample::TextureCube::from_faces(std::array::from_fn(|i| {
         common::random_texture(Format::Rgba8Unorm, 8, 8, 20 + i as u64)
     }))

@@ -27,6 +27,17 @@ struct Row {
     colors: Vec<Vec3>,
 }
 
+impl Row {
+    /// The candidate with its errors in metric `mi` (0 max, 1 RMS).
+    fn in_metric(&self, mi: usize) -> SceneCandidate {
+        SceneCandidate {
+            error: self.errors[mi][0],
+            holdout_error: self.errors[mi][1],
+            ..self.candidate.clone()
+        }
+    }
+}
+
 /// A material's measured candidates.
 #[derive(Clone, Debug)]
 struct MaterialTable {
@@ -415,15 +426,7 @@ impl ScenePlanTable {
             bytes.0 += c.candidate.texture_bytes;
             bytes.1 += d.candidate.texture_bytes;
             let order = crate::plan::order(&costs, tol);
-            let candidates: Vec<SceneCandidate> = m
-                .rows
-                .iter()
-                .map(|r| SceneCandidate {
-                    error: r.errors[mi][0],
-                    holdout_error: r.errors[mi][1],
-                    ..r.candidate.clone()
-                })
-                .collect();
+            let candidates: Vec<SceneCandidate> = m.rows.iter().map(|r| r.in_metric(mi)).collect();
             plans.push(MaterialPlan {
                 name: m.name.clone(),
                 pixels: m.pixels.len(),
@@ -491,15 +494,7 @@ impl ScenePlanTable {
         self.materials
             .iter()
             .map(|m| {
-                let rows = m
-                    .rows
-                    .iter()
-                    .map(|r| SceneCandidate {
-                        error: r.errors[mi][0],
-                        holdout_error: r.errors[mi][1],
-                        ..r.candidate.clone()
-                    })
-                    .collect();
+                let rows = m.rows.iter().map(|r| r.in_metric(mi)).collect();
                 (m.name.clone(), rows)
             })
             .collect()
