@@ -1,5 +1,5 @@
 //! Mip-mapped 2D lookups on a minifying workload: a checkerboard plane receding to the horizon,
-//! one query per pixel with its screen derivatives (`tests/common/plane.rs`). Rows: bilinear
+//! one query per pixel with its screen derivatives (`tests/all/common/plane.rs`). Rows: bilinear
 //! without mips, nearest-mip bilinear, trilinear, anisotropic 4 and 16, on the CPU (all
 //! threads) and the GPU (end to end: query upload, compute, download); each with its
 //! throughput and its RMS error against the supersampled f64 integral of the pixel's footprint
@@ -12,7 +12,7 @@
 //! after a warm-up (min - max), into a preallocated output.
 
 mod common;
-#[path = "../tests/common/plane.rs"]
+#[path = "../tests/all/common/plane.rs"]
 mod plane;
 
 use common::{stats, wall, wall_median, RUNS};

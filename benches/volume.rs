@@ -236,7 +236,7 @@ fn kernel_rows(
                 )
                 .unwrap()
             });
-            // Results equal the CPU's (tests/volume.rs); the error is the CPU row's.
+            // Results equal the CPU's (tests/all/volume.rs); the error is the CPU row's.
             let got = cpu.sample_3d(vol, &s, &q3[..ERR_QUERIES]).unwrap();
             let lin = Sampler3d::new(Filter::Linear, Wrap::Repeat);
             let (max_err, rms_err) = errors(&got, |i| reference::sample_3d(vol, &lin, q3[i]));

@@ -5,7 +5,7 @@
 //!
 //! Run with `cargo run --release --example 04_mipmaps [OUT_DIR]`.
 
-#[path = "../tests/common/torus.rs"]
+#[path = "../tests/all/common/torus.rs"]
 mod torus;
 
 use glam::{Vec2, Vec3, Vec4};

@@ -1,6 +1,6 @@
 // barycentric.wgsl: perspective-correct (or affine) barycentrics and interpolated uv for points
 // in screen space, one query per invocation. CPU mirror: src/cpu/barycentric.rs.
-// The registry builds the module as common.wgsl + this file.
+// `KernelKey::source` (src/kernels/mod.rs) builds the module as common.wgsl + this file.
 //
 // Clip space maps to pixels as WebGPU does: px = (x/w + 1)/2 * W, py = (1 - y/w)/2 * H.
 // Edge functions in screen space give the screen-linear weights l_i = E_i / A; the
@@ -16,21 +16,21 @@ const BARY_BEHIND: u32 = 3u;
 const BARY_NONFINITE: u32 = 4u;
 const BARY_NO_TRIANGLE: u32 = 5u;
 
-// Keep in sync with `GpuVertex` in src/gpu/kernels.rs.
+// Keep in sync with `GpuVertex` in src/kernels/barycentric.rs.
 struct Vertex {
     clip: vec4<f32>,
     uv: vec2<f32>,
     pad: vec2<f32>,
 }
 
-// Keep in sync with `GpuBaryQuery` in src/gpu/kernels.rs.
+// Keep in sync with `GpuBaryQuery` in src/kernels/barycentric.rs.
 struct Query {
     p: vec2<f32>,
     tri: u32,
     pad: u32,
 }
 
-// Keep in sync with `GpuBaryResult` in src/gpu/kernels.rs.
+// Keep in sync with `GpuBaryResult` in src/kernels/barycentric.rs.
 struct Result {
     b: vec3<f32>,
     status: u32,
@@ -38,7 +38,7 @@ struct Result {
     pad: vec2<f32>,
 }
 
-// Keep in sync with `BaryUniforms` in src/gpu/kernels.rs.
+// Keep in sync with `BaryUniforms` in src/kernels/barycentric.rs.
 struct BaryParams {
     viewport: vec2<f32>,
     triangles: u32,

@@ -1,7 +1,7 @@
 // common.wgsl: the sampling math every kernel shares, written once.
 //
 // Mirror: src/cpu/common.rs has the same constants and functions, with the same names, in the
-// same order, operation for operation. tests/common_math.rs runs both on the same inputs and
+// same order, operation for operation. tests/all/common_math.rs runs both on the same inputs and
 // requires bit-identical answers. Change one, change the other.
 //
 // Why fixed point: the texel position u * n - 0.5 is a multiply followed by a subtract, and GPU
@@ -443,7 +443,7 @@ fn seamless_at(x: i32, y: i32, face: u32, n: i32) -> FaceTexel {
 // One destination index's taps along one axis of a mip level (mipmap2d.wgsl, mipmap3d.wgsl):
 // `count` (1 to 3) source texels from `start`, with weights w[0..count] (their overlaps with the
 // destination texel over its width). Keep in sync with `Tap` in src/kernels/mipmap2d.rs
-// (tests/kernels_validate.rs checks the offsets).
+// (tests/all/kernels_validate.rs checks the offsets).
 struct Tap {
     start: i32,
     count: u32,
@@ -480,7 +480,7 @@ fn is_nan(x: f32) -> bool {
 // shifted to the larger's exponent, summed; the sum normalized to 16 bits m in [2^15, 2^16);
 // then the fraction bits of log2(m / 2^15) one at a time by squaring (m^2 >= 2^31: the bit is
 // 1 and m^2 / 2 carries on). Every step truncates: the result is at most 2^-8 + 2e-4 below
-// the exact value, never above it (tests/sample2d_mip.rs measures it against f64).
+// the exact value, never above it (tests/all/sample2d_mip.rs measures it against f64).
 fn log2_length(x: f32, y: f32) -> i32 {
     let ax = bitcast<u32>(x) & 0x7fffffffu;
     let ay = bitcast<u32>(y) & 0x7fffffffu;

@@ -1,9 +1,9 @@
 // cube_face.wgsl: direction -> (face, s, t), one query per invocation. CPU mirror:
-// src/cpu/cube.rs; the math itself is `cube_face` in common.wgsl.
-// The registry builds the module as common.wgsl + this file. Bindings as every one-shot kernel
-// (see `record_bulk` in src/gpu/volume.rs): 2 = the input, 3 = the results (no uniforms).
+// src/cpu/cube_face.rs; the math itself is `cube_face` in common.wgsl.
+// `KernelKey::source` (src/kernels/mod.rs) builds the module as common.wgsl + this file. Bindings as every one-shot kernel
+// (see `record_bulk` in src/gpu/dispatch.rs): 2 = the input, 3 = the results (no uniforms).
 
-// Keep in sync with `GpuCubeCoord` in src/gpu/kernels.rs.
+// Keep in sync with `FaceCoord` in src/kernels/cube_face.rs.
 struct CubeOut {
     face: u32,
     s: f32,

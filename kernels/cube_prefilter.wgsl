@@ -3,7 +3,7 @@
 // lobe's cone, and the sum of the weights (the host divides). The lobe, the exponent and the
 // cone: src/kernels/cube_prefilter.rs. CPU mirror: src/cpu/cube_prefilter.rs.
 //
-// The registry builds the module as common.wgsl + the cube format prelude + this file
+// `KernelKey::source` (src/kernels/mod.rs) builds the module as common.wgsl + the cube format prelude + this file
 // (load_face_texel(x, y, face, level) reads the base, a cube texture of one level).
 
 // Keep in sync with `Uniforms` in src/kernels/cube_prefilter.rs.

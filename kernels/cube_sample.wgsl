@@ -3,7 +3,7 @@
 // the levels of a cube mip chain (a prefiltered environment: the lod is the roughness times the
 // last level). CPU mirror: src/cpu/cube_sample.rs.
 //
-// The registry builds the module as common.wgsl + the cube format prelude + this file. The
+// `KernelKey::source` (src/kernels/mod.rs) builds the module as common.wgsl + the cube format prelude + this file. The
 // prelude declares, for the faces' storage format:
 //   @group(0) @binding(1) var tex: texture_2d_array<...>;   (layer = face, Vulkan order; levels)
 //   fn load_face_texel(x: i32, y: i32, face: i32, level: i32) -> vec4<f32>;
@@ -18,7 +18,7 @@ override SEAMLESS: bool = false;
 override MIPS: bool = false;
 override MIP_FILTER: u32 = FILTER_LINEAR;
 
-// Keep in sync with `CubeUniforms` in src/gpu/kernels.rs.
+// Keep in sync with `Uniforms` in src/kernels/cube_sample.rs.
 struct CubeParams {
     size: i32,
     levels: i32,

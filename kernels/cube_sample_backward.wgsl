@@ -32,7 +32,7 @@ override COORD_GRAD: bool = true;
 override MIPS: bool = false;
 override MIP_FILTER: u32 = FILTER_LINEAR;
 
-// Keep in sync with `Uniforms` in src/kernels/cube_sample_backward.rs (tests/kernels_validate.rs
+// Keep in sync with `Uniforms` in src/kernels/cube_sample_backward.rs (tests/all/kernels_validate.rs
 // checks the offsets).
 struct Params {
     size: i32,

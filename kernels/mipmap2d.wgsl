@@ -3,11 +3,11 @@
 // the host builds once (src/kernels/mipmap2d.rs, `axis_taps`: the same table the CPU reads).
 // CPU mirror: src/cpu/mipmap2d.rs (same steps, same order).
 //
-// The registry builds the module as common.wgsl + the format prelude + this file; the prelude
+// `KernelKey::source` (src/kernels/mod.rs) builds the module as common.wgsl + the format prelude + this file; the prelude
 // gives `load_texel(x, y)` (RGBA f32 of the level above). Results are RGBA f32 per destination
 // texel; the host stores them in the level's format (src/texture/mip.rs, `Texture2d::from_filtered`).
 
-// Keep in sync with `Uniforms` in src/kernels/mipmap2d.rs (tests/kernels_validate.rs checks the
+// Keep in sync with `Uniforms` in src/kernels/mipmap2d.rs (tests/all/kernels_validate.rs checks the
 // offsets).
 struct Params {
     src: vec2<i32>,

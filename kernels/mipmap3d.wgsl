@@ -3,10 +3,10 @@
 // read from a table the host builds once (src/kernels/mipmap2d.rs, `axis_taps`).
 // CPU mirror: src/cpu/mipmap3d.rs (same steps, same order).
 //
-// The registry builds the module as common.wgsl + the format prelude (3D: `load_texel3`) + this
+// `KernelKey::source` (src/kernels/mod.rs) builds the module as common.wgsl + the format prelude (3D: `load_texel3`) + this
 // file. Results are RGBA f32 per destination texel; the host stores them in the level's format.
 
-// Keep in sync with `Uniforms` in src/kernels/mipmap3d.rs (tests/kernels_validate.rs checks the
+// Keep in sync with `Uniforms` in src/kernels/mipmap3d.rs (tests/all/kernels_validate.rs checks the
 // offsets).
 struct Params {
     src: vec4<i32>,

@@ -1,6 +1,6 @@
 // probe_common.wgsl: runs every function of common.wgsl on a batch of inputs, so that
-// tests/common_math.rs can hold them bit for bit against src/cpu/common.rs. Not a public kernel.
-// The registry builds it as common.wgsl + this file.
+// tests/all/common_math.rs can hold them bit for bit against src/cpu/common.rs. Not a public kernel.
+// `KernelKey::source` (src/kernels/mod.rs) builds it as common.wgsl + this file.
 
 // Keep in sync with `ProbeInput` in src/kernels/probe_common.rs. `fx` holds the bits of a
 // coordinate in [-2, 2] for `texel_pos`.

@@ -17,7 +17,7 @@ const AXIS_DIRECTION: u32 = 3u;
 override KIND: u32 = PROC_STRIPES;
 override AXIS: u32 = 0u;
 
-// Keep in sync with `ProceduralUniforms` in src/gpu/kernels.rs.
+// Keep in sync with `Uniforms` in src/kernels/procedural.rs.
 struct Params {
     dir: vec4<f32>,
     bright: vec4<f32>,
@@ -64,7 +64,7 @@ fn mul24(a: u32, b: u32) -> vec3<u32> {
 }
 
 // 1/pi in binary: word k holds bits 32k + 1 .. 32k + 32 after the binary point, most
-// significant first (tests/procedural.rs recomputes them from Machin's formula).
+// significant first (tests/all/procedural.rs recomputes them from Machin's formula).
 var<private> INV_PI_BITS: array<u32, 11> = array<u32, 11>(
     0x517cc1b7u, 0x27220a94u, 0xfe13abe8u, 0xfa9a6ee0u, 0x6db14accu, 0x9e21c820u,
     0xff28b1d5u, 0xef5de2b0u, 0xdb92371du, 0x2126e970u, 0x03249775u,

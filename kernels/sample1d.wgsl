@@ -1,7 +1,7 @@
 // sample1d.wgsl: bulk 1D texture lookup, one query per invocation.
-// CPU mirror: src/cpu/volume.rs (`sample_1d`, same steps, same order).
+// CPU mirror: src/cpu/sample1d.rs (`sample_1d`, same steps, same order).
 //
-// A 1D texture is a width x 1 2D texture: the registry builds the module as
+// A 1D texture is a width x 1 2D texture: `KernelKey::source` (src/kernels/mod.rs) builds the module as
 //   common.wgsl + the 2D format prelude (load_texel(x, 0), Out, to_out) + this file.
 // The filter, the wrap mode and the weight bits are override constants.
 
@@ -9,7 +9,7 @@ override FILTER: u32 = FILTER_LINEAR;
 override WRAP_U: u32 = WRAP_REPEAT;
 override WEIGHT_BITS: u32 = WEIGHT_BITS_MAX;
 
-// Keep in sync with `Sample1dUniforms` in src/gpu/kernels.rs.
+// Keep in sync with `Uniforms` in src/kernels/sample1d.rs.
 struct Params {
     size: vec4<i32>,
     border: vec4<f32>,

@@ -1,7 +1,7 @@
 // sample2d.wgsl: bulk 2D texture lookup, one query per invocation.
 // CPU mirror: src/cpu/sample2d.rs (same steps, same order).
 //
-// The registry (src/gpu/kernels.rs) builds the module as
+// `KernelKey::source` (src/kernels/mod.rs) builds the module as
 //   common.wgsl + the format prelude + this file.
 // The prelude declares, for the texture's storage format:
 //   @group(0) @binding(1) var tex: texture_2d<...>;
@@ -23,7 +23,7 @@ override USE_MATRIX: bool = false;
 override WEIGHT_BITS: u32 = WEIGHT_BITS_MAX;
 override DERIVS: bool = false;
 
-// Keep in sync with `Sample2dUniforms` in src/gpu/kernels.rs (tests/kernels_validate.rs checks
+// Keep in sync with `Uniforms` in src/kernels/sample2d.rs (tests/all/kernels_validate.rs checks
 // the offsets).
 struct Params {
     size: vec2<i32>,

@@ -27,7 +27,7 @@ override USE_MATRIX: bool = false;
 override WEIGHT_BITS: u32 = WEIGHT_BITS_MAX;
 override COORD_GRAD: bool = true;
 
-// Keep in sync with `Uniforms` in src/kernels/sample2d_backward.rs (tests/kernels_validate.rs
+// Keep in sync with `Uniforms` in src/kernels/sample2d_backward.rs (tests/all/kernels_validate.rs
 // checks the offsets).
 struct Params {
     size: vec2<i32>,

@@ -4,7 +4,7 @@
 // CPU mirror: src/cpu/sample2d_mip.rs (same steps, same order). The rules, for users:
 // `MipSampler` in src/lod.rs.
 //
-// The registry builds the module as common.wgsl + the format prelude + this file. The prelude
+// `KernelKey::source` (src/kernels/mod.rs) builds the module as common.wgsl + the format prelude + this file. The prelude
 // declares, for the texture's storage format:
 //   @group(0) @binding(1) var tex: texture_2d<...>;   (every level of the chain)
 //   alias Out = vec4<f32> | f32;
@@ -25,7 +25,7 @@ const LOD_FROM_LEVEL: u32 = 0u;
 const LOD_FROM_GRAD: u32 = 1u;
 const LOD_FROM_CONE: u32 = 2u;
 
-// Keep in sync with `Uniforms` in src/kernels/sample2d_mip.rs (tests/kernels_validate.rs checks
+// Keep in sync with `Uniforms` in src/kernels/sample2d_mip.rs (tests/all/kernels_validate.rs checks
 // the offsets).
 struct Params {
     size: vec2<i32>,

@@ -28,7 +28,7 @@ override WEIGHT_BITS: u32 = WEIGHT_BITS_MAX;
 override MIP_FILTER: u32 = FILTER_LINEAR;
 override COORD_GRAD: bool = true;
 
-// Keep in sync with `Uniforms` in src/kernels/sample2d_mip_backward.rs (tests/kernels_validate.rs
+// Keep in sync with `Uniforms` in src/kernels/sample2d_mip_backward.rs (tests/all/kernels_validate.rs
 // checks the offsets).
 struct Params {
     size: vec2<i32>,

@@ -1,7 +1,7 @@
 // sample3d.wgsl: bulk 3D texture lookup and volumetric carving, one query per invocation.
-// CPU mirror: src/cpu/volume.rs (`sample_3d`, same steps, same order).
+// CPU mirror: src/cpu/sample3d.rs (`sample_3d`, same steps, same order).
 //
-// The registry builds the module as common.wgsl + the 3D format prelude + this file. The
+// `KernelKey::source` (src/kernels/mod.rs) builds the module as common.wgsl + the 3D format prelude + this file. The
 // prelude declares, for the texture's storage format:
 //   @group(0) @binding(1) var tex: texture_3d<...>;
 //   alias Out = vec4<f32> | f32;
@@ -21,7 +21,7 @@ override WEIGHT_BITS: u32 = WEIGHT_BITS_MAX;
 // queries zero), instead of the value.
 override DERIVS: bool = false;
 
-// Keep in sync with `Sample3dUniforms` in src/gpu/kernels.rs (tests/kernels_validate.rs checks
+// Keep in sync with `Uniforms` in src/kernels/sample3d.rs (tests/all/kernels_validate.rs checks
 // the offsets).
 struct Params {
     size: vec4<i32>,

@@ -1,7 +1,7 @@
 // sphere_map.wgsl: normals (and view directions) -> sphere-map uv, one query per invocation.
-// CPU mirror: src/cpu/sphere.rs; the math is `sphere_uv_*` in common.wgsl.
-// The registry builds the module as common.wgsl + this file. Bindings as every one-shot kernel
-// (see `record_bulk` in src/gpu/volume.rs): 2 = the input, 3 = the results (no uniforms).
+// CPU mirror: src/cpu/sphere_map.rs; the math is `sphere_uv_*` in common.wgsl.
+// `KernelKey::source` (src/kernels/mod.rs) builds the module as common.wgsl + this file. Bindings as every one-shot kernel
+// (see `record_bulk` in src/gpu/dispatch.rs): 2 = the input, 3 = the results (no uniforms).
 
 override VIEW_DEPENDENT: bool = false;
 

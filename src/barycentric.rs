@@ -35,7 +35,7 @@
 //! `e(s*) = s* (1 - 1/sqrt(rho)) = (sqrt(rho) - 1) / (sqrt(rho) + 1)`.
 //! So the affine parameter is off by at most `(sqrt(rho) - 1) / (sqrt(rho) + 1)` of the span's
 //! coordinate range: 0.25% at rho = 1.01, 2.4% at 1.1, 17% at 2, 52% at 10, 82% at 100; zero for a
-//! parallel projection (rho = 1). `tests/barycentric.rs` measures it against this bound.
+//! parallel projection (rho = 1). `tests/all/barycentric.rs` measures it against this bound.
 //!
 //! # Results that are not a plain inside hit
 //! Every query gets a [`BaryStatus`]; anything but `Inside` and `Outside` comes with zero

@@ -11,7 +11,7 @@
 //! inputs the result is `(0.5, 0.5)`, as Mesa's OpenGL returns. Both forms clamp uv to
 //! `[0, 1]^2`, the square the map's disc lies in: rounding could otherwise leave it by an ulp
 //! (a normalized component of `1 + 2^-23`, or `ry/m` just below `-1/2` near the rim; found by
-//! the property test `tests/properties.rs`).
+//! the property test `tests/all/properties.rs`).
 //!
 //! # Cube maps
 //!

@@ -7,6 +7,7 @@ use std::sync::Arc;
 /// Everything that can go wrong, as a typed value. `Display` gives a one-line message that tells
 /// the user what to change.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Error {
     /// A texture with zero width, height or depth.
     ZeroSize {

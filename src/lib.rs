@@ -48,10 +48,12 @@ pub mod gpu;
 #[doc(hidden)]
 pub mod kernels;
 mod lod;
+#[cfg(feature = "plan")]
 pub mod plan;
 pub mod procedural;
 pub mod reference;
 mod sampler;
+#[cfg(feature = "scene")]
 pub mod scene;
 mod texture;
 pub mod volume;
@@ -81,6 +83,7 @@ pub use gpu::{
     GpuTextureCube, Pass,
 };
 pub use lod::{ConeQuery, GradQuery, LevelQuery, LodFrom, MipQueries, MipSampler, LOD_RANGE};
+#[cfg(feature = "plan")]
 pub use plan::{
     BackendKind, Candidate, Metric, Minified2d, Plan, PlanTable, Plannable, PlannedTexture,
     PlannedTexture2d, Planner, TextureKind, Variant, SPEED_TOLERANCE,
@@ -108,7 +111,7 @@ pub struct ReadmeDoctests;
 #[cfg(doctest)]
 #[doc = include_str!("../docs/conventions.md")]
 #[doc = include_str!("../docs/lookups.md")]
-#[doc = include_str!("../docs/planning.md")]
+#[cfg_attr(feature = "plan", doc = include_str!("../docs/planning.md"))]
 #[doc = include_str!("../docs/gradients.md")]
-#[doc = include_str!("../docs/scenes.md")]
+#[cfg_attr(feature = "scene", doc = include_str!("../docs/scenes.md"))]
 pub struct GuideDoctests;

@@ -27,7 +27,7 @@ use glam::{Mat3, Mat4, Vec4};
 /// (third-order accurate, Keys 1981). a = -0.75 reproduces constants only: a ramp of slope s
 /// comes back off by `s (2a + 1) t (2t - 1)(1 - t)`, up to 0.048 s; it overshoots more at edges
 /// (it sharpens), and is offered to match PyTorch and OpenCV. The B-spline reproduces lines
-/// and smooths (x^2 comes back as x^2 + 1/3). `tests/cubic.rs` checks each of these.
+/// and smooths (x^2 comes back as x^2 + 1/3). `tests/all/cubic.rs` checks each of these.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 #[repr(u32)]
 pub enum Filter {

@@ -2,12 +2,12 @@
 //!
 //! Same constants, same functions, same names, same order, operation for operation, so that the
 //! CPU and the GPU compute bit-identical texel indices and filter weights.
-//! `tests/common_math.rs` runs both over the same inputs and requires identical bits. Change one,
+//! `tests/all/common_math.rs` runs both over the same inputs and requires identical bits. Change one,
 //! change the other. The reasons for each choice are written once, in the WGSL file.
 
 use glam::{Vec2, Vec3, Vec4};
 
-// The public types own these; the WGSL names them the same (tests/kernels_validate.rs).
+// The public types own these; the WGSL names them the same (tests/all/kernels_validate.rs).
 pub const WRAP_REPEAT: u32 = crate::Wrap::Repeat as u32;
 pub const WRAP_MIRROR: u32 = crate::Wrap::Mirror as u32;
 pub const WRAP_CLAMP: u32 = crate::Wrap::Clamp as u32;

@@ -374,7 +374,7 @@ fn chunk<const MODE: u32, const LANES: bool, T: LoadTexel>(
 }
 
 /// `chunk` compiled for AVX2 and FMA, the face selection and coordinates eight directions at a
-/// time in AVX2 lanes (the same IEEE and integer operations, so the same bits: tests/cpu_simd.rs),
+/// time in AVX2 lanes (the same IEEE and integer operations, so the same bits: tests/all/cpu_simd.rs),
 /// texels loaded with the format's SSE4.1 loader.
 ///
 /// # Safety

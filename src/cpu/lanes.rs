@@ -1,13 +1,13 @@
 //! The AVX2 lanes every CPU twin shares: eight f32 or i32 lanes through the steps of `common.rs`
 //! (flush, non-finite test, period reduction, fixed point, texel position, weight, wrap,
 //! normalization), each step the same IEEE or integer operation as its scalar twin, so indices
-//! and weights are bit-identical (tests/cpu_simd.rs). The twins (`sample2d.rs`, `sample1d.rs`,
+//! and weights are bit-identical (tests/all/cpu_simd.rs). The twins (`sample2d.rs`, `sample1d.rs`,
 //! `sample3d.rs`, `cube_sample.rs`, `sphere_map.rs`, `procedural.rs`) import these; nothing here
 //! imports a twin.
 //!
 //! Soundness: every function in `src/cpu/` that enables a `target_feature` enables only features
 //! of [`CHECKED_FEATURES`], and is called only after [`has_avx2`] found all of them at run time
-//! (`tests/cpu_simd.rs` reads the sources and holds every `target_feature` list to this one).
+//! (`tests/all/cpu_simd.rs` reads the sources and holds every `target_feature` list to this one).
 
 /// The features the AVX2 paths may enable; [`has_avx2`] checks every one before any is used.
 pub const CHECKED_FEATURES: [&str; 8] = [

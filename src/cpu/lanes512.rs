@@ -1,12 +1,12 @@
 //! The AVX-512 lanes: sixteen f32 or i32 lanes through the steps of `common.rs` (flush,
 //! non-finite test, period reduction, texel position, weight, wrap), each step the same IEEE or
 //! integer operation as its scalar twin and as its eight-lane twin in `lanes.rs`, so indices and
-//! weights are bit-identical (tests/cpu_simd.rs runs all three paths). `sample2d.rs` imports
+//! weights are bit-identical (tests/all/cpu_simd.rs runs all three paths). `sample2d.rs` imports
 //! these; nothing here imports a twin.
 //!
 //! Soundness: every function that enables an AVX-512 feature enables only features of
 //! [`CHECKED_FEATURES`] and [`lanes::CHECKED_FEATURES`](super::lanes::CHECKED_FEATURES), and is
-//! called only after [`has_avx512`] found all of them at run time (`tests/cpu_simd.rs` reads the
+//! called only after [`has_avx512`] found all of them at run time (`tests/all/cpu_simd.rs` reads the
 //! sources and holds every `target_feature` list to these).
 
 /// The vector paths of the CPU twins, narrowest first. [`Lanes::widest`] is the one a call takes:

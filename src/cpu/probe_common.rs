@@ -1,6 +1,6 @@
 //! The CPU twin of `kernels/probe_common.wgsl` (tests only): every function of `common.rs` on
 //! a [`ProbeInput`], output for output as the WGSL probe writes them, so that
-//! `tests/common_math.rs` can hold the two languages together bit for bit.
+//! `tests/all/common_math.rs` can hold the two languages together bit for bit.
 
 use super::common::*;
 use crate::kernels::probe_common::{ProbeInput, PROBE_OUTPUTS};

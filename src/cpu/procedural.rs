@@ -267,7 +267,7 @@ fn chunk<const KIND: u32, const LANES: bool>(p: &Params, points: &[Vec3], out: &
 
 /// `chunk` compiled for AVX2 and FMA, eight points at a time in AVX2 lanes
 /// (`avx2::procedural8`: the same integer and IEEE operations, so the same bits;
-/// tests/cpu_simd.rs).
+/// tests/all/cpu_simd.rs).
 ///
 /// # Safety
 /// Call only where the CPU has AVX2 and FMA.

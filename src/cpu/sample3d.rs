@@ -395,7 +395,7 @@ fn chunk3<const FILTER: u32, const LANES: bool>(
 /// `chunk3` compiled for AVX2 and FMA, with the coordinate math eight queries at a time in
 /// AVX2 lanes: `floor` and `mul_add` become single instructions instead of libm calls, and
 /// every step is the same IEEE or integer operation as the scalar one, so the bits are the same
-/// (tests/cpu_simd.rs).
+/// (tests/all/cpu_simd.rs).
 ///
 /// # Safety
 /// Call only where the CPU has AVX2 and FMA.

@@ -127,7 +127,7 @@ mod avx2 {
     }
 
     /// Eight normals' sphere-map uv, as `sphere_uv_parallel` (no views) or `sphere_uv_view` in
-    /// `common.rs` compute them one by one: the same bits (tests/cpu_simd.rs). `n`, `v` and `out`
+    /// `common.rs` compute them one by one: the same bits (tests/all/cpu_simd.rs). `n`, `v` and `out`
     /// hold eight each.
     ///
     /// # Safety

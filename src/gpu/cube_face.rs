@@ -8,7 +8,7 @@ use glam::Vec3;
 impl Gpu {
     /// The cube face and face coordinates of every direction.
     pub(super) fn cube_coords_run(&self, dirs: &[Vec3]) -> Result<Vec<CubeCoord>, Error> {
-        let pipeline = self.pipeline(KernelKey::CubeFace)?;
+        let pipeline = self.pipeline(KernelKey::CubeFace(crate::kernels::cube_face::Key))?;
         let mut out = Vec::with_capacity(dirs.len());
         let stride = std::mem::size_of::<FaceCoord>();
         self.bulk(&pipeline, &[], dirs, stride, &mut |_, bytes| {

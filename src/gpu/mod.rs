@@ -17,16 +17,19 @@
 //!
 //! 1. `kernels/NAME.wgsl`: the kernel, after `common.wgsl` (bindings 0 uniforms, 1 texture,
 //!    2 input, 3 results).
-//! 2. `src/kernels/NAME.rs`: its description (WGSL source, `Key` and override constants,
-//!    `Uniforms` as Pod, query and result strides, a constructor from texture and sampler),
-//!    and one variant of `KernelKey` and one line of `all_sources` in `src/kernels/mod.rs`.
+//! 2. `src/kernels/NAME.rs`: its description (WGSL source, `Key` with its
+//!    [`crate::kernels::Kernel`] impl: name, module, format, override constants; `Uniforms` as
+//!    Pod, query and result strides, a constructor from texture and sampler), and its one line
+//!    `Name(NAME),` in the `kernel_list!` of `src/kernels/mod.rs`: the `KernelKey` variant,
+//!    its `From`, name, source and constants and its modules in `all_sources` (validated by
+//!    naga in `tests/all/kernels_validate.rs`) follow from that line.
 //! 3. `src/cpu/NAME.rs`: the CPU twin, same steps in the same order, its lanes included.
 //! 4. `src/gpu/NAME.rs`: this host code: `self.pipeline(desc.key)`, a uniform buffer,
 //!    `record_bulk` for the `record_*` form, `bulk` for the one-shot core.
 //! 5. Its checks in `src/backend/check.rs`, its methods in a family trait of `src/backend/`
 //!    (or a new family), implemented by `Cpu`, `Gpu` and `AnyBackend`.
 //! 6. `tests/NAME.rs`: GPU = CPU, CPU against the f64 reference (`src/reference.rs`), known
-//!    answers, extremes; the uniform layout in `tests/kernels_validate.rs`.
+//!    answers, extremes; the uniform layout in `tests/all/kernels_validate.rs`.
 
 mod backward_common;
 mod barycentric;

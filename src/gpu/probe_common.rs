@@ -10,7 +10,7 @@ impl Gpu {
     /// Runs the common-math probe: [`PROBE_OUTPUTS`] u32 per input.
     #[doc(hidden)]
     pub fn run_probe(&self, inputs: &[ProbeInput]) -> Result<Vec<u32>, Error> {
-        let pipeline = self.pipeline(KernelKey::ProbeCommon)?;
+        let pipeline = self.pipeline(KernelKey::ProbeCommon(crate::kernels::probe_common::Key))?;
         use wgpu::BufferUsages as U;
         let input = self
             .device

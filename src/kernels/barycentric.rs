@@ -97,3 +97,13 @@ layout_of!(GpuBaryResult, b, status, uv, pad);
 layout_of!(BaryUniforms, viewport, triangles, pad);
 
 layout_of!(GpuVertex, clip, uv, pad);
+
+impl super::Kernel for Key {
+    const NAME: &'static str = "barycentric";
+    fn module(_: Option<crate::Format>) -> String {
+        source()
+    }
+    fn constants(&self) -> Vec<(&'static str, f64)> {
+        Key::constants(self)
+    }
+}

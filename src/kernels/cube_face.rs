@@ -15,6 +15,10 @@ pub fn source() -> String {
     with_common(WGSL)
 }
 
+/// The pipeline key: one module, nothing to specialize.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Key;
+
 /// `CubeOut` of `cube_face.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, Default)]
@@ -29,3 +33,10 @@ pub struct FaceCoord {
     pub pad: u32,
 }
 layout_of!(FaceCoord, face, s, t, pad);
+
+impl super::Kernel for Key {
+    const NAME: &'static str = "cube_face";
+    fn module(_: Option<crate::Format>) -> String {
+        source()
+    }
+}

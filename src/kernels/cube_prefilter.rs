@@ -146,3 +146,13 @@ impl CubePrefilter {
         }
     }
 }
+
+impl super::Kernel for Key {
+    const NAME: &'static str = "cube_prefilter";
+    fn module(format: Option<crate::Format>) -> String {
+        source(format.unwrap_or(crate::Format::Rgba32Float))
+    }
+    fn format(&self) -> Option<crate::Format> {
+        Some(self.format)
+    }
+}

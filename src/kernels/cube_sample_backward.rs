@@ -53,7 +53,7 @@ impl Key {
     }
 }
 
-/// `Params` of `cube_sample_backward.wgsl`. Keep in sync (tests/kernels_validate.rs checks the
+/// `Params` of `cube_sample_backward.wgsl`. Keep in sync (tests/all/kernels_validate.rs checks the
 /// offsets).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
@@ -133,5 +133,18 @@ impl CubeSampleBackward {
     /// Accumulator slots: every face's texel channels, then the none color's channels.
     pub fn slots(&self) -> usize {
         self.uniforms.slots as usize + self.lookup.key.format.channels()
+    }
+}
+
+impl super::Kernel for Key {
+    const NAME: &'static str = "cube_sample_backward";
+    fn module(format: Option<crate::Format>) -> String {
+        source(format.unwrap_or(crate::Format::Rgba32Float))
+    }
+    fn format(&self) -> Option<crate::Format> {
+        Some(self.lookup.format)
+    }
+    fn constants(&self) -> Vec<(&'static str, f64)> {
+        Key::constants(self)
     }
 }

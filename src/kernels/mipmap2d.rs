@@ -133,3 +133,13 @@ impl Mipmap2d {
         }
     }
 }
+
+impl super::Kernel for Key {
+    const NAME: &'static str = "mipmap2d";
+    fn module(format: Option<crate::Format>) -> String {
+        source(format.unwrap_or(crate::Format::Rgba32Float))
+    }
+    fn format(&self) -> Option<crate::Format> {
+        Some(self.format)
+    }
+}

@@ -71,3 +71,13 @@ impl Mipmap3d {
         [0, 1, 2].map(|a| self.uniforms.dst[a] as u32)
     }
 }
+
+impl super::Kernel for Key {
+    const NAME: &'static str = "mipmap3d";
+    fn module(format: Option<crate::Format>) -> String {
+        source(format.unwrap_or(crate::Format::Rgba32Float))
+    }
+    fn format(&self) -> Option<crate::Format> {
+        Some(self.format)
+    }
+}

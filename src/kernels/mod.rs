@@ -1,6 +1,6 @@
 //! One description per kernel, shared by both backends: for every `kernels/NAME.wgsl`, the
 //! module `NAME` here holds its WGSL source, its uniforms (`#[repr(C)]`, Pod, the layout the
-//! WGSL struct has: `tests/kernels_validate.rs` compares the offsets), its override constants,
+//! WGSL struct has: `tests/all/kernels_validate.rs` compares the offsets), its override constants,
 //! its pipeline key and the sizes of one query in and one result out, all built once from the
 //! (texture, sampler) of a call. The CPU twin `src/cpu/NAME.rs` reads the same description as the
 //! GPU host code `src/gpu/NAME.rs`, so the two cannot derive a parameter differently.
@@ -9,24 +9,6 @@
 //! input array, 3 = the same range of the result array (`gpu/dispatch.rs` records it).
 
 pub mod backward_common;
-pub mod barycentric;
-pub mod cube_face;
-pub mod cube_prefilter;
-pub mod cube_sample;
-pub mod cube_sample_backward;
-pub mod mipmap2d;
-pub mod mipmap3d;
-pub mod probe_common;
-pub mod procedural;
-pub mod sample1d;
-pub mod sample2d;
-pub mod sample2d_backward;
-pub mod sample2d_mip;
-pub mod sample2d_mip_backward;
-pub mod sample3d;
-pub mod sample3d_backward;
-pub mod sphere_map;
-
 use crate::Format;
 
 /// Shared math, prepended to every kernel.
@@ -38,173 +20,127 @@ pub const WORKGROUP_SIZE: u32 = 64;
 /// The entry point of every kernel.
 pub const ENTRY_POINT: &str = "main";
 
-/// What a compute pipeline is compiled for: one kernel and its specialization (format, override
-/// constants). The GPU keeps one pipeline cache keyed by this; adding a kernel adds a variant.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum KernelKey {
-    /// `sample2d.wgsl`.
-    Sample2d(sample2d::Key),
-    /// `sample1d.wgsl`.
-    Sample1d(sample1d::Key),
-    /// `sample3d.wgsl`.
-    Sample3d(sample3d::Key),
-    /// `cube_face.wgsl`.
-    CubeFace,
-    /// `cube_sample.wgsl`.
-    CubeSample(cube_sample::Key),
-    /// `sphere_map.wgsl`.
-    SphereMap(sphere_map::Key),
-    /// `procedural.wgsl`.
-    Procedural(procedural::Key),
-    /// `barycentric.wgsl`.
-    Barycentric(barycentric::Key),
-    /// `probe_common.wgsl` (tests of `common.wgsl`).
-    ProbeCommon,
-    /// `mipmap2d.wgsl`.
-    Mipmap2d(mipmap2d::Key),
-    /// `mipmap3d.wgsl`.
-    Mipmap3d(mipmap3d::Key),
-    /// `sample2d_mip.wgsl`.
-    Sample2dMip(sample2d_mip::Key),
-    /// `cube_prefilter.wgsl`.
-    CubePrefilter(cube_prefilter::Key),
-    /// `sample2d_backward.wgsl`.
-    Sample2dBackward(sample2d_backward::Key),
-    /// `sample3d_backward.wgsl`.
-    Sample3dBackward(sample3d_backward::Key),
-    /// `cube_sample_backward.wgsl`.
-    CubeSampleBackward(cube_sample_backward::Key),
-    /// `sample2d_mip_backward.wgsl`.
-    Sample2dMipBackward(sample2d_mip_backward::Key),
-}
-
-impl KernelKey {
-    /// The kernel's name: the stem of its WGSL file.
-    pub fn name(&self) -> &'static str {
-        match self {
-            KernelKey::Sample2d(_) => "sample2d",
-            KernelKey::Sample1d(_) => "sample1d",
-            KernelKey::Sample3d(_) => "sample3d",
-            KernelKey::CubeFace => "cube_face",
-            KernelKey::CubeSample(_) => "cube_sample",
-            KernelKey::SphereMap(_) => "sphere_map",
-            KernelKey::Procedural(_) => "procedural",
-            KernelKey::Barycentric(_) => "barycentric",
-            KernelKey::ProbeCommon => "probe_common",
-            KernelKey::Mipmap2d(_) => "mipmap2d",
-            KernelKey::Mipmap3d(_) => "mipmap3d",
-            KernelKey::Sample2dMip(_) => "sample2d_mip",
-            KernelKey::CubePrefilter(_) => "cube_prefilter",
-            KernelKey::Sample2dBackward(_) => "sample2d_backward",
-            KernelKey::Sample3dBackward(_) => "sample3d_backward",
-            KernelKey::CubeSampleBackward(_) => "cube_sample_backward",
-            KernelKey::Sample2dMipBackward(_) => "sample2d_mip_backward",
-        }
-    }
-
-    /// The storage format the module is generated for (its format prelude), if any: pipelines
+/// What each kernel's pipeline key says of it: its name, its WGSL module, its specialization.
+/// Every `src/kernels/NAME.rs` implements it for its `Key`, and the one list below
+/// (`kernel_list!`) makes the rest: the [`KernelKey`] variant, its `From`, its name, format,
+/// source and constants, and its modules in [`all_sources`] (which `tests/all/kernels_validate.rs`
+/// validates with naga).
+pub trait Kernel: Copy + Into<KernelKey> {
+    /// The stem of `kernels/NAME.wgsl` (and of `src/cpu/NAME.rs`, `src/gpu/NAME.rs`).
+    const NAME: &'static str;
+    /// The full WGSL of the module, for a storage format where it has a format prelude (a
+    /// kernel whose [`Kernel::format`] is `None` ignores it).
+    fn module(format: Option<Format>) -> String;
+    /// The storage format of this key's module (its format prelude), if it has one: pipelines
     /// of one kernel and format share one shader module.
-    pub fn format(&self) -> Option<Format> {
-        match self {
-            KernelKey::Sample2d(k) => Some(k.format),
-            KernelKey::Sample1d(k) => Some(k.format),
-            KernelKey::Sample3d(k) => Some(k.format),
-            KernelKey::CubeSample(k) => Some(k.format),
-            KernelKey::Mipmap2d(k) => Some(k.format),
-            KernelKey::Mipmap3d(k) => Some(k.format),
-            KernelKey::Sample2dMip(k) => Some(k.format),
-            KernelKey::CubePrefilter(k) => Some(k.format),
-            KernelKey::Sample2dBackward(k) => Some(k.lookup.format),
-            KernelKey::Sample3dBackward(k) => Some(k.lookup.format),
-            KernelKey::CubeSampleBackward(k) => Some(k.lookup.format),
-            KernelKey::Sample2dMipBackward(k) => Some(k.lookup.format),
-            _ => None,
-        }
+    fn format(&self) -> Option<Format> {
+        None
     }
-
-    /// The full WGSL of the module.
-    pub fn source(&self) -> String {
-        match self {
-            KernelKey::Sample2d(k) => sample2d::source(k.format),
-            KernelKey::Sample1d(k) => sample1d::source(k.format),
-            KernelKey::Sample3d(k) => sample3d::source(k.format),
-            KernelKey::CubeFace => cube_face::source(),
-            KernelKey::CubeSample(k) => cube_sample::source(k.format),
-            KernelKey::SphereMap(_) => sphere_map::source(),
-            KernelKey::Procedural(_) => procedural::source(),
-            KernelKey::Barycentric(_) => barycentric::source(),
-            KernelKey::ProbeCommon => probe_common::source(),
-            KernelKey::Mipmap2d(k) => mipmap2d::source(k.format),
-            KernelKey::Mipmap3d(k) => mipmap3d::source(k.format),
-            KernelKey::Sample2dMip(k) => sample2d_mip::source(k.format),
-            KernelKey::CubePrefilter(k) => cube_prefilter::source(k.format),
-            KernelKey::Sample2dBackward(k) => sample2d_backward::source(k.lookup.format),
-            KernelKey::Sample3dBackward(k) => sample3d_backward::source(k.lookup.format),
-            KernelKey::CubeSampleBackward(k) => cube_sample_backward::source(k.lookup.format),
-            KernelKey::Sample2dMipBackward(k) => sample2d_mip_backward::source(k.lookup.format),
-        }
-    }
-
     /// Values for the module's `override` declarations.
-    pub fn constants(&self) -> Vec<(&'static str, f64)> {
-        match self {
-            KernelKey::Sample2d(k) => k.constants(),
-            KernelKey::Sample1d(k) => k.constants(),
-            KernelKey::Sample3d(k) => k.constants(),
-            KernelKey::CubeSample(k) => k.constants(),
-            KernelKey::SphereMap(k) => k.constants(),
-            KernelKey::Procedural(k) => k.constants(),
-            KernelKey::Barycentric(k) => k.constants(),
-            KernelKey::Sample2dMip(k) => k.constants(),
-            KernelKey::Sample2dBackward(k) => k.constants(),
-            KernelKey::Sample3dBackward(k) => k.constants(),
-            KernelKey::CubeSampleBackward(k) => k.constants(),
-            KernelKey::Sample2dMipBackward(k) => k.constants(),
-            KernelKey::CubeFace
-            | KernelKey::ProbeCommon
-            | KernelKey::Mipmap2d(_)
-            | KernelKey::Mipmap3d(_)
-            | KernelKey::CubePrefilter(_) => Vec::new(),
+    fn constants(&self) -> Vec<(&'static str, f64)> {
+        Vec::new()
+    }
+}
+
+/// The kernel list: one line a kernel, `Variant(module)`. Registering a kernel is its line
+/// here (and its `impl Kernel for Key` in `src/kernels/NAME.rs`).
+macro_rules! kernel_list {
+    ($($v:ident($m:ident)),* $(,)?) => {
+        $(pub mod $m;)*
+
+        /// What a compute pipeline is compiled for: one kernel and its specialization (format,
+        /// override constants). The GPU keeps one pipeline cache keyed by this.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        pub enum KernelKey {
+            $(
+                #[doc = concat!("`kernels/", stringify!($m), ".wgsl`.")]
+                $v($m::Key),
+            )*
+        }
+
+        $(impl From<$m::Key> for KernelKey {
+            fn from(k: $m::Key) -> Self {
+                KernelKey::$v(k)
+            }
+        })*
+
+        impl KernelKey {
+            /// The kernel's name: the stem of its WGSL file.
+            pub fn name(&self) -> &'static str {
+                match self {
+                    $(KernelKey::$v(_) => <$m::Key as Kernel>::NAME,)*
+                }
+            }
+
+            /// The storage format the module is generated for (its format prelude), if any.
+            pub fn format(&self) -> Option<Format> {
+                match self {
+                    $(KernelKey::$v(k) => Kernel::format(k),)*
+                }
+            }
+
+            /// The full WGSL of the module.
+            pub fn source(&self) -> String {
+                match self {
+                    $(KernelKey::$v(k) => <$m::Key as Kernel>::module(Kernel::format(k)),)*
+                }
+            }
+
+            /// Values for the module's `override` declarations.
+            pub fn constants(&self) -> Vec<(&'static str, f64)> {
+                match self {
+                    $(KernelKey::$v(k) => Kernel::constants(k),)*
+                }
+            }
+        }
+
+        /// Every module this crate builds, by name (`NAME/FORMAT` for those with a format
+        /// prelude, one for each format), for validation without an adapter.
+        pub fn all_sources() -> Vec<(String, String)> {
+            let mut v = Vec::new();
+            $(sources_of::<$m::Key>(&mut v);)*
+            v
+        }
+
+        /// The name of every kernel in the list.
+        pub const ALL_NAMES: &[&str] = &[$(stringify!($m)),*];
+    };
+}
+
+/// A kernel's modules: one for each format where it has a prelude, else one.
+fn sources_of<K: Kernel>(v: &mut Vec<(String, String)>) {
+    let one = K::module(None);
+    let per_format: Vec<_> = Format::ALL
+        .iter()
+        .map(|&f| (f, K::module(Some(f))))
+        .collect();
+    if per_format.iter().all(|(_, s)| *s == one) {
+        v.push((K::NAME.to_string(), one));
+    } else {
+        for (f, s) in per_format {
+            v.push((format!("{}/{}", K::NAME, f.name()), s));
         }
     }
 }
 
-/// Every module this crate builds, by name, for validation without an adapter.
-pub fn all_sources() -> Vec<(String, String)> {
-    let mut v: Vec<(String, String)> = Vec::new();
-    for f in Format::ALL {
-        let n = f.name();
-        v.push((format!("sample2d/{n}"), sample2d::source(f)));
-        v.push((format!("cube_sample/{n}"), cube_sample::source(f)));
-        v.push((format!("sample1d/{n}"), sample1d::source(f)));
-        v.push((format!("sample3d/{n}"), sample3d::source(f)));
-        v.push((format!("mipmap2d/{n}"), mipmap2d::source(f)));
-        v.push((format!("mipmap3d/{n}"), mipmap3d::source(f)));
-        v.push((format!("sample2d_mip/{n}"), sample2d_mip::source(f)));
-        v.push((format!("cube_prefilter/{n}"), cube_prefilter::source(f)));
-        v.push((
-            format!("sample2d_backward/{n}"),
-            sample2d_backward::source(f),
-        ));
-        v.push((
-            format!("sample3d_backward/{n}"),
-            sample3d_backward::source(f),
-        ));
-        v.push((
-            format!("cube_sample_backward/{n}"),
-            cube_sample_backward::source(f),
-        ));
-        v.push((
-            format!("sample2d_mip_backward/{n}"),
-            sample2d_mip_backward::source(f),
-        ));
-    }
-    v.push(("probe_common".into(), probe_common::source()));
-    v.push(("barycentric".into(), barycentric::source()));
-    v.push(("cube_face".into(), cube_face::source()));
-    v.push(("sphere_map".into(), sphere_map::source()));
-    v.push(("procedural".into(), procedural::source()));
-    v
+kernel_list! {
+    Sample2d(sample2d),
+    Sample1d(sample1d),
+    Sample3d(sample3d),
+    CubeFace(cube_face),
+    CubeSample(cube_sample),
+    SphereMap(sphere_map),
+    Procedural(procedural),
+    Barycentric(barycentric),
+    ProbeCommon(probe_common),
+    Mipmap2d(mipmap2d),
+    Mipmap3d(mipmap3d),
+    Sample2dMip(sample2d_mip),
+    CubePrefilter(cube_prefilter),
+    Sample2dBackward(sample2d_backward),
+    Sample3dBackward(sample3d_backward),
+    CubeSampleBackward(cube_sample_backward),
+    Sample2dMipBackward(sample2d_mip_backward),
 }
 
 /// `common.wgsl`, then `kernel`.
@@ -336,30 +272,3 @@ macro_rules! layout_of {
     };
 }
 use layout_of;
-
-macro_rules! into_key {
-    ($($m:ident => $v:ident),*) => {$(
-        impl From<$m::Key> for KernelKey {
-            fn from(k: $m::Key) -> Self {
-                KernelKey::$v(k)
-            }
-        }
-    )*};
-}
-into_key!(
-    sample2d => Sample2d,
-    sample1d => Sample1d,
-    sample3d => Sample3d,
-    cube_sample => CubeSample,
-    sphere_map => SphereMap,
-    procedural => Procedural,
-    barycentric => Barycentric,
-    mipmap2d => Mipmap2d,
-    mipmap3d => Mipmap3d,
-    sample2d_mip => Sample2dMip,
-    cube_prefilter => CubePrefilter,
-    sample2d_backward => Sample2dBackward,
-    sample3d_backward => Sample3dBackward,
-    cube_sample_backward => CubeSampleBackward,
-    sample2d_mip_backward => Sample2dMipBackward
-);

@@ -1,5 +1,5 @@
 //! `kernels/probe_common.wgsl`: a test probe that runs every function of `common.wgsl` on
-//! [`ProbeInput`]s and writes [`PROBE_OUTPUTS`] u32 each (tests/common_math.rs holds them to the
+//! [`ProbeInput`]s and writes [`PROBE_OUTPUTS`] u32 each (tests/all/common_math.rs holds them to the
 //! CPU twins in `src/cpu/common.rs` bit for bit).
 
 use super::with_common;
@@ -12,6 +12,10 @@ pub const WGSL: &str = include_str!("../../kernels/probe_common.wgsl");
 pub fn source() -> String {
     with_common(WGSL)
 }
+
+/// The pipeline key: one module, nothing to specialize.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Key;
 
 /// `ProbeInput` of `probe_common.wgsl`.
 #[repr(C)]
@@ -46,3 +50,10 @@ impl ProbeInput {
 
 /// u32 outputs per probe input (`PROBE_OUTPUTS` in the WGSL).
 pub const PROBE_OUTPUTS: usize = 23;
+
+impl super::Kernel for Key {
+    const NAME: &'static str = "probe_common";
+    fn module(_: Option<crate::Format>) -> String {
+        source()
+    }
+}

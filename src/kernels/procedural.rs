@@ -94,3 +94,13 @@ impl ProceduralEval {
         }
     }
 }
+
+impl super::Kernel for Key {
+    const NAME: &'static str = "procedural";
+    fn module(_: Option<crate::Format>) -> String {
+        source()
+    }
+    fn constants(&self) -> Vec<(&'static str, f64)> {
+        Key::constants(self)
+    }
+}

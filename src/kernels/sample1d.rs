@@ -78,3 +78,16 @@ impl Sample1d {
         }
     }
 }
+
+impl super::Kernel for Key {
+    const NAME: &'static str = "sample1d";
+    fn module(format: Option<crate::Format>) -> String {
+        source(format.unwrap_or(crate::Format::Rgba32Float))
+    }
+    fn format(&self) -> Option<crate::Format> {
+        Some(self.format)
+    }
+    fn constants(&self) -> Vec<(&'static str, f64)> {
+        Key::constants(self)
+    }
+}

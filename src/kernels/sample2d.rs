@@ -63,7 +63,7 @@ impl Key {
     }
 }
 
-/// `Params` of `sample2d.wgsl`. Keep in sync (tests/kernels_validate.rs checks the offsets).
+/// `Params` of `sample2d.wgsl`. Keep in sync (tests/all/kernels_validate.rs checks the offsets).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct Uniforms {
@@ -113,5 +113,18 @@ impl Sample2d {
     pub fn derivatives(mut self) -> Self {
         self.key.derivs = true;
         self
+    }
+}
+
+impl super::Kernel for Key {
+    const NAME: &'static str = "sample2d";
+    fn module(format: Option<crate::Format>) -> String {
+        source(format.unwrap_or(crate::Format::Rgba32Float))
+    }
+    fn format(&self) -> Option<crate::Format> {
+        Some(self.format)
+    }
+    fn constants(&self) -> Vec<(&'static str, f64)> {
+        Key::constants(self)
     }
 }

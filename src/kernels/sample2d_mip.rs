@@ -56,7 +56,7 @@ impl Key {
     }
 }
 
-/// `Params` of `sample2d_mip.wgsl`. Keep in sync (tests/kernels_validate.rs checks the offsets).
+/// `Params` of `sample2d_mip.wgsl`. Keep in sync (tests/all/kernels_validate.rs checks the offsets).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct Uniforms {
@@ -135,5 +135,18 @@ impl Sample2dMip {
                 m2: m.z_axis.extend(0.0).to_array(),
             },
         }
+    }
+}
+
+impl super::Kernel for Key {
+    const NAME: &'static str = "sample2d_mip";
+    fn module(format: Option<crate::Format>) -> String {
+        source(format.unwrap_or(crate::Format::Rgba32Float))
+    }
+    fn format(&self) -> Option<crate::Format> {
+        Some(self.format)
+    }
+    fn constants(&self) -> Vec<(&'static str, f64)> {
+        Key::constants(self)
     }
 }

@@ -54,7 +54,7 @@ impl Key {
     }
 }
 
-/// `Params` of `sample2d_mip_backward.wgsl`. Keep in sync (tests/kernels_validate.rs checks the
+/// `Params` of `sample2d_mip_backward.wgsl`. Keep in sync (tests/all/kernels_validate.rs checks the
 /// offsets).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
@@ -130,5 +130,18 @@ impl Sample2dMipBackward {
     /// Accumulator slots: every level's texel channels, then the border color's channels.
     pub fn slots(&self) -> usize {
         self.uniforms.slots as usize + self.lookup.key.format.channels()
+    }
+}
+
+impl super::Kernel for Key {
+    const NAME: &'static str = "sample2d_mip_backward";
+    fn module(format: Option<crate::Format>) -> String {
+        source(format.unwrap_or(crate::Format::Rgba32Float))
+    }
+    fn format(&self) -> Option<crate::Format> {
+        Some(self.lookup.format)
+    }
+    fn constants(&self) -> Vec<(&'static str, f64)> {
+        Key::constants(self)
     }
 }

@@ -130,3 +130,16 @@ impl Sample3d {
         self
     }
 }
+
+impl super::Kernel for Key {
+    const NAME: &'static str = "sample3d";
+    fn module(format: Option<crate::Format>) -> String {
+        source(format.unwrap_or(crate::Format::Rgba32Float))
+    }
+    fn format(&self) -> Option<crate::Format> {
+        Some(self.format)
+    }
+    fn constants(&self) -> Vec<(&'static str, f64)> {
+        Key::constants(self)
+    }
+}

@@ -52,7 +52,7 @@ impl Key {
     }
 }
 
-/// `Params` of `sample3d_backward.wgsl`. Keep in sync (tests/kernels_validate.rs checks the
+/// `Params` of `sample3d_backward.wgsl`. Keep in sync (tests/all/kernels_validate.rs checks the
 /// offsets).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
@@ -123,5 +123,18 @@ impl Sample3dBackward {
     /// Accumulator slots: every texel channel, then the border color's channels.
     pub fn slots(&self) -> usize {
         self.uniforms.slots as usize + self.lookup.key.format.channels()
+    }
+}
+
+impl super::Kernel for Key {
+    const NAME: &'static str = "sample3d_backward";
+    fn module(format: Option<crate::Format>) -> String {
+        source(format.unwrap_or(crate::Format::Rgba32Float))
+    }
+    fn format(&self) -> Option<crate::Format> {
+        Some(self.lookup.format)
+    }
+    fn constants(&self) -> Vec<(&'static str, f64)> {
+        Key::constants(self)
     }
 }

@@ -36,3 +36,13 @@ impl Key {
         vec![("VIEW_DEPENDENT", self.view_dependent as u32 as f64)]
     }
 }
+
+impl super::Kernel for Key {
+    const NAME: &'static str = "sphere_map";
+    fn module(_: Option<crate::Format>) -> String {
+        source()
+    }
+    fn constants(&self) -> Vec<(&'static str, f64)> {
+        Key::constants(self)
+    }
+}

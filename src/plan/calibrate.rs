@@ -1,8 +1,9 @@
-//! Throughput calibration: each candidate timed on this machine, on the calibration queries,
-//! the fastest of at least five runs after a warm-up (with the median's spread); cached per machine and adapter in a JSON
-//! file when the planner has one.
+//! Throughput calibration: every candidate timed on this machine, on the calibration queries,
+//! all of them together in interleaved rounds, each the fastest of its runs, with the noise of
+//! that fastest measured from the rounds themselves (and the tie tolerance it gives); cached
+//! per machine and adapter in a JSON file when the planner has one.
 
-use super::{PlanSource, Variant};
+use super::{PlanSource, Variant, SPEED_TOLERANCE};
 use crate::{Cpu, Error, Gpu};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -16,7 +17,7 @@ struct CacheFile {
 }
 
 /// Times candidates, reading and filling the cache.
-pub(super) struct Timer<'a, Q> {
+pub(super) struct Timer<Q> {
     path: Option<PathBuf>,
     cache: CacheFile,
     dirty: bool,
@@ -25,12 +26,12 @@ pub(super) struct Timer<'a, Q> {
     gpu_name: Option<String>,
     /// Texture size and queries' fingerprint: the part of the key the variant does not give.
     scene: String,
-    queries: &'a [Q],
+    queries: Vec<Q>,
     out: Vec<f32>,
     /// Throughputs read from the cache.
     pub(super) cached: usize,
-    /// The run-to-run spread (median over fastest, minus 1) of each throughput timed now.
-    pub(super) spreads: Vec<f64>,
+    /// The noise of each throughput timed now (see [`Timing::noise`]).
+    pub(super) noises: Vec<f64>,
 }
 
 /// The CPU in words: its model (from /proc/cpuinfo where there is one) and the threads used.
@@ -57,14 +58,14 @@ fn fingerprint<Q: bytemuck::Pod>(q: &[Q]) -> u64 {
     h
 }
 
-impl<'a, Q: bytemuck::Pod> Timer<'a, Q> {
+impl<Q: bytemuck::Pod> Timer<Q> {
     pub(super) fn new(
         path: Option<PathBuf>,
         ms: u64,
         cpu: &Cpu,
         gpu: Option<&Gpu>,
         source: &PlanSource,
-        queries: &'a [Q],
+        queries: Vec<Q>,
         channels: usize,
     ) -> Self {
         let cache = path
@@ -87,12 +88,12 @@ impl<'a, Q: bytemuck::Pod> Timer<'a, Q> {
                 source.depth,
                 source.format.name(),
                 queries.len(),
-                fingerprint(queries)
+                fingerprint(&queries)
             ),
-            queries,
             out: vec![0.0; queries.len() * channels],
+            queries,
             cached: 0,
-            spreads: Vec::new(),
+            noises: Vec::new(),
         }
     }
 
@@ -111,36 +112,68 @@ impl<'a, Q: bytemuck::Pod> Timer<'a, Q> {
         format!("{device} | {v} | inside {inside} | {}", self.scene)
     }
 
-    /// Millions of queries a second of `run` over the calibration queries (from the cache when
-    /// it has the key).
-    pub(super) fn mq_per_s(
+    /// The cached throughput of each variant, where the cache has it (counted in
+    /// [`Timer::cached`]).
+    pub(super) fn cached(&mut self, variants: &[Variant], inside: bool) -> Vec<Option<f64>> {
+        let got: Vec<Option<f64>> = variants
+            .iter()
+            .map(|v| self.cache.entries.get(&self.key(v, inside)).copied())
+            .collect();
+        self.cached += got.iter().flatten().count();
+        got
+    }
+
+    /// One timing pass over the variants `todo`: all of them together in interleaved rounds
+    /// ([`interleaved`]) on the calibration queries, `run(i, queries, out)` running variant
+    /// `i` once.
+    pub(super) fn time_pass(
         &mut self,
-        v: &Variant,
-        inside: bool,
-        mut run: impl FnMut(&[Q], &mut [f32]) -> Result<(), Error>,
-    ) -> Result<f64, Error> {
-        let key = self.key(v, inside);
-        if let Some(&m) = self.cache.entries.get(&key) {
-            self.cached += 1;
-            return Ok(m);
-        }
-        let (q, out) = (self.queries, &mut self.out[..]);
-        // After a warm-up, at least 5 runs and on over the budget (at most 1000): the fastest,
-        // and the median's spread over it, so that the choice knows this machine's noise.
-        run(q, out)?;
-        let (start, mut runs) = (Instant::now(), Vec::new());
-        while runs.len() < 5 || (start.elapsed() < self.budget && runs.len() < 1000) {
+        todo: &[usize],
+        mut run: impl FnMut(usize, &[Q], &mut [f32]) -> Result<(), Error>,
+    ) -> Result<Vec<Timing>, Error> {
+        let (q, out) = (&self.queries[..], &mut self.out[..]);
+        let budget = self.budget * todo.len() as u32 / 2;
+        interleaved(todo.len(), MIN_ROUNDS, budget, |j| {
             let t = Instant::now();
-            run(q, out)?;
-            runs.push(t.elapsed().as_secs_f64());
+            run(todo[j], q, out)?;
+            Ok(t.elapsed().as_secs_f64())
+        })
+    }
+
+    /// New query and result buffers (copies, at new addresses) for a second, independent
+    /// pass: a candidate's speed can hang on where its buffers lie (cache-set and 4K
+    /// aliasing between the texture, the queries and the results), which no number of rounds
+    /// over the same buffers shows.
+    pub(super) fn fresh_buffers(&mut self) {
+        let q = self.queries.clone();
+        let out = vec![0.0; self.out.len()];
+        self.queries = q;
+        self.out = out;
+    }
+
+    /// Throughputs (Mq/s) of the variants `todo` from two independent passes (fresh textures
+    /// and buffers in the second): the faster of the two, its noise the larger of the passes'
+    /// own and the two passes' disagreement (kept in [`Timer::noises`]); stored in the cache.
+    pub(super) fn record(
+        &mut self,
+        variants: &[Variant],
+        inside: bool,
+        todo: &[usize],
+        passes: [&[Timing]; 2],
+    ) -> Vec<f64> {
+        let mut mq = Vec::with_capacity(todo.len());
+        for (j, &i) in todo.iter().enumerate() {
+            let (a, b) = (passes[0][j], passes[1][j]);
+            let best = a.best.min(b.best).max(1e-12);
+            let apart = (a.best - b.best).abs() / best;
+            self.noises.push(apart.max(a.noise).max(b.noise));
+            let m = self.queries.len() as f64 / best / 1e6;
+            let key = self.key(&variants[i], inside);
+            self.cache.entries.insert(key, m);
+            self.dirty = true;
+            mq.push(m);
         }
-        runs.sort_by(f64::total_cmp);
-        let best = runs[0].max(1e-9);
-        self.spreads.push(runs[runs.len() / 2] / best - 1.0);
-        let m = self.queries.len() as f64 / best / 1e6;
-        self.cache.entries.insert(key, m);
-        self.dirty = true;
-        Ok(m)
+        mq
     }
 
     /// Writes the cache back (merged with what the file holds now), when it has a file.
@@ -172,4 +205,85 @@ impl<'a, Q: bytemuck::Pod> Timer<'a, Q> {
         self.dirty = false;
         Ok(())
     }
+}
+
+/// Rounds of the texture planner's timing at the least (each candidate runs once a round).
+pub const MIN_ROUNDS: usize = 8;
+
+/// One job's timing from [`interleaved`] rounds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Timing {
+    /// The fastest run, seconds.
+    pub best: f64,
+    /// How far the fastest moves when measured again: the fastest of the even rounds against
+    /// the fastest of the odd ones, `|a - b| / min(a, b)` (two independent measurements of the
+    /// same thing, taken in the same minutes).
+    pub noise: f64,
+}
+
+/// Times `n` jobs together: after one warm-up run each, in rounds, every job once a round (the
+/// round's order rotating, so that no job always follows the same one), for at least
+/// `min_rounds` rounds and `budget`; then on, up to three times the budget, while the noise
+/// (the median [`Timing::noise`]) asks for a tie tolerance above [`SPEED_TOLERANCE`]: "repeat
+/// until the noise is known". A drift of the machine's speed (another process, a clock
+/// change) reaches every job alike instead of whichever was being timed, so the ratios of the
+/// throughputs, which decide the choice, hold still far better than timing one job after
+/// another. `run(j)` gives the seconds of one run of job `j`.
+pub(crate) fn interleaved(
+    n: usize,
+    min_rounds: usize,
+    budget: Duration,
+    mut run: impl FnMut(usize) -> Result<f64, Error>,
+) -> Result<Vec<Timing>, Error> {
+    let mut runs = vec![Vec::new(); n];
+    for j in 0..n {
+        run(j)?;
+    }
+    let start = Instant::now();
+    let min_rounds = min_rounds.max(2);
+    for round in 0..1000 {
+        for k in 0..n {
+            let j = (k + round) % n;
+            runs[j].push(run(j)?);
+        }
+        let done = round + 1 >= min_rounds && start.elapsed() >= budget;
+        if done
+            && (tie_tolerance(&noises(&runs)) <= SPEED_TOLERANCE || start.elapsed() >= 3 * budget)
+        {
+            break;
+        }
+    }
+    Ok(runs.iter().map(|r| timing(r)).collect())
+}
+
+fn noises(runs: &[Vec<f64>]) -> Vec<f64> {
+    runs.iter().map(|r| timing(r).noise).collect()
+}
+
+/// A job's [`Timing`] from its runs, one a round.
+fn timing(runs: &[f64]) -> Timing {
+    let min = |it: &mut dyn Iterator<Item = f64>| it.fold(f64::INFINITY, f64::min);
+    let best = min(&mut runs.iter().copied()).max(1e-12);
+    let even = min(&mut runs.iter().step_by(2).copied());
+    let odd = min(&mut runs.iter().skip(1).step_by(2).copied());
+    let noise = if odd.is_finite() {
+        (even - odd).abs() / even.min(odd).max(1e-12)
+    } else {
+        0.0
+    };
+    Timing { best, noise }
+}
+
+/// The tie tolerance of a measurement: four times the median [`Timing::noise`] of the
+/// throughputs timed now (so that two candidates equally fast are almost never told apart by
+/// noise), at least [`SPEED_TOLERANCE`] and at most 50%. A continuous function of the noise: a
+/// ladder of steps moved the tolerance (and the choice) by a whole step whenever the noise sat
+/// near one.
+pub(crate) fn tie_tolerance(noises: &[f64]) -> f64 {
+    let mut s: Vec<f64> = noises.iter().copied().filter(|s| s.is_finite()).collect();
+    if s.is_empty() {
+        return SPEED_TOLERANCE;
+    }
+    s.sort_by(f64::total_cmp);
+    (4.0 * s[s.len() / 2]).clamp(SPEED_TOLERANCE, 0.5)
 }

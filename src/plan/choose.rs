@@ -1,12 +1,14 @@
-//! The choice under a budget: the order candidates are tried in and the pick, shared by the
+//! The choice under a budget: the rule that picks among measured candidates, shared by the
 //! planner's [`PlanTable::choose`] and the scenes' per-material plans.
 
 use super::{Candidate, Metric, Plan, PlanTable};
 use crate::Error;
 
-/// Throughputs within this fraction of a faster one count as equal when choosing, unless the
-/// measured run-to-run spread asks for more: the floor of the tie tolerance (5%).
-pub const SPEED_TOLERANCE: f64 = 0.05;
+/// Throughputs within this fraction of the fastest count as equal when choosing, unless the
+/// measured noise asks for more: the floor of the tie tolerance (10%). A user trades a tenth
+/// of the speed for half or a quarter of the memory; and what is closer than this is as
+/// often the machine's mood as the candidate's.
+pub const SPEED_TOLERANCE: f64 = 0.10;
 
 /// What the choice reads of a candidate: its throughput, its bytes, and its errors on the
 /// sample and on the held-out set, in the budget's metric.
@@ -22,80 +24,78 @@ impl Cost {
     fn worst(&self) -> f64 {
         self.seen.max(self.held)
     }
-}
 
-/// The order candidates are tried in: by throughput, fastest first, in clusters of near-ties:
-/// the fastest candidate not yet placed leads a cluster of every remaining one within `tol` of
-/// its throughput (relative), and inside a cluster fewer bytes come first, then the smaller
-/// error, then the faster. The order is fixed by the measurements alone, so a tighter budget
-/// (fewer candidates within it) never picks one earlier in it; and a near-tie is decided by
-/// bytes and error, not by which run was lucky.
-pub(crate) fn order(costs: &[Cost], tol: f64) -> Vec<usize> {
-    // NaN (a failed timing) counts as the slowest; +inf (nothing to time) as the fastest.
-    let speed = |i: usize| {
-        let s = costs[i].mq_per_s;
-        if s.is_nan() {
+    /// NaN (a failed timing) counts as the slowest; +inf (nothing to time) as the fastest.
+    fn speed(&self) -> f64 {
+        if self.mq_per_s.is_nan() {
             0.0
         } else {
-            s
+            self.mq_per_s
         }
-    };
-    let mut by_speed: Vec<usize> = (0..costs.len()).collect();
-    by_speed.sort_by(|&a, &b| speed(b).total_cmp(&speed(a)).then(a.cmp(&b)));
-    let mut out = Vec::with_capacity(costs.len());
-    let mut placed = vec![false; costs.len()];
-    for &lead in &by_speed {
-        if placed[lead] {
-            continue;
-        }
-        let floor = speed(lead) / (1.0 + tol.max(0.0));
-        let mut cluster: Vec<usize> = by_speed
-            .iter()
-            .copied()
-            .filter(|&i| !placed[i] && speed(i) >= floor)
-            .collect();
-        cluster.sort_by(|&a, &b| {
-            let (ca, cb) = (&costs[a], &costs[b]);
-            ca.bytes
-                .cmp(&cb.bytes)
-                .then(ca.worst().total_cmp(&cb.worst()))
-                .then(speed(b).total_cmp(&speed(a)))
-                .then(a.cmp(&b))
-        });
-        for &i in &cluster {
-            placed[i] = true;
-        }
-        out.extend(cluster);
     }
-    out
+}
+
+/// Candidates fastest first (ties by index): the order tables list them in.
+pub(crate) fn by_speed(costs: &[Cost]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..costs.len()).collect();
+    order.sort_by(|&a, &b| {
+        costs[b]
+            .speed()
+            .total_cmp(&costs[a].speed())
+            .then(a.cmp(&b))
+    });
+    order
 }
 
 /// The choice under a budget, for the 2D/3D/cube planner and the scenes' alike.
 pub(crate) enum Pick {
-    /// The first candidate in [`order`] within budget on both sets, and those before it that
-    /// only the held-out set rejected.
+    /// The chosen candidate, and those the held-out set kept from competing (fastest first).
     Chosen { index: usize, rejected: Vec<usize> },
-    /// None is: the one with the smallest error on either set.
+    /// None is within budget: the one with the smallest error on either set.
     Nothing { best: usize },
 }
 
-/// Picks under `max_error` (at least one candidate), ties within `tol` (see [`order`]).
+/// Picks under `max_error` with tie tolerance `tol`: of the candidates within budget on both
+/// sets, those at least as fast as the fastest of them over `1 + tol` count as equally fast,
+/// and of these the fewest bytes wins, then the smaller error, then the faster.
+///
+/// Only the candidates within budget take part, and the only measured comparison is each
+/// one's throughput against the fastest's, so a noisy timing of a candidate the budget rules
+/// out, or of one far slower, cannot move the choice. A tighter budget (a subset of the
+/// candidates) never chooses one faster than the looser budget's choice times `1 + tol`: the
+/// looser choice is at least the looser fastest over `1 + tol`, and that is at least as fast
+/// as anything in the subset.
 pub(crate) fn pick(costs: &[Cost], max_error: f64, tol: f64) -> Pick {
-    let mut rejected = Vec::new();
-    for i in order(costs, tol) {
-        if costs[i].seen > max_error {
-            continue;
-        }
-        if costs[i].held > max_error {
-            rejected.push(i);
-            continue;
-        }
-        return Pick::Chosen { index: i, rejected };
-    }
-    let best = (0..costs.len())
-        .min_by(|&a, &b| costs[a].worst().total_cmp(&costs[b].worst()))
-        .expect("at least one candidate");
-    Pick::Nothing { best }
+    let seen_ok = |c: &Cost| c.seen <= max_error;
+    let within: Vec<usize> = (0..costs.len())
+        .filter(|&i| seen_ok(&costs[i]) && costs[i].held <= max_error)
+        .collect();
+    let Some(fastest) = within.iter().map(|&i| costs[i].speed()).reduce(f64::max) else {
+        let best = (0..costs.len())
+            .min_by(|&a, &b| costs[a].worst().total_cmp(&costs[b].worst()))
+            .expect("at least one candidate");
+        return Pick::Nothing { best };
+    };
+    let floor = fastest / (1.0 + tol.max(0.0));
+    let index = within
+        .iter()
+        .copied()
+        .filter(|&i| costs[i].speed() >= floor)
+        .min_by(|&a, &b| {
+            let (ca, cb) = (&costs[a], &costs[b]);
+            ca.bytes
+                .cmp(&cb.bytes)
+                .then(ca.worst().total_cmp(&cb.worst()))
+                .then(cb.speed().total_cmp(&ca.speed()))
+                .then(a.cmp(&b))
+        })
+        .expect("the fastest is at least its own floor");
+    let rejected = by_speed(costs)
+        .into_iter()
+        .filter(|&i| seen_ok(&costs[i]) && costs[i].held > max_error)
+        .filter(|&i| costs[i].speed() >= floor)
+        .collect();
+    Pick::Chosen { index, rejected }
 }
 
 /// A budget must be a number >= 0.
@@ -110,9 +110,10 @@ pub(crate) fn check_budget(max_error: f64) -> Result<(), Error> {
 
 impl PlanTable {
     /// The cheapest candidate whose sample and held-out errors (in `metric`) are at most
-    /// `max_error`: the fastest, throughputs within the measured tie tolerance (three times the
-    /// median run-to-run spread, at least [`SPEED_TOLERANCE`]) of a faster one counting as equal, then the fewest bytes, then the smallest error (see
-    /// [`order`]); [`Error::Budget`] (naming the best error reachable) when none is.
+    /// `max_error`: of those, the ones within the measured tie tolerance
+    /// ([`Plan::speed_tolerance`], at least [`SPEED_TOLERANCE`]) of the fastest count as
+    /// equally fast, and the fewest bytes among them wins, then the smallest error (see
+    /// `pick`); [`Error::Budget`] (naming the best error reachable) when none is.
     pub fn choose(&self, max_error: f64, metric: Metric) -> Result<Plan, Error> {
         check_budget(max_error)?;
         let costs: Vec<Cost> = self

@@ -57,12 +57,13 @@ mod planner;
 
 pub(crate) use apply::stored_texture;
 pub use apply::{PlannedTexture, PlannedTexture2d};
+pub(crate) use calibrate::{interleaved, tie_tolerance};
 pub use choose::SPEED_TOLERANCE;
-pub(crate) use choose::{check_budget, order, pick, Cost, Pick};
+pub(crate) use choose::{by_speed, check_budget, pick, Cost, Pick};
 pub use footprint::Minified2d;
 pub(crate) use kinds::cube_to;
 pub use kinds::Plannable;
-pub(crate) use planner::{formats_for, speed_tolerance};
+pub(crate) use planner::formats_for;
 pub use planner::{Planner, MAX_CALIBRATION_QUERIES};
 
 use crate::{Error, Filter, Format, Wrap};
@@ -335,16 +336,18 @@ pub struct Plan {
     pub metric: Metric,
     /// The budget.
     pub max_error: f64,
-    /// The variant chosen: the cheapest whose sample and held-out errors are within budget
-    /// (fastest, throughputs within [`SPEED_TOLERANCE`] of a faster one counting as equal; then fewest bytes; then
-    /// smallest error).
+    /// The variant chosen: of the candidates whose sample and held-out errors are within
+    /// budget, those within the tie tolerance ([`Plan::speed_tolerance`]) of the fastest of
+    /// them count as equally fast, and of these the one with the fewest bytes, then the
+    /// smallest error, is chosen.
     pub choice: Variant,
     /// Every coordinate of every query of the sample and the held-out set lay in [0, 1] (no
     /// matrix) and a wrap is mirror: the plan runs mirror as clamp (the same bits there), after
     /// checking the queries at run time; a call with a query outside runs the wraps as given.
     pub inside_unit: bool,
-    /// Candidates whose sample error was within budget but whose held-out error was not, in
-    /// the order the planner stepped past them.
+    /// Candidates whose sample error was within budget but whose held-out error was not, and
+    /// that were at least as fast as the tie tolerance's floor under the fastest within
+    /// budget (they would have competed), fastest first.
     pub holdout_rejected: Vec<Variant>,
     /// The texture the plan was made for.
     pub source: PlanSource,
@@ -361,8 +364,9 @@ pub struct Plan {
     /// How many candidates' throughputs came from the calibration cache (not timed now).
     #[serde(default)]
     pub cached_timings: usize,
-    /// Throughputs within this fraction of a faster one counted as equal: three times the
-    /// median run-to-run spread measured, at least [`SPEED_TOLERANCE`].
+    /// Throughputs within this fraction of the fastest counted as equal: four times the
+    /// median noise of the fastest runs measured (how far a candidate's fastest run moves
+    /// between the even and the odd timing rounds), at least [`SPEED_TOLERANCE`], at most 50%.
     #[serde(default)]
     pub speed_tolerance: f64,
     /// Bytes the chosen variant stores, and what the full-precision texture takes.

@@ -81,8 +81,9 @@ impl<'a, T: Plannable> Planner<'a, T> {
         self
     }
 
-    /// Time spent timing each candidate (default 30 ms; at least two runs after a warm-up,
-    /// the fastest counts).
+    /// Time spent timing each candidate (default 30 ms; all candidates are timed together, in
+    /// at least 8 interleaved rounds after a warm-up, on up to three times as long while the
+    /// noise is high; the fastest run counts).
     pub fn with_calibration_ms(mut self, ms: u64) -> Self {
         self.calibration_ms = ms;
         self
@@ -152,48 +153,90 @@ impl<'a, T: Plannable> Planner<'a, T> {
             cpu,
             self.gpu,
             &source,
-            &calib,
+            calib,
             channels,
         );
-        let mut rows = Vec::new();
         let mut backends = vec![(BackendKind::Cpu, BackendRef::Cpu(cpu))];
         backends.extend(self.gpu.map(|g| (BackendKind::Gpu, BackendRef::Gpu(g))));
-        for (level, base) in self.texture.levels(self.max_level).into_iter().enumerate() {
-            for format in formats_for(source.format) {
-                let stored = base.to_format(format);
-                // Closed forms exist at full resolution only.
-                let store_err = (level == 0).then(|| self.texture.storage_error(&stored));
-                for &(kind, b) in &backends {
-                    let tex = T::upload(b, &stored)?;
-                    for m in T::modes() {
-                        let variant = Variant {
-                            format,
-                            backend: kind,
+        let levels = self.texture.levels(self.max_level);
+        // Every stored texture (level x format) on every backend, uploaded anew for each timing
+        // pass.
+        let store_all = || -> Result<Vec<Stored<T>>, Error> {
+            let mut all = Vec::new();
+            for (level, base) in levels.iter().enumerate() {
+                for format in formats_for(source.format) {
+                    let stored = base.to_format(format);
+                    for &(kind, b) in &backends {
+                        all.push(Stored {
                             level: level as u32,
-                            ..*m
-                        };
-                        let run = |q: &[T::Query]| -> Result<Vec<f32>, Error> {
-                            let mut out = vec![0.0; q.len() * channels];
-                            T::sample_into(b, &tex, &sampler, &variant, false, q, &mut out)?;
-                            Ok(out)
-                        };
-                        let ch = source.format.channels();
-                        let err_seen = errors(&run(&seen)?, &ref_seen, channels, ch);
-                        let err_held = errors(&run(&held)?, &ref_held, channels, ch);
-                        let mq_per_s = timer.mq_per_s(&variant, inside_unit, |q, out| {
-                            let inside = inside_unit && T::inside(q);
-                            T::sample_into(b, &tex, &sampler, &variant, inside, q, out)
-                        })?;
-                        rows.push(Row {
-                            variant,
-                            bound: store_err.and_then(|e| stats.bound(&variant, e)),
-                            sample: err_seen,
-                            holdout: err_held,
-                            mq_per_s,
-                            texture_bytes: stored.bytes(),
+                            format,
+                            kind,
+                            b,
+                            bytes: stored.bytes(),
+                            tex: T::upload(b, &stored)?,
+                            // Closed forms exist at full resolution only.
+                            store_err: (level == 0).then(|| self.texture.storage_error(&stored)),
                         });
                     }
                 }
+            }
+            Ok(all)
+        };
+        let mut stored = store_all()?;
+        // Errors now; throughputs below, all candidates timed together.
+        let mut rows = Vec::new();
+        let mut row_stored = Vec::new();
+        for (si, st) in stored.iter().enumerate() {
+            for m in T::modes() {
+                let variant = Variant {
+                    format: st.format,
+                    backend: st.kind,
+                    level: st.level,
+                    ..*m
+                };
+                let run = |q: &[T::Query]| -> Result<Vec<f32>, Error> {
+                    let mut out = vec![0.0; q.len() * channels];
+                    T::sample_into(st.b, &st.tex, &sampler, &variant, false, q, &mut out)?;
+                    Ok(out)
+                };
+                let ch = source.format.channels();
+                rows.push(Row {
+                    variant,
+                    bound: st.store_err.and_then(|e| stats.bound(&variant, e)),
+                    sample: errors(&run(&seen)?, &ref_seen, channels, ch),
+                    holdout: errors(&run(&held)?, &ref_held, channels, ch),
+                    mq_per_s: f64::NAN,
+                    texture_bytes: st.bytes,
+                });
+                row_stored.push(si);
+            }
+        }
+        let variants: Vec<Variant> = rows.iter().map(|r| r.variant).collect();
+        let cached = timer.cached(&variants, inside_unit);
+        let todo: Vec<usize> = (0..rows.len()).filter(|&i| cached[i].is_none()).collect();
+        for (r, c) in rows.iter_mut().zip(&cached) {
+            r.mq_per_s = c.unwrap_or(f64::NAN);
+        }
+        if !todo.is_empty() {
+            // Two independent passes: the second on textures uploaded anew and buffers at new
+            // addresses, so that the noise the tie tolerance is made of includes what changes
+            // from one calibration to the next, not only from one round to the next.
+            let mut passes = Vec::new();
+            for pass in 0..2 {
+                if pass == 1 {
+                    drop(std::mem::take(&mut stored));
+                    stored = store_all()?;
+                    timer.fresh_buffers();
+                }
+                passes.push(timer.time_pass(&todo, |i, q, out| {
+                    let st = &stored[row_stored[i]];
+                    let inside = inside_unit && T::inside(q);
+                    T::sample_into(st.b, &st.tex, &sampler, &variants[i], inside, q, out)
+                })?);
+            }
+            let mq = timer.record(&variants, inside_unit, &todo, [&passes[0], &passes[1]]);
+            for (&i, m) in todo.iter().zip(mq) {
+                rows[i].mq_per_s = m;
             }
         }
         timer.save()?;
@@ -209,7 +252,7 @@ impl<'a, T: Plannable> Planner<'a, T> {
             sampler,
             devices: timer.devices(),
             cached_timings: timer.cached,
-            speed_tolerance: speed_tolerance(&timer.spreads),
+            speed_tolerance: calibrate::tie_tolerance(&timer.noises),
             sample_queries: seen.len(),
             holdout_queries: held.len(),
             calibration_queries: n_cal,
@@ -227,24 +270,18 @@ impl<'a, T: Plannable> Planner<'a, T> {
     }
 }
 
-/// The storage formats with the source's channel count.
-/// The tie tolerance of a measurement: three times the median run-to-run spread of the
-/// throughputs timed now, rounded up to a step of the ladder 5% ([`super::SPEED_TOLERANCE`]),
-/// 10%, 20%, 50% (a noisier machine gets 50%): the spread is itself noisy, and a tolerance
-/// that moved with it would move the choice; the steps hold it still.
-pub(crate) fn speed_tolerance(spreads: &[f64]) -> f64 {
-    let mut s: Vec<f64> = spreads.iter().copied().filter(|s| s.is_finite()).collect();
-    if s.is_empty() {
-        return super::SPEED_TOLERANCE;
-    }
-    s.sort_by(f64::total_cmp);
-    let want = 3.0 * s[s.len() / 2];
-    [super::SPEED_TOLERANCE, 0.1, 0.2]
-        .into_iter()
-        .find(|&t| want <= t)
-        .unwrap_or(0.5)
+/// One stored texture of the candidates: a level at a format on a backend.
+struct Stored<'a, T: Plannable> {
+    level: u32,
+    format: Format,
+    kind: BackendKind,
+    b: BackendRef<'a>,
+    bytes: u64,
+    tex: T::Any,
+    store_err: Option<f64>,
 }
 
+/// The storage formats with the source's channel count.
 pub(crate) fn formats_for(source: Format) -> Vec<Format> {
     if source.channels() == 4 {
         vec![Format::Rgba32Float, Format::Rgba16Float, Format::Rgba8Unorm]

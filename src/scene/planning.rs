@@ -4,7 +4,7 @@
 //! on the held-out ones (every fourth), and the cheapest within budget on both is used.
 
 use super::reference::REFERENCE_K;
-use super::render::{fastest_and_spread, Cast, Group};
+use super::render::{Cast, Group};
 use super::report::{split_errors, Image, MaterialPlan, PlannedRender, SceneCandidate};
 use super::{Background, Material, Scene};
 use crate::plan::{formats_for, pick, BackendKind, Cost, Metric, Pick, Variant};
@@ -12,8 +12,9 @@ use crate::{AnyBackend, Error, Filter, Format};
 use glam::Vec3;
 use std::time::Instant;
 
-/// Rounds in which the planner times every candidate, one after another (the runs pooled).
-pub const TIMING_ROUNDS: usize = 3;
+/// Rounds in which the planner times every candidate at the least, all of them in each round
+/// (interleaved; on for longer while the noise is high: see `crate::plan::interleaved`).
+pub const TIMING_ROUNDS: usize = 4;
 
 /// Samples a pixel the planner tries, per axis: 1, 2 x 2, 4 x 4.
 pub const SAMPLE_SIDES: [u32; 3] = [1, 2, 4];
@@ -154,7 +155,7 @@ impl Scene {
                             error: e[0][0],
                             holdout_error: e[0][1],
                             mpx_per_s: 0.0,
-                            spread: 0.0,
+                            noise: 0.0,
                             texture_bytes: looked.bytes,
                         },
                         errors: e,
@@ -163,39 +164,43 @@ impl Scene {
                 }
                 owns.push(Some(own));
             }
-            // Timing: every candidate (and the others' defaults) in TIMING_ROUNDS rounds, one
-            // after another, the runs pooled: a drift of the machine's speed reaches every
-            // candidate alike, and the pooled spread measures it.
-            let mut job_runs = vec![Vec::new(); jobs.len()];
-            let mut other_runs: Vec<Vec<Vec<f64>>> =
-                others.iter().map(|o| vec![Vec::new(); o.len()]).collect();
-            for _ in 0..TIMING_ROUNDS {
-                for (ci, rest) in others.iter().enumerate() {
-                    for (oi, (part, v)) in rest.iter().enumerate() {
-                        let runs = self.lookup(part, v.as_ref(), first, true)?.runs;
-                        other_runs[ci][oi].extend(runs);
-                    }
-                }
-                for (ji, (ci, v, bi)) in jobs.iter().enumerate() {
-                    let own = owns[*ci].as_ref().expect("a job's own part");
-                    let runs = self.lookup(own, v.as_ref(), &backends[*bi], true)?.runs;
-                    job_runs[ji].extend(runs);
-                }
-            }
-            let others_secs: Vec<f64> = other_runs
+            // Timing: every candidate and the others' defaults timed together in interleaved
+            // rounds (crate::plan::interleaved): a drift of the machine's speed reaches every
+            // candidate alike, and the rounds measure the noise of each fastest run.
+            let n_other: usize = others.iter().map(Vec::len).sum();
+            let other_at: Vec<(usize, usize)> = others
                 .iter()
-                .map(|o| o.iter().map(|r| fastest_and_spread(r).0).sum())
+                .enumerate()
+                .flat_map(|(ci, o)| (0..o.len()).map(move |oi| (ci, oi)))
                 .collect();
-            for (row, ((ci, _, _), runs)) in rows.iter_mut().zip(jobs.iter().zip(&job_runs)) {
-                let (own, spread) = fastest_and_spread(runs);
-                let secs = own + others_secs[*ci];
+            let n_jobs = n_other + jobs.len();
+            let budget = std::time::Duration::from_millis(25) * n_jobs as u32;
+            let timings = crate::plan::interleaved(n_jobs, TIMING_ROUNDS, budget, |j| {
+                let runs = if j < n_other {
+                    let (ci, oi) = other_at[j];
+                    let (part, v) = &others[ci][oi];
+                    self.lookup(part, v.as_ref(), first, true)?.runs
+                } else {
+                    let (ci, v, bi) = &jobs[j - n_other];
+                    let own = owns[*ci].as_ref().expect("a job's own part");
+                    self.lookup(own, v.as_ref(), &backends[*bi], true)?.runs
+                };
+                Ok(runs.into_iter().fold(f64::INFINITY, f64::min))
+            })?;
+            let mut others_secs = vec![0.0; others.len()];
+            for (&(ci, _), t) in other_at.iter().zip(&timings) {
+                others_secs[ci] += t.best;
+            }
+            for (row, ((ci, _, _), t)) in rows.iter_mut().zip(jobs.iter().zip(&timings[n_other..]))
+            {
+                let secs = t.best + others_secs[*ci];
                 // No lookup at all (a color): infinitely fast.
                 row.candidate.mpx_per_s = if secs > 0.0 {
                     pixels.len() as f64 / secs / 1e6
                 } else {
                     f64::INFINITY
                 };
-                row.candidate.spread = spread;
+                row.candidate.noise = t.noise;
             }
             materials.push(MaterialTable {
                 name: self.group_name(g),
@@ -379,10 +384,10 @@ impl Scene {
 }
 
 impl ScenePlanTable {
-    /// Each material's cheapest candidate within `max_error` on both its pixel sets (see
-    /// [`crate::plan::PlanTable::choose`] for the order: the fastest, throughputs within the
-    /// tie tolerance of a faster one counting as equal, then fewer bytes, then the smaller
-    /// error), the image assembled from them and measured against the reference;
+    /// Each material's cheapest candidate within `max_error` on both its pixel sets (the rule
+    /// of [`crate::plan::PlanTable::choose`]: of those within budget, the ones within the tie
+    /// tolerance of the fastest count as equally fast, and the fewest bytes among them wins,
+    /// then the smaller error), the image assembled from them and measured against the reference;
     /// [`Error::Budget`] naming the best error reachable when a material has none.
     pub fn choose(&self, max_error: f64, metric: Metric) -> Result<PlannedRender, Error> {
         crate::plan::check_budget(max_error)?;
@@ -402,7 +407,8 @@ impl ScenePlanTable {
                     held: r.errors[mi][1],
                 })
                 .collect();
-            let tol = tolerance(m.rows.iter().map(|r| r.candidate.spread));
+            let noises: Vec<f64> = m.rows.iter().map(|r| r.candidate.noise).collect();
+            let tol = crate::plan::tie_tolerance(&noises);
             let chosen = match pick(&costs, max_error, tol) {
                 Pick::Chosen { index, .. } => index,
                 Pick::Nothing { best } => {
@@ -425,7 +431,7 @@ impl ScenePlanTable {
             secs.1 += px / d.candidate.mpx_per_s;
             bytes.0 += c.candidate.texture_bytes;
             bytes.1 += d.candidate.texture_bytes;
-            let order = crate::plan::order(&costs, tol);
+            let order = crate::plan::by_speed(&costs);
             let candidates: Vec<SceneCandidate> = m.rows.iter().map(|r| r.in_metric(mi)).collect();
             plans.push(MaterialPlan {
                 name: m.name.clone(),
@@ -499,12 +505,4 @@ impl ScenePlanTable {
             })
             .collect()
     }
-}
-
-/// The tie tolerance of a material's throughputs: three times the median run-to-run spread of
-/// its candidates' timings, rounded up to a step of 5%, 10%, 20% or 50% (see
-/// [`crate::plan::SPEED_TOLERANCE`]).
-fn tolerance(spreads: impl Iterator<Item = f64>) -> f64 {
-    let s: Vec<f64> = spreads.collect();
-    crate::plan::speed_tolerance(&s)
 }

@@ -40,7 +40,7 @@ pub(super) const MIN_TIMED: usize = 1 << 16;
 
 /// One timing of the scene's: after a warm-up, at least 3 runs and on until 5 ms have passed
 /// (at most 100), every run's seconds. The planner times every candidate in several rounds,
-/// one after another, and pools the runs (see `planning.rs`).
+/// interleaved, the fastest run of each round (see `planning.rs`).
 pub(super) fn timed(mut f: impl FnMut() -> Result<(), Error>) -> Result<Vec<f64>, Error> {
     f()?;
     let (start, mut runs) = (Instant::now(), Vec::new());
@@ -50,17 +50,6 @@ pub(super) fn timed(mut f: impl FnMut() -> Result<(), Error>) -> Result<Vec<f64>
         runs.push(t.elapsed().as_secs_f64());
     }
     Ok(runs)
-}
-
-/// The fastest of pooled runs and the spread of their median over it (median / fastest - 1).
-pub(super) fn fastest_and_spread(runs: &[f64]) -> (f64, f64) {
-    if runs.is_empty() {
-        return (0.0, 0.0);
-    }
-    let mut r = runs.to_vec();
-    r.sort_by(f64::total_cmp);
-    let best = r[0].max(1e-12);
-    (best, r[r.len() / 2] / best - 1.0)
 }
 
 /// Sub-pixel position `j` of `k x k` in pixel `(x, y)`: stratum centers, or (`jitter`) a fixed

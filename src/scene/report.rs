@@ -61,8 +61,9 @@ pub struct SceneCandidate {
     /// Millions of the material's pixels a second: its lookups, and those of the other
     /// materials its sub-pixel samples reach (at their defaults).
     pub mpx_per_s: f64,
-    /// The timing's run-to-run spread: median over fastest, minus 1.
-    pub spread: f64,
+    /// The timing's noise: how far its fastest run moved between the even and the odd timing
+    /// rounds (relative); the material's tie tolerance is four times the median.
+    pub noise: f64,
     /// Bytes of texture memory the variant stores.
     pub texture_bytes: u64,
 }
@@ -144,7 +145,7 @@ impl PlannedRender {
                 &format!(
                 "  {:>3} {:<12} {:<8} {:<18} {:>4} {:<4} {:>5} {:>10} {:>10} {:>8} {:>6} {:>9}\n",
                 "spp", "format", "filter", "mode", "bits", "on", "level", "error", "held-out",
-                "Mpx/s", "spread", "bytes"
+                "Mpx/s", "noise", "bytes"
             );
             for (i, c) in p.candidates.iter().enumerate() {
                 let mark = if i == p.choice { " <- chosen" } else { "" };
@@ -176,7 +177,7 @@ impl PlannedRender {
                     c.samples,
                     c.error,
                     c.holdout_error,
-                    c.spread * 100.0,
+                    c.noise * 100.0,
                     c.texture_bytes
                 );
             }

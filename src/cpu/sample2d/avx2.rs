@@ -1,7 +1,7 @@
 //! The AVX2 path of the 2D lookup: eight queries at a time through the same steps as `sample`
 //! (flush, non-finite test, matrix, period reduction, fixed point, texel position, weight, wrap),
 //! each the same IEEE or integer operation (`lanes.rs`), so the indices and weights are
-//! bit-identical (tests/cpu_simd.rs); the texel loads and the blend run per query through the
+//! bit-identical (tests/all/cpu_simd.rs); the texel loads and the blend run per query through the
 //! scalar path's own functions.
 
 use super::{finish_linear, finish_nearest, Params};

@@ -3,7 +3,7 @@
 //! queries' RGBA a vector). The AVX-512 form: sixteen queries at a time
 //! through the same steps as `sample`, each the same IEEE or integer operation
 //! (`lanes512.rs`), so the indices and weights are bit-identical to the scalar path's
-//! (tests/cpu_simd.rs); then the footprint's texels of four queries at a time in one vector
+//! (tests/all/cpu_simd.rs); then the footprint's texels of four queries at a time in one vector
 //! (`LoadTexel::quads16`, or sixteen reds with `red16`) and the blend as `bilerp` computes it,
 //! channel for channel: `((c00 w00 + c01 w01) + c10 w10) + c11 w11`, the same products and sums.
 //!
