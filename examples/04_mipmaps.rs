@@ -65,7 +65,8 @@ fn environment(n: u32) -> TextureCube {
 
 fn main() -> Result<(), texsample::Error> {
     let out = std::path::PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| ".".into()));
-    std::fs::create_dir_all(&out).map_err(|e| texsample::Error::Io(e.to_string()))?;
+    std::fs::create_dir_all(&out)
+        .map_err(|e| texsample::Error::io(format!("cannot make {}", out.display()), e))?;
     let cpu = Cpu::new();
 
     // 1. The torus: one query per pixel with its derivatives, against 16 x 16 samples a pixel.

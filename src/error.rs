@@ -152,12 +152,20 @@ pub enum Error {
     },
     /// A texture or query buffer was made on another GPU context.
     WrongDevice,
-    /// An image file could not be read or decoded.
-    Image(String),
-    /// A file could not be read or written.
-    Io(String),
-    /// A .npy file with the wrong shape or dtype.
-    Npy(String),
+    /// An image file could not be read, decoded or written.
+    Image {
+        /// What was being done, with the file's name.
+        what: String,
+        /// The image crate's error: [`std::error::Error::source`] gives it.
+        source: Cause,
+    },
+    /// A file could not be read or written (or the CPU's threads not started).
+    Io {
+        /// What was being done, with the file's name.
+        what: String,
+        /// The I/O error: [`std::error::Error::source`] gives it.
+        source: Cause,
+    },
 }
 
 impl fmt::Display for Error {
@@ -300,9 +308,8 @@ impl fmt::Display for Error {
             Error::WrongDevice => f.write_str(
                 "the texture was uploaded by another GPU context: upload it with the one that samples",
             ),
-            Error::Image(msg) => write!(f, "image: {msg}"),
-            Error::Io(msg) => write!(f, "{msg}"),
-            Error::Npy(msg) => write!(f, "{msg}"),
+            Error::Image { what, source } => write!(f, "image: {what}: {source}"),
+            Error::Io { what, source } => write!(f, "{what}: {source}"),
         }
     }
 }
@@ -311,8 +318,50 @@ impl std::error::Error for Error {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             Error::Gpu(e) => Some(e),
+            Error::Io { source, .. } | Error::Image { source, .. } => Some(&*source.0),
             _ => None,
         }
+    }
+}
+
+impl Error {
+    /// [`Error::Io`]: `what` was being done (name the file) when `source` happened.
+    pub fn io(what: impl Into<String>, source: std::io::Error) -> Error {
+        Error::Io {
+            what: what.into(),
+            source: Cause(Arc::new(source)),
+        }
+    }
+
+    /// [`Error::Image`]: `what` was being done (name the file) when `source` happened.
+    pub fn image(what: impl Into<String>, source: image::ImageError) -> Error {
+        Error::Image {
+            what: what.into(),
+            source: Cause(Arc::new(source)),
+        }
+    }
+}
+
+/// The error underneath an [`Error::Io`] or [`Error::Image`], kept as its `source()`: shared
+/// (so that [`Error`] stays `Clone`), equal when it says the same.
+#[derive(Clone)]
+pub struct Cause(Arc<dyn std::error::Error + Send + Sync + 'static>);
+
+impl std::fmt::Debug for Cause {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Debug::fmt(&self.0, f)
+    }
+}
+
+impl std::fmt::Display for Cause {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Display::fmt(&self.0, f)
+    }
+}
+
+impl PartialEq for Cause {
+    fn eq(&self, other: &Self) -> bool {
+        self.0.to_string() == other.0.to_string()
     }
 }
 

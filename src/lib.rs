@@ -41,6 +41,8 @@
 
 mod backend;
 pub mod barycentric;
+#[doc(hidden)]
+pub mod conventions;
 pub mod cpu;
 pub mod cube;
 mod error;
@@ -77,7 +79,7 @@ pub use barycentric::{
 };
 pub use cpu::Cpu;
 pub use cube::{CubeCoord, CubeFace, TextureCube};
-pub use error::{Error, GpuError};
+pub use error::{Cause, Error, GpuError};
 pub use gpu::{
     AdapterReport, Gpu, GpuMipTexture2d, GpuOptions, GpuTexture1d, GpuTexture2d, GpuTexture3d,
     GpuTextureCube, Pass,

@@ -5,10 +5,11 @@
 use crate::args::{choose_backend, parse_border, BackendChoice, BackwardArgs};
 use crate::io::{load_cube, load_texture};
 use crate::npy;
+use crate::Error;
 use glam::{Vec2, Vec3};
 use std::time::Instant;
 use texsample::prelude::*;
-use texsample::{Error, Filter, Sampler, Sampler3d, Wrt};
+use texsample::{Filter, Sampler, Sampler3d, Wrt};
 
 pub fn backward(a: BackwardArgs) -> Result<(), Error> {
     // Check every argument before touching a file.

@@ -2,10 +2,10 @@
 
 use crate::args::{choose_backend, parse_viewport, BackendChoice, BaryArgs};
 use crate::npy;
+use crate::Error;
 use glam::{Vec2, Vec4};
 use std::time::Instant;
 use texsample::prelude::*;
-use texsample::Error;
 
 pub fn barycentric(a: BaryArgs) -> Result<(), Error> {
     use texsample::{BaryQuery, Interpolation, Vertex};

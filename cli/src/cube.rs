@@ -3,11 +3,12 @@
 use crate::args::{choose_backend, BackendChoice, CubeArgs};
 use crate::io::{load_cube, read_vec3s};
 use crate::npy;
+use crate::Error;
 use glam::Vec4;
 use std::path::Path;
 use std::time::Instant;
 use texsample::prelude::*;
-use texsample::{AnyBackend, Error, Filter};
+use texsample::{AnyBackend, Filter};
 
 pub fn cube(a: CubeArgs) -> Result<(), Error> {
     let t0 = Instant::now();

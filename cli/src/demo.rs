@@ -1,11 +1,12 @@
 //! `texsample demo` (and plain `cargo run --release`): one texture and a rotated query grid
 //! sampled on both backends, their throughput and their largest difference, and a PNG.
 
+use crate::Error;
 use glam::Vec2;
 use std::path::Path;
 use std::time::Instant;
 use texsample::prelude::*;
-use texsample::{Cpu, Error, Filter, Gpu, Sampler, Texture2d, Wrap};
+use texsample::{Cpu, Filter, Gpu, Sampler, Texture2d, Wrap};
 
 /// A 1024x1024 texture: a smooth color field with a fine checker on top.
 fn demo_texture() -> Result<Texture2d, Error> {
@@ -27,7 +28,7 @@ fn demo_texture() -> Result<Texture2d, Error> {
             }
         }
     }
-    Texture2d::from_rgba8(n, n, &bytes)
+    Ok(Texture2d::from_rgba8(n, n, &bytes)?)
 }
 
 /// A rotated, scaled raster grid, as a render produces.
@@ -110,8 +111,9 @@ pub fn demo(out_path: &Path, side: u32) -> Result<(), Error> {
             px(cpu_out[i + 3]),
         ])
     });
-    img.save(out_path)
-        .map_err(|e| Error::Io(format!("cannot write '{}': {e}", out_path.display())))?;
+    img.save(out_path).map_err(|e| {
+        texsample::Error::image(format!("cannot write '{}'", out_path.display()), e)
+    })?;
     println!("  wrote {}", out_path.display());
     Ok(())
 }

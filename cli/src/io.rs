@@ -1,9 +1,10 @@
 //! Files in and out: textures from images or `.npy`, query arrays, result arrays.
 
 use crate::npy;
+use crate::Error;
 use glam::Vec4;
 use std::path::Path;
-use texsample::{Error, Texture2d};
+use texsample::Texture2d;
 
 pub fn load_texture(path: &Path) -> Result<Texture2d, Error> {
     let is_npy = path
@@ -12,7 +13,7 @@ pub fn load_texture(path: &Path) -> Result<Texture2d, Error> {
     if is_npy {
         npy::read_texture(path)
     } else {
-        Texture2d::open(path)
+        Ok(Texture2d::open(path)?)
     }
 }
 
@@ -25,22 +26,26 @@ pub fn load_cube(
         (Some(list), _) => {
             let paths: Vec<&str> = list.split(',').map(str::trim).collect();
             if paths.len() != 6 {
-                return Err(Error::UnknownName {
+                return Err(texsample::Error::UnknownName {
                     what: "face list",
                     got: list.clone(),
                     expected: "six comma-separated images, +X,-X,+Y,-Y,+Z,-Z",
-                });
+                }
+                .into());
             }
             let faces: Vec<Texture2d> = paths
                 .iter()
                 .map(|p| load_texture(Path::new(p)))
                 .collect::<Result<_, _>>()?;
-            texsample::TextureCube::from_faces(faces.try_into().expect("six faces"))
+            Ok(texsample::TextureCube::from_faces(
+                faces.try_into().expect("six faces"),
+            )?)
         }
-        (None, Some(p)) => texsample::TextureCube::from_cross(&load_texture(p)?),
-        (None, None) => Err(Error::BadTexture(
+        (None, Some(p)) => Ok(texsample::TextureCube::from_cross(&load_texture(p)?)?),
+        (None, None) => Err(texsample::Error::BadTexture(
             "no cube map: give --faces PX,NX,PY,NY,PZ,NZ or --cross IMG".into(),
-        )),
+        )
+        .into()),
     }
 }
 
@@ -66,8 +71,8 @@ pub fn keep_channels(v: &[Vec4], channels: usize) -> Vec<f32> {
 /// A plan file.
 pub fn read_plan(path: &Path) -> Result<texsample::Plan, Error> {
     let text = std::fs::read_to_string(path)
-        .map_err(|e| Error::Io(format!("cannot read the plan {}: {e}", path.display())))?;
-    texsample::Plan::from_json(&text)
+        .map_err(|e| texsample::Error::io(format!("cannot read the plan {}", path.display()), e))?;
+    Ok(texsample::Plan::from_json(&text)?)
 }
 
 /// The backend the plan chose (a GPU plan needs a GPU).

@@ -24,6 +24,39 @@ use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// What the command line can fail at: the library's errors, and its own .npy files.
+#[derive(Debug)]
+pub enum Error {
+    /// The library's (its message says what to change).
+    Lib(texsample::Error),
+    /// Not a .npy file, or one with the wrong shape or dtype.
+    Npy(String),
+}
+
+impl From<texsample::Error> for Error {
+    fn from(e: texsample::Error) -> Self {
+        Error::Lib(e)
+    }
+}
+
+impl std::fmt::Display for Error {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Error::Lib(e) => write!(f, "{e}"),
+            Error::Npy(msg) => f.write_str(msg),
+        }
+    }
+}
+
+impl std::error::Error for Error {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Error::Lib(e) => Some(e),
+            Error::Npy(_) => None,
+        }
+    }
+}
+
 #[derive(Parser)]
 #[command(
     name = "texsample",

@@ -3,9 +3,10 @@
 use crate::args::{choose_backend, BackendChoice, MipmapArgs};
 use crate::io::{keep_channels, load_texture};
 use crate::npy;
+use crate::Error;
 use std::time::Instant;
 use texsample::prelude::*;
-use texsample::{AnyBackend, Error};
+use texsample::AnyBackend;
 
 pub fn mipmap(a: MipmapArgs) -> Result<(), Error> {
     let t0 = Instant::now();
@@ -19,10 +20,10 @@ pub fn mipmap(a: MipmapArgs) -> Result<(), Error> {
     };
     let secs = t1.elapsed().as_secs_f64();
     std::fs::create_dir_all(&a.out_dir).map_err(|e| {
-        Error::Io(format!(
-            "cannot make directory '{}': {e}",
-            a.out_dir.display()
-        ))
+        texsample::Error::io(
+            format!("cannot make directory '{}'", a.out_dir.display()),
+            e,
+        )
     })?;
     let ch = tex.format().channels();
     for (k, l) in chain.levels().iter().enumerate() {

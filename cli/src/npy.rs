@@ -1,13 +1,14 @@
 //! .npy files for the command line: textures (W, C), (H, W, C), (D, H, W, C), queries (N, k),
 //! results (N, C).
 
+use crate::Error;
 use npyz::WriterBuilder;
 use std::path::Path;
-use texsample::{Error, Format, Texture2d};
+use texsample::{Format, Texture2d};
 
 fn open(path: &Path) -> Result<npyz::NpyFile<std::io::BufReader<std::fs::File>>, Error> {
     let f = std::fs::File::open(path)
-        .map_err(|e| Error::Io(format!("cannot open '{}': {e}", path.display())))?;
+        .map_err(|e| texsample::Error::io(format!("cannot open '{}'", path.display()), e))?;
     npyz::NpyFile::new(std::io::BufReader::new(f))
         .map_err(|e| Error::Npy(format!("'{}' is not a .npy file: {e}", path.display())))
 }
@@ -110,7 +111,7 @@ pub fn read_texture(path: &Path) -> Result<Texture2d, Error> {
     let g = read_grid(path, 2, "(H, W, C)")?;
     let (h, w) = (g.sides[0], g.sides[1]);
     let (format, bytes) = grid_texels(g);
-    Texture2d::from_bytes(w, h, format, &bytes)
+    Ok(Texture2d::from_bytes(w, h, format, &bytes)?)
 }
 
 /// Reads a 1D texture from a (W, C) array, as [`read_texture`] does.
@@ -118,7 +119,7 @@ pub fn read_texture_1d(path: &Path) -> Result<texsample::Texture1d, Error> {
     let g = read_grid(path, 1, "(W, C)")?;
     let w = g.sides[0];
     let (format, bytes) = grid_texels(g);
-    texsample::Texture1d::from_bytes(w, format, &bytes)
+    Ok(texsample::Texture1d::from_bytes(w, format, &bytes)?)
 }
 
 /// Reads a 3D texture from a (D, H, W, C) array (slice z = 0 first), as [`read_texture`]
@@ -127,7 +128,7 @@ pub fn read_texture_3d(path: &Path) -> Result<texsample::Texture3d, Error> {
     let g = read_grid(path, 3, "(D, H, W, C)")?;
     let (d, h, w) = (g.sides[0], g.sides[1], g.sides[2]);
     let (format, bytes) = grid_texels(g);
-    texsample::Texture3d::from_bytes(w, h, d, format, &bytes)
+    Ok(texsample::Texture3d::from_bytes(w, h, d, format, &bytes)?)
 }
 
 /// Writes an (N, C) float32 array, atomically: to a temporary file beside `path`, then renamed,
@@ -153,7 +154,7 @@ pub fn write_f32_shaped(path: &Path, data: &[f32], shape: &[u64]) -> Result<(), 
     })();
     result.map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
-        Error::Io(format!("cannot write '{}': {e}", path.display()))
+        texsample::Error::io(format!("cannot write '{}'", path.display()), e).into()
     })
 }
 

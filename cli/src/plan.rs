@@ -5,8 +5,9 @@
 use crate::args::{parse_border, PlanArgs};
 use crate::io::{load_cube, load_texture};
 use crate::npy;
+use crate::Error;
 use std::path::{Path, PathBuf};
-use texsample::{Cpu, Error, Gpu, Metric, Plan, Plannable, Planner, Sampler, Sampler3d};
+use texsample::{Cpu, Gpu, Metric, Plan, Plannable, Planner, Sampler, Sampler3d};
 
 /// Where throughputs are cached: `$XDG_CACHE_HOME/texsample/calibration.json`, else
 /// `$HOME/.cache/texsample/calibration.json`.
@@ -64,11 +65,12 @@ fn run_with<T: Plannable>(
         "cpu" => false,
         "all" => true,
         other => {
-            return Err(Error::UnknownName {
+            return Err(texsample::Error::UnknownName {
                 what: "backends",
                 got: other.into(),
                 expected: "cpu or all (the CPU, and the GPU when one opens)",
-            })
+            }
+            .into())
         }
     };
     let cpu = Cpu::new();
@@ -97,7 +99,7 @@ fn run_with<T: Plannable>(
             p = p.with_cache_file(c);
         }
     }
-    p.plan(&queries, a.max_error, metric)
+    Ok(p.plan(&queries, a.max_error, metric)?)
 }
 
 pub fn plan(a: PlanArgs) -> Result<(), Error> {
@@ -105,10 +107,11 @@ pub fn plan(a: PlanArgs) -> Result<(), Error> {
     let wraps = a.wraps.parse()?;
     let border = parse_border(&a.border)?;
     if a.max_error.is_nan() || a.max_error < 0.0 {
-        return Err(Error::BadPlan(format!(
+        return Err(texsample::Error::BadPlan(format!(
             "--max-error is {}: give a number >= 0",
             a.max_error
-        )));
+        ))
+        .into());
     }
     let cols = columns(&a.queries)?;
     let cross = if a.cube {
@@ -120,9 +123,10 @@ pub fn plan(a: PlanArgs) -> Result<(), Error> {
     let plan = match (texture, cols) {
         (None, _) => {
             if cols != 3 {
-                return Err(Error::BadPlan(
+                return Err(texsample::Error::BadPlan(
                     "a cube map's queries are directions: give an (N, 3) array".into(),
-                ));
+                )
+                .into());
             }
             let cube = load_cube(a.faces.as_ref(), cross)?;
             run(&a, &cube, border, 3, metric)?
@@ -156,7 +160,7 @@ pub fn plan(a: PlanArgs) -> Result<(), Error> {
     };
     print!("{}", plan.table());
     std::fs::write(&a.out, plan.to_json())
-        .map_err(|e| Error::Io(format!("cannot write {}: {e}", a.out.display())))?;
+        .map_err(|e| texsample::Error::io(format!("cannot write {}", a.out.display()), e))?;
     eprintln!("plan written to {}", a.out.display());
     Ok(())
 }

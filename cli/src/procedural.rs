@@ -3,9 +3,10 @@
 use crate::args::{choose_backend, BackendChoice, ProceduralArgs};
 use crate::io::{keep_channels, read_vec3s};
 use crate::npy;
+use crate::Error;
 use std::time::Instant;
 use texsample::prelude::*;
-use texsample::{Along, Error, Procedural, ProceduralKind};
+use texsample::{Along, Procedural, ProceduralKind};
 
 pub fn procedural(a: ProceduralArgs) -> Result<(), Error> {
     let t0 = Instant::now();

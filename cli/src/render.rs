@@ -2,9 +2,10 @@
 //! written; with `--max-error`, each material's lookup planned under the budget.
 
 use crate::args::{choose_backend, BackendChoice, RenderArgs};
+use crate::Error;
 use std::time::Instant;
 use texsample::scene::Scene;
-use texsample::{AnyBackend, Backend, Cpu, Error, Gpu, Metric};
+use texsample::{AnyBackend, Backend, Cpu, Gpu, Metric};
 
 pub fn render(a: RenderArgs) -> Result<(), Error> {
     let metric: Metric = a.metric.parse()?;
@@ -56,7 +57,7 @@ pub fn render(a: RenderArgs) -> Result<(), Error> {
     if choice != BackendChoice::Cpu {
         match Gpu::new() {
             Ok(g) => backends.push(AnyBackend::Gpu(g)),
-            Err(e) if choice == BackendChoice::Gpu => return Err(e),
+            Err(e) if choice == BackendChoice::Gpu => return Err(e.into()),
             Err(_) => {}
         }
     }

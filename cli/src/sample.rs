@@ -3,11 +3,12 @@
 use crate::args::{choose_backend, parse_border, BackendChoice, SampleArgs};
 use crate::io::{keep_channels, load_texture};
 use crate::npy;
+use crate::Error;
 use glam::{Vec2, Vec3};
 use std::path::Path;
 use std::time::Instant;
 use texsample::prelude::*;
-use texsample::{AnyBackend, Error, Filter, GradQuery, LevelQuery, MipQueries, MipSampler};
+use texsample::{AnyBackend, Filter, GradQuery, LevelQuery, MipQueries, MipSampler};
 use texsample::{Sampler, Sampler3d};
 
 pub fn sample(a: SampleArgs) -> Result<(), Error> {
@@ -15,9 +16,10 @@ pub fn sample(a: SampleArgs) -> Result<(), Error> {
         return sample_planned(&a, plan);
     }
     if a.grads.is_some() && !a.mipmap {
-        return Err(Error::BadSampler(
+        return Err(texsample::Error::BadSampler(
             "--grads reads a mip chain: give --mipmap too (or a footprint --plan)".into(),
-        ));
+        )
+        .into());
     }
     let t0 = Instant::now();
     // Check every argument before touching a file.
@@ -33,9 +35,10 @@ pub fn sample(a: SampleArgs) -> Result<(), Error> {
     )?;
     let dims = shape[1] as usize;
     if a.out_derivatives.is_some() && dims != 2 {
-        return Err(Error::BadSampler(
+        return Err(texsample::Error::BadSampler(
             "--out-derivatives is for 2D lookups: give (N, 2) queries".into(),
-        ));
+        )
+        .into());
     }
     let sampler = Sampler::new(filter, wraps[0])
         .with_wrap_v(wraps[1])
@@ -106,9 +109,10 @@ pub fn sample(a: SampleArgs) -> Result<(), Error> {
             (o, s, name, tex.format().channels(), what)
         }
         _ if a.mipmap => {
-            return Err(Error::BadSampler(
+            return Err(texsample::Error::BadSampler(
                 "--mipmap samples 2D textures: give (N, 2) queries".into(),
-            ))
+            )
+            .into())
         }
         2 => {
             let tex = load_texture(&a.texture)?;
@@ -242,9 +246,10 @@ fn sample_planned(a: &SampleArgs, path: &Path) -> Result<(), Error> {
             )?;
             let n = q.len() / 2;
             let Some(g) = &a.grads else {
-                return Err(Error::BadPlan(
+                return Err(texsample::Error::BadPlan(
                     "the plan reads footprints: give --grads G.npy (N, 4) with the queries".into(),
-                ));
+                )
+                .into());
             };
             let d = per_query(g, "derivatives", 4, n, "(du/dx, dv/dx, du/dy, dv/dy)")?;
             let queries = crate::io::grad_queries(&q, &d);
@@ -256,9 +261,10 @@ fn sample_planned(a: &SampleArgs, path: &Path) -> Result<(), Error> {
             (out, c, planned.texture_bytes(), planned.fallbacks())
         }
         texsample::TextureKind::Cube => {
-            return Err(Error::BadPlan(
+            return Err(texsample::Error::BadPlan(
                 "the plan is for a cube map: apply it with texsample cube --plan".into(),
-            ))
+            )
+            .into())
         }
     };
     let secs = t.elapsed().as_secs_f64();

@@ -3,9 +3,10 @@
 use crate::args::{choose_backend, BackendChoice, SphereArgs};
 use crate::io::{load_texture, read_vec3s};
 use crate::npy;
+use crate::Error;
 use std::time::Instant;
 use texsample::prelude::*;
-use texsample::{Error, Filter};
+use texsample::Filter;
 
 pub fn spheremap(a: SphereArgs) -> Result<(), Error> {
     let t0 = Instant::now();

@@ -5,6 +5,10 @@
 //! `tests/all/common_math.rs` runs both over the same inputs and requires identical bits. Change one,
 //! change the other. The reasons for each choice are written once, in the WGSL file.
 
+pub use crate::conventions::{
+    is_nan, is_nonfinite, lod_fixed, unpack_half4, unpack_rgba8, unpack_unorm8, INV_255,
+    LOD_FRAC_BITS, LOD_LIMIT, LOD_NEG_INF, LOD_ONE, LOD_POS_INF, LOD_STEP,
+};
 use glam::{Vec2, Vec3, Vec4};
 
 // The public types own these; the WGSL names them the same (tests/all/kernels_validate.rs).
@@ -23,13 +27,6 @@ pub const FIX_SCALE: f32 = 536870912.0; // 2^29
 pub const FIX_HALF: i32 = 268435456; // 2^28
 pub const FIX_MASK: i32 = 536870911; // 2^29 - 1
 pub const WEIGHT_BITS_MAX: u32 = crate::Sampler::MAX_WEIGHT_BITS;
-
-pub const INV_255: f32 = 0.003921569;
-
-#[inline(always)]
-pub fn is_nonfinite(x: f32) -> bool {
-    (x.to_bits() & 0x7f800000) == 0x7f800000
-}
 
 #[inline(always)]
 pub fn flush_subnormal(x: f32) -> f32 {
@@ -226,28 +223,6 @@ pub fn apply_matrix3(m0: Vec4, m1: Vec4, m2: Vec4, m3: Vec4, q: Vec3) -> Vec3 {
     )
 }
 
-/// As `unpack_unorm8` in the WGSL: one 8-bit unsigned normalized value, `byte * (1/255)`.
-#[inline(always)]
-pub fn unpack_unorm8(b: u8) -> f32 {
-    b as f32 * INV_255
-}
-
-#[inline(always)]
-pub fn unpack_rgba8(p: u32) -> Vec4 {
-    Vec4::new(
-        (p & 255) as f32,
-        ((p >> 8) & 255) as f32,
-        ((p >> 16) & 255) as f32,
-        (p >> 24) as f32,
-    ) * INV_255
-}
-
-/// Four binary16 bit patterns as f32, exactly (every half is an f32).
-#[inline(always)]
-pub fn unpack_half4(h: [u16; 4]) -> Vec4 {
-    Vec4::from_array(h.map(|b| half::f16::from_bits(b).to_f32()))
-}
-
 #[inline(always)]
 pub fn bilerp(c00: Vec4, c10: Vec4, c01: Vec4, c11: Vec4, a: f32, b: f32) -> Vec4 {
     c00 * ((1.0 - a) * (1.0 - b)) + c01 * ((1.0 - a) * b) + c10 * (a * (1.0 - b)) + c11 * (a * b)
@@ -420,18 +395,7 @@ pub fn reflect_dir(n_in: Vec3, v: Vec3) -> Vec3 {
 
 // ---- Level of detail (the mip-mapped lookups) ----
 
-pub const LOD_FRAC_BITS: u32 = 8;
-pub const LOD_ONE: i32 = 256;
-pub const LOD_STEP: f32 = 0.00390625;
-pub const LOD_NEG_INF: i32 = -16777216;
-pub const LOD_POS_INF: i32 = 16777216;
-pub const LOD_LIMIT: f32 = 4096.0;
 pub const MAX_ANISO: i32 = 16;
-
-#[inline(always)]
-pub fn is_nan(x: f32) -> bool {
-    (x.to_bits() & 0x7fffffff) > 0x7f800000
-}
 
 #[inline(always)]
 pub fn log2_length(x: f32, y: f32) -> i32 {
@@ -483,21 +447,6 @@ pub fn log2_fraction_bits() -> &'static [u16; 32768] {
         }
         t
     })
-}
-
-#[inline(always)]
-pub fn lod_fixed(lod: f32) -> i32 {
-    if is_nan(lod) {
-        return 0;
-    }
-    if is_nonfinite(lod) {
-        return if lod > 0.0 {
-            4096 * LOD_ONE
-        } else {
-            -4096 * LOD_ONE
-        };
-    }
-    (lod.clamp(-LOD_LIMIT, LOD_LIMIT) * 256.0 + 0.5).floor() as i32
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -89,7 +89,12 @@ impl Cpu {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads.max(1))
             .build()
-            .map_err(|e| Error::Io(format!("cannot start {threads} CPU threads: {e}")))?;
+            .map_err(|e| {
+                Error::io(
+                    format!("cannot start {threads} CPU threads"),
+                    std::io::Error::other(e),
+                )
+            })?;
         Ok(Cpu {
             pool: Some(pool),
             lanes: Lanes::Avx512,

@@ -15,9 +15,9 @@
 //! Level 0 is the base itself (the mirror).
 
 use super::{layout_of, with_prelude, CUBE};
+pub use crate::conventions::{face_dir, power};
 use crate::Format;
 use bytemuck::{Pod, Zeroable};
-use glam::DVec3;
 
 /// The kernel's WGSL, after `common.wgsl` and the cube format prelude.
 pub const WGSL: &str = include_str!("../../kernels/cube_prefilter.wgsl");
@@ -55,16 +55,6 @@ pub struct Uniforms {
 }
 layout_of!(Uniforms, src_size, dst_size, power, cos_cut);
 
-/// The lobe's exponent at level `k` of `levels`: `round(2 / alpha^2 - 2)`, `alpha =
-/// (k / (levels - 1))^2`, at most 2^24 (level 0, the mirror, is not filtered).
-pub fn power(k: u32, levels: u32) -> u32 {
-    let r = k as f64 / (levels.max(2) - 1) as f64;
-    let a = r * r;
-    (2.0 / (a * a) - 2.0)
-        .round()
-        .clamp(0.0, (1u32 << 24) as f64) as u32
-}
-
 /// The cone's cosine for exponent `p` on a base of side `n`: where `c^p = 1e-4`, widened to at
 /// least 2 pi / n radians (and never beyond the hemisphere).
 pub fn cos_cut(p: u32, n: u32) -> f32 {
@@ -100,19 +90,6 @@ pub fn texel_table(n: u32) -> Vec<[f32; 4]> {
         }
     }
     t
-}
-
-/// The direction through face coordinates (sc, tc) of face `f` (the inverse of the Vulkan face
-/// table), in f64.
-pub fn face_dir(f: u32, sc: f64, tc: f64) -> DVec3 {
-    match f {
-        0 => DVec3::new(1.0, -tc, -sc),
-        1 => DVec3::new(-1.0, -tc, sc),
-        2 => DVec3::new(sc, 1.0, tc),
-        3 => DVec3::new(sc, -1.0, -tc),
-        4 => DVec3::new(sc, -tc, 1.0),
-        _ => DVec3::new(-sc, -tc, -1.0),
-    }
 }
 
 /// One prefiltered level, described once for both backends.

@@ -16,6 +16,7 @@
 //! host: both backends read the same table, so the GPU never divides).
 
 use super::{layout_of, with_prelude, D2};
+pub use crate::conventions::{level_count, level_size};
 use crate::Format;
 use bytemuck::{Pod, Zeroable};
 
@@ -67,16 +68,6 @@ pub struct Tap {
     pub w: [f32; 4],
 }
 layout_of!(Tap, start, count, pad0, pad1, w);
-
-/// Texels along a side of `n` at mip level `k`: `max(1, n >> k)` (Vulkan).
-pub fn level_size(n: u32, k: u32) -> u32 {
-    n.checked_shr(k).unwrap_or(0).max(1)
-}
-
-/// Levels of a full chain for a `width x height` base: down to 1x1, `1 + floor(log2(max side))`.
-pub fn level_count(width: u32, height: u32) -> u32 {
-    32 - width.max(height).max(1).leading_zeros()
-}
 
 /// The taps of each destination texel of a side of `n` source texels (the level below has
 /// `level_size(n, 1)`): the exact area weights, see the module docs.

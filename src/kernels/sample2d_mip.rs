@@ -3,7 +3,7 @@
 //! [`LodFrom::floats`]), one result out (four f32, or one for one-channel formats).
 
 use super::{layout_of, with_prelude, D2_MIP};
-use crate::cpu::common::lod_fixed;
+use crate::conventions::lod_fixed;
 use crate::lod::{LodFrom, MipSampler};
 use crate::{Filter, Format, Wrap};
 use bytemuck::{Pod, Zeroable};

@@ -190,10 +190,10 @@ impl<Q: bytemuck::Pod> Timer<Q> {
             .unwrap_or_default();
         file.entries.extend(std::mem::take(&mut self.cache.entries));
         let io = |e: std::io::Error| {
-            Error::Io(format!(
-                "cannot write the calibration cache {}: {e}",
-                path.display()
-            ))
+            Error::io(
+                format!("cannot write the calibration cache {}", path.display()),
+                e,
+            )
         };
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(io)?;

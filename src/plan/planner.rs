@@ -81,9 +81,10 @@ impl<'a, T: Plannable> Planner<'a, T> {
         self
     }
 
-    /// Time spent timing each candidate (default 30 ms; all candidates are timed together, in
-    /// at least 8 interleaved rounds after a warm-up, on up to three times as long while the
-    /// noise is high; the fastest run counts).
+    /// Time spent timing each candidate (default 30 ms): all candidates are timed together, in
+    /// two independent passes of half that each (the second on textures uploaded anew), each
+    /// at least 8 interleaved rounds after a warm-up and on up to three times as long while
+    /// the noise is high; the fastest run counts.
     pub fn with_calibration_ms(mut self, ms: u64) -> Self {
         self.calibration_ms = ms;
         self

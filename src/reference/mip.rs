@@ -99,10 +99,10 @@ pub fn mip_chain_3d(tex: &crate::Texture3d) -> Vec<([u32; 3], Vec<DVec4>)> {
 /// normalized sum of texel * max(0, d . l)^p * omega. Levels as (side, texels face by face, rows
 /// top to bottom).
 pub fn prefilter_cube(base: &crate::TextureCube) -> Vec<(u32, Vec<DVec4>)> {
-    use crate::kernels::cube_prefilter::{face_dir, power};
+    use crate::conventions::{face_dir, power};
     use glam::DVec3;
     let n = base.size();
-    let levels = crate::kernels::mipmap2d::level_count(n, n);
+    let levels = crate::conventions::level_count(n, n);
     let texels: Vec<DVec4> = crate::CubeFace::ALL
         .iter()
         .flat_map(|&f| {

@@ -384,7 +384,7 @@ impl Scene {
     /// Reads a scene file (paths inside relative to its folder).
     pub fn load(path: &Path) -> Result<Scene, Error> {
         let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::Io(format!("cannot read the scene {}: {e}", path.display())))?;
+            .map_err(|e| Error::io(format!("cannot read the scene {}", path.display()), e))?;
         Scene::from_toml(&text, path.parent().unwrap_or(Path::new(".")))
     }
 

@@ -42,7 +42,7 @@ impl Image {
         image::RgbImage::from_raw(self.width, self.height, bytes)
             .expect("width * height pixels")
             .save(path)
-            .map_err(|e| Error::Image(format!("cannot write {}: {e}", path.display())))
+            .map_err(|e| Error::image(format!("cannot write {}", path.display()), e))
     }
 }
 

@@ -1,7 +1,7 @@
 //! Mip chains of 2D, cube and 3D textures: the levels, each in the base's storage format.
 
 use super::{Format, Texels, Texture2d, Texture3d};
-use crate::kernels::mipmap2d::{level_count, level_size};
+use crate::conventions::{level_count, level_size};
 use crate::{Error, TextureCube};
 use glam::Vec4;
 

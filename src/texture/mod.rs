@@ -281,11 +281,11 @@ impl Texels {
     /// Texel `i` (in storage order) as RGBA f32, unpacked as the kernels do.
     pub(crate) fn get(&self, i: usize) -> Vec4 {
         match self {
-            Texels::Rgba8(t) => crate::cpu::common::unpack_rgba8(t[i]),
+            Texels::Rgba8(t) => crate::conventions::unpack_rgba8(t[i]),
             Texels::Rgba32F(t) => t[i],
             Texels::R32F(t) => Vec4::new(t[i], 0.0, 0.0, 1.0),
-            Texels::R8(t) => Vec4::new(crate::cpu::common::unpack_unorm8(t[i]), 0.0, 0.0, 1.0),
-            Texels::Rgba16F(t) => crate::cpu::common::unpack_half4(t[i]),
+            Texels::R8(t) => Vec4::new(crate::conventions::unpack_unorm8(t[i]), 0.0, 0.0, 1.0),
+            Texels::Rgba16F(t) => crate::conventions::unpack_half4(t[i]),
         }
     }
 
@@ -414,10 +414,13 @@ impl Texture2d {
     pub fn open(path: impl AsRef<Path>) -> Result<Self, Error> {
         let path = path.as_ref();
         let img = image::open(path).map_err(|e| {
-            Error::Image(format!(
-                "cannot read '{}': {e}; give a png, jpg, hdr or exr file",
-                path.display()
-            ))
+            Error::image(
+                format!(
+                    "cannot read '{}' (give a png, jpg, hdr or exr file)",
+                    path.display()
+                ),
+                e,
+            )
         })?;
         Texture2d::from_image(&img)
     }

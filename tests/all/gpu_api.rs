@@ -260,7 +260,7 @@ fn bad_textures_are_typed_errors() {
     assert!(matches!(e, Error::TooLarge { .. }), "{e}");
     assert!(Texture2d::from_r32f(texsample::MAX_TEXTURE_SIZE, 1, &vec![0.0; 1 << 15]).is_ok());
     let e = Texture2d::open("/nonexistent.png").unwrap_err();
-    assert!(matches!(e, Error::Image(_)), "{e}");
+    assert!(matches!(e, Error::Image { .. }), "{e}");
     assert!("sideways"
         .parse::<Wrap>()
         .unwrap_err()

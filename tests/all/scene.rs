@@ -269,7 +269,7 @@ fn bad_scenes_are_clear_errors() {
     assert!(e.contains("cone"), "{e}");
     assert!(matches!(
         Scene::load(Path::new("/nonexistent/scene.toml")),
-        Err(Error::Io(_))
+        Err(Error::Io { .. })
     ));
     // A 1x1 image and an object of scale 0 render (to the background).
     let tiny = Scene::from_toml(
