@@ -5,10 +5,14 @@ use super::{Candidate, Metric, Plan, PlanTable};
 use crate::Error;
 
 /// Throughputs within this fraction of the fastest count as equal when choosing, unless the
-/// measured noise asks for more: the floor of the tie tolerance (10%). A user trades a tenth
-/// of the speed for half or a quarter of the memory; and what is closer than this is as
-/// often the machine's mood as the candidate's.
-pub const SPEED_TOLERANCE: f64 = 0.10;
+/// measured noise asks for more: the floor of the tie tolerance (20%). Two fresh
+/// calibrations of one candidate on a 2-core EPYC disagreed by up to 11% (nearest lookups of
+/// a 32 x 32 texture), scene candidates by a median 7% and a 90th percentile of 17-21%: a
+/// difference smaller than what the machine disagrees with itself by is no difference, and
+/// a fifth of the speed is rarely worth four times the memory. With a 10% floor, 1 in 12
+/// runs of the five-calibration test chose otherwise (two 16 KB candidates 1% apart in
+/// speed, one of them measured 10% below the fastest).
+pub const SPEED_TOLERANCE: f64 = 0.20;
 
 /// What the choice reads of a candidate: its throughput, its bytes, and its errors on the
 /// sample and on the held-out set, in the budget's metric.
