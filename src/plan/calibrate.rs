@@ -287,3 +287,42 @@ pub(crate) fn tie_tolerance(noises: &[f64]) -> f64 {
     s.sort_by(f64::total_cmp);
     (4.0 * s[s.len() / 2]).clamp(SPEED_TOLERANCE, 0.5)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fastest run counts; the noise is the even rounds' fastest against the odd ones'.
+    #[test]
+    fn timing_best_and_noise() {
+        let t = timing(&[2.0, 1.0, 1.5, 1.1, 1.2]);
+        assert_eq!(t.best, 1.0);
+        // even: min(2.0, 1.5, 1.2) = 1.2; odd: min(1.0, 1.1) = 1.0.
+        assert!((t.noise - 0.2).abs() < 1e-12, "{}", t.noise);
+        assert_eq!(timing(&[3.0]).noise, 0.0);
+    }
+
+    /// Four times the median noise, clamped to [SPEED_TOLERANCE, 50%], continuous; NaN
+    /// noises are left out.
+    #[test]
+    fn tie_tolerance_from_noise() {
+        assert_eq!(tie_tolerance(&[]), SPEED_TOLERANCE);
+        assert_eq!(tie_tolerance(&[0.0, 0.01, 0.02]), SPEED_TOLERANCE);
+        assert!((tie_tolerance(&[0.06, 0.07, f64::NAN, 0.08]) - 0.28).abs() < 1e-12);
+        assert_eq!(tie_tolerance(&[0.3, 0.4, 0.5]), 0.5);
+    }
+
+    /// Every job runs once a round after its warm-up, at least `min_rounds` rounds.
+    #[test]
+    fn interleaved_runs_every_job_each_round() {
+        let mut calls = vec![0usize; 3];
+        let t = interleaved(3, 5, Duration::ZERO, |j| {
+            calls[j] += 1;
+            Ok(1e-3 * (j + 1) as f64)
+        })
+        .unwrap();
+        assert!(calls.iter().all(|&c| c == calls[0] && c >= 6), "{calls:?}");
+        assert_eq!(t[2].best, 3e-3);
+        assert_eq!(t[0].noise, 0.0);
+    }
+}

@@ -178,3 +178,108 @@ impl PlanTable {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn c(mq_per_s: f64, bytes: u64, seen: f64, held: f64) -> Cost {
+        Cost {
+            mq_per_s,
+            bytes,
+            seen,
+            held,
+        }
+    }
+
+    fn chosen(costs: &[Cost], max: f64, tol: f64) -> usize {
+        match pick(costs, max, tol) {
+            Pick::Chosen { index, .. } => index,
+            Pick::Nothing { best } => panic!("nothing within {max}; best {best}"),
+        }
+    }
+
+    /// Within the tolerance of the fastest, fewer bytes win, then the smaller error; outside
+    /// it, speed wins; a candidate out of budget takes no part, however fast.
+    #[test]
+    fn ties_go_to_bytes_then_error() {
+        let costs = [
+            c(114.3, 4 << 20, 1e-3, 1e-3), // fastest, 4x the bytes
+            c(111.2, 1 << 20, 2e-3, 2e-3), // 2.7% slower, a quarter of the bytes
+            c(111.0, 1 << 20, 1e-3, 1e-3), // as few bytes, smaller error
+            c(500.0, 1 << 10, 1.0, 1.0),   // far faster, far out of budget
+            c(50.0, 1 << 8, 1e-3, 1e-3),   // fewest bytes, but 2.3x slower
+        ];
+        assert_eq!(chosen(&costs, 1e-2, 0.2), 2);
+        // A zero tolerance is plain speed.
+        assert_eq!(chosen(&costs, 1e-2, 0.0), 0);
+        // Wide enough to tie the slow one: its bytes win.
+        assert_eq!(chosen(&costs, 1e-2, 1.5), 4);
+    }
+
+    /// Held-out failures are stepped past and listed when they would have competed; a budget
+    /// nothing meets names the smallest error; NaN throughput counts as the slowest.
+    #[test]
+    fn held_out_nothing_and_nan() {
+        let costs = [
+            c(100.0, 10, 1e-3, 5e-2),   // the sample flatters it
+            c(f64::NAN, 1, 1e-3, 1e-3), // failed timing
+            c(95.0, 20, 1e-3, 1e-3),
+        ];
+        match pick(&costs, 1e-2, 0.2) {
+            Pick::Chosen { index, rejected } => {
+                assert_eq!(index, 2);
+                assert_eq!(rejected, vec![0]);
+            }
+            Pick::Nothing { .. } => panic!("candidate 2 is within budget"),
+        }
+        match pick(&costs, 1e-4, 0.2) {
+            Pick::Nothing { best } => assert!(best == 1 || best == 2),
+            Pick::Chosen { index, .. } => panic!("chose {index} under 1e-4"),
+        }
+    }
+
+    /// For every budget and a pseudo-random table: the choice is within budget, and a
+    /// tighter budget never chooses one faster than the looser choice times 1 + tol.
+    #[test]
+    fn tighter_budgets_are_never_faster_beyond_the_tolerance() {
+        let mut s = 0x2545_f491_4f6c_dd1du64;
+        let mut r = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut worst = 0.0f64;
+        for _ in 0..200 {
+            let costs: Vec<Cost> = (0..12)
+                .map(|_| {
+                    let e = 10f64.powf(-4.0 * r());
+                    c(
+                        50.0 + 300.0 * r(),
+                        1 << (4 + (r() * 8.0) as u32),
+                        e,
+                        e * (0.8 + 0.4 * r()),
+                    )
+                })
+                .collect();
+            let tol = 0.2;
+            let mut looser: Option<f64> = None;
+            for max in [1.0, 1e-1, 1e-2, 1e-3, 1e-4] {
+                let Pick::Chosen { index, .. } = pick(&costs, max, tol) else {
+                    break;
+                };
+                assert!(costs[index].worst() <= max);
+                if let Some(l) = looser {
+                    worst = worst.max(costs[index].mq_per_s / l);
+                    assert!(costs[index].mq_per_s <= l * (1.0 + tol));
+                }
+                looser = Some(costs[index].mq_per_s);
+            }
+        }
+        eprintln!(
+            "largest tighter / looser throughput: {worst:.3} (bound {:.3})",
+            1.2
+        );
+    }
+}
