@@ -381,7 +381,7 @@ fn main() {
     // with 8 anisotropic probes, clamp. Values and gradients against f64 at the f32 path's own
     // plan (its lod is a 1/256 staircase of the footprint).
     {
-        let chain = Cpu::new().mip_chain_2d(&tex);
+        let chain = Cpu::new().mip_chain_2d(&tex).unwrap();
         let q: Vec<texsample::GradQuery> = (0..n)
             .map(|_| {
                 let size = 2f32.powf(rng.f32() * 4.0) / SIDE as f32;

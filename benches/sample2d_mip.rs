@@ -137,10 +137,10 @@ fn main() {
         // The chain's cost: median of RUNS builds on each backend.
         let cpu_build = stats(
             (0..RUNS)
-                .map(|_| wall(|| drop(cpu.mip_chain_2d(&base))))
+                .map(|_| wall(|| drop(cpu.mip_chain_2d(&base).unwrap())))
                 .collect(),
         );
-        let chain = cpu.mip_chain_2d(&base);
+        let chain = cpu.mip_chain_2d(&base).unwrap();
         writeln!(
             md,
             "{}: chain of {} levels, {} bytes ({:.3}x the base); built on the CPU in {:.2} ms{}.\n",

@@ -118,9 +118,9 @@ fn main() {
          run: `cargo bench --bench scenes`{}. Errors: RGB against the reference (32 x 32 \
          stratified rays a pixel, every lookup in f64, box-filtered); each material's budget \
          holds on the pixels it chose by (three in four) and the held-out ones (every fourth). \
-         Lookups: the bulk lookups' time of the image (each candidate timed in 3 rounds, one \
-         candidate after another, of >= 3 runs over >= 5 ms on >= 2^16 lookups, the fastest of \
-         the pooled runs); ray cast and shading are the same for every plan.\n",
+         Lookups: the bulk lookups' time of the image (every candidate timed in >= 4 interleaved \
+         rounds, each a warm-up and >= 3 runs over >= 5 ms on >= 2^16 lookups, the fastest \
+         counting); ray cast and shading are the same for every plan.\n",
         common::cpu_name(),
         if quick { " (quick: a quarter of the pixels)" } else { "" }
     )

@@ -82,7 +82,7 @@ fn main() -> Result<(), texsample::Error> {
         px.len(),
         t.elapsed().as_secs_f64()
     );
-    let chain = cpu.upload_mip_2d(&cpu.mip_chain_2d(&tex))?;
+    let chain = cpu.upload_mip_2d(&cpu.mip_chain_2d(&tex)?)?;
     let base = cpu.upload_2d(&tex)?;
     let uv: Vec<Vec2> = q.iter().map(|g| g.uv).collect();
     let bilinear = cpu.sample_2d(&base, &s, &uv)?;
@@ -133,7 +133,7 @@ fn main() -> Result<(), texsample::Error> {
     //    (roughness 0, the unfiltered level) and rougher ones.
     let env = environment(64);
     let t = Instant::now();
-    let pre = cpu.prefilter_cube(&env);
+    let pre = cpu.prefilter_cube(&env)?;
     println!(
         "prefiltered 64^2 environment: {} levels in {:.2} s",
         pre.levels().len(),

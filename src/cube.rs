@@ -93,20 +93,24 @@ impl TextureCube {
         let (w, f) = (faces[0].width(), faces[0].format());
         for (i, t) in faces.iter().enumerate() {
             if t.width() != t.height() {
-                return Err(crate::Error::BadTexture(format!(
-                    "cube face {i} is {}x{}: cube faces must be square",
-                    t.width(),
-                    t.height()
-                )));
+                return Err(crate::Error::BadTexture(
+                    crate::TextureProblem::FaceNotSquare {
+                        face: i,
+                        width: t.width(),
+                        height: t.height(),
+                    },
+                ));
             }
             if t.width() != w || t.format() != f {
-                return Err(crate::Error::BadTexture(format!(
-                    "cube face {i} is {}x{} {}, face 0 is {w}x{w} {}: give six faces of one size and format",
-                    t.width(),
-                    t.height(),
-                    t.format().name(),
-                    f.name()
-                )));
+                return Err(crate::Error::BadTexture(
+                    crate::TextureProblem::FacesDiffer {
+                        face: i,
+                        side: t.width(),
+                        format: t.format(),
+                        first_side: w,
+                        first_format: f,
+                    },
+                ));
             }
         }
         Ok(TextureCube { faces })
@@ -125,9 +129,10 @@ impl TextureCube {
     pub fn from_cross(img: &crate::Texture2d) -> Result<Self, crate::Error> {
         let (w, h) = (img.width(), img.height());
         if w % 4 != 0 || h % 3 != 0 || w / 4 != h / 3 || w == 0 {
-            return Err(crate::Error::BadTexture(format!(
-                "a horizontal cross is 4 faces wide and 3 tall (4S x 3S texels); this image is {w}x{h}"
-            )));
+            return Err(crate::Error::BadTexture(crate::TextureProblem::CrossSize {
+                width: w,
+                height: h,
+            }));
         }
         let n = w / 4;
         // (column, row) of +X, -X, +Y, -Y, +Z, -Z.

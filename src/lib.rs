@@ -63,7 +63,7 @@ pub mod volume;
 pub use backend::{
     AnyBackend, AnyMipTexture2d, AnyMipTextureCube, AnyTexture1d, AnyTexture2d, AnyTexture3d,
     AnyTextureCube, Backend, Barycentrics, Environments, Grad, Grad2d, Grad3d, GradCube, Gradients,
-    Lookup2d, LookupMip2d, Procedurals, Volumes, Wrt, MAX_BAKE_TEXELS,
+    Lookup2d, LookupMip2d, MipChains, Procedurals, Volumes, Wrt, MAX_BAKE_TEXELS,
 };
 /// The checked calls the backends' cores receive (made only by the families' checks).
 #[doc(hidden)]
@@ -79,7 +79,10 @@ pub use barycentric::{
 };
 pub use cpu::Cpu;
 pub use cube::{CubeCoord, CubeFace, TextureCube};
-pub use error::{Cause, Error, GpuError};
+pub use error::{
+    BoundsProblem, Cause, Error, GpuError, GradientProblem, MatrixProblem, PlanProblem,
+    ProceduralProblem, SamplerProblem, SceneProblem, TextureProblem,
+};
 pub use gpu::{
     AdapterReport, Gpu, GpuMipTexture2d, GpuOptions, GpuTexture1d, GpuTexture2d, GpuTexture3d,
     GpuTextureCube, Pass,
@@ -100,7 +103,8 @@ pub use volume::Bounds;
 /// The family traits, for `use texsample::prelude::*;`: every backend method in scope.
 pub mod prelude {
     pub use crate::{
-        Backend, Barycentrics, Environments, Gradients, Lookup2d, LookupMip2d, Procedurals, Volumes,
+        Backend, Barycentrics, Environments, Gradients, Lookup2d, LookupMip2d, MipChains,
+        Procedurals, Volumes,
     };
 }
 
@@ -112,8 +116,13 @@ pub struct ReadmeDoctests;
 /// The guides' Rust examples (docs/) run as doc tests too.
 #[cfg(doctest)]
 #[doc = include_str!("../docs/conventions.md")]
+#[doc = include_str!("../docs/accuracy.md")]
+#[doc = include_str!("../docs/benchmarks.md")]
+#[doc = include_str!("../docs/mipmaps.md")]
+#[doc = include_str!("../docs/environments.md")]
 #[doc = include_str!("../docs/lookups.md")]
 #[cfg_attr(feature = "plan", doc = include_str!("../docs/planning.md"))]
 #[doc = include_str!("../docs/gradients.md")]
 #[cfg_attr(feature = "scene", doc = include_str!("../docs/scenes.md"))]
+#[doc = include_str!("../docs/architecture.md")]
 pub struct GuideDoctests;

@@ -1,6 +1,7 @@
 //! Mip-mapped lookups: how a query picks its level of detail ([`MipSampler`]) and the three
 //! query forms that carry a footprint ([`LevelQuery`], [`GradQuery`], [`ConeQuery`]).
 
+use crate::SamplerProblem;
 use crate::{Error, Filter, Sampler};
 use bytemuck::{Pod, Zeroable};
 use glam::Vec2;
@@ -118,28 +119,25 @@ impl MipSampler {
         self.sampler.filter.hardware_only("mip-mapped lookups")?;
         self.mip_filter.hardware_only("mip filters")?;
         if !(1..=16).contains(&self.max_aniso) {
-            return Err(Error::BadSampler(format!(
-                "max_aniso is {}: give 1 (isotropic) to 16",
-                self.max_aniso
-            )));
+            return Err(Error::BadSampler(SamplerProblem::MaxAniso {
+                got: self.max_aniso,
+            }));
         }
         if !self.lod_bias.is_finite() {
-            return Err(Error::BadSampler(format!(
-                "lod_bias is {}: give a finite number of levels",
-                self.lod_bias
-            )));
+            return Err(Error::BadSampler(SamplerProblem::LodBias {
+                got: self.lod_bias,
+            }));
         }
         if self.min_lod.is_nan() || self.max_lod.is_nan() || self.min_lod > self.max_lod {
-            return Err(Error::BadSampler(format!(
-                "the lod range is [{}, {}]: give min_lod <= max_lod, neither NaN",
-                self.min_lod, self.max_lod
-            )));
+            return Err(Error::BadSampler(SamplerProblem::LodRange {
+                min: self.min_lod,
+                max: self.max_lod,
+            }));
         }
         if !self.cone_scale.is_finite() || self.cone_scale < 0.0 {
-            return Err(Error::BadSampler(format!(
-                "cone_scale is {}: give a finite, non-negative number of texture coordinates per unit",
-                self.cone_scale
-            )));
+            return Err(Error::BadSampler(SamplerProblem::ConeScale {
+                got: self.cone_scale,
+            }));
         }
         Ok(())
     }

@@ -44,6 +44,7 @@
 //! ```
 
 use crate::Error;
+use crate::ProceduralProblem;
 use glam::{Vec3, Vec4};
 
 /// Which procedural texture.
@@ -181,16 +182,15 @@ impl Procedural {
     /// Checks the frequency (finite, nonzero, normal) and the direction (finite, nonzero).
     pub fn validate(&self) -> Result<(), Error> {
         if !self.frequency.is_normal() {
-            return Err(Error::BadProcedural(format!(
-                "frequency is {}: give a finite, nonzero, normal f32 (omega for stripes, cells per unit otherwise)",
-                self.frequency
-            )));
+            return Err(Error::BadProcedural(ProceduralProblem::Frequency {
+                got: self.frequency,
+            }));
         }
         if let Along::Direction(d) = self.along {
             if !d.is_finite() || d == Vec3::ZERO {
-                return Err(Error::BadProcedural(format!(
-                    "the stripes' direction is {d}: give a finite, nonzero vector"
-                )));
+                return Err(Error::BadProcedural(ProceduralProblem::Direction {
+                    got: d.to_array(),
+                }));
             }
         }
         Ok(())

@@ -1,6 +1,7 @@
 //! How a texture is read: filter, wrap mode per axis, border color, texture matrix.
 
 use crate::Error;
+use crate::{MatrixProblem, SamplerProblem};
 use glam::{Mat3, Mat4, Vec4};
 
 /// Texel filter.
@@ -111,12 +112,12 @@ impl Filter {
 
     /// [`Error::BadSampler`] for a cubic filter in a lookup (`what`) that has nearest and
     /// linear only.
-    pub(crate) fn hardware_only(self, what: &str) -> Result<(), Error> {
+    pub(crate) fn hardware_only(self, what: &'static str) -> Result<(), Error> {
         if self.is_cubic() {
-            return Err(Error::BadSampler(format!(
-                "{what} take nearest or linear filtering, not {}: the cubic filters are for 2D and 3D lookups",
-                self.name()
-            )));
+            return Err(Error::BadSampler(SamplerProblem::CubicFilter {
+                lookup: what,
+                filter: self,
+            }));
         }
         Ok(())
     }
@@ -248,15 +249,14 @@ impl Sampler {
         check_weight_bits(self.weight_bits)?;
         if let Some(m) = self.matrix {
             if !m.is_finite() {
-                return Err(Error::BadMatrix(
-                    "the texture matrix has a NaN or infinite entry; give finite entries".into(),
-                ));
+                return Err(Error::BadMatrix(MatrixProblem::NotFinite { dims: 2 }));
             }
             let row = m.row(2);
             if row != glam::Vec3::new(0.0, 0.0, 1.0) {
-                return Err(Error::BadMatrix(format!(
-                    "the texture matrix must be affine: its bottom row is {row}, it must be (0, 0, 1)"
-                )));
+                return Err(Error::BadMatrix(MatrixProblem::NotAffine {
+                    dims: 2,
+                    bottom_row: row.to_array().to_vec(),
+                }));
             }
         }
         Ok(())
@@ -265,9 +265,7 @@ impl Sampler {
 
 fn check_weight_bits(bits: u32) -> Result<(), Error> {
     if !(1..=Sampler::MAX_WEIGHT_BITS).contains(&bits) {
-        return Err(Error::BadSampler(format!(
-            "weight_bits is {bits}: give 1 to 24 (24 is full f32 precision, 8 what hardware keeps)"
-        )));
+        return Err(Error::BadSampler(SamplerProblem::WeightBits { got: bits }));
     }
     Ok(())
 }
@@ -353,15 +351,14 @@ impl Sampler3d {
         check_weight_bits(self.weight_bits)?;
         if let Some(m) = self.matrix {
             if !m.is_finite() {
-                return Err(Error::BadMatrix(
-                    "the 3D texture matrix has a NaN or infinite entry; give finite entries".into(),
-                ));
+                return Err(Error::BadMatrix(MatrixProblem::NotFinite { dims: 3 }));
             }
             let row = m.row(3);
             if row != glam::Vec4::new(0.0, 0.0, 0.0, 1.0) {
-                return Err(Error::BadMatrix(format!(
-                    "the 3D texture matrix must be affine: its bottom row is {row}, it must be (0, 0, 0, 1)"
-                )));
+                return Err(Error::BadMatrix(MatrixProblem::NotAffine {
+                    dims: 3,
+                    bottom_row: row.to_array().to_vec(),
+                }));
             }
         }
         Ok(())

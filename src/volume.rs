@@ -15,6 +15,7 @@
 //! planar model) maps every position to t = 0.5, the middle of the block; a position whose
 //! mapping overflows gives the border color, like any non-finite coordinate.
 
+use crate::BoundsProblem;
 use crate::Error;
 use glam::Vec3;
 
@@ -57,29 +58,28 @@ impl Bounds {
     /// narrower than about 2.9e-39).
     pub fn carve_map(&self) -> Result<(Vec3, Vec3), Error> {
         if !self.min.is_finite() || !self.max.is_finite() {
-            return Err(Error::BadBounds(format!(
-                "the bounding box {} .. {} has a NaN or infinite corner: give finite corners",
-                self.min, self.max
-            )));
+            return Err(Error::BadBounds(BoundsProblem::NotFinite {
+                min: self.min.to_array(),
+                max: self.max.to_array(),
+            }));
         }
         let mut scale = [0.0f32; 3];
         for (axis, s) in scale.iter_mut().enumerate() {
             let (lo, hi) = (self.min[axis] as f64, self.max[axis] as f64);
             if hi < lo {
-                return Err(Error::BadBounds(format!(
-                    "the bounding box's max is below its min on axis {} ({hi} < {lo}): swap them",
-                    ["x", "y", "z"][axis]
-                )));
+                return Err(Error::BadBounds(BoundsProblem::Inverted {
+                    axis,
+                    min: self.min[axis],
+                    max: self.max[axis],
+                }));
             }
             if hi > lo {
                 let r = (1.0 / (hi - lo)) as f32;
                 if !r.is_normal() {
-                    return Err(Error::BadBounds(format!(
-                        "the bounding box's extent on axis {} is {}: carving needs an extent \
-                         whose reciprocal is a normal f32 (about 2.9e-39 to 8.5e37); rescale the model",
-                        ["x", "y", "z"][axis],
-                        hi - lo
-                    )));
+                    return Err(Error::BadBounds(BoundsProblem::Extent {
+                        axis,
+                        extent: hi - lo,
+                    }));
                 }
                 *s = r;
             }

@@ -248,6 +248,10 @@ pub struct RenderArgs {
     /// where one opens, gpu requires one.
     #[arg(long, default_value = "auto")]
     pub backend: String,
+    /// With --max-error: time every candidate again instead of reading the timings cached in
+    /// ~/.cache/texsample/calibration.json (the same scene on the same machine plans alike).
+    #[arg(long)]
+    pub no_cache: bool,
 }
 
 #[derive(clap::Args)]

@@ -8,7 +8,7 @@ use glam::Vec4;
 use std::path::Path;
 use std::time::Instant;
 use texsample::prelude::*;
-use texsample::{AnyBackend, Filter};
+use texsample::Filter;
 
 pub fn cube(a: CubeArgs) -> Result<(), Error> {
     let t0 = Instant::now();
@@ -30,10 +30,7 @@ pub fn cube(a: CubeArgs) -> Result<(), Error> {
     let b = choose_backend(choice)?;
     let t1 = Instant::now();
     let out = if a.mipmap {
-        let env = match &b {
-            AnyBackend::Cpu(c) => c.prefilter_cube(&cube),
-            AnyBackend::Gpu(g) => g.prefilter_cube(&cube)?,
-        };
+        let env = b.prefilter_cube(&cube)?;
         eprintln!(
             "prefiltered: {} levels in {:.6} s",
             env.levels().len(),

@@ -42,10 +42,9 @@ pub fn load_cube(
             )?)
         }
         (None, Some(p)) => Ok(texsample::TextureCube::from_cross(&load_texture(p)?)?),
-        (None, None) => Err(texsample::Error::BadTexture(
+        (None, None) => Err(crate::Error::Usage(
             "no cube map: give --faces PX,NX,PY,NY,PZ,NZ or --cross IMG".into(),
-        )
-        .into()),
+        )),
     }
 }
 

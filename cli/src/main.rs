@@ -24,13 +24,16 @@ use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// What the command line can fail at: the library's errors, and its own .npy files.
+/// What the command line can fail at: the library's errors, its own .npy files, and options
+/// that do not go together.
 #[derive(Debug)]
 pub enum Error {
     /// The library's (its message says what to change).
     Lib(texsample::Error),
     /// Not a .npy file, or one with the wrong shape or dtype.
     Npy(String),
+    /// Options or inputs that do not go together (the message says which to give).
+    Usage(String),
 }
 
 impl From<texsample::Error> for Error {
@@ -43,7 +46,7 @@ impl std::fmt::Display for Error {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Error::Lib(e) => write!(f, "{e}"),
-            Error::Npy(msg) => f.write_str(msg),
+            Error::Npy(msg) | Error::Usage(msg) => f.write_str(msg),
         }
     }
 }
@@ -52,7 +55,7 @@ impl std::error::Error for Error {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             Error::Lib(e) => Some(e),
-            Error::Npy(_) => None,
+            Error::Npy(_) | Error::Usage(_) => None,
         }
     }
 }
@@ -127,9 +130,13 @@ enum Cmd {
     Plan(PlanArgs),
     /// Render a scene file (TOML: textures, objects with materials, camera, image size): rays
     /// cast on the CPU, every material's queries gathered into one bulk lookup, an 8-bit PNG
-    /// written. With --max-error, each material's lookup is planned: every variant renders the
-    /// material's pixels and the fastest whose RGB error against the full-precision render
-    /// (three pixels in four to choose, every fourth held out) is within budget is used.
+    /// written (1 sample a pixel, footprints on: 2D materials trilinear anisotropic up to 16).
+    /// With --max-error, each material's lookup is planned: every candidate (filtering, samples
+    /// a pixel, format, weight bits, stored level, backend) renders the material's pixels, its
+    /// RGB error is measured against the reference render (32 x 32 rays a pixel, f64 lookups;
+    /// three pixels in four to choose, every fourth held out), and of those within budget the
+    /// ones within the tie tolerance of the fastest count as equally fast: the fewest bytes
+    /// wins, then the smallest error.
     Render(RenderArgs),
     /// The backward pass of a 2D or 3D lookup: for upstream gradients G (one per query and channel)
     /// of the lookup's results, the texel gradient dL/dtexel = sum over queries of weight * g

@@ -6,7 +6,6 @@ use crate::npy;
 use crate::Error;
 use std::time::Instant;
 use texsample::prelude::*;
-use texsample::AnyBackend;
 
 pub fn mipmap(a: MipmapArgs) -> Result<(), Error> {
     let t0 = Instant::now();
@@ -14,10 +13,7 @@ pub fn mipmap(a: MipmapArgs) -> Result<(), Error> {
     let tex = load_texture(&a.texture)?;
     let b = choose_backend(choice)?;
     let t1 = Instant::now();
-    let chain = match &b {
-        AnyBackend::Cpu(c) => c.mip_chain_2d(&tex),
-        AnyBackend::Gpu(g) => g.mip_chain_2d(&tex)?,
-    };
+    let chain = b.mip_chain_2d(&tex)?;
     let secs = t1.elapsed().as_secs_f64();
     std::fs::create_dir_all(&a.out_dir).map_err(|e| {
         texsample::Error::io(

@@ -11,7 +11,7 @@ use texsample::{Cpu, Gpu, Metric, Plan, Plannable, Planner, Sampler, Sampler3d};
 
 /// Where throughputs are cached: `$XDG_CACHE_HOME/texsample/calibration.json`, else
 /// `$HOME/.cache/texsample/calibration.json`.
-fn cache_path() -> Option<PathBuf> {
+pub(crate) fn cache_path() -> Option<PathBuf> {
     let base = std::env::var_os("XDG_CACHE_HOME")
         .map(PathBuf::from)
         .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))?;
@@ -107,11 +107,10 @@ pub fn plan(a: PlanArgs) -> Result<(), Error> {
     let wraps = a.wraps.parse()?;
     let border = parse_border(&a.border)?;
     if a.max_error.is_nan() || a.max_error < 0.0 {
-        return Err(texsample::Error::BadPlan(format!(
+        return Err(crate::Error::Usage(format!(
             "--max-error is {}: give a number >= 0",
             a.max_error
-        ))
-        .into());
+        )));
     }
     let cols = columns(&a.queries)?;
     let cross = if a.cube {
@@ -123,10 +122,9 @@ pub fn plan(a: PlanArgs) -> Result<(), Error> {
     let plan = match (texture, cols) {
         (None, _) => {
             if cols != 3 {
-                return Err(texsample::Error::BadPlan(
+                return Err(crate::Error::Usage(
                     "a cube map's queries are directions: give an (N, 3) array".into(),
-                )
-                .into());
+                ));
             }
             let cube = load_cube(a.faces.as_ref(), cross)?;
             run(&a, &cube, border, 3, metric)?

@@ -65,7 +65,14 @@ pub fn render(a: RenderArgs) -> Result<(), Error> {
         backends.swap(0, 1);
     }
     let t = Instant::now();
-    let r = scene.render_planned(&backends, budget, metric)?;
+    let cache = if a.no_cache {
+        None
+    } else {
+        crate::plan::cache_path()
+    };
+    let r = scene
+        .plan_table_cached(&backends, cache.as_deref())?
+        .choose(budget, metric)?;
     let secs = t.elapsed().as_secs_f64();
     print!("{}", r.table());
     r.image.save_png(&a.out)?;

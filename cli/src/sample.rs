@@ -8,7 +8,7 @@ use glam::{Vec2, Vec3};
 use std::path::Path;
 use std::time::Instant;
 use texsample::prelude::*;
-use texsample::{AnyBackend, Filter, GradQuery, LevelQuery, MipQueries, MipSampler};
+use texsample::{Filter, GradQuery, LevelQuery, MipQueries, MipSampler};
 use texsample::{Sampler, Sampler3d};
 
 pub fn sample(a: SampleArgs) -> Result<(), Error> {
@@ -16,10 +16,9 @@ pub fn sample(a: SampleArgs) -> Result<(), Error> {
         return sample_planned(&a, plan);
     }
     if a.grads.is_some() && !a.mipmap {
-        return Err(texsample::Error::BadSampler(
+        return Err(crate::Error::Usage(
             "--grads reads a mip chain: give --mipmap too (or a footprint --plan)".into(),
-        )
-        .into());
+        ));
     }
     let t0 = Instant::now();
     // Check every argument before touching a file.
@@ -35,10 +34,9 @@ pub fn sample(a: SampleArgs) -> Result<(), Error> {
     )?;
     let dims = shape[1] as usize;
     if a.out_derivatives.is_some() && dims != 2 {
-        return Err(texsample::Error::BadSampler(
+        return Err(crate::Error::Usage(
             "--out-derivatives is for 2D lookups: give (N, 2) queries".into(),
-        )
-        .into());
+        ));
     }
     let sampler = Sampler::new(filter, wraps[0])
         .with_wrap_v(wraps[1])
@@ -88,10 +86,7 @@ pub fn sample(a: SampleArgs) -> Result<(), Error> {
             };
             let b = choose_backend(choice)?;
             let t = Instant::now();
-            let chain = match &b {
-                AnyBackend::Cpu(c) => c.mip_chain_2d(&tex),
-                AnyBackend::Gpu(g) => g.mip_chain_2d(&tex)?,
-            };
+            let chain = b.mip_chain_2d(&tex)?;
             let build = t.elapsed().as_secs_f64();
             let prepared = b.upload_mip_2d(&chain)?;
             let mut o = vec![0.0f32; n * tex.format().channels()];
@@ -109,10 +104,9 @@ pub fn sample(a: SampleArgs) -> Result<(), Error> {
             (o, s, name, tex.format().channels(), what)
         }
         _ if a.mipmap => {
-            return Err(texsample::Error::BadSampler(
+            return Err(crate::Error::Usage(
                 "--mipmap samples 2D textures: give (N, 2) queries".into(),
-            )
-            .into())
+            ))
         }
         2 => {
             let tex = load_texture(&a.texture)?;
@@ -246,10 +240,9 @@ fn sample_planned(a: &SampleArgs, path: &Path) -> Result<(), Error> {
             )?;
             let n = q.len() / 2;
             let Some(g) = &a.grads else {
-                return Err(texsample::Error::BadPlan(
+                return Err(crate::Error::Usage(
                     "the plan reads footprints: give --grads G.npy (N, 4) with the queries".into(),
-                )
-                .into());
+                ));
             };
             let d = per_query(g, "derivatives", 4, n, "(du/dx, dv/dx, du/dy, dv/dy)")?;
             let queries = crate::io::grad_queries(&q, &d);
@@ -261,10 +254,9 @@ fn sample_planned(a: &SampleArgs, path: &Path) -> Result<(), Error> {
             (out, c, planned.texture_bytes(), planned.fallbacks())
         }
         texsample::TextureKind::Cube => {
-            return Err(texsample::Error::BadPlan(
+            return Err(crate::Error::Usage(
                 "the plan is for a cube map: apply it with texsample cube --plan".into(),
-            )
-            .into())
+            ))
         }
     };
     let secs = t.elapsed().as_secs_f64();

@@ -732,7 +732,8 @@ fn mipmap_from_the_command_line() {
     let t = d.join("t.npy");
     write_npy(&t, &[h, w, 4], &v);
     let lib = texsample::Cpu::new()
-        .mip_chain_2d(&texsample::Texture2d::from_rgba32f_flat(w as u32, h as u32, &v).unwrap());
+        .mip_chain_2d(&texsample::Texture2d::from_rgba32f_flat(w as u32, h as u32, &v).unwrap())
+        .unwrap();
     let mut backends = vec!["cpu"];
     if common::gpu().is_some() {
         backends.push("gpu");
@@ -839,7 +840,7 @@ fn sample_with_mipmaps_from_the_command_line() {
     let cpu_out = run("g_cpu.npy", &[&extra[..], &["--backend", "cpu"]].concat());
     let tex = texsample::Texture2d::from_rgba32f_flat(w as u32, h as u32, &v).unwrap();
     let cpu = texsample::Cpu::new();
-    let chain = cpu.upload_mip_2d(&cpu.mip_chain_2d(&tex)).unwrap();
+    let chain = cpu.upload_mip_2d(&cpu.mip_chain_2d(&tex).unwrap()).unwrap();
     let gq: Vec<texsample::GradQuery> = (0..n as usize)
         .map(|i| texsample::GradQuery {
             uv: glam::Vec2::new(q[2 * i], q[2 * i + 1]),
@@ -931,7 +932,9 @@ fn cube_by_roughness_from_the_command_line() {
     assert!(ok, "{err}");
     let cpu = texsample::Cpu::new();
     let cube = texsample::TextureCube::from_faces(lib_faces.try_into().unwrap()).unwrap();
-    let env = cpu.upload_cube_mip(&cpu.prefilter_cube(&cube)).unwrap();
+    let env = cpu
+        .upload_cube_mip(&cpu.prefilter_cube(&cube).unwrap())
+        .unwrap();
     let dv: Vec<glam::Vec3> = dirs.chunks_exact(3).map(glam::Vec3::from_slice).collect();
     let lib = cpu
         .sample_cube_rough(
@@ -1078,17 +1081,21 @@ fn render_from_the_command_line() {
     std::fs::write(&scene_path, text).unwrap();
     let scene = scene_path.to_str().unwrap();
     let png = d.join("torus.png");
-    let run = |extra: &[&str]| {
+    let args = |extra: &[&'static str]| {
         let mut a = vec![
-            "render",
-            scene,
-            "--out",
-            png.to_str().unwrap(),
-            "--backend",
-            "cpu",
+            "render".to_string(),
+            scene.to_string(),
+            "--out".into(),
+            png.to_str().unwrap().into(),
+            "--backend".into(),
+            "cpu".into(),
         ];
-        a.extend_from_slice(extra);
-        texsample(&a)
+        a.extend(extra.iter().map(|e| e.to_string()));
+        a
+    };
+    let run = |extra: &[&'static str]| {
+        let a = args(extra);
+        texsample(&a.iter().map(String::as_str).collect::<Vec<_>>())
     };
     let (ok, _, err) = run(&[]);
     assert!(ok, "{err}");
@@ -1102,12 +1109,34 @@ fn render_from_the_command_line() {
     let (ok, _, err) = run(&["--reference", "4"]);
     assert!(ok && err.contains("reference (4 x 4"), "{err}");
     assert_eq!(image::open(&png).unwrap().width(), 64);
-    let (ok, stdout, err) = run(&["--max-error", "0.05", "--metric", "rms"]);
+    let (ok, stdout, err) = run(&["--max-error", "0.05", "--metric", "rms", "--no-cache"]);
     assert!(ok, "{err}");
     assert!(
         stdout.contains("<- chosen") && stdout.contains("image error vs reference (32 x 32)"),
         "{stdout}"
     );
+    assert!(stdout.contains("from the calibration cache\n"), "{stdout}");
+    // With the cache (its own directory here): the second plan times nothing and prints the
+    // same plans, table for table.
+    let cached = |_: ()| {
+        let out = Command::new(env!("CARGO_BIN_EXE_texsample"))
+            .args(args(&["--max-error", "0.05", "--metric", "rms"]))
+            .env("XDG_CACHE_HOME", d.join("cache"))
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let (a, b) = (cached(()), cached(()));
+    let chosen = |s: &str| -> Vec<String> {
+        s.lines()
+            .filter(|l| l.contains("<- chosen"))
+            .map(|l| l.to_string())
+            .collect()
+    };
+    assert!(a.contains(" 0 from the calibration cache"), "{a}");
+    assert!(b.contains(" 0 timed now"), "{b}");
+    assert_eq!(chosen(&a), chosen(&b));
     let bad = d.join("bad.toml");
     std::fs::write(&bad, "[camera]\nwidth = 3\n").unwrap();
     let (ok, _, err) = texsample(&[

@@ -8,6 +8,7 @@ use crate::kernels::{cube_sample::CubeSample, procedural::ProceduralEval, sample
 use crate::kernels::{
     sample2d::Sample2d, sample2d_mip::Sample2dMip, sample3d::Sample3d, sphere_map,
 };
+use crate::SamplerProblem;
 use crate::{BaryQuery, Bounds, Error, Filter, Format, Interpolation, Procedural, Sampler};
 use crate::{MipQueries, MipSampler};
 use crate::{Sampler3d, Triangle, Viewport, Wrap};
@@ -146,9 +147,7 @@ pub(crate) fn sample_1d_desc(info: TexInfo, s: &Sampler) -> Result<Sample1d, Err
     s.validate()?;
     s.filter.hardware_only("1D lookups")?;
     if s.matrix.is_some() {
-        return Err(Error::BadSampler(
-            "1D lookups take no texture matrix: scale and offset the coordinates instead".into(),
-        ));
+        return Err(Error::BadSampler(SamplerProblem::Matrix1d));
     }
     Ok(Sample1d::new(info.format, info.size[0], s))
 }
@@ -362,10 +361,10 @@ pub(crate) fn viewport_ok(vp: Viewport) -> Result<(), Error> {
     if vp.width.is_finite() && vp.height.is_finite() && vp.width > 0.0 && vp.height > 0.0 {
         Ok(())
     } else {
-        Err(Error::BadSampler(format!(
-            "viewport is {}x{}: give a finite, positive width and height in pixels",
-            vp.width, vp.height
-        )))
+        Err(Error::BadSampler(SamplerProblem::Viewport {
+            width: vp.width,
+            height: vp.height,
+        }))
     }
 }
 

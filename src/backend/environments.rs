@@ -69,7 +69,7 @@ pub trait Environments: Lookup2d {
     }
 
     /// The rough-reflection lookup into a prefiltered environment
-    /// ([`crate::Cpu::prefilter_cube`]): direction `dirs[i]` at roughness `roughness[i]` in
+    /// ([`MipChains::prefilter_cube`](crate::MipChains::prefilter_cube)): direction `dirs[i]` at roughness `roughness[i]` in
     /// [0, 1] (clamped; NaN reads as 0, the mirror), at lod `roughness * (levels - 1)` (computed
     /// on the host, once for both backends), `filter` and `seamless` within each level and
     /// linear between levels.
@@ -80,7 +80,7 @@ pub trait Environments: Lookup2d {
     /// use texsample::{Cpu, Filter, Texture2d, TextureCube};
     /// let faces = std::array::from_fn(|i| Texture2d::from_r32f(4, 4, &[i as f32; 16]).unwrap());
     /// let cpu = Cpu::new();
-    /// let env = cpu.upload_cube_mip(&cpu.prefilter_cube(&TextureCube::from_faces(faces)?))?;
+    /// let env = cpu.upload_cube_mip(&cpu.prefilter_cube(&TextureCube::from_faces(faces)?)?)?;
     /// let dirs = [Vec3::X, Vec3::X];
     /// let out = cpu.sample_cube_rough(&env, Filter::Linear, true, Vec4::ZERO, &dirs, &[0.0, 1.0])?;
     /// assert_eq!(out[0].x, 0.0); // the mirror: face +X holds 0

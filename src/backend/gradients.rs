@@ -51,6 +51,7 @@ use crate::kernels::cube_sample_backward::CubeSampleBackward;
 use crate::kernels::sample2d_backward::Sample2dBackward;
 use crate::kernels::sample2d_mip_backward::Sample2dMipBackward;
 use crate::kernels::sample3d_backward::Sample3dBackward;
+use crate::GradientProblem;
 use crate::{Error, Filter, MipQueries, MipSampler, Sampler, Sampler3d};
 use glam::{Vec2, Vec3, Vec4};
 
@@ -178,7 +179,7 @@ pub trait Gradients: Lookup2d + LookupMip2d + Volumes + Environments {
     /// use texsample::{Cpu, LevelQuery, MipQueries, MipSampler, Sampler, Texture2d, Wrt};
     /// let base = Texture2d::from_r32f(2, 2, &[0.0, 1.0, 2.0, 3.0])?;
     /// let cpu = Cpu::new();
-    /// let chain = cpu.upload_mip_2d(&cpu.mip_chain_2d(&base))?;
+    /// let chain = cpu.upload_mip_2d(&cpu.mip_chain_2d(&base)?)?;
     /// // Halfway between level 0 (2x2) and level 1 (1x1), at the center.
     /// let q = [LevelQuery { uv: Vec2::splat(0.5), lod: 0.5 }];
     /// let s = MipSampler::new(Sampler::default());
@@ -444,10 +445,9 @@ fn max_abs(g: &[f32], channels: usize) -> Result<f32, Error> {
         return Ok(f32::from_bits(m));
     }
     let i = g.iter().position(|v| !v.is_finite()).unwrap_or(0);
-    Err(Error::BadGradient(format!(
-        "upstream gradient value {i} (query {}) is {}: give finite gradients (clip or zero them \
-         where the loss is undefined)",
-        i / channels,
-        g.get(i).copied().unwrap_or(f32::NAN)
-    )))
+    Err(Error::BadGradient(GradientProblem {
+        index: i,
+        query: i / channels.max(1),
+        value: g.get(i).copied().unwrap_or(f32::NAN),
+    }))
 }

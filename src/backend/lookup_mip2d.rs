@@ -14,7 +14,7 @@ use glam::Vec4;
 /// use texsample::{Cpu, LevelQuery, MipQueries, MipSampler, Sampler, Texture2d};
 /// let base = Texture2d::from_r32f(2, 2, &[0.0, 1.0, 2.0, 3.0])?;
 /// let cpu = Cpu::new();
-/// let chain = cpu.upload_mip_2d(&cpu.mip_chain_2d(&base))?;
+/// let chain = cpu.upload_mip_2d(&cpu.mip_chain_2d(&base)?)?;
 /// let q = [LevelQuery { uv: Vec2::splat(0.25), lod: 1.0 }]; // level 1: the 1x1 average
 /// let out = cpu.sample_2d_mip(&chain, &MipSampler::new(Sampler::default()), MipQueries::Level(&q))?;
 /// assert_eq!(out[0].x, 1.5);

@@ -1,6 +1,7 @@
 //! What every backend does, as families of operations, one trait each: [`Lookup2d`],
 //! [`LookupMip2d`] (mip-mapped 2D lookups), [`Volumes`] (1D, 3D, carving), [`Environments`]
-//! (cube and sphere maps, prefiltered environments), [`Procedurals`], [`Barycentrics`];
+//! (cube and sphere maps, prefiltered environments), [`Procedurals`], [`Barycentrics`],
+//! [`MipChains`] (2D, 3D and cube chains, prefiltered environments), [`Gradients`];
 //! [`Backend`] is all of them. Two implementations: [`Cpu`](crate::Cpu) and [`Gpu`](crate::Gpu),
 //! and [`AnyBackend`], either of them chosen at run time.
 //!
@@ -27,6 +28,7 @@ mod environments;
 mod gradients;
 mod lookup2d;
 mod lookup_mip2d;
+mod mip_chains;
 mod procedurals;
 mod volumes;
 
@@ -46,12 +48,13 @@ pub use gradients::{
 };
 pub use lookup2d::Lookup2d;
 pub use lookup_mip2d::LookupMip2d;
+pub use mip_chains::MipChains;
 pub use procedurals::{Procedurals, MAX_BAKE_TEXELS};
 pub use volumes::Volumes;
 
 /// Every family: what tests, benchmarks and the command line are written against.
 pub trait Backend:
-    Lookup2d + LookupMip2d + Volumes + Environments + Procedurals + Barycentrics + Gradients
+    Lookup2d + LookupMip2d + MipChains + Volumes + Environments + Procedurals + Barycentrics + Gradients
 {
     /// A one-line description: backend, adapter, threads.
     fn describe(&self) -> String;

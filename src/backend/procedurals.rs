@@ -1,6 +1,7 @@
 //! The procedural family: evaluation per point, and bakes into volumes.
 
 use super::check::{self, ProceduralCall};
+use crate::TextureProblem;
 use crate::{Bounds, Error, Format, Procedural, Texture3d};
 use glam::{Vec3, Vec4};
 
@@ -50,11 +51,10 @@ pub trait Procedurals {
         let texels: u64 = size.iter().map(|&n| n as u64).product();
         crate::texture::check_size(size[0], size[1], size[2], 1, texels as usize)?;
         if texels > MAX_BAKE_TEXELS {
-            return Err(Error::BadTexture(format!(
-                "a bake of {}x{}x{} = {texels} texels is more than texsample bakes at once \
-                 ({MAX_BAKE_TEXELS}, 16 GiB of rgba32float): bake a smaller volume, or in slabs",
-                size[0], size[1], size[2]
-            )));
+            return Err(Error::BadTexture(TextureProblem::BakeTooLarge {
+                size,
+                max_texels: MAX_BAKE_TEXELS,
+            }));
         }
         let centers = crate::procedural::texel_centers(size, bounds);
         let colors = self.procedural(proc, &centers)?;

@@ -127,14 +127,7 @@ impl Cpu {
         self
     }
 
-    /// The mip chain of `base` down to 1x1 (`kernels/mipmap2d.wgsl`'s area-weighted box filter,
-    /// levels in the base's format), on this backend's threads: the same bits as
-    /// [`Gpu::mip_chain_2d`](crate::Gpu::mip_chain_2d).
-    pub fn mip_chain_2d(&self, base: &Texture2d) -> crate::MipChain2d {
-        self.install(|| mipmap2d::mip_chain_2d(base))
-    }
-
-    /// The adjoint of [`Cpu::mip_chain_2d`]: the texel gradients of every level of a `width x
+    /// The adjoint of [`MipChains::mip_chain_2d`](crate::MipChains::mip_chain_2d): the texel gradients of every level of a `width x
     /// height` chain with `channels` a texel (the levels one after another, as
     /// [`Gradients::backward_2d_mip`](crate::Gradients::backward_2d_mip) returns them), pushed
     /// down through the box filter into the base's gradient: what fitting a base texture through
@@ -174,30 +167,6 @@ impl Cpu {
             channels,
             level_grads,
         ))
-    }
-
-    /// The mip chain of a cube map: each face's chain as [`Cpu::mip_chain_2d`] makes it (no
-    /// filtering across the face edges); the same bits as
-    /// [`Gpu::mip_chain_cube`](crate::Gpu::mip_chain_cube).
-    pub fn mip_chain_cube(&self, base: &crate::TextureCube) -> crate::MipChainCube {
-        self.install(|| mipmap2d::mip_chain_cube(base))
-    }
-
-    /// The mip chain of a 3D texture down to 1x1x1 (`kernels/mipmap3d.wgsl`: the 2D filter's
-    /// taps on three axes), levels in the base's format; the same bits as
-    /// [`Gpu::mip_chain_3d`](crate::Gpu::mip_chain_3d).
-    pub fn mip_chain_3d(&self, base: &crate::Texture3d) -> crate::MipChain3d {
-        self.install(|| mipmap3d::mip_chain_3d(base))
-    }
-
-    /// The prefiltered environment of `base`: a cube chain whose level 0 is `base` (the mirror)
-    /// and level k the environment convolved with the glossy lobe of roughness
-    /// `k / (levels - 1)` (`kernels::cube_prefilter`: a cosine-power lobe matched to GGX),
-    /// for [`Environments::sample_cube_rough`](crate::Environments::sample_cube_rough). The
-    /// same bits as [`Gpu::prefilter_cube`](crate::Gpu::prefilter_cube). Cost: about
-    /// 12 n^4 lobe tests for a base of side n (the base is the source of every level).
-    pub fn prefilter_cube(&self, base: &crate::TextureCube) -> crate::MipChainCube {
-        self.install(|| cube_prefilter::prefilter_cube(base))
     }
 
     /// Threads this backend uses.

@@ -13,9 +13,9 @@ use wgpu::util::DeviceExt;
 
 impl Gpu {
     /// The prefiltered environment of `base` (see
-    /// [`Cpu::prefilter_cube`](crate::Cpu::prefilter_cube)), each level's sums made on the GPU
+    /// [`MipChains::prefilter_cube`](crate::MipChains::prefilter_cube)), each level's sums made on the GPU
     /// and divided on the host: the same bits as the CPU's.
-    pub fn prefilter_cube(&self, base: &TextureCube) -> Result<MipChainCube, Error> {
+    pub(crate) fn gpu_prefilter_cube(&self, base: &TextureCube) -> Result<MipChainCube, Error> {
         let n = base.size();
         let levels = level_count(n, n);
         let src = self.upload_cube_levels(std::slice::from_ref(base))?;

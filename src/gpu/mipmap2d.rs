@@ -26,10 +26,10 @@ impl Gpu {
     /// The mip chain of `base` down to 1x1, each level made on the GPU from the one above
     /// (`kernels/mipmap2d.wgsl`, the area-weighted box filter of
     /// [`kernels::mipmap2d`](crate::kernels::mipmap2d)) and stored in the base's format: the
-    /// same bits as [`Cpu::mip_chain_2d`](crate::Cpu::mip_chain_2d). Each level is read back to
+    /// same bits as [`MipChains::mip_chain_2d`](crate::MipChains::mip_chain_2d). Each level is read back to
     /// the host (8-bit levels are quantized there, by the CPU's own function) and uploaded as
     /// the source of the next.
-    pub fn mip_chain_2d(&self, base: &Texture2d) -> Result<MipChain2d, Error> {
+    pub(crate) fn gpu_mip_chain_2d(&self, base: &Texture2d) -> Result<MipChain2d, Error> {
         let mut levels = vec![base.clone()];
         for _ in 1..level_count(base.width(), base.height()) {
             let src = levels.last().expect("the base is there");
@@ -83,13 +83,13 @@ impl Gpu {
         Ok(v)
     }
 
-    /// The mip chain of a cube map, each face's levels made as [`Gpu::mip_chain_2d`] makes them
+    /// The mip chain of a cube map, each face's levels made as [`MipChains::mip_chain_2d`](crate::MipChains::mip_chain_2d) makes them
     /// (face by face: no filtering across the face edges): the same bits as
-    /// [`Cpu::mip_chain_cube`](crate::Cpu::mip_chain_cube).
-    pub fn mip_chain_cube(&self, base: &TextureCube) -> Result<MipChainCube, Error> {
+    /// [`MipChains::mip_chain_cube`](crate::MipChains::mip_chain_cube).
+    pub(crate) fn gpu_mip_chain_cube(&self, base: &TextureCube) -> Result<MipChainCube, Error> {
         let faces: Vec<MipChain2d> = crate::CubeFace::ALL
             .iter()
-            .map(|&f| self.mip_chain_2d(base.face(f)))
+            .map(|&f| self.gpu_mip_chain_2d(base.face(f)))
             .collect::<Result<_, _>>()?;
         let faces: [MipChain2d; 6] = faces.try_into().expect("six faces");
         Ok(MipChainCube::from_faces(faces))

@@ -7,9 +7,9 @@ use crate::{Error, MipChain3d, Texture3d};
 impl Gpu {
     /// The mip chain of `base` down to 1x1x1, each level made on the GPU from the one above
     /// (`kernels/mipmap3d.wgsl`) and stored in the base's format: the same bits as
-    /// [`Cpu::mip_chain_3d`](crate::Cpu::mip_chain_3d). Each level is read back to the host and
+    /// [`MipChains::mip_chain_3d`](crate::MipChains::mip_chain_3d). Each level is read back to the host and
     /// uploaded as the source of the next.
-    pub fn mip_chain_3d(&self, base: &Texture3d) -> Result<MipChain3d, Error> {
+    pub(crate) fn gpu_mip_chain_3d(&self, base: &Texture3d) -> Result<MipChain3d, Error> {
         let mut levels = vec![base.clone()];
         for _ in 1..level_count_3d([base.width(), base.height(), base.depth()]) {
             let src = levels.last().expect("the base is there");

@@ -4,6 +4,7 @@
 use super::kinds::sealed::Kind;
 use super::kinds::BackendRef;
 use super::{Plan, PlanSampler, Plannable, Variant};
+use crate::PlanProblem;
 use crate::{AnyBackend, Error, Format, Texture2d};
 use glam::Vec4;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -40,30 +41,27 @@ impl Plan {
     ) -> Result<PlannedTexture<'b, T>, Error> {
         let got = texture.source();
         if got != self.source {
-            let s = &self.source;
-            return Err(Error::BadPlan(format!(
-                "the plan is for a {:?} {}x{}x{} {} texture, this one is {:?} {}x{}x{} {}: plan \
-                 again for it",
-                s.kind,
-                s.width,
-                s.height,
-                s.depth,
-                s.format.name(),
-                got.kind,
-                got.width,
-                got.height,
-                got.depth,
-                got.format.name()
-            )));
+            let words = |s: &super::PlanSource| {
+                format!(
+                    "{:?} {}x{}x{} {}",
+                    s.kind,
+                    s.width,
+                    s.height,
+                    s.depth,
+                    s.format.name()
+                )
+            };
+            return Err(Error::BadPlan(PlanProblem::Texture {
+                plan: words(&self.source),
+                given: words(&got),
+            }));
         }
         let v = self.choice;
         if v.format.channels() != got.format.channels() {
-            return Err(Error::BadPlan(format!(
-                "the plan stores {} ({} channels) but the texture has {}: plan again for it",
-                v.format.name(),
-                v.format.channels(),
-                got.format.channels()
-            )));
+            return Err(Error::BadPlan(PlanProblem::Channels {
+                format: v.format,
+                given: got.format.channels(),
+            }));
         }
         let stored = texture
             .levels(v.level)

@@ -16,11 +16,79 @@ struct CacheFile {
     entries: BTreeMap<String, f64>,
 }
 
+/// The calibration cache: measured numbers by key, in a JSON file when there is one (the
+/// texture planner's throughputs, the scene planner's timings), merged with what the file
+/// holds when written back.
+pub(crate) struct TimingCache {
+    path: Option<PathBuf>,
+    file: CacheFile,
+    dirty: bool,
+}
+
+impl TimingCache {
+    /// The cache in `path` (empty if the file is missing or unreadable), or none.
+    pub(crate) fn open(path: Option<PathBuf>) -> Self {
+        let file = path
+            .as_ref()
+            .and_then(|p| std::fs::read_to_string(p).ok())
+            .and_then(|s| serde_json::from_str(&s).ok())
+            .unwrap_or_default();
+        TimingCache {
+            path,
+            file,
+            dirty: false,
+        }
+    }
+
+    /// The number stored under `key`.
+    pub(crate) fn get(&self, key: &str) -> Option<f64> {
+        self.file.entries.get(key).copied()
+    }
+
+    /// Stores `value` under `key` (written by [`TimingCache::save`]); a NaN or infinite
+    /// value is not stored (JSON has no such number: one would spoil the whole file).
+    pub(crate) fn insert(&mut self, key: String, value: f64) {
+        if value.is_finite() {
+            self.file.entries.insert(key, value);
+            self.dirty = true;
+        }
+    }
+
+    /// Writes the cache back (merged with what the file holds now), when it has a file.
+    pub(crate) fn save(&mut self) -> Result<(), Error> {
+        let Some(path) = &self.path else {
+            return Ok(());
+        };
+        if !self.dirty {
+            return Ok(());
+        }
+        let mut file: CacheFile = std::fs::read_to_string(path)
+            .ok()
+            .and_then(|s| serde_json::from_str(&s).ok())
+            .unwrap_or_default();
+        file.entries.extend(std::mem::take(&mut self.file.entries));
+        let io = |e: std::io::Error| {
+            Error::io(
+                format!("cannot write the calibration cache {}", path.display()),
+                e,
+            )
+        };
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(io)?;
+        }
+        let tmp = path.with_extension("json.tmp");
+        let text = serde_json::to_string_pretty(&file).expect("a map of numbers serializes");
+        std::fs::write(&tmp, text).map_err(io)?;
+        std::fs::rename(&tmp, path).map_err(io)?;
+        self.file = file;
+        self.dirty = false;
+        Ok(())
+    }
+}
+
 /// Times candidates, reading and filling the cache.
 pub(super) struct Timer<Q> {
-    path: Option<PathBuf>,
-    cache: CacheFile,
-    dirty: bool,
+    cache: TimingCache,
     budget: Duration,
     cpu_name: String,
     gpu_name: Option<String>,
@@ -35,7 +103,7 @@ pub(super) struct Timer<Q> {
 }
 
 /// The CPU in words: its model (from /proc/cpuinfo where there is one) and the threads used.
-pub(super) fn cpu_name(cpu: &Cpu) -> String {
+pub(crate) fn cpu_name(cpu: &Cpu) -> String {
     let model = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
         .and_then(|s| {
@@ -68,15 +136,8 @@ impl<Q: bytemuck::Pod> Timer<Q> {
         queries: Vec<Q>,
         channels: usize,
     ) -> Self {
-        let cache = path
-            .as_ref()
-            .and_then(|p| std::fs::read_to_string(p).ok())
-            .and_then(|s| serde_json::from_str(&s).ok())
-            .unwrap_or_default();
         Timer {
-            path,
-            cache,
-            dirty: false,
+            cache: TimingCache::open(path),
             budget: Duration::from_millis(ms),
             cpu_name: cpu_name(cpu),
             gpu_name: gpu.map(|g| format!("gpu: {}", g.adapter())),
@@ -117,7 +178,7 @@ impl<Q: bytemuck::Pod> Timer<Q> {
     pub(super) fn cached(&mut self, variants: &[Variant], inside: bool) -> Vec<Option<f64>> {
         let got: Vec<Option<f64>> = variants
             .iter()
-            .map(|v| self.cache.entries.get(&self.key(v, inside)).copied())
+            .map(|v| self.cache.get(&self.key(v, inside)))
             .collect();
         self.cached += got.iter().flatten().count();
         got
@@ -169,41 +230,15 @@ impl<Q: bytemuck::Pod> Timer<Q> {
             self.noises.push(apart.max(a.noise).max(b.noise));
             let m = self.queries.len() as f64 / best / 1e6;
             let key = self.key(&variants[i], inside);
-            self.cache.entries.insert(key, m);
-            self.dirty = true;
+            self.cache.insert(key, m);
             mq.push(m);
         }
         mq
     }
 
-    /// Writes the cache back (merged with what the file holds now), when it has a file.
+    /// Writes the cache back, when it has a file.
     pub(super) fn save(&mut self) -> Result<(), Error> {
-        let Some(path) = &self.path else {
-            return Ok(());
-        };
-        if !self.dirty {
-            return Ok(());
-        }
-        let mut file: CacheFile = std::fs::read_to_string(path)
-            .ok()
-            .and_then(|s| serde_json::from_str(&s).ok())
-            .unwrap_or_default();
-        file.entries.extend(std::mem::take(&mut self.cache.entries));
-        let io = |e: std::io::Error| {
-            Error::io(
-                format!("cannot write the calibration cache {}", path.display()),
-                e,
-            )
-        };
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(io)?;
-        }
-        let tmp = path.with_extension("json.tmp");
-        let text = serde_json::to_string_pretty(&file).expect("a map of numbers serializes");
-        std::fs::write(&tmp, text).map_err(io)?;
-        std::fs::rename(&tmp, path).map_err(io)?;
-        self.dirty = false;
-        Ok(())
+        self.cache.save()
     }
 }
 

@@ -3,6 +3,7 @@
 
 use super::{Candidate, Metric, Plan, PlanTable};
 use crate::Error;
+use crate::PlanProblem;
 
 /// Throughputs within this fraction of the fastest count as equal when choosing, unless the
 /// measured noise asks for more: the floor of the tie tolerance (20%). Two fresh
@@ -105,9 +106,7 @@ pub(crate) fn pick(costs: &[Cost], max_error: f64, tol: f64) -> Pick {
 /// A budget must be a number >= 0.
 pub(crate) fn check_budget(max_error: f64) -> Result<(), Error> {
     if max_error.is_nan() || max_error < 0.0 {
-        return Err(Error::BadPlan(format!(
-            "the error budget is {max_error}: give a number >= 0"
-        )));
+        return Err(Error::BadPlan(PlanProblem::Budget { got: max_error }));
     }
     Ok(())
 }

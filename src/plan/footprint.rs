@@ -130,7 +130,7 @@ impl sealed::Kind for Minified2d {
 
     fn upload(b: BackendRef<'_>, t: &Self) -> Result<crate::AnyMipTexture2d, Error> {
         Ok(match b {
-            BackendRef::Cpu(c) => crate::AnyMipTexture2d::Cpu(c.mip_chain_2d(&t.0)),
+            BackendRef::Cpu(c) => crate::AnyMipTexture2d::Cpu(c.mip_chain_2d(&t.0)?),
             BackendRef::Gpu(g) => {
                 let chain = g.mip_chain_2d(&t.0)?;
                 crate::AnyMipTexture2d::Gpu(g.upload_mip_2d(&chain)?)

@@ -57,7 +57,7 @@ mod planner;
 
 pub(crate) use apply::stored_texture;
 pub use apply::{PlannedTexture, PlannedTexture2d};
-pub(crate) use calibrate::{interleaved, tie_tolerance};
+pub(crate) use calibrate::{interleaved, tie_tolerance, Timing};
 pub use choose::SPEED_TOLERANCE;
 pub(crate) use choose::{by_speed, check_budget, pick, Cost, Pick};
 pub use footprint::Minified2d;
@@ -66,6 +66,7 @@ pub use kinds::Plannable;
 pub(crate) use planner::formats_for;
 pub use planner::{Planner, MAX_CALIBRATION_QUERIES};
 
+use crate::PlanProblem;
 use crate::{Error, Filter, Format, Wrap};
 use glam::Vec4;
 pub(crate) use kinds::sealed::Kind;
@@ -436,7 +437,11 @@ impl Plan {
 
     /// A plan from [`Plan::to_json`]'s text.
     pub fn from_json(text: &str) -> Result<Plan, Error> {
-        serde_json::from_str(text).map_err(|e| Error::BadPlan(format!("cannot read the plan: {e}")))
+        serde_json::from_str(text).map_err(|e| {
+            Error::BadPlan(PlanProblem::File {
+                message: e.to_string(),
+            })
+        })
     }
 
     /// The table as text: one line a candidate, the choice marked.

@@ -4,6 +4,7 @@
 use super::calibrate;
 use super::kinds::BackendRef;
 use super::{BackendKind, Errors, Metric, Plan, PlanTable, Plannable, Row, Variant};
+use crate::PlanProblem;
 use crate::{Cpu, Error, Format, Gpu, Texture2d};
 use glam::DVec4;
 use std::path::PathBuf;
@@ -119,12 +120,10 @@ impl<'a, T: Plannable> Planner<'a, T> {
             Holdout::Given(h) => (queries.to_vec(), h.to_vec()),
         };
         if seen.is_empty() || held.is_empty() {
-            return Err(Error::BadPlan(format!(
-                "{} sample and {} held-out queries: give at least one of each (without a \
-                 held-out set, at least 4 queries, every fourth is held out)",
-                seen.len(),
-                held.len()
-            )));
+            return Err(Error::BadPlan(PlanProblem::Queries {
+                sample: seen.len(),
+                held_out: held.len(),
+            }));
         }
         let own_cpu;
         let cpu = match self.cpu {

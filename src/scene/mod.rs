@@ -74,6 +74,7 @@ pub use report::{Image, MaterialPlan, PlannedRender, SceneCandidate};
 pub use textures::bricks;
 
 use crate::Error;
+use crate::SceneProblem;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -397,20 +398,21 @@ impl Scene {
                 let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
                 format!("line {line}, column {col}: ")
             });
-            Error::BadScene(format!("{at}{}", e.message().trim()))
+            Error::BadScene(SceneProblem::File {
+                message: format!("{at}{}", e.message().trim()),
+            })
         })?;
         let c = &file.camera;
         if c.width == 0 || c.height == 0 || c.width > 8192 || c.height > 8192 {
-            return Err(Error::BadScene(format!(
-                "the image is {}x{}: give 1 to 8192 pixels a side",
-                c.width, c.height
-            )));
+            return Err(Error::BadScene(SceneProblem::ImageSize {
+                width: c.width,
+                height: c.height,
+            }));
         }
         if !(c.fov_deg > 0.0 && c.fov_deg < 180.0) {
-            return Err(Error::BadScene(format!(
-                "fov_deg is {}: give 0 < fov < 180",
-                c.fov_deg
-            )));
+            return Err(Error::BadScene(SceneProblem::FieldOfView {
+                got: c.fov_deg,
+            }));
         }
         let textures = textures::Textures::make(&file, dir)?;
         Ok(Scene {

@@ -8,12 +8,16 @@ use super::render::{Cast, Group};
 use super::report::{split_errors, Image, MaterialPlan, PlannedRender, SceneCandidate};
 use super::{Background, Material, Scene};
 use crate::plan::{formats_for, pick, BackendKind, Cost, Metric, Pick, Variant};
+use crate::PlanProblem;
 use crate::{AnyBackend, Error, Filter, Format};
 use glam::Vec3;
 use std::time::Instant;
 
 /// Rounds in which the planner times every candidate at the least, all of them in each round
-/// (interleaved; on for longer while the noise is high: see `crate::plan::interleaved`).
+/// (interleaved; on for longer while the noise is high: see `crate::plan::interleaved`). 12
+/// rounds of a warm-up and 2 runs each took twice as long to plan and still flipped 1 to 2 of
+/// the brick torus's 9 choices between fresh measurements (4 rounds: 3 of 9), on a 2-core EPYC;
+/// the timing cache ([`Scene::plan_table_cached`]) is what holds plans still from run to run.
 pub const TIMING_ROUNDS: usize = 4;
 
 /// Samples a pixel the planner tries, per axis: 1, 2 x 2, 4 x 4.
@@ -62,15 +66,47 @@ pub struct ScenePlanTable {
     size: (u32, u32),
     /// Seconds: the reference render (0 when cached), and measuring the candidates.
     pub secs: (f64, f64),
+    /// Timings read from the calibration cache, and all timings (candidates and the other
+    /// materials' defaults their pixels reach).
+    pub cached_timings: (usize, usize),
 }
 
 impl Scene {
     /// Measures every material's candidates against the reference image ([`REFERENCE_K`]) on
-    /// `backends` (defaults for the other materials on `backends[0]`).
+    /// `backends` (defaults for the other materials on `backends[0]`), every timing fresh.
     pub fn plan_table(&self, backends: &[AnyBackend]) -> Result<ScenePlanTable, Error> {
+        self.plan_table_cached(backends, None)
+    }
+
+    /// [`Scene::plan_table`], with the timings read from and written to the calibration
+    /// cache `cache` (a JSON file, the one `texsample plan` uses: keyed by the CPU or GPU, the
+    /// scene description and the candidate): a second plan of the same scene on the same
+    /// machine times nothing and chooses the same plans. Fresh measurements differ by the
+    /// machine's noise, and a candidate at the tie tolerance's edge can fall either way (1 to 3
+    /// of the brick torus's 9 choices between fresh measurements on a 2-core EPYC); the
+    /// plan's table says how many timings came from the cache.
+    pub fn plan_table_cached(
+        &self,
+        backends: &[AnyBackend],
+        cache: Option<&std::path::Path>,
+    ) -> Result<ScenePlanTable, Error> {
+        let mut cache = crate::plan::calibrate::TimingCache::open(cache.map(Into::into));
+        let scene_key = {
+            // FNV-1a over the description (camera, size, textures, objects, materials).
+            let text = format!("{:?}", self.file);
+            let h = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+                (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+            });
+            format!("scene {h:016x}")
+        };
+        let device = |b: &AnyBackend| match b {
+            AnyBackend::Cpu(c) => crate::plan::calibrate::cpu_name(c),
+            AnyBackend::Gpu(g) => format!("gpu: {}", g.adapter()),
+        };
+        let mut cached_timings = (0, 0);
         let first = backends
             .first()
-            .ok_or_else(|| Error::BadPlan("no backend to plan for: give at least one".into()))?;
+            .ok_or(Error::BadPlan(PlanProblem::NoBackend))?;
         let t0 = Instant::now();
         let reference = self.render_reference(REFERENCE_K)?;
         let secs_reference = t0.elapsed().as_secs_f64();
@@ -174,8 +210,41 @@ impl Scene {
                 .flat_map(|(ci, o)| (0..o.len()).map(move |oi| (ci, oi)))
                 .collect();
             let n_jobs = n_other + jobs.len();
-            let budget = std::time::Duration::from_millis(25) * n_jobs as u32;
-            let timings = crate::plan::interleaved(n_jobs, TIMING_ROUNDS, budget, |j| {
+            let describe =
+                |v: &Option<Variant>| v.as_ref().map_or("exact".into(), |v| v.to_string());
+            let keys: Vec<String> = (0..n_jobs)
+                .map(|j| {
+                    let (what, b) = if j < n_other {
+                        let (ci, oi) = other_at[j];
+                        let (part, v) = &others[ci][oi];
+                        (
+                            format!("{gi} cast {ci} other {:?} {}", part.object, describe(v)),
+                            first,
+                        )
+                    } else {
+                        let (ci, v, bi) = &jobs[j - n_other];
+                        (
+                            format!("{gi} cast {ci} own {}", describe(v)),
+                            &backends[*bi],
+                        )
+                    };
+                    format!("{} | {scene_key} | material {what}", device(b))
+                })
+                .collect();
+            let got: Vec<Option<crate::plan::Timing>> = keys
+                .iter()
+                .map(|k| {
+                    let best = cache.get(&format!("{k} | s"))?;
+                    let noise = cache.get(&format!("{k} | noise"))?;
+                    Some(crate::plan::Timing { best, noise })
+                })
+                .collect();
+            let todo: Vec<usize> = (0..n_jobs).filter(|&j| got[j].is_none()).collect();
+            cached_timings.0 += n_jobs - todo.len();
+            cached_timings.1 += n_jobs;
+            let budget = std::time::Duration::from_millis(25) * todo.len() as u32;
+            let fresh = crate::plan::interleaved(todo.len(), TIMING_ROUNDS, budget, |t| {
+                let j = todo[t];
                 let runs = if j < n_other {
                     let (ci, oi) = other_at[j];
                     let (part, v) = &others[ci][oi];
@@ -185,15 +254,28 @@ impl Scene {
                     let own = owns[*ci].as_ref().expect("a job's own part");
                     self.lookup(own, v.as_ref(), &backends[*bi], true)?.runs
                 };
-                Ok(runs.into_iter().fold(f64::INFINITY, f64::min))
+                // No lookup at all (a color): no time.
+                Ok(runs.into_iter().reduce(f64::min).unwrap_or(0.0))
             })?;
+            let mut timings = got;
+            for (&j, t) in todo.iter().zip(fresh) {
+                cache.insert(format!("{} | s", keys[j]), t.best);
+                cache.insert(format!("{} | noise", keys[j]), t.noise);
+                timings[j] = Some(t);
+            }
+            let timings: Vec<crate::plan::Timing> = timings
+                .into_iter()
+                .map(|t| t.expect("cached or timed"))
+                .collect();
+            // A timing of no lookup is 0 s, kept as the 1e-12 floor of `interleaved`.
+            let secs_of = |t: &crate::plan::Timing| if t.best > 1e-12 { t.best } else { 0.0 };
             let mut others_secs = vec![0.0; others.len()];
             for (&(ci, _), t) in other_at.iter().zip(&timings) {
-                others_secs[ci] += t.best;
+                others_secs[ci] += secs_of(t);
             }
             for (row, ((ci, _, _), t)) in rows.iter_mut().zip(jobs.iter().zip(&timings[n_other..]))
             {
-                let secs = t.best + others_secs[*ci];
+                let secs = secs_of(t) + others_secs[*ci];
                 // No lookup at all (a color): infinitely fast.
                 row.candidate.mpx_per_s = if secs > 0.0 {
                     pixels.len() as f64 / secs / 1e6
@@ -209,12 +291,14 @@ impl Scene {
                 default_row,
             });
         }
+        cache.save()?;
         Ok(ScenePlanTable {
             reference,
             reference_k: REFERENCE_K,
             materials,
             size: (self.file.camera.width, self.file.camera.height),
             secs: (secs_reference, t1.elapsed().as_secs_f64()),
+            cached_timings,
         })
     }
 
@@ -464,6 +548,7 @@ impl ScenePlanTable {
             lookup_secs: secs,
             texture_bytes: bytes,
             planning_secs: self.secs,
+            cached_timings: self.cached_timings,
         })
     }
 }

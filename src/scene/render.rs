@@ -448,7 +448,7 @@ impl Scene {
             cache
                 .entry(environment.to_string())
                 .or_insert_with(|| {
-                    crate::Cpu::new().prefilter_cube(&self.textures.cubes[environment])
+                    crate::cpu::cube_prefilter::prefilter_cube(&self.textures.cubes[environment])
                 })
                 .clone()
         };
@@ -481,8 +481,10 @@ impl Scene {
         let chain = cache
             .entry((environment.to_string(), format.name()))
             .or_insert_with(|| {
-                crate::Cpu::new()
-                    .mip_chain_cube(&cube_to(&self.textures.cubes[environment], format))
+                crate::cpu::mipmap2d::mip_chain_cube(&cube_to(
+                    &self.textures.cubes[environment],
+                    format,
+                ))
             });
         Ok(chain.clone())
     }

@@ -127,6 +127,8 @@ pub struct PlannedRender {
     pub texture_bytes: (u64, u64),
     /// Seconds planning took: the reference render (0 when cached), measuring the candidates.
     pub planning_secs: (f64, f64),
+    /// Timings read from the calibration cache, and all timings.
+    pub cached_timings: (usize, usize),
 }
 
 impl PlannedRender {
@@ -200,6 +202,16 @@ impl PlannedRender {
             self.planning_secs.0 + self.planning_secs.1,
             self.planning_secs.0,
             self.planning_secs.1,
+        );
+        let (cached, all) = self.cached_timings;
+        s += &format!(
+            "timings: {} timed now, {cached} from the calibration cache{}\n",
+            all - cached,
+            if cached > 0 {
+                " (--no-cache times them again)"
+            } else {
+                ""
+            }
         );
         s
     }

@@ -1,6 +1,7 @@
 //! The textures a scene names: loaded from files or made procedurally, at full precision.
 
 use super::{Background, Material, SceneFile, TextureDesc};
+use crate::SceneProblem;
 use crate::{CubeFace, Error, Texture2d, Texture3d, TextureCube};
 use glam::{Vec3, Vec4};
 use std::collections::BTreeMap;
@@ -170,9 +171,11 @@ fn studio(size: u32) -> Result<Texture2d, Error> {
 
 fn check_size(name: &str, size: u32, max: u32) -> Result<(), Error> {
     if size == 0 || size > max {
-        return Err(Error::BadScene(format!(
-            "texture '{name}' has size {size}: give 1 to {max}"
-        )));
+        return Err(Error::BadScene(SceneProblem::TextureSize {
+            name: name.to_string(),
+            size,
+            max,
+        }));
     }
     Ok(())
 }
@@ -222,10 +225,10 @@ impl Textures {
             if map_has {
                 Ok(())
             } else {
-                Err(Error::BadScene(format!(
-                    "no {kind} texture named '{name}': define it under [textures.{name}] with a \
-                     kind that makes a {kind} texture"
-                )))
+                Err(Error::BadScene(SceneProblem::UnknownTexture {
+                    kind: kind.to_string(),
+                    name: name.to_string(),
+                }))
             }
         };
         for o in &file.objects {

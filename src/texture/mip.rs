@@ -6,15 +6,16 @@ use crate::{Error, TextureCube};
 use glam::Vec4;
 
 /// A 2D texture and its mip levels down to 1x1: level k is `max(1, w >> k) x max(1, h >> k)`
-/// (Vulkan), in the base's storage format. Built by [`crate::Cpu::mip_chain_2d`] or
-/// [`crate::Gpu::mip_chain_2d`] (the area-weighted box filter of
-/// [`kernels::mipmap2d`](crate::kernels::mipmap2d), the same bits on both), or from the user's
-/// own levels ([`MipChain2d::from_levels`]).
+/// (Vulkan), in the base's storage format. Built by
+/// [`MipChains::mip_chain_2d`](crate::MipChains::mip_chain_2d) on either backend (the
+/// area-weighted box filter of [`kernels::mipmap2d`](crate::kernels::mipmap2d), the same bits
+/// on both), or from the user's own levels ([`MipChain2d::from_levels`]).
 ///
 /// ```
+/// use texsample::prelude::*;
 /// use texsample::{Cpu, Texture2d};
 /// let base = Texture2d::from_r32f(5, 2, &[0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0])?;
-/// let chain = Cpu::new().mip_chain_2d(&base);
+/// let chain = Cpu::new().mip_chain_2d(&base)?;
 /// let sizes: Vec<_> = chain.levels().iter().map(|l| (l.width(), l.height())).collect();
 /// assert_eq!(sizes, [(5, 2), (2, 1), (1, 1)]);
 /// // Level 1, texel 0 covers source columns [0, 2.5) of both rows: (0 + 1 + 0.5 * 2 + 5 + 6 +

@@ -3,6 +3,7 @@
 
 use super::{check_size, Format, Texels, Texture2d};
 use crate::Error;
+use crate::TextureProblem;
 use glam::Vec4;
 
 /// A 1D texture in host memory: a row of texels, read with [`Sampler::filter`](crate::Sampler),
@@ -199,13 +200,13 @@ impl Texture3d {
             .enumerate()
             .find(|(_, s)| (s.width(), s.height(), s.format()) != (w, h, f))
         {
-            return Err(Error::BadTexture(format!(
-                "slice {i} is {}x{} {}, slice 0 is {w}x{h} {}: give slices of one size and format",
-                s.width(),
-                s.height(),
-                s.format().name(),
-                f.name()
-            )));
+            return Err(Error::BadTexture(TextureProblem::SlicesDiffer {
+                slice: i,
+                size: [s.width(), s.height()],
+                format: s.format(),
+                first_size: [w, h],
+                first_format: f,
+            }));
         }
         let bytes: Vec<u8> = slices.iter().flat_map(|s| s.as_bytes()).copied().collect();
         let depth = u32::try_from(slices.len()).unwrap_or(u32::MAX);

@@ -87,7 +87,7 @@ fn levels_match_the_f64_reference() {
     for format in [Format::Rgba32Float, Format::Rgba8Unorm, Format::R32Float] {
         for n in [1u32, 4, 9, 16] {
             let base = cube(format, n, 3);
-            let got = texels(&Cpu::new().prefilter_cube(&base));
+            let got = texels(&Cpu::new().prefilter_cube(&base).unwrap());
             let want = reference::prefilter_cube(&base);
             assert_eq!(got.len(), want.len());
             let levels = got.len() as u32;
@@ -129,7 +129,7 @@ fn gpu_equals_cpu_bit_for_bit() {
     for format in Format::ALL {
         for n in [1u32, 2, 5, 16] {
             let base = cube(format, n, 9);
-            let a = texels(&Cpu::new().prefilter_cube(&base));
+            let a = texels(&Cpu::new().prefilter_cube(&base).unwrap());
             let b = texels(&gpu.prefilter_cube(&base).unwrap());
             for (k, (a, b)) in a.iter().zip(&b).enumerate() {
                 let same = a
@@ -156,7 +156,10 @@ fn known_environments() {
         Texture2d::from_r32f(8, 8, &[0.625; 64]).unwrap()
     }))
     .unwrap();
-    for (k, l) in texels(&cpu.prefilter_cube(&flat)).iter().enumerate() {
+    for (k, l) in texels(&cpu.prefilter_cube(&flat).unwrap())
+        .iter()
+        .enumerate()
+    {
         let worst = l.iter().map(|v| (v.x - 0.625).abs()).fold(0.0, f32::max);
         assert!(worst <= 384.0 * f32::EPSILON, "level {k}: {worst}");
     }
@@ -164,7 +167,7 @@ fn known_environments() {
         Texture2d::from_r32f(8, 8, &[if f == 0 { 1.0 } else { 0.0 }; 64]).unwrap()
     }))
     .unwrap();
-    let levels = texels(&cpu.prefilter_cube(&lit));
+    let levels = texels(&cpu.prefilter_cube(&lit).unwrap());
     // The share of directions (texels of the -X face, opposite the light) that see any light,
     // and the light at +X's center, level by level.
     let lit_share: Vec<f64> = levels
@@ -186,7 +189,7 @@ fn known_environments() {
 fn rough_lookups() {
     let cpu = Cpu::new();
     let base = cube(Format::Rgba32Float, 16, 5);
-    let chain = cpu.prefilter_cube(&base);
+    let chain = cpu.prefilter_cube(&base).unwrap();
     let env = cpu.upload_cube_mip(&chain).unwrap();
     let dirs = cube_directions(2000);
     let none = Vec4::new(0.1, 0.2, 0.3, 0.4);

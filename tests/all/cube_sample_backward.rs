@@ -535,7 +535,7 @@ fn lod_lookups_match_gpu_f64_and_the_forward() {
     for format in [Format::Rgba32Float, Format::R32Float] {
         let ch = format.channels();
         let n = 16u32;
-        let chain = cpu.mip_chain_cube(&faces(format, n, 40));
+        let chain = cpu.mip_chain_cube(&faces(format, n, 40)).unwrap();
         for mip_filter in [Filter::Linear, Filter::Nearest] {
             for (mi, (filter, seamless)) in MODES.into_iter().enumerate() {
                 let g = grads(q.len(), 90 + mi as u64);

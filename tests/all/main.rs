@@ -13,6 +13,7 @@ mod cube_prefilter;
 mod cube_sample;
 mod cube_sample_backward;
 mod cubic;
+mod errors;
 mod gpu_api;
 mod house;
 mod kernels_validate;

@@ -8,6 +8,7 @@ use crate::common;
 use common::*;
 use glam::Vec4;
 use texsample::kernels::mipmap2d::{axis_taps, level_count, level_size};
+use texsample::prelude::*;
 use texsample::{reference, Cpu, Error, Format, MipChain2d, Texture2d};
 
 const SIZES: [(u32, u32); 9] = [
@@ -29,7 +30,9 @@ fn level_sizes_follow_vulkan() {
     assert_eq!(level_count(1000, 999), 10);
     assert_eq!(level_count(32768, 3), 16);
     for (w, h) in SIZES {
-        let chain = Cpu::new().mip_chain_2d(&random_texture(Format::R32Float, w, h, 1));
+        let chain = Cpu::new()
+            .mip_chain_2d(&random_texture(Format::R32Float, w, h, 1))
+            .unwrap();
         assert_eq!(chain.levels().len() as u32, level_count(w, h));
         for (k, l) in chain.levels().iter().enumerate() {
             let k = k as u32;
@@ -95,7 +98,7 @@ fn taps_are_the_exact_area_weights() {
 #[test]
 fn hand_computed_levels() {
     let t = Texture2d::from_r32f(5, 1, &[0.0, 1.0, 2.0, 3.0, 4.0]).unwrap();
-    let c = Cpu::new().mip_chain_2d(&t);
+    let c = Cpu::new().mip_chain_2d(&t).unwrap();
     let l1: Vec<f32> = (0..2)
         .map(|x| c.levels()[1].texel(x, 0).unwrap().x)
         .collect();
@@ -112,13 +115,15 @@ fn hand_computed_levels() {
         &[0, 10, 255, 1, 1, 10, 255, 2, 2, 20, 0, 3, 2, 21, 0, 4],
     )
     .unwrap();
-    let c = Cpu::new().mip_chain_2d(&t);
+    let c = Cpu::new().mip_chain_2d(&t).unwrap();
     let got = c.levels()[1].texel(0, 0).unwrap() * 255.0;
     // Means 1.25, 15.25, 127.5, 2.5: steps 1, 15, 128, 3.
     assert_eq!(got.round(), Vec4::new(1.0, 15.0, 128.0, 3.0), "{got}");
     // 3x3: the mean of nine.
     let v: Vec<f32> = (0..9).map(|i| i as f32).collect();
-    let c = Cpu::new().mip_chain_2d(&Texture2d::from_r32f(3, 3, &v).unwrap());
+    let c = Cpu::new()
+        .mip_chain_2d(&Texture2d::from_r32f(3, 3, &v).unwrap())
+        .unwrap();
     assert!((c.levels()[1].texel(0, 0).unwrap().x - 4.0).abs() < 1e-6);
 }
 
@@ -143,7 +148,7 @@ fn cpu_chain_is_the_f64_cascade_within_the_bound() {
         let mut worst = vec![0.0f64; level_count(1000, 999) as usize];
         for (w, h) in SIZES {
             let tex = random_texture(format, w, h, 7);
-            let chain = Cpu::new().mip_chain_2d(&tex);
+            let chain = Cpu::new().mip_chain_2d(&tex).unwrap();
             let exact = reference::mip_chain_2d(&tex);
             assert_eq!(chain.levels().len(), exact.len());
             for (k, (l, (ew, eh, ev))) in chain.levels().iter().zip(&exact).enumerate() {
@@ -187,7 +192,7 @@ fn gpu_chain_equals_cpu_chain_bit_for_bit() {
     for format in Format::ALL {
         for (w, h) in SIZES {
             let tex = random_texture(format, w, h, 11);
-            let a = Cpu::new().mip_chain_2d(&tex);
+            let a = Cpu::new().mip_chain_2d(&tex).unwrap();
             let b = gpu.mip_chain_2d(&tex).unwrap();
             assert_eq!(a.levels().len(), b.levels().len());
             for (k, (la, lb)) in a.levels().iter().zip(b.levels()).enumerate() {

@@ -7,6 +7,7 @@ use crate::common;
 
 use common::*;
 use glam::Vec4;
+use texsample::prelude::*;
 use texsample::{
     reference, Cpu, CubeFace, Error, Format, MipChain3d, MipChainCube, Texture3d, TextureCube,
 };
@@ -61,7 +62,7 @@ fn cpu_3d_chain_is_the_f64_cascade_within_the_bound() {
         let mut worst = 0.0f64;
         for s in SIZES {
             let tex = random_volume(format, s, 5);
-            let chain = Cpu::new().mip_chain_3d(&tex);
+            let chain = Cpu::new().mip_chain_3d(&tex).unwrap();
             let exact = reference::mip_chain_3d(&tex);
             assert_eq!(chain.levels().len(), exact.len(), "{s:?}");
             assert_eq!(exact.last().unwrap().0, [1, 1, 1]);
@@ -100,7 +101,7 @@ fn gpu_3d_and_cube_chains_equal_the_cpu_bit_for_bit() {
         for s in SIZES {
             let tex = random_volume(format, s, 9);
             let (a, b) = (
-                Cpu::new().mip_chain_3d(&tex),
+                Cpu::new().mip_chain_3d(&tex).unwrap(),
                 gpu.mip_chain_3d(&tex).unwrap(),
             );
             assert_eq!(a.levels().len(), b.levels().len());
@@ -122,7 +123,7 @@ fn gpu_3d_and_cube_chains_equal_the_cpu_bit_for_bit() {
         for size in [1, 6, 17] {
             let cube = random_cube(format, size, 3);
             let (a, b) = (
-                Cpu::new().mip_chain_cube(&cube),
+                Cpu::new().mip_chain_cube(&cube).unwrap(),
                 gpu.mip_chain_cube(&cube).unwrap(),
             );
             assert_eq!(a.levels().len(), b.levels().len());
@@ -146,10 +147,10 @@ fn gpu_3d_and_cube_chains_equal_the_cpu_bit_for_bit() {
 #[test]
 fn cube_levels_are_the_faces_own_chains() {
     let cube = random_cube(Format::Rgba32Float, 13, 4);
-    let chain = Cpu::new().mip_chain_cube(&cube);
+    let chain = Cpu::new().mip_chain_cube(&cube).unwrap();
     assert_eq!(chain.levels().len(), 4);
     for f in CubeFace::ALL {
-        let own = Cpu::new().mip_chain_2d(cube.face(f));
+        let own = Cpu::new().mip_chain_2d(cube.face(f)).unwrap();
         for (k, l) in chain.levels().iter().enumerate() {
             assert_eq!(l.size(), (13u32 >> k).max(1));
             let (a, b) = (l.face(f), &own.levels()[k]);

@@ -22,7 +22,9 @@ use texsample::{MipSampler, Sampler, Wrap};
 const SIZES: [(u32, u32); 5] = [(1, 1), (1000, 3), (37, 19), (64, 64), (3, 200)];
 
 fn chain(format: Format, (w, h): (u32, u32), seed: u64) -> MipChain2d {
-    Cpu::new().mip_chain_2d(&random_texture(format, w, h, seed))
+    Cpu::new()
+        .mip_chain_2d(&random_texture(format, w, h, seed))
+        .unwrap()
 }
 
 /// log2_length truncates: at most 1 (the floor to 1/256) + 0.06 (the 16-bit mantissas and the
@@ -563,7 +565,7 @@ fn known_answers() {
     let base =
         texsample::Texture2d::from_r32f(4, 4, &(0..16).map(|i| i as f32).collect::<Vec<_>>())
             .unwrap();
-    let c = cpu.mip_chain_2d(&base);
+    let c = cpu.mip_chain_2d(&base).unwrap();
     let t = cpu.upload_mip_2d(&c).unwrap();
     let s = MipSampler::new(Sampler::new(Filter::Nearest, Wrap::Clamp));
     let at = |s: &MipSampler, lod: f32| {

@@ -16,7 +16,9 @@ use texsample::{ConeQuery, Cpu, Filter, Format, Grad2d, GradQuery, LevelQuery, M
 use texsample::{MipQueries, MipSampler, Sampler, Wrap, Wrt};
 
 fn chain(format: Format, (w, h): (u32, u32), seed: u64) -> MipChain2d {
-    Cpu::new().mip_chain_2d(&random_texture(format, w, h, seed))
+    Cpu::new()
+        .mip_chain_2d(&random_texture(format, w, h, seed))
+        .unwrap()
 }
 
 /// Every form's queries over [-0.5, 1.5]^2: levels from -1 to beyond the chain (NaN, inf among
@@ -529,7 +531,7 @@ fn chain_adjoint_is_the_transpose() {
         for format in [Format::R32Float, Format::Rgba32Float] {
             let ch = format.channels();
             let base = random_texture(format, w, h, 5);
-            let c = cpu.mip_chain_2d(&base);
+            let c = cpu.mip_chain_2d(&base).unwrap();
             let values = chain_values(&c, ch);
             let g = grads(values.len() / ch, ch, 6);
             let back = cpu.mip_chain_2d_backward(w, h, ch, &g).unwrap();

@@ -32,7 +32,7 @@ fn aniso_beats_trilinear_beats_bilinear_at_grazing_angles() {
     let cpu = Cpu::new();
     let tex = checkerboard(SIZE, CHECK);
     let s = Sampler::new(Filter::Linear, Wrap::Repeat);
-    let chain = cpu.upload_mip_2d(&cpu.mip_chain_2d(&tex)).unwrap();
+    let chain = cpu.upload_mip_2d(&cpu.mip_chain_2d(&tex).unwrap()).unwrap();
     let base = cpu.upload_2d(&tex).unwrap();
     println!(
         "| camera pitch | pixels | bilinear, no mips | trilinear | aniso 4 | aniso 16 | mean taps (16) |"
@@ -122,7 +122,7 @@ fn brick_torus_at_one_sample_per_pixel() {
     let cpu = Cpu::new();
     let tex = bricks(256);
     let s = Sampler::new(Filter::Linear, Wrap::Repeat);
-    let chain = cpu.upload_mip_2d(&cpu.mip_chain_2d(&tex)).unwrap();
+    let chain = cpu.upload_mip_2d(&cpu.mip_chain_2d(&tex).unwrap()).unwrap();
     let base = cpu.upload_2d(&tex).unwrap();
     let scene = Torus::seed(192, 108);
     let (px, q) = scene.queries();

@@ -1,6 +1,12 @@
 //! The one error type. Every message says what to change: caller mistakes are typed variants
 //! with the numbers in them; device failures keep wgpu's error as their `source`.
 
+mod problems;
+
+pub use problems::{
+    BoundsProblem, GradientProblem, MatrixProblem, PlanProblem, ProceduralProblem, SamplerProblem,
+    SceneProblem, TextureProblem,
+};
 use std::fmt;
 use std::sync::Arc;
 
@@ -80,18 +86,19 @@ pub enum Error {
         got: usize,
     },
     /// A texture matrix that is not finite or not affine.
-    BadMatrix(String),
-    /// A sampler setting out of range.
-    BadSampler(String),
+    BadMatrix(MatrixProblem),
+    /// A sampler setting out of range (which one, and the value given).
+    BadSampler(SamplerProblem),
     /// Textures that do not fit together (cube faces of different sizes, say).
-    BadTexture(String),
-    /// Upstream gradients that cannot be differentiated through (NaN or infinite values).
-    BadGradient(String),
+    BadTexture(TextureProblem),
+    /// Upstream gradients that cannot be differentiated through (NaN or infinite values):
+    /// the first one's index, query and value.
+    BadGradient(GradientProblem),
     /// A bounding box that cannot map positions into [0, 1]^3 (not finite, max below min,
     /// extent out of f32's range).
-    BadBounds(String),
+    BadBounds(BoundsProblem),
     /// Procedural texture parameters out of range (frequency, direction).
-    BadProcedural(String),
+    BadProcedural(ProceduralProblem),
     /// A name (wrap mode, filter, backend) that is not known.
     UnknownName {
         /// What was being named (wrap mode, filter, backend, border color).
@@ -115,11 +122,12 @@ pub enum Error {
         /// That candidate, in words.
         best_variant: String,
     },
-    /// A plan that does not fit the call it is applied to (another texture, a bad file).
-    BadPlan(String),
+    /// A plan that cannot be made (a bad budget, too few queries) or does not fit the call it
+    /// is applied to (another texture, a bad file).
+    BadPlan(PlanProblem),
     /// A scene file that cannot be rendered (a TOML error, an unknown texture name, a bad
     /// size).
-    BadScene(String),
+    BadScene(SceneProblem),
     /// The GPU failed (out of memory, device lost, an error inside wgpu), with wgpu's error as
     /// the source where it gave one.
     Gpu(GpuError),
@@ -249,14 +257,12 @@ impl fmt::Display for Error {
                 f,
                 "{got} {what} for {expected} queries: give one per query"
             ),
-            Error::BadMatrix(msg)
-            | Error::BadSampler(msg)
-            | Error::BadTexture(msg)
-            | Error::BadBounds(msg)
-            | Error::BadGradient(msg)
-            | Error::BadProcedural(msg) => {
-                f.write_str(msg)
-            }
+            Error::BadMatrix(p) => write!(f, "{p}"),
+            Error::BadSampler(p) => write!(f, "{p}"),
+            Error::BadTexture(p) => write!(f, "{p}"),
+            Error::BadBounds(p) => write!(f, "{p}"),
+            Error::BadGradient(p) => write!(f, "{p}"),
+            Error::BadProcedural(p) => write!(f, "{p}"),
             Error::UnknownName {
                 what,
                 got,
@@ -279,8 +285,8 @@ impl fmt::Display for Error {
                 // 1% up: the three digits shown never fall below the best.
                 best * 1.01
             ),
-            Error::BadPlan(msg) => write!(f, "bad plan: {msg}"),
-            Error::BadScene(msg) => write!(f, "bad scene: {msg}"),
+            Error::BadPlan(p) => write!(f, "bad plan: {p}"),
+            Error::BadScene(p) => write!(f, "bad scene: {p}"),
             Error::Gpu(e) => write!(f, "{e}"),
             Error::BufferTooSmall {
                 buffer,
