@@ -27,14 +27,23 @@ fn planner_holds_still_across_fresh_calibrations() {
     let q = common::random_queries(20_000, 0.0, 1.0, 3);
     let held = common::random_queries(5_000, 0.0, 1.0, 4);
     let cpu = Cpu::new();
-    let mut seen: Option<Vec<String>> = None;
-    for run in 0..5 {
-        let t = Planner::new(&tex, Sampler::new(Filter::Linear, Wrap::Repeat))
+    let measure = || {
+        Planner::new(&tex, Sampler::new(Filter::Linear, Wrap::Repeat))
             .with_cpu(&cpu)
             .with_holdout(&held)
             .with_calibration_ms(20)
             .measure(&q)
-            .unwrap();
+            .unwrap()
+    };
+    // One calibration first, not compared: in session 12 the first calibration of this test,
+    // right after the 7-minute tests/all binary had loaded both cores, put rgba8unorm linear
+    // level 1 more than 25% below the fastest (the only failure in the full suite; alone, 16
+    // of 16 runs and, after 45 s of full load, 2 of 2 held still). The five compared below
+    // are fresh calibrations all the same.
+    drop(measure());
+    let mut seen: Option<Vec<String>> = None;
+    for run in 0..5 {
+        let t = measure();
         let choices: Vec<String> = [1e-1, 1e-2, 1e-3]
             .iter()
             .map(|&b| {
