@@ -8,6 +8,7 @@ use super::{
 };
 use crate::gpu::{GpuTexture1d, GpuTexture2d, GpuTexture3d, GpuTextureCube};
 use crate::{BaryResult, Cpu, CubeCoord, Error, Format, Gpu};
+use crate::{MipChain2d, MipChain3d, MipChainCube, MipChains};
 use crate::{Texture1d, Texture2d, Texture3d, TextureCube};
 use glam::{Vec2, Vec3, Vec4};
 
@@ -125,6 +126,24 @@ macro_rules! each {
 impl super::Backend for AnyBackend {
     fn describe(&self) -> String {
         each!(self, |b| b.describe())
+    }
+}
+
+impl MipChains for AnyBackend {
+    fn mip_chain_2d(&self, base: &Texture2d) -> Result<MipChain2d, Error> {
+        each!(self, |b| b.mip_chain_2d(base))
+    }
+
+    fn mip_chain_3d(&self, base: &Texture3d) -> Result<MipChain3d, Error> {
+        each!(self, |b| b.mip_chain_3d(base))
+    }
+
+    fn mip_chain_cube(&self, base: &TextureCube) -> Result<MipChainCube, Error> {
+        each!(self, |b| b.mip_chain_cube(base))
+    }
+
+    fn prefilter_cube(&self, base: &TextureCube) -> Result<MipChainCube, Error> {
+        each!(self, |b| b.prefilter_cube(base))
     }
 }
 

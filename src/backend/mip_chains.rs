@@ -1,8 +1,9 @@
-//! The mip chains family: 2D, 3D and cube chains by the area-weighted box filter, and the
-//! prefiltered environment, on either backend with the same bits and the same `Result`.
+//! The mip chains family (its `AnyBackend` impl in `any.rs`): 2D, 3D and cube chains by the
+//! area-weighted box filter, and the prefiltered environment, on either backend with the same
+//! bits and the same `Result`.
 
 use crate::cpu::{cube_prefilter, mipmap2d, mipmap3d};
-use crate::{AnyBackend, Cpu, Error, Gpu};
+use crate::{Cpu, Error, Gpu};
 use crate::{MipChain2d, MipChain3d, MipChainCube, Texture2d, Texture3d, TextureCube};
 
 /// Mip chains and prefiltered environments, made on the backend that will sample them (or
@@ -75,35 +76,5 @@ impl MipChains for Gpu {
 
     fn prefilter_cube(&self, base: &TextureCube) -> Result<MipChainCube, Error> {
         self.gpu_prefilter_cube(base)
-    }
-}
-
-impl MipChains for AnyBackend {
-    fn mip_chain_2d(&self, base: &Texture2d) -> Result<MipChain2d, Error> {
-        match self {
-            AnyBackend::Cpu(b) => b.mip_chain_2d(base),
-            AnyBackend::Gpu(b) => b.mip_chain_2d(base),
-        }
-    }
-
-    fn mip_chain_3d(&self, base: &Texture3d) -> Result<MipChain3d, Error> {
-        match self {
-            AnyBackend::Cpu(b) => b.mip_chain_3d(base),
-            AnyBackend::Gpu(b) => b.mip_chain_3d(base),
-        }
-    }
-
-    fn mip_chain_cube(&self, base: &TextureCube) -> Result<MipChainCube, Error> {
-        match self {
-            AnyBackend::Cpu(b) => b.mip_chain_cube(base),
-            AnyBackend::Gpu(b) => b.mip_chain_cube(base),
-        }
-    }
-
-    fn prefilter_cube(&self, base: &TextureCube) -> Result<MipChainCube, Error> {
-        match self {
-            AnyBackend::Cpu(b) => b.prefilter_cube(base),
-            AnyBackend::Gpu(b) => b.prefilter_cube(base),
-        }
     }
 }

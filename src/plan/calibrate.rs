@@ -116,8 +116,13 @@ pub(crate) fn cpu_name(cpu: &Cpu) -> String {
     format!("cpu: {model}, {} threads", cpu.threads())
 }
 
+/// The GPU in words, as the cache keys name it.
+pub(crate) fn gpu_name(gpu: &Gpu) -> String {
+    format!("gpu: {}", gpu.adapter())
+}
+
 /// FNV-1a over the queries' bits and their count.
-fn fingerprint<Q: bytemuck::Pod>(q: &[Q]) -> u64 {
+pub(crate) fn fingerprint<Q: bytemuck::Pod>(q: &[Q]) -> u64 {
     let mut h = 0xcbf2_9ce4_8422_2325u64 ^ q.len() as u64;
     for b in bytemuck::cast_slice::<Q, u8>(q).chunks(4) {
         let w = b.iter().fold(0u32, |w, &x| (w << 8) | x as u32);
@@ -140,7 +145,7 @@ impl<Q: bytemuck::Pod> Timer<Q> {
             cache: TimingCache::open(path),
             budget: Duration::from_millis(ms),
             cpu_name: cpu_name(cpu),
-            gpu_name: gpu.map(|g| format!("gpu: {}", g.adapter())),
+            gpu_name: gpu.map(gpu_name),
             scene: format!(
                 "{:?} {}x{}x{} {} | {} queries {:016x}",
                 source.kind,

@@ -92,16 +92,14 @@ impl Scene {
     ) -> Result<ScenePlanTable, Error> {
         let mut cache = crate::plan::calibrate::TimingCache::open(cache.map(Into::into));
         let scene_key = {
-            // FNV-1a over the description (camera, size, textures, objects, materials).
+            // The description's fingerprint (camera, size, textures, objects, materials).
             let text = format!("{:?}", self.file);
-            let h = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
-                (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
-            });
+            let h = crate::plan::calibrate::fingerprint(text.as_bytes());
             format!("scene {h:016x}")
         };
         let device = |b: &AnyBackend| match b {
             AnyBackend::Cpu(c) => crate::plan::calibrate::cpu_name(c),
-            AnyBackend::Gpu(g) => format!("gpu: {}", g.adapter()),
+            AnyBackend::Gpu(g) => crate::plan::calibrate::gpu_name(g),
         };
         let mut cached_timings = (0, 0);
         let first = backends
