@@ -61,9 +61,10 @@ mod texture;
 pub mod volume;
 
 pub use backend::{
-    AnyBackend, AnyMipTexture2d, AnyMipTextureCube, AnyTexture1d, AnyTexture2d, AnyTexture3d,
-    AnyTextureCube, Backend, Barycentrics, Environments, Grad, Grad2d, Grad3d, GradCube, Gradients,
-    Lookup2d, LookupMip2d, MipChains, Procedurals, Volumes, Wrt, MAX_BAKE_TEXELS,
+    AnyBackend, AnyMipTexture2d, AnyMipTextureCube, AnyTexture, AnyTexture1d, AnyTexture2d,
+    AnyTexture3d, AnyTextureCube, Backend, Barycentrics, Environments, Grad, Grad2d, Grad3d,
+    GradCube, Gradients, Lookup2d, LookupMip2d, MipChains, Procedurals, Volumes, Wrt,
+    MAX_BAKE_TEXELS,
 };
 /// The checked calls the backends' cores receive (made only by the families' checks).
 #[doc(hidden)]
@@ -84,8 +85,8 @@ pub use error::{
     ProceduralProblem, SamplerProblem, SceneProblem, TextureProblem,
 };
 pub use gpu::{
-    AdapterReport, Gpu, GpuMipTexture2d, GpuOptions, GpuTexture1d, GpuTexture2d, GpuTexture3d,
-    GpuTextureCube, Pass,
+    AdapterReport, Gpu, GpuMipTexture2d, GpuOptions, GpuTexture, GpuTexture1d, GpuTexture2d,
+    GpuTexture3d, GpuTextureCube, Pass,
 };
 pub use lod::{ConeQuery, GradQuery, LevelQuery, LodFrom, MipQueries, MipSampler, LOD_RANGE};
 #[cfg(feature = "plan")]

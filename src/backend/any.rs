@@ -38,59 +38,37 @@ pub enum AnyBackend {
     Gpu(Gpu),
 }
 
+/// A texture of an [`AnyBackend`]: the CPU's texture, or its upload to the GPU. One type for
+/// every kind of texture; the aliases below name each kind.
+///
+/// ```
+/// use texsample::prelude::*;
+/// use texsample::{AnyBackend, AnyTexture, Cpu, Texture2d};
+/// let b = AnyBackend::Cpu(Cpu::new());
+/// let t = b.upload_2d(&Texture2d::from_r32f(1, 1, &[0.5])?)?;
+/// assert!(matches!(t, AnyTexture::Cpu(_)));
+/// # Ok::<(), texsample::Error>(())
+/// ```
+#[derive(Debug)]
+pub enum AnyTexture<C, G> {
+    /// Held by the CPU.
+    Cpu(C),
+    /// Uploaded to the GPU.
+    Gpu(G),
+}
+
 /// A 2D texture of an [`AnyBackend`].
-#[derive(Debug)]
-pub enum AnyTexture2d {
-    /// Held by the CPU.
-    Cpu(Texture2d),
-    /// Uploaded to the GPU.
-    Gpu(GpuTexture2d),
-}
-
+pub type AnyTexture2d = AnyTexture<Texture2d, GpuTexture2d>;
 /// A mip chain of an [`AnyBackend`].
-#[derive(Debug)]
-pub enum AnyMipTexture2d {
-    /// Held by the CPU.
-    Cpu(crate::MipChain2d),
-    /// Uploaded to the GPU.
-    Gpu(crate::GpuMipTexture2d),
-}
-
-/// A cube mip chain of an [`AnyBackend`].
-#[derive(Debug)]
-pub enum AnyMipTextureCube {
-    /// Held by the CPU.
-    Cpu(crate::MipChainCube),
-    /// Uploaded to the GPU (a cube texture with its levels).
-    Gpu(GpuTextureCube),
-}
-
+pub type AnyMipTexture2d = AnyTexture<MipChain2d, crate::GpuMipTexture2d>;
+/// A cube mip chain of an [`AnyBackend`] (on the GPU, a cube texture with its levels).
+pub type AnyMipTextureCube = AnyTexture<MipChainCube, GpuTextureCube>;
 /// A 1D texture of an [`AnyBackend`].
-#[derive(Debug)]
-pub enum AnyTexture1d {
-    /// Held by the CPU.
-    Cpu(Texture1d),
-    /// Uploaded to the GPU.
-    Gpu(GpuTexture1d),
-}
-
+pub type AnyTexture1d = AnyTexture<Texture1d, GpuTexture1d>;
 /// A 3D texture of an [`AnyBackend`].
-#[derive(Debug)]
-pub enum AnyTexture3d {
-    /// Held by the CPU.
-    Cpu(Texture3d),
-    /// Uploaded to the GPU.
-    Gpu(GpuTexture3d),
-}
-
+pub type AnyTexture3d = AnyTexture<Texture3d, GpuTexture3d>;
 /// A cube texture of an [`AnyBackend`].
-#[derive(Debug)]
-pub enum AnyTextureCube {
-    /// Held by the CPU.
-    Cpu(TextureCube),
-    /// Uploaded to the GPU.
-    Gpu(GpuTextureCube),
-}
+pub type AnyTextureCube = AnyTexture<TextureCube, GpuTextureCube>;
 
 impl AnyBackend {
     /// "cpu" or "gpu".
@@ -104,10 +82,10 @@ impl AnyBackend {
 
 /// Runs `$body` on the inner backend `$b` and the inner texture `$t` of the same kind.
 macro_rules! pair {
-    ($self:expr, $tex:expr, $Any:ident, |$b:ident, $t:ident| $body:expr) => {
+    ($self:expr, $tex:expr, |$b:ident, $t:ident| $body:expr) => {
         match ($self, $tex) {
-            (AnyBackend::Cpu($b), $Any::Cpu($t)) => $body,
-            (AnyBackend::Gpu($b), $Any::Gpu($t)) => $body,
+            (AnyBackend::Cpu($b), AnyTexture::Cpu($t)) => $body,
+            (AnyBackend::Gpu($b), AnyTexture::Gpu($t)) => $body,
             _ => Err(Error::WrongDevice),
         }
     };
@@ -152,20 +130,20 @@ impl Lookup2d for AnyBackend {
 
     fn upload_2d(&self, tex: &Texture2d) -> Result<AnyTexture2d, Error> {
         match self {
-            AnyBackend::Cpu(b) => b.upload_2d(tex).map(AnyTexture2d::Cpu),
-            AnyBackend::Gpu(b) => b.upload_2d(tex).map(AnyTexture2d::Gpu),
+            AnyBackend::Cpu(b) => b.upload_2d(tex).map(AnyTexture::Cpu),
+            AnyBackend::Gpu(b) => b.upload_2d(tex).map(AnyTexture::Gpu),
         }
     }
 
     fn format_of(tex: &AnyTexture2d) -> Format {
         match tex {
-            AnyTexture2d::Cpu(t) => t.format(),
-            AnyTexture2d::Gpu(t) => t.format(),
+            AnyTexture::Cpu(t) => t.format(),
+            AnyTexture::Gpu(t) => t.format(),
         }
     }
 
     fn info_2d(&self, tex: &AnyTexture2d) -> Result<TexInfo, Error> {
-        pair!(self, tex, AnyTexture2d, |b, t| b.info_2d(t))
+        pair!(self, tex, |b, t| b.info_2d(t))
     }
 
     fn sample_2d_core(
@@ -173,8 +151,7 @@ impl Lookup2d for AnyBackend {
         c: Lookup2dCall<'_, AnyTexture2d>,
         out: &mut [f32],
     ) -> Result<(), Error> {
-        pair!(self, c.tex, AnyTexture2d, |b, t| b
-            .sample_2d_core(c.with_tex(t), out))
+        pair!(self, c.tex, |b, t| b.sample_2d_core(c.with_tex(t), out))
     }
 
     fn derivatives_2d_core(
@@ -182,7 +159,7 @@ impl Lookup2d for AnyBackend {
         c: Lookup2dCall<'_, AnyTexture2d>,
         out: &mut [f32],
     ) -> Result<(), Error> {
-        pair!(self, c.tex, AnyTexture2d, |b, t| b
+        pair!(self, c.tex, |b, t| b
             .derivatives_2d_core(c.with_tex(t), out))
     }
 }
@@ -192,40 +169,35 @@ impl super::Gradients for AnyBackend {
         &self,
         c: super::Backward2dCall<'_, AnyTexture2d>,
     ) -> Result<crate::Grad2d, Error> {
-        pair!(self, c.tex, AnyTexture2d, |b, t| b
-            .backward_2d_core(c.with_tex(t)))
+        pair!(self, c.tex, |b, t| b.backward_2d_core(c.with_tex(t)))
     }
 
     fn backward_3d_core(
         &self,
         c: super::Backward3dCall<'_, AnyTexture3d>,
     ) -> Result<crate::Grad3d, Error> {
-        pair!(self, c.tex, AnyTexture3d, |b, t| b
-            .backward_3d_core(c.with_tex(t)))
+        pair!(self, c.tex, |b, t| b.backward_3d_core(c.with_tex(t)))
     }
 
     fn backward_2d_mip_core(
         &self,
         c: super::BackwardMip2dCall<'_, AnyMipTexture2d>,
     ) -> Result<crate::Grad2d, Error> {
-        pair!(self, c.tex, AnyMipTexture2d, |b, t| b
-            .backward_2d_mip_core(c.with_tex(t)))
+        pair!(self, c.tex, |b, t| b.backward_2d_mip_core(c.with_tex(t)))
     }
 
     fn backward_cube_lod_core(
         &self,
         c: super::BackwardCubeLodCall<'_, AnyMipTextureCube>,
     ) -> Result<crate::GradCube, Error> {
-        pair!(self, c.tex, AnyMipTextureCube, |b, t| b
-            .backward_cube_lod_core(c.with_tex(t)))
+        pair!(self, c.tex, |b, t| b.backward_cube_lod_core(c.with_tex(t)))
     }
 
     fn backward_cube_core(
         &self,
         c: super::BackwardCubeCall<'_, AnyTextureCube>,
     ) -> Result<crate::GradCube, Error> {
-        pair!(self, c.tex, AnyTextureCube, |b, t| b
-            .backward_cube_core(c.with_tex(t)))
+        pair!(self, c.tex, |b, t| b.backward_cube_core(c.with_tex(t)))
     }
 }
 
@@ -234,13 +206,13 @@ impl LookupMip2d for AnyBackend {
 
     fn upload_mip_2d(&self, chain: &crate::MipChain2d) -> Result<AnyMipTexture2d, Error> {
         match self {
-            AnyBackend::Cpu(b) => b.upload_mip_2d(chain).map(AnyMipTexture2d::Cpu),
-            AnyBackend::Gpu(b) => b.upload_mip_2d(chain).map(AnyMipTexture2d::Gpu),
+            AnyBackend::Cpu(b) => b.upload_mip_2d(chain).map(AnyTexture::Cpu),
+            AnyBackend::Gpu(b) => b.upload_mip_2d(chain).map(AnyTexture::Gpu),
         }
     }
 
     fn info_mip_2d(&self, tex: &AnyMipTexture2d) -> Result<(TexInfo, u32), Error> {
-        pair!(self, tex, AnyMipTexture2d, |b, t| b.info_mip_2d(t))
+        pair!(self, tex, |b, t| b.info_mip_2d(t))
     }
 
     fn sample_2d_mip_core(
@@ -248,8 +220,7 @@ impl LookupMip2d for AnyBackend {
         c: MipLookup2dCall<'_, AnyMipTexture2d>,
         out: &mut [f32],
     ) -> Result<(), Error> {
-        pair!(self, c.tex, AnyMipTexture2d, |b, t| b
-            .sample_2d_mip_core(c.with_tex(t), out))
+        pair!(self, c.tex, |b, t| b.sample_2d_mip_core(c.with_tex(t), out))
     }
 }
 
@@ -259,24 +230,24 @@ impl Volumes for AnyBackend {
 
     fn upload_1d(&self, tex: &Texture1d) -> Result<AnyTexture1d, Error> {
         match self {
-            AnyBackend::Cpu(b) => b.upload_1d(tex).map(AnyTexture1d::Cpu),
-            AnyBackend::Gpu(b) => b.upload_1d(tex).map(AnyTexture1d::Gpu),
+            AnyBackend::Cpu(b) => b.upload_1d(tex).map(AnyTexture::Cpu),
+            AnyBackend::Gpu(b) => b.upload_1d(tex).map(AnyTexture::Gpu),
         }
     }
 
     fn upload_3d(&self, tex: &Texture3d) -> Result<AnyTexture3d, Error> {
         match self {
-            AnyBackend::Cpu(b) => b.upload_3d(tex).map(AnyTexture3d::Cpu),
-            AnyBackend::Gpu(b) => b.upload_3d(tex).map(AnyTexture3d::Gpu),
+            AnyBackend::Cpu(b) => b.upload_3d(tex).map(AnyTexture::Cpu),
+            AnyBackend::Gpu(b) => b.upload_3d(tex).map(AnyTexture::Gpu),
         }
     }
 
     fn info_1d(&self, tex: &AnyTexture1d) -> Result<TexInfo, Error> {
-        pair!(self, tex, AnyTexture1d, |b, t| b.info_1d(t))
+        pair!(self, tex, |b, t| b.info_1d(t))
     }
 
     fn info_3d(&self, tex: &AnyTexture3d) -> Result<TexInfo, Error> {
-        pair!(self, tex, AnyTexture3d, |b, t| b.info_3d(t))
+        pair!(self, tex, |b, t| b.info_3d(t))
     }
 
     fn sample_1d_core(
@@ -284,8 +255,7 @@ impl Volumes for AnyBackend {
         c: Lookup1dCall<'_, AnyTexture1d>,
         out: &mut [Vec4],
     ) -> Result<(), Error> {
-        pair!(self, c.tex, AnyTexture1d, |b, t| b
-            .sample_1d_core(c.with_tex(t), out))
+        pair!(self, c.tex, |b, t| b.sample_1d_core(c.with_tex(t), out))
     }
 
     fn sample_3d_core(
@@ -293,8 +263,7 @@ impl Volumes for AnyBackend {
         c: Lookup3dCall<'_, AnyTexture3d>,
         out: &mut [Vec4],
     ) -> Result<(), Error> {
-        pair!(self, c.tex, AnyTexture3d, |b, t| b
-            .sample_3d_core(c.with_tex(t), out))
+        pair!(self, c.tex, |b, t| b.sample_3d_core(c.with_tex(t), out))
     }
 
     fn derivatives_3d_core(
@@ -302,7 +271,7 @@ impl Volumes for AnyBackend {
         c: Lookup3dCall<'_, AnyTexture3d>,
         out: &mut [Vec4],
     ) -> Result<(), Error> {
-        pair!(self, c.tex, AnyTexture3d, |b, t| b
+        pair!(self, c.tex, |b, t| b
             .derivatives_3d_core(c.with_tex(t), out))
     }
 }
@@ -312,13 +281,13 @@ impl Environments for AnyBackend {
 
     fn upload_cube(&self, cube: &TextureCube) -> Result<AnyTextureCube, Error> {
         match self {
-            AnyBackend::Cpu(b) => b.upload_cube(cube).map(AnyTextureCube::Cpu),
-            AnyBackend::Gpu(b) => b.upload_cube(cube).map(AnyTextureCube::Gpu),
+            AnyBackend::Cpu(b) => b.upload_cube(cube).map(AnyTexture::Cpu),
+            AnyBackend::Gpu(b) => b.upload_cube(cube).map(AnyTexture::Gpu),
         }
     }
 
     fn info_cube(&self, cube: &AnyTextureCube) -> Result<TexInfo, Error> {
-        pair!(self, cube, AnyTextureCube, |b, t| b.info_cube(t))
+        pair!(self, cube, |b, t| b.info_cube(t))
     }
 
     fn sample_cube_core(
@@ -326,21 +295,20 @@ impl Environments for AnyBackend {
         c: CubeCall<'_, AnyTextureCube>,
         out: &mut [Vec4],
     ) -> Result<(), Error> {
-        pair!(self, c.tex, AnyTextureCube, |b, t| b
-            .sample_cube_core(c.with_tex(t), out))
+        pair!(self, c.tex, |b, t| b.sample_cube_core(c.with_tex(t), out))
     }
 
     type MipTextureCube = AnyMipTextureCube;
 
     fn upload_cube_mip(&self, chain: &crate::MipChainCube) -> Result<AnyMipTextureCube, Error> {
         match self {
-            AnyBackend::Cpu(b) => b.upload_cube_mip(chain).map(AnyMipTextureCube::Cpu),
-            AnyBackend::Gpu(b) => b.upload_cube_mip(chain).map(AnyMipTextureCube::Gpu),
+            AnyBackend::Cpu(b) => b.upload_cube_mip(chain).map(AnyTexture::Cpu),
+            AnyBackend::Gpu(b) => b.upload_cube_mip(chain).map(AnyTexture::Gpu),
         }
     }
 
     fn info_cube_mip(&self, chain: &AnyMipTextureCube) -> Result<(TexInfo, u32), Error> {
-        pair!(self, chain, AnyMipTextureCube, |b, t| b.info_cube_mip(t))
+        pair!(self, chain, |b, t| b.info_cube_mip(t))
     }
 
     fn sample_cube_lod_core(
@@ -348,7 +316,7 @@ impl Environments for AnyBackend {
         c: CubeLodCall<'_, AnyMipTextureCube>,
         out: &mut [Vec4],
     ) -> Result<(), Error> {
-        pair!(self, c.tex, AnyMipTextureCube, |b, t| b
+        pair!(self, c.tex, |b, t| b
             .sample_cube_lod_core(c.with_tex(t), out))
     }
 
@@ -361,8 +329,7 @@ impl Environments for AnyBackend {
         c: MirrorCall<'_, AnyTextureCube>,
         out: &mut [Vec4],
     ) -> Result<(), Error> {
-        pair!(self, c.tex, AnyTextureCube, |b, t| b
-            .mirror_cube_core(c.with_tex(t), out))
+        pair!(self, c.tex, |b, t| b.mirror_cube_core(c.with_tex(t), out))
     }
 
     fn sphere_lookup_core(
@@ -370,8 +337,7 @@ impl Environments for AnyBackend {
         c: SphereLookupCall<'_, AnyTexture2d>,
         out: &mut [Vec4],
     ) -> Result<(), Error> {
-        pair!(self, c.tex, AnyTexture2d, |b, t| b
-            .sphere_lookup_core(c.with_tex(t), out))
+        pair!(self, c.tex, |b, t| b.sphere_lookup_core(c.with_tex(t), out))
     }
 
     fn cube_coords(&self, dirs: &[Vec3]) -> Result<Vec<CubeCoord>, Error> {

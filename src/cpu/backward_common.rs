@@ -143,7 +143,6 @@ pub(crate) fn accumulate<Q: Copy + Sync, D: Send>(
     per_query: impl Fn(&mut Acc<'_>, Q, Vec4) -> D + Sync,
 ) -> Vec<Vec<i64>> {
     let ch = l.channels;
-    let n = queries.len();
     let run = |target: Target<'_>, q: &[Q], g: &[f32], d: &mut [D]| {
         let base = match &target {
             Target::Private(a) => a.as_ptr(),
@@ -166,6 +165,23 @@ pub(crate) fn accumulate<Q: Copy + Sync, D: Send>(
         }
         acc.flush();
     };
+    spread(l, queries, grads, dq, &run)
+}
+
+/// The task's loop over one run of queries, as `accumulate` builds it.
+type Run<'r, Q, D> = dyn Fn(Target<'_>, &[Q], &[f32], &mut [D]) + Sync + 'r;
+
+/// `accumulate`'s parallel part: the parts and their accumulators. Compiled once per query and
+/// result type, not once per backward kernel instantiation (`tasks.rs` says why).
+fn spread<Q: Sync, D: Send>(
+    l: Layout,
+    queries: &[Q],
+    grads: &[f32],
+    dq: &mut [D],
+    run: &Run<'_, Q, D>,
+) -> Vec<Vec<i64>> {
+    let ch = l.channels;
+    let n = queries.len();
     let threads = rayon::current_num_threads().max(1);
     if l.private_bytes > 0 && (l.slots * 8 * threads <= l.private_bytes || n <= TASK) {
         // One accumulator per part, parts in a fixed split.

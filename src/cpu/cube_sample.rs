@@ -3,12 +3,12 @@
 
 use super::common::*;
 use super::lanes::has_avx2;
+use super::tasks::zip_tasks;
 use super::texel::LoadTexel;
 use crate::cube::TextureCube;
 use crate::kernels::cube_sample::CubeSample;
 use crate::Filter;
 use glam::{Vec3, Vec4};
-use rayon::prelude::*;
 
 /// The six faces' texels, typed once per call (the format prelude of the WGSL).
 pub(crate) struct Faces<T: LoadTexel> {
@@ -201,13 +201,11 @@ pub(crate) fn cube_sample_lod_into(
         queries: &[Vec4],
         out: &mut [Vec4],
     ) {
-        out.par_chunks_mut(TASK)
-            .zip(queries.par_chunks(TASK))
-            .for_each(|(o, q)| {
-                for (o, q) in o.iter_mut().zip(q) {
-                    *o = cube_sample_mip(levels, filter, seamless, mip, none, *q);
-                }
-            });
+        zip_tasks(out, TASK, queries, TASK, &|o, q| {
+            for (o, q) in o.iter_mut().zip(q) {
+                *o = cube_sample_mip(levels, filter, seamless, mip, none, *q);
+            }
+        });
     }
     let mode = (filter, seamless, mip, none);
     // Every level's six faces typed once per call, as the WGSL's format prelude.
@@ -405,18 +403,16 @@ fn run<const MODE: u32, T: LoadTexel>(
     simd: bool,
 ) {
     let avx2 = simd && has_avx2();
-    out.par_chunks_mut(TASK)
-        .zip(dirs.par_chunks(TASK))
-        .for_each(|(o, d)| {
-            #[cfg(target_arch = "x86_64")]
-            if avx2 {
-                // SAFETY: the CPU has AVX2 and FMA (checked above).
-                unsafe { chunk_avx2::<MODE, T>(cube, none, d, o) };
-                return;
-            }
-            let _ = avx2;
-            chunk::<MODE, false, T>(cube, none, d, o)
-        });
+    zip_tasks(out, TASK, dirs, TASK, &|o, d| {
+        #[cfg(target_arch = "x86_64")]
+        if avx2 {
+            // SAFETY: the CPU has AVX2 and FMA (checked above).
+            unsafe { chunk_avx2::<MODE, T>(cube, none, d, o) };
+            return;
+        }
+        let _ = avx2;
+        chunk::<MODE, false, T>(cube, none, d, o)
+    });
 }
 
 /// Looks every direction up into `out` (one `Vec4` per direction, checked by the caller).

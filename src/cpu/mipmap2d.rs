@@ -1,11 +1,11 @@
 //! The CPU twin of `kernels/mipmap2d.wgsl`: one level of a 2D mip chain from the level above it,
 //! the same steps in the same order, reading the same tap table (`kernels::mipmap2d`).
 
+use super::tasks::indexed_tasks;
 use super::texel::{with_loader, LoadTexel};
 use crate::kernels::mipmap2d::{level_count, Mipmap2d};
 use crate::{MipChain2d, MipChainCube, Texture2d, TextureCube};
 use glam::Vec4;
-use rayon::prelude::*;
 
 /// One destination texel, as `filtered` in the WGSL: rows of taps along x, weighted along y.
 #[inline(always)]
@@ -29,7 +29,7 @@ pub(crate) fn level(src: &Texture2d, d: &Mipmap2d) -> Vec<Vec4> {
     let h = d.uniforms.dst[1] as usize;
     let mut out = vec![Vec4::ZERO; w * h];
     with_loader!(&src.texels, src.width() as usize, |t| {
-        out.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
+        indexed_tasks(&mut out, w, &|y, row| {
             for (x, o) in row.iter_mut().enumerate() {
                 *o = filtered(t, d, x, y);
             }

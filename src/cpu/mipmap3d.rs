@@ -1,11 +1,11 @@
 //! The CPU twin of `kernels/mipmap3d.wgsl`: one level of a 3D mip chain from the level above
 //! it, the same steps in the same order, reading the same tap table (`kernels::mipmap3d`).
 
+use super::tasks::indexed_tasks;
 use super::texel::{with_loader, LoadTexel};
 use crate::kernels::mipmap3d::{level_count_3d, Mipmap3d};
 use crate::{MipChain3d, Texture3d};
 use glam::Vec4;
-use rayon::prelude::*;
 
 /// One destination texel, as `filtered` in the WGSL. A volume is `depth * height` rows of the
 /// loader: texel (x, y, z) is row `z * height + y`.
@@ -35,7 +35,7 @@ pub(crate) fn level(src: &Texture3d, d: &Mipmap3d) -> Vec<Vec4> {
     let [w, h, depth] = d.dst_size().map(|s| s as usize);
     let mut out = vec![Vec4::ZERO; w * h * depth];
     with_loader!(&src.texels, src.width() as usize, |t| {
-        out.par_chunks_mut(w).enumerate().for_each(|(r, row)| {
+        indexed_tasks(&mut out, w, &|r, row| {
             let (y, z) = (r % h, r / h);
             for (x, o) in row.iter_mut().enumerate() {
                 *o = filtered(t, d, x, y, z);

@@ -29,6 +29,7 @@ pub mod sample2d_mip_backward;
 pub mod sample3d;
 pub(crate) mod sample3d_backward;
 pub(crate) mod sphere_map;
+pub(crate) mod tasks;
 pub(crate) mod texel;
 
 use crate::backend::{

@@ -3,9 +3,9 @@
 
 use super::common::*;
 use super::lanes::has_avx2;
+use super::tasks::zip_tasks;
 use crate::kernels::procedural::ProceduralEval;
 use glam::{UVec3, Vec3, Vec4};
-use rayon::prelude::*;
 
 pub use crate::kernels::procedural::{AXIS_DIRECTION, PROC_CHECKER, PROC_NOISE, PROC_STRIPES};
 
@@ -285,17 +285,15 @@ pub(crate) fn procedural(d: &ProceduralEval, points: &[Vec3], out: &mut [Vec4], 
         let avx2 = simd && has_avx2();
         #[cfg(not(target_arch = "x86_64"))]
         let _ = simd;
-        out.par_chunks_mut(4096)
-            .zip(points.par_chunks(4096))
-            .for_each(|(o, q)| {
-                #[cfg(target_arch = "x86_64")]
-                if avx2 {
-                    // SAFETY: the CPU has AVX2 and FMA (checked above).
-                    unsafe { chunk_avx2::<KIND>(p, q, o) };
-                    return;
-                }
-                chunk::<KIND, false>(p, q, o)
-            });
+        zip_tasks(out, 4096, points, 4096, &|o, q| {
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: the CPU has AVX2 and FMA (checked above).
+                unsafe { chunk_avx2::<KIND>(p, q, o) };
+                return;
+            }
+            chunk::<KIND, false>(p, q, o)
+        });
     }
     let p = Params::new(d);
     match p.kind {

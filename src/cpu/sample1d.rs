@@ -3,11 +3,11 @@
 
 use super::common::*;
 use super::lanes::has_avx2;
+use super::tasks::zip_tasks;
 use super::texel::{with_loader, LoadTexel};
 use crate::kernels::sample1d::Sample1d;
 use crate::Texture1d;
 use glam::Vec4;
-use rayon::prelude::*;
 
 /// Queries per rayon task.
 const TASK: usize = 4096;
@@ -120,15 +120,13 @@ pub(crate) fn sample_1d(tex: &Texture1d, d: &Sample1d, us: &[f32], out: &mut [Ve
         simd,
     };
     fn run<T: LoadTexel>(p: &Params1, t: &T, us: &[f32], out: &mut [Vec4]) {
-        out.par_chunks_mut(TASK)
-            .zip(us.par_chunks(TASK))
-            .for_each(|(o, u)| {
-                if p.filter == FILTER_NEAREST {
-                    chunk1_best::<FILTER_NEAREST>(p, t, u, o)
-                } else {
-                    chunk1_best::<FILTER_LINEAR>(p, t, u, o)
-                }
-            });
+        zip_tasks(out, TASK, us, TASK, &|o, u| {
+            if p.filter == FILTER_NEAREST {
+                chunk1_best::<FILTER_NEAREST>(p, t, u, o)
+            } else {
+                chunk1_best::<FILTER_LINEAR>(p, t, u, o)
+            }
+        });
     }
     let w = tex.width() as usize;
     with_loader!(&tex.0.texels, w, |t| run(&p, t, us, out));

@@ -2,11 +2,12 @@
 
 use super::common::*;
 use super::lanes512::Lanes;
+use super::tasks::zip_tasks;
 use super::texel::{with_loader, LoadTexel};
 use crate::kernels::sample2d::Sample2d;
 use crate::Texture2d;
 use glam::{Vec2, Vec3, Vec4};
-use rayon::prelude::*;
+use std::marker::PhantomData;
 
 /// The kernel's uniforms and override constants as the CPU loops read them: the description
 /// (`kernels::sample2d::Sample2d`) in `glam` types.
@@ -213,6 +214,29 @@ pub(crate) fn chunk<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: 
     }
 }
 
+/// A loop over every query, compiled for one combination of modes.
+type RunFn<T> = fn(&Params, &T, &[Vec2], &mut [f32], usize);
+
+/// The loop a combination of modes takes: cubic filters one query at a time (`run_scalar`),
+/// border wraps eight queries at a time (`run_border`), the rest sixteen at a time
+/// (`run_wide`). A constant, not a branch on the const parameters in `run`: rustc compiles every
+/// function a generic function calls, for every combination, before constant branches fold, so
+/// a branch compiled the sixteen-query paths for the cubic and border modes too (62 of each 80
+/// combinations, dead code that took build time). A constant's value names one function only.
+struct Path<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T>(PhantomData<T>);
+
+impl<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>
+    Path<FILTER, WRAP_U, WRAP_V, T>
+{
+    const RUN: RunFn<T> = if FILTER >= FILTER_CUBIC_BSPLINE {
+        run_scalar::<FILTER, WRAP_U, WRAP_V, T>
+    } else if WRAP_U == WRAP_BORDER || WRAP_V == WRAP_BORDER {
+        run_border::<FILTER, WRAP_U, WRAP_V, T>
+    } else {
+        run_wide::<FILTER, WRAP_U, WRAP_V, T>
+    };
+}
+
 fn run<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
     p: &Params,
     t: &T,
@@ -220,36 +244,55 @@ fn run<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
     out: &mut [f32],
     channels: usize,
 ) {
-    let lanes = p.lanes.widest();
-    if FILTER >= FILTER_CUBIC_BSPLINE {
-        return run_scalar::<FILTER, WRAP_U, WRAP_V, T>(p, t, queries, out, channels);
-    }
-    // The sixteen-query paths take in-range indices only: border lookups take the AVX2 path of
-    // `mod avx2`, one query's loads and blend at a time.
-    let border = WRAP_U == WRAP_BORDER || WRAP_V == WRAP_BORDER;
-    #[cfg(target_arch = "x86_64")]
-    if !border && lanes == Lanes::Avx512 {
-        return wide::run::<true, FILTER, WRAP_U, WRAP_V, T>(p, t, queries, out, channels);
-    }
-    #[cfg(target_arch = "x86_64")]
-    if !border && lanes == Lanes::Avx2 {
-        return wide::run::<false, FILTER, WRAP_U, WRAP_V, T>(p, t, queries, out, channels);
-    }
-    let _ = border;
-    out.par_chunks_mut(TASK * channels)
-        .zip(queries.par_chunks(TASK))
-        .for_each(|(o, q)| {
-            #[cfg(target_arch = "x86_64")]
-            if lanes == Lanes::Avx2 {
-                // SAFETY: the CPU has every feature of lanes::CHECKED_FEATURES (`widest`).
-                unsafe { avx2::chunk_avx2::<FILTER, WRAP_U, WRAP_V, T>(p, t, q, o, channels) };
-                return;
-            }
-            chunk::<FILTER, WRAP_U, WRAP_V, T>(p, t, q, o, channels)
-        });
+    (Path::<FILTER, WRAP_U, WRAP_V, T>::RUN)(p, t, queries, out, channels)
 }
 
-/// The cubic filters' loop: one query at a time (16 texel loads each; no vector path yet).
+/// Nearest and linear with a border wrap: the sixteen-query paths take in-range indices only,
+/// so these take the AVX2 path of `mod avx2` (one query's loads and blend at a time, eight
+/// queries' coordinates) where the CPU's widest path is AVX2, else one query at a time.
+fn run_border<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
+    p: &Params,
+    t: &T,
+    queries: &[Vec2],
+    out: &mut [f32],
+    channels: usize,
+) {
+    let lanes = p.lanes.widest();
+    zip_tasks(out, TASK * channels, queries, TASK, &|o, q| {
+        #[cfg(target_arch = "x86_64")]
+        if lanes == Lanes::Avx2 {
+            // SAFETY: the CPU has every feature of lanes::CHECKED_FEATURES (`widest`).
+            unsafe { avx2::chunk_avx2::<FILTER, WRAP_U, WRAP_V, T>(p, t, q, o, channels) };
+            return;
+        }
+        chunk::<FILTER, WRAP_U, WRAP_V, T>(p, t, q, o, channels)
+    });
+}
+
+/// Nearest and linear with the other wraps: sixteen queries at a time in AVX-512 or AVX2
+/// (`mod wide`), or one at a time.
+fn run_wide<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
+    p: &Params,
+    t: &T,
+    queries: &[Vec2],
+    out: &mut [f32],
+    channels: usize,
+) {
+    #[cfg(target_arch = "x86_64")]
+    match p.lanes.widest() {
+        Lanes::Avx512 => {
+            return wide::run::<true, FILTER, WRAP_U, WRAP_V, T>(p, t, queries, out, channels)
+        }
+        Lanes::Avx2 => {
+            return wide::run::<false, FILTER, WRAP_U, WRAP_V, T>(p, t, queries, out, channels)
+        }
+        Lanes::Scalar => {}
+    }
+    run_scalar::<FILTER, WRAP_U, WRAP_V, T>(p, t, queries, out, channels)
+}
+
+/// One query at a time: the cubic filters' loop (16 texel loads each; no vector path yet), and
+/// the others' where the CPU has no vector path.
 fn run_scalar<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
     p: &Params,
     t: &T,
@@ -257,9 +300,9 @@ fn run_scalar<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTe
     out: &mut [f32],
     channels: usize,
 ) {
-    out.par_chunks_mut(TASK * channels)
-        .zip(queries.par_chunks(TASK))
-        .for_each(|(o, q)| chunk::<FILTER, WRAP_U, WRAP_V, T>(p, t, q, o, channels));
+    zip_tasks(out, TASK * channels, queries, TASK, &|o, q| {
+        chunk::<FILTER, WRAP_U, WRAP_V, T>(p, t, q, o, channels)
+    });
 }
 
 /// The derivative loop (`DERIVS`): `2 * channels` floats a query, d/dq.x then d/dq.y.
@@ -270,15 +313,13 @@ fn run_derivs<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTe
     out: &mut [f32],
     channels: usize,
 ) {
-    out.par_chunks_mut(TASK * 2 * channels)
-        .zip(queries.par_chunks(TASK))
-        .for_each(|(o, q)| {
-            for (o, q) in o.chunks_exact_mut(2 * channels).zip(q) {
-                let (du, dv) = derivs::<FILTER, WRAP_U, WRAP_V>(p, t, *q);
-                o[..channels].copy_from_slice(&du.to_array()[..channels]);
-                o[channels..].copy_from_slice(&dv.to_array()[..channels]);
-            }
-        });
+    zip_tasks(out, TASK * 2 * channels, queries, TASK, &|o, q| {
+        for (o, q) in o.chunks_exact_mut(2 * channels).zip(q) {
+            let (du, dv) = derivs::<FILTER, WRAP_U, WRAP_V>(p, t, *q);
+            o[..channels].copy_from_slice(&du.to_array()[..channels]);
+            o[channels..].copy_from_slice(&dv.to_array()[..channels]);
+        }
+    });
 }
 
 /// Calls `$run::<FILTER, WRAP_U, WRAP_V, T>($args)` compiled for the filter and wrap modes of

@@ -8,6 +8,7 @@ use super::texel::{with_loader, LoadTexel};
 use crate::kernels::sample2d_backward::Sample2dBackward;
 use crate::{Grad2d, Texture2d};
 use glam::{Vec2, Vec4};
+use std::marker::PhantomData;
 
 #[inline(always)]
 fn tap(acc: &mut Acc<'_>, width: i32, x: i32, y: i32, w: f32, g: Vec4) {
@@ -99,25 +100,21 @@ fn backward_linear<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
     )
 }
 
-/// One query, as `backward` in the WGSL: its taps into `acc`, its coordinate gradient back.
+/// One query, as `backward` in the WGSL: its taps into `acc` (`taps`, the filter's, at the
+/// query's texture coordinates), its coordinate gradient back.
 #[inline(always)]
-fn backward<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
+fn backward(
     p: &Params,
-    coords: bool,
-    t: &impl LoadTexel,
     acc: &mut Acc<'_>,
     q_in: Vec2,
     g: Vec4,
+    taps: impl FnOnce(&mut Acc<'_>, Vec2) -> Vec2,
 ) -> Vec2 {
     let Some(q) = super::sample2d::coords(p, q_in) else {
         tap(acc, p.size[0], -1, -1, 1.0, g);
         return Vec2::ZERO;
     };
-    let s = if FILTER >= FILTER_CUBIC_BSPLINE {
-        backward_cubic::<FILTER, WRAP_U, WRAP_V>(p, coords, t, acc, q, g)
-    } else {
-        backward_linear::<FILTER, WRAP_U, WRAP_V>(p, coords, t, acc, q, g)
-    };
+    let s = taps(acc, q);
     if p.use_matrix {
         let (m0, m1) = (p.m[0], p.m[1]);
         return Vec2::new(m0.x * s.x + m0.y * s.y, m1.x * s.x + m1.y * s.y);
@@ -125,8 +122,36 @@ fn backward<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32>(
     s
 }
 
-/// The whole pass for one compiled (filter, wraps): the integer sums, in parts.
+/// A whole pass, compiled for one combination of modes: the integer sums, in parts.
+type RunFn<T> = fn(&Params, Layout, &T, &[Vec2], &[f32], &mut [Vec2]) -> Vec<Vec<i64>>;
+
+/// The pass a combination of modes takes, cubic or not, as a constant (a branch on `FILTER`
+/// would compile both filters' taps for every combination: `sample2d.rs`'s `Path` says why).
+struct Path<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T>(PhantomData<T>);
+
+impl<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>
+    Path<FILTER, WRAP_U, WRAP_V, T>
+{
+    const RUN: RunFn<T> = if FILTER >= FILTER_CUBIC_BSPLINE {
+        run_cubic::<FILTER, WRAP_U, WRAP_V, T>
+    } else {
+        run_linear::<FILTER, WRAP_U, WRAP_V, T>
+    };
+}
+
 fn run<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
+    p: &Params,
+    l: Layout,
+    t: &T,
+    queries: &[Vec2],
+    grads: &[f32],
+    dq: &mut [Vec2],
+) -> Vec<Vec<i64>> {
+    (Path::<FILTER, WRAP_U, WRAP_V, T>::RUN)(p, l, t, queries, grads, dq)
+}
+
+/// The pass of the cubic filters.
+fn run_cubic<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
     p: &Params,
     l: Layout,
     t: &T,
@@ -136,7 +161,26 @@ fn run<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
 ) -> Vec<Vec<i64>> {
     let coords = !dq.is_empty();
     accumulate(l, queries, grads, dq, |acc, q, g| {
-        backward::<FILTER, WRAP_U, WRAP_V>(p, coords, t, acc, q, g)
+        backward(p, acc, q, g, |acc, q| {
+            backward_cubic::<FILTER, WRAP_U, WRAP_V>(p, coords, t, acc, q, g)
+        })
+    })
+}
+
+/// The pass of nearest and linear.
+fn run_linear<const FILTER: u32, const WRAP_U: u32, const WRAP_V: u32, T: LoadTexel>(
+    p: &Params,
+    l: Layout,
+    t: &T,
+    queries: &[Vec2],
+    grads: &[f32],
+    dq: &mut [Vec2],
+) -> Vec<Vec<i64>> {
+    let coords = !dq.is_empty();
+    accumulate(l, queries, grads, dq, |acc, q, g| {
+        backward(p, acc, q, g, |acc, q| {
+            backward_linear::<FILTER, WRAP_U, WRAP_V>(p, coords, t, acc, q, g)
+        })
     })
 }
 

@@ -2,12 +2,12 @@
 //! the same order, one query at a time on every core.
 
 use super::common::*;
+use super::tasks::zip_tasks;
 use super::texel::LoadTexel;
 use crate::kernels::sample2d_mip::Sample2dMip;
 use crate::lod::{ConeQuery, GradQuery, LevelQuery, LodFrom, MipQueries};
 use crate::MipChain2d;
 use glam::{Vec2, Vec3, Vec4};
-use rayon::prelude::*;
 
 /// The kernel's uniforms and override constants as the CPU reads them.
 #[derive(Clone, Copy, Debug)]
@@ -236,19 +236,17 @@ fn sample<T: LoadTexel, Q: MipQuery>(p: &Params, t: &[T], query: &Q) -> Vec4 {
 const TASK: usize = 1024;
 
 fn run<T: LoadTexel, Q: MipQuery>(p: &Params, t: &[T], q: &[Q], out: &mut [f32], ch: usize) {
-    out.par_chunks_mut(TASK * ch)
-        .zip(q.par_chunks(TASK))
-        .for_each(|(o, q)| {
-            if ch == 4 {
-                for (o, q) in o.chunks_exact_mut(4).zip(q) {
-                    o.copy_from_slice(&sample(p, t, q).to_array());
-                }
-            } else {
-                for (o, q) in o.iter_mut().zip(q) {
-                    *o = sample(p, t, q).x;
-                }
+    zip_tasks(out, TASK * ch, q, TASK, &|o, q| {
+        if ch == 4 {
+            for (o, q) in o.chunks_exact_mut(4).zip(q) {
+                o.copy_from_slice(&sample(p, t, q).to_array());
             }
-        });
+        } else {
+            for (o, q) in o.iter_mut().zip(q) {
+                *o = sample(p, t, q).x;
+            }
+        }
+    });
 }
 
 fn by_form<T: LoadTexel>(p: &Params, t: &[T], q: MipQueries<'_>, out: &mut [f32], ch: usize) {

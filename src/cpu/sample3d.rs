@@ -4,11 +4,11 @@
 
 use super::common::*;
 use super::lanes::has_avx2;
+use super::tasks::zip_tasks;
 use super::texel::{with_loader, LoadTexel};
 use crate::kernels::sample3d::Sample3d;
 use crate::Texture3d;
 use glam::{Vec3, Vec4};
-use rayon::prelude::*;
 
 /// Queries per rayon task.
 const TASK: usize = 4096;
@@ -274,20 +274,18 @@ pub(crate) fn derivatives_3d(tex: &Texture3d, d: &Sample3d, qs: &[Vec3], out: &m
     let p = Params3::new(d);
     let one = tex.format().channels() == 1;
     let mut run = |f: &(dyn Fn(Vec3) -> [Vec4; 3] + Sync)| {
-        out.par_chunks_mut(3 * TASK)
-            .zip(qs.par_chunks(TASK))
-            .for_each(|(o, q)| {
-                for (o, q) in o.chunks_exact_mut(3).zip(q) {
-                    let d = f(*q);
-                    for k in 0..3 {
-                        o[k] = if one {
-                            Vec4::new(d[k].x, 0.0, 0.0, 0.0)
-                        } else {
-                            d[k]
-                        };
-                    }
+        zip_tasks(out, 3 * TASK, qs, TASK, &|o, q| {
+            for (o, q) in o.chunks_exact_mut(3).zip(q) {
+                let d = f(*q);
+                for k in 0..3 {
+                    o[k] = if one {
+                        Vec4::new(d[k].x, 0.0, 0.0, 0.0)
+                    } else {
+                        d[k]
+                    };
                 }
-            });
+            }
+        });
     };
     let w = tex.width() as usize;
     with_loader!(&tex.texels, w, |t| match p.filter {
@@ -433,15 +431,13 @@ pub(crate) fn sample_3d(tex: &Texture3d, d: &Sample3d, qs: &[Vec3], out: &mut [V
     let mut p = Params3::new(d);
     p.simd = simd;
     fn run<T: LoadTexel>(p: &Params3, t: &T, qs: &[Vec3], out: &mut [Vec4]) {
-        out.par_chunks_mut(TASK)
-            .zip(qs.par_chunks(TASK))
-            .for_each(|(o, q)| match p.filter {
-                FILTER_NEAREST => chunk3_best::<FILTER_NEAREST>(p, t, q, o, p.simd),
-                FILTER_LINEAR => chunk3_best::<FILTER_LINEAR>(p, t, q, o, p.simd),
-                FILTER_CUBIC_BSPLINE => chunk3_cubic::<FILTER_CUBIC_BSPLINE>(p, t, q, o),
-                FILTER_CATMULL_ROM => chunk3_cubic::<FILTER_CATMULL_ROM>(p, t, q, o),
-                _ => chunk3_cubic::<FILTER_CUBIC_A75>(p, t, q, o),
-            });
+        zip_tasks(out, TASK, qs, TASK, &|o, q| match p.filter {
+            FILTER_NEAREST => chunk3_best::<FILTER_NEAREST>(p, t, q, o, p.simd),
+            FILTER_LINEAR => chunk3_best::<FILTER_LINEAR>(p, t, q, o, p.simd),
+            FILTER_CUBIC_BSPLINE => chunk3_cubic::<FILTER_CUBIC_BSPLINE>(p, t, q, o),
+            FILTER_CATMULL_ROM => chunk3_cubic::<FILTER_CATMULL_ROM>(p, t, q, o),
+            _ => chunk3_cubic::<FILTER_CUBIC_A75>(p, t, q, o),
+        });
     }
     let w = tex.width() as usize;
     with_loader!(&tex.texels, w, |t| run(&p, t, qs, out));

@@ -3,44 +3,13 @@
 //! `cube_face.rs` and `sphere_map.rs`).
 
 use super::dispatch::{vec4s_into, BulkSource, Pass};
-use super::Gpu;
+use super::{Gpu, GpuTextureCube};
 use crate::backend::{check, CubeCall, CubeLodCall, SphereUvCall, TexInfo};
 use crate::kernels::cube_sample::{QUERY_STRIDE, RESULT_STRIDE};
-use crate::{CubeCoord, CubeFace, Error, Filter, Format, MipChainCube, TextureCube};
+use crate::{CubeCoord, CubeFace, Error, Filter, MipChainCube, TextureCube};
 use glam::{Vec2, Vec3, Vec4};
 
-/// A cube texture uploaded to a [`Gpu`].
-#[derive(Debug)]
-pub struct GpuTextureCube {
-    #[allow(dead_code)]
-    texture: wgpu::Texture,
-    pub(super) view: wgpu::TextureView,
-    size: u32,
-    levels: u32,
-    format: Format,
-    context: u64,
-}
-
-impl GpuTextureCube {
-    /// Texels per face side.
-    pub fn size(&self) -> u32 {
-        self.size
-    }
-    /// Storage format.
-    pub fn format(&self) -> Format {
-        self.format
-    }
-}
-
 impl Gpu {
-    fn info_texture_cube(&self, cube: &GpuTextureCube) -> Result<TexInfo, Error> {
-        self.check_context(cube.context)?;
-        Ok(TexInfo {
-            format: cube.format,
-            size: [cube.size, cube.size, 1],
-        })
-    }
-
     /// Records a cube lookup of `count` directions on caller-owned buffers: `dirs` holds
     /// `vec4<f32>` per direction (x, y, z, ignored w) from byte 0, `results` receives a
     /// `vec4<f32>` per direction; both need `STORAGE` usage. Nothing is submitted, so a kernel
@@ -89,7 +58,7 @@ impl Gpu {
         results: &wgpu::Buffer,
         count: u64,
     ) -> Result<(), Error> {
-        let d = check::sample_cube_desc(self.info_texture_cube(cube)?, filter, seamless, none)?;
+        let d = check::sample_cube_desc(self.info_of(cube)?, filter, seamless, none)?;
         let io = ((dirs, QUERY_STRIDE), (results, RESULT_STRIDE));
         self.record_described(
             pass.into(),
@@ -127,14 +96,15 @@ impl Gpu {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()
         });
-        Ok(GpuTextureCube {
+        let count = levels.len() as u32;
+        Ok(GpuTextureCube::new(
+            self,
             texture,
             view,
-            size: n,
-            levels: levels.len() as u32,
+            [n, n, 1],
+            count,
             format,
-            context: self.context,
-        })
+        ))
     }
 }
 
@@ -174,7 +144,7 @@ impl crate::Environments for Gpu {
     }
 
     fn info_cube_mip(&self, cube: &GpuTextureCube) -> Result<(TexInfo, u32), Error> {
-        Ok((self.info_texture_cube(cube)?, cube.levels))
+        Ok((self.info_of(cube)?, cube.levels()))
     }
 
     fn sample_cube_lod_core(
@@ -186,7 +156,7 @@ impl crate::Environments for Gpu {
     }
 
     fn info_cube(&self, cube: &GpuTextureCube) -> Result<TexInfo, Error> {
-        self.info_texture_cube(cube)
+        self.info_of(cube)
     }
 
     fn sample_cube_core(

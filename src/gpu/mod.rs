@@ -52,15 +52,14 @@ mod sample2d_mip_backward;
 mod sample3d;
 mod sample3d_backward;
 mod sphere_map;
+mod texture;
 mod transfer;
 
-pub use cube_sample::GpuTextureCube;
 pub use device::{AdapterReport, Gpu, GpuOptions};
 pub use dispatch::Pass;
-pub use sample1d::GpuTexture1d;
-pub use sample2d::GpuTexture2d;
-pub use sample2d_mip::GpuMipTexture2d;
-pub use sample3d::GpuTexture3d;
+pub use texture::{
+    GpuMipTexture2d, GpuTexture, GpuTexture1d, GpuTexture2d, GpuTexture3d, GpuTextureCube,
+};
 
 impl crate::Backend for Gpu {
     fn describe(&self) -> String {

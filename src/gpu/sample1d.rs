@@ -2,32 +2,18 @@
 //! and their lookups.
 
 use super::dispatch::{vec4s_into, Pass};
-use super::{Gpu, GpuTexture2d};
-use crate::backend::{check, Lookup1dCall, TexInfo};
+use super::{Gpu, GpuTexture1d, GpuTexture2d};
+use crate::backend::{check, Lookup1dCall};
 use crate::kernels::{result_stride, sample1d};
-use crate::{Error, Format, Sampler, Texture1d};
+use crate::{Error, Sampler, Texture1d};
 use glam::Vec4;
-
-/// A 1D texture uploaded to a [`Gpu`] (a `width x 1` 2D texture).
-#[derive(Debug)]
-pub struct GpuTexture1d(pub(super) GpuTexture2d);
-
-impl GpuTexture1d {
-    /// Width in texels.
-    pub fn width(&self) -> u32 {
-        self.0.width()
-    }
-    /// Storage format.
-    pub fn format(&self) -> Format {
-        self.0.format()
-    }
-}
 
 impl Gpu {
     /// Uploads a 1D texture (as a `width x 1` 2D texture: its width may reach
     /// [`Gpu::max_texture_size`]).
     pub(super) fn upload_texture_1d(&self, tex: &Texture1d) -> Result<GpuTexture1d, Error> {
-        self.upload_texture_2d(tex.as_2d()).map(GpuTexture1d)
+        self.upload_texture_2d(tex.as_2d())
+            .map(GpuTexture2d::into_kind)
     }
 
     /// Records a 1D lookup of `count` coordinates on caller-owned buffers: `coords` holds one
@@ -43,14 +29,14 @@ impl Gpu {
         results: &wgpu::Buffer,
         count: u64,
     ) -> Result<(), Error> {
-        let d = check::sample_1d_desc(self.info_texture_1d(tex)?, s)?;
+        let d = check::sample_1d_desc(self.info_of(tex)?, s)?;
         let out = (results, result_stride(tex.format()));
         let input = (coords, sample1d::QUERY_STRIDE);
         self.record_described(
             pass.into(),
             d.key,
             bytemuck::bytes_of(&d.uniforms),
-            Some(&tex.0.view),
+            Some(&tex.view),
             input,
             out,
             count,
@@ -67,14 +53,10 @@ impl Gpu {
         self.bulk_described(
             c.desc.key,
             bytemuck::bytes_of(&c.desc.uniforms),
-            Some(&c.tex.0.view),
+            Some(&c.tex.view),
             c.queries,
             4 * ch,
             &mut vec4s_into(ch, out),
         )
-    }
-
-    pub(super) fn info_texture_1d(&self, tex: &GpuTexture1d) -> Result<TexInfo, Error> {
-        self.info_texture_2d(&tex.0)
     }
 }

@@ -1,40 +1,10 @@
 //! The host code of `kernels/sample2d.wgsl`: 2D textures on the GPU and their lookups.
 
 use super::dispatch::{f32s_into, Pass};
-use super::Gpu;
+use super::{Gpu, GpuTexture2d};
 use crate::backend::{check, Lookup2dCall, TexInfo};
 use crate::kernels::{result_stride, sample2d};
 use crate::{Error, Format, Sampler, Texture2d};
-
-/// A 2D texture uploaded to a [`Gpu`].
-#[derive(Debug)]
-pub struct GpuTexture2d {
-    texture: wgpu::Texture,
-    pub(super) view: wgpu::TextureView,
-    width: u32,
-    height: u32,
-    format: Format,
-    pub(super) context: u64,
-}
-
-impl GpuTexture2d {
-    /// Width in texels.
-    pub fn width(&self) -> u32 {
-        self.width
-    }
-    /// Height in texels.
-    pub fn height(&self) -> u32 {
-        self.height
-    }
-    /// Storage format.
-    pub fn format(&self) -> Format {
-        self.format
-    }
-    /// The wgpu texture (for interop; texsample only reads it).
-    pub fn texture(&self) -> &wgpu::Texture {
-        &self.texture
-    }
-}
 
 impl Gpu {
     /// Uploads a texture. Fails with [`Error::TooLarge`] when a side exceeds
@@ -51,14 +21,14 @@ impl Gpu {
             |_| bytes,
         )?;
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        Ok(GpuTexture2d {
+        Ok(GpuTexture2d::new(
+            self,
             texture,
             view,
-            width,
-            height,
+            [width, height, 1],
+            1,
             format,
-            context: self.context,
-        })
+        ))
     }
 
     /// [`Error::TooLarge`] when a side exceeds [`Gpu::max_texture_size`].
@@ -74,14 +44,6 @@ impl Gpu {
             });
         }
         Ok(())
-    }
-
-    pub(super) fn info_texture_2d(&self, tex: &GpuTexture2d) -> Result<TexInfo, Error> {
-        self.check_context(tex.context)?;
-        Ok(TexInfo {
-            format: tex.format,
-            size: [tex.width, tex.height, 1],
-        })
     }
 
     /// Records the lookup of `count` queries, read from `queries` (packed `vec2<f32>` from byte 0)
@@ -114,8 +76,8 @@ impl Gpu {
         results: &wgpu::Buffer,
         count: u64,
     ) -> Result<(), Error> {
-        let d = check::sample_2d_desc(self.info_texture_2d(tex)?, sampler)?;
-        let stride = result_stride(tex.format);
+        let d = check::sample_2d_desc(self.info_of(tex)?, sampler)?;
+        let stride = result_stride(tex.format());
         let input = (queries, sample2d::QUERY_STRIDE);
         self.record_described(
             pass.into(),
@@ -137,11 +99,11 @@ impl crate::Lookup2d for Gpu {
     }
 
     fn format_of(tex: &GpuTexture2d) -> Format {
-        tex.format
+        tex.format()
     }
 
     fn info_2d(&self, tex: &GpuTexture2d) -> Result<TexInfo, Error> {
-        self.info_texture_2d(tex)
+        self.info_of(tex)
     }
 
     /// Uploads, computes and downloads chunk by chunk on two sets of reused buffers, so that one
@@ -151,7 +113,7 @@ impl crate::Lookup2d for Gpu {
         c: Lookup2dCall<'_, GpuTexture2d>,
         out: &mut [f32],
     ) -> Result<(), Error> {
-        let ch = c.tex.format.channels();
+        let ch = c.tex.format().channels();
         self.bulk_described(
             c.desc.key,
             bytemuck::bytes_of(&c.desc.uniforms),
@@ -168,7 +130,7 @@ impl crate::Lookup2d for Gpu {
         c: Lookup2dCall<'_, GpuTexture2d>,
         out: &mut [f32],
     ) -> Result<(), Error> {
-        let ch = c.tex.format.channels();
+        let ch = c.tex.format().channels();
         self.bulk_described(
             c.desc.key,
             bytemuck::bytes_of(&c.desc.uniforms),

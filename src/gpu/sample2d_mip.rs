@@ -2,40 +2,10 @@
 //! every level) and their lookups by level of detail.
 
 use super::dispatch::{f32s_into, BulkSource};
-use super::Gpu;
+use super::{Gpu, GpuMipTexture2d};
 use crate::backend::{MipLookup2dCall, TexInfo};
 use crate::lod::{ConeQuery, GradQuery, LevelQuery};
-use crate::{Error, Format, MipChain2d, MipQueries};
-
-/// A 2D mip chain uploaded to a [`Gpu`]: one texture, a mip level for each level of the chain.
-#[derive(Debug)]
-pub struct GpuMipTexture2d {
-    texture: wgpu::Texture,
-    pub(super) view: wgpu::TextureView,
-    size: [u32; 2],
-    levels: u32,
-    format: Format,
-    context: u64,
-}
-
-impl GpuMipTexture2d {
-    /// Width and height of the base level.
-    pub fn size(&self) -> [u32; 2] {
-        self.size
-    }
-    /// Levels held.
-    pub fn levels(&self) -> u32 {
-        self.levels
-    }
-    /// Storage format.
-    pub fn format(&self) -> Format {
-        self.format
-    }
-    /// The wgpu texture (for interop; texsample only reads it).
-    pub fn texture(&self) -> &wgpu::Texture {
-        &self.texture
-    }
-}
+use crate::{Error, MipChain2d, MipQueries};
 
 /// The three query forms, packed as the kernel's `array<f32>` reads them.
 macro_rules! pod_source {
@@ -91,7 +61,7 @@ impl Gpu {
         use crate::LookupMip2d;
         let (info, levels) = self.info_mip_2d(tex)?;
         let d = crate::backend::check::sample_2d_mip_desc(info, levels, sampler, form)?;
-        let stride = crate::kernels::result_stride(tex.format);
+        let stride = crate::kernels::result_stride(tex.format());
         self.record_described(
             pass.into(),
             d.key,
@@ -123,23 +93,19 @@ impl crate::LookupMip2d for Gpu {
             |k, _| levels[k as usize].as_bytes(),
         )?;
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        Ok(GpuMipTexture2d {
+        let count = levels.len() as u32;
+        Ok(GpuMipTexture2d::new(
+            self,
             texture,
             view,
-            size: [width, height],
-            levels: levels.len() as u32,
+            [width, height, 1],
+            count,
             format,
-            context: self.context,
-        })
+        ))
     }
 
     fn info_mip_2d(&self, tex: &GpuMipTexture2d) -> Result<(TexInfo, u32), Error> {
-        self.check_context(tex.context)?;
-        let info = TexInfo {
-            format: tex.format,
-            size: [tex.size[0], tex.size[1], 1],
-        };
-        Ok((info, tex.levels))
+        Ok((self.info_of(tex)?, tex.levels()))
     }
 
     fn sample_2d_mip_core(
@@ -147,7 +113,7 @@ impl crate::LookupMip2d for Gpu {
         c: MipLookup2dCall<'_, GpuMipTexture2d>,
         out: &mut [f32],
     ) -> Result<(), Error> {
-        let ch = c.tex.format.channels();
+        let ch = c.tex.format().channels();
         let (key, u) = (c.desc.key, bytemuck::bytes_of(&c.desc.uniforms));
         let view = Some(&c.tex.view);
         let take = &mut f32s_into(ch, out);

@@ -2,33 +2,11 @@
 //! volumetric carving; and the [`crate::Volumes`] family on the GPU (with `sample1d.rs`).
 
 use super::dispatch::{vec4s_into, Pass};
-use super::Gpu;
+use super::{Gpu, GpuTexture3d};
 use crate::backend::{check, Lookup1dCall, Lookup3dCall, TexInfo};
 use crate::kernels::{result_stride, sample3d};
-use crate::{Bounds, Error, Format, Sampler3d, Texture1d, Texture3d};
+use crate::{Bounds, Error, Sampler3d, Texture1d, Texture3d};
 use glam::Vec4;
-
-/// A 3D texture uploaded to a [`Gpu`].
-#[derive(Debug)]
-pub struct GpuTexture3d {
-    #[allow(dead_code)]
-    texture: wgpu::Texture,
-    pub(super) view: wgpu::TextureView,
-    size: [u32; 3],
-    format: Format,
-    context: u64,
-}
-
-impl GpuTexture3d {
-    /// Width, height and depth in texels.
-    pub fn size(&self) -> [u32; 3] {
-        self.size
-    }
-    /// Storage format.
-    pub fn format(&self) -> Format {
-        self.format
-    }
-}
 
 impl Gpu {
     /// Uploads a 3D texture. Fails with [`Error::TooLarge`] when a side exceeds the device's
@@ -52,21 +30,7 @@ impl Gpu {
             &bytes[z as usize * slice..(z as usize + 1) * slice]
         })?;
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        Ok(GpuTexture3d {
-            texture,
-            view,
-            size: [w, h, d],
-            format,
-            context: self.context,
-        })
-    }
-
-    fn info_texture_3d(&self, tex: &GpuTexture3d) -> Result<TexInfo, Error> {
-        self.check_context(tex.context)?;
-        Ok(TexInfo {
-            format: tex.format,
-            size: tex.size,
-        })
+        Ok(GpuTexture3d::new(self, texture, view, [w, h, d], 1, format))
     }
 
     /// Records a 3D lookup (or, with `bounds`, carving) of `count` queries on caller-owned
@@ -86,8 +50,8 @@ impl Gpu {
         results: &wgpu::Buffer,
         count: u64,
     ) -> Result<(), Error> {
-        let d = check::sample_3d_desc(self.info_texture_3d(tex)?, s, bounds)?;
-        let out = (results, result_stride(tex.format));
+        let d = check::sample_3d_desc(self.info_of(tex)?, s, bounds)?;
+        let out = (results, result_stride(tex.format()));
         let input = (queries, sample3d::QUERY_STRIDE);
         self.record_described(
             pass.into(),
@@ -114,11 +78,11 @@ impl crate::Volumes for Gpu {
     }
 
     fn info_1d(&self, tex: &super::GpuTexture1d) -> Result<TexInfo, Error> {
-        self.info_texture_1d(tex)
+        self.info_of(tex)
     }
 
     fn info_3d(&self, tex: &GpuTexture3d) -> Result<TexInfo, Error> {
-        self.info_texture_3d(tex)
+        self.info_of(tex)
     }
 
     fn sample_1d_core(
@@ -134,7 +98,7 @@ impl crate::Volumes for Gpu {
         c: Lookup3dCall<'_, GpuTexture3d>,
         out: &mut [Vec4],
     ) -> Result<(), Error> {
-        let ch = c.tex.format.channels();
+        let ch = c.tex.format().channels();
         self.bulk_described(
             c.desc.key,
             bytemuck::bytes_of(&c.desc.uniforms),
@@ -152,7 +116,7 @@ impl crate::Volumes for Gpu {
         c: Lookup3dCall<'_, GpuTexture3d>,
         out: &mut [Vec4],
     ) -> Result<(), Error> {
-        let ch = c.tex.format.channels();
+        let ch = c.tex.format().channels();
         self.bulk_described(
             c.desc.key,
             bytemuck::bytes_of(&c.desc.uniforms),

@@ -13,9 +13,9 @@
 use super::{chunk, Params, TASK};
 use crate::cpu::common::*;
 use crate::cpu::lanes512::*;
+use crate::cpu::tasks::zip_tasks;
 use crate::cpu::texel::LoadTexel;
 use glam::Vec2;
-use rayon::prelude::*;
 use std::arch::x86_64::*;
 
 /// Outputs of at least this many bytes are written with streaming stores.
@@ -433,27 +433,24 @@ pub(super) fn run<
     let (head_o, out) = out.split_at_mut(lead * channels);
     let (head_q, queries) = queries.split_at(lead);
     chunk::<FILTER, WRAP_U, WRAP_V, T>(p, t, head_q, head_o, channels);
-    out.par_chunks_mut(TASK * channels)
-        .zip(queries.par_chunks(TASK))
-        .for_each(|(o, q)| {
-            // SAFETY: `Lanes::widest` found every feature of the path taken; with
-            // `stream`, every task's results start 64-byte aligned (TASK * 4 bytes a
-            // channel is a multiple of 64).
-            unsafe {
-                match (W512, stream) {
-                    (true, true) => {
-                        chunk_avx512::<FILTER, WRAP_U, WRAP_V, true, T>(p, t, q, o, channels)
-                    }
-                    (true, false) => {
-                        chunk_avx512::<FILTER, WRAP_U, WRAP_V, false, T>(p, t, q, o, channels)
-                    }
-                    (false, true) => {
-                        chunk16_avx2::<FILTER, WRAP_U, WRAP_V, true, T>(p, t, q, o, channels)
-                    }
-                    (false, false) => {
-                        chunk16_avx2::<FILTER, WRAP_U, WRAP_V, false, T>(p, t, q, o, channels)
-                    }
+    zip_tasks(out, TASK * channels, queries, TASK, &|o, q| {
+        // SAFETY: `Lanes::widest` found every feature of the path taken; with `stream`, every
+        // task's results start 64-byte aligned (TASK * 4 bytes a channel is a multiple of 64).
+        unsafe {
+            match (W512, stream) {
+                (true, true) => {
+                    chunk_avx512::<FILTER, WRAP_U, WRAP_V, true, T>(p, t, q, o, channels)
+                }
+                (true, false) => {
+                    chunk_avx512::<FILTER, WRAP_U, WRAP_V, false, T>(p, t, q, o, channels)
+                }
+                (false, true) => {
+                    chunk16_avx2::<FILTER, WRAP_U, WRAP_V, true, T>(p, t, q, o, channels)
+                }
+                (false, false) => {
+                    chunk16_avx2::<FILTER, WRAP_U, WRAP_V, false, T>(p, t, q, o, channels)
                 }
             }
-        });
+        }
+    });
 }
