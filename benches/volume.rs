@@ -104,7 +104,7 @@ fn rows<B: Backend>(
     let mut buf = vec![Vec4::ZERO; us.len()];
     // 1D linear and nearest.
     let t1 = b.upload_1d(ramp).unwrap();
-    for filter in Filter::ALL {
+    for filter in Filter::HARDWARE {
         let s = Sampler::new(filter, Wrap::Repeat);
         let time = wall_median(|| b.sample_1d_into(&t1, &s, us, &mut buf).unwrap());
         let got = b.sample_1d(&t1, &s, &us[..ERR_QUERIES]).unwrap();
@@ -127,7 +127,7 @@ fn rows<B: Backend>(
     for (vol, vname) in vols {
         let t = b.upload_3d(vol).unwrap();
         for wrap in [Wrap::Repeat, Wrap::Clamp] {
-            for filter in Filter::ALL {
+            for filter in Filter::HARDWARE {
                 let s = Sampler3d::new(filter, wrap);
                 let time = wall_median(|| b.sample_3d_into(&t, &s, q3, &mut buf).unwrap());
                 let got = b.sample_3d(&t, &s, &q3[..ERR_QUERIES]).unwrap();
@@ -169,7 +169,7 @@ fn rows<B: Backend>(
                 continue;
             }
             let t = b.upload_3d(bake).unwrap();
-            for filter in Filter::ALL {
+            for filter in Filter::HARDWARE {
                 let s = Sampler3d::new(filter, Wrap::Clamp);
                 let time = wall_median(|| b.carve_into(&t, &s, bounds, &pts, &mut buf).unwrap());
                 let got = b.carve(&t, &s, bounds, &pts[..ERR_QUERIES]).unwrap();
@@ -222,7 +222,7 @@ fn kernel_rows(
     let cpu = Cpu::new();
     for (vol, vname) in vols {
         let t = gpu.upload_3d(vol).unwrap();
-        for filter in Filter::ALL {
+        for filter in Filter::HARDWARE {
             let s = Sampler3d::new(filter, Wrap::Repeat);
             let time = clock.median(&|enc, tw| {
                 gpu.record_sample_3d(
@@ -443,7 +443,7 @@ fn main() {
     let mut gbuf = vec![Vec4::ZERO; q3.len()];
     let mut rbuf = vec![Vec4::ZERO; q3.len()];
     for (vol, vname) in &vols {
-        for filter in Filter::ALL {
+        for filter in Filter::HARDWARE {
             let kind = if filter == Filter::Linear {
                 "trilinear"
             } else {

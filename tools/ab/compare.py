@@ -6,7 +6,7 @@ Usage: compare.py DIR  (DIR/round-K/{base,new}/BENCH.json, as tools/ab/run.sh wr
 A row is keyed by its string fields (workload, filter, backend, ...). Per round and row, the
 ratio new/base of the median throughput; per row, the median ratio over rounds; per benchmark
 and group (cpu / gpu kernel / gpu end-to-end / other), the median and geometric mean over rows.
-Errors must be equal: a row whose max or RMS error moved is listed (the math must not change).
+Rows outside +-10% are listed. Errors must be equal: a row whose max or RMS error moved is listed (the math must not change).
 """
 import glob, json, math, os, statistics, sys
 from collections import defaultdict
@@ -59,5 +59,8 @@ for b in benches:
         gm = math.exp(sum(map(math.log, v)) / len(v))
         print(f"  {g}: n={len(v)} median new/base {statistics.median(v):.3f}, geomean {gm:.3f}, "
               f"min {min(v):.2f}, max {max(v):.2f}")
+    for k, v in sorted(per_row.items(), key=lambda kv: kv[1]):
+        if v < 0.9 or v > 1.1:
+            print(f"    {v:.3f} (rounds: {', '.join(f'{x:.2f}' for x in ratios[k])})  {k}")
     for k in sorted(moved):
         print(f"  ERROR CHANGED: {k}")
