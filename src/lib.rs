@@ -61,9 +61,9 @@ mod texture;
 pub mod volume;
 
 pub use backend::{
-    AnyBackend, AnyMipTexture2d, AnyMipTextureCube, AnyTexture, AnyTexture1d, AnyTexture2d,
-    AnyTexture3d, AnyTextureCube, Backend, Barycentrics, Environments, Grad, Grad2d, Grad3d,
-    GradCube, Gradients, Lookup2d, LookupMip2d, MipChains, Procedurals, Volumes, Wrt,
+    AnyBackend, AnyBackendRef, AnyMipTexture2d, AnyMipTextureCube, AnyTexture, AnyTexture1d,
+    AnyTexture2d, AnyTexture3d, AnyTextureCube, Backend, Barycentrics, Environments, Grad, Grad2d,
+    Grad3d, GradCube, Gradients, Lookup2d, LookupMip2d, MipChains, Procedurals, Volumes, Wrt,
     MAX_BAKE_TEXELS,
 };
 /// The checked calls the backends' cores receive (made only by the families' checks).

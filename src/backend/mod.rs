@@ -33,8 +33,8 @@ mod procedurals;
 mod volumes;
 
 pub use any::{
-    AnyBackend, AnyMipTexture2d, AnyMipTextureCube, AnyTexture, AnyTexture1d, AnyTexture2d,
-    AnyTexture3d, AnyTextureCube,
+    AnyBackend, AnyBackendRef, AnyMipTexture2d, AnyMipTextureCube, AnyTexture, AnyTexture1d,
+    AnyTexture2d, AnyTexture3d, AnyTextureCube,
 };
 pub use barycentrics::Barycentrics;
 pub use check::{

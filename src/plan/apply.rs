@@ -2,8 +2,8 @@
 //! the plan uses.
 
 use super::kinds::sealed::Kind;
-use super::kinds::BackendRef;
 use super::{Plan, PlanSampler, Plannable, Variant};
+use crate::AnyBackendRef;
 use crate::PlanProblem;
 use crate::{AnyBackend, Error, Format, Texture2d};
 use glam::Vec4;
@@ -12,7 +12,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// A texture prepared by [`Plan::prepare`]: stored once at the plan's format and level on the
 /// backend, read with the plan's filter, weight bits and seamless flag.
 pub struct PlannedTexture<'b, T: Plannable> {
-    backend: BackendRef<'b>,
+    backend: AnyBackendRef<'b>,
     texture: T::Any,
     sampler: PlanSampler,
     variant: Variant,
@@ -68,10 +68,7 @@ impl Plan {
             .pop()
             .expect("level 0 at least")
             .to_format(v.format);
-        let backend = match backend {
-            AnyBackend::Cpu(c) => BackendRef::Cpu(c),
-            AnyBackend::Gpu(g) => BackendRef::Gpu(g),
-        };
+        let backend = backend.by_ref();
         Ok(PlannedTexture {
             backend,
             bytes: stored.bytes(),

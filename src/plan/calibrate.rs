@@ -121,6 +121,14 @@ pub(crate) fn gpu_name(gpu: &Gpu) -> String {
     format!("gpu: {}", gpu.adapter())
 }
 
+/// [`cpu_name`] or [`gpu_name`], whichever `b` is.
+pub(crate) fn device_name(b: crate::AnyBackendRef<'_>) -> String {
+    match b {
+        crate::AnyBackendRef::Cpu(c) => cpu_name(c),
+        crate::AnyBackendRef::Gpu(g) => gpu_name(g),
+    }
+}
+
 /// FNV-1a over the queries' bits and their count.
 pub(crate) fn fingerprint<Q: bytemuck::Pod>(q: &[Q]) -> u64 {
     let mut h = 0xcbf2_9ce4_8422_2325u64 ^ q.len() as u64;

@@ -2,7 +2,7 @@
 //! mip-mapped (nearest mip, trilinear, anisotropic), the truth the footprint's box integral.
 
 use super::bounds::Stats;
-use super::kinds::{mode, sealed, BackendRef};
+use super::kinds::{mode, sealed};
 use super::{PlanSampler, PlanSource, Plannable, TextureKind, Variant};
 use crate::prelude::*;
 use crate::{Error, Filter, Format, Sampler, Texture2d};
@@ -128,18 +128,12 @@ impl sealed::Kind for Minified2d {
         false
     }
 
-    fn upload(b: BackendRef<'_>, t: &Self) -> Result<crate::AnyMipTexture2d, Error> {
-        Ok(match b {
-            BackendRef::Cpu(c) => crate::AnyMipTexture2d::Cpu(c.mip_chain_2d(&t.0)?),
-            BackendRef::Gpu(g) => {
-                let chain = g.mip_chain_2d(&t.0)?;
-                crate::AnyMipTexture2d::Gpu(g.upload_mip_2d(&chain)?)
-            }
-        })
+    fn upload(b: crate::AnyBackendRef<'_>, t: &Self) -> Result<crate::AnyMipTexture2d, Error> {
+        b.upload_mip_2d(&b.mip_chain_2d(&t.0)?)
     }
 
     fn sample_into(
-        b: BackendRef<'_>,
+        b: crate::AnyBackendRef<'_>,
         t: &crate::AnyMipTexture2d,
         s: &PlanSampler,
         v: &Variant,
@@ -149,15 +143,7 @@ impl sealed::Kind for Minified2d {
     ) -> Result<(), Error> {
         let ms = s.mip_sampler(v);
         let q = crate::MipQueries::Grad(q);
-        match (b, t) {
-            (BackendRef::Cpu(c), crate::AnyMipTexture2d::Cpu(t)) => {
-                c.sample_2d_mip_into(t, &ms, q, out)
-            }
-            (BackendRef::Gpu(g), crate::AnyMipTexture2d::Gpu(t)) => {
-                g.sample_2d_mip_into(t, &ms, q, out)
-            }
-            _ => Err(Error::WrongDevice),
-        }
+        b.sample_2d_mip_into(t, &ms, q, out)
     }
 
     fn stats(&self, _: &PlanSampler) -> Stats {

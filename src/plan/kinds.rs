@@ -5,18 +5,11 @@ use super::bounds::{axis_max, diff, Stats};
 use super::{PlanSampler, PlanSource, TextureKind, Variant};
 use crate::prelude::*;
 use crate::{
-    AnyTexture2d, AnyTexture3d, AnyTextureCube, CubeFace, Error, Filter, Format, Sampler,
-    Sampler3d, Texture2d, Texture3d, TextureCube, Wrap,
+    AnyBackendRef, AnyTexture2d, AnyTexture3d, AnyTextureCube, CubeFace, Error, Filter, Format,
+    Sampler, Sampler3d, Texture2d, Texture3d, TextureCube, Wrap,
 };
 use glam::{DVec4, Mat3, Mat4, Vec2, Vec3, Vec4};
 use rayon::prelude::*;
-
-/// A backend by reference, whichever kind.
-#[derive(Clone, Copy)]
-pub enum BackendRef<'a> {
-    Cpu(&'a crate::Cpu),
-    Gpu(&'a crate::Gpu),
-}
 
 pub mod sealed {
     use super::*;
@@ -47,10 +40,10 @@ pub mod sealed {
         fn truth(&self, s: &PlanSampler, q: &[Self::Query]) -> Vec<DVec4>;
         /// Every coordinate in [0, 1] (cubes: never, there is nothing to skip).
         fn inside(q: &[Self::Query]) -> bool;
-        fn upload(b: BackendRef<'_>, t: &Self) -> Result<Self::Any, Error>;
+        fn upload(b: AnyBackendRef<'_>, t: &Self) -> Result<Self::Any, Error>;
         #[allow(clippy::too_many_arguments)]
         fn sample_into(
-            b: BackendRef<'_>,
+            b: AnyBackendRef<'_>,
             t: &Self::Any,
             s: &PlanSampler,
             v: &Variant,
@@ -200,15 +193,12 @@ impl sealed::Kind for Texture2d {
         all_in_unit(bytemuck::cast_slice(q))
     }
 
-    fn upload(b: BackendRef<'_>, t: &Self) -> Result<AnyTexture2d, Error> {
-        Ok(match b {
-            BackendRef::Cpu(_) => AnyTexture2d::Cpu(t.clone()),
-            BackendRef::Gpu(g) => AnyTexture2d::Gpu(g.upload_2d(t)?),
-        })
+    fn upload(b: AnyBackendRef<'_>, t: &Self) -> Result<AnyTexture2d, Error> {
+        b.upload_2d(t)
     }
 
     fn sample_into(
-        b: BackendRef<'_>,
+        b: AnyBackendRef<'_>,
         t: &AnyTexture2d,
         s: &PlanSampler,
         v: &Variant,
@@ -217,11 +207,7 @@ impl sealed::Kind for Texture2d {
         out: &mut [f32],
     ) -> Result<(), Error> {
         let s = s.sampler_2d(v, inside);
-        match (b, t) {
-            (BackendRef::Cpu(c), AnyTexture2d::Cpu(t)) => c.sample_2d_into(t, &s, q, out),
-            (BackendRef::Gpu(g), AnyTexture2d::Gpu(t)) => g.sample_2d_into(t, &s, q, out),
-            _ => Err(Error::WrongDevice),
-        }
+        b.sample_2d_into(t, &s, q, out)
     }
 
     fn stats(&self, s: &PlanSampler) -> Stats {
@@ -325,15 +311,12 @@ impl sealed::Kind for Texture3d {
         all_in_unit(bytemuck::cast_slice(q))
     }
 
-    fn upload(b: BackendRef<'_>, t: &Self) -> Result<AnyTexture3d, Error> {
-        Ok(match b {
-            BackendRef::Cpu(_) => AnyTexture3d::Cpu(t.clone()),
-            BackendRef::Gpu(g) => AnyTexture3d::Gpu(g.upload_3d(t)?),
-        })
+    fn upload(b: AnyBackendRef<'_>, t: &Self) -> Result<AnyTexture3d, Error> {
+        b.upload_3d(t)
     }
 
     fn sample_into(
-        b: BackendRef<'_>,
+        b: AnyBackendRef<'_>,
         t: &AnyTexture3d,
         s: &PlanSampler,
         v: &Variant,
@@ -343,11 +326,7 @@ impl sealed::Kind for Texture3d {
     ) -> Result<(), Error> {
         let s = s.sampler_3d(v, inside);
         let out: &mut [Vec4] = bytemuck::cast_slice_mut(out);
-        match (b, t) {
-            (BackendRef::Cpu(c), AnyTexture3d::Cpu(t)) => c.sample_3d_into(t, &s, q, out),
-            (BackendRef::Gpu(g), AnyTexture3d::Gpu(t)) => g.sample_3d_into(t, &s, q, out),
-            _ => Err(Error::WrongDevice),
-        }
+        b.sample_3d_into(t, &s, q, out)
     }
 
     fn stats(&self, s: &PlanSampler) -> Stats {
@@ -459,15 +438,12 @@ impl sealed::Kind for TextureCube {
         false
     }
 
-    fn upload(b: BackendRef<'_>, t: &Self) -> Result<AnyTextureCube, Error> {
-        Ok(match b {
-            BackendRef::Cpu(_) => AnyTextureCube::Cpu(t.clone()),
-            BackendRef::Gpu(g) => AnyTextureCube::Gpu(g.upload_cube(t)?),
-        })
+    fn upload(b: AnyBackendRef<'_>, t: &Self) -> Result<AnyTextureCube, Error> {
+        b.upload_cube(t)
     }
 
     fn sample_into(
-        b: BackendRef<'_>,
+        b: AnyBackendRef<'_>,
         t: &AnyTextureCube,
         s: &PlanSampler,
         v: &Variant,
@@ -477,15 +453,7 @@ impl sealed::Kind for TextureCube {
     ) -> Result<(), Error> {
         let out: &mut [Vec4] = bytemuck::cast_slice_mut(out);
         let (f, seamless, none) = (v.filter, v.seamless, s.border);
-        match (b, t) {
-            (BackendRef::Cpu(c), AnyTextureCube::Cpu(t)) => {
-                c.sample_cube_into(t, f, seamless, none, q, out)
-            }
-            (BackendRef::Gpu(g), AnyTextureCube::Gpu(t)) => {
-                g.sample_cube_into(t, f, seamless, none, q, out)
-            }
-            _ => Err(Error::WrongDevice),
-        }
+        b.sample_cube_into(t, f, seamless, none, q, out)
     }
 
     fn stats(&self, _: &PlanSampler) -> Stats {

@@ -118,6 +118,21 @@ pub enum BackendKind {
     Gpu,
 }
 
+impl From<crate::AnyBackendRef<'_>> for BackendKind {
+    fn from(b: crate::AnyBackendRef<'_>) -> Self {
+        match b {
+            crate::AnyBackendRef::Cpu(_) => BackendKind::Cpu,
+            crate::AnyBackendRef::Gpu(_) => BackendKind::Gpu,
+        }
+    }
+}
+
+impl From<&crate::AnyBackend> for BackendKind {
+    fn from(b: &crate::AnyBackend) -> Self {
+        b.by_ref().into()
+    }
+}
+
 impl BackendKind {
     /// "cpu" or "gpu".
     pub fn name(self) -> &'static str {

@@ -2,8 +2,8 @@
 //! truth, bounds, throughput), into a [`PlanTable`].
 
 use super::calibrate;
-use super::kinds::BackendRef;
 use super::{BackendKind, Errors, Metric, Plan, PlanTable, Plannable, Row, Variant};
+use crate::AnyBackendRef;
 use crate::PlanProblem;
 use crate::{Cpu, Error, Format, Gpu, Texture2d};
 use glam::DVec4;
@@ -156,8 +156,8 @@ impl<'a, T: Plannable> Planner<'a, T> {
             calib,
             channels,
         );
-        let mut backends = vec![(BackendKind::Cpu, BackendRef::Cpu(cpu))];
-        backends.extend(self.gpu.map(|g| (BackendKind::Gpu, BackendRef::Gpu(g))));
+        let mut backends = vec![(BackendKind::Cpu, AnyBackendRef::Cpu(cpu))];
+        backends.extend(self.gpu.map(|g| (BackendKind::Gpu, AnyBackendRef::Gpu(g))));
         let levels = self.texture.levels(self.max_level);
         // Every stored texture (level x format) on every backend, uploaded anew for each timing
         // pass.
@@ -275,7 +275,7 @@ struct Stored<'a, T: Plannable> {
     level: u32,
     format: Format,
     kind: BackendKind,
-    b: BackendRef<'a>,
+    b: AnyBackendRef<'a>,
     bytes: u64,
     tex: T::Any,
     store_err: Option<f64>,

@@ -97,10 +97,7 @@ impl Scene {
             let h = crate::plan::calibrate::fingerprint(text.as_bytes());
             format!("scene {h:016x}")
         };
-        let device = |b: &AnyBackend| match b {
-            AnyBackend::Cpu(c) => crate::plan::calibrate::cpu_name(c),
-            AnyBackend::Gpu(g) => crate::plan::calibrate::gpu_name(g),
-        };
+        let device = |b: &AnyBackend| crate::plan::calibrate::device_name(b.by_ref());
         let mut cached_timings = (0, 0);
         let first = backends
             .first()
@@ -406,10 +403,7 @@ impl Scene {
         };
         let mut out = Vec::new();
         for (bi, b) in backends.iter().enumerate() {
-            let backend = match b {
-                AnyBackend::Cpu(_) => BackendKind::Cpu,
-                AnyBackend::Gpu(_) => BackendKind::Gpu,
-            };
+            let backend = BackendKind::from(b);
             for f in formats_for(format) {
                 for level in 0..levels {
                     for mode in &modes {

@@ -170,10 +170,7 @@ impl Scene {
 
     /// The default lookup of a group (`None`: nothing stored to vary: stripes, a color).
     pub(super) fn default_variant(&self, g: &Group, b: &AnyBackend) -> Option<Variant> {
-        let backend = match b {
-            AnyBackend::Cpu(_) => BackendKind::Cpu,
-            AnyBackend::Gpu(_) => BackendKind::Gpu,
-        };
+        let backend = BackendKind::from(b);
         // Bilinear, 24-bit weights, level 0; seamless only where it means something (cubes).
         let mut v = Variant {
             backend,
