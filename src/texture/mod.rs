@@ -453,6 +453,7 @@ impl Texture2d {
     }
 
     /// Every texel as RGBA f32 (one-channel formats as `(r, 0, 0, 1)`), row-major.
+    #[cfg(feature = "plan")]
     pub(crate) fn texels_rgba(&self) -> Vec<Vec4> {
         let n = self.width as usize * self.height as usize;
         (0..n).map(|i| self.texels.get(i)).collect()
@@ -460,6 +461,7 @@ impl Texture2d {
 
     /// The same texture stored in `format` (its values rounded or quantized as the format's
     /// constructor does; a one-channel format keeps the red).
+    #[cfg(feature = "plan")]
     pub(crate) fn to_format(&self, format: Format) -> Texture2d {
         Texture2d::from_filtered(format, self.width, self.height, &self.texels_rgba())
     }

@@ -1,0 +1,16 @@
+"""texsample: bulk texture queries on the CPU or the GPU, numpy in, numpy out.
+
+>>> import numpy as np, texsample as ts
+>>> b = ts.backend("cpu")
+>>> t = b.texture2d(np.array([[[0.0], [1.0]]], dtype=np.float32))   # 1 x 2, one channel
+>>> b.sample(t, np.array([[0.5, 0.5]], dtype=np.float32), wrap="clamp")
+array([[0.5]], dtype=float32)
+
+Every lookup releases the GIL. Errors: ValueError for a caller's mistake (the message says
+what to change), TypeError for an array of the wrong dtype, GpuError for a device failure,
+NoAdapter when backend("gpu") finds no adapter.
+"""
+
+from ._texsample import Backend, GpuError, NoAdapter, Texture2d, backend
+
+__all__ = ["Backend", "GpuError", "NoAdapter", "Texture2d", "backend"]

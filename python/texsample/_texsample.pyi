@@ -1,0 +1,74 @@
+# Type stubs of the extension module (python/src/lib.rs); tests/test_stubs.py holds them to it.
+from typing import Literal, Optional, Sequence, Tuple, Union, overload
+
+import numpy as np
+import numpy.typing as npt
+
+Filter = Literal["nearest", "linear", "cubic-bspline", "catmull-rom", "cubic-a75"]
+WrapMode = Literal["repeat", "mirror", "clamp", "border"]
+
+class GpuError(RuntimeError): ...
+class NoAdapter(GpuError): ...
+
+class Texture2d:
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    @property
+    def channels(self) -> int: ...
+    @property
+    def format(self) -> str: ...
+    @property
+    def backend(self) -> str: ...
+
+class Backend:
+    @property
+    def name(self) -> str: ...
+    def describe(self) -> str: ...
+    def texture2d(self, img: npt.NDArray[Union[np.float32, np.uint8, np.float16]]) -> Texture2d: ...
+    def sample(
+        self,
+        texture: Texture2d,
+        uv: npt.NDArray[np.float32],
+        *,
+        filter: Filter = "linear",
+        wrap: WrapMode = "repeat",
+        wrap_v: Optional[WrapMode] = None,
+        border: Tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
+        matrix: Optional[npt.ArrayLike] = None,
+        weight_bits: int = 24,
+        out: Optional[npt.NDArray[np.float32]] = None,
+    ) -> npt.NDArray[np.float32]: ...
+    @overload
+    def backward(
+        self,
+        texture: Texture2d,
+        uv: npt.NDArray[np.float32],
+        grad_out: npt.NDArray[np.float32],
+        *,
+        filter: Filter = "linear",
+        wrap: WrapMode = "repeat",
+        wrap_v: Optional[WrapMode] = None,
+        border: Tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
+        matrix: Optional[npt.ArrayLike] = None,
+        weight_bits: int = 24,
+        coords: Literal[False] = False,
+    ) -> npt.NDArray[np.float32]: ...
+    @overload
+    def backward(
+        self,
+        texture: Texture2d,
+        uv: npt.NDArray[np.float32],
+        grad_out: npt.NDArray[np.float32],
+        *,
+        filter: Filter = "linear",
+        wrap: WrapMode = "repeat",
+        wrap_v: Optional[WrapMode] = None,
+        border: Tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
+        matrix: Optional[npt.ArrayLike] = None,
+        weight_bits: int = 24,
+        coords: Literal[True],
+    ) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]: ...
+
+def backend(kind: Literal["cpu", "gpu", "auto"] = "auto", threads: Optional[int] = None) -> Backend: ...
