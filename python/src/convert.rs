@@ -65,8 +65,12 @@ impl<T: Element> Borrow<'_, T> {
 }
 
 fn shape_str(shape: &[usize]) -> String {
+    // As Python writes a tuple: (20,) for one dimension.
     let s: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
-    format!("({})", s.join(", "))
+    match s.len() {
+        1 => format!("({},)", s[0]),
+        _ => format!("({})", s.join(", ")),
+    }
 }
 
 /// An (N, cols) float32 array named `name` for `what`.

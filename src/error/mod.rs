@@ -158,7 +158,8 @@ pub enum Error {
         /// The usage it lacks, as wgpu names it.
         missing: &'static str,
     },
-    /// A texture or query buffer was made on another GPU context.
+    /// A texture or query buffer was made by another backend: the other one of an `AnyBackend`,
+    /// or another GPU context.
     WrongDevice,
     /// An image file could not be read, decoded or written.
     Image {
@@ -312,7 +313,7 @@ impl fmt::Display for Error {
                 "the {buffer} buffer lacks BufferUsages::{missing}: create it with that usage"
             ),
             Error::WrongDevice => f.write_str(
-                "the texture was uploaded by another GPU context: upload it with the one that samples",
+                "the texture belongs to another backend (the CPU's, or another GPU context): upload it with the backend that samples",
             ),
             Error::Image { what, source } => write!(f, "image: {what}: {source}"),
             Error::Io { what, source } => write!(f, "{what}: {source}"),
