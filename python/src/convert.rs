@@ -21,6 +21,9 @@ impl Floats<'_> {
     pub fn as_vec2(&self) -> &[glam::Vec2] {
         bytemuck::cast_slice(self.as_f32())
     }
+    pub fn as_vec3(&self) -> &[glam::Vec3] {
+        bytemuck::cast_slice(self.as_f32())
+    }
     pub fn len(&self) -> usize {
         self.as_f32().len()
     }
@@ -39,27 +42,29 @@ fn type_name(obj: &Bound<'_, PyAny>) -> String {
 }
 
 /// A view of `obj` as `T`'s array, borrowed or copied once (see the module notes).
-fn view<'py, T: Element + Copy>(obj: &Bound<'py, PyAny>) -> Option<(Vec<usize>, Borrow<'py, T>)> {
+fn view<'py, T: Element + Copy>(
+    obj: &Bound<'py, PyAny>,
+) -> Option<(Vec<usize>, BorrowedOr<'py, T>)> {
     let a = obj.extract::<PyReadonlyArrayDyn<'py, T>>().ok()?;
     let shape = a.shape().to_vec();
     Some(if a.is_c_contiguous() {
-        (shape, Borrow::View(a))
+        (shape, BorrowedOr::View(a))
     } else {
         let v = a.as_array().iter().copied().collect();
-        (shape, Borrow::Copy(v))
+        (shape, BorrowedOr::Copy(v))
     })
 }
 
-enum Borrow<'py, T: Element> {
+pub enum BorrowedOr<'py, T: Element> {
     View(PyReadonlyArrayDyn<'py, T>),
     Copy(Vec<T>),
 }
 
-impl<T: Element> Borrow<'_, T> {
-    fn slice(&self) -> &[T] {
+impl<T: Element> BorrowedOr<'_, T> {
+    pub fn slice(&self) -> &[T] {
         match self {
-            Borrow::View(a) => a.as_slice().expect("checked C-contiguous"),
-            Borrow::Copy(v) => v,
+            BorrowedOr::View(a) => a.as_slice().expect("checked C-contiguous"),
+            BorrowedOr::Copy(v) => v,
         }
     }
 }
@@ -88,7 +93,8 @@ pub fn queries<'py>(
         )));
     };
     let shape = a.shape();
-    if shape.len() != 2 || shape[1] != cols {
+    let flat_1d = cols == 1 && shape.len() == 1;
+    if !flat_1d && (shape.len() != 2 || shape[1] != cols) {
         return Err(PyValueError::new_err(format!(
             "{name} must have shape (N, {cols}) for {what}; got {}",
             shape_str(shape)
@@ -131,60 +137,75 @@ pub fn out_array<'py>(
     Ok(a)
 }
 
-/// A 2D texture from an (H, W, C) or (H, W) array (see `Backend.texture2d`).
-pub fn texture_2d(img: &Bound<'_, PyAny>) -> PyResult<texsample::Texture2d> {
-    let err = texsample_err;
-    let dims = |shape: &[usize]| -> PyResult<(u32, u32, usize)> {
-        let c = match shape.len() {
-            2 => 1,
-            3 => shape[2],
-            _ => 0,
+/// A texture array's texels: (spatial dims..., C) with C = 1 or 4, or the spatial dims alone
+/// (one channel), in one of the three dtypes a texture takes.
+pub struct Texels<'py> {
+    /// The spatial dims, outermost first: (H, W), (D, H, W) or (W,).
+    pub dims: Vec<u32>,
+    pub channels: usize,
+    pub data: TexelData<'py>,
+}
+
+pub enum TexelData<'py> {
+    F32(BorrowedOr<'py, f32>),
+    U8(BorrowedOr<'py, u8>),
+    /// float16 texels widened (exactly) for the rgba16float constructors.
+    F16(Vec<glam::Vec4>),
+}
+
+/// `img` as a texture of `spatial` dimensions named by `what` ("(H, W)", "(D, H, W)", "(W)").
+pub fn texels<'py>(img: &Bound<'py, PyAny>, spatial: usize, what: &str) -> PyResult<Texels<'py>> {
+    let dims = |shape: &[usize]| -> PyResult<(Vec<u32>, usize)> {
+        let c = if shape.len() == spatial {
+            1
+        } else if shape.len() == spatial + 1 {
+            shape[spatial]
+        } else {
+            0
         };
         if !(c == 1 || c == 4) {
             return Err(PyValueError::new_err(format!(
-                "a 2D texture is an (H, W, C) array with C = 1 or 4, or (H, W); got shape {}",
+                "this texture is an {what} array, or {what} + (C,) with C = 1 or 4; got shape {}",
                 shape_str(shape)
             )));
         }
-        let (h, w) = (u32::try_from(shape[0]), u32::try_from(shape[1]));
-        match (w, h) {
-            (Ok(w), Ok(h)) => Ok((w, h, c)),
-            _ => Err(PyValueError::new_err("a texture side must fit in 32 bits")),
-        }
+        let d: Result<Vec<u32>, _> = shape[..spatial].iter().map(|&x| u32::try_from(x)).collect();
+        let d = d.map_err(|_| PyValueError::new_err("a texture side must fit in 32 bits"))?;
+        Ok((d, c))
     };
     if let Some((shape, a)) = view::<f32>(img) {
-        let (w, h, c) = dims(&shape)?;
-        let v = a.slice();
-        return if c == 4 {
-            texsample::Texture2d::from_rgba32f_flat(w, h, v)
-        } else {
-            texsample::Texture2d::from_r32f(w, h, v)
-        }
-        .map_err(err);
+        let (dims, channels) = dims(&shape)?;
+        return Ok(Texels {
+            dims,
+            channels,
+            data: TexelData::F32(a),
+        });
     }
     if let Some((shape, a)) = view::<u8>(img) {
-        let (w, h, c) = dims(&shape)?;
-        let v = a.slice();
-        return if c == 4 {
-            texsample::Texture2d::from_rgba8(w, h, v)
-        } else {
-            texsample::Texture2d::from_r8(w, h, v)
-        }
-        .map_err(err);
+        let (dims, channels) = dims(&shape)?;
+        return Ok(Texels {
+            dims,
+            channels,
+            data: TexelData::U8(a),
+        });
     }
     if let Some((shape, a)) = view::<half::f16>(img) {
-        let (w, h, c) = dims(&shape)?;
-        if c != 4 {
+        let (dims, channels) = dims(&shape)?;
+        if channels != 4 {
             return Err(PyValueError::new_err(
-                "float16 textures are rgba16float: pass (H, W, 4), or float32 for one channel",
+                "float16 textures are rgba16float: pass 4 channels, or float32 for one",
             ));
         }
-        let texels: Vec<glam::Vec4> = a
+        let texels = a
             .slice()
             .chunks_exact(4)
             .map(|t| glam::Vec4::new(t[0].into(), t[1].into(), t[2].into(), t[3].into()))
             .collect();
-        return texsample::Texture2d::from_rgba16f(w, h, &texels).map_err(err);
+        return Ok(Texels {
+            dims,
+            channels,
+            data: TexelData::F16(texels),
+        });
     }
     Err(PyTypeError::new_err(format!(
         "a texture must be a numpy float32, uint8 or float16 array; got {}",
@@ -192,26 +213,74 @@ pub fn texture_2d(img: &Bound<'_, PyAny>) -> PyResult<texsample::Texture2d> {
     )))
 }
 
+/// A 2D texture from an (H, W, C) or (H, W) array (see `Backend.texture2d`).
+pub fn texture_2d(img: &Bound<'_, PyAny>) -> PyResult<texsample::Texture2d> {
+    use texsample::Texture2d as T;
+    let t = texels(img, 2, "(H, W)")?;
+    let (h, w, four) = (t.dims[0], t.dims[1], t.channels == 4);
+    match &t.data {
+        TexelData::F32(a) if four => T::from_rgba32f_flat(w, h, a.slice()),
+        TexelData::F32(a) => T::from_r32f(w, h, a.slice()),
+        TexelData::U8(a) if four => T::from_rgba8(w, h, a.slice()),
+        TexelData::U8(a) => T::from_r8(w, h, a.slice()),
+        TexelData::F16(v) => T::from_rgba16f(w, h, v),
+    }
+    .map_err(texsample_err)
+}
+
+/// A 3D texture from a (D, H, W, C) or (D, H, W) array.
+pub fn texture_3d(img: &Bound<'_, PyAny>) -> PyResult<texsample::Texture3d> {
+    use texsample::Texture3d as T;
+    let t = texels(img, 3, "(D, H, W)")?;
+    let (d, h, w, four) = (t.dims[0], t.dims[1], t.dims[2], t.channels == 4);
+    match &t.data {
+        TexelData::F32(a) if four => T::from_rgba32f_flat(w, h, d, a.slice()),
+        TexelData::F32(a) => T::from_r32f(w, h, d, a.slice()),
+        TexelData::U8(a) if four => T::from_rgba8(w, h, d, a.slice()),
+        TexelData::U8(a) => T::from_r8(w, h, d, a.slice()),
+        TexelData::F16(v) => T::from_rgba16f(w, h, d, v),
+    }
+    .map_err(texsample_err)
+}
+
+/// A 1D texture from a (W, C) or (W,) array.
+pub fn texture_1d(img: &Bound<'_, PyAny>) -> PyResult<texsample::Texture1d> {
+    use texsample::Texture1d as T;
+    let t = texels(img, 1, "(W,)")?;
+    let (w, four) = (t.dims[0], t.channels == 4);
+    match &t.data {
+        TexelData::F32(a) if four => T::from_rgba32f_flat(w, a.slice()),
+        TexelData::F32(a) => T::from_r32f(w, a.slice()),
+        TexelData::U8(a) if four => T::from_rgba8(w, a.slice()),
+        TexelData::U8(a) => T::from_r8(w, a.slice()),
+        TexelData::F16(v) => T::from_rgba16f(w, v),
+    }
+    .map_err(texsample_err)
+}
+
 fn texsample_err(e: texsample::Error) -> PyErr {
     crate::py_err(e)
 }
 
-/// A 3x3 matrix (anything numpy.asarray takes), applied to column vectors (u, v, 1).
-pub fn matrix3(m: &Bound<'_, PyAny>) -> PyResult<glam::Mat3> {
+/// An n x n matrix (anything numpy.asarray takes), rows first, as column-major floats for
+/// glam (applied to column vectors (u, v, 1) or (u, v, w, 1)).
+fn matrix_cols(m: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<f32>> {
     let np = m.py().import("numpy")?;
     let a = np.call_method1("asarray", (m, "float32"))?;
-    let rows: Vec<Vec<f32>> = a
-        .call_method0("tolist")?
-        .extract()
-        .map_err(|_| PyValueError::new_err(format!("matrix must be 3x3; got {}", type_name(m))))?;
-    if rows.len() != 3 || rows.iter().any(|r| r.len() != 3) {
-        return Err(PyValueError::new_err(
-            "matrix must be 3x3 (rows of the map applied to (u, v, 1))",
-        ));
+    let bad = || PyValueError::new_err(format!("matrix must be {n}x{n} (rows of the affine map)"));
+    let rows: Vec<Vec<f32>> = a.call_method0("tolist")?.extract().map_err(|_| bad())?;
+    if rows.len() != n || rows.iter().any(|r| r.len() != n) {
+        return Err(bad());
     }
-    Ok(glam::Mat3::from_cols_array_2d(&[
-        [rows[0][0], rows[1][0], rows[2][0]],
-        [rows[0][1], rows[1][1], rows[2][1]],
-        [rows[0][2], rows[1][2], rows[2][2]],
-    ]))
+    Ok((0..n * n).map(|i| rows[i % n][i / n]).collect())
+}
+
+/// A 3x3 matrix for 2D lookups.
+pub fn matrix3(m: &Bound<'_, PyAny>) -> PyResult<glam::Mat3> {
+    Ok(glam::Mat3::from_cols_slice(&matrix_cols(m, 3)?))
+}
+
+/// A 4x4 matrix for 3D lookups.
+pub fn matrix4(m: &Bound<'_, PyAny>) -> PyResult<glam::Mat4> {
+    Ok(glam::Mat4::from_cols_slice(&matrix_cols(m, 4)?))
 }

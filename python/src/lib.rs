@@ -4,14 +4,16 @@
 //! `python/texsample/_texsample.pyi`.
 
 mod convert;
+mod textures;
 
-use convert::{out_array, queries, texture_2d};
+use convert::out_array;
 use numpy::{PyArray1, PyArrayMethods};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use texsample::prelude::*;
 use texsample::Backend as _;
-use texsample::{AnyBackend, AnyTexture2d, Cpu, Error, Filter, Gpu, Sampler, Wrap, Wrt};
+use texsample::{AnyBackend, Cpu, Error, Filter, Gpu, Sampler, Sampler3d, Wrap, Wrt};
+use textures::{Texture1d, Texture2d, Texture3d};
 
 pyo3::create_exception!(
     _texsample,
@@ -46,84 +48,96 @@ struct Backend {
     inner: AnyBackend,
 }
 
-/// A 2D texture held by one backend (the CPU's copy, or its upload to the GPU).
-#[pyclass(frozen, module = "texsample")]
-struct Texture2d {
-    inner: AnyTexture2d,
-    width: u32,
-    height: u32,
-    channels: usize,
-    format: texsample::Format,
-}
-
-#[pymethods]
-impl Texture2d {
-    /// Width in texels.
-    #[getter]
-    fn width(&self) -> u32 {
-        self.width
-    }
-    /// Height in texels.
-    #[getter]
-    fn height(&self) -> u32 {
-        self.height
-    }
-    /// Channels of a lookup's result: 1 (r32float, r8unorm) or 4.
-    #[getter]
-    fn channels(&self) -> usize {
-        self.channels
-    }
-    /// The storage format's name: rgba32float, rgba16float, rgba8unorm, r32float or r8unorm.
-    #[getter]
-    fn format(&self) -> &'static str {
-        self.format.name()
-    }
-    /// "cpu" or "gpu": the backend holding it.
-    #[getter]
-    fn backend(&self) -> &'static str {
-        match self.inner {
-            texsample::AnyTexture::Cpu(_) => "cpu",
-            texsample::AnyTexture::Gpu(_) => "gpu",
-        }
-    }
-    fn __repr__(&self) -> String {
-        format!(
-            "texsample.Texture2d({}x{} {}, {})",
-            self.width,
-            self.height,
-            self.format.name(),
-            self.backend()
-        )
-    }
-}
-
-/// The sampler of a 2D lookup from the keyword arguments.
-#[allow(
-    clippy::too_many_arguments,
-    reason = "the Python keyword arguments, one each"
-)]
-fn sampler_2d(
-    filter: &str,
-    wrap: &str,
-    wrap_v: Option<&str>,
+/// The lookup's keyword arguments, as Python passed them.
+struct Keywords<'a, 'py> {
+    filter: &'a str,
+    wrap: &'a str,
+    wrap_v: Option<&'a str>,
+    wrap_w: Option<&'a str>,
     border: (f32, f32, f32, f32),
-    matrix: Option<&Bound<'_, PyAny>>,
+    matrix: Option<&'a Bound<'py, PyAny>>,
     weight_bits: u32,
-) -> PyResult<Sampler> {
-    let filter: Filter = filter.parse().map_err(py_err)?;
-    let wrap_u: Wrap = wrap.parse().map_err(py_err)?;
-    let wrap_v: Wrap = match wrap_v {
-        Some(w) => w.parse().map_err(py_err)?,
-        None => wrap_u,
-    };
-    let mut s = Sampler::new(filter, wrap_u)
-        .with_wrap_v(wrap_v)
-        .with_border(glam::Vec4::new(border.0, border.1, border.2, border.3))
-        .with_weight_bits(weight_bits);
-    if let Some(m) = matrix {
-        s = s.with_matrix(convert::matrix3(m)?);
+}
+
+impl Keywords<'_, '_> {
+    fn wraps(&self) -> PyResult<[Wrap; 3]> {
+        let u: Wrap = self.wrap.parse().map_err(py_err)?;
+        let v: Wrap = self.wrap_v.map_or(Ok(u), str::parse).map_err(py_err)?;
+        let w: Wrap = self.wrap_w.map_or(Ok(u), str::parse).map_err(py_err)?;
+        Ok([u, v, w])
     }
-    Ok(s)
+
+    fn border(&self) -> glam::Vec4 {
+        let b = self.border;
+        glam::Vec4::new(b.0, b.1, b.2, b.3)
+    }
+
+    /// The sampler of a 1D or 2D lookup (a 1D lookup refuses a matrix).
+    fn sampler(&self) -> PyResult<Sampler> {
+        let filter: Filter = self.filter.parse().map_err(py_err)?;
+        let [u, v, _] = self.wraps()?;
+        let mut s = Sampler::new(filter, u)
+            .with_wrap_v(v)
+            .with_border(self.border())
+            .with_weight_bits(self.weight_bits);
+        if let Some(m) = self.matrix {
+            s = s.with_matrix(convert::matrix3(m)?);
+        }
+        Ok(s)
+    }
+
+    fn sampler_3d(&self) -> PyResult<Sampler3d> {
+        let filter: Filter = self.filter.parse().map_err(py_err)?;
+        let [u, v, w] = self.wraps()?;
+        let mut s = Sampler3d::new(filter, u)
+            .with_wrap(1, v)
+            .with_wrap(2, w)
+            .with_border(self.border())
+            .with_weight_bits(self.weight_bits);
+        if let Some(m) = self.matrix {
+            s = s.with_matrix(convert::matrix4(m)?);
+        }
+        Ok(s)
+    }
+}
+
+/// Runs `f` on `out`'s floats with the GIL released.
+fn fill<'py>(
+    py: Python<'py>,
+    out: Bound<'py, numpy::PyArray2<f32>>,
+    f: impl FnOnce(&mut [f32]) -> Result<(), Error> + Send,
+) -> PyResult<Bound<'py, PyAny>> {
+    {
+        let mut rw = out.try_readwrite().map_err(|e| {
+            PyValueError::new_err(format!("out is in use elsewhere ({e}): pass another array"))
+        })?;
+        let dst = rw.as_slice_mut().expect("checked C-contiguous");
+        py.detach(|| f(dst)).map_err(py_err)?;
+    }
+    Ok(out.into_any())
+}
+
+/// What a texture argument is: one of the three kinds.
+enum Tex<'a> {
+    D1(&'a Texture1d),
+    D2(&'a Texture2d),
+    D3(&'a Texture3d),
+}
+
+fn tex<'a>(t: &'a Bound<'_, PyAny>) -> PyResult<Tex<'a>> {
+    if let Ok(t) = t.cast::<Texture2d>() {
+        return Ok(Tex::D2(t.get()));
+    }
+    if let Ok(t) = t.cast::<Texture3d>() {
+        return Ok(Tex::D3(t.get()));
+    }
+    if let Ok(t) = t.cast::<Texture1d>() {
+        return Ok(Tex::D1(t.get()));
+    }
+    Err(PyTypeError::new_err(format!(
+        "texture must be a texsample Texture1d, Texture2d or Texture3d (from Backend.texture1d/2d/3d); got {}",
+        t.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+    )))
 }
 
 #[pymethods]
@@ -147,25 +161,53 @@ impl Backend {
     /// v = 0: float32 -> rgba32float / r32float, uint8 -> rgba8unorm / r8unorm, float16 ->
     /// rgba16float (4 channels). The texels are copied once (into the texture, or to the GPU).
     fn texture2d(&self, py: Python<'_>, img: &Bound<'_, PyAny>) -> PyResult<Texture2d> {
-        let tex = texture_2d(img)?;
-        let (width, height, format) = (tex.width(), tex.height(), tex.format());
-        let inner = py.detach(|| self.inner.upload_2d(&tex)).map_err(py_err)?;
+        let t = convert::texture_2d(img)?;
+        let (size, format) = ([t.width(), t.height(), 1], t.format());
+        let inner = py.detach(|| self.inner.upload_2d(&t)).map_err(py_err)?;
         Ok(Texture2d {
             inner,
-            width,
-            height,
+            size,
             channels: format.channels(),
             format,
         })
     }
 
-    /// Samples a 2D texture at uv, an (N, 2) float32 array (u, v in [0, 1] across the texture;
-    /// texel centers at (i + 0.5) / size). Returns (N, C) float32, C the texture's channels,
-    /// or fills `out` (C-contiguous (N, C) float32) and returns it. NaN or infinite
-    /// coordinates give the border color. `matrix`: a 3x3 affine map applied to (u, v, 1)
-    /// first. `weight_bits`: fraction bits of the linear weights (1 to 24; 8 is a hardware
-    /// sampler's).
-    #[pyo3(signature = (texture, uv, *, filter="linear", wrap="repeat", wrap_v=None, border=(0.0, 0.0, 0.0, 0.0), matrix=None, weight_bits=24, out=None))]
+    /// A 3D texture from a (D, H, W, C) array, C = 1 or 4 (or (D, H, W)), slice 0 at w = 0;
+    /// the dtypes as `texture2d`.
+    fn texture3d(&self, py: Python<'_>, img: &Bound<'_, PyAny>) -> PyResult<Texture3d> {
+        let t = convert::texture_3d(img)?;
+        let (size, format) = ([t.width(), t.height(), t.depth()], t.format());
+        let inner = py.detach(|| self.inner.upload_3d(&t)).map_err(py_err)?;
+        Ok(Texture3d {
+            inner,
+            size,
+            channels: format.channels(),
+            format,
+        })
+    }
+
+    /// A 1D texture from a (W, C) array, C = 1 or 4 (or (W,)); the dtypes as `texture2d`.
+    fn texture1d(&self, py: Python<'_>, img: &Bound<'_, PyAny>) -> PyResult<Texture1d> {
+        let t = convert::texture_1d(img)?;
+        let (size, format) = ([t.width(), 1, 1], t.format());
+        let inner = py.detach(|| self.inner.upload_1d(&t)).map_err(py_err)?;
+        Ok(Texture1d {
+            inner,
+            size,
+            channels: format.channels(),
+            format,
+        })
+    }
+
+    /// Samples a texture at queries: a Texture2d at uv (N, 2), a Texture3d at uvw (N, 3), a
+    /// Texture1d at u (N,) or (N, 1); float32, coordinates in [0, 1] across the texture, texel
+    /// centers at (i + 0.5) / size. Returns (N, C) float32 for 2D (C the texture's channels)
+    /// and (N, 4) for 1D and 3D (one channel as (r, 0, 0, 1)), or fills `out` (C-contiguous
+    /// float32 of that shape) and returns it. NaN or infinite coordinates give the border
+    /// color. `wrap` sets every axis, `wrap_v`/`wrap_w` override one. `matrix`: an affine map
+    /// applied to (u, v, 1) (3x3) or (u, v, w, 1) (4x4) first. `weight_bits`: fraction bits of
+    /// the linear weights (1 to 24; 8 is a hardware sampler's).
+    #[pyo3(signature = (texture, queries, *, filter="linear", wrap="repeat", wrap_v=None, wrap_w=None, border=(0.0, 0.0, 0.0, 0.0), matrix=None, weight_bits=24, out=None))]
     #[allow(
         clippy::too_many_arguments,
         reason = "the Python keyword arguments, one each"
@@ -173,38 +215,64 @@ impl Backend {
     fn sample<'py>(
         &self,
         py: Python<'py>,
-        texture: &Texture2d,
-        uv: &Bound<'py, PyAny>,
+        texture: &Bound<'py, PyAny>,
+        queries: &Bound<'py, PyAny>,
         filter: &str,
         wrap: &str,
         wrap_v: Option<&str>,
+        wrap_w: Option<&str>,
         border: (f32, f32, f32, f32),
         matrix: Option<&Bound<'py, PyAny>>,
         weight_bits: u32,
         out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let s = sampler_2d(filter, wrap, wrap_v, border, matrix, weight_bits)?;
-        let q = queries(uv, "uv", 2, "a 2D texture")?;
-        let n = q.len() / 2;
-        let out = out_array(py, out, n, texture.channels)?;
-        {
-            let mut rw = out.try_readwrite().map_err(|e| {
-                PyValueError::new_err(format!("out is in use elsewhere ({e}): pass another array"))
-            })?;
-            let dst = rw.as_slice_mut().expect("checked C-contiguous");
-            let q = q.as_vec2();
-            py.detach(|| self.inner.sample_2d_into(&texture.inner, &s, q, dst))
-                .map_err(py_err)?;
+        let k = Keywords {
+            filter,
+            wrap,
+            wrap_v,
+            wrap_w,
+            border,
+            matrix,
+            weight_bits,
+        };
+        let b = &self.inner;
+        match tex(texture)? {
+            Tex::D2(t) => {
+                let s = k.sampler()?;
+                let q = convert::queries(queries, "queries", 2, "a 2D texture")?;
+                let out = out_array(py, out, q.len() / 2, t.channels)?;
+                let q = q.as_vec2();
+                fill(py, out, |dst| b.sample_2d_into(&t.inner, &s, q, dst))
+            }
+            Tex::D3(t) => {
+                let s = k.sampler_3d()?;
+                let q = convert::queries(queries, "queries", 3, "a 3D texture")?;
+                let out = out_array(py, out, q.len() / 3, 4)?;
+                let q = q.as_vec3();
+                fill(py, out, |dst| {
+                    b.sample_3d_into(&t.inner, &s, q, bytemuck::cast_slice_mut(dst))
+                })
+            }
+            Tex::D1(t) => {
+                let s = k.sampler()?;
+                let q = convert::queries(queries, "queries", 1, "a 1D texture")?;
+                let out = out_array(py, out, q.len(), 4)?;
+                let q = q.as_f32();
+                fill(py, out, |dst| {
+                    b.sample_1d_into(&t.inner, &s, q, bytemuck::cast_slice_mut(dst))
+                })
+            }
         }
-        Ok(out.into_any())
     }
 
-    /// The backward pass of `sample` with the same texture, uv and sampler keywords, for the
-    /// upstream gradient `grad_out` ((N, C) float32, as `sample`'s result). Returns the texel
-    /// gradient, (H, W, C) float32, summed in a fixed point so that it is the same bits on
-    /// every run and backend; with `coords=True`, also the (N, 2) float32 gradient with
-    /// respect to uv, as a tuple.
-    #[pyo3(signature = (texture, uv, grad_out, *, filter="linear", wrap="repeat", wrap_v=None, border=(0.0, 0.0, 0.0, 0.0), matrix=None, weight_bits=24, coords=false))]
+    /// The backward pass of `sample` on a Texture2d or Texture3d with the same queries and
+    /// keywords, for the upstream gradient `grad_out` (float32, `sample`'s result shape; a
+    /// one-channel 3D texture reads the red column of its (N, 4)).
+    /// Returns the texel gradient in the texture's shape ((H, W, C) or (D, H, W, C)), summed
+    /// in a fixed point so that it is the same bits on every run and backend; with
+    /// `coords=True`, also the gradient with respect to the queries ((N, 2) or (N, 3)), as a
+    /// tuple.
+    #[pyo3(signature = (texture, queries, grad_out, *, filter="linear", wrap="repeat", wrap_v=None, wrap_w=None, border=(0.0, 0.0, 0.0, 0.0), matrix=None, weight_bits=24, coords=false))]
     #[allow(
         clippy::too_many_arguments,
         reason = "the Python keyword arguments, one each"
@@ -212,54 +280,93 @@ impl Backend {
     fn backward<'py>(
         &self,
         py: Python<'py>,
-        texture: &Texture2d,
-        uv: &Bound<'py, PyAny>,
+        texture: &Bound<'py, PyAny>,
+        queries: &Bound<'py, PyAny>,
         grad_out: &Bound<'py, PyAny>,
         filter: &str,
         wrap: &str,
         wrap_v: Option<&str>,
+        wrap_w: Option<&str>,
         border: (f32, f32, f32, f32),
         matrix: Option<&Bound<'py, PyAny>>,
         weight_bits: u32,
         coords: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let s = sampler_2d(filter, wrap, wrap_v, border, matrix, weight_bits)?;
-        let q = queries(uv, "uv", 2, "a 2D texture")?;
-        let n = q.len() / 2;
-        let g = queries(
-            grad_out,
-            "grad_out",
-            texture.channels,
-            "this texture's result",
-        )?;
-        if g.len() / texture.channels != n {
-            return Err(PyValueError::new_err(format!(
-                "grad_out has {} rows, uv {n}: pass one gradient row per query",
-                g.len() / texture.channels
-            )));
-        }
+        let k = Keywords {
+            filter,
+            wrap,
+            wrap_v,
+            wrap_w,
+            border,
+            matrix,
+            weight_bits,
+        };
         let wrt = if coords {
             Wrt::TexelsAndQueries
         } else {
             Wrt::Texels
         };
-        let (qs, gs) = (q.as_vec2(), g.as_f32());
-        let grad = py
-            .detach(|| self.inner.backward_2d(&texture.inner, &s, qs, gs, wrt))
-            .map_err(py_err)?;
-        let (h, w, c) = (
-            texture.height as usize,
-            texture.width as usize,
-            texture.channels,
-        );
-        let texels = PyArray1::from_vec(py, grad.texels).reshape([h, w, c])?;
+        let b = &self.inner;
+        let (texels, dq, shape, dims) = match tex(texture)? {
+            Tex::D2(t) => {
+                let s = k.sampler()?;
+                let q = convert::queries(queries, "queries", 2, "a 2D texture")?;
+                let g = grads(grad_out, q.len() / 2, t.channels)?;
+                let (q, g) = (q.as_vec2(), g.as_f32());
+                let r = py
+                    .detach(|| b.backward_2d(&t.inner, &s, q, g, wrt))
+                    .map_err(py_err)?;
+                let [w, h, _] = t.size.map(|x| x as usize);
+                let dq: Vec<f32> = bytemuck::cast_slice(&r.queries).to_vec();
+                (r.texels, dq, vec![h, w, t.channels], 2)
+            }
+            Tex::D3(t) => {
+                let s = k.sampler_3d()?;
+                let q = convert::queries(queries, "queries", 3, "a 3D texture")?;
+                // As `sample`'s result: (N, 4), one channel as (r, 0, 0, 1), whose red
+                // column is the one-channel pass's upstream gradient.
+                let g = grads(grad_out, q.len() / 3, 4)?;
+                let red: Vec<f32>;
+                let g = if t.channels == 1 {
+                    red = g.as_f32().iter().step_by(4).copied().collect();
+                    &red[..]
+                } else {
+                    g.as_f32()
+                };
+                let q = q.as_vec3();
+                let r = py
+                    .detach(|| b.backward_3d(&t.inner, &s, q, g, wrt))
+                    .map_err(py_err)?;
+                let [w, h, d] = t.size.map(|x| x as usize);
+                let dq: Vec<f32> = bytemuck::cast_slice(&r.queries).to_vec();
+                (r.texels, dq, vec![d, h, w, t.channels], 3)
+            }
+            Tex::D1(_) => {
+                return Err(PyValueError::new_err(
+                    "1D lookups have no backward pass: sample a Texture2d of height 1 instead",
+                ))
+            }
+        };
+        let texels = PyArray1::from_vec(py, texels).reshape(shape)?;
         if !coords {
             return Ok(texels.into_any());
         }
-        let dq: Vec<f32> = bytemuck::cast_slice(&grad.queries).to_vec();
-        let dq = PyArray1::from_vec(py, dq).reshape([n, 2])?;
+        let n = dq.len() / dims;
+        let dq = PyArray1::from_vec(py, dq).reshape([n, dims])?;
         Ok((texels, dq).into_pyobject(py)?.into_any())
     }
+}
+
+/// The upstream gradient: (n, c) float32.
+fn grads<'py>(g: &Bound<'py, PyAny>, n: usize, c: usize) -> PyResult<convert::Floats<'py>> {
+    let f = convert::queries(g, "grad_out", c, "this lookup's result")?;
+    if f.len() / c != n {
+        return Err(PyValueError::new_err(format!(
+            "grad_out has {} rows, queries {n}: pass one gradient row per query",
+            f.len() / c
+        )));
+    }
+    Ok(f)
 }
 
 /// A backend: "cpu" (all cores, or `threads` of them), "gpu" (the first adapter; `NoAdapter`
@@ -293,7 +400,9 @@ fn backend(py: Python<'_>, kind: &str, threads: Option<usize>) -> PyResult<Backe
 fn _texsample(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(backend, m)?)?;
     m.add_class::<Backend>()?;
+    m.add_class::<Texture1d>()?;
     m.add_class::<Texture2d>()?;
+    m.add_class::<Texture3d>()?;
     m.add("GpuError", m.py().get_type::<GpuError>())?;
     m.add("NoAdapter", m.py().get_type::<NoAdapter>())?;
     Ok(())

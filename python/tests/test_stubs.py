@@ -34,7 +34,7 @@ def public(obj):
 
 def test_stubs_name_the_module():
     funcs, classes = stub_tree()
-    module = {n for n in public(ext) if n != "Filter"}
+    module = public(ext)
     assert module == set(funcs) | set(classes), "module vs stubs"
     for name, f in funcs.items():
         sig = inspect.signature(getattr(ext, name))

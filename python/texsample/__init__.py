@@ -11,6 +11,14 @@ what to change), TypeError for an array of the wrong dtype, GpuError for a devic
 NoAdapter when backend("gpu") finds no adapter.
 """
 
-from ._texsample import Backend, GpuError, NoAdapter, Texture2d, backend
+from ._texsample import Backend, GpuError, NoAdapter, Texture1d, Texture2d, Texture3d, backend
 
-__all__ = ["Backend", "GpuError", "NoAdapter", "Texture2d", "backend"]
+__all__ = [
+    "Backend",
+    "GpuError",
+    "NoAdapter",
+    "Texture1d",
+    "Texture2d",
+    "Texture3d",
+    "backend",
+]

@@ -10,11 +10,13 @@ WrapMode = Literal["repeat", "mirror", "clamp", "border"]
 class GpuError(RuntimeError): ...
 class NoAdapter(GpuError): ...
 
-class Texture2d:
+class Texture1d:
     @property
     def width(self) -> int: ...
     @property
     def height(self) -> int: ...
+    @property
+    def depth(self) -> int: ...
     @property
     def channels(self) -> int: ...
     @property
@@ -22,19 +24,53 @@ class Texture2d:
     @property
     def backend(self) -> str: ...
 
+class Texture2d:
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    @property
+    def depth(self) -> int: ...
+    @property
+    def channels(self) -> int: ...
+    @property
+    def format(self) -> str: ...
+    @property
+    def backend(self) -> str: ...
+
+class Texture3d:
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    @property
+    def depth(self) -> int: ...
+    @property
+    def channels(self) -> int: ...
+    @property
+    def format(self) -> str: ...
+    @property
+    def backend(self) -> str: ...
+
+Texture = Union[Texture1d, Texture2d, Texture3d]
+TexelArray = npt.NDArray[Union[np.float32, np.uint8, np.float16]]
+
 class Backend:
     @property
     def name(self) -> str: ...
     def describe(self) -> str: ...
-    def texture2d(self, img: npt.NDArray[Union[np.float32, np.uint8, np.float16]]) -> Texture2d: ...
+    def texture1d(self, img: TexelArray) -> Texture1d: ...
+    def texture2d(self, img: TexelArray) -> Texture2d: ...
+    def texture3d(self, img: TexelArray) -> Texture3d: ...
     def sample(
         self,
-        texture: Texture2d,
-        uv: npt.NDArray[np.float32],
+        texture: Texture,
+        queries: npt.NDArray[np.float32],
         *,
         filter: Filter = "linear",
         wrap: WrapMode = "repeat",
         wrap_v: Optional[WrapMode] = None,
+        wrap_w: Optional[WrapMode] = None,
         border: Tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
         matrix: Optional[npt.ArrayLike] = None,
         weight_bits: int = 24,
@@ -43,13 +79,14 @@ class Backend:
     @overload
     def backward(
         self,
-        texture: Texture2d,
-        uv: npt.NDArray[np.float32],
+        texture: Union[Texture2d, Texture3d],
+        queries: npt.NDArray[np.float32],
         grad_out: npt.NDArray[np.float32],
         *,
         filter: Filter = "linear",
         wrap: WrapMode = "repeat",
         wrap_v: Optional[WrapMode] = None,
+        wrap_w: Optional[WrapMode] = None,
         border: Tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
         matrix: Optional[npt.ArrayLike] = None,
         weight_bits: int = 24,
@@ -58,13 +95,14 @@ class Backend:
     @overload
     def backward(
         self,
-        texture: Texture2d,
-        uv: npt.NDArray[np.float32],
+        texture: Union[Texture2d, Texture3d],
+        queries: npt.NDArray[np.float32],
         grad_out: npt.NDArray[np.float32],
         *,
         filter: Filter = "linear",
         wrap: WrapMode = "repeat",
         wrap_v: Optional[WrapMode] = None,
+        wrap_w: Optional[WrapMode] = None,
         border: Tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
         matrix: Optional[npt.ArrayLike] = None,
         weight_bits: int = 24,

@@ -73,7 +73,7 @@ fn every_named_path_exists() {
     let root = root();
     let mut all = Vec::new();
     for top in [
-        "src", "cli", "tests", "kernels", "benches", "docs", "examples", "tools", ".ci",
+        "src", "cli", "python", "tests", "kernels", "benches", "docs", "examples", "tools", ".ci",
     ] {
         files(
             &root.join(top),
