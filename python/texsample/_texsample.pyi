@@ -1,4 +1,4 @@
-# Type stubs of the extension module (python/src/lib.rs); tests/test_stubs.py holds them to it.
+# Type stubs of the extension module (python/src/lib.rs); python/tests/test_stubs.py holds them to it.
 from typing import Literal, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np

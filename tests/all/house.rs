@@ -29,7 +29,7 @@ fn files(dir: &Path, exts: &[&str], out: &mut Vec<PathBuf>) {
 
 /// Paths such as `src/cpu/sample2d.rs`, `tests/all/plan.rs`, `kernels/common.wgsl` in `text`.
 fn named_paths(text: &str) -> Vec<String> {
-    const TOPS: [&str; 9] = [
+    const TOPS: [&str; 10] = [
         "src/",
         "tests/",
         "kernels/",
@@ -39,6 +39,7 @@ fn named_paths(text: &str) -> Vec<String> {
         "tools/",
         "scenes/",
         "cli/",
+        "python/",
     ];
     const EXTS: [&str; 6] = [".rs", ".wgsl", ".md", ".toml", ".py", ".sh"];
     let bytes = text.as_bytes();
