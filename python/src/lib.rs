@@ -13,7 +13,7 @@ use pyo3::prelude::*;
 use texsample::prelude::*;
 use texsample::Backend as _;
 use texsample::{AnyBackend, Cpu, Error, Filter, Gpu, Sampler, Sampler3d, Wrap, Wrt};
-use textures::{Texture1d, Texture2d, Texture3d};
+use textures::{Texture1d, Texture2d, Texture3d, TextureCube};
 
 pyo3::create_exception!(
     _texsample,
@@ -122,6 +122,7 @@ enum Tex<'a> {
     D1(&'a Texture1d),
     D2(&'a Texture2d),
     D3(&'a Texture3d),
+    Cube(&'a TextureCube),
 }
 
 fn tex<'a>(t: &'a Bound<'_, PyAny>) -> PyResult<Tex<'a>> {
@@ -134,8 +135,11 @@ fn tex<'a>(t: &'a Bound<'_, PyAny>) -> PyResult<Tex<'a>> {
     if let Ok(t) = t.cast::<Texture1d>() {
         return Ok(Tex::D1(t.get()));
     }
+    if let Ok(t) = t.cast::<TextureCube>() {
+        return Ok(Tex::Cube(t.get()));
+    }
     Err(PyTypeError::new_err(format!(
-        "texture must be a texsample Texture1d, Texture2d or Texture3d (from Backend.texture1d/2d/3d); got {}",
+        "texture must be a texsample Texture1d, Texture2d, Texture3d or TextureCube (from Backend.texture1d/2d/3d, cube, cube_from_cross); got {}",
         t.get_type().name().map(|n| n.to_string()).unwrap_or_default()
     )))
 }
@@ -199,6 +203,38 @@ impl Backend {
         })
     }
 
+    /// A cube map from a (6, S, S, C) array (or (6, S, S)): the faces +X, -X, +Y, -Y, +Z, -Z,
+    /// each as `texture2d` takes it (Vulkan orientation: s right, t down in every face).
+    fn cube(&self, py: Python<'_>, faces: &Bound<'_, PyAny>) -> PyResult<TextureCube> {
+        let n = faces.len().unwrap_or(0);
+        if n != 6
+            || faces
+                .getattr("ndim")
+                .and_then(|d| d.extract::<usize>())
+                .unwrap_or(0)
+                < 3
+        {
+            return Err(PyValueError::new_err(format!(
+                "a cube is a (6, S, S, C) or (6, S, S) array of faces +X, -X, +Y, -Y, +Z, -Z; got {} faces",
+                n
+            )));
+        }
+        let faces: Vec<texsample::Texture2d> = (0..6)
+            .map(|i| convert::texture_2d(&faces.get_item(i)?))
+            .collect::<PyResult<_>>()?;
+        let cube = texsample::TextureCube::from_faces(faces.try_into().expect("six faces"))
+            .map_err(py_err)?;
+        self.upload_cube(py, cube)
+    }
+
+    /// A cube map from one image in the horizontal-cross layout (4 faces wide, 3 tall: +Y
+    /// above +Z; -X, +Z, +X, -Z across; -Y below), the array as `texture2d` takes it.
+    fn cube_from_cross(&self, py: Python<'_>, img: &Bound<'_, PyAny>) -> PyResult<TextureCube> {
+        let cross = convert::texture_2d(img)?;
+        let cube = texsample::TextureCube::from_cross(&cross).map_err(py_err)?;
+        self.upload_cube(py, cube)
+    }
+
     /// Samples a texture at queries: a Texture2d at uv (N, 2), a Texture3d at uvw (N, 3), a
     /// Texture1d at u (N,) or (N, 1); float32, coordinates in [0, 1] across the texture, texel
     /// centers at (i + 0.5) / size. Returns (N, C) float32 for 2D (C the texture's channels)
@@ -206,8 +242,12 @@ impl Backend {
     /// float32 of that shape) and returns it. NaN or infinite coordinates give the border
     /// color. `wrap` sets every axis, `wrap_v`/`wrap_w` override one. `matrix`: an affine map
     /// applied to (u, v, 1) (3x3) or (u, v, w, 1) (4x4) first. `weight_bits`: fraction bits of
-    /// the linear weights (1 to 24; 8 is a hardware sampler's).
-    #[pyo3(signature = (texture, queries, *, filter="linear", wrap="repeat", wrap_v=None, wrap_w=None, border=(0.0, 0.0, 0.0, 0.0), matrix=None, weight_bits=24, out=None))]
+    /// the linear weights (1 to 24; 8 is a hardware sampler's). A TextureCube takes
+    /// directions (N, 3) (any length; the face by the largest axis, ties to z over y over x) and
+    /// returns (N, 4): `filter` nearest or linear, `seamless=True` filters across face edges,
+    /// `border` is the color of a direction that picks no face (zero, NaN); the wrap, matrix
+    /// and weight keywords do not apply.
+    #[pyo3(signature = (texture, queries, *, filter="linear", wrap="repeat", wrap_v=None, wrap_w=None, border=(0.0, 0.0, 0.0, 0.0), matrix=None, weight_bits=24, seamless=false, out=None))]
     #[allow(
         clippy::too_many_arguments,
         reason = "the Python keyword arguments, one each"
@@ -224,6 +264,7 @@ impl Backend {
         border: (f32, f32, f32, f32),
         matrix: Option<&Bound<'py, PyAny>>,
         weight_bits: u32,
+        seamless: bool,
         out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let k = Keywords {
@@ -236,7 +277,23 @@ impl Backend {
             weight_bits,
         };
         let b = &self.inner;
-        match tex(texture)? {
+        let kind = tex(texture)?;
+        if seamless && !matches!(kind, Tex::Cube(_)) {
+            return Err(PyValueError::new_err(
+                "seamless= is for cube maps (filtering across face edges): leave it out here",
+            ));
+        }
+        match kind {
+            Tex::Cube(t) => {
+                let filter: Filter = filter.parse().map_err(py_err)?;
+                let q = convert::queries(queries, "queries", 3, "a cube map (directions)")?;
+                let out = out_array(py, out, q.len() / 3, 4)?;
+                let (q, none) = (q.as_vec3(), k.border());
+                fill(py, out, |dst| {
+                    let dst = bytemuck::cast_slice_mut(dst);
+                    b.sample_cube_into(&t.inner, filter, seamless, none, q, dst)
+                })
+            }
             Tex::D2(t) => {
                 let s = k.sampler()?;
                 let q = convert::queries(queries, "queries", 2, "a 2D texture")?;
@@ -346,6 +403,11 @@ impl Backend {
                     "1D lookups have no backward pass: sample a Texture2d of height 1 instead",
                 ))
             }
+            Tex::Cube(_) => {
+                return Err(pyo3::exceptions::PyNotImplementedError::new_err(
+                    "the cube backward pass is not in the Python module yet (the Rust library has it: Gradients::backward_cube)",
+                ))
+            }
         };
         let texels = PyArray1::from_vec(py, texels).reshape(shape)?;
         if !coords {
@@ -354,6 +416,21 @@ impl Backend {
         let n = dq.len() / dims;
         let dq = PyArray1::from_vec(py, dq).reshape([n, dims])?;
         Ok((texels, dq).into_pyobject(py)?.into_any())
+    }
+}
+
+impl Backend {
+    fn upload_cube(&self, py: Python<'_>, cube: texsample::TextureCube) -> PyResult<TextureCube> {
+        let (s, format) = (cube.size(), cube.format());
+        let inner = py
+            .detach(|| self.inner.upload_cube(&cube))
+            .map_err(py_err)?;
+        Ok(TextureCube {
+            inner,
+            size: [s, s, 6],
+            channels: format.channels(),
+            format,
+        })
     }
 }
 
@@ -403,6 +480,7 @@ fn _texsample(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Texture1d>()?;
     m.add_class::<Texture2d>()?;
     m.add_class::<Texture3d>()?;
+    m.add_class::<TextureCube>()?;
     m.add("GpuError", m.py().get_type::<GpuError>())?;
     m.add("NoAdapter", m.py().get_type::<NoAdapter>())?;
     Ok(())

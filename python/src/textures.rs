@@ -1,7 +1,7 @@
 //! The texture classes: one per kind, the same fields and getters (a macro writes them once).
 
 use pyo3::prelude::*;
-use texsample::{AnyTexture, AnyTexture1d, AnyTexture2d, AnyTexture3d, Format};
+use texsample::{AnyTexture, AnyTexture1d, AnyTexture2d, AnyTexture3d, AnyTextureCube, Format};
 
 macro_rules! texture_class {
     ($name:ident, $any:ty, $doc:literal) => {
@@ -22,12 +22,12 @@ macro_rules! texture_class {
             fn width(&self) -> u32 {
                 self.size[0]
             }
-            /// Height in texels (1 for a 1D texture).
+            /// Height in texels (1 for a 1D texture; a cube's face side).
             #[getter]
             fn height(&self) -> u32 {
                 self.size[1]
             }
-            /// Depth in texels (1 for a 1D or 2D texture).
+            /// Depth in texels (1 for a 1D or 2D texture, 6 for a cube: its faces).
             #[getter]
             fn depth(&self) -> u32 {
                 self.size[2]
@@ -78,4 +78,9 @@ texture_class!(
     Texture3d,
     AnyTexture3d,
     "A 3D texture (a volume) held by one backend."
+);
+texture_class!(
+    TextureCube,
+    AnyTextureCube,
+    "A cube map (six square faces, +X, -X, +Y, -Y, +Z, -Z) held by one backend; width and height are the face side."
 );

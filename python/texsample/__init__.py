@@ -11,7 +11,7 @@ what to change), TypeError for an array of the wrong dtype, GpuError for a devic
 NoAdapter when backend("gpu") finds no adapter.
 """
 
-from ._texsample import Backend, GpuError, NoAdapter, Texture1d, Texture2d, Texture3d, backend
+from ._texsample import Backend, GpuError, NoAdapter, Texture1d, Texture2d, Texture3d, TextureCube, backend
 
 __all__ = [
     "Backend",
@@ -20,5 +20,6 @@ __all__ = [
     "Texture1d",
     "Texture2d",
     "Texture3d",
+    "TextureCube",
     "backend",
 ]
