@@ -6,26 +6,20 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
 /// A caller's float32 array, borrowed where it is C-contiguous, else copied once.
-pub enum Floats<'py> {
-    Borrowed(PyReadonlyArrayDyn<'py, f32>),
-    Owned(Vec<f32>),
-}
+pub type Floats<'py> = BorrowedOr<'py, f32>;
 
 impl Floats<'_> {
     pub fn as_f32(&self) -> &[f32] {
-        match self {
-            Floats::Borrowed(a) => a.as_slice().expect("checked C-contiguous"),
-            Floats::Owned(v) => v,
-        }
+        self.slice()
     }
     pub fn as_vec2(&self) -> &[glam::Vec2] {
-        bytemuck::cast_slice(self.as_f32())
+        bytemuck::cast_slice(self.slice())
     }
     pub fn as_vec3(&self) -> &[glam::Vec3] {
-        bytemuck::cast_slice(self.as_f32())
+        bytemuck::cast_slice(self.slice())
     }
     pub fn len(&self) -> usize {
-        self.as_f32().len()
+        self.slice().len()
     }
 }
 
@@ -55,6 +49,7 @@ fn view<'py, T: Element + Copy>(
     })
 }
 
+/// An array's elements: a view of the caller's array, or its one copy.
 pub enum BorrowedOr<'py, T: Element> {
     View(PyReadonlyArrayDyn<'py, T>),
     Copy(Vec<T>),
@@ -85,26 +80,21 @@ pub fn queries<'py>(
     cols: usize,
     what: &str,
 ) -> PyResult<Floats<'py>> {
-    let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'py, f32>>() else {
+    let Some((shape, a)) = view::<f32>(obj) else {
         return Err(PyTypeError::new_err(format!(
             "{name} must be a numpy float32 array of shape (N, {cols}); got {} \
              (convert it with numpy.asarray({name}, dtype=numpy.float32))",
             type_name(obj)
         )));
     };
-    let shape = a.shape();
     let flat_1d = cols == 1 && shape.len() == 1;
     if !flat_1d && (shape.len() != 2 || shape[1] != cols) {
         return Err(PyValueError::new_err(format!(
             "{name} must have shape (N, {cols}) for {what}; got {}",
-            shape_str(shape)
+            shape_str(&shape)
         )));
     }
-    Ok(if a.is_c_contiguous() {
-        Floats::Borrowed(a)
-    } else {
-        Floats::Owned(a.as_array().iter().copied().collect())
-    })
+    Ok(a)
 }
 
 /// The result array: the caller's `out` (C-contiguous float32 (n, c), checked) or a new one.
@@ -225,7 +215,7 @@ pub fn texture_2d(img: &Bound<'_, PyAny>) -> PyResult<texsample::Texture2d> {
         TexelData::U8(a) => T::from_r8(w, h, a.slice()),
         TexelData::F16(v) => T::from_rgba16f(w, h, v),
     }
-    .map_err(texsample_err)
+    .map_err(crate::py_err)
 }
 
 /// A 3D texture from a (D, H, W, C) or (D, H, W) array.
@@ -240,7 +230,7 @@ pub fn texture_3d(img: &Bound<'_, PyAny>) -> PyResult<texsample::Texture3d> {
         TexelData::U8(a) => T::from_r8(w, h, d, a.slice()),
         TexelData::F16(v) => T::from_rgba16f(w, h, d, v),
     }
-    .map_err(texsample_err)
+    .map_err(crate::py_err)
 }
 
 /// A 1D texture from a (W, C) or (W,) array.
@@ -255,11 +245,7 @@ pub fn texture_1d(img: &Bound<'_, PyAny>) -> PyResult<texsample::Texture1d> {
         TexelData::U8(a) => T::from_r8(w, a.slice()),
         TexelData::F16(v) => T::from_rgba16f(w, v),
     }
-    .map_err(texsample_err)
-}
-
-fn texsample_err(e: texsample::Error) -> PyErr {
-    crate::py_err(e)
+    .map_err(crate::py_err)
 }
 
 /// An n x n matrix (anything numpy.asarray takes), rows first, as column-major floats for
