@@ -3,17 +3,21 @@
 //! C-contiguous of the right dtype. `python/texsample/__init__.py` re-exports it; the stubs are
 //! `python/texsample/_texsample.pyi`.
 
+mod args;
 mod convert;
+mod mips;
 mod textures;
 
+use args::{check_kind, fill, tex, upstream, Keywords, Tex};
 use convert::out_array;
+use mips::MipKeywords;
 use numpy::{PyArray1, PyArrayMethods};
-use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use texsample::prelude::*;
 use texsample::Backend as _;
-use texsample::{AnyBackend, Cpu, Error, Filter, Gpu, Sampler, Sampler3d, Wrap, Wrt};
-use textures::{Texture1d, Texture2d, Texture3d, TextureCube};
+use texsample::{AnyBackend, Cpu, Error, Filter, Gpu, Wrt};
+use textures::{MipTexture2d, MipTextureCube, Texture1d, Texture2d, Texture3d, TextureCube};
 
 pyo3::create_exception!(
     _texsample,
@@ -48,102 +52,6 @@ struct Backend {
     inner: AnyBackend,
 }
 
-/// The lookup's keyword arguments, as Python passed them.
-struct Keywords<'a, 'py> {
-    filter: &'a str,
-    wrap: &'a str,
-    wrap_v: Option<&'a str>,
-    wrap_w: Option<&'a str>,
-    border: (f32, f32, f32, f32),
-    matrix: Option<&'a Bound<'py, PyAny>>,
-    weight_bits: u32,
-}
-
-impl Keywords<'_, '_> {
-    fn wraps(&self) -> PyResult<[Wrap; 3]> {
-        let u: Wrap = self.wrap.parse().map_err(py_err)?;
-        let v: Wrap = self.wrap_v.map_or(Ok(u), str::parse).map_err(py_err)?;
-        let w: Wrap = self.wrap_w.map_or(Ok(u), str::parse).map_err(py_err)?;
-        Ok([u, v, w])
-    }
-
-    fn border(&self) -> glam::Vec4 {
-        let b = self.border;
-        glam::Vec4::new(b.0, b.1, b.2, b.3)
-    }
-
-    /// The sampler of a 1D or 2D lookup (a 1D lookup refuses a matrix).
-    fn sampler(&self) -> PyResult<Sampler> {
-        let filter: Filter = self.filter.parse().map_err(py_err)?;
-        let [u, v, _] = self.wraps()?;
-        let mut s = Sampler::new(filter, u)
-            .with_wrap_v(v)
-            .with_border(self.border())
-            .with_weight_bits(self.weight_bits);
-        if let Some(m) = self.matrix {
-            s = s.with_matrix(convert::matrix3(m)?);
-        }
-        Ok(s)
-    }
-
-    fn sampler_3d(&self) -> PyResult<Sampler3d> {
-        let filter: Filter = self.filter.parse().map_err(py_err)?;
-        let [u, v, w] = self.wraps()?;
-        let mut s = Sampler3d::new(filter, u)
-            .with_wrap(1, v)
-            .with_wrap(2, w)
-            .with_border(self.border())
-            .with_weight_bits(self.weight_bits);
-        if let Some(m) = self.matrix {
-            s = s.with_matrix(convert::matrix4(m)?);
-        }
-        Ok(s)
-    }
-}
-
-/// Runs `f` on `out`'s floats with the GIL released.
-fn fill<'py>(
-    py: Python<'py>,
-    out: Bound<'py, numpy::PyArray2<f32>>,
-    f: impl FnOnce(&mut [f32]) -> Result<(), Error> + Send,
-) -> PyResult<Bound<'py, PyAny>> {
-    {
-        let mut rw = out.try_readwrite().map_err(|e| {
-            PyValueError::new_err(format!("out is in use elsewhere ({e}): pass another array"))
-        })?;
-        let dst = rw.as_slice_mut().expect("checked C-contiguous");
-        py.detach(|| f(dst)).map_err(py_err)?;
-    }
-    Ok(out.into_any())
-}
-
-/// What a texture argument is: one of the three kinds.
-enum Tex<'a> {
-    D1(&'a Texture1d),
-    D2(&'a Texture2d),
-    D3(&'a Texture3d),
-    Cube(&'a TextureCube),
-}
-
-fn tex<'a>(t: &'a Bound<'_, PyAny>) -> PyResult<Tex<'a>> {
-    if let Ok(t) = t.cast::<Texture2d>() {
-        return Ok(Tex::D2(t.get()));
-    }
-    if let Ok(t) = t.cast::<Texture3d>() {
-        return Ok(Tex::D3(t.get()));
-    }
-    if let Ok(t) = t.cast::<Texture1d>() {
-        return Ok(Tex::D1(t.get()));
-    }
-    if let Ok(t) = t.cast::<TextureCube>() {
-        return Ok(Tex::Cube(t.get()));
-    }
-    Err(PyTypeError::new_err(format!(
-        "texture must be a texsample Texture1d, Texture2d, Texture3d or TextureCube (from Backend.texture1d/2d/3d, cube, cube_from_cross); got {}",
-        t.get_type().name().map(|n| n.to_string()).unwrap_or_default()
-    )))
-}
-
 #[pymethods]
 impl Backend {
     /// "cpu" or "gpu".
@@ -170,7 +78,9 @@ impl Backend {
         let inner = py.detach(|| self.inner.upload_2d(&t)).map_err(py_err)?;
         Ok(Texture2d {
             inner,
+            host: t,
             size,
+            levels: 1,
             channels: format.channels(),
             format,
         })
@@ -184,7 +94,9 @@ impl Backend {
         let inner = py.detach(|| self.inner.upload_3d(&t)).map_err(py_err)?;
         Ok(Texture3d {
             inner,
+            host: (),
             size,
+            levels: 1,
             channels: format.channels(),
             format,
         })
@@ -197,7 +109,9 @@ impl Backend {
         let inner = py.detach(|| self.inner.upload_1d(&t)).map_err(py_err)?;
         Ok(Texture1d {
             inner,
+            host: (),
             size,
+            levels: 1,
             channels: format.channels(),
             format,
         })
@@ -235,6 +149,48 @@ impl Backend {
         self.upload_cube(py, cube)
     }
 
+    /// The mip chain of a Texture2d (box-filtered levels down to 1x1, the library's
+    /// `mip_chain_2d`) or a TextureCube (each face's chain), held by this backend: a
+    /// MipTexture2d or MipTextureCube for lookups by level of detail.
+    fn mipmap(&self, py: Python<'_>, texture: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        let b = &self.inner;
+        match tex(texture)? {
+            Tex::D2(t) => {
+                let inner = py
+                    .detach(|| b.upload_mip_2d(&b.mip_chain_2d(&t.host)?))
+                    .map_err(py_err)?;
+                let levels = b.info_mip_2d(&inner).map_err(py_err)?.1;
+                let m = MipTexture2d {
+                    inner,
+                    host: (),
+                    size: t.size,
+                    levels,
+                    channels: t.channels,
+                    format: t.format,
+                };
+                Ok(Py::new(py, m)?.into_any())
+            }
+            Tex::Cube(t) => {
+                let chain = py.detach(|| b.mip_chain_cube(&t.host)).map_err(py_err)?;
+                Ok(Py::new(py, self.upload_cube_mip(py, t, chain)?)?.into_any())
+            }
+            _ => Err(PyValueError::new_err(
+                "mipmap takes a Texture2d or a TextureCube (3D and 1D lookups have no mip levels)",
+            )),
+        }
+    }
+
+    /// A prefiltered environment of a TextureCube (level k blurred for roughness
+    /// k / (levels - 1), the library's `prefilter_cube`): a MipTextureCube for
+    /// `sample(env, dirs, roughness=R)`.
+    fn prefilter(&self, py: Python<'_>, cube: &Bound<'_, TextureCube>) -> PyResult<MipTextureCube> {
+        let t = cube.get();
+        let chain = py
+            .detach(|| self.inner.prefilter_cube(&t.host))
+            .map_err(py_err)?;
+        self.upload_cube_mip(py, t, chain)
+    }
+
     /// Samples a texture at queries: a Texture2d at uv (N, 2), a Texture3d at uvw (N, 3), a
     /// Texture1d at u (N,) or (N, 1); float32, coordinates in [0, 1] across the texture, texel
     /// centers at (i + 0.5) / size. Returns (N, C) float32 for 2D (C the texture's channels)
@@ -247,7 +203,14 @@ impl Backend {
     /// returns (N, 4): `filter` nearest or linear, `seamless=True` filters across face edges,
     /// `border` is the color of a direction that picks no face (zero, NaN); the wrap, matrix
     /// and weight keywords do not apply.
-    #[pyo3(signature = (texture, queries, *, filter="linear", wrap="repeat", wrap_v=None, wrap_w=None, border=(0.0, 0.0, 0.0, 0.0), matrix=None, weight_bits=24, seamless=false, out=None))]
+    ///
+    /// A MipTexture2d (from `mipmap`) takes uv with exactly one footprint: `lod` (levels, a
+    /// float or (N,)), `grads` ((N, 4): du/dx, dv/dx, du/dy, dv/dy) or `cones` ((N, 2): spread
+    /// in radians, hit distance; times `cone_scale`), and `mip_filter` (between levels),
+    /// `max_aniso` (1 to 16 taps), `lod_bias`, `min_lod`/`max_lod` (the library's
+    /// MipSampler); the queries are packed with their footprint once. A MipTextureCube takes
+    /// directions with `lod` or, from `prefilter`, `roughness` ([0, 1], a float or (N,)).
+    #[pyo3(signature = (texture, queries, *, filter="linear", wrap="repeat", wrap_v=None, wrap_w=None, border=(0.0, 0.0, 0.0, 0.0), matrix=None, weight_bits=24, seamless=false, lod=None, grads=None, cones=None, roughness=None, mip_filter="linear", max_aniso=1, lod_bias=0.0, min_lod=None, max_lod=None, cone_scale=1.0, out=None))]
     #[allow(
         clippy::too_many_arguments,
         reason = "the Python keyword arguments, one each"
@@ -265,6 +228,16 @@ impl Backend {
         matrix: Option<&Bound<'py, PyAny>>,
         weight_bits: u32,
         seamless: bool,
+        lod: Option<&Bound<'py, PyAny>>,
+        grads: Option<&Bound<'py, PyAny>>,
+        cones: Option<&Bound<'py, PyAny>>,
+        roughness: Option<&Bound<'py, PyAny>>,
+        mip_filter: &str,
+        max_aniso: u32,
+        lod_bias: f32,
+        min_lod: Option<f32>,
+        max_lod: Option<f32>,
+        cone_scale: f32,
         out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let k = Keywords {
@@ -276,14 +249,24 @@ impl Backend {
             matrix,
             weight_bits,
         };
+        let m = MipKeywords {
+            lod,
+            grads,
+            cones,
+            roughness,
+            mip_filter,
+            max_aniso,
+            lod_bias,
+            min_lod,
+            max_lod,
+            cone_scale,
+        };
         let b = &self.inner;
         let kind = tex(texture)?;
-        if seamless && !matches!(kind, Tex::Cube(_)) {
-            return Err(PyValueError::new_err(
-                "seamless= is for cube maps (filtering across face edges): leave it out here",
-            ));
-        }
+        check_kind(&kind, seamless, &m)?;
         match kind {
+            Tex::Mip2d(t) => mips::sample_2d(py, b, t, (&k, &m), queries, out),
+            Tex::MipCube(t) => mips::sample_cube(py, b, t, (&k, &m, seamless), queries, out),
             Tex::Cube(t) => {
                 let filter: Filter = filter.parse().map_err(py_err)?;
                 let q = convert::queries(queries, "queries", 3, "a cube map (directions)")?;
@@ -322,14 +305,16 @@ impl Backend {
         }
     }
 
-    /// The backward pass of `sample` on a Texture2d or Texture3d with the same queries and
-    /// keywords, for the upstream gradient `grad_out` (float32, `sample`'s result shape; a
-    /// one-channel 3D texture reads the red column of its (N, 4)).
-    /// Returns the texel gradient in the texture's shape ((H, W, C) or (D, H, W, C)), summed
-    /// in a fixed point so that it is the same bits on every run and backend; with
-    /// `coords=True`, also the gradient with respect to the queries ((N, 2) or (N, 3)), as a
-    /// tuple.
-    #[pyo3(signature = (texture, queries, grad_out, *, filter="linear", wrap="repeat", wrap_v=None, wrap_w=None, border=(0.0, 0.0, 0.0, 0.0), matrix=None, weight_bits=24, coords=false))]
+    /// The backward pass of `sample` with the same texture, queries and keywords, for the
+    /// upstream gradient `grad_out` (float32, `sample`'s result shape; a one-channel 3D texture
+    /// reads the red column of its (N, 4), a cube's one-channel faces the red column too).
+    /// Returns the texel gradient, summed in a fixed point so that it is the same bits on every
+    /// run and backend: in the texture's shape ((H, W, C), (D, H, W, C), a cube's
+    /// (6, S, S, C)), or a list of one such array a level for a MipTexture2d or
+    /// MipTextureCube (a cube chain takes lod=, not roughness=). With `coords=True`, also the
+    /// gradient with respect to the queries ((N, 2) or (N, 3); a cube's is orthogonal to the
+    /// direction; the footprint gets none), as a tuple. 1D textures have no backward pass.
+    #[pyo3(signature = (texture, queries, grad_out, *, filter="linear", wrap="repeat", wrap_v=None, wrap_w=None, border=(0.0, 0.0, 0.0, 0.0), matrix=None, weight_bits=24, seamless=false, lod=None, grads=None, cones=None, mip_filter="linear", max_aniso=1, lod_bias=0.0, min_lod=None, max_lod=None, cone_scale=1.0, coords=false))]
     #[allow(
         clippy::too_many_arguments,
         reason = "the Python keyword arguments, one each"
@@ -347,6 +332,16 @@ impl Backend {
         border: (f32, f32, f32, f32),
         matrix: Option<&Bound<'py, PyAny>>,
         weight_bits: u32,
+        seamless: bool,
+        lod: Option<&Bound<'py, PyAny>>,
+        grads: Option<&Bound<'py, PyAny>>,
+        cones: Option<&Bound<'py, PyAny>>,
+        mip_filter: &str,
+        max_aniso: u32,
+        lod_bias: f32,
+        min_lod: Option<f32>,
+        max_lod: Option<f32>,
+        cone_scale: f32,
         coords: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let k = Keywords {
@@ -358,17 +353,41 @@ impl Backend {
             matrix,
             weight_bits,
         };
+        let m = MipKeywords {
+            lod,
+            grads,
+            cones,
+            roughness: None,
+            mip_filter,
+            max_aniso,
+            lod_bias,
+            min_lod,
+            max_lod,
+            cone_scale,
+        };
         let wrt = if coords {
             Wrt::TexelsAndQueries
         } else {
             Wrt::Texels
         };
         let b = &self.inner;
-        let (texels, dq, shape, dims) = match tex(texture)? {
+        let kind = tex(texture)?;
+        check_kind(&kind, seamless, &m)?;
+        let (texels, dq, shape, dims) = match kind {
+            Tex::Mip2d(t) => {
+                return mips::backward_2d(py, b, t, (&k, &m), queries, grad_out, coords)
+            }
+            Tex::MipCube(t) => {
+                let km = (&k, &m, seamless);
+                return mips::backward_cube_mip(py, b, t, km, queries, grad_out, coords);
+            }
+            Tex::Cube(t) => {
+                return mips::backward_cube(py, b, t, (&k, seamless), queries, grad_out, coords)
+            }
             Tex::D2(t) => {
                 let s = k.sampler()?;
                 let q = convert::queries(queries, "queries", 2, "a 2D texture")?;
-                let g = grads(grad_out, q.len() / 2, t.channels)?;
+                let g = upstream(grad_out, q.len() / 2, t.channels)?;
                 let (q, g) = (q.as_vec2(), g.as_f32());
                 let r = py
                     .detach(|| b.backward_2d(&t.inner, &s, q, g, wrt))
@@ -382,7 +401,7 @@ impl Backend {
                 let q = convert::queries(queries, "queries", 3, "a 3D texture")?;
                 // As `sample`'s result: (N, 4), one channel as (r, 0, 0, 1), whose red
                 // column is the one-channel pass's upstream gradient.
-                let g = grads(grad_out, q.len() / 3, 4)?;
+                let g = upstream(grad_out, q.len() / 3, 4)?;
                 let red: Vec<f32>;
                 let g = if t.channels == 1 {
                     red = g.as_f32().iter().step_by(4).copied().collect();
@@ -403,23 +422,32 @@ impl Backend {
                     "1D lookups have no backward pass: sample a Texture2d of height 1 instead",
                 ))
             }
-            Tex::Cube(_) => {
-                return Err(pyo3::exceptions::PyNotImplementedError::new_err(
-                    "the cube backward pass is not in the Python module yet (the Rust library has it: Gradients::backward_cube)",
-                ))
-            }
         };
         let texels = PyArray1::from_vec(py, texels).reshape(shape)?;
-        if !coords {
-            return Ok(texels.into_any());
-        }
-        let n = dq.len() / dims;
-        let dq = PyArray1::from_vec(py, dq).reshape([n, dims])?;
-        Ok((texels, dq).into_pyobject(py)?.into_any())
+        mips::result(py, texels.into_any(), &dq, dims, coords)
     }
 }
 
 impl Backend {
+    fn upload_cube_mip(
+        &self,
+        py: Python<'_>,
+        t: &TextureCube,
+        chain: texsample::MipChainCube,
+    ) -> PyResult<MipTextureCube> {
+        let levels = chain.levels().len() as u32;
+        let inner = py
+            .detach(|| self.inner.upload_cube_mip(&chain))
+            .map_err(py_err)?;
+        Ok(MipTextureCube {
+            inner,
+            host: (),
+            size: t.size,
+            levels,
+            channels: t.channels,
+            format: t.format,
+        })
+    }
     fn upload_cube(&self, py: Python<'_>, cube: texsample::TextureCube) -> PyResult<TextureCube> {
         let (s, format) = (cube.size(), cube.format());
         let inner = py
@@ -427,23 +455,13 @@ impl Backend {
             .map_err(py_err)?;
         Ok(TextureCube {
             inner,
+            host: cube,
             size: [s, s, 6],
+            levels: 1,
             channels: format.channels(),
             format,
         })
     }
-}
-
-/// The upstream gradient: (n, c) float32.
-fn grads<'py>(g: &Bound<'py, PyAny>, n: usize, c: usize) -> PyResult<convert::Floats<'py>> {
-    let f = convert::queries(g, "grad_out", c, "this lookup's result")?;
-    if f.len() / c != n {
-        return Err(PyValueError::new_err(format!(
-            "grad_out has {} rows, queries {n}: pass one gradient row per query",
-            f.len() / c
-        )));
-    }
-    Ok(f)
 }
 
 /// A backend: "cpu" (all cores, or `threads` of them), "gpu" (the first adapter; `NoAdapter`
@@ -481,6 +499,8 @@ fn _texsample(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Texture2d>()?;
     m.add_class::<Texture3d>()?;
     m.add_class::<TextureCube>()?;
+    m.add_class::<MipTexture2d>()?;
+    m.add_class::<MipTextureCube>()?;
     m.add("GpuError", m.py().get_type::<GpuError>())?;
     m.add("NoAdapter", m.py().get_type::<NoAdapter>())?;
     Ok(())

@@ -83,5 +83,5 @@ def test_no_face_gives_the_border_and_errors():
         b.sample(t, np.zeros((4, 2), np.float32))
     with pytest.raises(ValueError, match="seamless"):
         b.sample(b.texture2d(faces[0]), np.zeros((4, 2), np.float32), seamless=True)
-    with pytest.raises(NotImplementedError):
-        b.backward(t, np.ones((4, 3), np.float32), np.ones((4, 4), np.float32))
+    with pytest.raises(ValueError, match="grad_out"):
+        b.backward(t, np.ones((4, 3), np.float32), np.ones((4, 1), np.float32))

@@ -11,11 +11,24 @@ what to change), TypeError for an array of the wrong dtype, GpuError for a devic
 NoAdapter when backend("gpu") finds no adapter.
 """
 
-from ._texsample import Backend, GpuError, NoAdapter, Texture1d, Texture2d, Texture3d, TextureCube, backend
+from ._texsample import (
+    Backend,
+    GpuError,
+    MipTexture2d,
+    MipTextureCube,
+    NoAdapter,
+    Texture1d,
+    Texture2d,
+    Texture3d,
+    TextureCube,
+    backend,
+)
 
 __all__ = [
     "Backend",
     "GpuError",
+    "MipTexture2d",
+    "MipTextureCube",
     "NoAdapter",
     "Texture1d",
     "Texture2d",

@@ -1,5 +1,5 @@
 # Type stubs of the extension module (python/src/lib.rs); python/tests/test_stubs.py holds them to it.
-from typing import Literal, Optional, Sequence, Tuple, Union, overload
+from typing import List, Literal, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -18,6 +18,8 @@ class Texture1d:
     @property
     def depth(self) -> int: ...
     @property
+    def levels(self) -> int: ...
+    @property
     def channels(self) -> int: ...
     @property
     def format(self) -> str: ...
@@ -31,6 +33,8 @@ class Texture2d:
     def height(self) -> int: ...
     @property
     def depth(self) -> int: ...
+    @property
+    def levels(self) -> int: ...
     @property
     def channels(self) -> int: ...
     @property
@@ -46,6 +50,8 @@ class Texture3d:
     @property
     def depth(self) -> int: ...
     @property
+    def levels(self) -> int: ...
+    @property
     def channels(self) -> int: ...
     @property
     def format(self) -> str: ...
@@ -60,13 +66,48 @@ class TextureCube:
     @property
     def depth(self) -> int: ...
     @property
+    def levels(self) -> int: ...
+    @property
     def channels(self) -> int: ...
     @property
     def format(self) -> str: ...
     @property
     def backend(self) -> str: ...
 
-Texture = Union[Texture1d, Texture2d, Texture3d, TextureCube]
+class MipTexture2d:
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    @property
+    def depth(self) -> int: ...
+    @property
+    def levels(self) -> int: ...
+    @property
+    def channels(self) -> int: ...
+    @property
+    def format(self) -> str: ...
+    @property
+    def backend(self) -> str: ...
+
+class MipTextureCube:
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    @property
+    def depth(self) -> int: ...
+    @property
+    def levels(self) -> int: ...
+    @property
+    def channels(self) -> int: ...
+    @property
+    def format(self) -> str: ...
+    @property
+    def backend(self) -> str: ...
+
+Texture = Union[Texture1d, Texture2d, Texture3d, TextureCube, MipTexture2d, MipTextureCube]
+PerQuery = Union[float, npt.NDArray[np.float32]]
 TexelArray = npt.NDArray[Union[np.float32, np.uint8, np.float16]]
 
 class Backend:
@@ -78,6 +119,11 @@ class Backend:
     def texture3d(self, img: TexelArray) -> Texture3d: ...
     def cube(self, faces: TexelArray) -> TextureCube: ...
     def cube_from_cross(self, img: TexelArray) -> TextureCube: ...
+    @overload
+    def mipmap(self, texture: Texture2d) -> MipTexture2d: ...
+    @overload
+    def mipmap(self, texture: TextureCube) -> MipTextureCube: ...
+    def prefilter(self, cube: TextureCube) -> MipTextureCube: ...
     def sample(
         self,
         texture: Texture,
@@ -91,12 +137,22 @@ class Backend:
         matrix: Optional[npt.ArrayLike] = None,
         weight_bits: int = 24,
         seamless: bool = False,
+        lod: Optional[PerQuery] = None,
+        grads: Optional[npt.NDArray[np.float32]] = None,
+        cones: Optional[npt.NDArray[np.float32]] = None,
+        roughness: Optional[PerQuery] = None,
+        mip_filter: Literal["nearest", "linear"] = "linear",
+        max_aniso: int = 1,
+        lod_bias: float = 0.0,
+        min_lod: Optional[float] = None,
+        max_lod: Optional[float] = None,
+        cone_scale: float = 1.0,
         out: Optional[npt.NDArray[np.float32]] = None,
     ) -> npt.NDArray[np.float32]: ...
     @overload
     def backward(
         self,
-        texture: Union[Texture2d, Texture3d],
+        texture: Union[Texture2d, Texture3d, TextureCube, MipTexture2d, MipTextureCube],
         queries: npt.NDArray[np.float32],
         grad_out: npt.NDArray[np.float32],
         *,
@@ -107,12 +163,22 @@ class Backend:
         border: Tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
         matrix: Optional[npt.ArrayLike] = None,
         weight_bits: int = 24,
+        seamless: bool = False,
+        lod: Optional[PerQuery] = None,
+        grads: Optional[npt.NDArray[np.float32]] = None,
+        cones: Optional[npt.NDArray[np.float32]] = None,
+        mip_filter: Literal["nearest", "linear"] = "linear",
+        max_aniso: int = 1,
+        lod_bias: float = 0.0,
+        min_lod: Optional[float] = None,
+        max_lod: Optional[float] = None,
+        cone_scale: float = 1.0,
         coords: Literal[False] = False,
-    ) -> npt.NDArray[np.float32]: ...
+    ) -> Union[npt.NDArray[np.float32], List[npt.NDArray[np.float32]]]: ...
     @overload
     def backward(
         self,
-        texture: Union[Texture2d, Texture3d],
+        texture: Union[Texture2d, Texture3d, TextureCube, MipTexture2d, MipTextureCube],
         queries: npt.NDArray[np.float32],
         grad_out: npt.NDArray[np.float32],
         *,
@@ -123,7 +189,17 @@ class Backend:
         border: Tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
         matrix: Optional[npt.ArrayLike] = None,
         weight_bits: int = 24,
+        seamless: bool = False,
+        lod: Optional[PerQuery] = None,
+        grads: Optional[npt.NDArray[np.float32]] = None,
+        cones: Optional[npt.NDArray[np.float32]] = None,
+        mip_filter: Literal["nearest", "linear"] = "linear",
+        max_aniso: int = 1,
+        lod_bias: float = 0.0,
+        min_lod: Optional[float] = None,
+        max_lod: Optional[float] = None,
+        cone_scale: float = 1.0,
         coords: Literal[True],
-    ) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]: ...
+    ) -> Tuple[Union[npt.NDArray[np.float32], List[npt.NDArray[np.float32]]], npt.NDArray[np.float32]]: ...
 
 def backend(kind: Literal["cpu", "gpu", "auto"] = "auto", threads: Optional[int] = None) -> Backend: ...
