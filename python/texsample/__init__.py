@@ -24,6 +24,17 @@ from ._texsample import (
     backend,
 )
 
+
+
+def __getattr__(name):
+    # texsample.torch only where torch is installed, and only when asked for.
+    if name == "torch":
+        import importlib
+
+        return importlib.import_module(".torch", __name__)
+    raise AttributeError(f"module 'texsample' has no attribute {name!r}")
+
+
 __all__ = [
     "Backend",
     "GpuError",
