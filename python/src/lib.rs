@@ -6,6 +6,8 @@
 mod args;
 mod convert;
 mod mips;
+mod plan;
+mod scene;
 mod textures;
 
 use args::{check_kind, fill, tex, upstream, Keywords, Tex};
@@ -48,8 +50,8 @@ pub(crate) fn py_err(e: Error) -> PyErr {
 /// The CPU or the GPU. Safe to share between Python threads: lookups release the GIL, and two
 /// threads' lookups on one backend run side by side (the GPU queues them).
 #[pyclass(frozen, module = "texsample")]
-struct Backend {
-    inner: AnyBackend,
+pub(crate) struct Backend {
+    pub(crate) inner: AnyBackend,
 }
 
 #[pymethods]
@@ -494,6 +496,10 @@ fn backend(py: Python<'_>, kind: &str, threads: Option<usize>) -> PyResult<Backe
 #[pymodule]
 fn _texsample(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(backend, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add_class::<plan::Plan>()?;
+    m.add_class::<plan::PlannedTexture2d>()?;
+    m.add_class::<scene::Scene>()?;
     m.add_class::<Backend>()?;
     m.add_class::<Texture1d>()?;
     m.add_class::<Texture2d>()?;

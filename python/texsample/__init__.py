@@ -17,11 +17,15 @@ from ._texsample import (
     MipTexture2d,
     MipTextureCube,
     NoAdapter,
+    Plan,
+    PlannedTexture2d,
+    Scene,
     Texture1d,
     Texture2d,
     Texture3d,
     TextureCube,
     backend,
+    plan,
 )
 
 
@@ -41,9 +45,13 @@ __all__ = [
     "MipTexture2d",
     "MipTextureCube",
     "NoAdapter",
+    "Plan",
+    "PlannedTexture2d",
+    "Scene",
     "Texture1d",
     "Texture2d",
     "Texture3d",
     "TextureCube",
     "backend",
+    "plan",
 ]

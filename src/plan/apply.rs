@@ -39,6 +39,40 @@ impl Plan {
         backend: &'b AnyBackend,
         texture: &T,
     ) -> Result<PlannedTexture<'b, T>, Error> {
+        let stored = self.store(texture)?;
+        let backend = backend.by_ref();
+        Ok(PlannedTexture {
+            backend,
+            bytes: stored.bytes(),
+            channels: stored.out_channels(),
+            texture: T::upload(backend, &stored)?,
+            sampler: self.sampler.clone(),
+            variant: self.choice,
+            inside: self.inside_unit && self.sampler.inside_changes(),
+            fallbacks: AtomicU64::new(0),
+        })
+    }
+
+    /// `texture` as the plan stores it (level `choice.level` of its box-filtered chain, in
+    /// `choice.format`), for a caller that uploads it and holds its backend itself (the Python
+    /// module); [`Plan::prepare`] is this and the upload. [`Error::BadPlan`] when `texture` is
+    /// not of the kind, size and format the plan was made for.
+    ///
+    /// ```
+    /// # use texsample::prelude::*;
+    /// # use texsample::{Cpu, Filter, Metric, Planner, Sampler, Texture2d, Wrap};
+    /// let tex = Texture2d::from_r32f(4, 4, &[0.5; 16])?;
+    /// let q: Vec<glam::Vec2> = (0..256).map(|i| glam::Vec2::splat(i as f32 / 256.0)).collect();
+    /// let plan = Planner::new(&tex, Sampler::new(Filter::Linear, Wrap::Mirror))
+    ///     .with_calibration_ms(2)
+    ///     .plan(&q, 1e-3, Metric::Max)?;
+    /// let stored = plan.store(&tex)?;
+    /// assert_eq!(stored.format(), plan.choice.format);
+    /// let out = Cpu::new().sample_2d(&stored, &plan.sampler_2d(&q), &q)?;
+    /// assert!((out[7].x - 0.5).abs() <= 1e-3);
+    /// # Ok::<(), texsample::Error>(())
+    /// ```
+    pub fn store<T: Plannable>(&self, texture: &T) -> Result<T, Error> {
         let got = texture.source();
         if got != self.source {
             let words = |s: &super::PlanSource| {
@@ -63,22 +97,20 @@ impl Plan {
                 given: got.format.channels(),
             }));
         }
-        let stored = texture
+        Ok(texture
             .levels(v.level)
             .pop()
             .expect("level 0 at least")
-            .to_format(v.format);
-        let backend = backend.by_ref();
-        Ok(PlannedTexture {
-            backend,
-            bytes: stored.bytes(),
-            channels: stored.out_channels(),
-            texture: T::upload(backend, &stored)?,
-            sampler: self.sampler.clone(),
-            variant: v,
-            inside: self.inside_unit && self.sampler.inside_changes(),
-            fallbacks: AtomicU64::new(0),
-        })
+            .to_format(v.format))
+    }
+
+    /// The sampler a 2D plan's lookup of `queries` runs: the chosen filter and weight bits, the
+    /// user's wraps, border and matrix; mirror as clamp (the same bits) where the plan found
+    /// every query in [0, 1] and these are too ([`PlannedTexture::sample_into`] does the same).
+    pub fn sampler_2d(&self, queries: &[glam::Vec2]) -> crate::Sampler {
+        let inside =
+            self.inside_unit && self.sampler.inside_changes() && Texture2d::inside(queries);
+        self.sampler.sampler_2d(&self.choice, inside)
     }
 }
 
