@@ -4,9 +4,11 @@
 //! cube backward passes.
 
 use crate::args::{fill, upstream, Keywords};
+use crate::args::{tex, Tex};
 use crate::convert::{self, out_array, Floats};
 use crate::py_err;
 use crate::textures::{MipTexture2d, MipTextureCube, TextureCube};
+use crate::Backend;
 use glam::{Vec2, Vec3, Vec4};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
@@ -15,6 +17,73 @@ use pyo3::types::PyList;
 use texsample::prelude::*;
 use texsample::{AnyBackend, ConeQuery, Filter, GradQuery, LevelQuery, MipQueries};
 use texsample::{MipSampler, Wrt, LOD_RANGE};
+
+#[pymethods]
+impl Backend {
+    /// The mip chain of a Texture2d (box-filtered levels down to 1x1, the library's
+    /// `mip_chain_2d`) or a TextureCube (each face's chain), held by this backend: a
+    /// MipTexture2d or MipTextureCube for lookups by level of detail.
+    fn mipmap(&self, py: Python<'_>, texture: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        let b = &self.inner;
+        match tex(texture)? {
+            Tex::D2(t) => {
+                let inner = py
+                    .detach(|| b.upload_mip_2d(&b.mip_chain_2d(&t.host)?))
+                    .map_err(py_err)?;
+                let levels = b.info_mip_2d(&inner).map_err(py_err)?.1;
+                let m = MipTexture2d {
+                    inner,
+                    host: (),
+                    size: t.size,
+                    levels,
+                    channels: t.channels,
+                    format: t.format,
+                };
+                Ok(Py::new(py, m)?.into_any())
+            }
+            Tex::Cube(t) => {
+                let chain = py.detach(|| b.mip_chain_cube(&t.host)).map_err(py_err)?;
+                Ok(Py::new(py, self.upload_cube_mip(py, t, chain)?)?.into_any())
+            }
+            _ => Err(PyValueError::new_err(
+                "mipmap takes a Texture2d or a TextureCube (3D and 1D lookups have no mip levels)",
+            )),
+        }
+    }
+
+    /// A prefiltered environment of a TextureCube (level k blurred for roughness
+    /// k / (levels - 1), the library's `prefilter_cube`): a MipTextureCube for
+    /// `sample(env, dirs, roughness=R)`.
+    fn prefilter(&self, py: Python<'_>, cube: &Bound<'_, TextureCube>) -> PyResult<MipTextureCube> {
+        let t = cube.get();
+        let chain = py
+            .detach(|| self.inner.prefilter_cube(&t.host))
+            .map_err(py_err)?;
+        self.upload_cube_mip(py, t, chain)
+    }
+}
+
+impl Backend {
+    fn upload_cube_mip(
+        &self,
+        py: Python<'_>,
+        t: &TextureCube,
+        chain: texsample::MipChainCube,
+    ) -> PyResult<MipTextureCube> {
+        let levels = chain.levels().len() as u32;
+        let inner = py
+            .detach(|| self.inner.upload_cube_mip(&chain))
+            .map_err(py_err)?;
+        Ok(MipTextureCube {
+            inner,
+            host: (),
+            size: t.size,
+            levels,
+            channels: t.channels,
+            format: t.format,
+        })
+    }
+}
 
 /// The level-of-detail keywords, as Python passed them.
 pub struct MipKeywords<'a, 'py> {

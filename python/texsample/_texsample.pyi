@@ -124,6 +124,60 @@ class Backend:
     @overload
     def mipmap(self, texture: TextureCube) -> MipTextureCube: ...
     def prefilter(self, cube: TextureCube) -> MipTextureCube: ...
+    def sphere_uv(
+        self, normals: npt.NDArray[np.float32], views: Optional[npt.NDArray[np.float32]] = None
+    ) -> npt.NDArray[np.float32]: ...
+    def sphere_map(
+        self,
+        texture: Texture2d,
+        normals: npt.NDArray[np.float32],
+        views: Optional[npt.NDArray[np.float32]] = None,
+        *,
+        filter: Literal["nearest", "linear"] = "linear",
+        out: Optional[npt.NDArray[np.float32]] = None,
+    ) -> npt.NDArray[np.float32]: ...
+    def mirror(
+        self,
+        cube: TextureCube,
+        normals: npt.NDArray[np.float32],
+        views: npt.NDArray[np.float32],
+        *,
+        filter: Literal["nearest", "linear"] = "linear",
+        seamless: bool = False,
+        border: Tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
+        out: Optional[npt.NDArray[np.float32]] = None,
+    ) -> npt.NDArray[np.float32]: ...
+    def procedural(
+        self,
+        kind: Literal["stripes", "checker", "noise"],
+        points: npt.NDArray[np.float32],
+        *,
+        frequency: float,
+        along: Union[Literal["x", "y", "z"], Tuple[float, float, float], None] = None,
+        colors: Optional[Tuple[Tuple[float, float, float, float], Tuple[float, float, float, float]]] = None,
+        seed: int = 0,
+        out: Optional[npt.NDArray[np.float32]] = None,
+    ) -> npt.NDArray[np.float32]: ...
+    def bake(
+        self,
+        kind: Literal["stripes", "checker", "noise"],
+        size: Tuple[int, int, int],
+        bounds: Tuple[Tuple[float, float, float], Tuple[float, float, float]],
+        *,
+        frequency: float,
+        along: Union[Literal["x", "y", "z"], Tuple[float, float, float], None] = None,
+        colors: Optional[Tuple[Tuple[float, float, float, float], Tuple[float, float, float, float]]] = None,
+        seed: int = 0,
+        format: Literal["rgba8unorm", "rgba16float", "rgba32float", "r32float", "r8unorm"] = "rgba8unorm",
+    ) -> Texture3d: ...
+    def barycentric(
+        self,
+        triangles: npt.NDArray[np.float32],
+        queries: npt.NDArray[np.float32],
+        viewport: Tuple[float, float],
+        *,
+        affine: bool = False,
+    ) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.uint8]]: ...
     def sample(
         self,
         texture: Texture,
