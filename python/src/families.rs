@@ -15,16 +15,19 @@ use texsample::prelude::*;
 use texsample::{Along, BaryQuery, Bounds, Filter, Format, Interpolation, Procedural, Vertex};
 use texsample::{Triangle, Viewport};
 
+/// An RGBA color from Python.
+type Rgba = (f32, f32, f32, f32);
+
 /// The procedural keywords as Python passed them.
 struct Proc<'a> {
     kind: &'a str,
     frequency: f32,
     along: Option<&'a Bound<'a, PyAny>>,
-    colors: Option<((f32, f32, f32, f32), (f32, f32, f32, f32))>,
+    colors: Option<(Rgba, Rgba)>,
     seed: u32,
 }
 
-fn vec4(c: (f32, f32, f32, f32)) -> Vec4 {
+fn vec4(c: Rgba) -> Vec4 {
     Vec4::new(c.0, c.1, c.2, c.3)
 }
 
@@ -136,7 +139,7 @@ impl Backend {
         views: &Bound<'py, PyAny>,
         filter: &str,
         seamless: bool,
-        border: (f32, f32, f32, f32),
+        border: Rgba,
         out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let filter: Filter = filter.parse().map_err(py_err)?;
@@ -168,7 +171,7 @@ impl Backend {
         points: &Bound<'py, PyAny>,
         frequency: f32,
         along: Option<Bound<'py, PyAny>>,
-        colors: Option<((f32, f32, f32, f32), (f32, f32, f32, f32))>,
+        colors: Option<(Rgba, Rgba)>,
         seed: u32,
         out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
@@ -206,7 +209,7 @@ impl Backend {
         bounds: ((f32, f32, f32), (f32, f32, f32)),
         frequency: f32,
         along: Option<Bound<'_, PyAny>>,
-        colors: Option<((f32, f32, f32, f32), (f32, f32, f32, f32))>,
+        colors: Option<(Rgba, Rgba)>,
         seed: u32,
         format: &str,
     ) -> PyResult<Texture3d> {
