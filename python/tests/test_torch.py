@@ -3,7 +3,7 @@
 gradcheck in float64 (computed in float32: the tolerance says why), the same lookup and texel
 gradient as torch's own grid_sample (an independent peer), the texel gradient the same bits
 over repeated backward calls, and a 200-step Adam fit that ends at the same texture bit for bit
-on the CPU and the GPU. `.ci/run` installs torch and sets TEXSAMPLE_REQUIRE_TORCH=1, under
+on the CPU and the GPU. `.ci/run` installs torch and sets TEXSAMPLE_REQUIRE_EXTRAS=1, under
 which a missing torch fails these tests instead of skipping them; alone:
 `pip install torch && python3 -m pytest -q python/tests/test_torch.py`."""
 
@@ -15,8 +15,8 @@ import pytest
 try:
     import torch
 except ImportError as e:  # pragma: no cover - depends on the machine
-    if os.environ.get("TEXSAMPLE_REQUIRE_TORCH") == "1":
-        raise RuntimeError("TEXSAMPLE_REQUIRE_TORCH=1 but torch is not installed") from e
+    if os.environ.get("TEXSAMPLE_REQUIRE_EXTRAS") == "1":
+        raise RuntimeError("TEXSAMPLE_REQUIRE_EXTRAS=1 but torch is not installed") from e
     pytest.skip(f"torch is not installed: {e}", allow_module_level=True)
 
 import texsample as ts
