@@ -78,6 +78,15 @@ def errors(got, ref):
     return float(d.max()), float(np.sqrt((d * d).mean()))
 
 
+def square_rows(n):
+    """Rows of the 2D map a query array is laid out as for remap / grid_sample: the largest
+    divisor of n up to its square root (a square for the bench's 2^22; 25 x 40 for 1,000)."""
+    side = int(n ** 0.5)
+    while side > 1 and n % side:
+        side -= 1
+    return max(side, 1)
+
+
 def peers(threads):
     """(name, version, storage, wraps, setup, device) for each peer that imports; setup(tex, q,
     wrap, storage) returns the timed call and a function that gives its (N, 4) float results.
@@ -150,7 +159,7 @@ def peers(threads):
 
         def cv2_setup(tex, q, wrap, storage):
             h, w = tex.shape[:2]
-            side = int(round(len(q) ** 0.5))
+            side = square_rows(len(q))
             mx = (q[:, 0] * w - 0.5).astype(np.float32).reshape(side, -1)
             my = (q[:, 1] * h - 0.5).astype(np.float32).reshape(side, -1)
             border = {"clamp": cv2.BORDER_REPLICATE, "repeat": cv2.BORDER_WRAP}[wrap]
@@ -175,7 +184,7 @@ def peers(threads):
 
         def torch_setup(device):
             def setup(tex, q, wrap, storage):
-                side = int(round(len(q) ** 0.5))
+                side = square_rows(len(q))
                 inp = torch.from_numpy(np.ascontiguousarray(tex.transpose(2, 0, 1)))[None].to(device)
                 grid = torch.from_numpy((q * 2.0 - 1.0).astype(np.float32).reshape(1, side, -1, 2)).to(device)
                 box = {}

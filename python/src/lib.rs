@@ -4,6 +4,7 @@
 //! `python/texsample/_texsample.pyi`.
 
 mod args;
+mod bench;
 mod convert;
 mod families;
 mod mips;
