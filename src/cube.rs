@@ -1,5 +1,5 @@
-//! Environment maps: which cube face a direction looks at and where on it, and where a normal
-//! looks up a sphere map.
+//! Environment maps: which cube face a direction looks at and where on it, where a normal
+//! looks up a sphere map, and where a direction falls on a latitude-longitude panorama.
 //!
 //! # Sphere maps
 //! Inputs are normalized first (scaled by their largest component, then divided by the
@@ -33,6 +33,82 @@
 //! assert_eq!(c[2].face, None); // the zero vector looks nowhere
 //! # Ok::<(), texsample::Error>(())
 //! ```
+
+//! # Latitude-longitude maps
+//!
+//! An equirectangular panorama (the HDRI format; 2:1 by convention, any size works): direction
+//! `d` has `u = atan2(d.z, d.x) / (2 pi) + 1/2` and `v = acos(d.y / |d|) / pi` (v = 0 is the
+//! image's first row, +y; the scene's sphere shape maps its surface the same way, so a
+//! panorama on a sphere and the same panorama as an environment agree). uv is computed on the
+//! host, once for both backends, in f64 from the f32 direction and rounded to f32 (GPUs'
+//! atan2 and acos are not correctly rounded): `v` as `atan2(sqrt(x^2 + z^2), y) / pi`, equal
+//! to the acos form but accurate near the poles, where `acos` of a rounded `y` loses half its
+//! digits. Both are scale-free, so no normalization is needed and lengths from 1e-30 to 1e30
+//! work; the result is within one f32 rounding (plus 1e-15) of the exact uv
+//! ([`latlong_uv`]). Zero, NaN and infinite directions give NaN uv: the lookup's `none`
+//! color. Subnormal components read as 0 (as everywhere in the library). At the poles
+//! (`x = z = 0`) `u = 1/2`. The lookup is a 2D lookup with repeat in u (the seam at u = 0 is
+//! filtered across) and clamp in v ([`Environments::sample_latlong`](crate::Environments::sample_latlong)).
+//!
+//! Mip-mapped ([`latlong_grads`]): a ray cone of spread angle `a` (radians) covers `a / pi` in
+//! v and `a / (2 pi sin(theta))` in u at polar angle `theta` (a circle of latitude is
+//! `2 pi sin(theta)` long), so the footprint's derivatives are `(du, 0)` and `(0, dv)` with
+//! `du = min(a / (2 pi sin(theta)), 1)` (at most one turn); the footprint widens toward the
+//! poles as the mapping stretches, which an anisotropic lookup follows along u.
+//!
+//! ```
+//! use glam::Vec3;
+//! use texsample::cube::latlong_uv;
+//! assert_eq!(latlong_uv(Vec3::new(-1.0, 0.0, 0.0)).to_array(), [1.0, 0.5]); // the seam (+pi)
+//! assert_eq!(latlong_uv(Vec3::new(0.0, 0.0, 3.0)).to_array(), [0.75, 0.5]);
+//! assert_eq!(latlong_uv(Vec3::Y).to_array(), [0.5, 0.0]); // the north pole: the first row
+//! assert!(latlong_uv(Vec3::ZERO).is_nan()); // looks nowhere: the none color
+//! ```
+
+/// Lat-long uv of a direction (see the [module](self) notes): `(atan2(z, x) / (2 pi) + 1/2,
+/// atan2(sqrt(x^2 + z^2), y) / pi)` in f64, rounded to f32; NaN for zero, NaN or infinite
+/// directions.
+pub fn latlong_uv(d: glam::Vec3) -> glam::Vec2 {
+    let z = |c: f32| if c.is_subnormal() { 0.0 } else { c as f64 };
+    let (x, y, zc) = (z(d.x), z(d.y), z(d.z));
+    if !(x.is_finite() && y.is_finite() && zc.is_finite()) || (x == 0.0 && y == 0.0 && zc == 0.0) {
+        return glam::Vec2::NAN;
+    }
+    use std::f64::consts::{PI, TAU};
+    let u = zc.atan2(x) / TAU + 0.5;
+    let v = x.hypot(zc).atan2(y) / PI;
+    glam::Vec2::new(u as f32, v as f32)
+}
+
+/// The screen-space derivatives of a lat-long lookup for a ray cone of spread angle `spread`
+/// (radians) along direction `d`: `((du, 0), (0, dv))` as the [module](self) notes give them,
+/// for [`crate::GradQuery`]. A NaN direction or spread gives NaN derivatives (lod 0).
+pub fn latlong_grads(d: glam::Vec3, spread: f32) -> (glam::Vec2, glam::Vec2) {
+    let z = |c: f32| if c.is_subnormal() { 0.0 } else { c as f64 };
+    let (x, y, zc, a) = (z(d.x), z(d.y), z(d.z), (spread as f64).abs());
+    let r = x.hypot(zc);
+    let len = r.hypot(y);
+    use std::f64::consts::{PI, TAU};
+    let dv = a / PI;
+    // sin(theta) = r / |d|; at the pole the whole row is one point: one turn (none for a
+    // zero spread).
+    let du = if r > 0.0 {
+        (a * len / (TAU * r)).min(1.0)
+    } else if a > 0.0 {
+        1.0
+    } else {
+        0.0
+    };
+    let du = if a.is_nan() || !len.is_finite() || len == 0.0 {
+        f64::NAN
+    } else {
+        du
+    };
+    (
+        glam::Vec2::new(du as f32, 0.0),
+        glam::Vec2::new(0.0, dv as f32),
+    )
+}
 
 /// A cube face, in the Vulkan layer order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

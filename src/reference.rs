@@ -223,6 +223,32 @@ pub fn sphere_uv(n: glam::Vec3, view: Option<glam::Vec3>) -> DVec2 {
     }
 }
 
+/// Lat-long uv in f64 by the defining formulas: `atan2(z, x) / (2 pi) + 1/2` and
+/// `acos(y / |d|) / pi` (subnormal components read as 0); `None` for zero, NaN or infinite
+/// directions.
+pub fn latlong_uv(d: glam::Vec3) -> Option<DVec2> {
+    let z = |c: f32| if c.is_subnormal() { 0.0 } else { c as f64 };
+    let d = glam::DVec3::new(z(d.x), z(d.y), z(d.z));
+    if !d.is_finite() || d == glam::DVec3::ZERO {
+        return None;
+    }
+    let y = (d.y / d.length()).clamp(-1.0, 1.0);
+    Some(DVec2::new(
+        d.z.atan2(d.x) / std::f64::consts::TAU + 0.5,
+        y.acos() / std::f64::consts::PI,
+    ))
+}
+
+/// A lat-long lookup in f64: [`latlong_uv`], then the 2D lookup with `filter`, repeat in u and
+/// clamp in v; `none` for a direction that looks nowhere.
+pub fn sample_latlong(tex: &Texture2d, filter: Filter, none: glam::Vec4, d: glam::Vec3) -> DVec4 {
+    let s = crate::backend::latlong_sampler(filter, none);
+    match latlong_uv(d) {
+        Some(p) => sample_2d_uv(tex, &s, p),
+        None => none.as_dvec4(),
+    }
+}
+
 /// Texel `i` (storage order) of any texture, in f64.
 fn texel_at(t: &Texels, i: usize) -> DVec4 {
     match t {

@@ -344,6 +344,25 @@ pub struct SphereArgs {
 }
 
 #[derive(clap::Args)]
+pub struct LatlongArgs {
+    /// Panorama: png, jpg, hdr, exr, or .npy (H, W, C); row 0 is +y (up).
+    #[arg(long, value_name = "PANO")]
+    pub texture: PathBuf,
+    /// Directions: .npy (N, 3) float32 (need not be normalized).
+    #[arg(long, value_name = "D.npy")]
+    pub dirs: PathBuf,
+    /// Output: .npy (N, 4) float32.
+    #[arg(long, value_name = "OUT.npy")]
+    pub out: PathBuf,
+    /// nearest, linear, cubic-bspline, catmull-rom or cubic-a75.
+    #[arg(long, default_value = "linear")]
+    pub filter: String,
+    /// cpu, gpu, or auto (a hardware GPU if there is one, else the CPU).
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
+}
+
+#[derive(clap::Args)]
 pub struct ProceduralArgs {
     /// stripes, checker or noise.
     #[arg(long)]

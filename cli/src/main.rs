@@ -8,6 +8,7 @@ mod barycentric;
 mod cube;
 mod demo;
 mod io;
+mod latlong;
 mod mipmap;
 mod npy;
 mod plan;
@@ -17,8 +18,8 @@ mod sample;
 mod spheremap;
 
 use args::{
-    BackwardArgs, BaryArgs, CubeArgs, MipmapArgs, PlanArgs, ProceduralArgs, RenderArgs, SampleArgs,
-    SphereArgs,
+    BackwardArgs, BaryArgs, CubeArgs, LatlongArgs, MipmapArgs, PlanArgs, ProceduralArgs,
+    RenderArgs, SampleArgs, SphereArgs,
 };
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -114,6 +115,14 @@ enum Cmd {
     /// direction (eye to point) reflected about the normal. Inputs are normalized first; the
     /// singular reflection and zero/NaN inputs read the map's center.
     Spheremap(SphereArgs),
+    /// Latitude-longitude (equirectangular) panorama lookup by direction.
+    ///
+    /// PANO: png, jpg, hdr or exr file, or a .npy (H, W, C) float32/uint8 array, C in {1, 4};
+    /// row 0 is +y. D.npy: (N, 3) float32 directions (need not be normalized). OUT.npy: (N, 4)
+    /// float32 (one-channel panoramas give (r, 0, 0, 1)). u = atan2(z, x) / (2 pi) + 1/2,
+    /// v = acos(y / |d|) / pi, computed in f64 on the host for both backends; repeat in u (the
+    /// seam filtered across), clamp in v. Zero or NaN/Inf directions read 0,0,0,0.
+    Latlong(LatlongArgs),
     /// Write the mip chain of a 2D texture: levels down to 1x1, each max(1, W >> k) x
     /// max(1, H >> k), made from the one above by the area-weighted box filter (exact area
     /// weights for odd sides) and stored in the texture's format (8-bit levels rounded to a step).
@@ -179,6 +188,7 @@ fn main() -> ExitCode {
         Some(Cmd::Sample(args)) => sample::sample(args),
         Some(Cmd::Barycentric(args)) => barycentric::barycentric(args),
         Some(Cmd::Spheremap(args)) => spheremap::spheremap(args),
+        Some(Cmd::Latlong(args)) => latlong::latlong(args),
         Some(Cmd::Cube(args)) => cube::cube(args),
         Some(Cmd::Procedural(args)) => procedural::procedural(args),
         Some(Cmd::Mipmap(args)) => mipmap::mipmap(args),

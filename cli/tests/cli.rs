@@ -1490,3 +1490,48 @@ fn cube_backward_from_the_command_line() {
         "{err}"
     );
 }
+
+#[test]
+fn latlong_from_the_command_line() {
+    let d = dir("latlong");
+    // An 8x4 panorama whose texel (x, y) holds x + 10 y in red.
+    let tex: Vec<f32> = (0..32)
+        .flat_map(|i| [(i % 8) as f32 + 10.0 * (i / 8) as f32, 0.0, 0.0, 1.0])
+        .collect();
+    write_npy(&d.join("p.npy"), &[4, 8, 4], &tex);
+    // +z: u = 3/4, v = 1/2 (texel (6, 2)); -x: the seam (u = 1 -> texel 0); up: the first row;
+    // the zero vector: 0.
+    let dirs = [
+        0.0f32, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0,
+    ];
+    write_npy(&d.join("d.npy"), &[4, 3], &dirs);
+    let p = |n: &str| d.join(n).to_str().unwrap().to_string();
+    let (ok, _, err) = texsample(&[
+        "latlong",
+        "--texture",
+        &p("p.npy"),
+        "--dirs",
+        &p("d.npy"),
+        "--out",
+        &p("o.npy"),
+        "--filter",
+        "nearest",
+        "--backend",
+        "cpu",
+    ]);
+    assert!(ok, "{err}");
+    let (shape, v) = read_npy(&d.join("o.npy"));
+    assert_eq!(shape, [4, 4]);
+    assert_eq!([v[0], v[4], v[8], v[12]], [26.0, 20.0, 4.0, 0.0]);
+    let (ok, _, err) = texsample(&[
+        "latlong",
+        "--texture",
+        &p("p.npy"),
+        "--dirs",
+        &p("p.npy"),
+        "--out",
+        &p("o2.npy"),
+    ]);
+    assert!(!ok && err.trim().lines().count() == 1, "{err}");
+    assert!(!d.join("o2.npy").exists());
+}

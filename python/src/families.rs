@@ -5,7 +5,7 @@
 use crate::args::fill;
 use crate::convert::{self, out_array};
 use crate::py_err;
-use crate::textures::{Texture2d, Texture3d, TextureCube};
+use crate::textures::{MipTexture2d, Texture2d, Texture3d, TextureCube};
 use crate::Backend;
 use glam::{Vec2, Vec3, Vec4};
 use numpy::{PyArray1, PyArrayMethods};
@@ -121,6 +121,74 @@ impl Backend {
         fill(py, out, |dst| {
             b.sphere_lookup_into(t, filter, n, v, bytemuck::cast_slice_mut(dst))
         })
+    }
+
+    /// A latitude-longitude (equirectangular) panorama looked up by direction (N, 3): u =
+    /// atan2(z, x) / (2 pi) + 1/2, v = acos(y / |d|) / pi (row 0 is +y), computed on the host in
+    /// f64 for both backends; repeat in u (the seam filtered across), clamp in v; `border` for
+    /// zero, NaN or infinite directions. A MipTexture2d takes `spreads` (ray-cone angles in
+    /// radians, a float or (N,)): the footprint widens toward the poles; `mip_filter`,
+    /// `max_aniso` as `sample`'s. Returns (N, 4) (one channel as (r, 0, 0, 1)); for a
+    /// MipTexture2d (N, C), as `sample` returns.
+    #[pyo3(signature = (texture, dirs, *, filter="linear", border=(0.0, 0.0, 0.0, 0.0), spreads=None, mip_filter="linear", max_aniso=1, out=None))]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the Python keyword arguments, one each"
+    )]
+    fn latlong<'py>(
+        &self,
+        py: Python<'py>,
+        texture: &Bound<'py, PyAny>,
+        dirs: &Bound<'py, PyAny>,
+        filter: &str,
+        border: Rgba,
+        spreads: Option<&Bound<'py, PyAny>>,
+        mip_filter: &str,
+        max_aniso: u32,
+        out: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let filter: Filter = filter.parse().map_err(py_err)?;
+        let d = convert::queries(dirs, "dirs", 3, "a lat-long panorama (directions)")?;
+        let n = d.len() / 3;
+        let (b, d, none) = (&self.inner, d.as_vec3(), vec4(border));
+        if let Ok(t) = texture.cast::<Texture2d>() {
+            if spreads.is_some() {
+                return Err(PyValueError::new_err(
+                    "spreads= is for a mip chain: pass Backend.mipmap(texture)",
+                ));
+            }
+            let out = out_array(py, out, n, 4)?;
+            let t = &t.get().inner;
+            return fill(py, out, |dst| {
+                b.sample_latlong_into(t, filter, none, d, bytemuck::cast_slice_mut(dst))
+            });
+        }
+        let t = texture.cast::<MipTexture2d>().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(
+                "texture must be a Texture2d or a MipTexture2d (a lat-long panorama)",
+            )
+        })?;
+        let t = t.get();
+        let Some(spreads) = spreads else {
+            return Err(PyValueError::new_err(
+                "a mip-mapped lat-long lookup takes spreads= (ray-cone angles, radians)",
+            ));
+        };
+        let a: Vec<f32> = match spreads.extract::<f32>() {
+            Ok(v) => vec![v; n],
+            Err(_) => convert::queries(spreads, "spreads", 1, "one angle a direction")?
+                .as_f32()
+                .to_vec(),
+        };
+        let s = texsample::MipSampler::new(
+            texsample::Sampler::new(filter, texsample::Wrap::Repeat).with_border(none),
+        )
+        .with_mip_filter(mip_filter.parse().map_err(py_err)?)
+        .with_max_aniso(max_aniso);
+        let c = t.channels;
+        let out = out_array(py, out, n, c)?;
+        let t = &t.inner;
+        fill(py, out, |dst| b.sample_latlong_mip_into(t, &s, d, &a, dst))
     }
 
     /// Mirrors in a cube map: each (normal, view) pair (N, 3) each reflects the view about the

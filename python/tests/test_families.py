@@ -201,3 +201,37 @@ def test_family_errors():
         b.barycentric(np.zeros((2, 3, 5), np.float32), np.zeros((1, 3), np.float32), (8, 8))
     with pytest.raises(ValueError):
         b.bake("checker", (0, 4, 4), ((0, 0, 0), (1, 1, 1)), frequency=1.0)
+
+
+def test_latlong_bit_for_bit_with_the_rust_library_and_gpu():
+    rng = np.random.default_rng(51)
+    pano = rng.random((32, 64, 4), dtype=np.float32)
+    dirs = rng.standard_normal((20000, 3)).astype(np.float32)
+    dirs[:6] = [[0, 0, 0], [np.nan, 1, 0], [-1, 0, 0], [-1, 0, -0.0], [0, 1, 0], [1e-7, -1, 1e-7]]
+    with tempfile.TemporaryDirectory() as d:
+        d = pathlib.Path(d)
+        np.save(d / "p.npy", pano)
+        np.save(d / "d.npy", dirs)
+        run_cli("latlong", "--texture", str(d / "p.npy"), "--dirs", str(d / "d.npy"),
+                "--out", str(d / "o.npy"), "--backend", "cpu")
+        want = np.load(d / "o.npy")
+    c = ts.backend("cpu")
+    got = c.latlong(c.texture2d(pano), dirs)
+    n = differ(got, want)
+    print(f"latlong: {n} of {got.size} floats differ from the CLI's")
+    assert n == 0 and np.array_equal(got[:2], np.zeros((2, 4), np.float32))
+    chain = c.mipmap(c.texture2d(pano))
+    same = differ(c.latlong(chain, dirs, spreads=0.0), got)
+    print(f"latlong mip at spread 0 vs the plain lookup: {same} floats differ")
+    assert same == 0
+    g = gpu_or_skip()
+    spreads = rng.random(20000, dtype=np.float32) * 0.1
+    m = differ(g.latlong(g.texture2d(pano), dirs), got)
+    m += differ(g.latlong(g.mipmap(g.texture2d(pano)), dirs, spreads=spreads, max_aniso=8),
+                c.latlong(chain, dirs, spreads=spreads, max_aniso=8))
+    print(f"latlong: {m} floats differ between cpu and gpu (plain and mip-mapped)")
+    assert m == 0
+    with pytest.raises(ValueError, match="spreads"):
+        c.latlong(chain, dirs)
+    with pytest.raises(ValueError, match="mip chain"):
+        c.latlong(c.texture2d(pano), dirs, spreads=0.1)

@@ -136,6 +136,18 @@ class Backend:
         filter: Literal["nearest", "linear"] = "linear",
         out: Optional[npt.NDArray[np.float32]] = None,
     ) -> npt.NDArray[np.float32]: ...
+    def latlong(
+        self,
+        texture: Union[Texture2d, MipTexture2d],
+        dirs: npt.NDArray[np.float32],
+        *,
+        filter: Filter = "linear",
+        border: Tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
+        spreads: Optional[PerQuery] = None,
+        mip_filter: Literal["nearest", "linear"] = "linear",
+        max_aniso: int = 1,
+        out: Optional[npt.NDArray[np.float32]] = None,
+    ) -> npt.NDArray[np.float32]: ...
     def mirror(
         self,
         cube: TextureCube,

@@ -156,6 +156,69 @@ pub trait Environments: Lookup2d {
         Ok(())
     }
 
+    /// Looks every direction up in a latitude-longitude panorama `tex` (see [`crate::cube`]'s
+    /// notes): uv on the host ([`crate::cube::latlong_uv`], the same for both backends), then
+    /// the 2D lookup with `filter`, repeat in u (the seam filtered across) and clamp in v,
+    /// into `out` (one `Vec4` a direction, else [`Error::OutputLength`]; one-channel textures
+    /// give `(r, 0, 0, 1)`). Zero, NaN and infinite directions read `none`.
+    ///
+    /// ```
+    /// use glam::{Vec3, Vec4};
+    /// use texsample::prelude::*;
+    /// use texsample::{Cpu, Filter, Texture2d};
+    /// // 4 x 2: the upper row (+y) holds 1, the lower 0.
+    /// let pano = Texture2d::from_r32f(4, 2, &[1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0])?;
+    /// let cpu = Cpu::new();
+    /// let t = cpu.upload_2d(&pano)?;
+    /// let dirs = [Vec3::Y, Vec3::NEG_Y, Vec3::X, Vec3::ZERO];
+    /// let out = cpu.sample_latlong(&t, Filter::Linear, Vec4::splat(-1.0), &dirs)?;
+    /// assert_eq!([out[0].x, out[1].x, out[2].x, out[3].x], [1.0, 0.0, 0.5, -1.0]);
+    /// # Ok::<(), texsample::Error>(())
+    /// ```
+    fn sample_latlong_into(
+        &self,
+        tex: &Self::Texture2d,
+        filter: Filter,
+        none: Vec4,
+        dirs: &[Vec3],
+        out: &mut [Vec4],
+    ) -> Result<(), Error> {
+        use rayon::prelude::*;
+        if out.len() != dirs.len() {
+            return Err(Error::OutputLength {
+                expected: dirs.len(),
+                got: out.len(),
+            });
+        }
+        let uv: Vec<Vec2> = dirs
+            .par_iter()
+            .map(|d| crate::cube::latlong_uv(*d))
+            .collect();
+        let s = latlong_sampler(filter, none);
+        if self.info_2d(tex)?.format.channels() == 4 {
+            return self.sample_2d_into(tex, &s, &uv, bytemuck::cast_slice_mut(out));
+        }
+        let mut r = vec![0.0f32; uv.len()];
+        self.sample_2d_into(tex, &s, &uv, &mut r)?;
+        for (o, r) in out.iter_mut().zip(r) {
+            *o = Vec4::new(r, 0.0, 0.0, 1.0);
+        }
+        Ok(())
+    }
+
+    /// [`Environments::sample_latlong_into`] into a new vector.
+    fn sample_latlong(
+        &self,
+        tex: &Self::Texture2d,
+        filter: Filter,
+        none: Vec4,
+        dirs: &[Vec3],
+    ) -> Result<Vec<Vec4>, Error> {
+        let mut out = vec![Vec4::ZERO; dirs.len()];
+        self.sample_latlong_into(tex, filter, none, dirs, &mut out)?;
+        Ok(out)
+    }
+
     /// The cube face and face coordinates of every direction (see [`crate::cube`]).
     fn cube_coords(&self, dirs: &[Vec3]) -> Result<Vec<CubeCoord>, Error>;
 
@@ -282,4 +345,12 @@ pub trait Environments: Lookup2d {
         self.sphere_lookup_into(tex, filter, normals, views, &mut out)?;
         Ok(out)
     }
+}
+
+/// The 2D sampler of a lat-long lookup: `filter`, repeat in u, clamp in v, `none` for
+/// directions that look nowhere (their uv is NaN).
+pub(crate) fn latlong_sampler(filter: Filter, none: Vec4) -> crate::Sampler {
+    crate::Sampler::new(filter, crate::Wrap::Repeat)
+        .with_wrap_v(crate::Wrap::Clamp)
+        .with_border(none)
 }

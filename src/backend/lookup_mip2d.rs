@@ -1,8 +1,8 @@
 //! The mip-mapped 2D lookup family.
 
 use super::check::{self, MipLookup2dCall, TexInfo};
-use crate::{Error, MipChain2d, MipQueries, MipSampler};
-use glam::Vec4;
+use crate::{Error, GradQuery, MipChain2d, MipQueries, MipSampler};
+use glam::{Vec3, Vec4};
 
 /// Mip-mapped 2D textures and their lookups by level of detail (explicit, derivatives or ray
 /// cones; nearest or trilinear between levels; anisotropic): kernel `sample2d_mip`, rules in
@@ -51,6 +51,46 @@ pub trait LookupMip2d {
         let (info, levels) = self.info_mip_2d(tex)?;
         let call = check::sample_2d_mip(info, levels, tex, sampler, queries, out.len())?;
         self.sample_2d_mip_core(call, out)
+    }
+
+    /// A mip-mapped lat-long lookup (see [`crate::cube`]'s notes): each direction `dirs[i]`
+    /// with a ray cone of spread angle `spreads[i]` (radians) is looked up at its lat-long uv
+    /// with the footprint [`crate::cube::latlong_grads`] gives, through `sampler` with its
+    /// wraps replaced by repeat in u and clamp in v (its filters, anisotropy, bias and lod
+    /// range as given; its border is the color of directions that look nowhere), into `out`
+    /// as [`LookupMip2d::sample_2d_mip_into`] lays it out.
+    fn sample_latlong_mip_into(
+        &self,
+        tex: &Self::MipTexture2d,
+        sampler: &MipSampler,
+        dirs: &[Vec3],
+        spreads: &[f32],
+        out: &mut [f32],
+    ) -> Result<(), Error> {
+        use rayon::prelude::*;
+        if spreads.len() != dirs.len() {
+            return Err(Error::InputLength {
+                what: "cone spreads (one per direction)",
+                expected: dirs.len(),
+                got: spreads.len(),
+            });
+        }
+        let q: Vec<GradQuery> = dirs
+            .par_iter()
+            .zip(spreads.par_iter())
+            .map(|(d, a)| {
+                let (dx, dy) = crate::cube::latlong_grads(*d, *a);
+                GradQuery {
+                    uv: crate::cube::latlong_uv(*d),
+                    dx,
+                    dy,
+                }
+            })
+            .collect();
+        let mut s = *sampler;
+        s.sampler.wrap_u = crate::Wrap::Repeat;
+        s.sampler.wrap_v = crate::Wrap::Clamp;
+        self.sample_2d_mip_into(tex, &s, MipQueries::Grad(&q), out)
     }
 
     /// Samples at every query; single-channel results come back as `(r, 0, 0, 1)`.

@@ -41,6 +41,7 @@ pub use check::{
     BaryCall, Call, CubeCall, CubeLodCall, Lookup1dCall, Lookup2dCall, Lookup3dCall,
     MipLookup2dCall, MirrorCall, ProceduralCall, SphereLookupCall, SphereUvCall, TexInfo,
 };
+pub(crate) use environments::latlong_sampler;
 pub use environments::Environments;
 pub use gradients::{
     Backward2dCall, Backward3dCall, BackwardCubeCall, BackwardCubeLodCall, BackwardMip2dCall, Grad,

@@ -17,6 +17,7 @@ mod errors;
 mod gpu_api;
 mod house;
 mod kernels_validate;
+mod latlong;
 mod mipmap2d;
 mod mipmap3d;
 mod plan;
