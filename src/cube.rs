@@ -192,6 +192,54 @@ impl TextureCube {
         Ok(TextureCube { faces })
     }
 
+    /// A cube map of `size x size` rgba32float faces resampled from a latitude-longitude
+    /// panorama (see the [module](self) notes), for what reads environments as cubes: the scene
+    /// renderer's background, mirrors and prefiltered rough reflections. Each face texel is the
+    /// mean of `k x k` bilinear lookups of the panorama (repeat in u, clamp in v) at evenly
+    /// spaced points of the texel, `k = ceil(width / (4 size))` up to 8 (a face texel spans
+    /// about `width / (4 size)` panorama texels along the equator), computed in f64
+    /// ([`crate::reference::sample_latlong`]) and rounded once. The resampling's error against
+    /// the panorama looked up directly is measured in `tests/all/latlong.rs`.
+    ///
+    /// ```
+    /// use texsample::{Texture2d, TextureCube};
+    /// let pano = Texture2d::from_r32f(8, 4, &[0.25; 32])?;
+    /// let cube = TextureCube::from_latlong(&pano, 4)?;
+    /// assert_eq!((cube.size(), cube.format().name()), (4, "rgba32float"));
+    /// # Ok::<(), texsample::Error>(())
+    /// ```
+    pub fn from_latlong(pano: &crate::Texture2d, size: u32) -> Result<Self, crate::Error> {
+        use rayon::prelude::*;
+        crate::texture::check_size(size, size, 1, 1, size as usize * size as usize)?;
+        let k = pano.width().div_ceil(4 * size).clamp(1, 8);
+        let n = size as f64;
+        let face = |f: u32| -> Result<crate::Texture2d, crate::Error> {
+            let texels: Vec<glam::Vec4> = (0..size * size)
+                .into_par_iter()
+                .map(|i| {
+                    let (x, y) = ((i % size) as f64, (i / size) as f64);
+                    let mut sum = glam::DVec4::ZERO;
+                    for a in 0..k {
+                        for b in 0..k {
+                            let s = (x + (a as f64 + 0.5) / k as f64) / n * 2.0 - 1.0;
+                            let t = (y + (b as f64 + 0.5) / k as f64) / n * 2.0 - 1.0;
+                            let d = crate::conventions::face_dir(f, s, t).as_vec3();
+                            sum += crate::reference::sample_latlong(
+                                pano,
+                                crate::Filter::Linear,
+                                glam::Vec4::ZERO,
+                                d,
+                            );
+                        }
+                    }
+                    (sum / (k * k) as f64).as_vec4()
+                })
+                .collect();
+            crate::Texture2d::from_rgba32f(size, size, &texels)
+        };
+        TextureCube::from_faces([face(0)?, face(1)?, face(2)?, face(3)?, face(4)?, face(5)?])
+    }
+
     /// From one image in the horizontal-cross layout, 4 faces wide and 3 tall:
     ///
     /// ```text

@@ -170,6 +170,16 @@ pub enum TextureDesc {
         /// Face side in texels.
         size: u32,
     },
+    /// A latitude-longitude (equirectangular) panorama file (png, jpg, hdr, exr; row 0 is +y),
+    /// resampled into a cube map of `size^2` rgba32float faces
+    /// ([`TextureCube::from_latlong`](crate::TextureCube::from_latlong)), for backgrounds,
+    /// mirrors and rough reflections.
+    Latlong {
+        /// The path, relative to the scene file.
+        path: PathBuf,
+        /// The cube's face side in texels.
+        size: u32,
+    },
     /// A sphere map of a lit ball (key and rim light), `size^2` rgba32float.
     Studio {
         /// Side in texels.

@@ -219,6 +219,12 @@ impl Textures {
                     check_size(name, *size, 1024)?;
                     t.cubes.insert(name.clone(), room(*size)?);
                 }
+                TextureDesc::Latlong { path, size } => {
+                    check_size(name, *size, 1024)?;
+                    let pano = Texture2d::open(dir.join(path))?;
+                    t.cubes
+                        .insert(name.clone(), TextureCube::from_latlong(&pano, *size)?);
+                }
             }
         }
         let need = |map_has: bool, name: &str, kind: &str| {

@@ -244,3 +244,75 @@ fn mip_mapped_lookup() {
     );
     assert_eq!(differ, 0);
 }
+
+/// A panorama resampled into a cube map (`TextureCube::from_latlong`) against the panorama
+/// looked up directly, for a panorama of a function linear in the direction, `0.5 + 0.4 d.x`
+/// (smooth on the sphere, poles included). Away from the poles each side reconstructs
+/// bilinearly from texels `h = pi / 2 / 64` (cube) and `2 pi / 256` (panorama) apart:
+/// bilinear's error on a function of second derivative `<= 0.4` (per radian^2) is
+/// `h^2 / 8 * 0.4` per axis, and the face's gnomonic stretch (up to 3x at the corners) and the
+/// box average of the resampling add a few of those: bound 2e-4. Within a texel of a face edge
+/// the seamless cube lookup's own rule (faces blended; at corners the mean of three texels
+/// for the fourth) errs by up to the function's change over a texel, `0.4 h` (1e-2): measured
+/// 1.2e-3, and the lookup against the panorama is held to 2e-3. Within half a panorama row of
+/// a pole (polar angle < pi / 256) the panorama's clamp in v reads its first row, whose centers
+/// are half a row from the pole: an error up to `0.4 * pi / 256 = 4.9e-3` there, on both sides.
+#[test]
+fn cube_from_latlong_matches_the_panorama() {
+    let (w, h) = (256u32, 128u32);
+    let texels: Vec<Vec4> = (0..w * h)
+        .map(|i| {
+            let (u, v) = (
+                ((i % w) as f64 + 0.5) / w as f64,
+                ((i / w) as f64 + 0.5) / h as f64,
+            );
+            let phi = std::f64::consts::TAU * (u - 0.5);
+            let x = (std::f64::consts::PI * v).sin() * phi.cos();
+            Vec4::new((0.5 + 0.4 * x) as f32, 0.0, 0.0, 1.0)
+        })
+        .collect();
+    let pano = Texture2d::from_rgba32f(w, h, &texels).unwrap();
+    let cube = texsample::TextureCube::from_latlong(&pano, 64).unwrap();
+    let cpu = Cpu::new();
+    let (c, p) = (
+        cpu.upload_cube(&cube).unwrap(),
+        cpu.upload_2d(&pano).unwrap(),
+    );
+    let dirs = directions(1 << 16, 6);
+    let a = cpu
+        .sample_cube(&c, Filter::Linear, true, Vec4::ZERO, &dirs)
+        .unwrap();
+    let b = cpu
+        .sample_latlong(&p, Filter::Linear, Vec4::ZERO, &dirs)
+        .unwrap();
+    let cap = (std::f64::consts::PI / h as f64).cos();
+    let (mut away, mut exact, mut polar, mut edges) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for ((d, x), y) in dirs.iter().zip(&a).zip(&b) {
+        let n = d.as_dvec3().normalize();
+        let truth = 0.5 + 0.4 * n.x;
+        let e = (x.x as f64 - y.x as f64).abs();
+        if n.y.abs() < cap {
+            away = away.max(e);
+            // Within a texel of a face edge the seamless lookup blends faces (and at corners
+            // stands in the mean of three texels for the missing fourth): the cube's own
+            // approximation, not the resampling's; measured apart.
+            let m = n.abs();
+            let (hi, mid) = (
+                m.max_element(),
+                m.x + m.y + m.z - m.max_element() - m.min_element(),
+            );
+            if mid / hi < 1.0 - 2.0 / 64.0 {
+                exact = exact.max((x.x as f64 - truth).abs());
+            } else {
+                edges = edges.max((x.x as f64 - truth).abs());
+            }
+        } else {
+            polar = polar.max(e.max((y.x as f64 - truth).abs()));
+        }
+    }
+    println!(
+        "cube from lat-long (64^2 faces from 256 x 128): vs the exact function {exact:.2e} (bound 2e-4) away from the poles and face edges, {edges:.2e} within a texel of face edges; vs the panorama {away:.2e} away from the poles; within the polar caps {polar:.2e} (bound 4.9e-3)"
+    );
+    assert!(exact <= 2e-4 && away <= 2e-3 && polar <= 0.4 * std::f64::consts::PI / h as f64 + 1e-6);
+    assert!(texsample::TextureCube::from_latlong(&pano, 0).is_err());
+}

@@ -328,3 +328,62 @@ fn material_filter_overrides_the_default() {
         assert_eq!(max, 0.0, "{spec}");
     }
 }
+
+/// A latitude-longitude panorama file as a scene's environment (`kind = "latlong"`): the sky
+/// (upper half, blue) above the ground (lower half, brown) behind a mirror ball and as the
+/// background. The camera looks along +z at the horizon: background pixels above the image's
+/// middle see the sky's color and below it the ground's, within the trilinear cube lookup's
+/// blend at the horizon (rows within 4 of the middle are left out); the ball reflects both.
+#[test]
+fn latlong_panorama_as_the_environment() {
+    let dir = std::env::temp_dir().join(format!("texsample-latlong-scene-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (sky, ground) = ([60u8, 120, 220], [120u8, 80, 40]);
+    let img = image::RgbImage::from_fn(128, 64, |_, y| {
+        image::Rgb(if y < 32 { sky } else { ground })
+    });
+    img.save(dir.join("sky.png")).unwrap();
+    let scene = Scene::from_toml(
+        r#"
+        background = { environment = "sky" }
+        [camera]
+        eye = [0.0, 0.0, -3.0]
+        target = [0.0, 0.0, 1.0]
+        fov_deg = 60.0
+        width = 48
+        height = 32
+        [textures.sky]
+        kind = "latlong"
+        path = "sky.png"
+        size = 32
+        [[objects]]
+        shape = "sphere"
+        radius = 0.5
+        material = { kind = "mirror", environment = "sky" }
+        "#,
+        &dir,
+    )
+    .unwrap();
+    let out = scene.render(&AnyBackend::Cpu(Cpu::new())).unwrap();
+    let c = |rgb: [u8; 3]| Vec3::new(rgb[0] as f32, rgb[1] as f32, rgb[2] as f32) / 255.0;
+    let (sky, ground) = (c(sky), c(ground));
+    let (mut worst, mut n) = (0.0f32, 0);
+    for (i, p) in out.pixels.iter().enumerate() {
+        let (x, y) = (i % 48, i / 48);
+        let inside = (x as i32 - 24).abs() < 8 && (y as i32 - 16).abs() < 8; // the ball
+        if inside || (y as i32 - 16).abs() <= 4 {
+            continue;
+        }
+        let want = if y < 16 { sky } else { ground };
+        worst = worst.max((*p - want).abs().max_element());
+        n += 1;
+    }
+    let center = out.pixels[16 * 48 + 24];
+    println!("lat-long background: {n} pixels within {worst:.2e} of the panorama's colors; the ball's center reflects {center:?}");
+    assert!(worst <= 1e-5, "{worst}");
+    // The ball's center reflects the view straight back (-z, the horizon): a blend of both.
+    assert!(
+        center.cmpge(sky.min(ground) - 1e-3).all() && center.cmple(sky.max(ground) + 1e-3).all()
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
