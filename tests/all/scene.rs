@@ -387,3 +387,50 @@ fn latlong_panorama_as_the_environment() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `scenes/earth.toml`, the real asset (`bash scenes/assets/fetch.sh`; `.ci/run` fetches it and
+/// sets TEXSAMPLE_REQUIRE_ASSETS=1, under which a missing asset fails instead of skipping):
+/// renders on both backends to the same image (1e-6, as the shipped scenes), the globe shows
+/// the map (its pixels vary: RMS spread > 0.05) and the sky too.
+#[test]
+fn earth_scene_with_its_real_asset() {
+    let asset = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/assets/2k_earth_daymap.jpg");
+    if !asset.exists() {
+        if std::env::var("TEXSAMPLE_REQUIRE_ASSETS").as_deref() == Ok("1") {
+            panic!(
+                "TEXSAMPLE_REQUIRE_ASSETS=1 but {} is missing: run bash scenes/assets/fetch.sh",
+                asset.display()
+            );
+        }
+        eprintln!(
+            "SKIPPED earth scene: {} is missing (bash scenes/assets/fetch.sh)",
+            asset.display()
+        );
+        return;
+    }
+    let scene = shipped("earth");
+    let img = scene.render(&AnyBackend::Cpu(Cpu::new())).unwrap();
+    let spread = |px: &[Vec3]| {
+        let mean = px.iter().copied().sum::<Vec3>() / px.len() as f32;
+        (px.iter().map(|p| (*p - mean).length_squared()).sum::<f32>() / px.len() as f32).sqrt()
+    };
+    let (w, h) = (img.width as usize, img.height as usize);
+    let region = |x0: usize, x1: usize| -> Vec<Vec3> {
+        (h / 3..2 * h / 3)
+            .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+            .map(|(x, y)| img.pixels[y * w + x])
+            .collect()
+    };
+    let (globe, sky) = (
+        spread(&region(w * 6 / 10, w * 8 / 10)),
+        spread(&img.pixels[..w * h / 10]),
+    );
+    println!("earth: RMS spread of the globe's pixels {globe:.3}, of the sky's top rows {sky:.3}");
+    assert!(globe > 0.05 && sky > 0.02);
+    if common::gpu().is_some() {
+        let on_gpu = scene.render(&AnyBackend::Gpu(Gpu::new().unwrap())).unwrap();
+        let (max, _) = on_gpu.error(&img);
+        println!("earth: GPU vs CPU image max diff {max:e}");
+        assert!(max <= 1e-6);
+    }
+}
