@@ -2,7 +2,6 @@
 //! upstream gradient, and `fill`, which runs a lookup into its result with the GIL released.
 
 use crate::convert;
-use crate::mips::MipKeywords;
 use crate::py_err;
 use crate::textures::{MipTexture2d, MipTextureCube, Texture1d, Texture2d, Texture3d, TextureCube};
 use numpy::PyArrayMethods;
@@ -112,24 +111,6 @@ pub fn tex<'a>(t: &'a Bound<'_, PyAny>) -> PyResult<Tex<'a>> {
         "texture must be a texsample Texture1d, Texture2d, Texture3d, TextureCube, MipTexture2d or MipTextureCube (from Backend.texture1d/2d/3d, cube, cube_from_cross, mipmap, prefilter); got {}",
         t.get_type().name().map(|n| n.to_string()).unwrap_or_default()
     )))
-}
-
-/// Refuses keywords the texture's kind does not take.
-pub fn check_kind(kind: &Tex<'_>, seamless: bool, m: &MipKeywords<'_, '_>) -> PyResult<()> {
-    if seamless && !matches!(kind, Tex::Cube(_) | Tex::MipCube(_)) {
-        return Err(PyValueError::new_err(
-            "seamless= is for cube maps (filtering across face edges): leave it out here",
-        ));
-    }
-    if matches!(kind, Tex::Mip2d(_) | Tex::MipCube(_)) {
-        return Ok(());
-    }
-    match m.given() {
-        Some(name) => Err(PyValueError::new_err(format!(
-            "{name} is for mip chains: make one with Backend.mipmap(texture) (or prefilter(cube) for roughness=)"
-        ))),
-        None => Ok(()),
-    }
 }
 
 /// The upstream gradient: (n, c) float32.

@@ -12,9 +12,9 @@ mod plan;
 mod scene;
 mod textures;
 
-use args::{check_kind, fill, tex, upstream, Keywords, Tex};
+use args::{fill, tex, upstream, Keywords, Tex};
 use convert::out_array;
-use mips::MipKeywords;
+use mips::{check_kind, MipKeywords};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;

@@ -529,3 +529,21 @@ pub fn backward_cube_mip<'py>(
     let levels = PyList::new(py, levels)?.into_any();
     result(py, levels, bytemuck::cast_slice(&r.queries), 3, coords)
 }
+
+/// Refuses keywords the texture's kind does not take.
+pub fn check_kind(kind: &Tex<'_>, seamless: bool, m: &MipKeywords<'_, '_>) -> PyResult<()> {
+    if seamless && !matches!(kind, Tex::Cube(_) | Tex::MipCube(_)) {
+        return Err(PyValueError::new_err(
+            "seamless= is for cube maps (filtering across face edges): leave it out here",
+        ));
+    }
+    if matches!(kind, Tex::Mip2d(_) | Tex::MipCube(_)) {
+        return Ok(());
+    }
+    match m.given() {
+        Some(name) => Err(PyValueError::new_err(format!(
+            "{name} is for mip chains: make one with Backend.mipmap(texture) (or prefilter(cube) for roughness=)"
+        ))),
+        None => Ok(()),
+    }
+}
