@@ -65,12 +65,20 @@
 //! assert!(latlong_uv(Vec3::ZERO).is_nan()); // looks nowhere: the none color
 //! ```
 
+/// A direction's component in f64, subnormals read as 0 (signed zeros kept: the seam's side).
+fn wide(c: f32) -> f64 {
+    if c.is_subnormal() {
+        0.0
+    } else {
+        c as f64
+    }
+}
+
 /// Lat-long uv of a direction (see the [module](self) notes): `(atan2(z, x) / (2 pi) + 1/2,
 /// atan2(sqrt(x^2 + z^2), y) / pi)` in f64, rounded to f32; NaN for zero, NaN or infinite
 /// directions.
 pub fn latlong_uv(d: glam::Vec3) -> glam::Vec2 {
-    let z = |c: f32| if c.is_subnormal() { 0.0 } else { c as f64 };
-    let (x, y, zc) = (z(d.x), z(d.y), z(d.z));
+    let (x, y, zc) = (wide(d.x), wide(d.y), wide(d.z));
     if !(x.is_finite() && y.is_finite() && zc.is_finite()) || (x == 0.0 && y == 0.0 && zc == 0.0) {
         return glam::Vec2::NAN;
     }
@@ -84,8 +92,7 @@ pub fn latlong_uv(d: glam::Vec3) -> glam::Vec2 {
 /// (radians) along direction `d`: `((du, 0), (0, dv))` as the [module](self) notes give them,
 /// for [`crate::GradQuery`]. A NaN direction or spread gives NaN derivatives (lod 0).
 pub fn latlong_grads(d: glam::Vec3, spread: f32) -> (glam::Vec2, glam::Vec2) {
-    let z = |c: f32| if c.is_subnormal() { 0.0 } else { c as f64 };
-    let (x, y, zc, a) = (z(d.x), z(d.y), z(d.z), (spread as f64).abs());
+    let (x, y, zc, a) = (wide(d.x), wide(d.y), wide(d.z), (spread as f64).abs());
     let r = x.hypot(zc);
     let len = r.hypot(y);
     use std::f64::consts::{PI, TAU};

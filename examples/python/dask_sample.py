@@ -34,7 +34,7 @@ def _lookup(uv, texture, key, kwargs):
     if cache is None:
         cache = w.texsample_cache = {}
     if key not in cache:
-        b = ts.backend("cpu", threads=kwargs.get("threads", 1))
+        b = ts.backend("cpu", threads=1)
         cache[key] = (b, b.texture2d(texture))
     b, t = cache[key]
     return b.sample(t, np.ascontiguousarray(uv, dtype=np.float32), filter=kwargs["filter"],

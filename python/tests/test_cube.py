@@ -19,6 +19,15 @@ def faces_and_dirs(seed=9, side=8, n=20000):
     return faces, dirs
 
 
+def save_faces(d, faces):
+    """The six faces as f0.npy .. f5.npy in folder d, for the CLI's --faces: their paths, joined."""
+    names = []
+    for i in range(6):
+        np.save(d / f"f{i}.npy", faces[i])
+        names.append(str(d / f"f{i}.npy"))
+    return ",".join(names)
+
+
 def cross_of(faces):
     s = faces.shape[1]
     cross = np.zeros((3 * s, 4 * s, faces.shape[3]), faces.dtype)
@@ -33,12 +42,9 @@ def test_bit_for_bit_with_the_rust_library(filt, seamless):
     faces, dirs = faces_and_dirs()
     with tempfile.TemporaryDirectory() as d:
         d = pathlib.Path(d)
-        names = []
-        for i in range(6):
-            np.save(d / f"f{i}.npy", faces[i])
-            names.append(str(d / f"f{i}.npy"))
+        names = save_faces(d, faces)
         np.save(d / "d.npy", dirs)
-        args = ["cube", "--faces", ",".join(names), "--dirs", str(d / "d.npy"),
+        args = ["cube", "--faces", names, "--dirs", str(d / "d.npy"),
                 "--out", str(d / "o.npy"), "--filter", filt, "--backend", "cpu"]
         run_cli(*args, *(["--seamless"] if seamless else []))
         want = np.load(d / "o.npy")

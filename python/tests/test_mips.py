@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import texsample as ts
-from test_cube import faces_and_dirs
+from test_cube import faces_and_dirs, save_faces
 from test_sample import gpu_or_skip, rng_texture, rng_uv, run_cli
 
 
@@ -103,13 +103,10 @@ def test_cube_backward_bit_for_bit_with_the_rust_library(seamless):
     g = np.random.default_rng(6).standard_normal((len(dirs), 4)).astype(np.float32)
     with tempfile.TemporaryDirectory() as d:
         d = pathlib.Path(d)
-        names = []
-        for i in range(6):
-            np.save(d / f"f{i}.npy", faces[i])
-            names.append(str(d / f"f{i}.npy"))
+        names = save_faces(d, faces)
         np.save(d / "q.npy", dirs)
         np.save(d / "g.npy", g)
-        run_cli("backward", "--faces", ",".join(names), "--queries", str(d / "q.npy"),
+        run_cli("backward", "--faces", names, "--queries", str(d / "q.npy"),
                 "--grad-out", str(d / "g.npy"), "--out-texture", str(d / "dt.npy"),
                 "--out-queries", str(d / "dq.npy"), "--backend", "cpu",
                 *(["--seamless"] if seamless else []))
@@ -149,13 +146,10 @@ def test_prefiltered_roughness_bit_for_bit_with_the_rust_library():
     rough[:3, 0] = [np.nan, -1.0, 2.0]
     with tempfile.TemporaryDirectory() as d:
         d = pathlib.Path(d)
-        names = []
-        for i in range(6):
-            np.save(d / f"f{i}.npy", faces[i])
-            names.append(str(d / f"f{i}.npy"))
+        names = save_faces(d, faces)
         np.save(d / "q.npy", dirs)
         np.save(d / "r.npy", rough)
-        run_cli("cube", "--faces", ",".join(names), "--dirs", str(d / "q.npy"), "--out", str(d / "o.npy"),
+        run_cli("cube", "--faces", names, "--dirs", str(d / "q.npy"), "--out", str(d / "o.npy"),
                 "--mipmap", "--roughness", str(d / "r.npy"), "--seamless", "--backend", "cpu")
         want = np.load(d / "o.npy")
     b = ts.backend("cpu")
