@@ -264,6 +264,14 @@ pub enum SceneProblem {
         /// The name given.
         name: String,
     },
+    /// A mesh file that cannot be read or used (no texture coordinates, no triangle left,
+    /// a format other than OBJ or glTF, several textures on one mesh).
+    Mesh {
+        /// The file.
+        path: String,
+        /// What is wrong and what to change.
+        message: String,
+    },
 }
 
 const AXES: [&str; 3] = ["x", "y", "z"];
@@ -487,6 +495,7 @@ impl fmt::Display for SceneProblem {
                 "no {kind} texture named '{name}': define it under [textures.{name}] with a kind \
                  that makes a {kind} texture"
             ),
+            SceneProblem::Mesh { path, message } => write!(f, "the mesh {path}: {message}"),
         }
     }
 }

@@ -141,6 +141,13 @@ pub(super) struct Sample {
     pub dir: DVec3,
     pub ddx: DVec3,
     pub ddy: DVec3,
+    /// The sub-pixel position of the camera ray (pixels) and the sub-pixel spacing (1 / k),
+    /// set by the render's cast.
+    pub pixel: DVec2,
+    pub step: f64,
+    /// The mesh triangle the camera ray hit directly (none after a mirror bounce: the
+    /// barycentric kernel's screen-space chain is the camera's).
+    pub tri: Option<u32>,
 }
 
 /// The sample of path `index`'s end, and the object whose group shades it.
@@ -162,6 +169,7 @@ pub(super) fn at_hit_local(index: usize, end: &PathEnd) -> (Option<usize>, Sampl
         s.normal = h.normal;
         s.dnx = fp.dndx;
         s.dny = fp.dndy;
+        s.tri = if end.bounces == 0 { h.tri } else { None };
     }
     (end.object, s)
 }
@@ -174,6 +182,8 @@ pub(super) struct PathEnd {
     pub object: Option<usize>,
     pub hit: Option<(Hit, HitFootprint)>,
     pub ray: RayDiff,
+    /// Mirror reflections on the way.
+    pub bounces: u32,
 }
 
 /// Follows the camera ray through mirrors (at most [`MAX_BOUNCES`] reflections).
@@ -185,6 +195,7 @@ pub(super) fn trace(objects: &[Object], placed: &[Placed], mut ray: RayDiff) -> 
                 object: last_mirror,
                 hit: None,
                 ray,
+                bounces: bounce,
             };
         };
         let fp = at_hit(&ray, &hit);
@@ -194,6 +205,7 @@ pub(super) fn trace(objects: &[Object], placed: &[Placed], mut ray: RayDiff) -> 
                 object: Some(hit.object),
                 hit: Some((hit, fp)),
                 ray,
+                bounces: bounce,
             };
         }
         let [r, drx, dry] = reflect(ray.d, hit.normal, ray.ddx, ray.ddy, fp.dndx, fp.dndy);
@@ -216,6 +228,7 @@ pub(super) fn trace(objects: &[Object], placed: &[Placed], mut ray: RayDiff) -> 
         object: last_mirror,
         hit: None,
         ray,
+        bounces: MAX_BOUNCES + 1,
     }
 }
 
@@ -372,7 +385,7 @@ mod tests {
         };
         for (name, shape) in shapes() {
             let objects = vec![object(shape, tex.clone())];
-            let placed: Vec<Placed> = objects.iter().map(Placed::new).collect();
+            let placed: Vec<Placed> = objects.iter().map(|o| Placed::new(o, None)).collect();
             let (mut checked, mut worst) = (0, 0.0f64);
             for py in 0..48 {
                 for px in 0..64 {
@@ -436,7 +449,7 @@ mod tests {
         };
         for (name, shape) in shapes().into_iter().take(2) {
             let objects = vec![object(shape, mirror.clone())];
-            let placed: Vec<Placed> = objects.iter().map(Placed::new).collect();
+            let placed: Vec<Placed> = objects.iter().map(|o| Placed::new(o, None)).collect();
             let reflected = |x: f64, y: f64| {
                 let r = RayDiff::camera(&rays, x, y, 1.0);
                 let hit = cast(&objects, &placed, r.o, r.d)?;

@@ -60,7 +60,10 @@
 //! # Ok::<(), texsample::Error>(())
 //! ```
 
+mod bvh;
 mod footprint;
+mod mesh;
+mod mesh_load;
 mod planning;
 mod reference;
 mod render;
@@ -68,6 +71,7 @@ mod report;
 mod shapes;
 mod textures;
 
+pub use mesh::Mesh;
 pub use planning::{ScenePlanTable, SAMPLE_SIDES, TIMING_ROUNDS};
 pub use reference::REFERENCE_K;
 pub use report::{Image, MaterialPlan, PlannedRender, SceneCandidate};
@@ -208,6 +212,9 @@ pub enum Material {
         /// Wrap mode (default repeat).
         #[serde(default = "repeat_wrap")]
         wrap: String,
+        /// Wrap mode along v, where it differs from `wrap` (unset: `wrap`).
+        #[serde(default)]
+        wrap_v: Option<String>,
         /// The filtering of the default render (unset: anisotropic up to 16): `nearest` or
         /// `linear` (the base level, no mips), `trilinear`, `aniso` (trilinear with up to
         /// `max_aniso` taps). A budget's plan chooses for itself.
@@ -217,6 +224,10 @@ pub enum Material {
         #[serde(default = "sixteen")]
         max_aniso: u32,
     },
+    /// A mesh's own material: its file's base color texture with its sampler's wrap modes and
+    /// filter and its texture transform (glTF `baseColorTexture`, `KHR_texture_transform`; an
+    /// OBJ's MTL `map_Kd`), read as a `texture` material. Only on `shape = "mesh"`.
+    Mesh,
     /// A 3D texture carved: the object-space point mapped into [0, 1]^3 by the shape's box.
     Volume {
         /// The 3D texture's name.
@@ -310,6 +321,12 @@ pub enum Shape {
         /// Extent along x, y, z.
         size: [f64; 3],
     },
+    /// A triangle mesh from a file (`.obj`, `.gltf`, `.glb`, relative to the scene file), with
+    /// its own uv; see [`Mesh`] and `docs/scenes.md` for what is read.
+    Mesh {
+        /// The file.
+        path: PathBuf,
+    },
 }
 
 /// A shape placed in the world with a material.
@@ -389,6 +406,8 @@ pub struct Scene {
     >,
     /// Reference images by k, made on first use.
     references: std::sync::Mutex<BTreeMap<u32, Image>>,
+    /// Each object's mesh (none for the analytic shapes).
+    meshes: Vec<Option<std::sync::Arc<Mesh>>>,
 }
 
 impl Scene {
@@ -424,9 +443,12 @@ impl Scene {
                 got: c.fov_deg,
             }));
         }
-        let textures = textures::Textures::make(&file, dir)?;
+        let mut file = file;
+        let (meshes, own) = load_meshes(&mut file, dir)?;
+        let textures = textures::Textures::make(&file, dir, own)?;
         Ok(Scene {
             file,
+            meshes,
             textures,
             prefiltered: Default::default(),
             chains: Default::default(),
@@ -434,4 +456,72 @@ impl Scene {
             references: Default::default(),
         })
     }
+}
+
+impl Scene {
+    /// Every object's placement (and mesh).
+    fn placed(&self) -> Vec<shapes::Placed> {
+        let objects = self.file.objects.iter().zip(&self.meshes);
+        objects
+            .map(|(o, m)| shapes::Placed::new(o, m.clone()))
+            .collect()
+    }
+}
+
+/// Reads every mesh object's file, and turns each `material = { kind = "mesh" }` into the
+/// `texture` material its file describes, that texture named `mesh:<object index>` among the
+/// scene's 2D textures (returned, for [`textures::Textures::make`]).
+#[allow(clippy::type_complexity)]
+fn load_meshes(
+    file: &mut SceneFile,
+    dir: &Path,
+) -> Result<
+    (
+        Vec<Option<std::sync::Arc<Mesh>>>,
+        BTreeMap<String, crate::Texture2d>,
+    ),
+    Error,
+> {
+    let mut meshes = Vec::new();
+    let mut own = BTreeMap::new();
+    for (i, o) in file.objects.iter_mut().enumerate() {
+        let Shape::Mesh { path } = &o.shape else {
+            if matches!(o.material, Material::Mesh) {
+                return Err(Error::BadScene(SceneProblem::File {
+                    message: format!(
+                        "object {i} is not a mesh: material kind \"mesh\" reads a mesh file's \
+                         own texture; give it another material"
+                    ),
+                }));
+            }
+            meshes.push(None);
+            continue;
+        };
+        let full = dir.join(path);
+        let loaded = mesh_load::load(&full)?;
+        if matches!(o.material, Material::Mesh) {
+            let Some(m) = loaded.material else {
+                return Err(Error::BadScene(SceneProblem::Mesh {
+                    path: full.display().to_string(),
+                    message: "it names no base color texture; give the object a material \
+                              such as { kind = \"texture\", texture = \"...\" }"
+                        .into(),
+                }));
+            };
+            let name = format!("mesh:{i}");
+            o.material = Material::Texture {
+                texture: name.clone(),
+                repeat: m.repeat,
+                offset: m.offset,
+                rotate_deg: m.rotate_deg,
+                wrap: m.wrap[0].name().into(),
+                wrap_v: Some(m.wrap[1].name().into()),
+                filter: m.filter,
+                max_aniso: 16,
+            };
+            own.insert(name, m.texture);
+        }
+        meshes.push(Some(std::sync::Arc::new(loaded.mesh)));
+    }
+    Ok((meshes, own))
 }

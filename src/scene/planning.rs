@@ -369,7 +369,8 @@ impl Scene {
                 ];
                 (modes, 1, self.textures.volumes[texture].format())
             }
-            Some(Material::Stripes { .. }) => return vec![(None, 0)],
+            // (A mesh's own material is a texture material once loaded.)
+            Some(Material::Stripes { .. } | Material::Mesh) => return vec![(None, 0)],
             Some(Material::Rough { .. }) => {
                 let modes = vec![
                     m(L, 24, true, None, 1),
@@ -432,11 +433,13 @@ impl Scene {
                     super::Shape::Torus { .. } => "torus",
                     super::Shape::Plane { .. } => "plane",
                     super::Shape::Box { .. } => "box",
+                    super::Shape::Mesh { .. } => "mesh",
                 };
                 let what = match m {
                     Material::Texture { texture, .. } => format!("texture {texture}"),
                     Material::Volume { texture } => format!("volume {texture}"),
                     Material::Stripes { .. } => "stripes".into(),
+                    Material::Mesh => "the mesh's own texture".into(),
                     Material::Mirror { environment } => {
                         format!("mirror, reflections escaping to {environment}")
                     }

@@ -3,7 +3,7 @@
 
 use super::footprint::{at_hit_local, trace, RayDiff, Sample};
 use super::render::{along, sub_pixel, texture_matrix};
-use super::shapes::{local_bounds, Placed, Rays};
+use super::shapes::{local_bounds, Rays};
 use super::{Background, Image, Material, Scene};
 use crate::reference::{cube_level_f64, sample_2d_uv, sample_3d_f64, sample_cube_f64};
 use crate::{Error, Filter, Procedural, Sampler, Sampler3d, Wrap};
@@ -34,7 +34,7 @@ impl Scene {
         }
         let c = &self.file.camera;
         let rays = Rays::new(c);
-        let placed: Vec<Placed> = self.file.objects.iter().map(Placed::new).collect();
+        let placed = self.placed();
         let rough = self.rough_references();
         let kk = k * k;
         let pixels: Vec<Vec3> = (0..self.pixel_count())
@@ -95,22 +95,25 @@ impl Scene {
                 Background::Environment { environment } => env(environment, s.dir),
             },
             Some(Material::Mirror { environment }) => env(environment, s.dir),
+            // A mesh's own material is a texture material once loaded: never seen here.
+            Some(Material::Mesh) => DVec4::ZERO,
             Some(Material::Texture {
                 texture,
                 repeat,
                 offset,
                 rotate_deg,
                 wrap,
+                wrap_v,
                 ..
             }) => {
                 let wrap: Wrap = wrap.parse().unwrap_or(Wrap::Repeat);
+                let wrap_v = wrap_v
+                    .as_deref()
+                    .map_or(wrap, |w| w.parse().unwrap_or(wrap));
                 let m = texture_matrix(*repeat, *offset, *rotate_deg).as_dmat3();
                 let uv = (m * s.uv.extend(1.0)).truncate();
-                sample_2d_uv(
-                    &self.textures.flat[texture],
-                    &Sampler::new(Filter::Linear, wrap),
-                    uv,
-                )
+                let sampler = Sampler::new(Filter::Linear, wrap).with_wrap_v(wrap_v);
+                sample_2d_uv(&self.textures.flat[texture], &sampler, uv)
             }
             Some(Material::Spheremap { texture, reflect }) => {
                 let rays = Rays::new(&self.file.camera);
@@ -120,7 +123,10 @@ impl Scene {
             }
             Some(Material::Volume { texture }) => {
                 let obj = &self.file.objects[object.expect("a material's object")];
-                let (lo, hi) = local_bounds(&obj.shape);
+                let (lo, hi) = local_bounds(
+                    &obj.shape,
+                    self.meshes[object.expect("an object")].as_deref(),
+                );
                 let t = DVec3::from_array(std::array::from_fn(|a| {
                     if hi[a] > lo[a] {
                         (s.local[a] - lo[a]) / (hi[a] - lo[a])

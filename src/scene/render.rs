@@ -2,7 +2,7 @@
 //! lookup a material by footprint, shading.
 
 use super::footprint::{at_hit_local, cube_lod, reflect, stripes_coverage, trace, RayDiff, Sample};
-use super::shapes::{local_bounds, Placed, Rays};
+use super::shapes::{local_bounds, Rays};
 use super::{Background, Material, Scene};
 use crate::plan::{cube_to, stored_texture, BackendKind, Kind as _, Variant};
 use crate::prelude::*;
@@ -122,7 +122,7 @@ impl Scene {
     pub(super) fn cast(&self, k: u32, jitter: bool) -> Cast {
         let c = &self.file.camera;
         let rays = Rays::new(c);
-        let placed: Vec<Placed> = self.file.objects.iter().map(Placed::new).collect();
+        let placed = self.placed();
         let kk = (k * k) as usize;
         let ends: Vec<_> = (0..self.pixel_count() * kk)
             .into_par_iter()
@@ -136,7 +136,9 @@ impl Scene {
                     jitter,
                 );
                 let ray = RayDiff::camera(&rays, x, y, 1.0 / k as f64);
-                at_hit_local(i, &trace(&self.file.objects, &placed, ray))
+                let (object, mut s) = at_hit_local(i, &trace(&self.file.objects, &placed, ray));
+                (s.pixel, s.step) = (DVec2::new(x, y), 1.0 / k as f64);
+                (object, s)
             })
             .collect();
         let mut groups: Vec<Group> = (0..self.file.objects.len())
@@ -200,7 +202,7 @@ impl Scene {
                 v.max_aniso = 16;
             }
             Some(Material::Volume { .. }) => {}
-            Some(Material::Stripes { .. }) => return None,
+            Some(Material::Stripes { .. } | Material::Mesh) => return None,
             Some(Material::Rough { .. }) => {
                 v.seamless = true;
                 v.mip_filter = Some(Filter::Linear);
@@ -216,7 +218,9 @@ impl Scene {
 
     /// The 2D queries of a texture or sphere-map group: uv with its pixel derivatives, and the
     /// sampler (the material's wrap and matrix; sphere maps clamp).
-    fn flat_queries(&self, g: &Group) -> Result<(Vec<GradQuery>, Sampler), Error> {
+    /// On a mesh, the camera's hits take their uv and its derivatives from the barycentric
+    /// kernel on `b` (`mesh.rs`).
+    fn flat_queries(&self, g: &Group, b: &AnyBackend) -> Result<(Vec<GradQuery>, Sampler), Error> {
         let q = |uv: DVec2, dx: DVec2, dy: DVec2| GradQuery {
             uv: uv.as_vec2(),
             dx: dx.as_vec2(),
@@ -228,18 +232,25 @@ impl Scene {
                 offset,
                 rotate_deg,
                 wrap,
+                wrap_v,
                 ..
             }) => {
                 let wrap: Wrap = wrap.parse()?;
+                let wrap_v: Wrap = wrap_v.as_deref().map_or(Ok(wrap), str::parse)?;
                 let m = texture_matrix(*repeat, *offset, *rotate_deg);
-                let mut s = Sampler::new(Filter::Linear, wrap);
+                let mut s = Sampler::new(Filter::Linear, wrap).with_wrap_v(wrap_v);
                 if m != Mat3::IDENTITY {
                     s = s.with_matrix(m);
                 }
+                let kernel = self.kernel_uv(g, b)?;
                 let qs = g
                     .samples
                     .iter()
-                    .map(|s| q(s.uv, s.duvdx, s.duvdy))
+                    .zip(kernel)
+                    .map(|(s, k)| match k {
+                        Some([uv, dx, dy]) => q(uv, dx, dy),
+                        None => q(s.uv, s.duvdx, s.duvdy),
+                    })
                     .collect();
                 Ok((qs, s))
             }
@@ -296,7 +307,7 @@ impl Scene {
                 Some(Material::Texture { texture, .. } | Material::Spheremap { texture, .. }),
                 Some(v),
             ) => {
-                let (q, s) = self.flat_queries(g)?;
+                let (q, s) = self.flat_queries(g, b)?;
                 let mut s = s.with_weight_bits(v.weight_bits);
                 s.filter = v.filter;
                 let (stored, chain) = self.stored_flat(texture, v.format, v.level);
@@ -331,7 +342,10 @@ impl Scene {
             }
             (Some(Material::Volume { texture }), Some(v)) => {
                 let obj = &self.file.objects[g.object.expect("an object's material")];
-                let (lo, hi) = local_bounds(&obj.shape);
+                let (lo, hi) = local_bounds(
+                    &obj.shape,
+                    self.meshes[g.object.expect("an object")].as_deref(),
+                );
                 let bounds = Bounds::new(lo.as_vec3(), hi.as_vec3());
                 let s = Sampler3d::new(v.filter, Wrap::Clamp).with_weight_bits(v.weight_bits);
                 let stored = self.textures.volumes[texture].to_format(v.format);
@@ -386,7 +400,8 @@ impl Scene {
                 })?;
                 (r, bytes)
             }
-            (Some(Material::Mirror { .. }) | None, v) => {
+            // (A mesh's own material is a texture material once loaded: never seen here.)
+            (Some(Material::Mirror { .. } | Material::Mesh) | None, v) => {
                 let (Some(env), Some(v)) = (self.environment(g), v) else {
                     let c = match self.file.background {
                         Background::Color(c) => Vec3::from_array(c).extend(1.0),

@@ -1,8 +1,10 @@
 //! Ray casting against the scene's analytic shapes, in f64: hit point, normal and uv in object
 //! space, then the world.
 
+use super::mesh::{ClipSpace, Mesh};
 use super::{Camera, Object, Shape};
 use glam::{DMat3, DVec2, DVec3};
+use std::sync::Arc;
 
 /// The shape's local surface at a hit: normal (unit), uv, the uv parametrization's tangents
 /// `dp/du`, `dp/dv`, and the unit normal's derivative along the surface `dn/dp` (object space).
@@ -14,6 +16,8 @@ pub(super) struct LocalHit {
     pub dpdu: DVec3,
     pub dpdv: DVec3,
     pub dndp: DMat3,
+    /// The mesh triangle hit (meshes only).
+    pub tri: Option<u32>,
 }
 
 /// Where a ray first meets an object.
@@ -39,29 +43,39 @@ pub(super) struct Hit {
     pub dndp: DMat3,
     /// Object space from world space, for displacements: `d local = to_local * d world`.
     pub to_local: DMat3,
+    /// The mesh triangle hit (meshes only).
+    pub tri: Option<u32>,
 }
 
-/// An object's placement: world = translate + scale * R * local.
+/// An object's placement: world = translate + scale * R * local; and its mesh, if a mesh.
 pub(super) struct Placed {
     rot: DMat3,
     translate: DVec3,
     scale: f64,
+    pub mesh: Option<Arc<Mesh>>,
 }
 
 impl Placed {
-    pub(super) fn new(o: &Object) -> Self {
+    pub(super) fn new(o: &Object, mesh: Option<Arc<Mesh>>) -> Self {
         let [x, y, z] = o.rotate_deg.map(f64::to_radians);
         Placed {
             rot: DMat3::from_rotation_z(z) * DMat3::from_rotation_y(y) * DMat3::from_rotation_x(x),
             translate: DVec3::from_array(o.translate),
             scale: o.scale,
+            mesh,
         }
+    }
+
+    /// The world point of an object-space point.
+    pub(super) fn to_world(&self, p: DVec3) -> DVec3 {
+        self.translate + self.rot * p * self.scale
     }
 }
 
 /// The shape's box in object space (the carving bounds).
-pub(super) fn local_bounds(s: &Shape) -> (DVec3, DVec3) {
+pub(super) fn local_bounds(s: &Shape, mesh: Option<&Mesh>) -> (DVec3, DVec3) {
     let h = match *s {
+        Shape::Mesh { .. } => return mesh.map_or((DVec3::ZERO, DVec3::ZERO), Mesh::local_bounds),
         Shape::Sphere { radius } => DVec3::splat(radius),
         Shape::Torus { major, minor } => DVec3::new(major + minor, minor, major + minor),
         Shape::Plane { size } => DVec3::new(size[0] / 2.0, 0.0, size[1] / 2.0),
@@ -71,9 +85,15 @@ pub(super) fn local_bounds(s: &Shape) -> (DVec3, DVec3) {
 }
 
 /// The local hit: distance, unit normal, uv and the surface's derivatives (object space).
-pub(super) fn intersect_local(s: &Shape, o: DVec3, d: DVec3) -> Option<LocalHit> {
+pub(super) fn intersect_local(
+    s: &Shape,
+    mesh: Option<&Mesh>,
+    o: DVec3,
+    d: DVec3,
+) -> Option<LocalHit> {
     let tau = std::f64::consts::TAU;
     match *s {
+        Shape::Mesh { .. } => mesh?.intersect(o, d),
         Shape::Sphere { radius } => {
             let b = o.dot(d);
             let c = o.dot(o) - radius * radius;
@@ -105,6 +125,7 @@ pub(super) fn intersect_local(s: &Shape, o: DVec3, d: DVec3) -> Option<LocalHit>
                 dpdu,
                 dpdv,
                 dndp: DMat3::from_diagonal(DVec3::splat(1.0 / radius)),
+                tri: None,
             })
         }
         Shape::Torus { major, minor } => {
@@ -158,6 +179,7 @@ pub(super) fn intersect_local(s: &Shape, o: DVec3, d: DVec3) -> Option<LocalHit>
                         dpdu,
                         dpdv,
                         dndp,
+                        tri: None,
                     });
                 }
                 t += s;
@@ -185,6 +207,7 @@ pub(super) fn intersect_local(s: &Shape, o: DVec3, d: DVec3) -> Option<LocalHit>
                 dpdu: DVec3::X * size[0],
                 dpdv: DVec3::Z * size[1],
                 dndp: DMat3::ZERO,
+                tri: None,
             })
         }
         Shape::Box { size } => {
@@ -219,6 +242,7 @@ pub(super) fn intersect_local(s: &Shape, o: DVec3, d: DVec3) -> Option<LocalHit>
                 dpdu,
                 dpdv,
                 dndp: DMat3::ZERO,
+                tri: None,
             })
         }
     }
@@ -235,7 +259,7 @@ pub(super) fn cast(objects: &[Object], placed: &[Placed], o: DVec3, d: DVec3) ->
         if !(p.scale.is_finite() && p.scale > 0.0) {
             continue;
         }
-        let Some(h) = intersect_local(&obj.shape, lo, ld) else {
+        let Some(h) = intersect_local(&obj.shape, p.mesh.as_deref(), lo, ld) else {
             continue;
         };
         let t_world = h.t * p.scale;
@@ -263,6 +287,7 @@ pub(super) fn cast(objects: &[Object], placed: &[Placed], o: DVec3, d: DVec3) ->
             dpdv: p.rot * h.dpdv * p.scale,
             dndp,
             to_local: inv * (1.0 / p.scale),
+            tri: h.tri,
         });
     }
     best
@@ -316,6 +341,22 @@ impl Rays {
         let ddy = self.u * (-2.0 * self.t / self.h);
         let project = |dd: DVec3| (dd - unit * unit.dot(dd)) / len;
         (unit, project(ddx), project(ddy))
+    }
+
+    /// The camera as the barycentric kernel's clip space.
+    pub(super) fn clip_space(&self) -> ClipSpace {
+        ClipSpace {
+            eye: self.eye,
+            f: self.f,
+            r: self.r,
+            u: self.u,
+            ty: self.t,
+            tx: self.t * self.w / self.h,
+            viewport: crate::Viewport {
+                width: self.w as f32,
+                height: self.h as f32,
+            },
+        }
     }
 
     /// A world direction in eye space (x right, y up, z towards the viewer), for sphere maps.

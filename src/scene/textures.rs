@@ -183,9 +183,14 @@ fn check_size(name: &str, size: u32, max: u32) -> Result<(), Error> {
 impl Textures {
     /// Makes every texture the file names, each in the kind its materials read (a name read
     /// as two kinds, or used and not defined, is an error).
-    pub(super) fn make(file: &SceneFile, dir: &Path) -> Result<Textures, Error> {
+    /// `own`: the meshes' own textures (already named).
+    pub(super) fn make(
+        file: &SceneFile,
+        dir: &Path,
+        own: BTreeMap<String, Texture2d>,
+    ) -> Result<Textures, Error> {
         let mut t = Textures {
-            flat: BTreeMap::new(),
+            flat: own,
             volumes: BTreeMap::new(),
             cubes: BTreeMap::new(),
         };
@@ -248,7 +253,7 @@ impl Textures {
                 Material::Mirror { environment } | Material::Rough { environment, .. } => {
                     need(t.cubes.contains_key(environment), environment, "cube")?
                 }
-                Material::Stripes { .. } => {}
+                Material::Stripes { .. } | Material::Mesh => {}
             }
         }
         if let Background::Environment { environment } = &file.background {

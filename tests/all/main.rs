@@ -18,6 +18,7 @@ mod gpu_api;
 mod house;
 mod kernels_validate;
 mod latlong;
+mod mesh;
 mod mipmap2d;
 mod mipmap3d;
 mod plan;

@@ -394,8 +394,13 @@ fn latlong_panorama_as_the_environment() {
 /// the map (its pixels vary: RMS spread > 0.05) and the sky too.
 #[test]
 fn earth_scene_with_its_real_asset() {
-    let asset = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/assets/2k_earth_daymap.jpg");
-    if !asset.exists() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/assets");
+    let asset = ["2k_earth_daymap.jpg", "globe.obj"]
+        .map(|f| dir.join(f))
+        .into_iter()
+        .find(|p| !p.exists())
+        .unwrap_or_default();
+    if asset != Path::new("") {
         if std::env::var("TEXSAMPLE_REQUIRE_ASSETS").as_deref() == Ok("1") {
             panic!(
                 "TEXSAMPLE_REQUIRE_ASSETS=1 but {} is missing: run bash scenes/assets/fetch.sh",
