@@ -286,3 +286,252 @@ fn obj_files_load_as_they_say() {
     );
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// The quad x, y in [-1, 1] at z = 0 facing the camera at -z: positions, uv (glTF's, v = 0 at
+/// the top), indices, as one little-endian buffer; the OBJ twin flips v.
+fn quad_buffer() -> (Vec<u8>, [usize; 3]) {
+    let pos: [[f32; 3]; 4] = [[-1., -1., 0.], [1., -1., 0.], [1., 1., 0.], [-1., 1., 0.]];
+    let uv: [[f32; 2]; 4] = [[0., 1.], [1., 1.], [1., 0.], [0., 0.]];
+    let idx: [u16; 6] = [0, 1, 2, 0, 2, 3];
+    let mut b = Vec::new();
+    pos.iter().flatten().for_each(|f| b.extend(f.to_le_bytes()));
+    uv.iter().flatten().for_each(|f| b.extend(f.to_le_bytes()));
+    idx.iter().for_each(|i| b.extend(i.to_le_bytes()));
+    b.extend([0, 0]); // to 4 bytes
+    (b, [48, 32, 12])
+}
+
+const QUAD_OBJ: &str = "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n\
+                        f 1/1 2/2 3/3\nf 1/1 3/3 4/4\n";
+
+fn base64(data: &[u8]) -> String {
+    let t = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = String::new();
+    for c in data.chunks(3) {
+        let n = (c[0] as u32) << 16
+            | (*c.get(1).unwrap_or(&0) as u32) << 8
+            | *c.get(2).unwrap_or(&0) as u32;
+        for k in 0..4 {
+            if k <= c.len() {
+                s.push(t[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                s.push('=');
+            }
+        }
+    }
+    s
+}
+
+/// How the glTF holds its buffer and image.
+#[derive(Clone, Copy, Debug)]
+enum Holding {
+    /// A .glb: the buffer is the binary chunk, the image a buffer view in it.
+    Glb,
+    /// A .gltf with both as base64 data URIs.
+    DataUri,
+    /// A .gltf with quad.bin and the PNG beside it.
+    Beside,
+}
+
+/// Writes the quad as glTF (`sampler`, `transform`: JSON objects) textured by `png`.
+fn write_gltf(
+    d: &Path,
+    name: &str,
+    how: Holding,
+    png: &[u8],
+    sampler: &str,
+    transform: &str,
+) -> PathBuf {
+    let (mut buf, [p, t, i]) = quad_buffer();
+    let image_view = buf.len();
+    if matches!(how, Holding::Glb) {
+        buf.extend(png);
+        while buf.len() % 4 != 0 {
+            buf.push(0);
+        }
+    }
+    let (buffer, image) = match how {
+        Holding::Glb => (
+            format!(r#"{{"byteLength": {}}}"#, buf.len()),
+            r#"{"bufferView": 3, "mimeType": "image/png"}"#.to_string(),
+        ),
+        Holding::DataUri => (
+            format!(
+                r#"{{"byteLength": {}, "uri": "data:application/octet-stream;base64,{}"}}"#,
+                buf.len(),
+                base64(&buf)
+            ),
+            format!(r#"{{"uri": "data:image/png;base64,{}"}}"#, base64(png)),
+        ),
+        Holding::Beside => {
+            std::fs::write(d.join(format!("{name}.bin")), &buf).unwrap();
+            std::fs::write(d.join(format!("{name}.png")), png).unwrap();
+            (
+                format!(r#"{{"byteLength": {}, "uri": "{name}.bin"}}"#, buf.len()),
+                format!(r#"{{"uri": "{name}.png"}}"#),
+            )
+        }
+    };
+    let json = format!(
+        r#"{{"asset": {{"version": "2.0"}}, "extensionsUsed": ["KHR_texture_transform"],
+        "scene": 0, "scenes": [{{"nodes": [0]}}], "nodes": [{{"mesh": 0}}],
+        "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "TEXCOORD_0": 1}},
+            "indices": 2, "material": 0}}]}}],
+        "materials": [{{"pbrMetallicRoughness": {{"baseColorTexture": {{"index": 0,
+            "extensions": {{"KHR_texture_transform": {transform}}}}}}}}}],
+        "textures": [{{"source": 0, "sampler": 0}}], "samplers": [{sampler}],
+        "images": [{image}], "buffers": [{buffer}],
+        "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": {p}}},
+            {{"buffer": 0, "byteOffset": {p}, "byteLength": {t}}},
+            {{"buffer": 0, "byteOffset": {}, "byteLength": {i}}},
+            {{"buffer": 0, "byteOffset": {image_view}, "byteLength": {}}}],
+        "accessors": [
+            {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+              "min": [-1, -1, 0], "max": [1, 1, 0]}},
+            {{"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"}},
+            {{"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}}]}}"#,
+        p + t,
+        png.len()
+    );
+    let json = if matches!(how, Holding::Glb) {
+        json
+    } else {
+        // Only the GLB has the image's buffer view.
+        json.replace(&format!(",\n            {{\"buffer\": 0, \"byteOffset\": {image_view}, \"byteLength\": {}}}", png.len()), "")
+    };
+    let path = d.join(match how {
+        Holding::Glb => format!("{name}.glb"),
+        _ => format!("{name}.gltf"),
+    });
+    if let Holding::Glb = how {
+        let mut j = json.into_bytes();
+        while j.len() % 4 != 0 {
+            j.push(b' ');
+        }
+        let mut glb = Vec::new();
+        glb.extend(b"glTF");
+        glb.extend(2u32.to_le_bytes());
+        glb.extend(((12 + 8 + j.len() + 8 + buf.len()) as u32).to_le_bytes());
+        glb.extend((j.len() as u32).to_le_bytes());
+        glb.extend(0x4E4F534Au32.to_le_bytes());
+        glb.extend(&j);
+        glb.extend((buf.len() as u32).to_le_bytes());
+        glb.extend(0x004E4942u32.to_le_bytes());
+        glb.extend(&buf);
+        std::fs::write(&path, glb).unwrap();
+    } else {
+        std::fs::write(&path, json).unwrap();
+    }
+    path
+}
+
+fn png_bytes(img: &image::RgbaImage) -> Vec<u8> {
+    let mut out = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut out, image::ImageFormat::Png).unwrap();
+    out.into_inner()
+}
+
+fn quad_scene(d: &Path, object: &str) -> Scene {
+    let text = format!(
+        "background = [1.0, 0.0, 1.0]\n[camera]\neye = [0.0, 0.0, -2.5]\ntarget = [0.0, 0.0, 0.0]\n\
+         fov_deg = 60.0\nwidth = 40\nheight = 40\n[light]\nambient = 1.0\n\
+         [textures.t]\nkind = \"file\"\npath = \"t.png\"\n[[objects]]\n{object}\n"
+    );
+    Scene::from_toml(&text, d).unwrap()
+}
+
+/// A glTF quad with `material = { kind = "mesh" }` (its base color texture, a sampler of
+/// CLAMP_TO_EDGE in s and MIRRORED_REPEAT in t, minification NEAREST, a KHR_texture_transform of
+/// offset, rotation and scale) renders bit for bit as its OBJ twin with the same texture and
+/// that material written by hand (`wrap = "clamp"`, `wrap_v = "mirror"`, `filter = "nearest"`,
+/// `repeat`, `offset`, `rotate_deg` = minus the rotation in degrees): the GLB, the data-URI
+/// .gltf and the .gltf with its files beside it alike. And the extension's own example (offset
+/// [0, 1], rotation pi/2, scale 1/2: "only the lower left quadrant of the source image") reads
+/// only that quadrant: every quad pixel is its color.
+#[test]
+fn gltf_material_reads_as_written_by_hand() {
+    let d = dir("gltf");
+    let mut rng = fastrand::Rng::with_seed(9);
+    let noise = image::RgbaImage::from_fn(16, 16, |_, _| {
+        image::Rgba([rng.u8(..), rng.u8(..), rng.u8(..), 255])
+    });
+    noise.save(d.join("t.png")).unwrap();
+    std::fs::write(d.join("quad.obj"), QUAD_OBJ).unwrap();
+    let sampler = r#"{"wrapS": 33071, "wrapT": 33648, "minFilter": 9728, "magFilter": 9728}"#;
+    let transform = r#"{"offset": [0.25, -0.5], "rotation": 0.3, "scale": [1.5, 2.0]}"#;
+    let by_hand = quad_scene(
+        &d,
+        &format!(
+            "shape = \"mesh\"\npath = \"quad.obj\"\nmaterial = {{ kind = \"texture\", texture = \"t\", \
+             wrap = \"clamp\", wrap_v = \"mirror\", filter = \"nearest\", repeat = [1.5, 2.0], \
+             offset = [0.25, -0.5], rotate_deg = {} }}",
+            -(0.3f32.to_degrees())
+        ),
+    );
+    let cpu = AnyBackend::Cpu(Cpu::new());
+    let want = by_hand.render(&cpu).unwrap();
+    let quad_pixels = want
+        .pixels
+        .iter()
+        .filter(|p| **p != Vec3::new(1.0, 0.0, 1.0))
+        .count();
+    assert!(quad_pixels > 400, "{quad_pixels}");
+    for how in [Holding::Glb, Holding::DataUri, Holding::Beside] {
+        let path = write_gltf(
+            &d,
+            &format!("q{how:?}"),
+            how,
+            &png_bytes(&noise),
+            sampler,
+            transform,
+        );
+        let m = Mesh::load(&path).unwrap();
+        assert_eq!(m.triangles(), 2);
+        let name = path.file_name().unwrap().to_str().unwrap();
+        let got = quad_scene(
+            &d,
+            &format!("shape = \"mesh\"\npath = \"{name}\"\nmaterial = {{ kind = \"mesh\" }}"),
+        );
+        let (max, _) = got.render(&cpu).unwrap().error(&want);
+        println!("glTF {how:?}: vs the material by hand, max diff {max:e} over {quad_pixels} quad pixels");
+        assert_eq!(max, 0.0, "{how:?}");
+    }
+    // The extension's example on a texture whose lower left quadrant is red, the rest blue.
+    let quads = image::RgbaImage::from_fn(16, 16, |x, y| {
+        image::Rgba(if x < 8 && y >= 8 {
+            [255, 0, 0, 255]
+        } else {
+            [0, 0, 255, 255]
+        })
+    });
+    let example = r#"{"offset": [0, 1], "rotation": 1.57079632679, "scale": [0.5, 0.5]}"#;
+    let clamp = r#"{"wrapS": 33071, "wrapT": 33071, "minFilter": 9728, "magFilter": 9728}"#;
+    let path = write_gltf(
+        &d,
+        "example",
+        Holding::Glb,
+        &png_bytes(&quads),
+        clamp,
+        example,
+    );
+    let name = path.file_name().unwrap().to_str().unwrap();
+    let img = quad_scene(
+        &d,
+        &format!("shape = \"mesh\"\npath = \"{name}\"\nmaterial = {{ kind = \"mesh\" }}"),
+    )
+    .render(&cpu)
+    .unwrap();
+    let red = img
+        .pixels
+        .iter()
+        .filter(|p| **p == Vec3::new(1.0, 0.0, 0.0))
+        .count();
+    let other = img
+        .pixels
+        .iter()
+        .filter(|p| **p != Vec3::new(1.0, 0.0, 0.0) && **p != Vec3::new(1.0, 0.0, 1.0))
+        .count();
+    println!("KHR_texture_transform's example: {red} pixels red (the lower left quadrant), {other} other");
+    assert!(red > 400 && other == 0, "{red} red, {other} other");
+    std::fs::remove_dir_all(&d).ok();
+}
