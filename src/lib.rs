@@ -97,7 +97,8 @@ pub use plan::{
 pub use procedural::{Along, Procedural, ProceduralKind};
 pub use sampler::{Filter, Sampler, Sampler3d, Wrap};
 pub use texture::{
-    Format, MipChain2d, MipChain3d, MipChainCube, Texture1d, Texture2d, Texture3d, MAX_TEXTURE_SIZE,
+    ColorSpace, Format, MipChain2d, MipChain3d, MipChainCube, Texture1d, Texture2d, Texture3d,
+    MAX_TEXTURE_SIZE,
 };
 pub use volume::Bounds;
 

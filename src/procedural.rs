@@ -237,7 +237,7 @@ pub(crate) fn texel_centers(size: [u32; 3], bounds: crate::Bounds) -> Vec<Vec3> 
 }
 
 /// Packs evaluated colors into a volume of `format`: rgba32float as they are, rgba8unorm as
-/// `round(clamp(c, 0, 1) * 255)`, r32float the red channel, r8unorm the red channel as rgba8's.
+/// `round(clamp(c, 0, 1) * 255)`, rgba8unorm-srgb as the nearest sRGB code, r32float the red channel, r8unorm the red channel as rgba8's.
 pub(crate) fn pack_volume(
     size: [u32; 3],
     format: crate::Format,
@@ -263,6 +263,8 @@ pub(crate) fn pack_volume(
                 .collect();
             crate::Texture3d::from_rgba8(w, h, d, &b)
         }
+        // Encoded to the nearest sRGB code (the mip levels' rule).
+        crate::Format::Rgba8UnormSrgb => Ok(crate::Texture3d::from_filtered(format, size, colors)),
         crate::Format::R8Unorm => {
             let b: Vec<u8> = colors
                 .iter()

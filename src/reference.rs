@@ -249,12 +249,27 @@ pub fn sample_latlong(tex: &Texture2d, filter: Filter, none: glam::Vec4, d: glam
     }
 }
 
+/// The sRGB transfer function's decode in f64 (IEC 61966-2-1): `c / 12.92` up to 0.04045,
+/// else `((c + 0.055) / 1.055)^2.4`: the reference's, not the kernels' table.
+pub fn srgb_decode_f64(c: f64) -> f64 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
 /// Texel `i` (storage order) of any texture, in f64.
 fn texel_at(t: &Texels, i: usize) -> DVec4 {
     match t {
         Texels::Rgba8(t) => {
             let b = t[i].to_le_bytes();
             DVec4::new(b[0] as f64, b[1] as f64, b[2] as f64, b[3] as f64) / 255.0
+        }
+        Texels::Srgba8(t) => {
+            let b = t[i].to_le_bytes();
+            let d = |c: u8| srgb_decode_f64(c as f64 / 255.0);
+            DVec4::new(d(b[0]), d(b[1]), d(b[2]), b[3] as f64 / 255.0)
         }
         Texels::Rgba32F(t) => t[i].as_dvec4(),
         Texels::R32F(t) => DVec4::new(t[i] as f64, 0.0, 0.0, 1.0),

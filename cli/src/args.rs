@@ -252,6 +252,10 @@ pub struct RenderArgs {
     /// ~/.cache/texsample/calibration.json (the same scene on the same machine plans alike).
     #[arg(long)]
     pub no_cache: bool,
+    /// Write the linear values as 8-bit (round(clamp(c, 0, 1) * 255)) instead of sRGB-encoded
+    /// (the default: what a display expects).
+    #[arg(long)]
+    pub linear: bool,
 }
 
 #[derive(clap::Args)]

@@ -4,8 +4,16 @@ use crate::npy;
 use crate::Error;
 use glam::Vec4;
 use std::path::Path;
-use texsample::Texture2d;
+use texsample::{ColorSpace, Texture2d};
 
+/// The `--color` the command line was given (how 8-bit image files are read).
+static COLOR: std::sync::OnceLock<ColorSpace> = std::sync::OnceLock::new();
+
+pub fn set_color_space(space: ColorSpace) {
+    let _ = COLOR.set(space);
+}
+
+/// A texture from an image file (read as `--color` says) or a .npy array (linear).
 pub fn load_texture(path: &Path) -> Result<Texture2d, Error> {
     let is_npy = path
         .extension()
@@ -13,7 +21,8 @@ pub fn load_texture(path: &Path) -> Result<Texture2d, Error> {
     if is_npy {
         npy::read_texture(path)
     } else {
-        Ok(Texture2d::open(path)?)
+        let space = COLOR.get().copied().unwrap_or_default();
+        Ok(Texture2d::open_as(path, space)?)
     }
 }
 

@@ -71,6 +71,11 @@ impl std::error::Error for Error {
 struct Cli {
     #[command(subcommand)]
     cmd: Option<Cmd>,
+    /// How 8-bit image files (PNG, JPEG) are read: auto (color images sRGB-encoded, stored as
+    /// rgba8unorm-srgb and sampled in linear light; gray images linear), srgb, or linear (the
+    /// bytes as values, rgba8unorm). .npy, HDR and EXR are always linear.
+    #[arg(long, global = true, default_value = "auto", value_name = "SPACE")]
+    color: String,
 }
 
 #[derive(Subcommand)]
@@ -182,7 +187,18 @@ fn main() -> ExitCode {
             };
         }
     };
-    let result = match cli.cmd {
+    let result = match cli.color.parse::<texsample::ColorSpace>() {
+        Ok(space) => {
+            io::set_color_space(space);
+            run(cli.cmd)
+        }
+        Err(e) => Err(e.into()),
+    };
+    finish(result)
+}
+
+fn run(cmd: Option<Cmd>) -> Result<(), Error> {
+    match cmd {
         None => demo::demo(Path::new("texsample-demo.png"), 1024),
         Some(Cmd::Demo { out, side }) => demo::demo(&out, side),
         Some(Cmd::Sample(args)) => sample::sample(args),
@@ -195,7 +211,10 @@ fn main() -> ExitCode {
         Some(Cmd::Plan(args)) => plan::plan(args),
         Some(Cmd::Render(args)) => render::render(args),
         Some(Cmd::Backward(args)) => backward::backward(args),
-    };
+    }
+}
+
+fn finish(result: Result<(), Error>) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

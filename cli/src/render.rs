@@ -7,6 +7,16 @@ use std::time::Instant;
 use texsample::scene::Scene;
 use texsample::{AnyBackend, Backend, Cpu, Gpu, Metric};
 
+/// The image as the PNG `--linear` asks for: sRGB-encoded, or the linear values.
+fn save(image: &texsample::scene::Image, a: &RenderArgs) -> Result<(), Error> {
+    if a.linear {
+        image.save_png_linear(&a.out)?;
+    } else {
+        image.save_png(&a.out)?;
+    }
+    Ok(())
+}
+
 pub fn render(a: RenderArgs) -> Result<(), Error> {
     let metric: Metric = a.metric.parse()?;
     let choice: BackendChoice = a.backend.parse()?;
@@ -17,7 +27,7 @@ pub fn render(a: RenderArgs) -> Result<(), Error> {
         let t = Instant::now();
         let image = scene.render_reference(k)?;
         let secs = t.elapsed().as_secs_f64();
-        image.save_png(&a.out)?;
+        save(&image, &a)?;
         eprintln!(
             "{}x{}: reference ({k} x {k} rays a pixel, f64) in {secs:.3} s; written to {}",
             image.width,
@@ -31,7 +41,7 @@ pub fn render(a: RenderArgs) -> Result<(), Error> {
         let t = Instant::now();
         let image = scene.render_samples(&b, a.samples)?;
         let secs = t.elapsed().as_secs_f64();
-        image.save_png(&a.out)?;
+        save(&image, &a)?;
         eprintln!("backend: {}", b.describe());
         eprintln!(
             "{}x{}, {k} x {k} samples a pixel: textures made in {made:.3} s, rendered in {secs:.3} s; written to {}",
@@ -75,7 +85,7 @@ pub fn render(a: RenderArgs) -> Result<(), Error> {
         .choose(budget, metric)?;
     let secs = t.elapsed().as_secs_f64();
     print!("{}", r.table());
-    r.image.save_png(&a.out)?;
+    save(&r.image, &a)?;
     eprintln!(
         "{} budget {budget:e}: planned in {secs:.3} s (textures made in {made:.3} s); written to {}",
         metric.name(),

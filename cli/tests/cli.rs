@@ -243,6 +243,27 @@ fn sample_png_and_single_channel() {
     let (shape, v) = read_npy(&out);
     assert_eq!(shape, [64, 1]);
     assert!(v.iter().all(|x| (0.0..=1.0).contains(x)));
+    // A color PNG is sRGB by default (texel (1, 2) = bytes 60, 160, 7: decoded by the table),
+    // the bytes as values with --color linear; an unknown space is a usage error.
+    write_npy(&d.join("q1.npy"), &[1, 2], &[0.375f32, 0.8333]);
+    let q1 = d.join("q1.npy");
+    let nearest = ["--filter", "nearest", "--wrap", "clamp"];
+    let at = |extra: &[&str]| {
+        let (ok, _, err) = sample(
+            d.join("t.png").to_str().unwrap(),
+            q1.to_str().unwrap(),
+            out.to_str().unwrap(),
+            &[&nearest[..], extra].concat(),
+        );
+        assert!(ok, "{err}");
+        read_npy(&out).1
+    };
+    let dec = texsample::conventions::srgb_decode;
+    assert_eq!(at(&[]), vec![dec(60), dec(160), dec(7), 1.0]);
+    let lin = at(&["--color", "linear"]);
+    assert_eq!(lin, [60u8, 160, 7, 255].map(texsample::conventions::unpack_unorm8).to_vec());
+    let (ok, _, err) = texsample(&["--color", "gamma", "demo"]);
+    assert!(!ok && err.contains("auto, srgb or linear"), "{err}");
 }
 
 #[test]
@@ -1101,6 +1122,16 @@ fn render_from_the_command_line() {
     assert!(ok, "{err}");
     let img = image::open(&png).unwrap();
     assert_eq!((img.width(), img.height()), (64, 36));
+    // sRGB-encoded by default; --linear writes the linear values: each byte of the default is
+    // the sRGB code nearest the value the linear byte rounds (within one linear step), so the
+    // default is never darker and brighter wherever the value is between 0 and 1.
+    let srgb = img.to_rgb8().into_raw();
+    let (ok, _, err) = run(&["--linear"]);
+    assert!(ok, "{err}");
+    let lin = image::open(&png).unwrap().to_rgb8().into_raw();
+    let brighter = srgb.iter().zip(&lin).filter(|(s, l)| s > l).count();
+    assert!(srgb.iter().zip(&lin).all(|(s, l)| s >= l), "an sRGB byte below its linear one");
+    assert!(brighter > srgb.len() / 2, "{brighter} of {} brighter", srgb.len());
     let (ok, stdout, err) = run(&["--samples", "2", "--measure"]);
     assert!(
         ok && stdout.contains("error vs reference (32 x 32)"),

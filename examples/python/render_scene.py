@@ -1,6 +1,7 @@
 """Render a shipped scene to a PNG through numpy: `Scene.load(path).render(backend)` gives
-(H, W, 3) float32 linear RGB; written as 8-bit (round(clamp(c, 0, 1) * 255), as the CLI's
-`texsample render` does) by a PNG writer of a dozen lines (zlib, no imaging package).
+(H, W, 3) float32 linear RGB; written as 8-bit sRGB (`ts.srgb_encode`: each value's nearest
+sRGB code, as the CLI's `texsample render` does) by a PNG writer of a dozen lines (zlib, no
+imaging package).
 
     python3 examples/python/render_scene.py scenes/mirror_ball.toml out.png [--backend cpu|gpu]
         [--samples K] [--max-error E]
@@ -29,12 +30,6 @@ def write_png(path, rgb8):
                                    + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
 
 
-def to_8bit(img):
-    y = np.clip(img, 0, 1).astype(np.float32) * np.float32(255)
-    fl = np.floor(y)
-    return np.where(y - fl >= 0.5, fl + 1, fl).astype(np.uint8)
-
-
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("scene")
@@ -56,7 +51,7 @@ def main():
         for plan in r["plans"]:
             print(f"  {plan['name']}: {plan['chosen']}")
     secs = time.perf_counter() - t0
-    write_png(a.out, to_8bit(img))
+    write_png(a.out, ts.srgb_encode(np.ascontiguousarray(img, dtype=np.float32)))
     w, h = scene.size
     print(f"{a.scene}: {w}x{h} on {b.describe()} in {secs:.2f} s ({note}) -> {a.out}")
 

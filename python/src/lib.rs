@@ -434,9 +434,35 @@ fn backend(py: Python<'_>, kind: &str, threads: Option<usize>) -> PyResult<Backe
     Ok(Backend { inner })
 }
 
+/// Linear values (a float32 array of any shape) as 8-bit sRGB codes (uint8, the same shape):
+/// each the nearest code (NaN and below 0: 0, above 1: 255), as the scene renderer's PNGs.
+#[pyfunction]
+fn srgb_encode<'py>(
+    py: Python<'py>,
+    values: numpy::PyReadonlyArrayDyn<'py, f32>,
+) -> Bound<'py, numpy::PyArrayDyn<u8>> {
+    use numpy::IntoPyArray;
+    let v = values.as_array().mapv(texsample::conventions::srgb_encode);
+    v.into_pyarray(py)
+}
+
+/// 8-bit sRGB codes (a uint8 array of any shape) as linear float32: the decode table both
+/// backends read rgba8unorm-srgb textures by.
+#[pyfunction]
+fn srgb_decode<'py>(
+    py: Python<'py>,
+    codes: numpy::PyReadonlyArrayDyn<'py, u8>,
+) -> Bound<'py, numpy::PyArrayDyn<f32>> {
+    use numpy::IntoPyArray;
+    let v = codes.as_array().mapv(texsample::conventions::srgb_decode);
+    v.into_pyarray(py)
+}
+
 #[pymodule]
 fn _texsample(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(backend, m)?)?;
+    m.add_function(wrap_pyfunction!(srgb_encode, m)?)?;
+    m.add_function(wrap_pyfunction!(srgb_decode, m)?)?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_class::<plan::Plan>()?;
     m.add_class::<plan::PlannedTexture2d>()?;

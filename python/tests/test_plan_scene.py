@@ -61,11 +61,18 @@ def read_png(path):
 
 
 def to_8bit(img):
-    """The scene renderer's PNG rounding: round(clamp(c, 0, 1) * 255), halves away from zero,
-    in float32 as Rust computes it."""
-    y = np.clip(img, 0, 1).astype(np.float32) * np.float32(255)
-    fl = np.floor(y)
-    return np.where(y - fl >= 0.5, fl + 1, fl).astype(np.uint8)
+    """The scene renderer's PNG encoding: each linear value's nearest sRGB code (through
+    ts.srgb_encode, the library's), checked here against the transfer function in float64."""
+    got = ts.srgb_encode(np.ascontiguousarray(img, dtype=np.float32))
+    table = ts.srgb_decode(np.arange(256, dtype=np.uint8)).astype(np.float64)
+    c = np.arange(256) / 255.0
+    exact = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    assert np.abs(table - exact).max() < 6e-8
+    mids = (table[:-1] + table[1:]) / 2
+    v = np.asarray(img, dtype=np.float32).astype(np.float64)
+    want = np.where(v > 0, np.searchsorted(mids, v, side="left"), 0).astype(np.uint8)
+    assert (got == want).all()
+    return got
 
 
 def pattern(h=32, w=48, seed=11):

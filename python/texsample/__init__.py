@@ -26,6 +26,8 @@ from ._texsample import (
     TextureCube,
     backend,
     plan,
+    srgb_decode,
+    srgb_encode,
 )
 
 
@@ -40,6 +42,8 @@ def __getattr__(name):
 
 
 __all__ = [
+    "srgb_decode",
+    "srgb_encode",
     "Backend",
     "GpuError",
     "MipTexture2d",

@@ -180,7 +180,7 @@ class Backend:
         along: Union[Literal["x", "y", "z"], Tuple[float, float, float], None] = None,
         colors: Optional[Tuple[Tuple[float, float, float, float], Tuple[float, float, float, float]]] = None,
         seed: int = 0,
-        format: Literal["rgba8unorm", "rgba16float", "rgba32float", "r32float", "r8unorm"] = "rgba8unorm",
+        format: Literal["rgba8unorm", "rgba8unorm-srgb", "rgba16float", "rgba32float", "r32float", "r8unorm"] = "rgba8unorm",
     ) -> Texture3d: ...
     def barycentric(
         self,
@@ -269,6 +269,8 @@ class Backend:
     ) -> Tuple[Union[npt.NDArray[np.float32], List[npt.NDArray[np.float32]]], npt.NDArray[np.float32]]: ...
 
 def backend(kind: Literal["cpu", "gpu", "auto"] = "auto", threads: Optional[int] = None) -> Backend: ...
+def srgb_encode(values: npt.NDArray[np.float32]) -> npt.NDArray[np.uint8]: ...
+def srgb_decode(codes: npt.NDArray[np.uint8]) -> npt.NDArray[np.float32]: ...
 
 class Plan:
     @property

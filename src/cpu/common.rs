@@ -6,8 +6,8 @@
 //! change the other. The reasons for each choice are written once, in the WGSL file.
 
 pub use crate::conventions::{
-    is_nan, is_nonfinite, lod_fixed, unpack_half4, unpack_rgba8, unpack_unorm8, INV_255,
-    LOD_FRAC_BITS, LOD_LIMIT, LOD_NEG_INF, LOD_ONE, LOD_POS_INF, LOD_STEP,
+    is_nan, is_nonfinite, lod_fixed, unpack_half4, unpack_rgba8, unpack_srgba8, unpack_unorm8,
+    INV_255, LOD_FRAC_BITS, LOD_LIMIT, LOD_NEG_INF, LOD_ONE, LOD_POS_INF, LOD_STEP,
 };
 use glam::{Vec2, Vec3, Vec4};
 

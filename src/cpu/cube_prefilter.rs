@@ -69,6 +69,7 @@ fn level_sums(base: &TextureCube, d: &CubePrefilter) -> Vec<(Vec4, f32)> {
     }
     match &faces[0].texels {
         crate::texture::Texels::Rgba8(_) => typed!(Rgba8),
+        crate::texture::Texels::Srgba8(_) => typed!(Srgba8),
         crate::texture::Texels::Rgba32F(_) => typed!(Rgba32F),
         crate::texture::Texels::R32F(_) => typed!(R32F),
         crate::texture::Texels::R8(_) => typed!(R8),

@@ -47,7 +47,7 @@ macro_rules! with_faces {
 /// chain, which share one format), as a slice.
 macro_rules! with_cube_levels {
     ($cubes:expr, |$l:ident| $body:expr) => {{
-        use $crate::cpu::texel::{Rgba16F, Rgba32F, Rgba8, R32F, R8};
+        use $crate::cpu::texel::{Rgba16F, Rgba32F, Rgba8, Srgba8, R32F, R8};
         use $crate::texture::Texels;
         let cubes: &[$crate::TextureCube] = $cubes;
         macro_rules! arm {
@@ -68,6 +68,7 @@ macro_rules! with_cube_levels {
         }
         match &cubes[0].faces_raw()[0].texels {
             Texels::Rgba8(_) => arm!(Rgba8),
+            Texels::Srgba8(_) => arm!(Srgba8),
             Texels::Rgba32F(_) => arm!(Rgba32F),
             Texels::R32F(_) => arm!(R32F),
             Texels::R8(_) => arm!(R8),

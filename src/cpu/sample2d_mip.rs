@@ -261,7 +261,7 @@ fn by_form<T: LoadTexel>(p: &Params, t: &[T], q: MipQueries<'_>, out: &mut [f32]
 /// share the base's format): the one place a chain's format is matched to its loader.
 macro_rules! with_levels {
     ($chain:expr, |$t:ident| $body:expr) => {{
-        use $crate::cpu::texel::{Rgba16F, Rgba32F, Rgba8, R32F, R8};
+        use $crate::cpu::texel::{Rgba16F, Rgba32F, Rgba8, Srgba8, R32F, R8};
         use $crate::texture::Texels;
         let levels = $chain.levels();
         macro_rules! arm {
@@ -279,6 +279,7 @@ macro_rules! with_levels {
         }
         match &levels[0].texels {
             Texels::Rgba8(_) => arm!(Rgba8),
+            Texels::Srgba8(_) => arm!(Srgba8),
             Texels::Rgba32F(_) => arm!(Rgba32F),
             Texels::R32F(_) => arm!(R32F),
             Texels::R8(_) => arm!(R8),

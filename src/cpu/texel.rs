@@ -93,10 +93,31 @@ pub(crate) trait LoadTexel: Sync {
 }
 
 pub(crate) struct Rgba8<'a>(pub(crate) &'a [u32], pub(crate) usize);
+pub(crate) struct Srgba8<'a>(pub(crate) &'a [u32], pub(crate) usize);
 pub(crate) struct Rgba32F<'a>(pub(crate) &'a [Vec4], pub(crate) usize);
 pub(crate) struct R32F<'a>(pub(crate) &'a [f32], pub(crate) usize);
 pub(crate) struct R8<'a>(pub(crate) &'a [u8], pub(crate) usize);
 pub(crate) struct Rgba16F<'a>(pub(crate) &'a [[u16; 4]], pub(crate) usize);
+
+/// rgba8unorm-srgb: the table's decode of red, green and blue (the lane paths take the
+/// trait's one-texel-at-a-time defaults: the same bits).
+impl LoadTexel for Srgba8<'_> {
+    const TEXEL_BYTES: usize = 4;
+    #[inline(always)]
+    fn load_texel(&self, x: i32, y: i32) -> Vec4 {
+        unpack_srgba8(self.0[y as usize * self.1 + x as usize])
+    }
+    #[inline(always)]
+    fn load_flat(&self, i: usize) -> Vec4 {
+        unpack_srgba8(self.0[i])
+    }
+    #[inline(always)]
+    fn texel_addr(&self, x: i32, y: i32) -> *const u8 {
+        self.0
+            .as_ptr()
+            .wrapping_add(y as usize * self.1 + x as usize) as *const u8
+    }
+}
 
 impl LoadTexel for Rgba8<'_> {
     const TEXEL_BYTES: usize = 4;
@@ -325,6 +346,10 @@ macro_rules! with_loader {
         match $texels {
             $crate::texture::Texels::Rgba8(d) => {
                 let $t = &$crate::cpu::texel::Rgba8(d, $width);
+                $body
+            }
+            $crate::texture::Texels::Srgba8(d) => {
+                let $t = &$crate::cpu::texel::Srgba8(d, $width);
                 $body
             }
             $crate::texture::Texels::Rgba32F(d) => {

@@ -76,6 +76,11 @@ pub enum SamplerProblem {
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum TextureProblem {
+    /// sRGB storage asked of an image that is not 8-bit.
+    SrgbNotEightBit {
+        /// The image (its file, or its layout).
+        image: String,
+    },
     /// A cube face that is not square.
     FaceNotSquare {
         /// The face's index (+X, -X, +Y, -Y, +Z, -Z).
@@ -345,6 +350,11 @@ impl fmt::Display for SamplerProblem {
 impl fmt::Display for TextureProblem {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
+            TextureProblem::SrgbNotEightBit { image } => write!(
+                f,
+                "{image} is not an 8-bit image: sRGB storage (rgba8unorm-srgb) is for 8-bit \
+                 images; read it as linear (decode sRGB-encoded floats before)"
+            ),
             TextureProblem::FaceNotSquare {
                 face,
                 width,

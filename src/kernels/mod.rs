@@ -209,6 +209,7 @@ const CUBE: Dim = Dim {
 fn format_wgsl(format: Format) -> (&'static str, &'static str, &'static str, &'static str) {
     match format {
         Format::Rgba8Unorm => ("u32", "unpack_rgba8(t.x)", "vec4<f32>", "v"),
+        Format::Rgba8UnormSrgb => ("u32", "unpack_srgba8(t.x)", "vec4<f32>", "v"),
         Format::Rgba32Float => ("f32", "t", "vec4<f32>", "v"),
         Format::R32Float => ("f32", "vec4<f32>(t.x, 0.0f, 0.0f, 1.0f)", "f32", "v.x"),
         Format::Rgba16Float => ("f32", "t", "vec4<f32>", "v"),
@@ -225,6 +226,11 @@ fn format_wgsl(format: Format) -> (&'static str, &'static str, &'static str, &'s
 /// one texel as RGBA, and what one result is (`Out`, `to_out`).
 fn prelude(format: Format, dim: Dim) -> String {
     let (ty, unpack, out, to_out) = format_wgsl(format);
+    let srgb = if format == Format::Rgba8UnormSrgb {
+        srgb_wgsl()
+    } else {
+        String::new()
+    };
     let Dim {
         texture,
         load,
@@ -233,10 +239,28 @@ fn prelude(format: Format, dim: Dim) -> String {
         level,
     } = dim;
     format!(
-        "@group(0) @binding(1) var tex: texture_{texture}<{ty}>;\n\
+        "{srgb}@group(0) @binding(1) var tex: texture_{texture}<{ty}>;\n\
          alias Out = {out};\n\
          fn {load}({args}) -> vec4<f32> {{ let t = textureLoad(tex, {coord}, {level}); return {unpack}; }}\n\
          fn to_out(v: vec4<f32>) -> Out {{ return {to_out}; }}\n"
+    )
+}
+
+/// rgba8unorm-srgb's decode in WGSL: the table of [`crate::conventions::SRGB_DECODE_BITS`]
+/// as f32 bit patterns (the same bits as the CPU's), red, green and blue through it, alpha as
+/// rgba8unorm's.
+pub fn srgb_wgsl() -> String {
+    let table: Vec<String> = crate::conventions::SRGB_DECODE_BITS
+        .iter()
+        .map(|b| format!("{b:#010x}u"))
+        .collect();
+    format!(
+        "var<private> SRGB_DECODE: array<u32, 256> = array<u32, 256>({});\n\
+         fn unpack_srgba8(p: u32) -> vec4<f32> {{\n\
+         \x20   let b = vec4<u32>(p & 255u, (p >> 8u) & 255u, (p >> 16u) & 255u, p >> 24u);\n\
+         \x20   return vec4<f32>(bitcast<f32>(SRGB_DECODE[b.x]), bitcast<f32>(SRGB_DECODE[b.y]), \
+         bitcast<f32>(SRGB_DECODE[b.z]), f32(b.w) * INV_255);\n}}\n",
+        table.join(", ")
     )
 }
 
@@ -251,7 +275,7 @@ pub fn result_stride(format: Format) -> u64 {
 /// as on the CPU.
 pub fn texture_format(format: Format) -> wgpu::TextureFormat {
     match format {
-        Format::Rgba8Unorm => wgpu::TextureFormat::R32Uint,
+        Format::Rgba8Unorm | Format::Rgba8UnormSrgb => wgpu::TextureFormat::R32Uint,
         Format::Rgba32Float => wgpu::TextureFormat::Rgba32Float,
         Format::R32Float => wgpu::TextureFormat::R32Float,
         Format::R8Unorm => wgpu::TextureFormat::R8Uint,

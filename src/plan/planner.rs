@@ -281,10 +281,16 @@ struct Stored<'a, T: Plannable> {
     store_err: Option<f64>,
 }
 
-/// The storage formats with the source's channel count.
+/// The storage formats with the source's channel count (four channels: both 8-bit encodings,
+/// linear and sRGB, whichever the source is: their error against it is measured).
 pub(crate) fn formats_for(source: Format) -> Vec<Format> {
     if source.channels() == 4 {
-        vec![Format::Rgba32Float, Format::Rgba16Float, Format::Rgba8Unorm]
+        vec![
+            Format::Rgba32Float,
+            Format::Rgba16Float,
+            Format::Rgba8UnormSrgb,
+            Format::Rgba8Unorm,
+        ]
     } else {
         vec![Format::R32Float, Format::R8Unorm]
     }

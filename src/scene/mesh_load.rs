@@ -7,8 +7,8 @@
 //! - glTF: the default scene's nodes (or, with none, every mesh) with their world transforms
 //!   (normals by the inverse transpose), triangle primitives (`TRIANGLES`; other modes refused),
 //!   `TEXCOORD_n` as the base color texture asks; uv as stored (glTF's origin is the image's top
-//!   left, as ours). Its material: `baseColorTexture` (the image in any 8-bit or float layout
-//!   the crate decodes), the sampler's `wrapS`/`wrapT` (REPEAT, MIRRORED_REPEAT,
+//!   left, as ours). Its material: `baseColorTexture` (an 8-bit image, sRGB-encoded as the
+//!   specification says: rgba8unorm-srgb), the sampler's `wrapS`/`wrapT` (REPEAT, MIRRORED_REPEAT,
 //!   CLAMP_TO_EDGE), the minification filter (NEAREST, LINEAR: the base level; any MIPMAP one:
 //!   trilinear; none given: our anisotropic default), `KHR_texture_transform` as the texture
 //!   matrix. The base color factor, and every other texture of the material, are not used.
@@ -299,7 +299,8 @@ fn gltf_material(
                     }
                 })
                 .collect();
-            Texture2d::from_rgba8(w, h, &rgba)?
+            // glTF's base color is sRGB-encoded (the specification's rule for it).
+            Texture2d::from_srgba8(w, h, &rgba)?
         }
         other => {
             return Err(problem(

@@ -144,6 +144,10 @@ pub enum TextureDesc {
     File {
         /// The path.
         path: PathBuf,
+        /// How an 8-bit image is read: `auto` (the default: color images sRGB, gray linear),
+        /// `srgb` or `linear` ([`crate::ColorSpace`]).
+        #[serde(default)]
+        color: crate::ColorSpace,
     },
     /// The lecture's tileable brick wall, `size x size` rgba8.
     Bricks {
@@ -183,6 +187,9 @@ pub enum TextureDesc {
         path: PathBuf,
         /// The cube's face side in texels.
         size: u32,
+        /// How an 8-bit panorama is read (as `file`'s `color`).
+        #[serde(default)]
+        color: crate::ColorSpace,
     },
     /// A sphere map of a lit ball (key and rim light), `size^2` rgba32float.
     Studio {

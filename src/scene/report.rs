@@ -29,15 +29,24 @@ impl Image {
         (max, (sum / (3 * self.pixels.len().max(1)) as f64).sqrt())
     }
 
-    /// Writes an 8-bit PNG (values clamped to [0, 1], no gamma: what the lookups returned).
+    /// Writes an 8-bit sRGB-encoded PNG, what a display expects of linear light: each channel
+    /// the nearest sRGB code ([`crate::conventions::srgb_encode`]; NaN and below 0 give 0, above
+    /// 1 gives 255).
     pub fn save_png(&self, path: &std::path::Path) -> Result<(), Error> {
+        self.write_png(path, crate::conventions::srgb_encode)
+    }
+
+    /// Writes an 8-bit PNG of the linear values as they are (`round(clamp(c, 0, 1) * 255)`, no
+    /// transfer function: what the renderer wrote before sRGB output; displays too dark).
+    pub fn save_png_linear(&self, path: &std::path::Path) -> Result<(), Error> {
+        self.write_png(path, |c| (c.clamp(0.0, 1.0) * 255.0).round() as u8)
+    }
+
+    fn write_png(&self, path: &std::path::Path, encode: impl Fn(f32) -> u8) -> Result<(), Error> {
         let bytes: Vec<u8> = self
             .pixels
             .iter()
-            .flat_map(|p| {
-                p.to_array()
-                    .map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8)
-            })
+            .flat_map(|p| p.to_array().map(&encode))
             .collect();
         image::RgbImage::from_raw(self.width, self.height, bytes)
             .expect("width * height pixels")

@@ -196,9 +196,9 @@ impl Textures {
         };
         for (name, desc) in &file.textures {
             match desc {
-                TextureDesc::File { path } => {
+                TextureDesc::File { path, color } => {
                     let p = dir.join(path);
-                    t.flat.insert(name.clone(), Texture2d::open(&p)?);
+                    t.flat.insert(name.clone(), Texture2d::open_as(&p, *color)?);
                 }
                 TextureDesc::Bricks { size } => {
                     check_size(name, *size, 8192)?;
@@ -224,9 +224,9 @@ impl Textures {
                     check_size(name, *size, 1024)?;
                     t.cubes.insert(name.clone(), room(*size)?);
                 }
-                TextureDesc::Latlong { path, size } => {
+                TextureDesc::Latlong { path, size, color } => {
                     check_size(name, *size, 1024)?;
-                    let pano = Texture2d::open(dir.join(path))?;
+                    let pano = Texture2d::open_as(dir.join(path), *color)?;
                     t.cubes
                         .insert(name.clone(), TextureCube::from_latlong(&pano, *size)?);
                 }

@@ -167,7 +167,8 @@ fn quantize_unorm8(v: f32) -> u8 {
 
 /// A level's storage from its filtered RGBA f32 values: f32 formats keep them (one-channel
 /// formats the red), rgba16float rounds each to the nearest half (ties to even), 8-bit formats
-/// quantize with [`quantize_unorm8`].
+/// quantize with [`quantize_unorm8`] (rgba8unorm-srgb's color channels to the nearest sRGB code,
+/// [`crate::conventions::srgb_encode`]).
 fn filtered_texels(format: Format, v: &[Vec4]) -> Texels {
     match format {
         Format::Rgba32Float => Texels::rgba32f(v),
@@ -178,6 +179,16 @@ fn filtered_texels(format: Format, v: &[Vec4]) -> Texels {
             v.iter()
                 .map(|c| u32::from_le_bytes(c.to_array().map(quantize_unorm8))),
         )),
+        // Filtered in linear light, encoded back: the nearest code (alpha linear).
+        Format::Rgba8UnormSrgb => Texels::Srgba8(super::texel_storage(v.iter().map(|c| {
+            use crate::conventions::srgb_encode;
+            u32::from_le_bytes([
+                srgb_encode(c.x),
+                srgb_encode(c.y),
+                srgb_encode(c.z),
+                quantize_unorm8(c.w),
+            ])
+        }))),
     }
 }
 

@@ -1,6 +1,6 @@
 //! 2D textures held in host memory, in the formats both backends read.
 
-use crate::Error;
+use crate::{Error, TextureProblem};
 use glam::Vec4;
 use std::path::Path;
 use std::sync::Arc;
@@ -25,6 +25,13 @@ pub enum Format {
     Rgba32Float,
     /// One f32 channel. 4 bytes a texel; results have one channel.
     R32Float,
+    /// Four 8-bit channels, packed as [`Format::Rgba8Unorm`], whose red, green and blue are
+    /// sRGB-encoded: each decoded to linear by the exact sRGB transfer function (a 256-entry
+    /// f32 table, [`crate::conventions::SRGB_DECODE_BITS`], the same bits on both backends)
+    /// before filtering, as the Vulkan specification requires of `_SRGB` formats; alpha is
+    /// linear. What 8-bit color images are (PNG, JPEG): [`Texture2d::open`] reads them so.
+    /// 4 bytes a texel.
+    Rgba8UnormSrgb,
     /// One 8-bit unsigned normalized channel (grayscale images, masks), unpacked in the kernel
     /// as `byte * (1/255)` like each channel of [`Format::Rgba8Unorm`]. 1 byte a texel; results
     /// have one channel.
@@ -37,8 +44,9 @@ pub enum Format {
 
 impl Format {
     /// All formats.
-    pub const ALL: [Format; 5] = [
+    pub const ALL: [Format; 6] = [
         Format::Rgba8Unorm,
+        Format::Rgba8UnormSrgb,
         Format::Rgba32Float,
         Format::R32Float,
         Format::R8Unorm,
@@ -48,7 +56,10 @@ impl Format {
     /// Channels in a sampled result: 4, or 1 for [`Format::R32Float`] and [`Format::R8Unorm`].
     pub fn channels(self) -> usize {
         match self {
-            Format::Rgba8Unorm | Format::Rgba32Float | Format::Rgba16Float => 4,
+            Format::Rgba8Unorm
+            | Format::Rgba8UnormSrgb
+            | Format::Rgba32Float
+            | Format::Rgba16Float => 4,
             Format::R32Float | Format::R8Unorm => 1,
         }
     }
@@ -56,18 +67,19 @@ impl Format {
     /// Bytes per stored texel.
     pub fn texel_bytes(self) -> usize {
         match self {
-            Format::Rgba8Unorm | Format::R32Float => 4,
+            Format::Rgba8Unorm | Format::Rgba8UnormSrgb | Format::R32Float => 4,
             Format::Rgba32Float => 16,
             Format::R8Unorm => 1,
             Format::Rgba16Float => 8,
         }
     }
 
-    /// Lower-case name, as in WebGPU: `rgba8unorm`, `rgba32float`, `r32float`, `r8unorm`,
-    /// `rgba16float`.
+    /// Lower-case name, as in WebGPU: `rgba8unorm`, `rgba8unorm-srgb`, `rgba32float`,
+    /// `r32float`, `r8unorm`, `rgba16float`.
     pub fn name(self) -> &'static str {
         match self {
             Format::Rgba8Unorm => "rgba8unorm",
+            Format::Rgba8UnormSrgb => "rgba8unorm-srgb",
             Format::Rgba32Float => "rgba32float",
             Format::R32Float => "r32float",
             Format::R8Unorm => "r8unorm",
@@ -85,8 +97,43 @@ impl std::str::FromStr for Format {
             .ok_or_else(|| Error::UnknownName {
                 what: "format",
                 got: s.to_string(),
-                expected: "rgba8unorm, rgba32float, r32float, r8unorm or rgba16float",
+                expected:
+                    "rgba8unorm, rgba8unorm-srgb, rgba32float, r32float, r8unorm or rgba16float",
             })
+    }
+}
+
+/// How an 8-bit image's values are meant: what [`Texture2d::open_as`] and the `color` option of
+/// scene textures and the command line take.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(
+    feature = "plan",
+    derive(serde::Deserialize),
+    serde(rename_all = "lowercase")
+)]
+pub enum ColorSpace {
+    /// By what the file is: 8-bit color images sRGB, everything else linear.
+    #[default]
+    Auto,
+    /// 8-bit images sRGB-encoded ([`Format::Rgba8UnormSrgb`]).
+    Srgb,
+    /// Values as stored ([`Format::Rgba8Unorm`] for 8-bit images).
+    Linear,
+}
+
+impl std::str::FromStr for ColorSpace {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self, Error> {
+        match s {
+            "auto" => Ok(ColorSpace::Auto),
+            "srgb" => Ok(ColorSpace::Srgb),
+            "linear" => Ok(ColorSpace::Linear),
+            _ => Err(Error::UnknownName {
+                what: "color space",
+                got: s.to_string(),
+                expected: "auto, srgb or linear",
+            }),
+        }
     }
 }
 
@@ -94,6 +141,8 @@ impl std::str::FromStr for Format {
 #[derive(Clone, Debug)]
 pub(crate) enum Texels {
     Rgba8(Arc<[u32]>),
+    /// Packed as `Rgba8`, red, green and blue sRGB-encoded.
+    Srgba8(Arc<[u32]>),
     Rgba32F(Arc<[Vec4]>),
     R32F(Arc<[f32]>),
     R8(Arc<[u8]>),
@@ -259,6 +308,7 @@ impl Texels {
             .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
         match format {
             Format::Rgba8Unorm => Texels::rgba8_packed(words.collect()),
+            Format::Rgba8UnormSrgb => Texels::Srgba8(texel_storage(words)),
             Format::R32Float => Texels::R32F(texel_storage(words.map(f32::from_bits))),
             Format::R8Unorm | Format::Rgba16Float => unreachable!("handled above"),
             Format::Rgba32Float => {
@@ -271,6 +321,7 @@ impl Texels {
     pub(crate) fn format(&self) -> Format {
         match self {
             Texels::Rgba8(_) => Format::Rgba8Unorm,
+            Texels::Srgba8(_) => Format::Rgba8UnormSrgb,
             Texels::Rgba32F(_) => Format::Rgba32Float,
             Texels::R32F(_) => Format::R32Float,
             Texels::R8(_) => Format::R8Unorm,
@@ -282,6 +333,7 @@ impl Texels {
     pub(crate) fn get(&self, i: usize) -> Vec4 {
         match self {
             Texels::Rgba8(t) => crate::conventions::unpack_rgba8(t[i]),
+            Texels::Srgba8(t) => crate::conventions::unpack_srgba8(t[i]),
             Texels::Rgba32F(t) => t[i],
             Texels::R32F(t) => Vec4::new(t[i], 0.0, 0.0, 1.0),
             Texels::R8(t) => Vec4::new(crate::conventions::unpack_unorm8(t[i]), 0.0, 0.0, 1.0),
@@ -291,7 +343,7 @@ impl Texels {
 
     pub(crate) fn as_bytes(&self) -> &[u8] {
         match self {
-            Texels::Rgba8(t) => bytemuck::cast_slice(t),
+            Texels::Rgba8(t) | Texels::Srgba8(t) => bytemuck::cast_slice(t),
             Texels::Rgba32F(t) => bytemuck::cast_slice(t),
             Texels::R32F(t) => bytemuck::cast_slice(t),
             Texels::R8(t) => t,
@@ -313,6 +365,25 @@ impl Texture2d {
     pub fn from_rgba8(width: u32, height: u32, bytes: &[u8]) -> Result<Self, Error> {
         check_size(width, height, 1, 4, bytes.len())?;
         Ok(Texture2d::new(width, height, Texels::rgba8(bytes)))
+    }
+
+    /// From 8-bit RGBA texels whose red, green and blue are sRGB-encoded (row-major, 4 bytes a
+    /// texel), stored as [`Format::Rgba8UnormSrgb`]: sampled in linear light.
+    ///
+    /// ```
+    /// use texsample::{Format, Texture2d};
+    /// let t = Texture2d::from_srgba8(1, 1, &[188, 188, 188, 255])?;
+    /// assert_eq!(t.format(), Format::Rgba8UnormSrgb);
+    /// // sRGB 188 is about half the light of 255.
+    /// assert!((t.texel(0, 0).unwrap().x - 0.5).abs() < 0.005);
+    /// # Ok::<(), texsample::Error>(())
+    /// ```
+    pub fn from_srgba8(width: u32, height: u32, bytes: &[u8]) -> Result<Self, Error> {
+        check_size(width, height, 1, 4, bytes.len())?;
+        let Texels::Rgba8(t) = Texels::rgba8(bytes) else {
+            unreachable!("rgba8 storage")
+        };
+        Ok(Texture2d::new(width, height, Texels::Srgba8(t)))
     }
 
     /// From packed 8-bit RGBA texels, one `u32` per texel, red in the low byte.
@@ -391,27 +462,62 @@ impl Texture2d {
         Ok(Texture2d::new(width, height, Texels::r8(bytes)))
     }
 
-    /// From a decoded image. 8-bit images (PNG, JPEG; gray, gray+alpha, RGB, RGBA) become
-    /// [`Format::Rgba8Unorm`], their bytes kept as they are (sRGB-encoded values are not
-    /// linearized); 16-bit images become [`Format::Rgba32Float`] (value / 65535); float images
-    /// (Radiance HDR, OpenEXR) become [`Format::Rgba32Float`]. Missing channels follow the
-    /// usual rules: gray is copied to r, g, b; alpha is 1.
+    /// From a decoded image, read by what it is ([`ColorSpace::Auto`]): 8-bit color images
+    /// (RGB, RGBA: PNG, JPEG) become [`Format::Rgba8UnormSrgb`] (their bytes kept; decoded to
+    /// linear light when sampled), 8-bit gray images (gray, gray + alpha: masks, height maps)
+    /// [`Format::Rgba8Unorm`] (linear), 16-bit images [`Format::Rgba32Float`] (value / 65535,
+    /// linear), float images (Radiance HDR, OpenEXR) [`Format::Rgba32Float`]. Missing channels
+    /// follow the usual rules: gray is copied to r, g, b; alpha is 1.
     pub fn from_image(img: &image::DynamicImage) -> Result<Self, Error> {
+        Texture2d::from_image_as(img, ColorSpace::Auto)
+    }
+
+    /// [`Texture2d::from_image`] with the color space given: `Srgb` reads any 8-bit image as
+    /// [`Format::Rgba8UnormSrgb`], `Linear` as [`Format::Rgba8Unorm`] (the bytes as linear
+    /// values); images of more than 8 bits are linear (`Srgb` on one is an error: decode it
+    /// before).
+    pub fn from_image_as(img: &image::DynamicImage, space: ColorSpace) -> Result<Self, Error> {
+        Texture2d::from_image_named(img, space, || format!("an image of {:?}", img.color()))
+    }
+
+    fn from_image_named(
+        img: &image::DynamicImage,
+        space: ColorSpace,
+        name: impl FnOnce() -> String,
+    ) -> Result<Self, Error> {
         use image::DynamicImage as D;
-        match img {
-            D::ImageLuma8(_) | D::ImageLumaA8(_) | D::ImageRgb8(_) | D::ImageRgba8(_) => {
-                let rgba = img.to_rgba8();
-                Texture2d::from_rgba8(rgba.width(), rgba.height(), rgba.as_raw())
+        let color = matches!(img, D::ImageRgb8(_) | D::ImageRgba8(_));
+        let eight = color || matches!(img, D::ImageLuma8(_) | D::ImageLumaA8(_));
+        if !eight {
+            if space == ColorSpace::Srgb {
+                return Err(Error::BadTexture(TextureProblem::SrgbNotEightBit {
+                    image: name(),
+                }));
             }
-            _ => {
-                let rgba = img.to_rgba32f();
-                Texture2d::from_rgba32f_flat(rgba.width(), rgba.height(), rgba.as_raw())
-            }
+            let rgba = img.to_rgba32f();
+            return Texture2d::from_rgba32f_flat(rgba.width(), rgba.height(), rgba.as_raw());
+        }
+        let rgba = img.to_rgba8();
+        let srgb = match space {
+            ColorSpace::Auto => color,
+            ColorSpace::Srgb => true,
+            ColorSpace::Linear => false,
+        };
+        if srgb {
+            Texture2d::from_srgba8(rgba.width(), rgba.height(), rgba.as_raw())
+        } else {
+            Texture2d::from_rgba8(rgba.width(), rgba.height(), rgba.as_raw())
         }
     }
 
-    /// Reads an image file (png, jpg, hdr, exr) with [`Texture2d::from_image`].
+    /// Reads an image file (png, jpg, hdr, exr) with [`Texture2d::from_image`]: 8-bit color
+    /// images as sRGB.
     pub fn open(path: impl AsRef<Path>) -> Result<Self, Error> {
+        Texture2d::open_as(path, ColorSpace::Auto)
+    }
+
+    /// [`Texture2d::open`] with the color space given ([`Texture2d::from_image_as`]).
+    pub fn open_as(path: impl AsRef<Path>, space: ColorSpace) -> Result<Self, Error> {
         let path = path.as_ref();
         let img = image::open(path).map_err(|e| {
             Error::image(
@@ -422,7 +528,7 @@ impl Texture2d {
                 e,
             )
         })?;
-        Texture2d::from_image(&img)
+        Texture2d::from_image_named(&img, space, || format!("'{}'", path.display()))
     }
 
     /// Width in texels (along u).

@@ -35,5 +35,6 @@ mod sample2d_reference;
 mod sample3d_backward;
 mod scene;
 mod sphere_map;
+mod srgb;
 mod textures;
 mod volume;

@@ -133,7 +133,8 @@ fn hand_computed_levels() {
 /// adds of the column: 8 u M, u = 2^-24), and an average (positive weights summing to 1) passes
 /// the errors of the level above on without growing them: level k is within k 8 u of the f64
 /// cascade. 8-bit formats also round every stored level to a step (1/510 at most) and unpack
-/// with one more rounding: k (1/510 + 9 u); rgba16float rounds every stored level to the
+/// with one more rounding: k (1/510 + 9 u) (rgba8unorm-srgb: half its widest step in linear
+/// light, 0.0045, for the 1/510); rgba16float rounds every stored level to the
 /// nearest half, 2^-12 at most for values below 1: k (2^-12 + 8 u). Level 0 (the base as both
 /// read it): 2 u.
 #[test]
@@ -142,6 +143,10 @@ fn cpu_chain_is_the_f64_cascade_within_the_bound() {
     for format in Format::ALL {
         let per_level = match format {
             Format::Rgba8Unorm | Format::R8Unorm => 0.5 / 255.0 + 9.0 * u,
+            // Half the widest step between sRGB codes' decodes (254 to 255: 0.0089).
+            Format::Rgba8UnormSrgb => {
+                0.5 * (1.0 - texsample::conventions::srgb_decode(254) as f64) + 9.0 * u
+            }
             Format::Rgba16Float => 2f64.powi(-12) + 8.0 * u,
             _ => 8.0 * u,
         };

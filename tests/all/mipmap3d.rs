@@ -56,6 +56,10 @@ fn cpu_3d_chain_is_the_f64_cascade_within_the_bound() {
     for format in Format::ALL {
         let per_level = match format {
             Format::Rgba8Unorm | Format::R8Unorm => 0.5 / 255.0 + 12.0 * u,
+            // Half the widest step between sRGB codes' decodes (254 to 255: 0.0089).
+            Format::Rgba8UnormSrgb => {
+                0.5 * (1.0 - texsample::conventions::srgb_decode(254) as f64) + 12.0 * u
+            }
             Format::Rgba16Float => 2f64.powi(-12) + 11.0 * u,
             _ => 11.0 * u,
         };

@@ -83,6 +83,10 @@ fn texture(format: Format, w: u32, h: u32, seed: u64) -> Texture2d {
             let b: Vec<u8> = (0..n * 4).map(|_| rng.u8(..)).collect();
             Texture2d::from_rgba8(w, h, &b).unwrap()
         }
+        Format::Rgba8UnormSrgb => {
+            let b: Vec<u8> = (0..n * 4).map(|_| rng.u8(..)).collect();
+            Texture2d::from_srgba8(w, h, &b).unwrap()
+        }
         Format::Rgba32Float => {
             let v: Vec<f32> = (0..n * 4).map(|_| rng.f32() * 200.0 - 100.0).collect();
             Texture2d::from_rgba32f_flat(w, h, &v).unwrap()

@@ -365,7 +365,8 @@ fn latlong_panorama_as_the_environment() {
     )
     .unwrap();
     let out = scene.render(&AnyBackend::Cpu(Cpu::new())).unwrap();
-    let c = |rgb: [u8; 3]| Vec3::new(rgb[0] as f32, rgb[1] as f32, rgb[2] as f32) / 255.0;
+    // An 8-bit color PNG reads as sRGB: its colors in linear light.
+    let c = |rgb: [u8; 3]| Vec3::from_array(rgb.map(texsample::conventions::srgb_decode));
     let (sky, ground) = (c(sky), c(ground));
     let (mut worst, mut n) = (0.0f32, 0);
     for (i, p) in out.pixels.iter().enumerate() {

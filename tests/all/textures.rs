@@ -6,8 +6,10 @@ fn tmp(name: &str) -> std::path::PathBuf {
     std::env::temp_dir().join(format!("texsample-tex-{}-{name}", std::process::id()))
 }
 
+/// 8-bit color PNG and JPEG read as rgba8unorm-srgb (their bytes kept, decoded by the sRGB
+/// table when read; alpha linear), gray PNG as rgba8unorm (linear).
 #[test]
-fn png_and_jpeg_become_rgba8unorm() {
+fn png_and_jpeg_become_rgba8unorm_srgb() {
     let img = image::RgbaImage::from_fn(5, 3, |x, y| {
         image::Rgba([x as u8 * 50, y as u8 * 100, 200, 128])
     });
@@ -16,17 +18,19 @@ fn png_and_jpeg_become_rgba8unorm() {
     let t = Texture2d::open(&p).unwrap();
     assert_eq!(
         (t.width(), t.height(), t.format()),
-        (5, 3, Format::Rgba8Unorm)
+        (5, 3, Format::Rgba8UnormSrgb)
     );
+    let d = texsample::conventions::srgb_decode(200);
     assert_eq!(
         t.texel(4, 2).unwrap(),
-        glam::Vec4::new(200.0, 200.0, 200.0, 128.0) * texsample::cpu::common::INV_255
+        glam::Vec4::new(d, d, d, 128.0 * texsample::cpu::common::INV_255)
     );
     // Gray PNG: gray copied to r, g, b; alpha 1.
     let g = image::GrayImage::from_fn(2, 2, |x, _| image::Luma([x as u8 * 255]));
     let p = tmp("g.png");
     g.save(&p).unwrap();
     let t = Texture2d::open(&p).unwrap();
+    assert_eq!(t.format(), Format::Rgba8Unorm);
     assert_eq!(t.texel(1, 0).unwrap(), glam::Vec4::ONE);
     assert_eq!(t.texel(0, 1).unwrap(), glam::Vec4::new(0.0, 0.0, 0.0, 1.0));
     let rgb = image::RgbImage::from_fn(16, 8, |x, _| image::Rgb([x as u8 * 16, 0, 0]));
@@ -35,7 +39,7 @@ fn png_and_jpeg_become_rgba8unorm() {
     let t = Texture2d::open(&p).unwrap();
     assert_eq!(
         (t.width(), t.height(), t.format()),
-        (16, 8, Format::Rgba8Unorm)
+        (16, 8, Format::Rgba8UnormSrgb)
     );
 }
 

@@ -19,6 +19,10 @@ fn random_volume(format: Format, w: u32, h: u32, d: u32, seed: u64) -> Texture3d
             let b: Vec<u8> = (0..n * 4).map(|_| rng.u8(..)).collect();
             Texture3d::from_rgba8(w, h, d, &b).unwrap()
         }
+        Format::Rgba8UnormSrgb => {
+            let b: Vec<u8> = (0..n * 4).map(|_| rng.u8(..)).collect();
+            Texture3d::from_bytes(w, h, d, format, &b).unwrap()
+        }
         Format::Rgba32Float => {
             let v: Vec<f32> = (0..n * 4).map(|_| rng.f32()).collect();
             Texture3d::from_rgba32f_flat(w, h, d, &v).unwrap()
@@ -185,6 +189,14 @@ fn gpu_1d_matches_cpu_over_1m_queries_per_combination() {
             .unwrap(),
             Format::Rgba8Unorm => Texture1d::from_rgba8(
                 37,
+                &(0..37 * 4)
+                    .map(|i| (i * 37 % 256) as u8)
+                    .collect::<Vec<_>>(),
+            )
+            .unwrap(),
+            Format::Rgba8UnormSrgb => Texture1d::from_bytes(
+                37,
+                format,
                 &(0..37 * 4)
                     .map(|i| (i * 37 % 256) as u8)
                     .collect::<Vec<_>>(),

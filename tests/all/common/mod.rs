@@ -47,6 +47,10 @@ pub fn random_texture(format: Format, w: u32, h: u32, seed: u64) -> Texture2d {
             let bytes: Vec<u8> = (0..n * 4).map(|_| rng.u8(..)).collect();
             Texture2d::from_rgba8(w, h, &bytes).unwrap()
         }
+        Format::Rgba8UnormSrgb => {
+            let bytes: Vec<u8> = (0..n * 4).map(|_| rng.u8(..)).collect();
+            Texture2d::from_srgba8(w, h, &bytes).unwrap()
+        }
         Format::Rgba32Float => {
             let v: Vec<f32> = (0..n * 4).map(|_| rng.f32()).collect();
             Texture2d::from_rgba32f_flat(w, h, &v).unwrap()
