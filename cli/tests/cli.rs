@@ -261,7 +261,12 @@ fn sample_png_and_single_channel() {
     let dec = texsample::conventions::srgb_decode;
     assert_eq!(at(&[]), vec![dec(60), dec(160), dec(7), 1.0]);
     let lin = at(&["--color", "linear"]);
-    assert_eq!(lin, [60u8, 160, 7, 255].map(texsample::conventions::unpack_unorm8).to_vec());
+    assert_eq!(
+        lin,
+        [60u8, 160, 7, 255]
+            .map(texsample::conventions::unpack_unorm8)
+            .to_vec()
+    );
     let (ok, _, err) = texsample(&["--color", "gamma", "demo"]);
     assert!(!ok && err.contains("auto, srgb or linear"), "{err}");
 }
@@ -1130,8 +1135,15 @@ fn render_from_the_command_line() {
     assert!(ok, "{err}");
     let lin = image::open(&png).unwrap().to_rgb8().into_raw();
     let brighter = srgb.iter().zip(&lin).filter(|(s, l)| s > l).count();
-    assert!(srgb.iter().zip(&lin).all(|(s, l)| s >= l), "an sRGB byte below its linear one");
-    assert!(brighter > srgb.len() / 2, "{brighter} of {} brighter", srgb.len());
+    assert!(
+        srgb.iter().zip(&lin).all(|(s, l)| s >= l),
+        "an sRGB byte below its linear one"
+    );
+    assert!(
+        brighter > srgb.len() / 2,
+        "{brighter} of {} brighter",
+        srgb.len()
+    );
     let (ok, stdout, err) = run(&["--samples", "2", "--measure"]);
     assert!(
         ok && stdout.contains("error vs reference (32 x 32)"),

@@ -203,12 +203,20 @@ pub fn texels<'py>(img: &Bound<'py, PyAny>, spatial: usize, what: &str) -> PyRes
     )))
 }
 
-/// A 2D texture from an (H, W, C) or (H, W) array (see `Backend.texture2d`).
-pub fn texture_2d(img: &Bound<'_, PyAny>) -> PyResult<texsample::Texture2d> {
+/// A 2D texture from an (H, W, C) or (H, W) array (see `Backend.texture2d`; `srgb`: a
+/// (H, W, 4) uint8 array as rgba8unorm-srgb).
+pub fn texture_2d(img: &Bound<'_, PyAny>, srgb: bool) -> PyResult<texsample::Texture2d> {
     use texsample::Texture2d as T;
     let t = texels(img, 2, "(H, W)")?;
     let (h, w, four) = (t.dims[0], t.dims[1], t.channels == 4);
+    if srgb && !(four && matches!(t.data, TexelData::U8(_))) {
+        return Err(pyo3::exceptions::PyTypeError::new_err(
+            "srgb=True takes an (H, W, 4) uint8 array of sRGB-encoded color; give that, or \
+             leave srgb out for linear values",
+        ));
+    }
     match &t.data {
+        TexelData::U8(a) if srgb => T::from_srgba8(w, h, a.slice()),
         TexelData::F32(a) if four => T::from_rgba32f_flat(w, h, a.slice()),
         TexelData::F32(a) => T::from_r32f(w, h, a.slice()),
         TexelData::U8(a) if four => T::from_rgba8(w, h, a.slice()),

@@ -74,10 +74,13 @@ impl Backend {
     }
 
     /// A 2D texture from an (H, W, C) array, C = 1 or 4 (or (H, W): one channel), row 0 at
-    /// v = 0: float32 -> rgba32float / r32float, uint8 -> rgba8unorm / r8unorm, float16 ->
-    /// rgba16float (4 channels). The texels are copied once (into the texture, or to the GPU).
-    fn texture2d(&self, py: Python<'_>, img: &Bound<'_, PyAny>) -> PyResult<Texture2d> {
-        let t = convert::texture_2d(img)?;
+    /// v = 0: float32 -> rgba32float / r32float, uint8 -> rgba8unorm / r8unorm (or, with
+    /// `srgb=True`, a (H, W, 4) uint8 array of sRGB-encoded color -> rgba8unorm-srgb, sampled in
+    /// linear light), float16 -> rgba16float (4 channels). The texels are copied once (into the
+    /// texture, or to the GPU).
+    #[pyo3(signature = (img, *, srgb=false))]
+    fn texture2d(&self, py: Python<'_>, img: &Bound<'_, PyAny>, srgb: bool) -> PyResult<Texture2d> {
+        let t = convert::texture_2d(img, srgb)?;
         let (size, format) = ([t.width(), t.height(), 1], t.format());
         let inner = py.detach(|| self.inner.upload_2d(&t)).map_err(py_err)?;
         Ok(Texture2d {
@@ -138,7 +141,7 @@ impl Backend {
             )));
         }
         let faces: Vec<texsample::Texture2d> = (0..6)
-            .map(|i| convert::texture_2d(&faces.get_item(i)?))
+            .map(|i| convert::texture_2d(&faces.get_item(i)?, false))
             .collect::<PyResult<_>>()?;
         let cube = texsample::TextureCube::from_faces(faces.try_into().expect("six faces"))
             .map_err(py_err)?;
@@ -148,7 +151,7 @@ impl Backend {
     /// A cube map from one image in the horizontal-cross layout (4 faces wide, 3 tall: +Y
     /// above +Z; -X, +Z, +X, -Z across; -Y below), the array as `texture2d` takes it.
     fn cube_from_cross(&self, py: Python<'_>, img: &Bound<'_, PyAny>) -> PyResult<TextureCube> {
-        let cross = convert::texture_2d(img)?;
+        let cross = convert::texture_2d(img, false)?;
         let cube = texsample::TextureCube::from_cross(&cross).map_err(py_err)?;
         self.upload_cube(py, cube)
     }

@@ -163,7 +163,7 @@ impl PlannedTexture2d {
 fn host_texture(t: &Bound<'_, PyAny>) -> PyResult<texsample::Texture2d> {
     match t.cast::<Texture2d>() {
         Ok(t) => Ok(t.get().host.clone()),
-        Err(_) => convert::texture_2d(t),
+        Err(_) => convert::texture_2d(t, false),
     }
 }
 

@@ -111,15 +111,24 @@ def test_bit_for_bit_with_the_rust_library(filt, dtype):
             np.save(d / "t.npy", tex)
             texture = str(d / "t.npy")
         np.save(d / "q.npy", uv)
-        run_cli("sample", "--texture", texture, "--queries", str(d / "q.npy"),
-                "--out", str(d / "o.npy"), "--filter", filt, "--wrap", "mirror",
-                "--backend", "cpu", "--border", "0.25,0.5,0.75,1")
-        want = np.load(d / "o.npy")
+        # A color PNG reads as sRGB (rgba8unorm-srgb) by default, as its bytes with --color
+        # linear: each against the same array given to texture2d with srgb=True / False.
+        spaces = ["auto", "linear"] if dtype == np.uint8 else ["auto"]
+        want = {}
+        for space in spaces:
+            run_cli("sample", "--texture", texture, "--queries", str(d / "q.npy"),
+                    "--out", str(d / "o.npy"), "--filter", filt, "--wrap", "mirror",
+                    "--backend", "cpu", "--border", "0.25,0.5,0.75,1", "--color", space)
+            want[space] = np.load(d / "o.npy")
     b = ts.backend("cpu")
-    got = b.sample(b.texture2d(img), uv, filter=filt, wrap="mirror", border=(0.25, 0.5, 0.75, 1))
-    differ = int((got.view(np.uint32) != want.view(np.uint32)).sum())
-    print(f"{filt} {np.dtype(dtype).name}: {differ} of {got.size} floats differ from the CLI's")
-    assert differ == 0
+    for space in spaces:
+        srgb = dtype == np.uint8 and space == "auto"
+        tex = b.texture2d(img, srgb=True) if srgb else b.texture2d(img)
+        got = b.sample(tex, uv, filter=filt, wrap="mirror", border=(0.25, 0.5, 0.75, 1))
+        differ = int((got.view(np.uint32) != want[space].view(np.uint32)).sum())
+        print(f"{filt} {np.dtype(dtype).name} ({space}): {differ} of {got.size} floats differ "
+              "from the CLI's")
+        assert differ == 0
 
 
 def write_png(path, img):
