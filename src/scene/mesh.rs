@@ -6,8 +6,8 @@
 //! give its footprint. Loading (OBJ, glTF) is `mesh_load.rs`.
 
 use super::bvh::{Aabb, Bvh};
-use super::shapes::LocalHit;
-use crate::{BaryQuery, BaryStatus, Vertex, Viewport};
+use super::surface::{ClipSpace, LocalHit};
+use crate::{BaryQuery, BaryStatus, Vertex};
 use glam::{DMat3, DVec2, DVec3, Vec4};
 use std::path::PathBuf;
 
@@ -127,11 +127,6 @@ impl Mesh {
         })
     }
 
-    /// Reads a mesh file (`.obj`, `.gltf`, `.glb`; see the scene guide for what is read).
-    pub fn load(path: impl AsRef<std::path::Path>) -> Result<Mesh, crate::Error> {
-        super::mesh_load::load(path.as_ref()).map(|l| l.mesh)
-    }
-
     /// The same by testing every triangle (the BVH's check in the tests).
     pub fn nearest_brute_force(&self, o: DVec3, d: DVec3) -> Option<(f64, u32)> {
         let mut best = None;
@@ -203,32 +198,6 @@ impl Mesh {
     }
 }
 
-/// World to clip space for the barycentric kernel: the scene camera's pinhole as a projection
-/// whose `x/w, y/w` are the normalized device coordinates of the pixel the ray went through
-/// (`px = (x/w + 1)/2 W`, `py = (1 - y/w)/2 H`, [`crate::barycentric`]'s convention) and
-/// whose `w` is the depth along the view axis.
-pub(super) struct ClipSpace {
-    pub eye: DVec3,
-    pub f: DVec3,
-    pub r: DVec3,
-    pub u: DVec3,
-    /// `tan(fov / 2)`, and that times the aspect ratio.
-    pub ty: f64,
-    pub tx: f64,
-    pub viewport: Viewport,
-}
-
-impl ClipSpace {
-    pub(super) fn clip(&self, world: DVec3) -> DVec3 {
-        let e = world - self.eye;
-        DVec3::new(
-            e.dot(self.r) / self.tx,
-            e.dot(self.u) / self.ty,
-            e.dot(self.f),
-        )
-    }
-}
-
 /// One camera-ray hit on a mesh as the kernel sees it: the sub-pixel position, the triangle,
 /// the sub-pixel spacing its derivatives are per.
 #[derive(Clone, Copy, Debug)]
@@ -236,39 +205,6 @@ pub(super) struct KernelHit {
     pub pixel: DVec2,
     pub tri: u32,
     pub step: f64,
-}
-
-impl super::Scene {
-    /// Each sample's uv and its derivatives from the barycentric kernel on `b`, for a mesh
-    /// object's group (none for a sample after a mirror, a sample the kernel cannot place,
-    /// and every sample of another shape's group: those keep the ray's own).
-    pub(super) fn kernel_uv(
-        &self,
-        g: &super::render::Group,
-        b: &crate::AnyBackend,
-    ) -> Result<Vec<Option<[DVec2; 3]>>, crate::Error> {
-        let mut out = vec![None; g.samples.len()];
-        let Some((o, Some(mesh))) = g.object.map(|o| (o, &self.meshes[o])) else {
-            return Ok(out);
-        };
-        let placed = super::shapes::Placed::new(&self.file.objects[o], None);
-        let cs = super::shapes::Rays::new(&self.file.camera).clip_space();
-        let (at, hits): (Vec<usize>, Vec<KernelHit>) = g
-            .samples
-            .iter()
-            .enumerate()
-            .filter_map(|(i, s)| {
-                let tri = s.tri?;
-                let (pixel, step) = (s.pixel, s.step);
-                Some((i, KernelHit { pixel, tri, step }))
-            })
-            .unzip();
-        let got = kernel_footprints(b, mesh, |p| placed.to_world(p), &cs, &hits)?;
-        for (i, f) in at.into_iter().zip(got) {
-            out[i] = f;
-        }
-        Ok(out)
-    }
 }
 
 /// The uv and its derivatives per sub-pixel step (1 / k of a pixel for k x k samples) of
@@ -345,88 +281,4 @@ pub(super) fn kernel_footprints(
             out.iter().all(|v| v.is_finite()).then_some(out)
         })
         .collect())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::{AnyBackend, Cpu};
-
-    /// A quad tilted 60 degrees away from the camera (strong perspective: its far edge about
-    /// half as wide on screen), its uv repeated twice: for every camera hit, the barycentric
-    /// kernel's uv equals the ray's own (f64 ray-triangle barycentrics) within 1e-6 (the
-    /// kernel's f32 clip coordinates: a few ulps of the ~2 uv units; 2.5e-7 seen), and its
-    /// analytic derivatives equal the ray differentials' (Igehy's transfer, then least
-    /// squares on the triangle's dp/du, dp/dv: an independent derivation) within 1e-5
-    /// relative (the f32 vertices the kernel saw; 2.5e-7 seen), and central differences of the
-    /// kernel's own uv a quarter pixel apart within 1e-3 relative (the rational function's
-    /// curvature over the step, and f32 noise over 0.5 px; 2.1e-4 seen).
-    #[test]
-    fn kernel_uv_and_derivatives_match_the_ray_and_finite_differences() {
-        let dir = std::env::temp_dir().join(format!("texsample-kernel-uv-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        std::fs::write(
-            dir.join("tilted.obj"),
-            "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 2 0\nvt 2 2\nvt 0 2\n\
-             f 1/1 2/2 3/3 4/4\n",
-        )
-        .unwrap();
-        let scene = super::super::Scene::from_toml(
-            r#"
-            [camera]
-            eye = [0.0, 0.0, -2.2]
-            target = [0.0, 0.0, 0.0]
-            fov_deg = 60.0
-            width = 64
-            height = 48
-            [textures.c]
-            kind = "checker"
-            size = 64
-            cells = 8
-            [[objects]]
-            shape = "mesh"
-            path = "tilted.obj"
-            rotate_deg = [60.0, 0.0, 0.0]
-            material = { kind = "texture", texture = "c" }
-            "#,
-            &dir,
-        )
-        .unwrap();
-        let cast = scene.cast(1, false);
-        let g = cast.groups.iter().find(|g| g.object == Some(0)).unwrap();
-        let b = AnyBackend::Cpu(Cpu::new());
-        let got = scene.kernel_uv(g, &b).unwrap();
-        let (mut uv_err, mut d_err, mut fd_err, mut n) = (0.0f64, 0.0f64, 0.0f64, 0);
-        let mesh = scene.meshes[0].as_ref().unwrap();
-        let placed = super::super::shapes::Placed::new(&scene.file.objects[0], None);
-        let cs = super::super::shapes::Rays::new(&scene.file.camera).clip_space();
-        for (s, k) in g.samples.iter().zip(&got) {
-            let Some([uv, dx, dy]) = k else { continue };
-            n += 1;
-            uv_err = uv_err.max((*uv - s.uv).abs().max_element());
-            let scale = s.duvdx.length().max(s.duvdy.length());
-            let rel = ((*dx - s.duvdx).length().max((*dy - s.duvdy).length())) / scale;
-            d_err = d_err.max(rel);
-            let h = 0.25;
-            let at = |p: DVec2| {
-                let hit = KernelHit {
-                    pixel: p,
-                    tri: s.tri.unwrap(),
-                    step: 1.0,
-                };
-                let r = kernel_footprints(&b, mesh, |q| placed.to_world(q), &cs, &[hit]);
-                r.unwrap()[0].unwrap()[0]
-            };
-            let fx = (at(s.pixel + DVec2::X * h) - at(s.pixel - DVec2::X * h)) / (2.0 * h);
-            let fy = (at(s.pixel + DVec2::Y * h) - at(s.pixel - DVec2::Y * h)) / (2.0 * h);
-            fd_err = fd_err.max((fx - *dx).length().max((fy - *dy).length()) / scale);
-        }
-        println!(
-            "kernel vs ray on {n} hits: uv {uv_err:.2e}, derivatives {d_err:.2e} relative; \
-             vs central differences {fd_err:.2e} relative"
-        );
-        assert!(n > 500, "{n}");
-        assert!(uv_err <= 1e-6 && d_err <= 1e-5 && fd_err <= 1e-3);
-        std::fs::remove_dir_all(&dir).ok();
-    }
 }

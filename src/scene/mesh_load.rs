@@ -45,6 +45,14 @@ fn problem(path: &Path, message: impl Into<String>) -> Error {
     })
 }
 
+impl Mesh {
+    /// Reads a mesh file (`.obj`, `.gltf`, `.glb`; `docs/scenes.md` says what is read), without
+    /// its material.
+    pub fn load(path: impl AsRef<Path>) -> Result<Mesh, Error> {
+        load(path.as_ref()).map(|l| l.mesh)
+    }
+}
+
 /// Reads a mesh by its extension (`.obj`, `.gltf`, `.glb`).
 pub(super) fn load(path: &Path) -> Result<Loaded, Error> {
     let ext = path

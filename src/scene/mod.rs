@@ -64,11 +64,14 @@ mod bvh;
 mod footprint;
 mod mesh;
 mod mesh_load;
+#[cfg(test)]
+mod mesh_tests;
 mod planning;
 mod reference;
 mod render;
 mod report;
 mod shapes;
+mod surface;
 mod textures;
 
 pub use mesh::Mesh;

@@ -1,8 +1,8 @@
 //! The true image: `k x k` stratified sub-pixel paths a pixel, each material read through the
 //! f64 reference at full precision, box-filtered over the pixel.
 
-use super::footprint::{at_hit_local, trace, RayDiff, Sample};
-use super::render::{along, sub_pixel, texture_matrix};
+use super::footprint::{at_hit_local, sub_pixel, trace, RayDiff, Sample};
+use super::render::{along, texture_matrix};
 use super::shapes::{local_bounds, Rays};
 use super::{Background, Image, Material, Scene};
 use crate::reference::{cube_level_f64, sample_2d_uv, sample_3d_f64, sample_cube_f64};

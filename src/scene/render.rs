@@ -1,8 +1,11 @@
 //! Rendering a scene: paths on the CPU (f64, with ray differentials, through mirrors), one bulk
 //! lookup a material by footprint, shading.
 
-use super::footprint::{at_hit_local, cube_lod, reflect, stripes_coverage, trace, RayDiff, Sample};
-use super::shapes::{local_bounds, Rays};
+use super::footprint::{
+    at_hit_local, cube_lod, reflect, sphere_footprint, stripes_coverage, sub_pixel, trace, RayDiff,
+    Sample,
+};
+use super::shapes::{local_bounds, Placed, Rays};
 use super::{Background, Material, Scene};
 use crate::plan::{cube_to, stored_texture, BackendKind, Kind as _, Variant};
 use crate::prelude::*;
@@ -50,28 +53,6 @@ pub(super) fn timed(mut f: impl FnMut() -> Result<(), Error>) -> Result<Vec<f64>
         runs.push(t.elapsed().as_secs_f64());
     }
     Ok(runs)
-}
-
-/// Sub-pixel position `j` of `k x k` in pixel `(x, y)`: stratum centers, or (`jitter`) a fixed
-/// hash's point in each stratum (stratified sampling, the same on every run).
-pub(super) fn sub_pixel(x: u32, y: u32, j: u32, k: u32, jitter: bool) -> (f64, f64) {
-    let (i, l) = (j % k, j / k);
-    let (a, b) = if jitter {
-        let h = |s: u64| {
-            let mut z = s.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ 0xd1b5_4a32_d192_ed03;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let seed = ((y as u64) << 40) ^ ((x as u64) << 16) ^ j as u64;
-        (h(2 * seed), h(2 * seed + 1))
-    } else {
-        (0.5, 0.5)
-    };
-    (
-        x as f64 + (i as f64 + a) / k as f64,
-        y as f64 + (l as f64 + b) / k as f64,
-    )
 }
 
 impl Scene {
@@ -559,39 +540,41 @@ pub(super) fn along(p: &Procedural, v: DVec3) -> f64 {
     }
 }
 
-/// The sphere-map uv of a sample and its pixel derivatives: by the eye-space normal
-/// (`((1 + n.x) / 2, (1 + n.y) / 2)`), or (`reflect`) OpenGL's sphere map of the eye-space view
-/// reflected about it (`r / m + 1/2`, `m = 2 |r + (0, 0, 1)|`), differentiated through the
-/// normal's and the reflection's differentials.
-pub(super) fn sphere_footprint(rays: &Rays, s: &Sample, reflect_view: bool) -> [DVec2; 3] {
-    let (n, nx, ny) = (
-        rays.to_eye(s.normal),
-        rays.to_eye(s.dnx),
-        rays.to_eye(s.dny),
-    );
-    if !reflect_view {
-        let uv = |v: DVec3| DVec2::new(v.x, v.y) * 0.5;
-        return [DVec2::splat(0.5) + uv(n), uv(nx), uv(ny)];
-    }
-    let (d, dx, dy) = (rays.to_eye(s.dir), rays.to_eye(s.ddx), rays.to_eye(s.ddy));
-    let [r, rx, ry] = reflect(d, n, dx, dy, nx, ny);
-    let q = r + DVec3::Z;
-    let m = 2.0 * q.length();
-    if m == 0.0 {
-        return [DVec2::splat(0.5), DVec2::ZERO, DVec2::ZERO];
-    }
-    let step = |dr: DVec3| {
-        let dm = 4.0 * q.dot(dr) / m;
-        DVec2::new(
-            (dr.x * m - r.x * dm) / (m * m),
-            (dr.y * m - r.y * dm) / (m * m),
-        )
-    };
-    [DVec2::new(r.x / m + 0.5, r.y / m + 0.5), step(rx), step(ry)]
-}
-
 pub(super) fn cube_bytes(c: &TextureCube) -> u64 {
     6 * (c.size() as u64).pow(2) * c.format().texel_bytes() as u64
 }
 
 pub use super::report::Image;
+
+impl Scene {
+    /// Each sample's uv and its derivatives from the barycentric kernel on `b`, for a mesh
+    /// object's group (none for a sample after a mirror, a sample the kernel cannot place,
+    /// and every sample of another shape's group: those keep the ray's own).
+    pub(super) fn kernel_uv(
+        &self,
+        g: &Group,
+        b: &crate::AnyBackend,
+    ) -> Result<Vec<Option<[DVec2; 3]>>, crate::Error> {
+        let mut out = vec![None; g.samples.len()];
+        let Some((o, Some(mesh))) = g.object.map(|o| (o, &self.meshes[o])) else {
+            return Ok(out);
+        };
+        let placed = Placed::new(&self.file.objects[o], None);
+        let cs = Rays::new(&self.file.camera).clip_space();
+        let (at, hits): (Vec<usize>, Vec<super::mesh::KernelHit>) = g
+            .samples
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| {
+                let tri = s.tri?;
+                let (pixel, step) = (s.pixel, s.step);
+                Some((i, super::mesh::KernelHit { pixel, tri, step }))
+            })
+            .unzip();
+        let got = super::mesh::kernel_footprints(b, mesh, |p| placed.to_world(p), &cs, &hits)?;
+        for (i, f) in at.into_iter().zip(got) {
+            out[i] = f;
+        }
+        Ok(out)
+    }
+}

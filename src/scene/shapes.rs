@@ -1,24 +1,11 @@
 //! Ray casting against the scene's analytic shapes, in f64: hit point, normal and uv in object
 //! space, then the world.
 
-use super::mesh::{ClipSpace, Mesh};
+use super::mesh::Mesh;
+use super::surface::{ClipSpace, LocalHit};
 use super::{Camera, Object, Shape};
 use glam::{DMat3, DVec2, DVec3};
 use std::sync::Arc;
-
-/// The shape's local surface at a hit: normal (unit), uv, the uv parametrization's tangents
-/// `dp/du`, `dp/dv`, and the unit normal's derivative along the surface `dn/dp` (object space).
-#[derive(Clone, Copy, Debug)]
-pub(super) struct LocalHit {
-    pub t: f64,
-    pub normal: DVec3,
-    pub uv: DVec2,
-    pub dpdu: DVec3,
-    pub dpdv: DVec3,
-    pub dndp: DMat3,
-    /// The mesh triangle hit (meshes only).
-    pub tri: Option<u32>,
-}
 
 /// Where a ray first meets an object.
 #[derive(Clone, Copy, Debug)]

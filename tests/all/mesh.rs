@@ -5,7 +5,7 @@
 //! the extension's own example reads the quadrant it names; a finely tessellated UV sphere
 //! renders as the analytic sphere, on both backends. (The barycentric kernel's uv and its
 //! derivatives against the ray's own and against central differences are unit tests in
-//! `src/scene/mesh.rs`.)
+//! `src/scene/mesh_tests.rs`.)
 
 use crate::common;
 use glam::{DVec3, Vec3};
