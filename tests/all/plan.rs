@@ -484,7 +484,8 @@ fn volumes_and_cubes_plan_alike() {
             assert!((rms - plan.chosen().holdout_error).abs() <= 1e-6 + 1e-3 * rms);
         }
     }
-    assert_eq!(bounds, 4 * 3 * 3 * if gpu.is_some() { 2 } else { 1 });
+    // 4 wraps x 4 formats (rgba32float, rgba16float, rgba8unorm-srgb, rgba8unorm) x 3.
+    assert_eq!(bounds, 4 * 4 * 3 * if gpu.is_some() { 2 } else { 1 });
 
     let cube = smooth_cube(8);
     let dirs = common::cube_directions(8000);
