@@ -380,10 +380,8 @@ impl Texture2d {
     /// ```
     pub fn from_srgba8(width: u32, height: u32, bytes: &[u8]) -> Result<Self, Error> {
         check_size(width, height, 1, 4, bytes.len())?;
-        let Texels::Rgba8(t) = Texels::rgba8(bytes) else {
-            unreachable!("rgba8 storage")
-        };
-        Ok(Texture2d::new(width, height, Texels::Srgba8(t)))
+        let texels = Texels::from_bytes(Format::Rgba8UnormSrgb, bytes);
+        Ok(Texture2d::new(width, height, texels))
     }
 
     /// From packed 8-bit RGBA texels, one `u32` per texel, red in the low byte.
